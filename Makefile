@@ -47,6 +47,7 @@ studies: build           ## run the studies; figures and tables under out/
 	$(PY) -m studies.hexapod_gait
 	$(PY) -m studies.unicycle_planning
 	$(PY) -m studies.tripod_contact
+	$(PY) -m studies.quadruped_walk
 
 demo: derive studies     ## the main job: derive, build, run the studies
 

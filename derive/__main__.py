@@ -11,8 +11,10 @@ derived, rendered and been formatted are the files moved into ``--out`` (default
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import difflib
 import hashlib
+import math
 import os
 import shutil
 import sys
@@ -152,6 +154,20 @@ def _to_cache(name: str, out: Path, files: list[Path]) -> None:
     os.replace(tmp, folder)
 
 
+def _derive_models(names: list[str], out: Path) -> dict[str, list[Path]]:
+    """Derive ``names`` into ``out``, one process a model on as many cores as there are.
+
+    Each model writes only its own files, so the output does not depend on the schedule;
+    the first failing model's :class:`StepError` is raised.
+    """
+    workers = min(len(names), os.cpu_count() or 1, int(os.environ.get("LEGDYN_JOBS", "64")))
+    if workers <= 1:
+        return {name: derive_model(name, out) for name in names}
+    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {name: pool.submit(derive_model, name, out) for name in names}
+        return {name: futures[name].result() for name in names}
+
+
 def derive_all(models: list[str], out: Path, use_cache: bool = False) -> list[Path]:
     """Derive ``models`` into ``out`` (a fresh folder), with the package files, formatted.
 
@@ -159,13 +175,14 @@ def derive_all(models: list[str], out: Path, use_cache: bool = False) -> list[Pa
     :func:`cache_key`) is copied from ``.cache/derive`` instead of derived again.
     """
     cached: list[Path] = []
-    fresh: dict[str, list[Path]] = {}
+    todo: list[str] = []
     for name in models:
         hit = _from_cache(name, out) if use_cache else None
         if hit is None:
-            fresh[name] = derive_model(name, out)
+            todo.append(name)
         else:
             cached += hit
+    fresh = _derive_models(todo, out)
     package = PackageSpec()
     new = [f for written in fresh.values() for f in written]
     for backend in BACKENDS:
@@ -197,12 +214,46 @@ def _diff(fresh: Path, committed: Path, rels: list[Path]) -> list[str]:
     return lines
 
 
+def _urdf(argv: list[str]) -> int:
+    """``python -m derive urdf MODEL [--param NAME=VALUE ...]``: the model's URDF on stdout."""
+    parser = argparse.ArgumentParser(
+        prog="python -m derive urdf", description="print a model's URDF (default parameters)"
+    )
+    parser.add_argument("model", help="a model with a URDF export (a module-level urdf())")
+    parser.add_argument(
+        "--param", action="append", default=[], metavar="NAME=VALUE", help="override a parameter"
+    )
+    args = parser.parse_args(argv)
+    if args.model not in MODELS:
+        parser.error(f"unknown model {args.model!r}; known: {list(MODELS)}")
+    export = getattr(load(args.model), "urdf", None)
+    if export is None:
+        parser.error(f"model {args.model!r} has no URDF export")
+    overrides: dict[str, float] = {}
+    for item in args.param:
+        name, sep, value = item.partition("=")
+        try:
+            overrides[name] = float(value) if sep else float("nan")
+        except ValueError:
+            parser.error(f"--param {item!r}: VALUE must be a number")
+        if not sep or not math.isfinite(overrides[name]):
+            parser.error(f"--param {item!r}: expected NAME=VALUE with a finite number")
+    try:
+        text = export(**overrides)
+    except (KeyError, ValueError) as e:
+        parser.error(f"--param: {e}")
+    sys.stdout.write(text)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["diff"]:
         from derive import diff
 
         return diff.main(argv[1:])
+    if argv[:1] == ["urdf"]:
+        return _urdf(argv[1:])
     parser = argparse.ArgumentParser(prog="python -m derive", description=__doc__.split("\n")[0])
     parser.add_argument(
         "models", nargs="*", help=f"models to derive (default: all: {list(MODELS)})"

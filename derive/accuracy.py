@@ -45,6 +45,15 @@ def random_point(fn: FunctionSpec, ref, rng: np.random.Generator) -> list[np.nda
     ]
 
 
+def _with_locals(fn: FunctionSpec):
+    """lambdify's ``cse`` hook: the spec's named intermediates first, evaluated in order."""
+
+    def cse(exprs):
+        return list(fn.locals), exprs
+
+    return cse
+
+
 def measure(
     model: str, points: int = 100, seed: int = 0, skip: frozenset[str] = frozenset()
 ) -> list[Accuracy]:
@@ -58,7 +67,10 @@ def measure(
             continue
         symbols = [s for a in fn.inputs for s in a.symbols]
         exact_fn = sp.lambdify(
-            symbols, [list(o.exprs) for o in fn.outputs], modules="mpmath", cse=True
+            symbols,
+            [list(o.exprs) for o in fn.outputs],
+            modules="mpmath",
+            cse=_with_locals(fn) if fn.locals else True,
         )
         worst, worst_out, used = 0.0, "", 0
         for _ in range(points):

@@ -344,7 +344,15 @@ def test_printed_R_breaks_skew_symmetry():
 
 # --- the whole floating-base robot (URDF convention) -----------------------------------------
 LEGS = {"fl": (1, 1), "fr": (1, -1), "hl": (-1, 1), "hr": (-1, -1)}
-ROBOT = ("mass_matrix", "coriolis", "gravity", "friction", "inverse_dynamics", "kinematics")
+ROBOT = (
+    "mass_matrix",
+    "coriolis",
+    "gravity",
+    "friction",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "kinematics",
+)
 
 
 def _rz(a):
@@ -486,8 +494,7 @@ def test_robot_energy_and_momentum():
 
         def rhs(x, p=p):
             q, v = x[:22], x[22:]
-            vd = np.linalg.solve(qc.mass_matrix(q, p), qc.gravity(q, p) - qc.coriolis(q, v, p) @ v)
-            return np.concatenate([qc.kinematics(q, v), vd])
+            return np.concatenate([qc.kinematics(q, v), qc.forward_dynamics(q, v, ZERO22, p)])
 
         def energy(x, p=p):
             q, v = x[:22], x[22:]
@@ -507,6 +514,46 @@ def test_robot_energy_and_momentum():
         np.testing.assert_allclose(
             momentum(x1) - momentum(x0), [0, 0, -m_total * g * 0.4], atol=1e-8
         )
+
+
+ZERO22 = np.zeros(22)
+
+
+def test_robot_crba_equals_noc_mass_matrix():
+    """The generated M (composite-rigid-body recursion) is eq 20's Tᵀ M T of the NOC engine,
+    evaluated from the symbolic form at random states and parameters (rel 1e-12)."""
+    from derive.models import quadruped as model
+
+    f = sp.lambdify(
+        [model.Q_ALL, model.P_SYMBOLS], model.robot_inertia(), modules="numpy", cse=True
+    )
+    for q, _, _ in _robot_states(6):
+        p = P0 * RNG.uniform(0.5, 1.5, P0.size)
+        want = np.asarray(f(q, p), float)
+        np.testing.assert_allclose(qn.mass_matrix(q, p), want, rtol=0, atol=1e-12 * abs(want).max())
+
+
+def test_robot_forward_inverse_round_trip():
+    """forward_dynamics inverts inverse_dynamics: |v̇ - FD(q, v, ID(q, v, v̇))| < 1e-9, and
+    M v̇ = τ + τᵍ - C v holds for its result (rel 1e-11)."""
+    for q, v, vd in _robot_states():
+        tau = qn.inverse_dynamics(q, v, vd, P0)
+        np.testing.assert_allclose(qn.forward_dynamics(q, v, tau, P0), vd, atol=1e-9)
+        tau = RNG.uniform(-5, 5, 22)
+        a = qn.forward_dynamics(q, v, tau, P0)
+        lhs = qn.mass_matrix(q, P0) @ a
+        rhs = tau + qn.gravity(q, P0) - qn.coriolis(q, v, P0) @ v
+        np.testing.assert_allclose(lhs, rhs, rtol=1e-11, atol=1e-10)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "c", "casadi"])
+def test_robot_forward_dynamics_rejects_non_positive_inertia(backend):
+    """A zero mass or principal inertia makes M(q) possibly singular: a ValueError names p."""
+    mod = importlib.import_module(f"generated.{backend}.quadruped")
+    q, v, _ = _robot_states(1)[0]
+    for name in ("m_p", "I_3y"):
+        with pytest.raises(ValueError, match=rf"{name} \(p\[{PI[name]}\]\) must be > 0"):
+            mod.forward_dynamics(q, v, ZERO22, qn.params(**{name: 0.0}))
 
 
 def test_robot_leg_matches_advance_sequence():

@@ -1,17 +1,19 @@
 """Lowering a :class:`FunctionSpec` to a straight-line program: deterministic CSE, op counts.
 
 The result, :class:`Lowered`, is what every backend prints. Temporaries are numbered ``t0,
-t1, ...`` in the order sympy's ``cse(order="canonical")`` produces them, which depends only on
-the expressions (not on hashing), so the generated files are byte-identical on every run.
+t1, ...`` in the order SymEngine's ``cse`` produces them, which depends only on the
+expressions (not on Python's hashing), so the generated files are byte-identical on every run
+(``tests/test_regeneration.py`` derives under two PYTHONHASHSEEDs).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import symengine as se
 import sympy as sp
 
-from derive.codegen.spec import FunctionSpec, check_name
+from derive.codegen.spec import FunctionSpec, check_name, dag_free_symbols
 
 
 @dataclass(frozen=True)
@@ -70,15 +72,105 @@ def count_ops(pairs: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]) -> i
     return int(sum(sp.count_ops(e) for _, e in pairs) + sum(sp.count_ops(e) for e in exprs))
 
 
+SYMPY_CSE_TREE_LIMIT = 100_000  # tree nodes: below this sympy.cse is tried too (< ~1 s)
+
+
 def _cse(exprs: list[sp.Expr], prefix: str) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list]:
+    """Common subexpressions of ``exprs``: the fewer operations of SymEngine's and sympy's.
+
+    SymEngine's ``cse`` is fast on any size (the quadruped: seconds where ``sympy.cse`` takes
+    minutes) and usually finds fewer operations; sympy's is better on some small programs
+    with branches (the hexapod ``rhs``: 567 against 795), so it is tried too where the
+    expression *tree* is small enough to be cheap. Both orders depend on the expressions
+    alone (not on PYTHONHASHSEED); ties go to sympy.
+    """
     if not exprs:
         return [], []
-    temps, reduced = sp.cse(
-        [sp.sympify(e) for e in exprs],
-        symbols=sp.numbered_symbols(prefix, real=True),
-        order="canonical",
-    )
-    return _prune(list(temps), list(reduced)), list(reduced)
+    exprs = [sp.sympify(e) for e in exprs]
+    best = _symengine_cse(exprs, prefix)
+    if _tree_size(exprs) <= SYMPY_CSE_TREE_LIMIT:
+        temps, reduced = sp.cse(
+            exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical"
+        )
+        mine = (_prune(list(temps), list(reduced)), list(reduced))
+        if count_ops(*mine) <= count_ops(*best):
+            best = mine
+    return best
+
+
+def _tree_size(exprs: list[sp.Expr]) -> int:
+    """Nodes of the expression trees (shared sub-expressions counted each time they occur)."""
+    memo: dict[sp.Basic, int] = {}
+    for root in exprs:
+        stack = [root]
+        while stack:
+            e = stack[-1]
+            if e in memo:
+                stack.pop()
+                continue
+            todo = [a for a in e.args if a not in memo]
+            if todo:
+                stack.extend(todo)
+                continue
+            memo[e] = 1 + sum(memo[a] for a in e.args)
+            stack.pop()
+    return sum(memo[e] for e in exprs)
+
+
+def _symengine_cse(exprs: list[sp.Expr], prefix: str) -> tuple[list, list]:
+    """SymEngine's ``cse``, back in sympy: temporaries ``x0, x1, ...`` (dependency order)
+    renamed ``<prefix>0, ...``, the inputs with their sympy symbols (and assumptions) back."""
+    originals = {s.name: s for s in dag_free_symbols(exprs)}
+    temps_se, reduced_se = se.cse(_to_symengine(exprs))
+    rename = {str(sym): sp.Symbol(f"{prefix}{k}", real=True) for k, (sym, _) in enumerate(temps_se)}
+    clash = sorted(set(rename) & set(originals))
+    if clash:
+        raise ValueError(f"cse: input symbols {clash} clash with SymEngine's temporaries")
+    table = {**originals, **rename}
+
+    def back(e) -> sp.Expr:
+        x = sp.sympify(e)
+        return x.xreplace({s: table[s.name] for s in x.free_symbols})
+
+    temps = [(rename[str(sym)], back(e)) for sym, e in temps_se]
+    reduced = [back(e) for e in reduced_se]
+    return _prune(temps, reduced), reduced
+
+
+_SE_FUNCS = {
+    sp.Add: se.Add,
+    sp.Mul: se.Mul,
+    sp.Pow: se.Pow,
+    **{getattr(sp, n): getattr(se, n) for n in ("sin", "cos", "tan", "exp", "Abs", "tanh")},
+}
+
+
+def _to_symengine(exprs: list[sp.Expr]) -> list:
+    """sympy → SymEngine, converting each distinct sub-expression once.
+
+    ``symengine.sympify`` walks the expression tree, exponential in the depth for the shared
+    DAG of a symbolic solve (the propelling chain's forward dynamics: minutes); this walk is
+    linear in the DAG. Nodes without a direct constructor are converted by SymEngine itself.
+    """
+    done: dict[sp.Basic, object] = {}
+    stack = list(exprs)
+    while stack:
+        e = stack[-1]
+        if e in done:
+            stack.pop()
+            continue
+        make = _SE_FUNCS.get(e.func)
+        if make is None or not e.args:
+            done[e] = se.sympify(e)
+            stack.pop()
+            continue
+        todo = [a for a in e.args if a not in done]
+        if todo:
+            stack.extend(todo)
+            continue
+        done[e] = make(*(done[a] for a in e.args))
+        stack.pop()
+    return [done[e] for e in exprs]
 
 
 def _prune(temps: list[tuple[sp.Symbol, sp.Expr]], reduced: list) -> list:
@@ -94,6 +186,44 @@ def _prune(temps: list[tuple[sp.Symbol, sp.Expr]], reduced: list) -> list:
     return kept[::-1]
 
 
+def _with_locals(temps: list, reduced: list, named: tuple) -> tuple[list, list]:
+    """Interleave the named locals with the CSE temporaries in a valid order.
+
+    ``reduced`` starts with the locals' definitions. A temporary may read locals (CSE treats
+    them as atoms), so the program is ordered depth first: each local after what it reads, in
+    the locals' order, then what the outputs read. The order depends on the expressions alone.
+    """
+    n = len(named)
+    defs = dict(temps)
+    for (sym, _), e in zip(named, reduced[:n], strict=True):
+        defs[sym] = sp.sympify(e)
+    order: list[tuple[sp.Symbol, sp.Expr]] = []
+    done: set[sp.Symbol] = set()
+
+    def emit(sym: sp.Symbol) -> None:
+        stack = [(sym, False)]
+        while stack:
+            s, expanded = stack.pop()
+            if s in done:
+                continue
+            if expanded:
+                done.add(s)
+                order.append((s, defs[s]))
+                continue
+            stack.append((s, True))
+            deps = sorted((d for d in defs[s].free_symbols if d in defs and d not in done), key=str)
+            stack.extend((d, False) for d in reversed(deps))
+
+    for sym, _ in named:
+        emit(sym)
+    outs = list(reduced[n:])
+    for e in outs:
+        for d in sorted(sp.sympify(e).free_symbols, key=str):
+            if d in defs:
+                emit(d)
+    return _prune(order, outs), outs
+
+
 def lower(fn: FunctionSpec) -> Lowered:
     """CSE a function's guards and outputs; record which input entries are read.
 
@@ -107,7 +237,9 @@ def lower(fn: FunctionSpec) -> Lowered:
         The straight-line program with its op count (guards excluded).
     """
     flat = [e for o in fn.outputs for e in o.exprs]
-    temps, reduced = _cse(flat, "t")
+    temps, reduced = _cse([e for _, e in fn.locals] + flat, "t")
+    if fn.locals:
+        temps, reduced = _with_locals(temps, reduced, fn.locals)
     gtemps, greduced = _cse([g.checked for g in fn.guards], "g")
     used: set[sp.Symbol] = set()
     for _, e in temps + gtemps:

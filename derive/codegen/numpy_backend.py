@@ -52,6 +52,8 @@ class PyGuard:
 class PyFunction:
     name: str
     signature: str
+    kernel_signature: str
+    chunk: int
     returns: str
     quiet_fp: bool
     doc: str
@@ -86,6 +88,20 @@ def has_piecewise(fn: Lowered) -> bool:
     return any(sp.sympify(e).has(sp.Piecewise) for e in exprs)
 
 
+TEMPS_BUDGET = 32 * 2**20  # bytes of float64 temporaries alive at once, per call
+
+
+def chunk_states(fn: Lowered) -> int:
+    """States per chunk of a batch: every temporary of one chunk fits in TEMPS_BUDGET.
+
+    A CSE'd function keeps all its temporaries alive until it returns: computed over a whole
+    batch, 3,000 temporaries × 10⁵ states would be 2.4 GB. Chunks of a power of two between
+    256 and 65,536 states bound that to 32 MB (the outputs are written in place).
+    """
+    states = TEMPS_BUDGET // (8 * max(1, len(fn.temps) + len(fn.guard_temps)))
+    return max(256, min(65536, 1 << (states.bit_length() - 1)))
+
+
 def function_spec(fn: Lowered) -> PyFunction:
     pr = NumpyPrinter()
     inputs = tuple(
@@ -108,6 +124,8 @@ def function_spec(fn: Lowered) -> PyFunction:
     return PyFunction(
         name=fn.name,
         signature=", ".join(a.name for a in fn.inputs),
+        kernel_signature=", ".join([a.name for a in fn.inputs] + [o.name for o in fn.outputs]),
+        chunk=chunk_states(fn),
         returns=", ".join(o.name for o in fn.outputs),
         quiet_fp=has_piecewise(fn),
         doc=docstring(fn),

@@ -35,6 +35,31 @@ def _size(shape: tuple[int, ...]) -> int:
     return math.prod(shape)
 
 
+def dag_free_symbols(exprs) -> set[sp.Symbol]:
+    """The free symbols of ``exprs``, visiting each distinct sub-expression once.
+
+    ``Basic.free_symbols`` walks the expression *tree*: for the deeply shared expressions of a
+    symbolic solve that is exponential in the depth, where this walk is linear in the DAG.
+    (No bound variables occur in generated expressions: ``Derivative``/``Integral``/``Lambda``
+    are rejected.)
+    """
+    seen: set[sp.Basic] = set()
+    found: set[sp.Symbol] = set()
+    stack = [sp.sympify(e) for e in exprs]
+    while stack:
+        e = stack.pop()
+        if e in seen:
+            continue
+        seen.add(e)
+        if isinstance(e, sp.Symbol):
+            found.add(e)
+        elif isinstance(e, (sp.Derivative, sp.Integral, sp.Lambda, sp.Subs)):
+            raise ValueError(f"unevaluated {type(e).__name__} in a generated expression")
+        else:
+            stack.extend(e.args)
+    return found
+
+
 @dataclass(frozen=True)
 class Param:
     """One model parameter: an entry of the parameter vector ``p``.
@@ -153,8 +178,16 @@ class FunctionSpec:
     outputs: tuple[Output, ...]
     guards: tuple[Guard, ...] = ()
     notes: str = ""
+    locals: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
     def __post_init__(self) -> None:
+        """Check names, guards, and that every expression reads only inputs and locals.
+
+        ``locals`` are named intermediates ``(symbol, expression)``, in order: each may read
+        the inputs and the locals before it, outputs may read all of them. They keep
+        algorithms whose closed form would be exponential (a symbolic factorisation, a
+        recursion over a tree) as straight-line code of their natural size.
+        """
         check_name(self.name, "function")
         names = [a.name for a in self.inputs] + [o.name for o in self.outputs]
         if len(set(names)) != len(names):
@@ -164,12 +197,24 @@ class FunctionSpec:
             if g.arg not in inputs:
                 raise ValueError(f"function {self.name}: guard names unknown input {g.arg}")
         known = {s for a in self.inputs for s in a.symbols}
+        for sym, e in self.locals:
+            check_name(sym.name, f"{self.name}: local")
+            if sym in known:
+                raise ValueError(f"function {self.name}: local {sym.name} is defined twice")
+            free = dag_free_symbols([e]) - known
+            if free:
+                names = sorted(str(s) for s in free)
+                raise ValueError(f"function {self.name}: local {sym.name} uses {names}")
+            known.add(sym)
+        for g in self.guards:
+            free = dag_free_symbols([g.expr]) - {s for a in self.inputs for s in a.symbols}
+            if free:
+                raise ValueError(f"function {self.name}: a guard may read inputs only: {free}")
         for o in self.outputs:
-            for e in o.exprs:
-                free = sp.sympify(e).free_symbols - known
-                if free:
-                    names = sorted(str(s) for s in free)
-                    raise ValueError(f"function {self.name}: output {o.name} uses {names}")
+            free = dag_free_symbols(o.exprs) - known
+            if free:
+                names = sorted(str(s) for s in free)
+                raise ValueError(f"function {self.name}: output {o.name} uses {names}")
 
 
 @dataclass(frozen=True)

@@ -68,6 +68,9 @@ def rotation_zyx(roll: sp.Expr, pitch: sp.Expr, yaw: sp.Expr) -> sp.Matrix:
     return rotation_z(yaw) * rotation_y(pitch) * rotation_x(roll)
 
 
+_VEE_ENTRIES = ((2, 1), (0, 2), (1, 0))  # S(w)[2,1] = w_x, S(w)[0,2] = w_y, S(w)[1,0] = w_z
+
+
 def body_rate_matrix(angles: Sequence[sp.Symbol], R: sp.Matrix) -> sp.Matrix:
     """The matrix ``E(Θ)`` with body angular velocity ``ω = E(Θ) Θ̇``, from ``S(ω) = Rᵀ Ṙ``.
 
@@ -81,10 +84,13 @@ def body_rate_matrix(angles: Sequence[sp.Symbol], R: sp.Matrix) -> sp.Matrix:
     sympy.Matrix
         E(Θ), 3 × len(angles), simplified.
     """
-    rates = sp.symbols(f"_rate0:{len(angles)}")
-    R_dot = sum((R.diff(a) * r for a, r in zip(angles, rates, strict=True)), sp.zeros(3, 3))
-    omega = vee(sp.simplify(R.T * R_dot))
-    return sp.simplify(omega.jacobian(sp.Matrix(rates)))
+    # Ṙ = Σ_a ∂R/∂a ȧ, so column a of E is vee(Rᵀ ∂R/∂a); only the three entries vee reads
+    # are simplified (expand, then trigsimp: seconds faster than simplifying RᵀṘ whole).
+    cols = []
+    for a in angles:
+        W = R.T * R.diff(a)
+        cols.append(sp.Matrix([sp.trigsimp(sp.expand(W[i, j])) for i, j in _VEE_ENTRIES]))
+    return sp.Matrix.hstack(*cols)
 
 
 def euler_rate_matrix(roll: sp.Symbol, pitch: sp.Symbol, yaw: sp.Symbol) -> sp.Matrix:

@@ -47,6 +47,7 @@ from derive.mechanics.complement import (
     twist_rate_matrix,
     velocity_force,
 )
+from derive.mechanics.spatial import BodyInertia, Link, Locals, crba, ldl_solve, rnea
 
 NAME = "quadruped"
 HADAMARD_GUARD = 1e-9  # det(I) / prod(diag I) below this: the inertia matrix is singular
@@ -505,9 +506,59 @@ NU = sp.symbols("nu_u nu_v nu_w nu_p nu_q nu_r", **_R)
 JOINT_RATES = tuple(sp.symbols([f"{j}_dot" for j in JOINT_NAMES], **_R))
 NU_DOT = sp.symbols("nu_u_dot nu_v_dot nu_w_dot nu_p_dot nu_q_dot nu_r_dot", **_R)
 JOINT_ACCS = tuple(sp.symbols([f"{j}_ddot" for j in JOINT_NAMES], **_R))
+TAU_ALL = sp.symbols("tau_u tau_v tau_w tau_p tau_q tau_r", **_R) + tuple(
+    sp.symbols([f"tau_{j}" for j in JOINT_NAMES], **_R)
+)
 Q_ALL = BASE_Q + JOINTS
 V_ALL = NU + JOINT_RATES
 WORLD_GRAVITY = (0, 0, -P["g"])
+
+
+def robot_chain() -> tuple[tuple, ...]:
+    """The tree of §4.1 in the URDF convention, one row a link, parents first.
+
+    Rows are ``(link, parent link, axis, joint index, offset, body tag, mass centre)``: the
+    joint ``JOINT_NAMES[index]`` at ``offset`` (parent axes) turns the link about ``axis``; the
+    link carries the mass ``m_<tag>``, inertia ``I_<tag>`` about its centre, in link axes.
+    Each leg hangs along -z of the platform from its hip at ``(±a_hip, ±b_hip, 0)``: hip_x
+    about x, hip_y about y, knee about y at ``-l_12 e_z``, hoof about y at ``-l_23 e_z`` (the
+    motorised axis of the spherical hoof joint; its two passive axes are locked).
+    """
+    rows = []
+    for n, leg in enumerate(LEGS):
+        sx, sy = HIP_SIGNS[leg]
+        k = 4 * n
+        rows += [
+            (
+                f"{leg}_hip",
+                "platform",
+                "x",
+                k,
+                (sx * P["a_hip"], sy * P["b_hip"], 0),
+                "1",
+                (0, 0, 0),
+            ),
+            (f"{leg}_upper", f"{leg}_hip", "y", k + 1, (0, 0, 0), "2", (0, 0, -P["d_2"])),
+            (
+                f"{leg}_lower",
+                f"{leg}_upper",
+                "y",
+                k + 2,
+                (0, 0, -P["l_12"]),
+                "3",
+                (0, 0, -P["d_3"]),
+            ),
+            (
+                f"{leg}_hoof",
+                f"{leg}_lower",
+                "y",
+                k + 3,
+                (0, 0, -P["l_23"]),
+                "4",
+                (P["d_4x"], 0, -P["d_4z"]),
+            ),
+        ]
+    return tuple(rows)
 
 
 @cache
@@ -516,63 +567,93 @@ def robot() -> Mechanism:
 
     Components are taken in the platform frame F at the instant (so ``R_F = 1`` in the tree and
     ``frame_omega = [p, q, r]``): T, I and C then depend on the joint angles only, and the base
-    pose enters through gravity alone. Each leg hangs along -z of the platform from its hip at
-    ``(±a_hip, ±b_hip, 0)``: hip_x about x, hip_y about y, knee about y at ``-l_12 e_z``, hoof
-    about y at ``-l_23 e_z`` (the motorised axis of the spherical hoof joint; its two passive
-    axes are locked). Relative to the paper's leg frame (y right, z down) the URDF leg frame is
-    turned by π about x, so hip_x = θ₂, hip_y = -θ₃, knee = -θ₄.
+    pose enters through gravity alone. The links are :func:`robot_chain`'s. Relative to the
+    paper's leg frame (y right, z down) the URDF leg frame is turned by π about x, so
+    hip_x = θ₂, hip_y = -θ₃, knee = -θ₄.
     """
     tree = Tree(V_ALL)
-    base = tree.add_base(
-        "platform", P["m_p"], _inertia("p"), (0, 0, 0), sp.eye(3), (0, 0, 0), NU[:3], NU[3:]
-    )
-    k = 0
-    for leg in LEGS:
-        sx, sy = HIP_SIGNS[leg]
-        hip_at = (sx * P["a_hip"], sy * P["b_hip"], 0)
-        q, r = JOINTS[k : k + 4], JOINT_RATES[k : k + 4]
-        j = [f"{leg}_{name}" for name in LEG_JOINTS]
-        b1 = tree.add(
-            f"{leg}_hip", base, "x", q[0], r[0], hip_at, P["m_1"], _inertia("1"), (0, 0, 0), j[0]
+    index = {
+        "platform": tree.add_base(
+            "platform", P["m_p"], _inertia("p"), (0, 0, 0), sp.eye(3), (0, 0, 0), NU[:3], NU[3:]
         )
-        b2 = tree.add(
-            f"{leg}_upper",
-            b1,
-            "y",
-            q[1],
-            r[1],
-            (0, 0, 0),
-            P["m_2"],
-            _inertia("2"),
-            (0, 0, -P["d_2"]),
-            j[1],
+    }
+    for name, parent, axis, k, offset, tag, com in robot_chain():
+        index[name] = tree.add(
+            name,
+            index[parent],
+            axis,
+            JOINTS[k],
+            JOINT_RATES[k],
+            offset,
+            P[f"m_{tag}"],
+            _inertia(tag),
+            com,
+            JOINT_NAMES[k],
         )
-        b3 = tree.add(
-            f"{leg}_lower",
-            b2,
-            "y",
-            q[2],
-            r[2],
-            (0, 0, -P["l_12"]),
-            P["m_3"],
-            _inertia("3"),
-            (0, 0, -P["d_3"]),
-            j[2],
-        )
-        tree.add(
-            f"{leg}_hoof",
-            b3,
-            "y",
-            q[3],
-            r[3],
-            (0, 0, -P["l_23"]),
-            P["m_4"],
-            _inertia("4"),
-            (P["d_4x"], 0, -P["d_4z"]),
-            j[3],
-        )
-        k += 4
     return tree.mechanism(frame_omega=NU[3:])
+
+
+def robot_links() -> tuple[Link, ...]:
+    """:func:`robot_chain` as the links of the spatial recursions (CRBA, RNEA)."""
+    order = [row[0] for row in robot_chain()]
+    return tuple(
+        Link(
+            name,
+            None if parent == "platform" else order.index(parent),
+            axis,
+            JOINTS[k],
+            JOINT_RATES[k],
+            tuple(offset),
+            P[f"m_{tag}"],
+            tuple(com),
+            _inertia(tag),
+        )
+        for name, parent, axis, k, offset, tag, com in robot_chain()
+    )
+
+
+def robot_base() -> BodyInertia:
+    """The platform's own inertia in its frame (its mass centre at the link origin)."""
+    return BodyInertia.of(P["m_p"], (0, 0, 0), _inertia("p"))
+
+
+def robot_gravity_in_base() -> sp.Matrix:
+    """``R_Bᵀ (-g e_z)``: the world's gravity in platform axes (ZYX angles)."""
+    return rotation_zyx(*BASE_Q[3:]).T * sp.Matrix(WORLD_GRAVITY)
+
+
+def robot_mass_matrix_crba() -> tuple[sp.Matrix, tuple]:
+    """M(q) by the composite-rigid-body recursion, and its named intermediates.
+
+    The same matrix as Tᵀ M T (eq 20; ``tests/test_quadruped.py`` proves it), in about a
+    third of the operations: leg blocks of different legs are structurally zero and each
+    composite inertia is formed once.
+    """
+    loc = Locals("w_")
+    M = crba(robot_base(), robot_links(), loc)
+    return M, tuple(loc.items)
+
+
+def robot_rnea(accelerations) -> tuple[sp.Matrix, tuple, Locals]:
+    """τ = M v̇ + C v - τᵍ by the recursive Newton–Euler algorithm, with its intermediates."""
+    loc = Locals("w_")
+    tau = rnea(robot_base(), robot_links(), NU, accelerations, robot_gravity_in_base(), loc)
+    return tau, tuple(loc.items), loc
+
+
+def robot_forward_dynamics() -> tuple[sp.Matrix, tuple]:
+    """v̇ = M⁻¹ (τ - b(q, v)), ``b`` = RNEA at v̇ = 0 (= C v - τᵍ), M by CRBA, LDLᵀ solved.
+
+    The elimination takes the joints leaf to root, then the base: branch-induced sparsity
+    (Featherstone's LTL), so each leg's block is factored on its own.
+    """
+    bias, _, loc = robot_rnea([0] * len(V_ALL))
+    M = crba(robot_base(), robot_links(), loc)
+    rhs = sp.Matrix(TAU_ALL) - bias
+    n = len(V_ALL)
+    order = [6 + j for j in reversed(range(n - 6))] + list(range(6))
+    vdot, _ = ldl_solve(M, rhs, order, loc)
+    return vdot, tuple(loc.items)
 
 
 @cache
@@ -596,8 +677,7 @@ def robot_coriolis() -> sp.Matrix:
 @cache
 def robot_gravity() -> sp.Matrix:
     """τᵍ = Tᵀ Tᵍ (eq 24): weights ``m_i R_Bᵀ (-g e_z)`` in platform axes."""
-    g_body = rotation_zyx(*BASE_Q[3:]).T * sp.Matrix(WORLD_GRAVITY)
-    return gravity_force(robot(), g_body)
+    return gravity_force(robot(), robot_gravity_in_base())
 
 
 def robot_kinematics() -> sp.Matrix:
@@ -1087,13 +1167,24 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
         "pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular",
     )
     n = len(V_ALL)
+    M, m_locals = robot_mass_matrix_crba()
+    tau_id, id_locals, _ = robot_rnea(NU_DOT + JOINT_ACCS)
+    vdot_fd, fd_locals = robot_forward_dynamics()
+    tau = Input.vector("tau", TAU_ALL, "N, N m", "generalised force: base wrench, joint torques")
+    positive = tuple(
+        Guard(prm.symbol, 0.0, "p", f"{prm.name} (p[{k}]) must be > 0 (M(q) is then SPD)", True)
+        for k, prm in enumerate(PARAMS)
+        if prm.name[:2] in ("m_", "I_") and prm.name[2] in "p1234"
+    )
     return (
         FunctionSpec(
             "mass_matrix",
-            "Mass matrix M(q) = Tᵀ M T of the floating-base robot, w.r.t. v.",
+            "Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body "
+            "recursion (equal to eq 20's Tᵀ M T).",
             "eq 20",
             (q, p),
-            (Output.of("M", robot_inertia(), "kg, kg m, kg m^2", "M(q), symmetric", (n, n)),),
+            (Output.of("M", M, "kg, kg m, kg m^2", "M(q), symmetric", (n, n)),),
+            locals=m_locals,
         ),
         FunctionSpec(
             "coriolis",
@@ -1118,10 +1209,22 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
         ),
         FunctionSpec(
             "inverse_dynamics",
-            "Generalised force τ = M v̇ + C v - τᵍ (friction not included).",
+            "Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive "
+            "Newton–Euler algorithm (equal to eq 19-24's body-by-body form).",
             "eq 19-24",
             (q, v, vdot, p),
-            (Output.of("tau", robot_inverse_dynamics_expr(), "N, N m", "τ"),),
+            (Output.of("tau", tau_id, "N, N m", "τ"),),
+            locals=id_locals,
+        ),
+        FunctionSpec(
+            "forward_dynamics",
+            "Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by "
+            "CRBA, C v - τᵍ by RNEA at v̇ = 0, an LDLᵀ solve leaf to root.",
+            "eq 19-24",
+            (q, v, tau, p),
+            (Output.of("vdot", vdot_fd, "m/s^2, rad/s^2", "v̇"),),
+            positive,
+            locals=fd_locals,
         ),
         FunctionSpec(
             "kinematics",
@@ -1196,19 +1299,6 @@ def urdf(**overrides: float) -> str:
     return "".join(out)
 
 
-def _main(argv: list[str]) -> int:
-    """``python -m derive.models.quadruped urdf [--param NAME=VALUE ...]``: URDF on stdout."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m derive.models.quadruped")
-    parser.add_argument("what", choices=["urdf"])
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
-    args = parser.parse_args(argv)
-    overrides = dict(item.split("=", 1) for item in args.param)
-    print(urdf(**{k: float(x) for k, x in overrides.items()}), end="")
-    return 0
-
-
 def build() -> ModelSpec:
     """The quadruped model as the codegen sees it."""
     return ModelSpec(
@@ -1233,11 +1323,12 @@ def build() -> ModelSpec:
             + "; v order (V_NAMES) = "
             + ", ".join(V_NAMES)
             + ". Joint names equal the URDF's: "
-            "`python -m derive.models.quadruped urdf [--param NAME=VALUE]` prints it.",
-            "Whole robot: `forward_dynamics` is not generated. A symbolic block-LDL solve of the "
-            "22 × 22 M(q) is a DAG of 9,274 distinct nodes whose tree expansion has 7.2e10 nodes, "
-            "and the spec's free-symbol check walks the tree. Solve "
-            "`M(q) v̇ = τ + τᵍ - C v` numerically (tests/test_quadruped.py does).",
+            "`python -m derive urdf quadruped [--param NAME=VALUE]` prints it.",
+            "Whole robot: `mass_matrix`, `inverse_dynamics` and `forward_dynamics` come from "
+            "the spatial recursions of `derive/mechanics/spatial.py` (CRBA, RNEA, an LDLᵀ solve "
+            "leaf to root) as named intermediates; `coriolis` and `gravity` from the NOC engine "
+            "(eq 21, 24). The tests prove CRBA = Tᵀ M T and RNEA = M v̇ + C v - τᵍ, and compare "
+            "all with Pinocchio through the URDF.",
         ),
         equations=equations(),
     )
@@ -1246,4 +1337,7 @@ def build() -> ModelSpec:
 if __name__ == "__main__":
     import sys
 
-    sys.exit(_main(sys.argv[1:]))
+    from derive.__main__ import main
+
+    args = sys.argv[1:]
+    sys.exit(main(["urdf", NAME, *(args[1:] if args[:1] == ["urdf"] else args)]))

@@ -1,0 +1,323 @@
+"""Spatial-vector recursions on a floating-base tree: CRBA (mass matrix) and RNEA (dynamics).
+
+The same mechanics as the natural orthogonal complement (``complement.py``, seed 002 eq
+11-24), organised as Featherstone's recursions over the tree: each link in its own frame,
+composite inertias accumulated leaf to root, forces carried back joint by joint. The results
+are named intermediates (``FunctionSpec.locals``), so the straight-line code has the size of
+the algorithm (linear in the links for RNEA, the tree's depth times its size for CRBA) and the
+symbolic work is milliseconds. The NOC form stays the reference: the tests prove
+``crba(...) == Tᵀ M T`` and ``rnea(...) == M v̇ + C v - τᵍ``.
+
+Conventions (those of Pinocchio's LOCAL frame and of seed 000's ν): a twist is ``[v; ω]``,
+the velocity of the frame's origin and the angular velocity, both in the frame's axes; a
+wrench is ``[f; n]``, force and moment about the frame's origin. A link's frame is its parent's
+moved by ``offset`` (parent axes) and turned by ``angle`` about ``axis`` (URDF: origin, then
+the joint rotation). Inertias are carried as ``(m, h, I_O)``: mass, first moment ``h = m c``
+and the rotational inertia about the frame's origin, so that adding two bodies is adding
+their ten numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy as sp
+
+from derive.mechanics.rotations import rotation_x, rotation_y, rotation_z, skew
+
+_ROT = {"x": rotation_x, "y": rotation_y, "z": rotation_z}
+_UNIT = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link on a revolute joint of the tree.
+
+    Attributes
+    ----------
+    name : link (and joint) name, used to name its intermediates.
+    parent : index of the parent link, ``None`` for the floating base.
+    axis : ``"x"``, ``"y"`` or ``"z"``: the joint axis in the link's (and parent's, at 0) axes.
+    angle, rate : θ and θ̇ of the joint.
+    offset : joint position in parent axes (m).
+    mass, com, inertia : m, mass centre in link axes, inertia tensor about it in link axes.
+    """
+
+    name: str
+    parent: int | None
+    axis: str
+    angle: sp.Symbol
+    rate: sp.Expr
+    offset: tuple[sp.Expr, ...]
+    mass: sp.Expr
+    com: tuple[sp.Expr, ...]
+    inertia: sp.Matrix
+
+
+@dataclass(frozen=True)
+class BodyInertia:
+    """``(m, h, I_O)`` of a body or a composite, in one frame."""
+
+    m: sp.Expr
+    h: sp.Matrix
+    i_o: sp.Matrix
+
+    @classmethod
+    def of(cls, mass, com, inertia) -> BodyInertia:
+        """From m, mass centre c and the inertia about c: ``I_O = I_G + m (cᵀc 1 - c cᵀ)``."""
+        c = sp.Matrix(com)
+        return cls(mass, mass * c, sp.Matrix(inertia) + mass * (c.dot(c) * sp.eye(3) - c * c.T))
+
+    def __add__(self, other: BodyInertia) -> BodyInertia:
+        return BodyInertia(self.m + other.m, self.h + other.h, self.i_o + other.i_o)
+
+    def to_parent(self, R: sp.Matrix, r: sp.Matrix) -> BodyInertia:
+        """The same body seen from a frame where this one is turned by R and moved by r.
+
+        ``h' = m r + R h``; ``I' = R I Rᵀ + m (rᵀr 1 - r rᵀ) + 2 (rᵀRh) 1 - Rh rᵀ - r (Rh)ᵀ``
+        (the parallel-axis theorem with the first moment).
+        """
+        Rh = R * self.h
+        i_o = R * self.i_o * R.T
+        i_o += self.m * (r.dot(r) * sp.eye(3) - r * r.T)
+        i_o += 2 * r.dot(Rh) * sp.eye(3) - Rh * r.T - r * Rh.T
+        return BodyInertia(self.m, self.m * r + Rh, i_o)
+
+    def times(self, twist: sp.Matrix) -> sp.Matrix:
+        """The momentum ``[m v - h × ω; h × v + I_O ω]`` of a twist ``[v; ω]``."""
+        v, w = twist[:3, :], twist[3:, :]
+        return sp.Matrix.vstack(self.m * v - self.h.cross(w), self.h.cross(v) + self.i_o * w)
+
+    def matrix(self) -> sp.Matrix:
+        """The 6 × 6 spatial inertia ``[[m 1, -S(h)], [S(h), I_O]]``."""
+        S = skew(self.h)
+        return sp.Matrix.vstack(
+            sp.Matrix.hstack(self.m * sp.eye(3), -S), sp.Matrix.hstack(S, self.i_o)
+        )
+
+
+class Locals:
+    """Named intermediates in the order they are made (for ``FunctionSpec.locals``).
+
+    ``bind`` gives a non-trivial expression a name and returns the name; zeros, numbers and
+    bare symbols pass through, so structural zeros stay zeros downstream.
+    """
+
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
+        self.items: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def bind(self, expr: sp.Expr, name: str) -> sp.Expr:
+        expr = sp.sympify(expr)
+        if expr.is_Atom or (expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1):
+            return expr
+        sym = sp.Symbol(f"{self.prefix}{name}", real=True)
+        self.items.append((sym, expr))
+        return sym
+
+    def vector(self, m: sp.Matrix, name: str) -> sp.Matrix:
+        return sp.Matrix([self.bind(e, f"{name}_{k}") for k, e in enumerate(m)])
+
+    def inertia(self, b: BodyInertia, name: str) -> BodyInertia:
+        i_o = sp.zeros(3, 3)
+        for i in range(3):
+            for j in range(i, 3):
+                i_o[i, j] = i_o[j, i] = self.bind(b.i_o[i, j], f"{name}_I{i}{j}")
+        return BodyInertia(b.m, self.vector(b.h, f"{name}_h"), i_o)
+
+
+def _joint(link: Link) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """R (link axes in parent axes), r (offset) and the unit axis of a link's joint."""
+    return _ROT[link.axis](link.angle), sp.Matrix(link.offset), sp.Matrix(_UNIT[link.axis])
+
+
+def _force_to_parent(R: sp.Matrix, r: sp.Matrix, f: sp.Matrix) -> sp.Matrix:
+    """A wrench ``[f; n]`` in child axes about the child's origin, in the parent's."""
+    Rf, Rn = R * f[:3, :], R * f[3:, :]
+    return sp.Matrix.vstack(Rf, Rn + r.cross(Rf))
+
+
+def _motion_to_child(R: sp.Matrix, r: sp.Matrix, t: sp.Matrix) -> sp.Matrix:
+    """A twist ``[v; ω]`` of the parent's origin in parent axes, at the child's origin."""
+    v, w = t[:3, :], t[3:, :]
+    return sp.Matrix.vstack(R.T * (v + w.cross(r)), R.T * w)
+
+
+def _check_tree(links: Sequence[Link]) -> None:
+    for k, link in enumerate(links):
+        if link.parent is not None and not 0 <= link.parent < k:
+            raise ValueError(f"link {link.name}: parent must be an earlier link (topological)")
+
+
+def crba(base: BodyInertia, links: Sequence[Link], loc: Locals) -> sp.Matrix:
+    """The floating-base mass matrix M(q) w.r.t. v = [base twist; joint rates] (CRBA).
+
+    Composite inertias are accumulated leaf to root (each in its link's frame); for joint i
+    the wrench ``F = I_c,i S_i`` is carried to every ancestor j (``M_ji = S_jᵀ F``) and to the
+    base (``M_base,i = F``); the base block is the whole robot's composite inertia. Blocks of
+    joints on different branches are structurally zero. Equal to ``Tᵀ M T`` (eq 20).
+
+    Parameters
+    ----------
+    base : the floating base's own inertia in its frame.
+    links : the tree in topological order (parents first).
+    loc : collects the named intermediates.
+
+    Returns
+    -------
+    sympy.Matrix
+        ``(6 + n) × (6 + n)``, symmetric, in terms of ``loc``'s names.
+    """
+    _check_tree(links)
+    n = len(links)
+    comp = [BodyInertia.of(lk.mass, lk.com, lk.inertia) for lk in links]
+    base_c = base
+    for k in reversed(range(n)):
+        comp[k] = loc.inertia(comp[k], f"Ic_{links[k].name}")
+        R, r, _ = _joint(links[k])
+        moved = comp[k].to_parent(R, r)
+        parent = links[k].parent
+        if parent is None:
+            base_c = base_c + moved
+        else:
+            comp[parent] = comp[parent] + moved
+    base_c = loc.inertia(base_c, "Ic_base")
+    M = sp.zeros(6 + n, 6 + n)
+    M[:6, :6] = base_c.matrix()
+    for i in range(n):
+        _, _, axis = _joint(links[i])
+        F = loc.vector(comp[i].times(sp.Matrix.vstack(sp.zeros(3, 1), axis)), f"F_{links[i].name}")
+        M[6 + i, 6 + i] = axis.dot(F[3:, :])
+        j = i
+        while True:
+            R, r, _ = _joint(links[j])
+            F = _force_to_parent(R, r, F)
+            j = links[j].parent
+            if j is None:
+                break
+            F = loc.vector(F, f"F_{links[i].name}_at_{links[j].name}")
+            M[6 + j, 6 + i] = M[6 + i, 6 + j] = _joint(links[j])[2].dot(F[3:, :])
+        for a in range(6):
+            M[a, 6 + i] = M[6 + i, a] = F[a]
+    return M
+
+
+def rnea(
+    base: BodyInertia,
+    links: Sequence[Link],
+    twist: Sequence[sp.Expr],
+    accel: Sequence[sp.Expr],
+    gravity: Sequence[sp.Expr],
+    loc: Locals,
+) -> sp.Matrix:
+    """Inverse dynamics ``τ = M v̇ + C v - τᵍ`` of the floating-base tree (RNEA).
+
+    Forward pass: ``v_i = X_i v_λ + S_i θ̇_i``, ``a_i = X_i a_λ + S_i θ̈_i + v_i ×ₘ S_i θ̇_i``,
+    with gravity as an upward acceleration of the base; each link's wrench
+    ``f_i = I_i a_i + v_i ×* I_i v_i``. Backward pass: ``τ_i = S_iᵀ f_i``, ``f_λ += X_iᵀ f_i``;
+    the base's entry is its total wrench.
+
+    Parameters
+    ----------
+    base, links, loc : as for :func:`crba`.
+    twist : the base twist ``[v; ω]`` in base axes.
+    accel : v̇: the base twist's rate (component-wise), then the joint accelerations θ̈.
+    gravity : the gravitational acceleration in base axes.
+
+    Returns
+    -------
+    sympy.Matrix
+        ``6 + n`` generalised forces: the base wrench ``[f; n]``, then the joint torques.
+    """
+    _check_tree(links)
+    n = len(links)
+    g = sp.Matrix(gravity)
+    v0 = sp.Matrix(twist)
+    accel = sp.Matrix(accel)
+    if accel.shape != (6 + n, 1):
+        raise ValueError(f"rnea: accel must hold {6 + n} entries, not {accel.shape}")
+    a0 = accel[:6, :] - sp.Matrix.vstack(g, sp.zeros(3, 1))
+    vel, acc, force = [None] * n, [None] * n, [None] * n
+    for i, lk in enumerate(links):
+        R, r, axis = _joint(lk)
+        vp, ap = (v0, a0) if lk.parent is None else (vel[lk.parent], acc[lk.parent])
+        S = sp.Matrix.vstack(sp.zeros(3, 1), axis)
+        v = loc.vector(_motion_to_child(R, r, vp) + S * lk.rate, f"v_{lk.name}")
+        a = _motion_to_child(R, r, ap) + S * accel[6 + i] + _cross_motion(v, S * lk.rate)
+        a = loc.vector(a, f"a_{lk.name}")
+        inert = BodyInertia.of(lk.mass, lk.com, lk.inertia)
+        h = loc.vector(inert.times(v), f"p_{lk.name}")
+        vel[i], acc[i] = v, a
+        force[i] = inert.times(a) + _cross_force(v, h)
+    h0 = base.times(v0)
+    f0 = base.times(a0) + _cross_force(v0, h0)
+    tau = [sp.S.Zero] * n
+    for i in reversed(range(n)):
+        lk = links[i]
+        R, r, axis = _joint(lk)
+        fi = loc.vector(force[i], f"f_{lk.name}")
+        tau[i] = axis.dot(fi[3:, :])
+        moved = _force_to_parent(R, r, fi)
+        if lk.parent is None:
+            f0 = f0 + moved
+        else:
+            force[lk.parent] = force[lk.parent] + moved
+    return sp.Matrix([*f0, *tau])
+
+
+def _cross_motion(t: sp.Matrix, m: sp.Matrix) -> sp.Matrix:
+    """``t ×ₘ m`` for twists ``[v; ω]``: ``[ω × v₂ + v × ω₂; ω × ω₂]``."""
+    v, w, v2, w2 = t[:3, :], t[3:, :], m[:3, :], m[3:, :]
+    return sp.Matrix.vstack(w.cross(v2) + v.cross(w2), w.cross(w2))
+
+
+def _cross_force(t: sp.Matrix, f: sp.Matrix) -> sp.Matrix:
+    """``t ×* f`` for a twist ``[v; ω]`` and a wrench ``[f; n]``: ``[ω × f; ω × n + v × f]``."""
+    v, w, f1, n1 = t[:3, :], t[3:, :], f[:3, :], f[3:, :]
+    return sp.Matrix.vstack(w.cross(f1), w.cross(n1) + v.cross(f1))
+
+
+def ldl_solve(
+    A: sp.Matrix, b: sp.Matrix, order: Sequence[int], loc: Locals, name: str = "fd"
+) -> tuple[sp.Matrix, list[sp.Expr]]:
+    """Solve ``A x = b`` (A symmetric positive definite) by LDLᵀ with named pivots and factors.
+
+    ``order`` is the elimination order: leaves of a tree first (the joints, then the base)
+    leave no fill-in outside the branches, and structural zeros stay zeros. Each non-zero
+    ``L_ij``, ``D_j`` and solve step is a local, so the code is O(n³) at worst, never the
+    closed form.
+
+    Returns ``x`` and the pivots ``D`` (all positive when A is).
+    """
+    n = A.shape[0]
+    P = list(order)
+    if sorted(P) != list(range(n)):
+        raise ValueError("ldl_solve: order must be a permutation of the rows")
+    Ap = A.extract(P, P)
+    bp = b.extract(P, [0])
+    L = sp.eye(n)
+    D: list[sp.Expr] = [sp.S.Zero] * n
+    for j in range(n):
+        D[j] = loc.bind(
+            Ap[j, j] - sum((L[j, k] ** 2 * D[k] for k in range(j)), sp.S.Zero), f"{name}_D{j}"
+        )
+        for i in range(j + 1, n):
+            s = Ap[i, j] - sum((L[i, k] * L[j, k] * D[k] for k in range(j)), sp.S.Zero)
+            L[i, j] = loc.bind(s / D[j], f"{name}_L{i}_{j}") if s != 0 else sp.S.Zero
+    y = [sp.S.Zero] * n
+    for i in range(n):
+        y[i] = loc.bind(bp[i] - sum((L[i, k] * y[k] for k in range(i)), sp.S.Zero), f"{name}_y{i}")
+    x = [sp.S.Zero] * n
+    for i in reversed(range(n)):
+        x[i] = loc.bind(
+            y[i] / D[i] - sum((L[k, i] * x[k] for k in range(i + 1, n)), sp.S.Zero),
+            f"{name}_x{i}",
+        )
+    out = [sp.S.Zero] * n
+    for k, p in enumerate(P):
+        out[p] = x[k]
+    return sp.Matrix(out), D
+
+
+__all__ = ["BodyInertia", "Link", "Locals", "crba", "ldl_solve", "rnea"]

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
+import sympy as sp
+
 from derive.codegen.common import STAMP, ParamRow, param_rows
 from derive.codegen.cse import Lowered
 from derive.codegen.spec import Equation, ModelSpec
@@ -44,6 +46,11 @@ def _shape(shape: tuple[int, ...]) -> str:
     return "×".join(map(str, shape))
 
 
+def _text(e) -> str:
+    """sympy's text of an expression in its canonical argument order (no re-sorting)."""
+    return sp.sstr(e, order="none")
+
+
 def expressions_json(model: ModelSpec, lowered: tuple[Lowered, ...]) -> str:
     """Every function as its CSE'd program in sympy text (what ``derive diff`` compares):
     the input symbols, the temporaries in order, and the outputs in terms of both."""
@@ -52,8 +59,8 @@ def expressions_json(model: ModelSpec, lowered: tuple[Lowered, ...]) -> str:
         "functions": {
             fn.name: {
                 "inputs": {a.name: [s.name for s in a.symbols] for a in spec.inputs},
-                "temps": [[str(t), str(e)] for t, e in fn.temps],
-                "outputs": {o.name: [str(e) for e in o.exprs] for o in fn.outputs},
+                "temps": [[str(t), _text(e)] for t, e in fn.temps],
+                "outputs": {o.name: [_text(e) for e in o.exprs] for o in fn.outputs},
             }
             for fn, spec in zip(lowered, model.functions, strict=True)
         },

@@ -84,7 +84,7 @@ class CPrinter(_SharedForms, C99CodePrinter):
     """C99 printer: doubles, ``x*x`` for small powers, ternary for Piecewise."""
 
     def __init__(self) -> None:
-        super().__init__({"strict": True})
+        super().__init__({"strict": True, "order": "none"})
 
     def _select(self, cond: str, a: str, b: str) -> str:
         return f"(({cond}) ? ({a}) : ({b}))"
@@ -106,7 +106,7 @@ class NumpyPrinter(_SharedForms, NumPyPrinter):
     """NumPy printer writing ``np.`` and ``x*x`` for small powers."""
 
     def __init__(self) -> None:
-        super().__init__({"fully_qualified_modules": True, "strict": True})
+        super().__init__({"fully_qualified_modules": True, "strict": True, "order": "none"})
 
     def _module_format(self, fqn: str, register: bool = True) -> str:
         if fqn.startswith("numpy."):
@@ -139,7 +139,7 @@ class CasadiPrinter(_SharedForms, PythonCodePrinter):
     """Printer for CasADi SX expressions: ``ca.`` functions, ``ca.if_else`` for Piecewise."""
 
     def __init__(self) -> None:
-        super().__init__({"fully_qualified_modules": True, "strict": True})
+        super().__init__({"fully_qualified_modules": True, "strict": True, "order": "none"})
 
     def _module_format(self, fqn: str, register: bool = True) -> str:
         if fqn.startswith("math."):

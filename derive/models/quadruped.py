@@ -797,9 +797,9 @@ def _tex(expr) -> str:
 
 
 def _difference(e: sp.Expr) -> sp.Expr:
-    """Cheap zero test first (trig expansion), full simplification only for what survives."""
+    """Cheap zero test first (trig expansion); what survives is trigsimp-ed and factored."""
     e = sp.expand(sp.expand_trig(e))
-    return e if e == 0 else sp.factor(sp.simplify(e))
+    return e if e == 0 else sp.factor(sp.trigsimp(e))
 
 
 def _diff_matrix(a, b) -> sp.Matrix:

@@ -36,10 +36,10 @@ int hexapod_rotation_matrix(const double* restrict eta, double* restrict R) {
   const double t9 = t1 * t3;
   R[0] = t0 * t1;
   R[1] = -t4 + t5 * t7;
-  R[2] = t5 * t9 + t8;
+  R[2] = t8 + t5 * t9;
   R[3] = t0 * t2;
-  R[4] = t5 * t8 + t9;
-  R[5] = t4 * t5 - t7;
+  R[4] = t9 + t5 * t8;
+  R[5] = -t7 + t4 * t5;
   R[6] = -t5;
   R[7] = t0 * t6;
   R[8] = t0 * t3;
@@ -130,8 +130,8 @@ int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
   const double t12 = nu_q * t3;
   const double t13 = nu_r * t7;
   const double t14 = (1.0 / t1);
-  eta_dot[0] = nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2;
-  eta_dot[1] = nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4;
+  eta_dot[0] = nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2;
+  eta_dot[1] = nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4;
   eta_dot[2] = -nu_u * t6 + nu_v * t1 * t3 + nu_w * t1 * t7;
   eta_dot[3] = nu_p + t11 * t12 + t11 * t13;
   eta_dot[4] = nu_q * t7 - nu_r * t3;
@@ -219,43 +219,43 @@ int hexapod_leg_forces(const double* restrict phi, const double* restrict l,
   const double t0 = cos(phi_1);
   const double t1 = tau_phi_1 / l_1;
   const double t2 = sin(phi_1);
-  const double t3 = k_1 * (-l0_1 + l_1);
+  const double t3 = k_1 * (l_1 - l0_1);
   const double t4 = cos(phi_2);
   const double t5 = tau_phi_2 / l_2;
   const double t6 = sin(phi_2);
-  const double t7 = k_2 * (-l0_2 + l_2);
+  const double t7 = k_2 * (l_2 - l0_2);
   const double t8 = cos(phi_3);
   const double t9 = tau_phi_3 / l_3;
   const double t10 = sin(phi_3);
-  const double t11 = k_3 * (-l0_3 + l_3);
+  const double t11 = k_3 * (l_3 - l0_3);
   const double t12 = cos(phi_4);
   const double t13 = tau_phi_4 / l_4;
   const double t14 = sin(phi_4);
-  const double t15 = k_4 * (-l0_4 + l_4);
+  const double t15 = k_4 * (l_4 - l0_4);
   const double t16 = cos(phi_5);
   const double t17 = tau_phi_5 / l_5;
   const double t18 = sin(phi_5);
-  const double t19 = k_5 * (-l0_5 + l_5);
+  const double t19 = k_5 * (l_5 - l0_5);
   const double t20 = cos(phi_6);
   const double t21 = tau_phi_6 / l_6;
   const double t22 = sin(phi_6);
-  const double t23 = k_6 * (-l0_6 + l_6);
-  F[0] = -t0 * t1 + t2 * t3;
+  const double t23 = k_6 * (l_6 - l0_6);
+  F[0] = t2 * t3 - t0 * t1;
   F[1] = 0;
   F[2] = t0 * t3 + t1 * t2;
-  F[3] = -t4 * t5 + t6 * t7;
+  F[3] = t6 * t7 - t4 * t5;
   F[4] = 0;
   F[5] = t4 * t7 + t5 * t6;
   F[6] = t10 * t11 - t8 * t9;
   F[7] = 0;
   F[8] = t10 * t9 + t11 * t8;
-  F[9] = -t12 * t13 + t14 * t15;
+  F[9] = t14 * t15 - t12 * t13;
   F[10] = 0;
   F[11] = t12 * t15 + t13 * t14;
-  F[12] = -t16 * t17 + t18 * t19;
+  F[12] = t18 * t19 - t16 * t17;
   F[13] = 0;
   F[14] = t16 * t19 + t17 * t18;
-  F[15] = -t20 * t21 + t22 * t23;
+  F[15] = t22 * t23 - t20 * t21;
   F[16] = 0;
   F[17] = t20 * t23 + t21 * t22;
   return 0;
@@ -356,38 +356,38 @@ int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
   const double t0 = cos(phi_5);
   const double t1 = tau_phi_5 / l_5;
   const double t2 = sin(phi_5);
-  const double t3 = k_5 * (-l0_5 + l_5);
-  const double t4 = -t0 * t1 + t2 * t3;
+  const double t3 = k_5 * (l_5 - l0_5);
+  const double t4 = t2 * t3 - t0 * t1;
   const double t5 = s_5 * t4;
   const double t6 = cos(phi_6);
   const double t7 = tau_phi_6 / l_6;
   const double t8 = sin(phi_6);
-  const double t9 = k_6 * (-l0_6 + l_6);
-  const double t10 = -t6 * t7 + t8 * t9;
+  const double t9 = k_6 * (l_6 - l0_6);
+  const double t10 = t8 * t9 - t6 * t7;
   const double t11 = s_6 * t10;
   const double t12 = cos(phi_4);
   const double t13 = tau_phi_4 / l_4;
   const double t14 = sin(phi_4);
-  const double t15 = k_4 * (-l0_4 + l_4);
-  const double t16 = -t12 * t13 + t14 * t15;
+  const double t15 = k_4 * (l_4 - l0_4);
+  const double t16 = t14 * t15 - t12 * t13;
   const double t17 = s_4 * t16;
   const double t18 = cos(phi_3);
   const double t19 = tau_phi_3 / l_3;
   const double t20 = sin(phi_3);
-  const double t21 = k_3 * (-l0_3 + l_3);
-  const double t22 = -t18 * t19 + t20 * t21;
+  const double t21 = k_3 * (l_3 - l0_3);
+  const double t22 = t20 * t21 - t18 * t19;
   const double t23 = s_3 * t22;
   const double t24 = cos(phi_2);
   const double t25 = tau_phi_2 / l_2;
   const double t26 = sin(phi_2);
-  const double t27 = k_2 * (-l0_2 + l_2);
-  const double t28 = -t24 * t25 + t26 * t27;
+  const double t27 = k_2 * (l_2 - l0_2);
+  const double t28 = t26 * t27 - t24 * t25;
   const double t29 = s_2 * t28;
   const double t30 = cos(phi_1);
   const double t31 = tau_phi_1 / l_1;
   const double t32 = sin(phi_1);
-  const double t33 = k_1 * (-l0_1 + l_1);
-  const double t34 = -t30 * t31 + t32 * t33;
+  const double t33 = k_1 * (l_1 - l0_1);
+  const double t34 = t32 * t33 - t30 * t31;
   const double t35 = s_1 * t34;
   const double t36 = t6 * t9 + t7 * t8;
   const double t37 = s_6 * t36;
@@ -406,14 +406,14 @@ int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
   tau_A[1] = 0;
   tau_A[2] = t37 + t39 + t41 + t43 + t45 + t47;
   tau_A[3] =
-      -d_beta * t37 + d_beta * t39 - d_beta * t43 + d_beta * t47 + d_gamma * t41 - d_gamma * t45;
-  tau_A[4] = s_1 * (l_1 * t30 * t34 - t46 * (d_alpha + l_1 * t32)) +
-             s_2 * (l_2 * t24 * t28 - t42 * (d_alpha + l_2 * t26)) +
+      d_beta * t39 + d_beta * t47 + d_gamma * t41 - d_beta * t37 - d_beta * t43 - d_gamma * t45;
+  tau_A[4] = s_1 * (-t46 * (d_alpha + l_1 * t32) + l_1 * t30 * t34) +
+             s_2 * (-t42 * (d_alpha + l_2 * t26) + l_2 * t24 * t28) +
              s_3 * (l_3 * t18 * t22 - l_3 * t20 * t40) + s_4 * (l_4 * t12 * t16 - l_4 * t14 * t44) +
-             s_5 * (l_5 * t0 * t4 - t38 * (l_5 * t2 + t48)) +
-             s_6 * (l_6 * t10 * t6 - t36 * (l_6 * t8 + t48));
+             s_5 * (-t38 * (t48 + l_5 * t2) + l_5 * t0 * t4) +
+             s_6 * (-t36 * (t48 + l_6 * t8) + l_6 * t10 * t6);
   tau_A[5] =
-      d_beta * t11 + d_beta * t29 - d_beta * t35 - d_beta * t5 + d_gamma * t17 - d_gamma * t23;
+      d_beta * t11 + d_beta * t29 + d_gamma * t17 - d_beta * t35 - d_beta * t5 - d_gamma * t23;
   return 0;
 }
 
@@ -685,12 +685,12 @@ int hexapod_body_dynamics(const double* restrict eta, const double* restrict nu,
   const double t2 = nu_q * nu_r;
   const double t3 = nu_p * nu_r;
   const double t4 = nu_p * nu_q;
-  nu_dot[0] = F_x * t0 - g * sin(pitch) - nu_q * nu_w + nu_r * nu_v;
-  nu_dot[1] = F_y * t0 + nu_p * nu_w - nu_r * nu_u + t1 * sin(roll);
-  nu_dot[2] = F_z * t0 - nu_p * nu_v + nu_q * nu_u + t1 * cos(roll);
-  nu_dot[3] = (I_y * t2 - I_z * t2 + tau_x) / I_x;
-  nu_dot[4] = (-I_x * t3 + I_z * t3 + tau_y) / I_y;
-  nu_dot[5] = (I_x * t4 - I_y * t4 + tau_z) / I_z;
+  nu_dot[0] = F_x * t0 + nu_r * nu_v - g * sin(pitch) - nu_q * nu_w;
+  nu_dot[1] = F_y * t0 + nu_p * nu_w + t1 * sin(roll) - nu_r * nu_u;
+  nu_dot[2] = F_z * t0 + nu_q * nu_u + t1 * cos(roll) - nu_p * nu_v;
+  nu_dot[3] = (tau_x + I_y * t2 - I_z * t2) / I_x;
+  nu_dot[4] = (tau_y + I_z * t3 - I_x * t3) / I_y;
+  nu_dot[5] = (tau_z + I_x * t4 - I_y * t4) / I_z;
   return 0;
 }
 
@@ -888,7 +888,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t10 = t0 * t3;
   const double t11 = t1 * t3;
   const double t12 = t1 * t7;
-  const double t13 = -nu_u * t6 + nu_v * t11 + nu_w * t12;
+  const double t13 = nu_v * t11 + nu_w * t12 - nu_u * t6;
   const double t14 = tan(pitch);
   const double t15 = nu_q * t3;
   const double t16 = nu_r * t7;
@@ -901,7 +901,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t23 = d_gamma * t11;
   const double t24 = t22 + t23;
   const double t25 = sin(phi_4);
-  const double t26 = -t1 * t21 * t7 + t25 * t6;
+  const double t26 = t25 * t6 - t1 * t21 * t7;
   const double t27 = -t26;
   const double t28 = t27 * tau_phi_4 / t24;
   const double t29 = (1.0 / t27);
@@ -911,9 +911,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t33 = t24 * t32;
   const double t34 = d_gamma * t29;
   const double t35 = t3 * t6;
-  const double t36 = fmax(0, -c_leg * (phi_dot_4 * t33 * (t30 + t31 * t7) - t13 * t29 +
-                                       t17 * (t11 * t21 * t33 + t12 * t34) +
-                                       t18 * (t24 * t32 * (t30 * t7 + t31) - t34 * t35)) -
+  const double t36 = fmax(0, -c_leg * (t17 * (t12 * t34 + t11 * t21 * t33) +
+                                       t18 * (-t34 * t35 + t24 * t32 * (t31 + t30 * t7)) -
+                                       t13 * t29 + phi_dot_4 * t33 * (t30 + t31 * t7)) -
                                  k_4 * (-l0_4 + t24 * t29));
   const double t37 = -t21 * t28 - t25 * t36;
   const double t38 = s_4 * t37;
@@ -922,7 +922,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t41 = cos(phi_3);
   const double t42 = -eta_z - t23;
   const double t43 = sin(phi_3);
-  const double t44 = -t1 * t41 * t7 + t43 * t6;
+  const double t44 = t43 * t6 - t1 * t41 * t7;
   const double t45 = -t44;
   const double t46 = t45 * tau_phi_3 / t42;
   const double t47 = (1.0 / t45);
@@ -931,9 +931,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t50 = (1.0 / (t45 * t45));
   const double t51 = t42 * t50;
   const double t52 = d_gamma * t47;
-  const double t53 = fmax(0, -c_leg * (phi_dot_3 * t51 * (t48 + t49 * t7) - t13 * t47 +
-                                       t17 * (t1 * t3 * t41 * t42 * t50 - t12 * t52) +
-                                       t18 * (t35 * t52 + t51 * (t48 * t7 + t49))) -
+  const double t53 = fmax(0, -c_leg * (t17 * (-t12 * t52 + t1 * t3 * t41 * t42 * t50) +
+                                       t18 * (t35 * t52 + t51 * (t49 + t48 * t7)) - t13 * t47 +
+                                       phi_dot_3 * t51 * (t48 + t49 * t7)) -
                                  k_3 * (-l0_3 + t42 * t47));
   const double t54 = -t41 * t46 - t43 * t53;
   const double t55 = s_3 * t54;
@@ -944,7 +944,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t60 = d_beta * t11;
   const double t61 = t22 + t59 + t60;
   const double t62 = sin(phi_2);
-  const double t63 = -t1 * t58 * t7 + t6 * t62;
+  const double t63 = t6 * t62 - t1 * t58 * t7;
   const double t64 = -t63;
   const double t65 = t64 * tau_phi_2 / t61;
   const double t66 = (1.0 / t64);
@@ -955,9 +955,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t71 = d_alpha * t1;
   const double t72 = d_beta * t35;
   const double t73 = t71 - t72;
-  const double t74 = fmax(0, -c_leg * (phi_dot_2 * t69 * (t67 + t68 * t7) - t13 * t66 +
-                                       t17 * (t11 * t58 * t69 + t66 * t70) +
-                                       t18 * (t66 * t73 + t69 * (t67 * t7 + t68))) -
+  const double t74 = fmax(0, -c_leg * (t17 * (t66 * t70 + t11 * t58 * t69) +
+                                       t18 * (t66 * t73 + t69 * (t68 + t67 * t7)) - t13 * t66 +
+                                       phi_dot_2 * t69 * (t67 + t68 * t7)) -
                                  k_2 * (-l0_2 + t61 * t66));
   const double t75 = -t58 * t65 - t62 * t74;
   const double t76 = s_2 * t75;
@@ -967,7 +967,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t80 = eta_z + t60;
   const double t81 = t59 - t80;
   const double t82 = sin(phi_1);
-  const double t83 = -t1 * t7 * t79 + t6 * t82;
+  const double t83 = t6 * t82 - t1 * t7 * t79;
   const double t84 = -t83;
   const double t85 = t84 * tau_phi_1 / t81;
   const double t86 = (1.0 / t84);
@@ -976,27 +976,27 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t89 = (1.0 / (t84 * t84));
   const double t90 = t81 * t89;
   const double t91 = t71 + t72;
-  const double t92 = fmax(0, -c_leg * (phi_dot_1 * t90 * (t7 * t88 + t87) - t13 * t86 +
-                                       t17 * (t1 * t3 * t79 * t81 * t89 - t70 * t86) +
-                                       t18 * (t86 * t91 + t90 * (t7 * t87 + t88))) -
+  const double t92 = fmax(0, -c_leg * (t17 * (-t70 * t86 + t1 * t3 * t79 * t81 * t89) +
+                                       t18 * (t86 * t91 + t90 * (t88 + t7 * t87)) - t13 * t86 +
+                                       phi_dot_1 * t90 * (t87 + t7 * t88)) -
                                  k_1 * (-l0_1 + t81 * t86));
   const double t93 = -t79 * t85 - t82 * t92;
   const double t94 = s_1 * t93;
   const double t95 = t81 * t86;
   const double t96 = l0_1 > t95 && t95 > 0 && t83 < 0;
   const double t97 = cos(phi_6);
-  const double t98 = -eta_z - t59 + t60;
+  const double t98 = t60 - eta_z - t59;
   const double t99 = sin(phi_6);
-  const double t100 = -t1 * t7 * t97 + t6 * t99;
+  const double t100 = t6 * t99 - t1 * t7 * t97;
   const double t101 = -t100;
   const double t102 = t101 * tau_phi_6 / t98;
   const double t103 = (1.0 / t101);
   const double t104 = t6 * t97;
   const double t105 = t1 * t99;
   const double t106 = t98 / (t101 * t101);
-  const double t107 = fmax(0, -c_leg * (phi_dot_6 * t106 * (t104 + t105 * t7) - t103 * t13 +
-                                        t17 * (t103 * t70 + t106 * t11 * t97) +
-                                        t18 * (-t103 * t91 + t106 * (t104 * t7 + t105))) -
+  const double t107 = fmax(0, -c_leg * (t17 * (t103 * t70 + t106 * t11 * t97) +
+                                        t18 * (t106 * (t105 + t104 * t7) - t103 * t91) -
+                                        t103 * t13 + phi_dot_6 * t106 * (t104 + t105 * t7)) -
                                   k_6 * (-l0_6 + t103 * t98));
   const double t108 = -t102 * t97 - t107 * t99;
   const double t109 = s_6 * t108;
@@ -1005,7 +1005,7 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t112 = cos(phi_5);
   const double t113 = -t59 - t80;
   const double t114 = sin(phi_5);
-  const double t115 = -t1 * t112 * t7 + t114 * t6;
+  const double t115 = t114 * t6 - t1 * t112 * t7;
   const double t116 = -t115;
   const double t117 = t116 * tau_phi_5 / t113;
   const double t118 = (1.0 / t116);
@@ -1013,62 +1013,64 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t120 = t1 * t114;
   const double t121 = (1.0 / (t116 * t116));
   const double t122 = t113 * t121;
-  const double t123 = fmax(0, -c_leg * (phi_dot_5 * t122 * (t119 + t120 * t7) - t118 * t13 +
-                                        t17 * (t1 * t112 * t113 * t121 * t3 - t118 * t70) +
-                                        t18 * (-t118 * t73 + t122 * (t119 * t7 + t120))) -
+  const double t123 = fmax(0, -c_leg * (t17 * (-t118 * t70 + t1 * t112 * t113 * t121 * t3) +
+                                        t18 * (t122 * (t120 + t119 * t7) - t118 * t73) -
+                                        t118 * t13 + phi_dot_5 * t122 * (t119 + t120 * t7)) -
                                   k_5 * (-l0_5 + t113 * t118));
   const double t124 = -t112 * t117 - t114 * t123;
   const double t125 = s_5 * t124;
   const double t126 = t113 * t118;
   const double t127 = l0_5 > t126 && t126 > 0 && t115 < 0;
-  const double t128 = -t21 * t36 + t25 * t28;
+  const double t128 = t25 * t28 - t21 * t36;
   const double t129 = s_4 * t128;
-  const double t130 = -t41 * t53 + t43 * t46;
+  const double t130 = t43 * t46 - t41 * t53;
   const double t131 = s_3 * t130;
-  const double t132 = -t58 * t74 + t62 * t65;
+  const double t132 = t62 * t65 - t58 * t74;
   const double t133 = s_2 * t132;
-  const double t134 = -t79 * t92 + t82 * t85;
+  const double t134 = t82 * t85 - t79 * t92;
   const double t135 = s_1 * t134;
   const double t136 = t102 * t99 - t107 * t97;
   const double t137 = s_6 * t136;
-  const double t138 = -t112 * t123 + t114 * t117;
+  const double t138 = t114 * t117 - t112 * t123;
   const double t139 = s_5 * t138;
   const double t140 = nu_q * nu_r;
   const double t141 = nu_p * nu_r;
   const double t142 = nu_p * nu_q;
-  x_dot[0] = nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2;
-  x_dot[1] = nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4;
+  x_dot[0] = nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2;
+  x_dot[1] = nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4;
   x_dot[2] = t13;
   x_dot[3] = t17;
   x_dot[4] = t18;
   x_dot[5] = t15 * t19 + t16 * t19;
-  x_dot[6] = -g * t6 - nu_q * nu_w + nu_r * nu_v +
+  x_dot[6] = nu_r * nu_v +
              t20 * (((t111) ? (t109) : (0)) + ((t127) ? (t125) : (0)) + ((t40) ? (t38) : (0)) +
-                    ((t57) ? (t55) : (0)) + ((t78) ? (t76) : (0)) + ((t96) ? (t94) : (0)));
+                    ((t57) ? (t55) : (0)) + ((t78) ? (t76) : (0)) + ((t96) ? (t94) : (0))) -
+             g * t6 - nu_q * nu_w;
   x_dot[7] = g * t11 + nu_p * nu_w - nu_r * nu_u;
-  x_dot[8] = g * t12 - nu_p * nu_v + nu_q * nu_u +
+  x_dot[8] = g * t12 + nu_q * nu_u +
              t20 * (((t40) ? (t129) : (0)) + ((t57) ? (t131) : (0)) + ((t78) ? (t133) : (0)) +
-                    ((t96) ? (t135) : (0)) + ((t111) ? (t137) : (0)) + ((t127) ? (t139) : (0)));
-  x_dot[9] = (I_y * t140 - I_z * t140 + ((t78) ? (-d_beta * t133) : (0)) +
-              ((t96) ? (d_beta * t135) : (0)) + ((t111) ? (-d_beta * t137) : (0)) +
-              ((t127) ? (d_beta * t139) : (0)) + ((t40) ? (-d_gamma * t129) : (0)) +
-              ((t57) ? (d_gamma * t131) : (0))) /
+                    ((t96) ? (t135) : (0)) + ((t111) ? (t137) : (0)) + ((t127) ? (t139) : (0))) -
+             nu_p * nu_v;
+  x_dot[9] = (I_y * t140 - I_z * t140 + ((t96) ? (d_beta * t135) : (0)) +
+              ((t127) ? (d_beta * t139) : (0)) + ((t57) ? (d_gamma * t131) : (0)) +
+              ((t78) ? (-d_beta * t133) : (0)) + ((t111) ? (-d_beta * t137) : (0)) +
+              ((t40) ? (-d_gamma * t129) : (0))) /
              I_x;
   x_dot[10] =
-      (-I_x * t141 + I_z * t141 +
+      (I_z * t141 - I_x * t141 +
        ((t96) ? (s_1 * (-t134 * (d_alpha + t82 * t95) + t79 * t81 * t86 * t93)) : (0)) +
        ((t78) ? (s_2 * (-t132 * (d_alpha + t62 * t77) + t58 * t61 * t66 * t75)) : (0)) +
        ((t57) ? (s_3 * (-t130 * t43 * t56 + t41 * t42 * t47 * t54)) : (0)) +
        ((t40) ? (s_4 * (-t128 * t25 * t39 + t21 * t24 * t29 * t37)) : (0)) +
-       ((t127) ? (s_5 * (t112 * t113 * t118 * t124 - t138 * (-d_alpha + t113 * t114 * t118)))
+       ((t127) ? (s_5 * (-t138 * (-d_alpha + t113 * t114 * t118) + t112 * t113 * t118 * t124))
                : (0)) +
-       ((t111) ? (s_6 * (t103 * t108 * t97 * t98 - t136 * (-d_alpha + t103 * t98 * t99))) : (0))) /
+       ((t111) ? (s_6 * (-t136 * (-d_alpha + t103 * t98 * t99) + t103 * t108 * t97 * t98)) : (0))) /
       I_y;
-  x_dot[11] = (I_x * t142 - I_y * t142 + ((t111) ? (d_beta * t109) : (0)) +
-               ((t127) ? (-d_beta * t125) : (0)) + ((t78) ? (d_beta * t76) : (0)) +
-               ((t96) ? (-d_beta * t94) : (0)) + ((t40) ? (d_gamma * t38) : (0)) +
-               ((t57) ? (-d_gamma * t55) : (0))) /
-              I_z;
+  x_dot[11] =
+      (I_x * t142 - I_y * t142 + ((t111) ? (d_beta * t109) : (0)) + ((t78) ? (d_beta * t76) : (0)) +
+       ((t40) ? (d_gamma * t38) : (0)) + ((t127) ? (-d_beta * t125) : (0)) +
+       ((t96) ? (-d_beta * t94) : (0)) + ((t57) ? (-d_gamma * t55) : (0))) /
+      I_z;
   return 0;
 }
 

@@ -85,16 +85,16 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hr_hoof_h_2 = t7;
   const double t8 = sin(hr_hoof);
   const double t9 = cos(hr_hoof);
-  const double t10 = -t8 * w_Ic_hr_hoof_h_0 + t9 * w_Ic_hr_hoof_h_2;
+  const double t10 = t9 * w_Ic_hr_hoof_h_2 - t8 * w_Ic_hr_hoof_h_0;
   const double t11 = l_23 * t10;
   const double t12 = -2 * t11;
   const double t13 = t9 * w_Ic_hr_hoof_I02;
   const double t14 = t13 + t8 * w_Ic_hr_hoof_I22;
   const double t15 = t8 * w_Ic_hr_hoof_I02;
   const double t16 = t15 + t9 * w_Ic_hr_hoof_I00;
-  const double t17 = (d_3 * d_3) * m_3 + (l_23 * l_23) * m_4;
+  const double t17 = m_3 * (d_3 * d_3) + m_4 * (l_23 * l_23);
   const double t18 = I_3x + t17;
-  const double w_Ic_hr_lower_I00 = t12 + t14 * t8 + t16 * t9 + t18;
+  const double w_Ic_hr_lower_I00 = t12 + t18 + t14 * t8 + t16 * t9;
   const double t19 = t8 * w_Ic_hr_hoof_h_2;
   const double t20 = t9 * w_Ic_hr_hoof_h_0;
   const double t21 = t19 + t20;
@@ -102,49 +102,49 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t22 = I_3y + t17;
   const double w_Ic_hr_lower_I11 = t12 + t22 + w_Ic_hr_hoof_I11;
   const double w_Ic_hr_lower_I22 =
-      I_3z - t8 * (t13 - t8 * w_Ic_hr_hoof_I00) + t9 * (-t15 + t9 * w_Ic_hr_hoof_I22);
+      I_3z + t9 * (-t15 + t9 * w_Ic_hr_hoof_I22) - t8 * (t13 - t8 * w_Ic_hr_hoof_I00);
   const double w_Ic_hr_lower_h_0 = t21;
   const double t23 = -d_3 * m_3 - l_23 * m_4;
   const double w_Ic_hr_lower_h_2 = t10 + t23;
   const double t24 = sin(hr_knee);
   const double t25 = cos(hr_knee);
-  const double t26 = -t24 * w_Ic_hr_lower_h_0 + t25 * w_Ic_hr_lower_h_2;
+  const double t26 = t25 * w_Ic_hr_lower_h_2 - t24 * w_Ic_hr_lower_h_0;
   const double t27 = l_12 * t26;
   const double t28 = -2 * t27;
   const double t29 = t25 * w_Ic_hr_lower_I02;
-  const double t30 = t24 * w_Ic_hr_lower_I22 + t29;
+  const double t30 = t29 + t24 * w_Ic_hr_lower_I22;
   const double t31 = t24 * w_Ic_hr_lower_I02;
-  const double t32 = t25 * w_Ic_hr_lower_I00 + t31;
+  const double t32 = t31 + t25 * w_Ic_hr_lower_I00;
   const double t33 = m_3 + m_4;
-  const double t34 = (d_2 * d_2) * m_2 + (l_12 * l_12) * t33;
+  const double t34 = m_2 * (d_2 * d_2) + t33 * (l_12 * l_12);
   const double t35 = I_2x + t34;
-  const double w_Ic_hr_upper_I00 = t24 * t30 + t25 * t32 + t28 + t35;
+  const double w_Ic_hr_upper_I00 = t28 + t35 + t24 * t30 + t25 * t32;
   const double t36 = t24 * w_Ic_hr_lower_h_2;
   const double t37 = t25 * w_Ic_hr_lower_h_0;
   const double t38 = t36 + t37;
-  const double w_Ic_hr_upper_I02 = l_12 * t38 - t24 * t32 + t25 * t30;
+  const double w_Ic_hr_upper_I02 = l_12 * t38 + t25 * t30 - t24 * t32;
   const double t39 = I_2y + t34;
   const double w_Ic_hr_upper_I11 = t28 + t39 + w_Ic_hr_lower_I11;
   const double w_Ic_hr_upper_I22 =
-      I_2z - t24 * (-t24 * w_Ic_hr_lower_I00 + t29) + t25 * (t25 * w_Ic_hr_lower_I22 - t31);
+      I_2z + t25 * (-t31 + t25 * w_Ic_hr_lower_I22) - t24 * (t29 - t24 * w_Ic_hr_lower_I00);
   const double w_Ic_hr_upper_h_0 = t38;
   const double t40 = -d_2 * m_2 - l_12 * t33;
   const double w_Ic_hr_upper_h_2 = t26 + t40;
   const double t41 = sin(hr_hip_y);
   const double t42 = cos(hr_hip_y);
   const double t43 = t42 * w_Ic_hr_upper_I02;
-  const double t44 = t41 * w_Ic_hr_upper_I22 + t43;
+  const double t44 = t43 + t41 * w_Ic_hr_upper_I22;
   const double t45 = t41 * w_Ic_hr_upper_I02;
-  const double t46 = t42 * w_Ic_hr_upper_I00 + t45;
+  const double t46 = t45 + t42 * w_Ic_hr_upper_I00;
   const double w_Ic_hr_hip_I00 = I_1x + t41 * t44 + t42 * t46;
-  const double w_Ic_hr_hip_I02 = -t41 * t46 + t42 * t44;
+  const double w_Ic_hr_hip_I02 = t42 * t44 - t41 * t46;
   const double w_Ic_hr_hip_I11 = I_1y + w_Ic_hr_upper_I11;
   const double w_Ic_hr_hip_I22 =
-      I_1z - t41 * (-t41 * w_Ic_hr_upper_I00 + t43) + t42 * (t42 * w_Ic_hr_upper_I22 - t45);
+      I_1z + t42 * (-t45 + t42 * w_Ic_hr_upper_I22) - t41 * (t43 - t41 * w_Ic_hr_upper_I00);
   const double t47 = t41 * w_Ic_hr_upper_h_2;
   const double t48 = t42 * w_Ic_hr_upper_h_0;
   const double w_Ic_hr_hip_h_0 = t47 + t48;
-  const double t49 = -t41 * w_Ic_hr_upper_h_0 + t42 * w_Ic_hr_upper_h_2;
+  const double t49 = t42 * w_Ic_hr_upper_h_2 - t41 * w_Ic_hr_upper_h_0;
   const double w_Ic_hr_hip_h_2 = t49;
   const double w_Ic_hl_hoof_I00 = t1;
   const double w_Ic_hl_hoof_I02 = t3;
@@ -154,57 +154,57 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hl_hoof_h_2 = t7;
   const double t50 = sin(hl_hoof);
   const double t51 = cos(hl_hoof);
-  const double t52 = -t50 * w_Ic_hl_hoof_h_0 + t51 * w_Ic_hl_hoof_h_2;
+  const double t52 = t51 * w_Ic_hl_hoof_h_2 - t50 * w_Ic_hl_hoof_h_0;
   const double t53 = l_23 * t52;
   const double t54 = -2 * t53;
   const double t55 = t51 * w_Ic_hl_hoof_I02;
-  const double t56 = t50 * w_Ic_hl_hoof_I22 + t55;
+  const double t56 = t55 + t50 * w_Ic_hl_hoof_I22;
   const double t57 = t50 * w_Ic_hl_hoof_I02;
-  const double t58 = t51 * w_Ic_hl_hoof_I00 + t57;
-  const double w_Ic_hl_lower_I00 = t18 + t50 * t56 + t51 * t58 + t54;
+  const double t58 = t57 + t51 * w_Ic_hl_hoof_I00;
+  const double w_Ic_hl_lower_I00 = t18 + t54 + t50 * t56 + t51 * t58;
   const double t59 = t50 * w_Ic_hl_hoof_h_2;
   const double t60 = t51 * w_Ic_hl_hoof_h_0;
   const double t61 = t59 + t60;
-  const double w_Ic_hl_lower_I02 = l_23 * t61 - t50 * t58 + t51 * t56;
+  const double w_Ic_hl_lower_I02 = l_23 * t61 + t51 * t56 - t50 * t58;
   const double w_Ic_hl_lower_I11 = t22 + t54 + w_Ic_hl_hoof_I11;
   const double w_Ic_hl_lower_I22 =
-      I_3z - t50 * (-t50 * w_Ic_hl_hoof_I00 + t55) + t51 * (t51 * w_Ic_hl_hoof_I22 - t57);
+      I_3z + t51 * (-t57 + t51 * w_Ic_hl_hoof_I22) - t50 * (t55 - t50 * w_Ic_hl_hoof_I00);
   const double w_Ic_hl_lower_h_0 = t61;
   const double w_Ic_hl_lower_h_2 = t23 + t52;
   const double t62 = sin(hl_knee);
   const double t63 = cos(hl_knee);
-  const double t64 = -t62 * w_Ic_hl_lower_h_0 + t63 * w_Ic_hl_lower_h_2;
+  const double t64 = t63 * w_Ic_hl_lower_h_2 - t62 * w_Ic_hl_lower_h_0;
   const double t65 = l_12 * t64;
   const double t66 = -2 * t65;
   const double t67 = t63 * w_Ic_hl_lower_I02;
-  const double t68 = t62 * w_Ic_hl_lower_I22 + t67;
+  const double t68 = t67 + t62 * w_Ic_hl_lower_I22;
   const double t69 = t62 * w_Ic_hl_lower_I02;
-  const double t70 = t63 * w_Ic_hl_lower_I00 + t69;
-  const double w_Ic_hl_upper_I00 = t35 + t62 * t68 + t63 * t70 + t66;
+  const double t70 = t69 + t63 * w_Ic_hl_lower_I00;
+  const double w_Ic_hl_upper_I00 = t35 + t66 + t62 * t68 + t63 * t70;
   const double t71 = t62 * w_Ic_hl_lower_h_2;
   const double t72 = t63 * w_Ic_hl_lower_h_0;
   const double t73 = t71 + t72;
-  const double w_Ic_hl_upper_I02 = l_12 * t73 - t62 * t70 + t63 * t68;
+  const double w_Ic_hl_upper_I02 = l_12 * t73 + t63 * t68 - t62 * t70;
   const double w_Ic_hl_upper_I11 = t39 + t66 + w_Ic_hl_lower_I11;
   const double w_Ic_hl_upper_I22 =
-      I_2z - t62 * (-t62 * w_Ic_hl_lower_I00 + t67) + t63 * (t63 * w_Ic_hl_lower_I22 - t69);
+      I_2z + t63 * (-t69 + t63 * w_Ic_hl_lower_I22) - t62 * (t67 - t62 * w_Ic_hl_lower_I00);
   const double w_Ic_hl_upper_h_0 = t73;
   const double w_Ic_hl_upper_h_2 = t40 + t64;
   const double t74 = sin(hl_hip_y);
   const double t75 = cos(hl_hip_y);
   const double t76 = t75 * w_Ic_hl_upper_I02;
-  const double t77 = t74 * w_Ic_hl_upper_I22 + t76;
+  const double t77 = t76 + t74 * w_Ic_hl_upper_I22;
   const double t78 = t74 * w_Ic_hl_upper_I02;
-  const double t79 = t75 * w_Ic_hl_upper_I00 + t78;
+  const double t79 = t78 + t75 * w_Ic_hl_upper_I00;
   const double w_Ic_hl_hip_I00 = I_1x + t74 * t77 + t75 * t79;
-  const double w_Ic_hl_hip_I02 = -t74 * t79 + t75 * t77;
+  const double w_Ic_hl_hip_I02 = t75 * t77 - t74 * t79;
   const double w_Ic_hl_hip_I11 = I_1y + w_Ic_hl_upper_I11;
   const double w_Ic_hl_hip_I22 =
-      I_1z - t74 * (-t74 * w_Ic_hl_upper_I00 + t76) + t75 * (t75 * w_Ic_hl_upper_I22 - t78);
+      I_1z + t75 * (-t78 + t75 * w_Ic_hl_upper_I22) - t74 * (t76 - t74 * w_Ic_hl_upper_I00);
   const double t80 = t74 * w_Ic_hl_upper_h_2;
   const double t81 = t75 * w_Ic_hl_upper_h_0;
   const double w_Ic_hl_hip_h_0 = t80 + t81;
-  const double t82 = -t74 * w_Ic_hl_upper_h_0 + t75 * w_Ic_hl_upper_h_2;
+  const double t82 = t75 * w_Ic_hl_upper_h_2 - t74 * w_Ic_hl_upper_h_0;
   const double w_Ic_hl_hip_h_2 = t82;
   const double w_Ic_fr_hoof_I00 = t1;
   const double w_Ic_fr_hoof_I02 = t3;
@@ -214,21 +214,21 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_fr_hoof_h_2 = t7;
   const double t83 = sin(fr_hoof);
   const double t84 = cos(fr_hoof);
-  const double t85 = -t83 * w_Ic_fr_hoof_h_0 + t84 * w_Ic_fr_hoof_h_2;
+  const double t85 = t84 * w_Ic_fr_hoof_h_2 - t83 * w_Ic_fr_hoof_h_0;
   const double t86 = l_23 * t85;
   const double t87 = -2 * t86;
   const double t88 = t84 * w_Ic_fr_hoof_I02;
-  const double t89 = t83 * w_Ic_fr_hoof_I22 + t88;
+  const double t89 = t88 + t83 * w_Ic_fr_hoof_I22;
   const double t90 = t83 * w_Ic_fr_hoof_I02;
-  const double t91 = t84 * w_Ic_fr_hoof_I00 + t90;
-  const double w_Ic_fr_lower_I00 = t18 + t83 * t89 + t84 * t91 + t87;
+  const double t91 = t90 + t84 * w_Ic_fr_hoof_I00;
+  const double w_Ic_fr_lower_I00 = t18 + t87 + t83 * t89 + t84 * t91;
   const double t92 = t83 * w_Ic_fr_hoof_h_2;
   const double t93 = t84 * w_Ic_fr_hoof_h_0;
   const double t94 = t92 + t93;
-  const double w_Ic_fr_lower_I02 = l_23 * t94 - t83 * t91 + t84 * t89;
+  const double w_Ic_fr_lower_I02 = l_23 * t94 + t84 * t89 - t83 * t91;
   const double w_Ic_fr_lower_I11 = t22 + t87 + w_Ic_fr_hoof_I11;
   const double w_Ic_fr_lower_I22 =
-      I_3z - t83 * (-t83 * w_Ic_fr_hoof_I00 + t88) + t84 * (t84 * w_Ic_fr_hoof_I22 - t90);
+      I_3z + t84 * (-t90 + t84 * w_Ic_fr_hoof_I22) - t83 * (t88 - t83 * w_Ic_fr_hoof_I00);
   const double w_Ic_fr_lower_h_0 = t94;
   const double w_Ic_fr_lower_h_2 = t23 + t85;
   const double t95 = sin(fr_knee);
@@ -237,34 +237,34 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t101 = t100 + t96 * w_Ic_fr_lower_I00;
   const double t102 = t96 * w_Ic_fr_lower_I02;
   const double t103 = t102 + t95 * w_Ic_fr_lower_I22;
-  const double t97 = -t95 * w_Ic_fr_lower_h_0 + t96 * w_Ic_fr_lower_h_2;
+  const double t97 = t96 * w_Ic_fr_lower_h_2 - t95 * w_Ic_fr_lower_h_0;
   const double t98 = l_12 * t97;
   const double t99 = -2 * t98;
-  const double w_Ic_fr_upper_I00 = t101 * t96 + t103 * t95 + t35 + t99;
+  const double w_Ic_fr_upper_I00 = t35 + t99 + t101 * t96 + t103 * t95;
   const double t104 = t95 * w_Ic_fr_lower_h_2;
   const double t105 = t96 * w_Ic_fr_lower_h_0;
   const double t106 = t104 + t105;
-  const double w_Ic_fr_upper_I02 = l_12 * t106 - t101 * t95 + t103 * t96;
+  const double w_Ic_fr_upper_I02 = l_12 * t106 + t103 * t96 - t101 * t95;
   const double w_Ic_fr_upper_I11 = t39 + t99 + w_Ic_fr_lower_I11;
   const double w_Ic_fr_upper_I22 =
-      I_2z - t95 * (t102 - t95 * w_Ic_fr_lower_I00) + t96 * (-t100 + t96 * w_Ic_fr_lower_I22);
+      I_2z + t96 * (-t100 + t96 * w_Ic_fr_lower_I22) - t95 * (t102 - t95 * w_Ic_fr_lower_I00);
   const double w_Ic_fr_upper_h_0 = t106;
   const double w_Ic_fr_upper_h_2 = t40 + t97;
   const double t107 = sin(fr_hip_y);
   const double t108 = cos(fr_hip_y);
   const double t109 = t108 * w_Ic_fr_upper_I02;
-  const double t110 = t107 * w_Ic_fr_upper_I22 + t109;
+  const double t110 = t109 + t107 * w_Ic_fr_upper_I22;
   const double t111 = t107 * w_Ic_fr_upper_I02;
-  const double t112 = t108 * w_Ic_fr_upper_I00 + t111;
+  const double t112 = t111 + t108 * w_Ic_fr_upper_I00;
   const double w_Ic_fr_hip_I00 = I_1x + t107 * t110 + t108 * t112;
-  const double w_Ic_fr_hip_I02 = -t107 * t112 + t108 * t110;
+  const double w_Ic_fr_hip_I02 = t108 * t110 - t107 * t112;
   const double w_Ic_fr_hip_I11 = I_1y + w_Ic_fr_upper_I11;
   const double w_Ic_fr_hip_I22 =
-      I_1z - t107 * (-t107 * w_Ic_fr_upper_I00 + t109) + t108 * (t108 * w_Ic_fr_upper_I22 - t111);
+      I_1z + t108 * (-t111 + t108 * w_Ic_fr_upper_I22) - t107 * (t109 - t107 * w_Ic_fr_upper_I00);
   const double t113 = t107 * w_Ic_fr_upper_h_2;
   const double t114 = t108 * w_Ic_fr_upper_h_0;
   const double w_Ic_fr_hip_h_0 = t113 + t114;
-  const double t115 = -t107 * w_Ic_fr_upper_h_0 + t108 * w_Ic_fr_upper_h_2;
+  const double t115 = t108 * w_Ic_fr_upper_h_2 - t107 * w_Ic_fr_upper_h_0;
   const double w_Ic_fr_hip_h_2 = t115;
   const double w_Ic_fl_hoof_I00 = t1;
   const double w_Ic_fl_hoof_I02 = t3;
@@ -274,57 +274,57 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_fl_hoof_h_2 = t7;
   const double t116 = sin(fl_hoof);
   const double t117 = cos(fl_hoof);
-  const double t118 = -t116 * w_Ic_fl_hoof_h_0 + t117 * w_Ic_fl_hoof_h_2;
+  const double t118 = t117 * w_Ic_fl_hoof_h_2 - t116 * w_Ic_fl_hoof_h_0;
   const double t119 = l_23 * t118;
   const double t120 = -2 * t119;
   const double t121 = t116 * w_Ic_fl_hoof_I02;
-  const double t122 = t117 * w_Ic_fl_hoof_I00 + t121;
+  const double t122 = t121 + t117 * w_Ic_fl_hoof_I00;
   const double t123 = t117 * w_Ic_fl_hoof_I02;
-  const double t124 = t116 * w_Ic_fl_hoof_I22 + t123;
-  const double w_Ic_fl_lower_I00 = t116 * t124 + t117 * t122 + t120 + t18;
+  const double t124 = t123 + t116 * w_Ic_fl_hoof_I22;
+  const double w_Ic_fl_lower_I00 = t120 + t18 + t116 * t124 + t117 * t122;
   const double t125 = t116 * w_Ic_fl_hoof_h_2;
   const double t126 = t117 * w_Ic_fl_hoof_h_0;
   const double t127 = t125 + t126;
-  const double w_Ic_fl_lower_I02 = l_23 * t127 - t116 * t122 + t117 * t124;
+  const double w_Ic_fl_lower_I02 = l_23 * t127 + t117 * t124 - t116 * t122;
   const double w_Ic_fl_lower_I11 = t120 + t22 + w_Ic_fl_hoof_I11;
   const double w_Ic_fl_lower_I22 =
-      I_3z - t116 * (-t116 * w_Ic_fl_hoof_I00 + t123) + t117 * (t117 * w_Ic_fl_hoof_I22 - t121);
+      I_3z + t117 * (-t121 + t117 * w_Ic_fl_hoof_I22) - t116 * (t123 - t116 * w_Ic_fl_hoof_I00);
   const double w_Ic_fl_lower_h_0 = t127;
   const double w_Ic_fl_lower_h_2 = t118 + t23;
   const double t128 = sin(fl_knee);
   const double t129 = cos(fl_knee);
-  const double t130 = -t128 * w_Ic_fl_lower_h_0 + t129 * w_Ic_fl_lower_h_2;
+  const double t130 = t129 * w_Ic_fl_lower_h_2 - t128 * w_Ic_fl_lower_h_0;
   const double t131 = l_12 * t130;
   const double t132 = -2 * t131;
   const double t133 = t128 * w_Ic_fl_lower_I02;
-  const double t134 = t129 * w_Ic_fl_lower_I00 + t133;
+  const double t134 = t133 + t129 * w_Ic_fl_lower_I00;
   const double t135 = t129 * w_Ic_fl_lower_I02;
-  const double t136 = t128 * w_Ic_fl_lower_I22 + t135;
-  const double w_Ic_fl_upper_I00 = t128 * t136 + t129 * t134 + t132 + t35;
+  const double t136 = t135 + t128 * w_Ic_fl_lower_I22;
+  const double w_Ic_fl_upper_I00 = t132 + t35 + t128 * t136 + t129 * t134;
   const double t137 = t128 * w_Ic_fl_lower_h_2;
   const double t138 = t129 * w_Ic_fl_lower_h_0;
   const double t139 = t137 + t138;
-  const double w_Ic_fl_upper_I02 = l_12 * t139 - t128 * t134 + t129 * t136;
+  const double w_Ic_fl_upper_I02 = l_12 * t139 + t129 * t136 - t128 * t134;
   const double w_Ic_fl_upper_I11 = t132 + t39 + w_Ic_fl_lower_I11;
   const double w_Ic_fl_upper_I22 =
-      I_2z - t128 * (-t128 * w_Ic_fl_lower_I00 + t135) + t129 * (t129 * w_Ic_fl_lower_I22 - t133);
+      I_2z + t129 * (-t133 + t129 * w_Ic_fl_lower_I22) - t128 * (t135 - t128 * w_Ic_fl_lower_I00);
   const double w_Ic_fl_upper_h_0 = t139;
   const double w_Ic_fl_upper_h_2 = t130 + t40;
   const double t140 = sin(fl_hip_y);
   const double t141 = cos(fl_hip_y);
   const double t142 = t141 * w_Ic_fl_upper_I02;
-  const double t143 = t140 * w_Ic_fl_upper_I22 + t142;
+  const double t143 = t142 + t140 * w_Ic_fl_upper_I22;
   const double t144 = t140 * w_Ic_fl_upper_I02;
-  const double t145 = t141 * w_Ic_fl_upper_I00 + t144;
+  const double t145 = t144 + t141 * w_Ic_fl_upper_I00;
   const double w_Ic_fl_hip_I00 = I_1x + t140 * t143 + t141 * t145;
-  const double w_Ic_fl_hip_I02 = -t140 * t145 + t141 * t143;
+  const double w_Ic_fl_hip_I02 = t141 * t143 - t140 * t145;
   const double w_Ic_fl_hip_I11 = I_1y + w_Ic_fl_upper_I11;
   const double w_Ic_fl_hip_I22 =
-      I_1z - t140 * (-t140 * w_Ic_fl_upper_I00 + t142) + t141 * (t141 * w_Ic_fl_upper_I22 - t144);
+      I_1z + t141 * (-t144 + t141 * w_Ic_fl_upper_I22) - t140 * (t142 - t140 * w_Ic_fl_upper_I00);
   const double t146 = t140 * w_Ic_fl_upper_h_2;
   const double t147 = t141 * w_Ic_fl_upper_h_0;
   const double w_Ic_fl_hip_h_0 = t146 + t147;
-  const double t148 = -t140 * w_Ic_fl_upper_h_0 + t141 * w_Ic_fl_upper_h_2;
+  const double t148 = t141 * w_Ic_fl_upper_h_2 - t140 * w_Ic_fl_upper_h_0;
   const double w_Ic_fl_hip_h_2 = t148;
   const double t149 = (b_hip * b_hip);
   const double t150 = 4 * m_1 + 4 * m_2 + 4 * t33;
@@ -340,22 +340,22 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t160 = sin(hl_hip_x);
   const double t161 = t160 * w_Ic_hl_hip_h_2;
   const double t162 = b_hip * t161;
-  const double t163 = 2 * t153 + 2 * t156 - 2 * t159 - 2 * t162;
-  const double w_Ic_base_I00 = I_px + t149 * t150 + t163 + w_Ic_fl_hip_I00 + w_Ic_fr_hip_I00 +
-                               w_Ic_hl_hip_I00 + w_Ic_hr_hip_I00;
+  const double t163 = -2 * t159 - 2 * t162 + 2 * t153 + 2 * t156;
+  const double w_Ic_base_I00 = I_px + t163 + w_Ic_fl_hip_I00 + w_Ic_fr_hip_I00 + w_Ic_hl_hip_I00 +
+                               w_Ic_hr_hip_I00 + t149 * t150;
   const double t164 = a_hip * t158 - t157 * w_Ic_fl_hip_I02;
   const double t165 = a_hip * t155 - t154 * w_Ic_fr_hip_I02;
   const double t166 = -a_hip * t161 - t160 * w_Ic_hl_hip_I02;
   const double t167 = -a_hip * t152 - t151 * w_Ic_hr_hip_I02;
-  const double w_Ic_base_I01 = -b_hip * w_Ic_fl_hip_h_0 + b_hip * w_Ic_fr_hip_h_0 -
-                               b_hip * w_Ic_hl_hip_h_0 + b_hip * w_Ic_hr_hip_h_0 + t164 + t165 +
-                               t166 + t167;
+  const double w_Ic_base_I01 = t164 + t165 + t166 + t167 + b_hip * w_Ic_fr_hip_h_0 +
+                               b_hip * w_Ic_hr_hip_h_0 - b_hip * w_Ic_fl_hip_h_0 -
+                               b_hip * w_Ic_hl_hip_h_0;
   const double t168 = cos(fl_hip_x);
   const double t169 = t168 * w_Ic_fl_hip_h_2;
-  const double t170 = -a_hip * t169 + t168 * w_Ic_fl_hip_I02;
+  const double t170 = t168 * w_Ic_fl_hip_I02 - a_hip * t169;
   const double t171 = cos(fr_hip_x);
   const double t172 = t171 * w_Ic_fr_hip_h_2;
-  const double t173 = -a_hip * t172 + t171 * w_Ic_fr_hip_I02;
+  const double t173 = t171 * w_Ic_fr_hip_I02 - a_hip * t172;
   const double t174 = cos(hl_hip_x);
   const double t175 = t174 * w_Ic_hl_hip_h_2;
   const double t176 = a_hip * t175 + t174 * w_Ic_hl_hip_I02;
@@ -376,22 +376,22 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t190 = t189 * w_Ic_fl_hip_h_0 + t189 * w_Ic_fr_hip_h_0 - t189 * w_Ic_hl_hip_h_0 -
                       t189 * w_Ic_hr_hip_h_0;
   const double w_Ic_base_I11 =
-      I_py + t150 * t185 + t180 * w_Ic_fr_hip_I11 + t181 * w_Ic_fl_hip_I22 +
+      I_py + t190 + t150 * t185 + t180 * w_Ic_fr_hip_I11 + t181 * w_Ic_fl_hip_I22 +
       t182 * w_Ic_fr_hip_I22 + t183 * w_Ic_hl_hip_I11 + t184 * w_Ic_hl_hip_I22 +
-      t186 * w_Ic_hr_hip_I11 + t187 * w_Ic_hr_hip_I22 + t188 * w_Ic_fl_hip_I11 + t190;
+      t186 * w_Ic_hr_hip_I11 + t187 * w_Ic_hr_hip_I22 + t188 * w_Ic_fl_hip_I11;
   const double t191 = t151 * t177;
   const double t192 = t160 * t174;
   const double t193 = t154 * t171;
   const double t194 = t157 * t168;
-  const double w_Ic_base_I12 = -b_hip * t169 + b_hip * t172 - b_hip * t175 + b_hip * t178 +
-                               t191 * w_Ic_hr_hip_I11 - t191 * w_Ic_hr_hip_I22 +
-                               t192 * w_Ic_hl_hip_I11 - t192 * w_Ic_hl_hip_I22 +
-                               t193 * w_Ic_fr_hip_I11 - t193 * w_Ic_fr_hip_I22 +
-                               t194 * w_Ic_fl_hip_I11 - t194 * w_Ic_fl_hip_I22;
+  const double w_Ic_base_I12 = b_hip * t172 + b_hip * t178 + t191 * w_Ic_hr_hip_I11 +
+                               t192 * w_Ic_hl_hip_I11 + t193 * w_Ic_fr_hip_I11 +
+                               t194 * w_Ic_fl_hip_I11 - b_hip * t169 - b_hip * t175 -
+                               t191 * w_Ic_hr_hip_I22 - t192 * w_Ic_hl_hip_I22 -
+                               t193 * w_Ic_fr_hip_I22 - t194 * w_Ic_fl_hip_I22;
   const double w_Ic_base_I22 =
-      I_pz + t150 * (t149 + t185) + t163 + t180 * w_Ic_fr_hip_I22 + t181 * w_Ic_fl_hip_I11 +
+      I_pz + t163 + t190 + t150 * (t149 + t185) + t180 * w_Ic_fr_hip_I22 + t181 * w_Ic_fl_hip_I11 +
       t182 * w_Ic_fr_hip_I11 + t183 * w_Ic_hl_hip_I22 + t184 * w_Ic_hl_hip_I11 +
-      t186 * w_Ic_hr_hip_I22 + t187 * w_Ic_hr_hip_I11 + t188 * w_Ic_fl_hip_I22 + t190;
+      t186 * w_Ic_hr_hip_I22 + t187 * w_Ic_hr_hip_I11 + t188 * w_Ic_fl_hip_I22;
   const double w_Ic_base_h_0 =
       w_Ic_fl_hip_h_0 + w_Ic_fr_hip_h_0 + w_Ic_hl_hip_h_0 + w_Ic_hr_hip_h_0;
   const double t195 = -t152;
@@ -404,87 +404,87 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_F_fl_upper_at_fl_hip_2 = -t146 - t147;
   const double w_F_fl_lower_at_fl_upper_0 = t130;
   const double w_F_fl_lower_at_fl_upper_2 = -t137 - t138;
-  const double w_F_fl_lower_at_fl_upper_4 = -t131 + w_Ic_fl_lower_I11;
+  const double w_F_fl_lower_at_fl_upper_4 = w_Ic_fl_lower_I11 - t131;
   const double w_F_fl_lower_at_fl_hip_0 =
       t140 * w_F_fl_lower_at_fl_upper_2 + t141 * w_F_fl_lower_at_fl_upper_0;
   const double w_F_fl_lower_at_fl_hip_2 =
-      -t140 * w_F_fl_lower_at_fl_upper_0 + t141 * w_F_fl_lower_at_fl_upper_2;
+      t141 * w_F_fl_lower_at_fl_upper_2 - t140 * w_F_fl_lower_at_fl_upper_0;
   const double w_F_fl_hoof_at_fl_lower_0 = t118;
   const double w_F_fl_hoof_at_fl_lower_2 = -t125 - t126;
-  const double w_F_fl_hoof_at_fl_lower_4 = -t119 + w_Ic_fl_hoof_I11;
+  const double w_F_fl_hoof_at_fl_lower_4 = w_Ic_fl_hoof_I11 - t119;
   const double t199 = t128 * w_F_fl_hoof_at_fl_lower_2 + t129 * w_F_fl_hoof_at_fl_lower_0;
   const double w_F_fl_hoof_at_fl_upper_0 = t199;
   const double w_F_fl_hoof_at_fl_upper_2 =
-      -t128 * w_F_fl_hoof_at_fl_lower_0 + t129 * w_F_fl_hoof_at_fl_lower_2;
-  const double w_F_fl_hoof_at_fl_upper_4 = -l_12 * t199 + w_F_fl_hoof_at_fl_lower_4;
+      t129 * w_F_fl_hoof_at_fl_lower_2 - t128 * w_F_fl_hoof_at_fl_lower_0;
+  const double w_F_fl_hoof_at_fl_upper_4 = w_F_fl_hoof_at_fl_lower_4 - l_12 * t199;
   const double w_F_fl_hoof_at_fl_hip_0 =
       t140 * w_F_fl_hoof_at_fl_upper_2 + t141 * w_F_fl_hoof_at_fl_upper_0;
   const double w_F_fl_hoof_at_fl_hip_2 =
-      -t140 * w_F_fl_hoof_at_fl_upper_0 + t141 * w_F_fl_hoof_at_fl_upper_2;
+      t141 * w_F_fl_hoof_at_fl_upper_2 - t140 * w_F_fl_hoof_at_fl_upper_0;
   const double w_F_fr_upper_at_fr_hip_0 = t115;
   const double w_F_fr_upper_at_fr_hip_2 = -t113 - t114;
   const double w_F_fr_lower_at_fr_upper_0 = t97;
   const double w_F_fr_lower_at_fr_upper_2 = -t104 - t105;
-  const double w_F_fr_lower_at_fr_upper_4 = -t98 + w_Ic_fr_lower_I11;
+  const double w_F_fr_lower_at_fr_upper_4 = w_Ic_fr_lower_I11 - t98;
   const double w_F_fr_lower_at_fr_hip_0 =
       t107 * w_F_fr_lower_at_fr_upper_2 + t108 * w_F_fr_lower_at_fr_upper_0;
   const double w_F_fr_lower_at_fr_hip_2 =
-      -t107 * w_F_fr_lower_at_fr_upper_0 + t108 * w_F_fr_lower_at_fr_upper_2;
+      t108 * w_F_fr_lower_at_fr_upper_2 - t107 * w_F_fr_lower_at_fr_upper_0;
   const double w_F_fr_hoof_at_fr_lower_0 = t85;
   const double w_F_fr_hoof_at_fr_lower_2 = -t92 - t93;
-  const double w_F_fr_hoof_at_fr_lower_4 = -t86 + w_Ic_fr_hoof_I11;
+  const double w_F_fr_hoof_at_fr_lower_4 = w_Ic_fr_hoof_I11 - t86;
   const double t200 = t95 * w_F_fr_hoof_at_fr_lower_2 + t96 * w_F_fr_hoof_at_fr_lower_0;
   const double w_F_fr_hoof_at_fr_upper_0 = t200;
   const double w_F_fr_hoof_at_fr_upper_2 =
-      -t95 * w_F_fr_hoof_at_fr_lower_0 + t96 * w_F_fr_hoof_at_fr_lower_2;
-  const double w_F_fr_hoof_at_fr_upper_4 = -l_12 * t200 + w_F_fr_hoof_at_fr_lower_4;
+      t96 * w_F_fr_hoof_at_fr_lower_2 - t95 * w_F_fr_hoof_at_fr_lower_0;
+  const double w_F_fr_hoof_at_fr_upper_4 = w_F_fr_hoof_at_fr_lower_4 - l_12 * t200;
   const double w_F_fr_hoof_at_fr_hip_0 =
       t107 * w_F_fr_hoof_at_fr_upper_2 + t108 * w_F_fr_hoof_at_fr_upper_0;
   const double w_F_fr_hoof_at_fr_hip_2 =
-      -t107 * w_F_fr_hoof_at_fr_upper_0 + t108 * w_F_fr_hoof_at_fr_upper_2;
+      t108 * w_F_fr_hoof_at_fr_upper_2 - t107 * w_F_fr_hoof_at_fr_upper_0;
   const double w_F_hl_upper_at_hl_hip_0 = t82;
   const double w_F_hl_upper_at_hl_hip_2 = -t80 - t81;
   const double w_F_hl_lower_at_hl_upper_0 = t64;
   const double w_F_hl_lower_at_hl_upper_2 = -t71 - t72;
-  const double w_F_hl_lower_at_hl_upper_4 = -t65 + w_Ic_hl_lower_I11;
+  const double w_F_hl_lower_at_hl_upper_4 = w_Ic_hl_lower_I11 - t65;
   const double w_F_hl_lower_at_hl_hip_0 =
       t74 * w_F_hl_lower_at_hl_upper_2 + t75 * w_F_hl_lower_at_hl_upper_0;
   const double w_F_hl_lower_at_hl_hip_2 =
-      -t74 * w_F_hl_lower_at_hl_upper_0 + t75 * w_F_hl_lower_at_hl_upper_2;
+      t75 * w_F_hl_lower_at_hl_upper_2 - t74 * w_F_hl_lower_at_hl_upper_0;
   const double w_F_hl_hoof_at_hl_lower_0 = t52;
   const double w_F_hl_hoof_at_hl_lower_2 = -t59 - t60;
-  const double w_F_hl_hoof_at_hl_lower_4 = -t53 + w_Ic_hl_hoof_I11;
+  const double w_F_hl_hoof_at_hl_lower_4 = w_Ic_hl_hoof_I11 - t53;
   const double t201 = t62 * w_F_hl_hoof_at_hl_lower_2 + t63 * w_F_hl_hoof_at_hl_lower_0;
   const double w_F_hl_hoof_at_hl_upper_0 = t201;
   const double w_F_hl_hoof_at_hl_upper_2 =
-      -t62 * w_F_hl_hoof_at_hl_lower_0 + t63 * w_F_hl_hoof_at_hl_lower_2;
-  const double w_F_hl_hoof_at_hl_upper_4 = -l_12 * t201 + w_F_hl_hoof_at_hl_lower_4;
+      t63 * w_F_hl_hoof_at_hl_lower_2 - t62 * w_F_hl_hoof_at_hl_lower_0;
+  const double w_F_hl_hoof_at_hl_upper_4 = w_F_hl_hoof_at_hl_lower_4 - l_12 * t201;
   const double w_F_hl_hoof_at_hl_hip_0 =
       t74 * w_F_hl_hoof_at_hl_upper_2 + t75 * w_F_hl_hoof_at_hl_upper_0;
   const double w_F_hl_hoof_at_hl_hip_2 =
-      -t74 * w_F_hl_hoof_at_hl_upper_0 + t75 * w_F_hl_hoof_at_hl_upper_2;
+      t75 * w_F_hl_hoof_at_hl_upper_2 - t74 * w_F_hl_hoof_at_hl_upper_0;
   const double w_F_hr_upper_at_hr_hip_0 = t49;
   const double w_F_hr_upper_at_hr_hip_2 = -t47 - t48;
   const double w_F_hr_lower_at_hr_upper_0 = t26;
   const double w_F_hr_lower_at_hr_upper_2 = -t36 - t37;
-  const double w_F_hr_lower_at_hr_upper_4 = -t27 + w_Ic_hr_lower_I11;
+  const double w_F_hr_lower_at_hr_upper_4 = w_Ic_hr_lower_I11 - t27;
   const double w_F_hr_lower_at_hr_hip_0 =
       t41 * w_F_hr_lower_at_hr_upper_2 + t42 * w_F_hr_lower_at_hr_upper_0;
   const double w_F_hr_lower_at_hr_hip_2 =
-      -t41 * w_F_hr_lower_at_hr_upper_0 + t42 * w_F_hr_lower_at_hr_upper_2;
+      t42 * w_F_hr_lower_at_hr_upper_2 - t41 * w_F_hr_lower_at_hr_upper_0;
   const double w_F_hr_hoof_at_hr_lower_0 = t10;
   const double w_F_hr_hoof_at_hr_lower_2 = -t19 - t20;
-  const double w_F_hr_hoof_at_hr_lower_4 = -t11 + w_Ic_hr_hoof_I11;
+  const double w_F_hr_hoof_at_hr_lower_4 = w_Ic_hr_hoof_I11 - t11;
   const double t202 = t24 * w_F_hr_hoof_at_hr_lower_2 + t25 * w_F_hr_hoof_at_hr_lower_0;
   const double w_F_hr_hoof_at_hr_upper_0 = t202;
   const double w_F_hr_hoof_at_hr_upper_2 =
-      -t24 * w_F_hr_hoof_at_hr_lower_0 + t25 * w_F_hr_hoof_at_hr_lower_2;
-  const double w_F_hr_hoof_at_hr_upper_4 = -l_12 * t202 + w_F_hr_hoof_at_hr_lower_4;
+      t25 * w_F_hr_hoof_at_hr_lower_2 - t24 * w_F_hr_hoof_at_hr_lower_0;
+  const double w_F_hr_hoof_at_hr_upper_4 = w_F_hr_hoof_at_hr_lower_4 - l_12 * t202;
   const double w_F_hr_hoof_at_hr_hip_0 =
       t41 * w_F_hr_hoof_at_hr_upper_2 + t42 * w_F_hr_hoof_at_hr_upper_0;
   const double w_F_hr_hoof_at_hr_hip_2 =
-      -t41 * w_F_hr_hoof_at_hr_upper_0 + t42 * w_F_hr_hoof_at_hr_upper_2;
-  const double t203 = 4 * m_1 + 4 * m_2 + 4 * m_3 + 4 * m_4 + m_p;
+      t42 * w_F_hr_hoof_at_hr_upper_2 - t41 * w_F_hr_hoof_at_hr_upper_0;
+  const double t203 = m_p + 4 * m_1 + 4 * m_2 + 4 * m_3 + 4 * m_4;
   const double t204 = -w_Ic_base_h_1;
   const double t205 = -w_Ic_base_h_2;
   const double t206 = -t169;
@@ -528,7 +528,7 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t244 = t177 * w_F_hr_upper_at_hr_hip_2;
   const double t245 = t177 * w_F_hr_lower_at_hr_hip_2;
   const double t246 = t177 * w_F_hr_hoof_at_hr_hip_2;
-  const double t247 = -t159 + w_Ic_fl_hip_I00;
+  const double t247 = w_Ic_fl_hip_I00 - t159;
   const double t248 = b_hip * t235;
   const double t249 = b_hip * t236;
   const double t250 = b_hip * t237;
@@ -536,7 +536,7 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t252 = -b_hip * t238;
   const double t253 = -b_hip * t239;
   const double t254 = -b_hip * t240;
-  const double t255 = -t162 + w_Ic_hl_hip_I00;
+  const double t255 = w_Ic_hl_hip_I00 - t162;
   const double t256 = b_hip * t241;
   const double t257 = b_hip * t242;
   const double t258 = b_hip * t243;
@@ -544,33 +544,33 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double t260 = -b_hip * t244;
   const double t261 = -b_hip * t245;
   const double t262 = -b_hip * t246;
-  const double t263 = -a_hip * t235 + t168 * w_Ic_fl_upper_I11;
-  const double t264 = -a_hip * t236 + t168 * w_F_fl_lower_at_fl_upper_4;
-  const double t265 = -a_hip * t237 + t168 * w_F_fl_hoof_at_fl_upper_4;
-  const double t266 = -a_hip * t238 + t171 * w_Ic_fr_upper_I11;
-  const double t267 = -a_hip * t239 + t171 * w_F_fr_lower_at_fr_upper_4;
-  const double t268 = -a_hip * t240 + t171 * w_F_fr_hoof_at_fr_upper_4;
+  const double t263 = t168 * w_Ic_fl_upper_I11 - a_hip * t235;
+  const double t264 = t168 * w_F_fl_lower_at_fl_upper_4 - a_hip * t236;
+  const double t265 = t168 * w_F_fl_hoof_at_fl_upper_4 - a_hip * t237;
+  const double t266 = t171 * w_Ic_fr_upper_I11 - a_hip * t238;
+  const double t267 = t171 * w_F_fr_lower_at_fr_upper_4 - a_hip * t239;
+  const double t268 = t171 * w_F_fr_hoof_at_fr_upper_4 - a_hip * t240;
   const double t269 = a_hip * t241 + t174 * w_Ic_hl_upper_I11;
   const double t270 = a_hip * t242 + t174 * w_F_hl_lower_at_hl_upper_4;
   const double t271 = a_hip * t243 + t174 * w_F_hl_hoof_at_hl_upper_4;
   const double t272 = a_hip * t244 + t177 * w_Ic_hr_upper_I11;
   const double t273 = a_hip * t245 + t177 * w_F_hr_lower_at_hr_upper_4;
   const double t274 = a_hip * t246 + t177 * w_F_hr_hoof_at_hr_upper_4;
-  const double t275 = -a_hip * t207 - b_hip * w_F_fl_upper_at_fl_hip_0 + t157 * w_Ic_fl_upper_I11;
+  const double t275 = t157 * w_Ic_fl_upper_I11 - a_hip * t207 - b_hip * w_F_fl_upper_at_fl_hip_0;
   const double t276 =
-      -a_hip * t209 - b_hip * w_F_fl_lower_at_fl_hip_0 + t157 * w_F_fl_lower_at_fl_upper_4;
+      t157 * w_F_fl_lower_at_fl_upper_4 - a_hip * t209 - b_hip * w_F_fl_lower_at_fl_hip_0;
   const double t277 =
-      -a_hip * t211 - b_hip * w_F_fl_hoof_at_fl_hip_0 + t157 * w_F_fl_hoof_at_fl_upper_4;
-  const double t278 = -a_hip * t214 + b_hip * w_F_fr_upper_at_fr_hip_0 + t154 * w_Ic_fr_upper_I11;
+      t157 * w_F_fl_hoof_at_fl_upper_4 - a_hip * t211 - b_hip * w_F_fl_hoof_at_fl_hip_0;
+  const double t278 = b_hip * w_F_fr_upper_at_fr_hip_0 + t154 * w_Ic_fr_upper_I11 - a_hip * t214;
   const double t279 =
-      -a_hip * t216 + b_hip * w_F_fr_lower_at_fr_hip_0 + t154 * w_F_fr_lower_at_fr_upper_4;
+      b_hip * w_F_fr_lower_at_fr_hip_0 + t154 * w_F_fr_lower_at_fr_upper_4 - a_hip * t216;
   const double t280 =
-      -a_hip * t218 + b_hip * w_F_fr_hoof_at_fr_hip_0 + t154 * w_F_fr_hoof_at_fr_upper_4;
-  const double t281 = a_hip * t221 - b_hip * w_F_hl_upper_at_hl_hip_0 + t160 * w_Ic_hl_upper_I11;
+      b_hip * w_F_fr_hoof_at_fr_hip_0 + t154 * w_F_fr_hoof_at_fr_upper_4 - a_hip * t218;
+  const double t281 = a_hip * t221 + t160 * w_Ic_hl_upper_I11 - b_hip * w_F_hl_upper_at_hl_hip_0;
   const double t282 =
-      a_hip * t223 - b_hip * w_F_hl_lower_at_hl_hip_0 + t160 * w_F_hl_lower_at_hl_upper_4;
+      a_hip * t223 + t160 * w_F_hl_lower_at_hl_upper_4 - b_hip * w_F_hl_lower_at_hl_hip_0;
   const double t283 =
-      a_hip * t225 - b_hip * w_F_hl_hoof_at_hl_hip_0 + t160 * w_F_hl_hoof_at_hl_upper_4;
+      a_hip * t225 + t160 * w_F_hl_hoof_at_hl_upper_4 - b_hip * w_F_hl_hoof_at_hl_hip_0;
   const double t284 = a_hip * t228 + b_hip * w_F_hr_upper_at_hr_hip_0 + t151 * w_Ic_hr_upper_I11;
   const double t285 =
       a_hip * t230 + b_hip * w_F_hr_lower_at_hr_hip_0 + t151 * w_F_hr_lower_at_hr_upper_4;
@@ -1175,7 +1175,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t22 = cos(fr_knee);
   const double t23 = t15 * t22;
   const double t24 = t14 * t23;
-  const double t25 = -t21 + t24;
+  const double t25 = t24 - t21;
   const double t26 = sin(fr_hoof);
   const double t27 = t19 * t22;
   const double t28 = t14 * t27;
@@ -1184,14 +1184,14 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t31 = -t28 - t30;
   const double t32 = cos(fr_hoof);
   const double t33 = t31 * t32;
-  const double t34 = -t25 * t26 + t33;
+  const double t34 = t33 - t25 * t26;
   const double t35 = d_4x * t34;
   const double t36 = l_23 * t25;
   const double t37 = t26 * t31;
   const double t38 = t25 * t32;
   const double t39 = t37 + t38;
   const double t40 = d_4z * t39;
-  const double t41 = t17 - t35 + t36 + t40;
+  const double t41 = t17 + t36 + t40 - t35;
   const double t42 = nu_r * t41;
   const double t43 = -t42;
   const double t44 = -b_hip;
@@ -1199,7 +1199,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t46 = t16 * t45;
   const double t47 = t23 * t45;
   const double t48 = t20 * t45;
-  const double t49 = -t47 + t48;
+  const double t49 = t48 - t47;
   const double t50 = l_23 * t49;
   const double t51 = t32 * t49;
   const double t52 = t27 * t45 + t29 * t45;
@@ -1207,10 +1207,10 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t54 = t51 + t53;
   const double t55 = d_4z * t54;
   const double t56 = t32 * t52;
-  const double t57 = -t26 * t49 + t56;
+  const double t57 = t56 - t26 * t49;
   const double t58 = d_4x * t57;
-  const double t59 = -t55 + t58;
-  const double t60 = t46 - t50 + t59;
+  const double t59 = t58 - t55;
+  const double t60 = t46 + t59 - t50;
   const double t61 = t44 + t60;
   const double t62 = nu_q * t61;
   const double t63 = m_4 * (t43 + t62);
@@ -1225,7 +1225,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t72 = cos(hl_knee);
   const double t73 = t65 * t72;
   const double t74 = t64 * t73;
-  const double t75 = -t71 + t74;
+  const double t75 = t74 - t71;
   const double t76 = sin(hl_hoof);
   const double t77 = t69 * t72;
   const double t78 = t64 * t77;
@@ -1234,21 +1234,21 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t81 = -t78 - t80;
   const double t82 = cos(hl_hoof);
   const double t83 = t81 * t82;
-  const double t84 = -t75 * t76 + t83;
+  const double t84 = t83 - t75 * t76;
   const double t85 = d_4x * t84;
   const double t86 = l_23 * t75;
   const double t87 = t76 * t81;
   const double t88 = t75 * t82;
   const double t89 = t87 + t88;
   const double t90 = d_4z * t89;
-  const double t91 = t67 - t85 + t86 + t90;
+  const double t91 = t67 + t86 + t90 - t85;
   const double t92 = nu_r * t91;
   const double t93 = -t92;
   const double t94 = sin(hl_hip_x);
   const double t95 = t66 * t94;
   const double t96 = t73 * t94;
   const double t97 = t70 * t94;
-  const double t98 = -t96 + t97;
+  const double t98 = t97 - t96;
   const double t99 = l_23 * t98;
   const double t100 = t82 * t98;
   const double t101 = t77 * t94 + t79 * t94;
@@ -1258,7 +1258,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t105 = t101 * t82;
   const double t106 = t105 - t76 * t98;
   const double t107 = d_4x * t106;
-  const double t108 = -t104 + t107;
+  const double t108 = t107 - t104;
   const double t109 = t108 + t95 - t99;
   const double t110 = b_hip + t109;
   const double t111 = nu_q * t110;
@@ -1274,7 +1274,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t121 = cos(fl_knee);
   const double t122 = t114 * t121;
   const double t123 = t113 * t122;
-  const double t124 = -t120 + t123;
+  const double t124 = t123 - t120;
   const double t125 = sin(fl_hoof);
   const double t126 = t118 * t121;
   const double t127 = t113 * t126;
@@ -1283,21 +1283,21 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t130 = -t127 - t129;
   const double t131 = cos(fl_hoof);
   const double t132 = t130 * t131;
-  const double t133 = -t124 * t125 + t132;
+  const double t133 = t132 - t124 * t125;
   const double t134 = d_4x * t133;
   const double t135 = l_23 * t124;
   const double t136 = t125 * t130;
   const double t137 = t124 * t131;
   const double t138 = t136 + t137;
   const double t139 = d_4z * t138;
-  const double t140 = t116 - t134 + t135 + t139;
+  const double t140 = t116 + t135 + t139 - t134;
   const double t141 = nu_r * t140;
   const double t142 = -t141;
   const double t143 = sin(fl_hip_x);
   const double t144 = t115 * t143;
   const double t145 = t122 * t143;
   const double t146 = t119 * t143;
-  const double t147 = -t145 + t146;
+  const double t147 = t146 - t145;
   const double t148 = l_23 * t147;
   const double t149 = t131 * t147;
   const double t150 = t126 * t143 + t128 * t143;
@@ -1305,10 +1305,10 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t152 = t149 + t151;
   const double t153 = d_4z * t152;
   const double t154 = t131 * t150;
-  const double t155 = -t125 * t147 + t154;
+  const double t155 = t154 - t125 * t147;
   const double t156 = d_4x * t155;
-  const double t157 = -t153 + t156;
-  const double t158 = t144 - t148 + t157;
+  const double t157 = t156 - t153;
+  const double t158 = t144 + t157 - t148;
   const double t159 = b_hip + t158;
   const double t160 = nu_q * t159;
   const double t161 = m_4 * (t142 + t160);
@@ -1317,7 +1317,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t164 = nu_r * t163;
   const double t165 = -t164;
   const double t166 = d_3 * t49;
-  const double t167 = -t166 + t46;
+  const double t167 = t46 - t166;
   const double t168 = t167 + t44;
   const double t169 = nu_q * t168;
   const double t170 = m_3 * (t165 + t169);
@@ -1326,7 +1326,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t173 = nu_r * t172;
   const double t174 = -t173;
   const double t175 = d_3 * t98;
-  const double t176 = -t175 + t95;
+  const double t176 = t95 - t175;
   const double t177 = b_hip + t176;
   const double t178 = nu_q * t177;
   const double t179 = m_3 * (t174 + t178);
@@ -1350,7 +1350,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t197 = cos(hr_knee);
   const double t198 = t182 * t197;
   const double t199 = t180 * t198;
-  const double t200 = -t196 + t199;
+  const double t200 = t199 - t196;
   const double t201 = sin(hr_hoof);
   const double t202 = t194 * t197;
   const double t203 = t180 * t202;
@@ -1359,20 +1359,20 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t206 = -t203 - t205;
   const double t207 = cos(hr_hoof);
   const double t208 = t206 * t207;
-  const double t209 = -t200 * t201 + t208;
+  const double t209 = t208 - t200 * t201;
   const double t210 = d_4x * t209;
   const double t211 = l_23 * t200;
   const double t212 = t201 * t206;
   const double t213 = t200 * t207;
   const double t214 = t212 + t213;
   const double t215 = d_4z * t214;
-  const double t216 = t192 - t210 + t211 + t215;
+  const double t216 = t192 + t211 + t215 - t210;
   const double t217 = nu_r * t216;
   const double t218 = -t217;
   const double t219 = t186 * t191;
   const double t220 = t186 * t198;
   const double t221 = t186 * t195;
-  const double t222 = -t220 + t221;
+  const double t222 = t221 - t220;
   const double t223 = l_23 * t222;
   const double t224 = t207 * t222;
   const double t225 = t186 * t202 + t186 * t204;
@@ -1380,10 +1380,10 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t227 = t224 + t226;
   const double t228 = d_4z * t227;
   const double t229 = t207 * t225;
-  const double t230 = -t201 * t222 + t229;
+  const double t230 = t229 - t201 * t222;
   const double t231 = d_4x * t230;
-  const double t232 = -t228 + t231;
-  const double t233 = t219 - t223 + t232;
+  const double t232 = t231 - t228;
+  const double t233 = t219 + t232 - t223;
   const double t234 = t233 + t44;
   const double t235 = nu_q * t234;
   const double t236 = m_4 * (t218 + t235);
@@ -1430,9 +1430,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t277 = nu_q * t276;
   const double t278 = m_2 * (t274 + t277);
   const double t279 = t202 + t204;
-  const double t280 = -t195 + t198;
+  const double t280 = t198 - t195;
   const double t281 = t207 * t280;
-  const double t282 = -t201 * t279 + t281;
+  const double t282 = t281 - t201 * t279;
   const double t283 = d_4x * t282;
   const double t284 = l_23 * t279;
   const double t285 = t207 * t279;
@@ -1441,7 +1441,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t288 = d_4z * t287;
   const double t289 = l_12 * t194;
   const double t290 = a_hip + t289;
-  const double t291 = -t283 + t284 + t288 + t290;
+  const double t291 = t284 + t288 + t290 - t283;
   const double t292 = nu_q * t291;
   const double t293 = l_23 * t206;
   const double t294 = t196 - t199;
@@ -1450,14 +1450,14 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t297 = -t212;
   const double t298 = t207 * t294;
   const double t299 = d_4x * (t297 + t298);
-  const double t300 = -t296 + t299;
-  const double t301 = -t293 + t300;
+  const double t300 = t299 - t296;
+  const double t301 = t300 - t293;
   const double t302 = d_4z * t209;
-  const double t303 = d_4x * (-t213 + t297);
-  const double t304 = -t302 + t303;
+  const double t303 = d_4x * (t297 - t213);
+  const double t304 = t303 - t302;
   const double t305 = t180 * t289;
-  const double t306 = m_4 * (hr_hip_x_dot * t233 + hr_hip_y_dot * (t301 + t305) +
-                             hr_hoof_dot * t304 + hr_knee_dot * t301 + t292);
+  const double t306 = m_4 * (t292 + hr_hip_x_dot * t233 + hr_hip_y_dot * (t301 + t305) +
+                             hr_hoof_dot * t304 + hr_knee_dot * t301);
   const double t307 = l_23 * t130;
   const double t308 = t120 - t123;
   const double t309 = t125 * t308;
@@ -1465,17 +1465,17 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t311 = -t136;
   const double t312 = t131 * t308;
   const double t313 = d_4x * (t311 + t312);
-  const double t314 = -t310 + t313;
-  const double t315 = -t307 + t314;
+  const double t314 = t313 - t310;
+  const double t315 = t314 - t307;
   const double t316 = d_4z * t133;
-  const double t317 = d_4x * (-t137 + t311);
-  const double t318 = -t316 + t317;
+  const double t317 = d_4x * (t311 - t137);
+  const double t318 = t317 - t316;
   const double t319 = l_12 * t118;
   const double t320 = t113 * t319;
   const double t321 = t126 + t128;
-  const double t322 = -t119 + t122;
+  const double t322 = t122 - t119;
   const double t323 = t131 * t322;
-  const double t324 = -t125 * t321 + t323;
+  const double t324 = t323 - t125 * t321;
   const double t325 = d_4x * t324;
   const double t326 = l_23 * t321;
   const double t327 = t131 * t321;
@@ -1484,15 +1484,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t330 = d_4z * t329;
   const double t331 = -a_hip;
   const double t332 = t319 + t331;
-  const double t333 = -t325 + t326 + t330 + t332;
+  const double t333 = t326 + t330 + t332 - t325;
   const double t334 = nu_q * t333;
-  const double t335 = m_4 * (fl_hip_x_dot * t158 + fl_hip_y_dot * (t315 + t320) +
-                             fl_hoof_dot * t318 + fl_knee_dot * t315 + t334);
+  const double t335 = m_4 * (t334 + fl_hip_x_dot * t158 + fl_hip_y_dot * (t315 + t320) +
+                             fl_hoof_dot * t318 + fl_knee_dot * t315);
   const double t336 = t77 + t79;
   const double t337 = l_23 * t336;
-  const double t338 = -t70 + t73;
+  const double t338 = t73 - t70;
   const double t339 = t338 * t82;
-  const double t340 = -t336 * t76 + t339;
+  const double t340 = t339 - t336 * t76;
   const double t341 = d_4x * t340;
   const double t342 = t336 * t82;
   const double t343 = t338 * t76;
@@ -1500,7 +1500,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t345 = d_4z * t344;
   const double t346 = l_12 * t69;
   const double t347 = a_hip + t346;
-  const double t348 = t337 - t341 + t345 + t347;
+  const double t348 = t337 + t345 + t347 - t341;
   const double t349 = nu_q * t348;
   const double t350 = l_23 * t81;
   const double t351 = t71 - t74;
@@ -1509,29 +1509,29 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t354 = -t87;
   const double t355 = t351 * t82;
   const double t356 = d_4x * (t354 + t355);
-  const double t357 = -t353 + t356;
-  const double t358 = -t350 + t357;
+  const double t357 = t356 - t353;
+  const double t358 = t357 - t350;
   const double t359 = d_4z * t84;
   const double t360 = d_4x * (t354 - t88);
-  const double t361 = -t359 + t360;
+  const double t361 = t360 - t359;
   const double t362 = t346 * t64;
-  const double t363 = m_4 * (hl_hip_x_dot * t109 + hl_hip_y_dot * (t358 + t362) +
-                             hl_hoof_dot * t361 + hl_knee_dot * t358 + t349);
+  const double t363 = m_4 * (t349 + hl_hip_x_dot * t109 + hl_hip_y_dot * (t358 + t362) +
+                             hl_hoof_dot * t361 + hl_knee_dot * t358);
   const double t364 = d_3 * t206;
   const double t365 = hr_knee_dot * t364;
   const double t366 = d_3 * t279;
   const double t367 = t290 + t366;
   const double t368 = nu_q * t367;
-  const double t369 = m_3 * (hr_hip_x_dot * t242 + hr_hip_y_dot * (t305 - t364) - t365 + t368);
+  const double t369 = m_3 * (t368 - t365 + hr_hip_x_dot * t242 + hr_hip_y_dot * (t305 - t364));
   const double t370 = d_4z * t34;
   const double t371 = -t37;
   const double t372 = d_4x * (t371 - t38);
-  const double t373 = -t370 + t372;
+  const double t373 = t372 - t370;
   const double t374 = t27 + t29;
   const double t375 = l_23 * t374;
-  const double t376 = -t20 + t23;
+  const double t376 = t23 - t20;
   const double t377 = t32 * t376;
-  const double t378 = -t26 * t374 + t377;
+  const double t378 = t377 - t26 * t374;
   const double t379 = d_4x * t378;
   const double t380 = t32 * t374;
   const double t381 = t26 * t376;
@@ -1539,7 +1539,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t383 = d_4z * t382;
   const double t384 = l_12 * t19;
   const double t385 = t331 + t384;
-  const double t386 = t375 - t379 + t383 + t385;
+  const double t386 = t375 + t383 + t385 - t379;
   const double t387 = nu_q * t386;
   const double t388 = l_23 * t31;
   const double t389 = t21 - t24;
@@ -1547,29 +1547,29 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t391 = d_4z * (t33 + t390);
   const double t392 = t32 * t389;
   const double t393 = d_4x * (t371 + t392);
-  const double t394 = -t391 + t393;
-  const double t395 = -t388 + t394;
+  const double t394 = t393 - t391;
+  const double t395 = t394 - t388;
   const double t396 = t14 * t384;
-  const double t397 = m_4 * (fr_hip_x_dot * t60 + fr_hip_y_dot * (t395 + t396) +
-                             fr_hoof_dot * t373 + fr_knee_dot * t395 + t387);
+  const double t397 = m_4 * (t387 + fr_hip_x_dot * t60 + fr_hip_y_dot * (t395 + t396) +
+                             fr_hoof_dot * t373 + fr_knee_dot * t395);
   const double t398 = d_3 * t31;
   const double t399 = fr_knee_dot * t398;
   const double t400 = d_3 * t374;
   const double t401 = t385 + t400;
   const double t402 = nu_q * t401;
-  const double t403 = m_3 * (fr_hip_x_dot * t167 + fr_hip_y_dot * (t396 - t398) - t399 + t402);
+  const double t403 = m_3 * (t402 - t399 + fr_hip_x_dot * t167 + fr_hip_y_dot * (t396 - t398));
   const double t404 = d_3 * t130;
   const double t405 = fl_knee_dot * t404;
   const double t406 = d_3 * t321;
   const double t407 = t332 + t406;
   const double t408 = nu_q * t407;
-  const double t409 = m_3 * (fl_hip_x_dot * t259 + fl_hip_y_dot * (t320 - t404) - t405 + t408);
+  const double t409 = m_3 * (t408 - t405 + fl_hip_x_dot * t259 + fl_hip_y_dot * (t320 - t404));
   const double t410 = d_3 * t336;
   const double t411 = t347 + t410;
   const double t412 = nu_q * t411;
   const double t413 = d_3 * t81;
   const double t414 = hl_knee_dot * t413;
-  const double t415 = m_3 * (hl_hip_x_dot * t176 + hl_hip_y_dot * (t362 - t413) + t412 - t414);
+  const double t415 = m_3 * (t412 - t414 + hl_hip_x_dot * t176 + hl_hip_y_dot * (t362 - t413));
   const double t416 = fr_hip_y_dot * t14;
   const double t417 = d_2 * t19;
   const double t418 = t416 * t417;
@@ -1604,15 +1604,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t447 = m_2 * (t442 + t444 + t446);
   const double t448 = t341 - t345;
   const double t449 = t331 - t346;
-  const double t450 = -t337 + t448 + t449;
+  const double t450 = t448 + t449 - t337;
   const double t451 = nu_r * t450;
   const double t452 = -t102;
   const double t453 = t96 - t97;
   const double t454 = d_4x * (t452 + t453 * t82);
   const double t455 = l_23 * t101;
   const double t456 = d_4z * (t105 + t453 * t76);
-  const double t457 = -t454 + t455 + t456;
-  const double t458 = d_4x * (-t100 + t452);
+  const double t457 = t455 + t456 - t454;
+  const double t458 = d_4x * (t452 - t100);
   const double t459 = d_4z * t106;
   const double t460 = t346 * t94;
   const double t461 = -t67;
@@ -1621,127 +1621,127 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t464 = l_23 * t351;
   const double t465 = d_4z * (t355 + t462 * t76);
   const double t466 =
-      m_4 * (hl_hip_x_dot * (t461 - t463 + t464 + t465) + hl_hip_y_dot * (t457 + t460) +
-             hl_hoof_dot * (-t458 + t459) + hl_knee_dot * t457 - t451);
+      m_4 * (-t451 + hl_hip_x_dot * (t461 + t464 + t465 - t463) + hl_hip_y_dot * (t457 + t460) +
+             hl_hoof_dot * (t459 - t458) + hl_knee_dot * t457);
   const double t467 = t379 - t383;
   const double t468 = a_hip - t384;
-  const double t469 = -t375 + t467 + t468;
+  const double t469 = t467 + t468 - t375;
   const double t470 = nu_r * t469;
   const double t471 = -t53;
   const double t472 = t47 - t48;
-  const double t473 = d_4x * (t32 * t472 + t471);
+  const double t473 = d_4x * (t471 + t32 * t472);
   const double t474 = l_23 * t52;
-  const double t475 = d_4z * (t26 * t472 + t56);
-  const double t476 = -t473 + t474 + t475;
+  const double t475 = d_4z * (t56 + t26 * t472);
+  const double t476 = t474 + t475 - t473;
   const double t477 = d_4x * (t471 - t51);
   const double t478 = d_4z * t57;
   const double t479 = t384 * t45;
   const double t480 = -t17;
   const double t481 = t28 + t30;
-  const double t482 = d_4x * (t32 * t481 - t390);
+  const double t482 = d_4x * (-t390 + t32 * t481);
   const double t483 = l_23 * t389;
-  const double t484 = d_4z * (t26 * t481 + t392);
+  const double t484 = d_4z * (t392 + t26 * t481);
   const double t485 =
-      m_4 * (fr_hip_x_dot * (t480 - t482 + t483 + t484) + fr_hip_y_dot * (t476 + t479) +
-             fr_hoof_dot * (-t477 + t478) + fr_knee_dot * t476 - t470);
+      m_4 * (-t470 + fr_hip_x_dot * (t480 + t483 + t484 - t482) + fr_hip_y_dot * (t476 + t479) +
+             fr_hoof_dot * (t478 - t477) + fr_knee_dot * t476);
   const double t486 = -t226;
   const double t487 = t220 - t221;
-  const double t488 = d_4x * (t207 * t487 + t486);
+  const double t488 = d_4x * (t486 + t207 * t487);
   const double t489 = l_23 * t225;
-  const double t490 = d_4z * (t201 * t487 + t229);
-  const double t491 = -t488 + t489 + t490;
+  const double t490 = d_4z * (t229 + t201 * t487);
+  const double t491 = t489 + t490 - t488;
   const double t492 = t283 - t288;
-  const double t493 = -t289 + t331;
-  const double t494 = -t284 + t492 + t493;
+  const double t493 = t331 - t289;
+  const double t494 = t492 + t493 - t284;
   const double t495 = nu_r * t494;
-  const double t496 = d_4x * (-t224 + t486);
+  const double t496 = d_4x * (t486 - t224);
   const double t497 = d_4z * t230;
   const double t498 = t186 * t289;
   const double t499 = -t192;
   const double t500 = l_23 * t294;
   const double t501 = t203 + t205;
-  const double t502 = d_4x * (t207 * t501 - t295);
-  const double t503 = d_4z * (t201 * t501 + t298);
+  const double t502 = d_4x * (-t295 + t207 * t501);
+  const double t503 = d_4z * (t298 + t201 * t501);
   const double t504 =
-      m_4 * (hr_hip_x_dot * (t499 + t500 - t502 + t503) + hr_hip_y_dot * (t491 + t498) +
-             hr_hoof_dot * (-t496 + t497) + hr_knee_dot * t491 - t495);
+      m_4 * (-t495 + hr_hip_x_dot * (t499 + t500 + t503 - t502) + hr_hip_y_dot * (t491 + t498) +
+             hr_hoof_dot * (t497 - t496) + hr_knee_dot * t491);
   const double t505 = d_3 * t225;
   const double t506 = hr_knee_dot * t505;
-  const double t507 = -t366 + t493;
+  const double t507 = t493 - t366;
   const double t508 = nu_r * t507;
   const double t509 = d_3 * t294;
   const double t510 =
-      m_3 * (hr_hip_x_dot * (t499 + t509) + hr_hip_y_dot * (t498 + t505) + t506 - t508);
+      m_3 * (t506 - t508 + hr_hip_x_dot * (t499 + t509) + hr_hip_y_dot * (t498 + t505));
   const double t511 = t325 - t330;
   const double t512 = a_hip - t319;
-  const double t513 = -t326 + t511 + t512;
+  const double t513 = t511 + t512 - t326;
   const double t514 = nu_r * t513;
   const double t515 = -t151;
   const double t516 = t145 - t146;
-  const double t517 = d_4x * (t131 * t516 + t515);
+  const double t517 = d_4x * (t515 + t131 * t516);
   const double t518 = l_23 * t150;
-  const double t519 = d_4z * (t125 * t516 + t154);
-  const double t520 = -t517 + t518 + t519;
+  const double t519 = d_4z * (t154 + t125 * t516);
+  const double t520 = t518 + t519 - t517;
   const double t521 = t143 * t319;
-  const double t522 = d_4x * (-t149 + t515);
+  const double t522 = d_4x * (t515 - t149);
   const double t523 = d_4z * t155;
   const double t524 = -t116;
   const double t525 = t127 + t129;
-  const double t526 = d_4x * (t131 * t525 - t309);
+  const double t526 = d_4x * (-t309 + t131 * t525);
   const double t527 = l_23 * t308;
-  const double t528 = d_4z * (t125 * t525 + t312);
+  const double t528 = d_4z * (t312 + t125 * t525);
   const double t529 =
-      m_4 * (fl_hip_x_dot * (t524 - t526 + t527 + t528) + fl_hip_y_dot * (t520 + t521) +
-             fl_hoof_dot * (-t522 + t523) + fl_knee_dot * t520 - t514);
+      m_4 * (-t514 + fl_hip_x_dot * (t524 + t527 + t528 - t526) + fl_hip_y_dot * (t520 + t521) +
+             fl_hoof_dot * (t523 - t522) + fl_knee_dot * t520);
   const double t530 = d_3 * t101;
   const double t531 = hl_knee_dot * t530;
-  const double t532 = -t410 + t449;
+  const double t532 = t449 - t410;
   const double t533 = nu_r * t532;
   const double t534 = d_3 * t351;
   const double t535 =
-      m_3 * (hl_hip_x_dot * (t461 + t534) + hl_hip_y_dot * (t460 + t530) + t531 - t533);
+      m_3 * (t531 - t533 + hl_hip_x_dot * (t461 + t534) + hl_hip_y_dot * (t460 + t530));
   const double t536 = d_3 * t52;
   const double t537 = fr_knee_dot * t536;
-  const double t538 = -t400 + t468;
+  const double t538 = t468 - t400;
   const double t539 = nu_r * t538;
   const double t540 = d_3 * t389;
   const double t541 =
-      m_3 * (fr_hip_x_dot * (t480 + t540) + fr_hip_y_dot * (t479 + t536) + t537 - t539);
+      m_3 * (t537 - t539 + fr_hip_x_dot * (t480 + t540) + fr_hip_y_dot * (t479 + t536));
   const double t542 = d_3 * t150;
   const double t543 = fl_knee_dot * t542;
-  const double t544 = -t406 + t512;
+  const double t544 = t512 - t406;
   const double t545 = nu_r * t544;
   const double t546 = d_3 * t308;
   const double t547 =
-      m_3 * (fl_hip_x_dot * (t524 + t546) + fl_hip_y_dot * (t521 + t542) + t543 - t545);
+      m_3 * (t543 - t545 + fl_hip_x_dot * (t524 + t546) + fl_hip_y_dot * (t521 + t542));
   const double t548 = hr_hip_x_dot * t180;
   const double t549 = t183 * t548;
   const double t550 = hr_hip_y_dot * t186;
   const double t551 = t433 * t550;
   const double t552 = t331 - t433;
   const double t553 = nu_r * t552;
-  const double t554 = m_2 * (-t549 + t551 - t553);
+  const double t554 = m_2 * (t551 - t549 - t553);
   const double t555 = hl_hip_x_dot * t64;
   const double t556 = t264 * t555;
   const double t557 = hl_hip_y_dot * t94;
   const double t558 = t441 * t557;
   const double t559 = t331 - t441;
   const double t560 = nu_r * t559;
-  const double t561 = m_2 * (-t556 + t558 - t560);
+  const double t561 = m_2 * (t558 - t556 - t560);
   const double t562 = fr_hip_x_dot * t14;
   const double t563 = t247 * t562;
   const double t564 = fr_hip_y_dot * t45;
   const double t565 = t417 * t564;
   const double t566 = a_hip - t417;
   const double t567 = nu_r * t566;
-  const double t568 = m_2 * (-t563 + t565 - t567);
+  const double t568 = m_2 * (t565 - t563 - t567);
   const double t569 = fl_hip_x_dot * t113;
   const double t570 = t272 * t569;
   const double t571 = fl_hip_y_dot * t143;
   const double t572 = t425 * t571;
   const double t573 = a_hip - t425;
   const double t574 = nu_r * t573;
-  const double t575 = m_2 * (-t570 + t572 - t574);
+  const double t575 = m_2 * (t572 - t570 - t574);
   const double t576 = nu_q * t158;
   const double t577 = m_4 * (t142 + t576);
   const double t578 = nu_q * t259;
@@ -1751,7 +1751,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t582 = m_2 * (t274 + t581);
   const double t583 = -t521;
   const double t584 = t143 * t511;
-  const double t585 = -t143 * t326 + t584;
+  const double t585 = t584 - t143 * t326;
   const double t586 = t583 + t585;
   const double t587 = nu_r * t586;
   const double t588 = t113 * t326;
@@ -1761,7 +1761,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t592 = nu_q * t591;
   const double t593 = t517 - t519;
   const double t594 = t113 * t314 - t143 * t593;
-  const double t595 = -t113 * t307 + t143 * t518 + t594;
+  const double t595 = t594 + t143 * t518 - t113 * t307;
   const double t596 = (t143 * t143);
   const double t597 = (t113 * t113);
   const double t598 = t319 * t596 + t319 * t597;
@@ -1770,32 +1770,32 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t601 = t134 - t139;
   const double t602 = t526 - t528;
   const double t603 = -t143 * t601 - t143 * t602;
-  const double t604 = fl_hip_x_dot * (t135 * t143 + t143 * t527 + t603) + fl_knee_dot * t595 + t600;
-  const double t605 = m_4 * (fl_hip_y_dot * (t595 + t598) - t587 + t592 + t604);
+  const double t604 = t600 + fl_hip_x_dot * (t603 + t135 * t143 + t143 * t527) + fl_knee_dot * t595;
+  const double t605 = m_4 * (t592 + t604 - t587 + fl_hip_y_dot * (t595 + t598));
   const double t606 = t143 * t406;
   const double t607 = t583 - t606;
   const double t608 = nu_r * t607;
   const double t609 = t113 * t406;
   const double t610 = t320 + t609;
   const double t611 = nu_q * t610;
-  const double t612 = -t113 * t404 + t143 * t542;
+  const double t612 = t143 * t542 - t113 * t404;
   const double t613 = fl_hip_x_dot * (t143 * t254 + t143 * t546) + fl_knee_dot * t612;
-  const double t614 = m_3 * (fl_hip_y_dot * (t598 + t612) - t608 + t611 + t613);
+  const double t614 = m_3 * (t611 + t613 - t608 + fl_hip_y_dot * (t598 + t612));
   const double t615 = t143 * t425;
   const double t616 = nu_r * t615;
   const double t617 = nu_q * t113;
   const double t618 = t425 * t617;
-  const double t619 = m_2 * (fl_hip_y_dot * (t425 * t596 + t425 * t597) + t616 + t618);
+  const double t619 = m_2 * (t616 + t618 + fl_hip_y_dot * (t425 * t596 + t425 * t597));
   const double t620 = nu_r * t585;
   const double t621 = nu_q * t590;
-  const double t622 = m_4 * (fl_hip_y_dot * t595 + t604 - t620 + t621);
+  const double t622 = m_4 * (t604 + t621 - t620 + fl_hip_y_dot * t595);
   const double t623 = nu_r * t606;
   const double t624 = nu_q * t609;
-  const double t625 = m_3 * (fl_hip_y_dot * t612 + t613 + t623 + t624);
+  const double t625 = m_3 * (t613 + t623 + t624 + fl_hip_y_dot * t612);
   const double t626 = nu_r * t584;
   const double t627 = nu_q * t589;
   const double t628 =
-      m_4 * (fl_hip_x_dot * t603 + fl_hip_y_dot * t594 + fl_knee_dot * t594 + t600 - t626 - t627);
+      m_4 * (t600 - t626 - t627 + fl_hip_x_dot * t603 + fl_hip_y_dot * t594 + fl_knee_dot * t594);
   const double t629 = nu_q * t60;
   const double t630 = m_4 * (t43 + t629);
   const double t631 = nu_q * t167;
@@ -1805,7 +1805,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t635 = m_2 * (t249 + t634);
   const double t636 = -t479;
   const double t637 = t45 * t467;
-  const double t638 = -t375 * t45 + t637;
+  const double t638 = t637 - t375 * t45;
   const double t639 = t636 + t638;
   const double t640 = nu_r * t639;
   const double t641 = t14 * t375;
@@ -1818,38 +1818,38 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t648 = t384 * t646 + t384 * t647;
   const double t649 = t473 - t475;
   const double t650 = t14 * t394 - t45 * t649;
-  const double t651 = -t14 * t388 + t45 * t474 + t650;
+  const double t651 = t650 + t45 * t474 - t14 * t388;
   const double t652 = t477 - t478;
   const double t653 = fr_hoof_dot * (t14 * t373 - t45 * t652);
   const double t654 = t35 - t40;
   const double t655 = t482 - t484;
   const double t656 = -t45 * t654 - t45 * t655;
-  const double t657 = fr_hip_x_dot * (t36 * t45 + t45 * t483 + t656) + fr_knee_dot * t651 + t653;
-  const double t658 = m_4 * (fr_hip_y_dot * (t648 + t651) - t640 + t645 + t657);
+  const double t657 = t653 + fr_hip_x_dot * (t656 + t36 * t45 + t45 * t483) + fr_knee_dot * t651;
+  const double t658 = m_4 * (t645 + t657 - t640 + fr_hip_y_dot * (t648 + t651));
   const double t659 = t400 * t45;
   const double t660 = t636 - t659;
   const double t661 = nu_r * t660;
   const double t662 = t14 * t400;
   const double t663 = t396 + t662;
   const double t664 = nu_q * t663;
-  const double t665 = -t14 * t398 + t45 * t536;
+  const double t665 = t45 * t536 - t14 * t398;
   const double t666 = fr_hip_x_dot * (t162 * t45 + t45 * t540) + fr_knee_dot * t665;
-  const double t667 = m_3 * (fr_hip_y_dot * (t648 + t665) - t661 + t664 + t666);
+  const double t667 = m_3 * (t664 + t666 - t661 + fr_hip_y_dot * (t648 + t665));
   const double t668 = nu_q * t14;
   const double t669 = t417 * t668;
   const double t670 = t417 * t45;
   const double t671 = nu_r * t670;
-  const double t672 = m_2 * (fr_hip_y_dot * (t417 * t646 + t417 * t647) + t669 + t671);
+  const double t672 = m_2 * (t669 + t671 + fr_hip_y_dot * (t417 * t646 + t417 * t647));
   const double t673 = nu_r * t638;
   const double t674 = nu_q * t643;
-  const double t675 = m_4 * (fr_hip_y_dot * t651 + t657 - t673 + t674);
+  const double t675 = m_4 * (t657 + t674 - t673 + fr_hip_y_dot * t651);
   const double t676 = nu_r * t659;
   const double t677 = nu_q * t662;
-  const double t678 = m_3 * (fr_hip_y_dot * t665 + t666 + t676 + t677);
+  const double t678 = m_3 * (t666 + t676 + t677 + fr_hip_y_dot * t665);
   const double t679 = nu_r * t637;
   const double t680 = nu_q * t642;
   const double t681 =
-      m_4 * (fr_hip_x_dot * t656 + fr_hip_y_dot * t650 + fr_knee_dot * t650 + t653 - t679 - t680);
+      m_4 * (t653 - t679 - t680 + fr_hip_x_dot * t656 + fr_hip_y_dot * t650 + fr_knee_dot * t650);
   const double t682 = nu_q * t109;
   const double t683 = m_4 * (t682 + t93);
   const double t684 = nu_q * t176;
@@ -1859,7 +1859,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t688 = m_2 * (t266 + t687);
   const double t689 = -t460;
   const double t690 = t448 * t94;
-  const double t691 = -t337 * t94 + t690;
+  const double t691 = t690 - t337 * t94;
   const double t692 = t689 + t691;
   const double t693 = nu_r * t692;
   const double t694 = t337 * t64;
@@ -1872,38 +1872,38 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t701 = t346 * t699 + t346 * t700;
   const double t702 = t454 - t456;
   const double t703 = t357 * t64 - t702 * t94;
-  const double t704 = -t350 * t64 + t455 * t94 + t703;
+  const double t704 = t703 + t455 * t94 - t350 * t64;
   const double t705 = t458 - t459;
   const double t706 = hl_hoof_dot * (t361 * t64 - t705 * t94);
   const double t707 = t85 - t90;
   const double t708 = t463 - t465;
   const double t709 = -t707 * t94 - t708 * t94;
-  const double t710 = hl_hip_x_dot * (t464 * t94 + t709 + t86 * t94) + hl_knee_dot * t704 + t706;
-  const double t711 = m_4 * (hl_hip_y_dot * (t701 + t704) - t693 + t698 + t710);
+  const double t710 = t706 + hl_hip_x_dot * (t709 + t464 * t94 + t86 * t94) + hl_knee_dot * t704;
+  const double t711 = m_4 * (t698 + t710 - t693 + hl_hip_y_dot * (t701 + t704));
   const double t712 = t410 * t94;
   const double t713 = t689 - t712;
   const double t714 = nu_r * t713;
   const double t715 = t410 * t64;
   const double t716 = t362 + t715;
   const double t717 = nu_q * t716;
-  const double t718 = -t413 * t64 + t530 * t94;
+  const double t718 = t530 * t94 - t413 * t64;
   const double t719 = hl_hip_x_dot * (t171 * t94 + t534 * t94) + hl_knee_dot * t718;
-  const double t720 = m_3 * (hl_hip_y_dot * (t701 + t718) - t714 + t717 + t719);
+  const double t720 = m_3 * (t717 + t719 - t714 + hl_hip_y_dot * (t701 + t718));
   const double t721 = t441 * t94;
   const double t722 = nu_r * t721;
   const double t723 = nu_q * t64;
   const double t724 = t441 * t723;
-  const double t725 = m_2 * (hl_hip_y_dot * (t441 * t699 + t441 * t700) + t722 + t724);
+  const double t725 = m_2 * (t722 + t724 + hl_hip_y_dot * (t441 * t699 + t441 * t700));
   const double t726 = nu_r * t691;
   const double t727 = nu_q * t696;
-  const double t728 = m_4 * (hl_hip_y_dot * t704 + t710 - t726 + t727);
+  const double t728 = m_4 * (t710 + t727 - t726 + hl_hip_y_dot * t704);
   const double t729 = nu_r * t712;
   const double t730 = nu_q * t715;
-  const double t731 = m_3 * (hl_hip_y_dot * t718 + t719 + t729 + t730);
+  const double t731 = m_3 * (t719 + t729 + t730 + hl_hip_y_dot * t718);
   const double t732 = nu_r * t690;
   const double t733 = nu_q * t695;
   const double t734 =
-      m_4 * (hl_hip_x_dot * t709 + hl_hip_y_dot * t703 + hl_knee_dot * t703 + t706 - t732 - t733);
+      m_4 * (t706 - t732 - t733 + hl_hip_x_dot * t709 + hl_hip_y_dot * t703 + hl_knee_dot * t703);
   const double t735 = nu_q * t233;
   const double t736 = m_4 * (t218 + t735);
   const double t737 = nu_q * t242;
@@ -1913,7 +1913,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t741 = m_2 * (t185 + t740);
   const double t742 = -t498;
   const double t743 = t186 * t492;
-  const double t744 = -t186 * t284 + t743;
+  const double t744 = t743 - t186 * t284;
   const double t745 = t742 + t744;
   const double t746 = nu_r * t745;
   const double t747 = t180 * t284;
@@ -1926,15 +1926,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t754 = t289 * t752 + t289 * t753;
   const double t755 = t488 - t490;
   const double t756 = t180 * t300 - t186 * t755;
-  const double t757 = -t180 * t293 + t186 * t489 + t756;
+  const double t757 = t756 + t186 * t489 - t180 * t293;
   const double t758 = t496 - t497;
   const double t759 = hr_hoof_dot * (t180 * t304 - t186 * t758);
   const double t760 = t210 - t215;
   const double t761 = t502 - t503;
   const double t762 = -t186 * t760 - t186 * t761;
-  const double t763 = hr_hip_x_dot * (t186 * t211 + t186 * t500 + t762) + hr_knee_dot * t757 + t759;
-  const double t764 = m_4 * (hr_hip_y_dot * (t754 + t757) - t746 + t751 + t763);
-  const double t765 = -t180 * t364 + t186 * t505;
+  const double t763 = t759 + hr_hip_x_dot * (t762 + t186 * t211 + t186 * t500) + hr_knee_dot * t757;
+  const double t764 = m_4 * (t751 + t763 - t746 + hr_hip_y_dot * (t754 + t757));
+  const double t765 = t186 * t505 - t180 * t364;
   const double t766 = t186 * t366;
   const double t767 = t742 - t766;
   const double t768 = nu_r * t767;
@@ -1942,22 +1942,22 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t770 = t305 + t769;
   const double t771 = nu_q * t770;
   const double t772 = hr_hip_x_dot * (t186 * t237 + t186 * t509) + hr_knee_dot * t765;
-  const double t773 = m_3 * (hr_hip_y_dot * (t754 + t765) - t768 + t771 + t772);
+  const double t773 = m_3 * (t771 + t772 - t768 + hr_hip_y_dot * (t754 + t765));
   const double t774 = t186 * t433;
   const double t775 = nu_r * t774;
   const double t776 = nu_q * t180;
   const double t777 = t433 * t776;
-  const double t778 = m_2 * (hr_hip_y_dot * (t433 * t752 + t433 * t753) + t775 + t777);
+  const double t778 = m_2 * (t775 + t777 + hr_hip_y_dot * (t433 * t752 + t433 * t753));
   const double t779 = nu_q * t749;
   const double t780 = nu_r * t744;
-  const double t781 = m_4 * (hr_hip_y_dot * t757 + t763 + t779 - t780);
+  const double t781 = m_4 * (t763 + t779 - t780 + hr_hip_y_dot * t757);
   const double t782 = nu_r * t766;
   const double t783 = nu_q * t769;
-  const double t784 = m_3 * (hr_hip_y_dot * t765 + t772 + t782 + t783);
+  const double t784 = m_3 * (t772 + t782 + t783 + hr_hip_y_dot * t765);
   const double t785 = nu_r * t743;
   const double t786 = nu_q * t748;
   const double t787 =
-      m_4 * (hr_hip_x_dot * t762 + hr_hip_y_dot * t756 + hr_knee_dot * t756 + t759 - t785 - t786);
+      m_4 * (t759 - t785 - t786 + hr_hip_x_dot * t762 + hr_hip_y_dot * t756 + hr_knee_dot * t756);
   const double t788 = 4 * nu_p;
   const double t789 = m_4 * t788;
   const double t790 = m_3 * t788;
@@ -1968,94 +1968,94 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t795 = t350 + t353 - t356;
   const double t796 = -t362;
   const double t797 = -t95;
-  const double t798 = t104 - t107 + t797 + t99;
+  const double t798 = t104 + t797 + t99 - t107;
   const double t799 = hl_hip_x_dot * t798 + hl_hip_y_dot * (t795 + t796) +
                       hl_hoof_dot * (t359 - t360) + hl_knee_dot * t795;
-  const double t800 = m_4 * (-t794 + t799);
+  const double t800 = m_4 * (t799 - t794);
   const double t801 = nu_p * t61;
   const double t802 = t388 + t391 - t393;
   const double t803 = -t396;
   const double t804 = -t46;
-  const double t805 = t50 + t55 - t58 + t804;
+  const double t805 = t50 + t55 + t804 - t58;
   const double t806 = fr_hip_x_dot * t805 + fr_hip_y_dot * (t802 + t803) +
                       fr_hoof_dot * (t370 - t372) + fr_knee_dot * t802;
-  const double t807 = m_4 * (-t801 + t806);
+  const double t807 = m_4 * (t806 - t801);
   const double t808 = nu_p * t159;
   const double t809 = t307 + t310 - t313;
   const double t810 = -t320;
   const double t811 = -t144;
-  const double t812 = t148 + t153 - t156 + t811;
+  const double t812 = t148 + t153 + t811 - t156;
   const double t813 = fl_hip_x_dot * t812 + fl_hip_y_dot * (t809 + t810) +
                       fl_hoof_dot * (t316 - t317) + fl_knee_dot * t809;
-  const double t814 = m_4 * (-t808 + t813);
+  const double t814 = m_4 * (t813 - t808);
   const double t815 = nu_p * t177;
   const double t816 = t175 + t797;
-  const double t817 = hl_hip_x_dot * t816 + hl_hip_y_dot * (t413 + t796) + t414;
-  const double t818 = m_3 * (-t815 + t817);
+  const double t817 = t414 + hl_hip_x_dot * t816 + hl_hip_y_dot * (t413 + t796);
+  const double t818 = m_3 * (t817 - t815);
   const double t819 = nu_p * t168;
   const double t820 = t166 + t804;
-  const double t821 = fr_hip_x_dot * t820 + fr_hip_y_dot * (t398 + t803) + t399;
-  const double t822 = m_3 * (-t819 + t821);
+  const double t821 = t399 + fr_hip_x_dot * t820 + fr_hip_y_dot * (t398 + t803);
+  const double t822 = m_3 * (t821 - t819);
   const double t823 = nu_p * t260;
   const double t824 = t258 + t811;
-  const double t825 = fl_hip_x_dot * t824 + fl_hip_y_dot * (t404 + t810) + t405;
-  const double t826 = m_3 * (-t823 + t825);
+  const double t825 = t405 + fl_hip_x_dot * t824 + fl_hip_y_dot * (t404 + t810);
+  const double t826 = m_3 * (t825 - t823);
   const double t827 = nu_p * t188;
   const double t828 = -t434 - t436;
-  const double t829 = m_2 * (-t827 + t828);
+  const double t829 = m_2 * (t828 - t827);
   const double t830 = nu_p * t251;
   const double t831 = -t418 - t420;
-  const double t832 = m_2 * (-t830 + t831);
+  const double t832 = m_2 * (t831 - t830);
   const double t833 = nu_p * t234;
   const double t834 = t293 + t296 - t299;
   const double t835 = -t305;
   const double t836 = -t219;
-  const double t837 = t223 + t228 - t231 + t836;
+  const double t837 = t223 + t228 + t836 - t231;
   const double t838 = hr_hip_x_dot * t837 + hr_hip_y_dot * (t834 + t835) +
                       hr_hoof_dot * (t302 - t303) + hr_knee_dot * t834;
-  const double t839 = m_4 * (-t833 + t838);
+  const double t839 = m_4 * (t838 - t833);
   const double t840 = nu_p * t268;
   const double t841 = -t442 - t444;
-  const double t842 = m_2 * (-t840 + t841);
+  const double t842 = m_2 * (t841 - t840);
   const double t843 = nu_p * t243;
   const double t844 = t241 + t836;
-  const double t845 = hr_hip_x_dot * t844 + hr_hip_y_dot * (t364 + t835) + t365;
-  const double t846 = m_3 * (-t843 + t845);
+  const double t845 = t365 + hr_hip_x_dot * t844 + hr_hip_y_dot * (t364 + t835);
+  const double t846 = m_3 * (t845 - t843);
   const double t847 = nu_p * t276;
   const double t848 = -t426 - t428;
-  const double t849 = m_2 * (-t847 + t848);
+  const double t849 = m_2 * (t848 - t847);
   const double t850 = nu_p * t291;
-  const double t851 = -t211 + t499 + t760;
+  const double t851 = t499 + t760 - t211;
   const double t852 = nu_r * t851;
-  const double t853 = m_4 * (-t850 + t852);
+  const double t853 = m_4 * (t852 - t850);
   const double t854 = nu_p * t348;
   const double t855 = t461 + t707 - t86;
   const double t856 = nu_r * t855;
-  const double t857 = m_4 * (-t854 + t856);
+  const double t857 = m_4 * (t856 - t854);
   const double t858 = nu_p * t333;
-  const double t859 = -t135 + t524 + t601;
+  const double t859 = t524 + t601 - t135;
   const double t860 = nu_r * t859;
-  const double t861 = m_4 * (-t858 + t860);
+  const double t861 = m_4 * (t860 - t858);
   const double t862 = nu_p * t367;
-  const double t863 = -t237 + t499;
+  const double t863 = t499 - t237;
   const double t864 = nu_r * t863;
-  const double t865 = m_3 * (-t862 + t864);
+  const double t865 = m_3 * (t864 - t862);
   const double t866 = nu_p * t386;
-  const double t867 = -t36 + t480 + t654;
+  const double t867 = t480 + t654 - t36;
   const double t868 = nu_r * t867;
-  const double t869 = m_4 * (-t866 + t868);
+  const double t869 = m_4 * (t868 - t866);
   const double t870 = nu_p * t411;
-  const double t871 = -t171 + t461;
+  const double t871 = t461 - t171;
   const double t872 = nu_r * t871;
-  const double t873 = m_3 * (-t870 + t872);
+  const double t873 = m_3 * (t872 - t870);
   const double t874 = nu_p * t401;
-  const double t875 = -t162 + t480;
+  const double t875 = t480 - t162;
   const double t876 = nu_r * t875;
-  const double t877 = m_3 * (-t874 + t876);
+  const double t877 = m_3 * (t876 - t874);
   const double t878 = nu_p * t407;
-  const double t879 = -t254 + t524;
+  const double t879 = t524 - t254;
   const double t880 = nu_r * t879;
-  const double t881 = m_3 * (-t878 + t880);
+  const double t881 = m_3 * (t880 - t878);
   const double t882 = nu_p * t421;
   const double t883 = m_2 * (t249 - t882);
   const double t884 = nu_p * t437;
@@ -2068,96 +2068,96 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t891 = nu_r * t890;
   const double t892 = l_23 * t280;
   const double t893 = -t202 - t204;
-  const double t894 = d_4z * (t201 * t893 + t281);
+  const double t894 = d_4z * (t281 + t201 * t893);
   const double t895 = -t286;
-  const double t896 = d_4x * (t207 * t893 + t895);
-  const double t897 = -t894 + t896;
-  const double t898 = -t892 + t897;
+  const double t896 = d_4x * (t895 + t207 * t893);
+  const double t897 = t896 - t894;
+  const double t898 = t897 - t892;
   const double t899 = d_4z * t282;
-  const double t900 = d_4x * (-t285 + t895);
-  const double t901 = -t899 + t900;
+  const double t900 = d_4x * (t895 - t285);
+  const double t901 = t900 - t899;
   const double t902 = -t191;
   const double t903 =
-      m_4 * (hr_hip_y_dot * (t898 + t902) + hr_hoof_dot * t901 + hr_knee_dot * t898 + t891);
+      m_4 * (t891 + hr_hip_y_dot * (t898 + t902) + hr_hoof_dot * t901 + hr_knee_dot * t898);
   const double t904 = l_23 * t322;
   const double t905 = -t126 - t128;
-  const double t906 = d_4z * (t125 * t905 + t323);
+  const double t906 = d_4z * (t323 + t125 * t905);
   const double t907 = -t328;
-  const double t908 = d_4x * (t131 * t905 + t907);
-  const double t909 = -t906 + t908;
-  const double t910 = -t904 + t909;
+  const double t908 = d_4x * (t907 + t131 * t905);
+  const double t909 = t908 - t906;
+  const double t910 = t909 - t904;
   const double t911 = t44 + t812;
   const double t912 = nu_r * t911;
   const double t913 = d_4z * t324;
-  const double t914 = d_4x * (-t327 + t907);
-  const double t915 = fl_hoof_dot * (-t913 + t914);
+  const double t914 = d_4x * (t907 - t327);
+  const double t915 = fl_hoof_dot * (t914 - t913);
   const double t916 = -t115;
-  const double t917 = m_4 * (fl_hip_y_dot * (t910 + t916) + fl_knee_dot * t910 + t912 + t915);
+  const double t917 = m_4 * (t912 + t915 + fl_hip_y_dot * (t910 + t916) + fl_knee_dot * t910);
   const double t918 = d_3 * t280;
   const double t919 = hr_knee_dot * t918;
   const double t920 = b_hip + t844;
   const double t921 = nu_r * t920;
-  const double t922 = m_3 * (hr_hip_y_dot * (t902 - t918) - t919 + t921);
+  const double t922 = m_3 * (t921 - t919 + hr_hip_y_dot * (t902 - t918));
   const double t923 = d_3 * t376;
   const double t924 = fr_knee_dot * t923;
   const double t925 = b_hip + t820;
   const double t926 = nu_r * t925;
   const double t927 = -t16;
-  const double t928 = m_3 * (fr_hip_y_dot * (-t923 + t927) - t924 + t926);
+  const double t928 = m_3 * (t926 - t924 + fr_hip_y_dot * (t927 - t923));
   const double t929 = d_3 * t322;
   const double t930 = fl_knee_dot * t929;
   const double t931 = t44 + t824;
   const double t932 = nu_r * t931;
-  const double t933 = m_3 * (fl_hip_y_dot * (t916 - t929) - t930 + t932);
+  const double t933 = m_3 * (t932 - t930 + fl_hip_y_dot * (t916 - t929));
   const double t934 = t44 + t798;
   const double t935 = nu_r * t934;
   const double t936 = l_23 * t338;
   const double t937 = -t77 - t79;
   const double t938 = d_4z * (t339 + t76 * t937);
   const double t939 = -t343;
-  const double t940 = d_4x * (t82 * t937 + t939);
-  const double t941 = -t938 + t940;
-  const double t942 = -t936 + t941;
+  const double t940 = d_4x * (t939 + t82 * t937);
+  const double t941 = t940 - t938;
+  const double t942 = t941 - t936;
   const double t943 = d_4z * t340;
-  const double t944 = d_4x * (-t342 + t939);
-  const double t945 = -t943 + t944;
+  const double t944 = d_4x * (t939 - t342);
+  const double t945 = t944 - t943;
   const double t946 = -t66;
   const double t947 =
-      m_4 * (hl_hip_y_dot * (t942 + t946) + hl_hoof_dot * t945 + hl_knee_dot * t942 + t935);
+      m_4 * (t935 + hl_hip_y_dot * (t942 + t946) + hl_hoof_dot * t945 + hl_knee_dot * t942);
   const double t948 = b_hip + t805;
   const double t949 = nu_r * t948;
   const double t950 = l_23 * t376;
   const double t951 = -t27 - t29;
-  const double t952 = d_4z * (t26 * t951 + t377);
+  const double t952 = d_4z * (t377 + t26 * t951);
   const double t953 = -t381;
-  const double t954 = d_4x * (t32 * t951 + t953);
-  const double t955 = -t952 + t954;
-  const double t956 = -t950 + t955;
+  const double t954 = d_4x * (t953 + t32 * t951);
+  const double t955 = t954 - t952;
+  const double t956 = t955 - t950;
   const double t957 = d_4z * t378;
-  const double t958 = d_4x * (-t380 + t953);
-  const double t959 = fr_hoof_dot * (-t957 + t958);
-  const double t960 = m_4 * (fr_hip_y_dot * (t927 + t956) + fr_knee_dot * t956 + t949 + t959);
+  const double t958 = d_4x * (t953 - t380);
+  const double t959 = fr_hoof_dot * (t958 - t957);
+  const double t960 = m_4 * (t949 + t959 + fr_hip_y_dot * (t927 + t956) + fr_knee_dot * t956);
   const double t961 = fl_hip_y_dot * t272;
-  const double t962 = -t275 + t44;
+  const double t962 = t44 - t275;
   const double t963 = nu_r * t962;
-  const double t964 = m_2 * (-t961 + t963);
+  const double t964 = m_2 * (t963 - t961);
   const double t965 = hr_hip_y_dot * t183;
   const double t966 = b_hip - t187;
   const double t967 = nu_r * t966;
-  const double t968 = m_2 * (-t965 + t967);
+  const double t968 = m_2 * (t967 - t965);
   const double t969 = d_3 * t338;
   const double t970 = hl_knee_dot * t969;
   const double t971 = t44 + t816;
   const double t972 = nu_r * t971;
-  const double t973 = m_3 * (hl_hip_y_dot * (t946 - t969) - t970 + t972);
+  const double t973 = m_3 * (t972 - t970 + hl_hip_y_dot * (t946 - t969));
   const double t974 = hl_hip_y_dot * t264;
-  const double t975 = -t267 + t44;
+  const double t975 = t44 - t267;
   const double t976 = nu_r * t975;
-  const double t977 = m_2 * (-t974 + t976);
+  const double t977 = m_2 * (t976 - t974);
   const double t978 = fr_hip_y_dot * t247;
   const double t979 = b_hip - t250;
   const double t980 = nu_r * t979;
-  const double t981 = m_2 * (-t978 + t980);
+  const double t981 = m_2 * (t980 - t978);
   const double t982 = nu_p * t158;
   const double t983 = m_4 * (t813 - t982);
   const double t984 = nu_p * t259;
@@ -2166,234 +2166,238 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t987 = t272 * t986;
   const double t988 = m_2 * (t848 - t987);
   const double t989 = t113 * t601 - t143 * t157;
-  const double t990 = -t113 * t135 + t143 * t148 + t989;
+  const double t990 = t989 + t143 * t148 - t113 * t135;
   const double t991 = -t115 * t596 - t115 * t597;
   const double t992 = t990 + t991;
   const double t993 = nu_r * t992;
   const double t994 = nu_p * t591;
-  const double t995 = -t143 * t904 + t143 * t909;
-  const double t996 = -t588 + t589;
+  const double t995 = t143 * t909 - t143 * t904;
+  const double t996 = t589 - t588;
   const double t997 = t143 * t915;
-  const double t998 = fl_knee_dot * t995 + t997;
+  const double t998 = t997 + fl_knee_dot * t995;
   const double t999 =
-      m_4 * (fl_hip_x_dot * (t810 + t996) + fl_hip_y_dot * (t811 + t995) + t993 - t994 + t998);
+      m_4 * (t993 + t998 - t994 + fl_hip_x_dot * (t810 + t996) + fl_hip_y_dot * (t811 + t995));
   const double t1000 = fl_knee_dot * t143;
   const double t1001 = -t1000 * t929;
   const double t1002 = nu_p * t610;
-  const double t1003 = -t113 * t254 + t143 * t258;
+  const double t1003 = t143 * t258 - t113 * t254;
   const double t1004 = t1003 + t991;
   const double t1005 = nu_r * t1004;
-  const double t1006 = m_3 * (fl_hip_x_dot * (-t609 + t810) + fl_hip_y_dot * (-t143 * t929 + t811) +
-                              t1001 - t1002 + t1005);
+  const double t1006 = m_3 * (t1001 + t1005 - t1002 + fl_hip_x_dot * (t810 - t609) +
+                              fl_hip_y_dot * (t811 - t143 * t929));
   const double t1007 = nu_p * t113;
   const double t1008 = t1007 * t425;
   const double t1009 = -t272 * t596 - t272 * t597;
   const double t1010 = nu_r * t1009;
-  const double t1011 = m_2 * (-t1008 + t1010 - t272 * t571 - t425 * t569);
+  const double t1011 = m_2 * (t1010 - t1008 - t272 * t571 - t425 * t569);
   const double t1012 = nu_p * t590;
   const double t1013 = nu_r * t990;
-  const double t1014 = m_4 * (fl_hip_x_dot * t996 + fl_hip_y_dot * t995 - t1012 + t1013 + t998);
+  const double t1014 = m_4 * (t1013 + t998 - t1012 + fl_hip_x_dot * t996 + fl_hip_y_dot * t995);
   const double t1015 = t1007 * t406;
   const double t1016 = nu_r * t1003;
-  const double t1017 = m_3 * (t1001 - t1015 + t1016 - t406 * t569 - t571 * t929);
+  const double t1017 = m_3 * (t1001 + t1016 - t1015 - t406 * t569 - t571 * t929);
   const double t1018 = t1007 * t511;
   const double t1019 = nu_r * t989;
-  const double t1020 = m_4 * (t1000 * t909 + t1018 + t1019 + t511 * t569 + t571 * t909 + t997);
+  const double t1020 = m_4 * (t1018 + t1019 + t997 + t1000 * t909 + t511 * t569 + t571 * t909);
   const double t1021 = nu_p * t60;
-  const double t1022 = m_4 * (-t1021 + t806);
+  const double t1022 = m_4 * (t806 - t1021);
   const double t1023 = nu_p * t167;
-  const double t1024 = m_3 * (-t1023 + t821);
+  const double t1024 = m_3 * (t821 - t1023);
   const double t1025 = nu_p * t45;
   const double t1026 = t1025 * t247;
-  const double t1027 = m_2 * (-t1026 + t831);
+  const double t1027 = m_2 * (t831 - t1026);
   const double t1028 = nu_p * t644;
   const double t1029 = t14 * t654 - t45 * t59;
-  const double t1030 = t1029 - t14 * t36 + t45 * t50;
+  const double t1030 = t1029 + t45 * t50 - t14 * t36;
   const double t1031 = -t16 * t646 - t16 * t647;
   const double t1032 = t1030 + t1031;
   const double t1033 = nu_r * t1032;
-  const double t1034 = -t45 * t950 + t45 * t955;
-  const double t1035 = -t641 + t642;
+  const double t1034 = t45 * t955 - t45 * t950;
+  const double t1035 = t642 - t641;
   const double t1036 = t45 * t959;
-  const double t1037 = fr_knee_dot * t1034 + t1036;
+  const double t1037 = t1036 + fr_knee_dot * t1034;
   const double t1038 =
-      m_4 * (fr_hip_x_dot * (t1035 + t803) + fr_hip_y_dot * (t1034 + t804) - t1028 + t1033 + t1037);
+      m_4 * (t1033 + t1037 - t1028 + fr_hip_x_dot * (t1035 + t803) + fr_hip_y_dot * (t1034 + t804));
   const double t1039 = fr_knee_dot * t45;
   const double t1040 = -t1039 * t923;
-  const double t1041 = -t14 * t162 + t166 * t45;
+  const double t1041 = t166 * t45 - t14 * t162;
   const double t1042 = t1031 + t1041;
   const double t1043 = nu_r * t1042;
   const double t1044 = nu_p * t663;
-  const double t1045 = m_3 * (fr_hip_x_dot * (-t662 + t803) + fr_hip_y_dot * (-t45 * t923 + t804) +
-                              t1040 + t1043 - t1044);
+  const double t1045 = m_3 * (t1040 + t1043 - t1044 + fr_hip_x_dot * (t803 - t662) +
+                              fr_hip_y_dot * (t804 - t45 * t923));
   const double t1046 = nu_p * t14;
   const double t1047 = t1046 * t417;
   const double t1048 = -t247 * t646 - t247 * t647;
   const double t1049 = nu_r * t1048;
-  const double t1050 = m_2 * (-t1047 + t1049 - t247 * t564 - t417 * t562);
+  const double t1050 = m_2 * (t1049 - t1047 - t247 * t564 - t417 * t562);
   const double t1051 = nu_p * t643;
   const double t1052 = nu_r * t1030;
-  const double t1053 = m_4 * (fr_hip_x_dot * t1035 + fr_hip_y_dot * t1034 + t1037 - t1051 + t1052);
+  const double t1053 = m_4 * (t1037 + t1052 - t1051 + fr_hip_x_dot * t1035 + fr_hip_y_dot * t1034);
   const double t1054 = t1046 * t400;
   const double t1055 = nu_r * t1041;
-  const double t1056 = m_3 * (t1040 - t1054 + t1055 - t400 * t562 - t564 * t923);
+  const double t1056 = m_3 * (t1040 + t1055 - t1054 - t400 * t562 - t564 * t923);
   const double t1057 = nu_p * t642;
   const double t1058 = nu_r * t1029;
-  const double t1059 = m_4 * (t1036 + t1039 * t955 + t1057 + t1058 + t467 * t562 + t564 * t955);
+  const double t1059 = m_4 * (t1036 + t1057 + t1058 + t1039 * t955 + t467 * t562 + t564 * t955);
   const double t1060 = nu_p * t109;
-  const double t1061 = m_4 * (-t1060 + t799);
+  const double t1061 = m_4 * (t799 - t1060);
   const double t1062 = nu_p * t176;
-  const double t1063 = m_3 * (-t1062 + t817);
+  const double t1063 = m_3 * (t817 - t1062);
   const double t1064 = nu_p * t94;
   const double t1065 = t1064 * t264;
-  const double t1066 = m_2 * (-t1065 + t841);
+  const double t1066 = m_2 * (t841 - t1065);
   const double t1067 = nu_p * t697;
-  const double t1068 = -t108 * t94 + t64 * t707;
-  const double t1069 = t1068 - t64 * t86 + t94 * t99;
+  const double t1068 = t64 * t707 - t108 * t94;
+  const double t1069 = t1068 + t94 * t99 - t64 * t86;
   const double t1070 = -t66 * t699 - t66 * t700;
   const double t1071 = t1069 + t1070;
   const double t1072 = nu_r * t1071;
   const double t1073 = t94 * t941;
   const double t1074 = t1073 - t936 * t94;
-  const double t1075 = -t694 + t695;
+  const double t1075 = t695 - t694;
   const double t1076 = hl_hoof_dot * t94;
   const double t1077 = t1076 * t945;
-  const double t1078 = hl_knee_dot * t1074 + t1077;
+  const double t1078 = t1077 + hl_knee_dot * t1074;
   const double t1079 =
-      m_4 * (hl_hip_x_dot * (t1075 + t796) + hl_hip_y_dot * (t1074 + t797) - t1067 + t1072 + t1078);
+      m_4 * (t1072 + t1078 - t1067 + hl_hip_x_dot * (t1075 + t796) + hl_hip_y_dot * (t1074 + t797));
   const double t1080 = hl_knee_dot * t94;
   const double t1081 = -t1080 * t969;
   const double t1082 = nu_p * t716;
-  const double t1083 = -t171 * t64 + t175 * t94;
+  const double t1083 = t175 * t94 - t171 * t64;
   const double t1084 = t1070 + t1083;
   const double t1085 = nu_r * t1084;
-  const double t1086 = m_3 * (hl_hip_x_dot * (-t715 + t796) + hl_hip_y_dot * (t797 - t94 * t969) +
-                              t1081 - t1082 + t1085);
+  const double t1086 = m_3 * (t1081 + t1085 - t1082 + hl_hip_x_dot * (t796 - t715) +
+                              hl_hip_y_dot * (t797 - t94 * t969));
   const double t1087 = nu_p * t64;
   const double t1088 = t1087 * t441;
   const double t1089 = -t264 * t699 - t264 * t700;
   const double t1090 = nu_r * t1089;
-  const double t1091 = m_2 * (-t1088 + t1090 - t264 * t557 - t441 * t555);
+  const double t1091 = m_2 * (t1090 - t1088 - t264 * t557 - t441 * t555);
   const double t1092 = nu_p * t696;
   const double t1093 = nu_r * t1069;
-  const double t1094 = m_4 * (hl_hip_x_dot * t1075 + hl_hip_y_dot * t1074 + t1078 - t1092 + t1093);
+  const double t1094 = m_4 * (t1078 + t1093 - t1092 + hl_hip_x_dot * t1075 + hl_hip_y_dot * t1074);
   const double t1095 = t1087 * t410;
   const double t1096 = nu_r * t1083;
-  const double t1097 = m_3 * (t1081 - t1095 + t1096 - t410 * t555 - t557 * t969);
+  const double t1097 = m_3 * (t1081 + t1096 - t1095 - t410 * t555 - t557 * t969);
   const double t1098 = nu_p * t695;
   const double t1099 = nu_r * t1068;
   const double t1100 =
-      m_4 * (hl_hip_y_dot * t1073 + hl_knee_dot * t1073 + t1077 + t1098 + t1099 + t448 * t555);
+      m_4 * (t1077 + t1098 + t1099 + hl_hip_y_dot * t1073 + hl_knee_dot * t1073 + t448 * t555);
   const double t1101 = nu_p * t233;
-  const double t1102 = m_4 * (-t1101 + t838);
+  const double t1102 = m_4 * (t838 - t1101);
   const double t1103 = nu_p * t242;
-  const double t1104 = m_3 * (-t1103 + t845);
+  const double t1104 = m_3 * (t845 - t1103);
   const double t1105 = nu_p * t186;
   const double t1106 = t1105 * t183;
-  const double t1107 = m_2 * (-t1106 + t828);
+  const double t1107 = m_2 * (t828 - t1106);
   const double t1108 = t180 * t760 - t186 * t232;
-  const double t1109 = t1108 - t180 * t211 + t186 * t223;
+  const double t1109 = t1108 + t186 * t223 - t180 * t211;
   const double t1110 = -t191 * t752 - t191 * t753;
   const double t1111 = t1109 + t1110;
   const double t1112 = nu_r * t1111;
   const double t1113 = nu_p * t750;
   const double t1114 = t186 * t897;
   const double t1115 = t1114 - t186 * t892;
-  const double t1116 = -t747 + t748;
+  const double t1116 = t748 - t747;
   const double t1117 = hr_hoof_dot * t186;
   const double t1118 = t1117 * t901;
-  const double t1119 = hr_knee_dot * t1115 + t1118;
+  const double t1119 = t1118 + hr_knee_dot * t1115;
   const double t1120 =
-      m_4 * (hr_hip_x_dot * (t1116 + t835) + hr_hip_y_dot * (t1115 + t836) + t1112 - t1113 + t1119);
+      m_4 * (t1112 + t1119 - t1113 + hr_hip_x_dot * (t1116 + t835) + hr_hip_y_dot * (t1115 + t836));
   const double t1121 = nu_p * t770;
-  const double t1122 = -t180 * t237 + t186 * t241;
+  const double t1122 = t186 * t241 - t180 * t237;
   const double t1123 = t1110 + t1122;
   const double t1124 = nu_r * t1123;
   const double t1125 = hr_knee_dot * t186;
   const double t1126 = -t1125 * t918;
-  const double t1127 = m_3 * (hr_hip_x_dot * (-t769 + t835) + hr_hip_y_dot * (-t186 * t918 + t836) -
-                              t1121 + t1124 + t1126);
+  const double t1127 = m_3 * (t1124 + t1126 - t1121 + hr_hip_x_dot * (t835 - t769) +
+                              hr_hip_y_dot * (t836 - t186 * t918));
   const double t1128 = nu_p * t180;
   const double t1129 = t1128 * t433;
   const double t1130 = -t183 * t752 - t183 * t753;
   const double t1131 = nu_r * t1130;
-  const double t1132 = m_2 * (-t1129 + t1131 - t183 * t550 - t433 * t548);
+  const double t1132 = m_2 * (t1131 - t1129 - t183 * t550 - t433 * t548);
   const double t1133 = nu_p * t749;
   const double t1134 = nu_r * t1109;
-  const double t1135 = m_4 * (hr_hip_x_dot * t1116 + hr_hip_y_dot * t1115 + t1119 - t1133 + t1134);
+  const double t1135 = m_4 * (t1119 + t1134 - t1133 + hr_hip_x_dot * t1116 + hr_hip_y_dot * t1115);
   const double t1136 = t1128 * t366;
   const double t1137 = nu_r * t1122;
-  const double t1138 = m_3 * (t1126 - t1136 + t1137 - t366 * t548 - t550 * t918);
+  const double t1138 = m_3 * (t1126 + t1137 - t1136 - t366 * t548 - t550 * t918);
   const double t1139 = nu_p * t748;
   const double t1140 = nu_r * t1108;
   const double t1141 =
-      m_4 * (hr_hip_x_dot * t748 + hr_hip_y_dot * t1114 + t1118 + t1125 * t897 + t1139 + t1140);
+      m_4 * (t1118 + t1139 + t1140 + hr_hip_x_dot * t748 + hr_hip_y_dot * t1114 + t1125 * t897);
   const double t1142 = nu_p * t91;
-  const double t1143 = -t455 + t702;
-  const double t1144 = m_4 * (hl_hip_x_dot * (-t464 + t67 + t708) + hl_hip_y_dot * (t1143 + t689) +
-                              hl_hoof_dot * t705 + hl_knee_dot * t1143 + t1142);
+  const double t1143 = t702 - t455;
+  const double t1144 =
+      m_4 * (t1142 + hl_hip_x_dot * (t67 + t708 - t464) + hl_hip_y_dot * (t1143 + t689) +
+             hl_hoof_dot * t705 + hl_knee_dot * t1143);
   const double t1145 = nu_p * t172;
   const double t1146 =
-      m_3 * (hl_hip_x_dot * (-t534 + t67) + hl_hip_y_dot * (-t530 + t689) + t1145 - t531);
+      m_3 * (t1145 - t531 + hl_hip_x_dot * (t67 - t534) + hl_hip_y_dot * (t689 - t530));
   const double t1147 = t1087 * t264;
   const double t1148 = m_2 * (t1147 + t556 - t558);
   const double t1149 = t1144 + t1146 + t1148;
   const double t1150 = nu_p * t216;
-  const double t1151 = -t489 + t755;
-  const double t1152 = m_4 * (hr_hip_x_dot * (t192 - t500 + t761) + hr_hip_y_dot * (t1151 + t742) +
-                              hr_hoof_dot * t758 + hr_knee_dot * t1151 + t1150);
+  const double t1151 = t755 - t489;
+  const double t1152 =
+      m_4 * (t1150 + hr_hip_x_dot * (t192 + t761 - t500) + hr_hip_y_dot * (t1151 + t742) +
+             hr_hoof_dot * t758 + hr_knee_dot * t1151);
   const double t1153 = nu_p * t238;
   const double t1154 =
-      m_3 * (hr_hip_x_dot * (t192 - t509) + hr_hip_y_dot * (-t505 + t742) + t1153 - t506);
+      m_3 * (t1153 - t506 + hr_hip_x_dot * (t192 - t509) + hr_hip_y_dot * (t742 - t505));
   const double t1155 = t1128 * t183;
   const double t1156 = m_2 * (t1155 + t549 - t551);
   const double t1157 = t1152 + t1154 + t1156;
   const double t1158 = nu_p * t140;
-  const double t1159 = -t518 + t593;
-  const double t1160 = m_4 * (fl_hip_x_dot * (t116 - t527 + t602) + fl_hip_y_dot * (t1159 + t583) +
-                              fl_hoof_dot * t599 + fl_knee_dot * t1159 + t1158);
+  const double t1159 = t593 - t518;
+  const double t1160 =
+      m_4 * (t1158 + fl_hip_x_dot * (t116 + t602 - t527) + fl_hip_y_dot * (t1159 + t583) +
+             fl_hoof_dot * t599 + fl_knee_dot * t1159);
   const double t1161 = nu_p * t255;
   const double t1162 =
-      m_3 * (fl_hip_x_dot * (t116 - t546) + fl_hip_y_dot * (-t542 + t583) + t1161 - t543);
+      m_3 * (t1161 - t543 + fl_hip_x_dot * (t116 - t546) + fl_hip_y_dot * (t583 - t542));
   const double t1163 = t1007 * t272;
   const double t1164 = m_2 * (t1163 + t570 - t572);
   const double t1165 = t1160 + t1162 + t1164;
-  const double t1166 = -t474 + t649;
+  const double t1166 = t649 - t474;
   const double t1167 = nu_p * t41;
-  const double t1168 = m_4 * (fr_hip_x_dot * (t17 - t483 + t655) + fr_hip_y_dot * (t1166 + t636) +
-                              fr_hoof_dot * t652 + fr_knee_dot * t1166 + t1167);
+  const double t1168 =
+      m_4 * (t1167 + fr_hip_x_dot * (t17 + t655 - t483) + fr_hip_y_dot * (t1166 + t636) +
+             fr_hoof_dot * t652 + fr_knee_dot * t1166);
   const double t1169 = nu_p * t163;
   const double t1170 =
-      m_3 * (fr_hip_x_dot * (t17 - t540) + fr_hip_y_dot * (-t536 + t636) + t1169 - t537);
+      m_3 * (t1169 - t537 + fr_hip_x_dot * (t17 - t540) + fr_hip_y_dot * (t636 - t536));
   const double t1171 = t1046 * t247;
   const double t1172 = m_2 * (t1171 + t563 - t565);
   const double t1173 = t1168 + t1170 + t1172;
   const double t1174 = nu_q * t851;
   const double t1175 = t892 + t894 - t896;
-  const double t1176 = m_4 * (hr_hip_y_dot * (t1175 + t191) + hr_hoof_dot * (t899 - t900) +
-                              hr_knee_dot * t1175 - t1174);
+  const double t1176 = m_4 * (-t1174 + hr_hip_y_dot * (t1175 + t191) + hr_hoof_dot * (t899 - t900) +
+                              hr_knee_dot * t1175);
   const double t1177 = nu_q * t855;
   const double t1178 = t936 + t938 - t940;
-  const double t1179 = m_4 * (hl_hip_y_dot * (t1178 + t66) + hl_hoof_dot * (t943 - t944) +
-                              hl_knee_dot * t1178 - t1177);
+  const double t1179 = m_4 * (-t1177 + hl_hip_y_dot * (t1178 + t66) + hl_hoof_dot * (t943 - t944) +
+                              hl_knee_dot * t1178);
   const double t1180 = nu_q * t859;
   const double t1181 = t904 + t906 - t908;
-  const double t1182 = m_4 * (fl_hip_y_dot * (t115 + t1181) + fl_hoof_dot * (t913 - t914) +
-                              fl_knee_dot * t1181 - t1180);
+  const double t1182 = m_4 * (-t1180 + fl_hip_y_dot * (t115 + t1181) + fl_hoof_dot * (t913 - t914) +
+                              fl_knee_dot * t1181);
   const double t1183 = t950 + t952 - t954;
   const double t1184 = nu_q * t867;
-  const double t1185 = m_4 * (fr_hip_y_dot * (t1183 + t16) + fr_hoof_dot * (t957 - t958) +
-                              fr_knee_dot * t1183 - t1184);
+  const double t1185 = m_4 * (-t1184 + fr_hip_y_dot * (t1183 + t16) + fr_hoof_dot * (t957 - t958) +
+                              fr_knee_dot * t1183);
   const double t1186 = nu_q * t871;
-  const double t1187 = m_3 * (hl_hip_y_dot * (t66 + t969) - t1186 + t970);
+  const double t1187 = m_3 * (t970 - t1186 + hl_hip_y_dot * (t66 + t969));
   const double t1188 = nu_q * t879;
-  const double t1189 = m_3 * (fl_hip_y_dot * (t115 + t929) - t1188 + t930);
+  const double t1189 = m_3 * (t930 - t1188 + fl_hip_y_dot * (t115 + t929));
   const double t1190 = t264 * t723;
   const double t1191 = m_2 * (t1190 + t974);
   const double t1192 = nu_q * t863;
-  const double t1193 = m_3 * (hr_hip_y_dot * (t191 + t918) - t1192 + t919);
+  const double t1193 = m_3 * (t919 - t1192 + hr_hip_y_dot * (t191 + t918));
   const double t1194 = nu_q * t875;
-  const double t1195 = m_3 * (fr_hip_y_dot * (t16 + t923) - t1194 + t924);
+  const double t1195 = m_3 * (t924 - t1194 + fr_hip_y_dot * (t16 + t923));
   const double t1196 = t247 * t668;
   const double t1197 = m_2 * (t1196 + t978);
   const double t1198 = t183 * t776;
@@ -2402,10 +2406,10 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1201 = m_2 * (t1200 + t961);
   const double t1202 = nu_q * t934;
   const double t1203 = nu_p * t450;
-  const double t1204 = m_4 * (-t1202 + t1203);
+  const double t1204 = m_4 * (t1203 - t1202);
   const double t1205 = nu_q * t948;
   const double t1206 = nu_p * t469;
-  const double t1207 = m_4 * (-t1205 + t1206);
+  const double t1207 = m_4 * (t1206 - t1205);
   const double t1208 = b_hip * nu_q;
   const double t1209 = a_hip * nu_p;
   const double t1210 = m_1 * (t1208 + t1209);
@@ -2413,151 +2417,151 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1212 = m_1 * (t1209 + t1211);
   const double t1213 = nu_q * t890;
   const double t1214 = nu_p * t494;
-  const double t1215 = m_4 * (-t1213 + t1214);
+  const double t1215 = m_4 * (t1214 - t1213);
   const double t1216 = -t1209;
   const double t1217 = m_1 * (t1211 + t1216);
   const double t1218 = nu_q * t962;
   const double t1219 = nu_p * t573;
-  const double t1220 = m_2 * (-t1218 + t1219);
+  const double t1220 = m_2 * (t1219 - t1218);
   const double t1221 = nu_q * t979;
   const double t1222 = nu_p * t566;
-  const double t1223 = m_2 * (-t1221 + t1222);
+  const double t1223 = m_2 * (t1222 - t1221);
   const double t1224 = nu_q * t975;
   const double t1225 = nu_p * t559;
-  const double t1226 = m_2 * (-t1224 + t1225);
+  const double t1226 = m_2 * (t1225 - t1224);
   const double t1227 = nu_q * t966;
   const double t1228 = nu_p * t552;
-  const double t1229 = m_2 * (-t1227 + t1228);
+  const double t1229 = m_2 * (t1228 - t1227);
   const double t1230 = m_1 * (t1208 + t1216);
   const double t1231 = nu_q * t931;
   const double t1232 = nu_p * t544;
-  const double t1233 = m_3 * (-t1231 + t1232);
+  const double t1233 = m_3 * (t1232 - t1231);
   const double t1234 = nu_q * t925;
   const double t1235 = nu_p * t538;
-  const double t1236 = m_3 * (-t1234 + t1235);
+  const double t1236 = m_3 * (t1235 - t1234);
   const double t1237 = nu_q * t920;
   const double t1238 = nu_p * t507;
-  const double t1239 = m_3 * (-t1237 + t1238);
+  const double t1239 = m_3 * (t1238 - t1237);
   const double t1240 = nu_q * t971;
   const double t1241 = nu_p * t532;
-  const double t1242 = m_3 * (-t1240 + t1241);
+  const double t1242 = m_3 * (t1241 - t1240);
   const double t1243 = nu_q * t911;
   const double t1244 = nu_p * t513;
-  const double t1245 = m_4 * (-t1243 + t1244);
+  const double t1245 = m_4 * (t1244 - t1243);
   const double t1246 = nu_q * t992;
   const double t1247 = nu_p * t586;
   const double t1248 = t113 * t904 - t113 * t909;
   const double t1249 = -t113 * t915;
-  const double t1250 = fl_knee_dot * t1248 + t1249;
+  const double t1250 = t1249 + fl_knee_dot * t1248;
   const double t1251 =
-      m_4 * (fl_hip_x_dot * t586 + fl_hip_y_dot * (t116 + t1248) - t1246 + t1247 + t1250);
+      m_4 * (t1247 + t1250 - t1246 + fl_hip_x_dot * t586 + fl_hip_y_dot * (t116 + t1248));
   const double t1252 = fl_knee_dot * t113;
   const double t1253 = t1252 * t929;
   const double t1254 = nu_q * t1004;
   const double t1255 = nu_p * t607;
   const double t1256 =
-      m_3 * (fl_hip_x_dot * t607 + fl_hip_y_dot * (t113 * t929 + t116) + t1253 - t1254 + t1255);
+      m_3 * (t1253 + t1255 - t1254 + fl_hip_x_dot * t607 + fl_hip_y_dot * (t116 + t113 * t929));
   const double t1257 = t425 * t986;
   const double t1258 = nu_q * t1009;
   const double t1259 = m_2 * (-t1257 - t1258 + t272 * t424 - t425 * t427);
   const double t1260 = nu_q * t990;
   const double t1261 = nu_p * t585;
-  const double t1262 = m_4 * (fl_hip_x_dot * t585 + fl_hip_y_dot * t1248 + t1250 - t1260 + t1261);
+  const double t1262 = m_4 * (t1250 + t1261 - t1260 + fl_hip_x_dot * t585 + fl_hip_y_dot * t1248);
   const double t1263 = t406 * t986;
   const double t1264 = nu_q * t1003;
-  const double t1265 = m_3 * (t1253 - t1263 - t1264 - t406 * t427 + t424 * t929);
+  const double t1265 = m_3 * (t1253 - t1263 - t1264 + t424 * t929 - t406 * t427);
   const double t1266 = t511 * t986;
   const double t1267 = nu_q * t989;
-  const double t1268 = m_4 * (t1249 - t1252 * t909 + t1266 - t1267 - t424 * t909 + t427 * t511);
+  const double t1268 = m_4 * (t1249 + t1266 - t1267 + t427 * t511 - t1252 * t909 - t424 * t909);
   const double t1269 = nu_q * t1032;
   const double t1270 = nu_p * t639;
   const double t1271 = t14 * t950 - t14 * t955;
   const double t1272 = -t14 * t959;
-  const double t1273 = fr_knee_dot * t1271 + t1272;
+  const double t1273 = t1272 + fr_knee_dot * t1271;
   const double t1274 =
-      m_4 * (fr_hip_x_dot * t639 + fr_hip_y_dot * (t1271 + t17) - t1269 + t1270 + t1273);
+      m_4 * (t1270 + t1273 - t1269 + fr_hip_x_dot * t639 + fr_hip_y_dot * (t1271 + t17));
   const double t1275 = fr_knee_dot * t14;
   const double t1276 = t1275 * t923;
   const double t1277 = nu_q * t1042;
   const double t1278 = nu_p * t660;
   const double t1279 =
-      m_3 * (fr_hip_x_dot * t660 + fr_hip_y_dot * (t14 * t923 + t17) + t1276 - t1277 + t1278);
+      m_3 * (t1276 + t1278 - t1277 + fr_hip_x_dot * t660 + fr_hip_y_dot * (t17 + t14 * t923));
   const double t1280 = t1025 * t417;
   const double t1281 = nu_q * t1048;
   const double t1282 = m_2 * (-t1280 - t1281 + t247 * t416 - t417 * t419);
   const double t1283 = nu_q * t1030;
   const double t1284 = nu_p * t638;
-  const double t1285 = m_4 * (fr_hip_x_dot * t638 + fr_hip_y_dot * t1271 + t1273 - t1283 + t1284);
+  const double t1285 = m_4 * (t1273 + t1284 - t1283 + fr_hip_x_dot * t638 + fr_hip_y_dot * t1271);
   const double t1286 = t1025 * t400;
   const double t1287 = nu_q * t1041;
-  const double t1288 = m_3 * (t1276 - t1286 - t1287 - t400 * t419 + t416 * t923);
+  const double t1288 = m_3 * (t1276 - t1286 - t1287 + t416 * t923 - t400 * t419);
   const double t1289 = nu_p * t637;
   const double t1290 = nu_q * t1029;
-  const double t1291 = m_4 * (t1272 - t1275 * t955 + t1289 - t1290 - t416 * t955 + t419 * t467);
+  const double t1291 = m_4 * (t1272 + t1289 - t1290 + t419 * t467 - t1275 * t955 - t416 * t955);
   const double t1292 = nu_q * t1071;
   const double t1293 = nu_p * t692;
   const double t1294 = t64 * t941;
   const double t1295 = -t1294 + t64 * t936;
   const double t1296 = hl_hoof_dot * t64;
   const double t1297 = -t1296 * t945;
-  const double t1298 = hl_knee_dot * t1295 + t1297;
+  const double t1298 = t1297 + hl_knee_dot * t1295;
   const double t1299 =
-      m_4 * (hl_hip_x_dot * t692 + hl_hip_y_dot * (t1295 + t67) - t1292 + t1293 + t1298);
+      m_4 * (t1293 + t1298 - t1292 + hl_hip_x_dot * t692 + hl_hip_y_dot * (t1295 + t67));
   const double t1300 = hl_knee_dot * t64;
   const double t1301 = t1300 * t969;
   const double t1302 = nu_p * t713;
   const double t1303 = nu_q * t1084;
   const double t1304 =
-      m_3 * (hl_hip_x_dot * t713 + hl_hip_y_dot * (t64 * t969 + t67) + t1301 + t1302 - t1303);
+      m_3 * (t1301 + t1302 - t1303 + hl_hip_x_dot * t713 + hl_hip_y_dot * (t67 + t64 * t969));
   const double t1305 = t1064 * t441;
   const double t1306 = nu_q * t1089;
   const double t1307 = m_2 * (-t1305 - t1306 + t264 * t440 - t441 * t443);
   const double t1308 = nu_p * t691;
   const double t1309 = nu_q * t1069;
-  const double t1310 = m_4 * (hl_hip_x_dot * t691 + hl_hip_y_dot * t1295 + t1298 + t1308 - t1309);
+  const double t1310 = m_4 * (t1298 + t1308 - t1309 + hl_hip_x_dot * t691 + hl_hip_y_dot * t1295);
   const double t1311 = t1064 * t410;
   const double t1312 = nu_q * t1083;
-  const double t1313 = m_3 * (t1301 - t1311 - t1312 - t410 * t443 + t440 * t969);
+  const double t1313 = m_3 * (t1301 - t1311 - t1312 + t440 * t969 - t410 * t443);
   const double t1314 = nu_p * t690;
   const double t1315 = nu_q * t1068;
   const double t1316 =
-      m_4 * (-hl_hip_y_dot * t1294 - hl_knee_dot * t1294 + t1297 + t1314 - t1315 + t443 * t448);
+      m_4 * (t1297 + t1314 - t1315 + t443 * t448 - hl_hip_y_dot * t1294 - hl_knee_dot * t1294);
   const double t1317 = nu_q * t1111;
   const double t1318 = nu_p * t745;
   const double t1319 = t180 * t897;
   const double t1320 = -t1319 + t180 * t892;
   const double t1321 = hr_hoof_dot * t180;
   const double t1322 = -t1321 * t901;
-  const double t1323 = hr_knee_dot * t1320 + t1322;
+  const double t1323 = t1322 + hr_knee_dot * t1320;
   const double t1324 =
-      m_4 * (hr_hip_x_dot * t745 + hr_hip_y_dot * (t1320 + t192) - t1317 + t1318 + t1323);
+      m_4 * (t1318 + t1323 - t1317 + hr_hip_x_dot * t745 + hr_hip_y_dot * (t1320 + t192));
   const double t1325 = hr_knee_dot * t180;
   const double t1326 = t1325 * t918;
   const double t1327 = nu_q * t1123;
   const double t1328 = nu_p * t767;
   const double t1329 =
-      m_3 * (hr_hip_x_dot * t767 + hr_hip_y_dot * (t180 * t918 + t192) + t1326 - t1327 + t1328);
+      m_3 * (t1326 + t1328 - t1327 + hr_hip_x_dot * t767 + hr_hip_y_dot * (t192 + t180 * t918));
   const double t1330 = t1105 * t433;
   const double t1331 = nu_q * t1130;
   const double t1332 = m_2 * (-t1330 - t1331 + t183 * t432 - t433 * t435);
   const double t1333 = nu_q * t1109;
   const double t1334 = nu_p * t744;
-  const double t1335 = m_4 * (hr_hip_x_dot * t744 + hr_hip_y_dot * t1320 + t1323 - t1333 + t1334);
+  const double t1335 = m_4 * (t1323 + t1334 - t1333 + hr_hip_x_dot * t744 + hr_hip_y_dot * t1320);
   const double t1336 = t1105 * t366;
   const double t1337 = nu_q * t1122;
-  const double t1338 = m_3 * (t1326 - t1336 - t1337 - t366 * t435 + t432 * t918);
+  const double t1338 = m_3 * (t1326 - t1336 - t1337 + t432 * t918 - t366 * t435);
   const double t1339 = nu_p * t743;
   const double t1340 = nu_q * t1108;
   const double t1341 =
-      m_4 * (hr_hip_x_dot * t743 - hr_hip_y_dot * t1319 + t1322 - t1325 * t897 + t1339 - t1340);
+      m_4 * (t1322 + t1339 - t1340 + hr_hip_x_dot * t743 - hr_hip_y_dot * t1319 - t1325 * t897);
   const double t1342 = m_2 * t265;
-  const double t1343 = m_3 * t173 + m_4 * t92 + t1342;
+  const double t1343 = t1342 + m_3 * t173 + m_4 * t92;
   const double t1344 = m_2 * t248;
-  const double t1345 = m_3 * t164 + m_4 * t42 + t1344;
+  const double t1345 = t1344 + m_3 * t164 + m_4 * t42;
   const double t1346 = m_2 * t184;
-  const double t1347 = m_3 * t239 + m_4 * t217 + t1346;
+  const double t1347 = t1346 + m_3 * t239 + m_4 * t217;
   const double t1348 = m_2 * t273;
-  const double t1349 = m_3 * t256 + m_4 * t141 + t1348;
+  const double t1349 = t1348 + m_3 * t256 + m_4 * t141;
   const double t1350 = -m_2 * t1147 - m_3 * t1145 - m_4 * t1142;
   const double t1351 = -m_2 * t1155 - m_3 * t1153 - m_4 * t1150;
   const double t1352 = -m_2 * t1163 - m_3 * t1161 - m_4 * t1158;
@@ -2576,15 +2580,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1365 = nu_r * t1364;
   const double t1366 = nu_q + t416;
   const double t1367 = t1275 + t1366;
-  const double t1368 = I_3x * t31 * t376 + t1358 * t25;
+  const double t1368 = t1358 * t25 + I_3x * t31 * t376;
   const double t1369 = t15 * t19;
   const double t1370 = t1369 * t14;
-  const double t1371 = -I_2x * t1370 + I_2z * t1370;
+  const double t1371 = I_2z * t1370 - I_2x * t1370;
   const double t1372 = fr_hoof_dot * t45;
   const double t1373 = -nu_r;
   const double t1374 = t1373 - t564;
-  const double t1375 = -t1039 + t1374;
-  const double t1376 = -t1372 + t1375;
+  const double t1375 = t1374 - t1039;
+  const double t1376 = t1375 - t1372;
   const double t1377 = t1369 * t45;
   const double t1378 = I_2x * t1377 - I_2z * t1377;
   const double t1379 = nu_r * t1378;
@@ -2594,15 +2598,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1383 = nu_q * t1382;
   const double t1384 = fr_hoof_dot * t14;
   const double t1385 = t1367 + t1384;
-  const double t1386 = t1360 * t1375 + t1361 + t1364 * t1376 + t1365 + t1366 * t1371 +
-                       t1367 * t1368 + t1374 * t1378 + t1379 - t1380 - t1381 + t1382 * t1385 -
-                       t1383;
-  const double t1387 = t1357 * t832 + t1386 + t163 * t822 + t41 * t807;
+  const double t1386 = t1361 + t1365 + t1379 - t1380 - t1381 - t1383 + t1360 * t1375 +
+                       t1364 * t1376 + t1366 * t1371 + t1367 * t1368 + t1374 * t1378 +
+                       t1382 * t1385;
+  const double t1387 = t1386 + t1357 * t832 + t163 * t822 + t41 * t807;
   const double t1388 = t180 * t183;
   const double t1389 = t1388 * t829 + t216 * t839 + t238 * t846;
   const double t1390 = t264 * t64;
   const double t1391 = I_4z * t103;
-  const double t1392 = I_4x * t106 * t340 + t1391 * t344;
+  const double t1392 = t1391 * t344 + I_4x * t106 * t340;
   const double t1393 = nu_r * t1392;
   const double t1394 = I_3z * t98;
   const double t1395 = I_3x * t338;
@@ -2611,27 +2615,28 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1398 = t65 * t69;
   const double t1399 = I_2z * t1398;
   const double t1400 = I_2x * t1398;
-  const double t1401 = -t1399 * t94 + t1400 * t94;
+  const double t1401 = t1400 * t94 - t1399 * t94;
   const double t1402 = nu_r * t1401;
   const double t1403 = t1373 - t557;
-  const double t1404 = -t1080 + t1403;
-  const double t1405 = -t1076 + t1404;
+  const double t1404 = t1403 - t1080;
+  const double t1405 = t1404 - t1076;
   const double t1406 = t1399 * t64 - t1400 * t64;
   const double t1407 = nu_q + t440;
   const double t1408 = I_4x * t84;
-  const double t1409 = I_4z * t344 * t89 + t1408 * t340;
+  const double t1409 = t1408 * t340 + I_4z * t344 * t89;
   const double t1410 = t1300 + t1407;
   const double t1411 = t1296 + t1410;
-  const double t1412 = I_3z * t336 * t75 + t1395 * t81;
+  const double t1412 = t1395 * t81 + I_3z * t336 * t75;
   const double t1413 = nu_q * t1412;
   const double t1414 = nu_q * t1409;
   const double t1415 = nu_q * t1406;
-  const double t1416 = t1392 * t1405 + t1393 + t1396 * t1404 + t1397 + t1401 * t1403 + t1402 +
-                       t1406 * t1407 + t1409 * t1411 + t1410 * t1412 - t1413 - t1414 - t1415;
-  const double t1417 = t1390 * t842 + t1416 + t172 * t818 + t800 * t91;
+  const double t1416 = t1393 + t1397 + t1402 - t1413 - t1414 - t1415 + t1392 * t1405 +
+                       t1396 * t1404 + t1401 * t1403 + t1406 * t1407 + t1409 * t1411 +
+                       t1410 * t1412;
+  const double t1417 = t1416 + t1390 * t842 + t172 * t818 + t800 * t91;
   const double t1418 = t113 * t272;
   const double t1419 = I_3x * t322;
-  const double t1420 = I_3z * t147 * t321 + t1419 * t150;
+  const double t1420 = t1419 * t150 + I_3z * t147 * t321;
   const double t1421 = nu_r * t1420;
   const double t1422 = nu_q + t424;
   const double t1423 = t1252 + t1422;
@@ -2646,24 +2651,25 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1432 = t114 * t118;
   const double t1433 = I_2x * t1432;
   const double t1434 = I_2z * t1432;
-  const double t1435 = -t113 * t1433 + t113 * t1434;
+  const double t1435 = t113 * t1434 - t113 * t1433;
   const double t1436 = fl_hoof_dot * t143;
   const double t1437 = t1373 - t571;
-  const double t1438 = -t1000 + t1437;
-  const double t1439 = -t1436 + t1438;
+  const double t1438 = t1437 - t1000;
+  const double t1439 = t1438 - t1436;
   const double t1440 = nu_q * t1425;
   const double t1441 = nu_q * t1435;
   const double t1442 = t143 * t1433 - t143 * t1434;
   const double t1443 = nu_r * t1442;
   const double t1444 = fl_hoof_dot * t113;
   const double t1445 = t1423 + t1444;
-  const double t1446 = t1420 * t1438 + t1421 + t1422 * t1435 + t1423 * t1425 + t1428 * t1439 +
-                       t1429 + t1430 * t1445 - t1431 + t1437 * t1442 - t1440 - t1441 + t1443;
-  const double t1447 = t140 * t814 + t1418 * t849 + t1446 + t255 * t826;
+  const double t1446 = t1421 + t1429 + t1443 - t1431 - t1440 - t1441 + t1420 * t1438 +
+                       t1422 * t1435 + t1423 * t1425 + t1428 * t1439 + t1430 * t1445 +
+                       t1437 * t1442;
+  const double t1447 = t1446 + t140 * t814 + t1418 * t849 + t255 * t826;
   const double t1448 = t182 * t194;
   const double t1449 = I_2z * t1448;
   const double t1450 = I_2x * t1448;
-  const double t1451 = -t1449 * t186 + t1450 * t186;
+  const double t1451 = t1450 * t186 - t1449 * t186;
   const double t1452 = nu_r * t1451;
   const double t1453 = nu_q + t432;
   const double t1454 = t1449 * t180 - t1450 * t180;
@@ -2677,18 +2683,18 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1462 = I_3x * t225;
   const double t1463 = t1461 * t222 + t1462 * t280;
   const double t1464 = t1373 - t550;
-  const double t1465 = -t1125 + t1464;
+  const double t1465 = t1464 - t1125;
   const double t1466 = nu_q * t1454;
   const double t1467 = t1325 + t1453;
   const double t1468 = t1321 + t1467;
-  const double t1469 = I_3x * t206 * t280 + t1461 * t200;
-  const double t1470 = -t1117 + t1465;
+  const double t1469 = t1461 * t200 + I_3x * t206 * t280;
+  const double t1470 = t1465 - t1117;
   const double t1471 = nu_q * t1469;
   const double t1472 = nu_r * t1463;
-  const double t1473 = t1451 * t1464 + t1452 + t1453 * t1454 + t1457 * t1468 - t1458 +
-                       t1459 * t1470 + t1460 + t1463 * t1465 - t1466 + t1467 * t1469 - t1471 +
-                       t1472;
-  const double t1474 = t1152 * t234 + t1154 * t243 + t1156 * t188 + t1473;
+  const double t1473 = t1452 + t1460 + t1472 - t1458 - t1466 - t1471 + t1451 * t1464 +
+                       t1453 * t1454 + t1457 * t1468 + t1459 * t1470 + t1463 * t1465 +
+                       t1467 * t1469;
+  const double t1474 = t1473 + t1152 * t234 + t1154 * t243 + t1156 * t188;
   const double t1475 = I_py * nu_r;
   const double t1476 = I_px * nu_r;
   const double t1477 = I_1x * nu_r;
@@ -2704,7 +2710,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1487 = (t65 * t65);
   const double t1488 = I_2x * t1487 + I_2z * t1486;
   const double t1489 = I_3x * (t101 * t101) + I_3y * t700 + I_3z * (t98 * t98);
-  const double t1490 = I_3x * t101 * t81 + I_3y * t1482 + t1394 * t75;
+  const double t1490 = I_3y * t1482 + t1394 * t75 + I_3x * t101 * t81;
   const double t1491 = t1404 * t1489 + t1410 * t1490;
   const double t1492 = I_2z * t1487;
   const double t1493 = I_2x * t1486;
@@ -2714,9 +2720,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1497 = I_4y * t1482 + t106 * t1408 + t1391 * t89;
   const double t1498 = I_4x * (t106 * t106) + I_4y * t700 + I_4z * (t103 * t103);
   const double t1499 = t1405 * t1498 + t1411 * t1497;
-  const double t1500 = nu_p * t1406 + nu_p * t1409 + nu_p * t1412 - nu_r * t1479 - nu_r * t1485 -
-                       nu_r * t1488 + t1390 * t889 - t1481 + t1484 + t1491 + t1496 + t1499 +
-                       t172 * t873 + t857 * t91;
+  const double t1500 = t1484 + t1491 + t1496 + t1499 - t1481 + nu_p * t1406 + nu_p * t1409 +
+                       nu_p * t1412 + t1390 * t889 + t172 * t873 + t857 * t91 - nu_r * t1479 -
+                       nu_r * t1485 - nu_r * t1488;
   const double t1501 = I_3x * (t376 * t376) + I_3z * (t374 * t374);
   const double t1502 = t14 * t45;
   const double t1503 = I_1y * t1502 - I_1z * t1502;
@@ -2728,9 +2734,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1509 = (t15 * t15);
   const double t1510 = I_2x * t1509 + I_2z * t1508;
   const double t1511 = I_3x * (t52 * t52) + I_3y * t647 + I_3z * (t49 * t49);
-  const double t1512 = I_3y * t1502 + I_3z * t25 * t49 + t1359 * t31;
+  const double t1512 = I_3y * t1502 + t1359 * t31 + I_3z * t25 * t49;
   const double t1513 = t1367 * t1512 + t1375 * t1511;
-  const double t1514 = I_4x * t34 * t57 + I_4y * t1502 + I_4z * t39 * t54;
+  const double t1514 = I_4y * t1502 + I_4x * t34 * t57 + I_4z * t39 * t54;
   const double t1515 = I_4x * (t57 * t57) + I_4y * t647 + I_4z * (t54 * t54);
   const double t1516 = t1376 * t1515 + t1385 * t1514;
   const double t1517 = I_2z * t1509;
@@ -2738,9 +2744,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1519 = I_2y * t647 + t1517 * t646 + t1518 * t646;
   const double t1520 = I_2y * t1502 - t1502 * t1517 - t1502 * t1518;
   const double t1521 = t1366 * t1520 + t1374 * t1519;
-  const double t1522 = nu_p * t1368 + nu_p * t1371 + nu_p * t1382 - nu_r * t1501 - nu_r * t1507 -
-                       nu_r * t1510 + t1357 * t883 + t1504 - t1506 + t1513 + t1516 + t1521 +
-                       t163 * t877 + t41 * t869;
+  const double t1522 = t1504 + t1513 + t1516 + t1521 - t1506 + nu_p * t1368 + nu_p * t1371 +
+                       nu_p * t1382 + t1357 * t883 + t163 * t877 + t41 * t869 - nu_r * t1501 -
+                       nu_r * t1507 - nu_r * t1510;
   const double t1523 = I_4x * (t324 * t324) + I_4z * (t329 * t329);
   const double t1524 = I_3x * (t322 * t322) + I_3z * (t321 * t321);
   const double t1525 = t113 * t143;
@@ -2756,15 +2762,15 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1535 = I_2y * t597 + t1533 * t596 + t1534 * t596;
   const double t1536 = I_2y * t1525 - t1525 * t1533 - t1525 * t1534;
   const double t1537 = t1422 * t1536 + t1437 * t1535;
-  const double t1538 = I_4x * t133 * t155 + I_4y * t1525 + I_4z * t138 * t152;
+  const double t1538 = I_4y * t1525 + I_4x * t133 * t155 + I_4z * t138 * t152;
   const double t1539 = I_4x * (t155 * t155) + I_4y * t597 + I_4z * (t152 * t152);
   const double t1540 = t1439 * t1539 + t1445 * t1538;
   const double t1541 = I_3x * (t150 * t150) + I_3y * t597 + I_3z * (t147 * t147);
-  const double t1542 = I_3x * t130 * t150 + I_3y * t1525 + t1424 * t147;
+  const double t1542 = I_3y * t1525 + t1424 * t147 + I_3x * t130 * t150;
   const double t1543 = t1423 * t1542 + t1438 * t1541;
-  const double t1544 = nu_p * t1425 + nu_p * t1430 + nu_p * t1435 - nu_r * t1523 - nu_r * t1524 -
-                       nu_r * t1532 + t140 * t861 + t1418 * t887 + t1527 - t1529 + t1537 + t1540 +
-                       t1543 + t255 * t881;
+  const double t1544 = t1527 + t1537 + t1540 + t1543 - t1529 + nu_p * t1425 + nu_p * t1430 +
+                       nu_p * t1435 + t140 * t861 + t1418 * t887 + t255 * t881 - nu_r * t1523 -
+                       nu_r * t1524 - nu_r * t1532;
   const double t1545 = I_4x * (t282 * t282) + I_4z * (t287 * t287);
   const double t1546 = t180 * t186;
   const double t1547 = I_1y * t1546 - I_1z * t1546;
@@ -2775,7 +2781,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1552 = (t194 * t194);
   const double t1553 = (t182 * t182);
   const double t1554 = I_2x * t1553 + I_2z * t1552;
-  const double t1555 = I_4x * t209 * t230 + I_4y * t1546 + I_4z * t214 * t227;
+  const double t1555 = I_4y * t1546 + I_4x * t209 * t230 + I_4z * t214 * t227;
   const double t1556 = I_4x * (t230 * t230) + I_4y * t753 + I_4z * (t227 * t227);
   const double t1557 = t1468 * t1555 + t1470 * t1556;
   const double t1558 = I_2z * t1553;
@@ -2784,11 +2790,11 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1561 = I_2y * t1546 - t1546 * t1558 - t1546 * t1559;
   const double t1562 = t1453 * t1561 + t1464 * t1560;
   const double t1563 = I_3x * (t225 * t225) + I_3y * t753 + I_3z * (t222 * t222);
-  const double t1564 = I_3y * t1546 + I_3z * t200 * t222 + t1462 * t206;
+  const double t1564 = I_3y * t1546 + t1462 * t206 + I_3z * t200 * t222;
   const double t1565 = t1465 * t1563 + t1467 * t1564;
-  const double t1566 = nu_p * t1454 + nu_p * t1457 + nu_p * t1469 - nu_r * t1545 - nu_r * t1549 -
-                       nu_r * t1554 + t1388 * t885 + t1548 - t1551 + t1557 + t1562 + t1565 +
-                       t216 * t853 + t238 * t865;
+  const double t1566 = t1548 + t1557 + t1562 + t1565 - t1551 + nu_p * t1454 + nu_p * t1457 +
+                       nu_p * t1469 + t1388 * t885 + t216 * t853 + t238 * t865 - nu_r * t1545 -
+                       nu_r * t1549 - nu_r * t1554;
   const double t1567 = I_1x * nu_q;
   const double t1568 = 4 * t1567;
   const double t1569 = I_px * nu_q;
@@ -2802,9 +2808,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1577 = t1453 * t1576 + t1464 * t1561;
   const double t1578 = I_3x * (t206 * t206) + I_3y * t752 + I_3z * (t200 * t200);
   const double t1579 = t1465 * t1564 + t1467 * t1578;
-  const double t1580 = -nu_p * t1451 - nu_p * t1459 - nu_p * t1463 + nu_q * t1545 + nu_q * t1549 +
-                       nu_q * t1554 + t1388 * t968 - t1571 + t1573 + t1575 + t1577 + t1579 +
-                       t216 * t903 + t238 * t922;
+  const double t1580 = t1573 + t1575 + t1577 + t1579 - t1571 + nu_q * t1545 + nu_q * t1549 +
+                       nu_q * t1554 + t1388 * t968 + t216 * t903 + t238 * t922 - nu_p * t1451 -
+                       nu_p * t1459 - nu_p * t1463;
   const double t1581 = nu_r * t1483;
   const double t1582 = I_1y * t699 + I_1z * t700;
   const double t1583 = nu_q * t1582;
@@ -2814,9 +2820,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1587 = t1404 * t1490 + t1410 * t1586;
   const double t1588 = I_4x * (t84 * t84) + I_4y * t699 + I_4z * (t89 * t89);
   const double t1589 = t1405 * t1497 + t1411 * t1588;
-  const double t1590 = -nu_p * t1392 - nu_p * t1396 - nu_p * t1401 + nu_q * t1479 + nu_q * t1485 +
-                       nu_q * t1488 + t1390 * t977 - t1581 + t1583 + t1585 + t1587 + t1589 +
-                       t172 * t973 + t91 * t947;
+  const double t1590 = t1583 + t1585 + t1587 + t1589 - t1581 + nu_q * t1479 + nu_q * t1485 +
+                       nu_q * t1488 + t1390 * t977 + t172 * t973 + t91 * t947 - nu_p * t1392 -
+                       nu_p * t1396 - nu_p * t1401;
   const double t1591 = I_1y * t646 + I_1z * t647;
   const double t1592 = nu_q * t1591;
   const double t1593 = nu_r * t1503;
@@ -2826,9 +2832,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1597 = t1366 * t1596 + t1374 * t1520;
   const double t1598 = I_3x * (t31 * t31) + I_3y * t646 + I_3z * (t25 * t25);
   const double t1599 = t1367 * t1598 + t1375 * t1512;
-  const double t1600 = -nu_p * t1360 - nu_p * t1364 - nu_p * t1378 + nu_q * t1501 + nu_q * t1507 +
-                       nu_q * t1510 + t1357 * t981 + t1592 - t1593 + t1595 + t1597 + t1599 +
-                       t163 * t928 + t41 * t960;
+  const double t1600 = t1592 + t1595 + t1597 + t1599 - t1593 + nu_q * t1501 + nu_q * t1507 +
+                       nu_q * t1510 + t1357 * t981 + t163 * t928 + t41 * t960 - nu_p * t1360 -
+                       nu_p * t1364 - nu_p * t1378;
   const double t1601 = nu_r * t1526;
   const double t1602 = I_1y * t596 + I_1z * t597;
   const double t1603 = nu_q * t1602;
@@ -2838,94 +2844,94 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1607 = t1423 * t1606 + t1438 * t1542;
   const double t1608 = I_4x * (t133 * t133) + I_4y * t596 + I_4z * (t138 * t138);
   const double t1609 = t1439 * t1538 + t1445 * t1608;
-  const double t1610 = -nu_p * t1420 - nu_p * t1428 - nu_p * t1442 + nu_q * t1523 + nu_q * t1524 +
-                       nu_q * t1532 + t140 * t917 + t1418 * t964 - t1601 + t1603 + t1605 + t1607 +
-                       t1609 + t255 * t933;
-  const double t1611 = t140 * t983 + t1418 * t988 + t1446 + t255 * t985;
-  const double t1612 = -t271 + t580;
+  const double t1610 = t1603 + t1605 + t1607 + t1609 - t1601 + nu_q * t1523 + nu_q * t1524 +
+                       nu_q * t1532 + t140 * t917 + t1418 * t964 + t255 * t933 - nu_p * t1420 -
+                       nu_p * t1428 - nu_p * t1442;
+  const double t1611 = t1446 + t140 * t983 + t1418 * t988 + t255 * t985;
+  const double t1612 = t580 - t271;
   const double t1613 = t1007 + t569;
   const double t1614 = -t427 - t986;
   const double t1615 = t113 * t1540 + t1428 * t1614 + t143 * t1609 + t1430 * t1613 + t1523 * t1612;
   const double t1616 =
-      t113 * t1543 + t1420 * t1614 + t1425 * t1613 + t143 * t1607 + t1524 * t1612 + t1615;
-  const double t1617 = t1006 * t255 + t1011 * t1418 + t113 * t1537 + t140 * t999 + t143 * t1605 +
-                       t1435 * t1613 + t1442 * t1614 + t1532 * t1612 + t1616;
-  const double t1618 = t1014 * t140 + t1017 * t255 + t1616;
-  const double t1619 = t1020 * t140 + t1615;
-  const double t1620 = t1022 * t41 + t1024 * t163 + t1027 * t1357 + t1386;
-  const double t1621 = -t246 + t633;
+      t1615 + t113 * t1543 + t1420 * t1614 + t1425 * t1613 + t143 * t1607 + t1524 * t1612;
+  const double t1617 = t1616 + t1006 * t255 + t1011 * t1418 + t113 * t1537 + t140 * t999 +
+                       t143 * t1605 + t1435 * t1613 + t1442 * t1614 + t1532 * t1612;
+  const double t1618 = t1616 + t1014 * t140 + t1017 * t255;
+  const double t1619 = t1615 + t1020 * t140;
+  const double t1620 = t1386 + t1022 * t41 + t1024 * t163 + t1027 * t1357;
+  const double t1621 = t633 - t246;
   const double t1622 = -t1025 - t419;
   const double t1623 = t1046 + t562;
   const double t1624 = t1364 * t1622 + t1382 * t1623 + t14 * t1516 + t1507 * t1621 + t1595 * t45;
   const double t1625 =
-      t1360 * t1622 + t1368 * t1623 + t14 * t1513 + t1501 * t1621 + t1599 * t45 + t1624;
-  const double t1626 = t1038 * t41 + t1045 * t163 + t1050 * t1357 + t1371 * t1623 + t1378 * t1622 +
-                       t14 * t1521 + t1510 * t1621 + t1597 * t45 + t1625;
-  const double t1627 = t1053 * t41 + t1056 * t163 + t1625;
-  const double t1628 = t1059 * t41 + t1624;
-  const double t1629 = t1061 * t91 + t1063 * t172 + t1066 * t1390 + t1416;
-  const double t1630 = -t263 + t686;
+      t1624 + t1360 * t1622 + t1368 * t1623 + t14 * t1513 + t1501 * t1621 + t1599 * t45;
+  const double t1626 = t1625 + t1038 * t41 + t1045 * t163 + t1050 * t1357 + t1371 * t1623 +
+                       t1378 * t1622 + t14 * t1521 + t1510 * t1621 + t1597 * t45;
+  const double t1627 = t1625 + t1053 * t41 + t1056 * t163;
+  const double t1628 = t1624 + t1059 * t41;
+  const double t1629 = t1416 + t1061 * t91 + t1063 * t172 + t1066 * t1390;
+  const double t1630 = t686 - t263;
   const double t1631 = -t1064 - t443;
   const double t1632 = t1087 + t555;
   const double t1633 = t1392 * t1631 + t1409 * t1632 + t1485 * t1630 + t1499 * t64 + t1589 * t94;
   const double t1634 =
-      t1396 * t1631 + t1412 * t1632 + t1479 * t1630 + t1491 * t64 + t1587 * t94 + t1633;
-  const double t1635 = t1079 * t91 + t1086 * t172 + t1091 * t1390 + t1401 * t1631 + t1406 * t1632 +
-                       t1488 * t1630 + t1496 * t64 + t1585 * t94 + t1634;
-  const double t1636 = t1094 * t91 + t1097 * t172 + t1634;
-  const double t1637 = t1100 * t91 + t1633;
+      t1633 + t1396 * t1631 + t1412 * t1632 + t1479 * t1630 + t1491 * t64 + t1587 * t94;
+  const double t1635 = t1634 + t1079 * t91 + t1086 * t172 + t1091 * t1390 + t1401 * t1631 +
+                       t1406 * t1632 + t1488 * t1630 + t1496 * t64 + t1585 * t94;
+  const double t1636 = t1634 + t1094 * t91 + t1097 * t172;
+  const double t1637 = t1633 + t1100 * t91;
   const double t1638 = t1102 * t216 + t1104 * t238 + t1107 * t1388;
-  const double t1639 = -t181 + t739;
+  const double t1639 = t739 - t181;
   const double t1640 = t1128 + t548;
   const double t1641 = -t1105 - t435;
   const double t1642 = t1457 * t1640 + t1459 * t1641 + t1545 * t1639 + t1557 * t180 + t1575 * t186;
   const double t1643 =
-      t1463 * t1641 + t1469 * t1640 + t1549 * t1639 + t1565 * t180 + t1579 * t186 + t1642;
-  const double t1644 = t1120 * t216 + t1127 * t238 + t1132 * t1388 + t1451 * t1641 + t1454 * t1640 +
-                       t1554 * t1639 + t1562 * t180 + t1577 * t186 + t1643;
-  const double t1645 = t1135 * t216 + t1138 * t238 + t1643;
-  const double t1646 = t1141 * t216 + t1642;
+      t1642 + t1463 * t1641 + t1469 * t1640 + t1549 * t1639 + t1565 * t180 + t1579 * t186;
+  const double t1644 = t1643 + t1120 * t216 + t1127 * t238 + t1132 * t1388 + t1451 * t1641 +
+                       t1454 * t1640 + t1554 * t1639 + t1562 * t180 + t1577 * t186;
+  const double t1645 = t1643 + t1135 * t216 + t1138 * t238;
+  const double t1646 = t1642 + t1141 * t216;
   const double t1647 = -nu_p;
-  const double t1648 = -hl_hip_x_dot + t1647;
+  const double t1648 = t1647 - hl_hip_x_dot;
   const double t1649 = t1412 * t1648;
   const double t1650 = t1409 * t1648;
   const double t1651 = nu_r + t557;
   const double t1652 = t1080 + t1651;
   const double t1653 = t1076 + t1652;
   const double t1654 = t1406 * t1648;
-  const double t1655 = -nu_q * t1490 - nu_q * t1495 - nu_q * t1497 + nu_r * t1489 + nu_r * t1494 +
+  const double t1655 = t1481 + t1649 + t1650 + t1654 - t1484 + nu_r * t1489 + nu_r * t1494 +
                        nu_r * t1498 + t1144 * t348 + t1146 * t411 + t1148 * t445 + t1479 * t1652 +
-                       t1481 - t1484 + t1485 * t1653 + t1488 * t1651 + t1649 + t1650 + t1654;
+                       t1485 * t1653 + t1488 * t1651 - nu_q * t1490 - nu_q * t1495 - nu_q * t1497;
   const double t1656 = nu_r + t564;
-  const double t1657 = -fr_hip_x_dot + t1647;
+  const double t1657 = t1647 - fr_hip_x_dot;
   const double t1658 = t1371 * t1657;
   const double t1659 = t1368 * t1657;
   const double t1660 = t1382 * t1657;
   const double t1661 = t1039 + t1656;
   const double t1662 = t1372 + t1661;
-  const double t1663 = -nu_q * t1512 - nu_q * t1514 - nu_q * t1520 + nu_r * t1511 + nu_r * t1515 +
-                       nu_r * t1519 + t1168 * t386 + t1170 * t401 + t1172 * t421 + t1501 * t1661 -
-                       t1504 + t1506 + t1507 * t1662 + t1510 * t1656 + t1658 + t1659 + t1660;
-  const double t1664 = -fl_hip_x_dot + t1647;
+  const double t1663 = t1506 + t1658 + t1659 + t1660 - t1504 + nu_r * t1511 + nu_r * t1515 +
+                       nu_r * t1519 + t1168 * t386 + t1170 * t401 + t1172 * t421 + t1501 * t1661 +
+                       t1507 * t1662 + t1510 * t1656 - nu_q * t1512 - nu_q * t1514 - nu_q * t1520;
+  const double t1664 = t1647 - fl_hip_x_dot;
   const double t1665 = t1435 * t1664;
   const double t1666 = nu_r + t571;
   const double t1667 = t1425 * t1664;
   const double t1668 = t1430 * t1664;
   const double t1669 = t1000 + t1666;
   const double t1670 = t1436 + t1669;
-  const double t1671 = -nu_q * t1536 - nu_q * t1538 - nu_q * t1542 + nu_r * t1535 + nu_r * t1539 +
+  const double t1671 = t1529 + t1665 + t1667 + t1668 - t1527 + nu_r * t1535 + nu_r * t1539 +
                        nu_r * t1541 + t1160 * t333 + t1162 * t407 + t1164 * t429 + t1523 * t1670 +
-                       t1524 * t1669 - t1527 + t1529 + t1532 * t1666 + t1665 + t1667 + t1668;
-  const double t1672 = -hr_hip_x_dot + t1647;
+                       t1524 * t1669 + t1532 * t1666 - nu_q * t1536 - nu_q * t1538 - nu_q * t1542;
+  const double t1672 = t1647 - hr_hip_x_dot;
   const double t1673 = t1457 * t1672;
   const double t1674 = nu_r + t550;
   const double t1675 = t1454 * t1672;
   const double t1676 = t1125 + t1674;
   const double t1677 = t1117 + t1676;
   const double t1678 = t1469 * t1672;
-  const double t1679 = -nu_q * t1555 - nu_q * t1561 - nu_q * t1564 + nu_r * t1556 + nu_r * t1560 +
-                       nu_r * t1563 + t1152 * t291 + t1154 * t367 + t1156 * t437 + t1545 * t1677 -
-                       t1548 + t1549 * t1676 + t1551 + t1554 * t1674 + t1673 + t1675 + t1678;
+  const double t1679 = t1551 + t1673 + t1675 + t1678 - t1548 + nu_r * t1556 + nu_r * t1560 +
+                       nu_r * t1563 + t1152 * t291 + t1154 * t367 + t1156 * t437 + t1545 * t1677 +
+                       t1549 * t1676 + t1554 * t1674 - nu_q * t1555 - nu_q * t1561 - nu_q * t1564;
   const double t1680 = nu_p * t1514;
   const double t1681 = nu_p * t1561;
   const double t1682 = nu_p * t1555;
@@ -2943,159 +2949,159 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1694 = nu_p * t1490;
   const double t1695 = nu_p * t1538;
   const double t1696 = t1512 * t1657;
-  const double t1697 = t1360 * t1661 + t1696;
+  const double t1697 = t1696 + t1360 * t1661;
   const double t1698 = t1364 * t1662 + t1514 * t1657;
   const double t1699 = t1459 * t1677 + t1555 * t1672;
   const double t1700 = t1420 * t1669 + t1542 * t1664;
   const double t1701 = t1378 * t1656 + t1520 * t1657;
   const double t1702 = t1538 * t1664;
-  const double t1703 = t1428 * t1670 + t1702;
+  const double t1703 = t1702 + t1428 * t1670;
   const double t1704 = t1561 * t1672;
-  const double t1705 = t1451 * t1674 + t1704;
+  const double t1705 = t1704 + t1451 * t1674;
   const double t1706 = t1497 * t1648;
-  const double t1707 = t1392 * t1653 + t1706;
+  const double t1707 = t1706 + t1392 * t1653;
   const double t1708 = t1396 * t1652 + t1490 * t1648;
   const double t1709 = t1536 * t1664;
-  const double t1710 = t1442 * t1666 + t1709;
+  const double t1710 = t1709 + t1442 * t1666;
   const double t1711 = t1495 * t1648;
-  const double t1712 = t1401 * t1651 + t1711;
+  const double t1712 = t1711 + t1401 * t1651;
   const double t1713 = t1564 * t1672;
-  const double t1714 = t1463 * t1676 + t1713;
+  const double t1714 = t1713 + t1463 * t1676;
   const double t1715 = I_pz * nu_p;
   const double t1716 = I_py * nu_p;
   const double t1717 = t1606 * t1664;
-  const double t1718 = t1425 * t1669 + t1717;
+  const double t1718 = t1717 + t1425 * t1669;
   const double t1719 = t1576 * t1672;
-  const double t1720 = t1454 * t1674 + t1719;
+  const double t1720 = t1719 + t1454 * t1674;
   const double t1721 = t1584 * t1648;
-  const double t1722 = t1406 * t1651 + t1721;
+  const double t1722 = t1721 + t1406 * t1651;
   const double t1723 = t1588 * t1648;
-  const double t1724 = t1409 * t1653 + t1723;
+  const double t1724 = t1723 + t1409 * t1653;
   const double t1725 = t1586 * t1648;
-  const double t1726 = t1412 * t1652 + t1725;
+  const double t1726 = t1725 + t1412 * t1652;
   const double t1727 = t1596 * t1657;
-  const double t1728 = t1371 * t1656 + t1727;
+  const double t1728 = t1727 + t1371 * t1656;
   const double t1729 = t1578 * t1672;
-  const double t1730 = t1469 * t1676 + t1729;
+  const double t1730 = t1729 + t1469 * t1676;
   const double t1731 = t1594 * t1657;
-  const double t1732 = t1382 * t1662 + t1731;
+  const double t1732 = t1731 + t1382 * t1662;
   const double t1733 = t1604 * t1664;
-  const double t1734 = t1435 * t1666 + t1733;
+  const double t1734 = t1733 + t1435 * t1666;
   const double t1735 = t1598 * t1657;
-  const double t1736 = t1368 * t1661 + t1735;
+  const double t1736 = t1735 + t1368 * t1661;
   const double t1737 = t1608 * t1664;
-  const double t1738 = t1430 * t1670 + t1737;
+  const double t1738 = t1737 + t1430 * t1670;
   const double t1739 = t1574 * t1672;
-  const double t1740 = t1457 * t1677 + t1739;
+  const double t1740 = t1739 + t1457 * t1677;
   const double t1741 = t113 * t1703 + t1428 * t1612 + t143 * t1738 + t1538 * t1613 + t1539 * t1614;
   const double t1742 =
-      t113 * t1700 + t1420 * t1612 + t143 * t1718 + t1541 * t1614 + t1542 * t1613 + t1741;
+      t1741 + t113 * t1700 + t1420 * t1612 + t143 * t1718 + t1541 * t1614 + t1542 * t1613;
   const double t1743 = t1364 * t1621 + t14 * t1698 + t1514 * t1623 + t1515 * t1622 + t1732 * t45;
   const double t1744 =
-      t1360 * t1621 + t14 * t1697 + t1511 * t1622 + t1512 * t1623 + t1736 * t45 + t1743;
+      t1743 + t1360 * t1621 + t14 * t1697 + t1511 * t1622 + t1512 * t1623 + t1736 * t45;
   const double t1745 = t1392 * t1630 + t1497 * t1632 + t1498 * t1631 + t1707 * t64 + t1724 * t94;
   const double t1746 =
-      t1396 * t1630 + t1489 * t1631 + t1490 * t1632 + t1708 * t64 + t1726 * t94 + t1745;
+      t1745 + t1396 * t1630 + t1489 * t1631 + t1490 * t1632 + t1708 * t64 + t1726 * t94;
   const double t1747 = t1459 * t1639 + t1555 * t1640 + t1556 * t1641 + t1699 * t180 + t1740 * t186;
   const double t1748 =
-      t1463 * t1639 + t1563 * t1641 + t1564 * t1640 + t1714 * t180 + t1730 * t186 + t1747;
+      t1747 + t1463 * t1639 + t1563 * t1641 + t1564 * t1640 + t1714 * t180 + t1730 * t186;
   const double t1749 = -nu_q;
   const double t1750 = t1749 - t432;
-  const double t1751 = -t1325 + t1750;
-  const double t1752 = -t1321 + t1751;
+  const double t1751 = t1750 - t1325;
+  const double t1752 = t1751 - t1321;
   const double t1753 = hr_hip_x_dot + nu_p;
   const double t1754 = t1463 * t1753;
   const double t1755 = t1459 * t1753;
   const double t1756 = t1451 * t1753;
-  const double t1757 = -nu_q * t1574 - nu_q * t1576 - nu_q * t1578 + nu_r * t1555 + nu_r * t1561 +
-                       nu_r * t1564 + t1545 * t1752 + t1549 * t1751 + t1554 * t1750 + t1571 -
-                       t1573 + t1754 + t1755 + t1756;
+  const double t1757 = t1571 + t1754 + t1755 + t1756 - t1573 + nu_r * t1555 + nu_r * t1561 +
+                       nu_r * t1564 + t1545 * t1752 + t1549 * t1751 + t1554 * t1750 - nu_q * t1574 -
+                       nu_q * t1576 - nu_q * t1578;
   const double t1758 = t1749 - t440;
-  const double t1759 = -t1300 + t1758;
+  const double t1759 = t1758 - t1300;
   const double t1760 = hl_hip_x_dot + nu_p;
   const double t1761 = t1396 * t1760;
   const double t1762 = t1392 * t1760;
-  const double t1763 = -t1296 + t1759;
+  const double t1763 = t1759 - t1296;
   const double t1764 = t1401 * t1760;
-  const double t1765 = -nu_q * t1584 - nu_q * t1586 - nu_q * t1588 + nu_r * t1490 + nu_r * t1495 +
-                       nu_r * t1497 + t1479 * t1759 + t1485 * t1763 + t1488 * t1758 + t1581 -
-                       t1583 + t1761 + t1762 + t1764;
+  const double t1765 = t1581 + t1761 + t1762 + t1764 - t1583 + nu_r * t1490 + nu_r * t1495 +
+                       nu_r * t1497 + t1479 * t1759 + t1485 * t1763 + t1488 * t1758 - nu_q * t1584 -
+                       nu_q * t1586 - nu_q * t1588;
   const double t1766 = fr_hip_x_dot + nu_p;
   const double t1767 = t1360 * t1766;
   const double t1768 = t1364 * t1766;
   const double t1769 = t1749 - t416;
-  const double t1770 = -t1275 + t1769;
+  const double t1770 = t1769 - t1275;
   const double t1771 = t1378 * t1766;
-  const double t1772 = -t1384 + t1770;
-  const double t1773 = -nu_q * t1594 - nu_q * t1596 - nu_q * t1598 + nu_r * t1512 + nu_r * t1514 +
-                       nu_r * t1520 + t1501 * t1770 + t1507 * t1772 + t1510 * t1769 - t1592 +
-                       t1593 + t1767 + t1768 + t1771;
+  const double t1772 = t1770 - t1384;
+  const double t1773 = t1593 + t1767 + t1768 + t1771 - t1592 + nu_r * t1512 + nu_r * t1514 +
+                       nu_r * t1520 + t1501 * t1770 + t1507 * t1772 + t1510 * t1769 - nu_q * t1594 -
+                       nu_q * t1596 - nu_q * t1598;
   const double t1774 = fl_hip_x_dot + nu_p;
   const double t1775 = t1420 * t1774;
   const double t1776 = t1749 - t424;
-  const double t1777 = -t1252 + t1776;
-  const double t1778 = -t1444 + t1777;
+  const double t1777 = t1776 - t1252;
+  const double t1778 = t1777 - t1444;
   const double t1779 = t1428 * t1774;
   const double t1780 = t1442 * t1774;
-  const double t1781 = -nu_q * t1604 - nu_q * t1606 - nu_q * t1608 + nu_r * t1536 + nu_r * t1538 +
-                       nu_r * t1542 + t1523 * t1778 + t1524 * t1777 + t1532 * t1776 + t1601 -
-                       t1603 + t1775 + t1779 + t1780;
+  const double t1781 = t1601 + t1775 + t1779 + t1780 - t1603 + nu_r * t1536 + nu_r * t1538 +
+                       nu_r * t1542 + t1523 * t1778 + t1524 * t1777 + t1532 * t1776 - nu_q * t1604 -
+                       nu_q * t1606 - nu_q * t1608;
   const double t1782 = t1515 * t1766;
-  const double t1783 = t1364 * t1772 + t1782;
+  const double t1783 = t1782 + t1364 * t1772;
   const double t1784 = t1494 * t1760;
-  const double t1785 = t1401 * t1758 + t1784;
+  const double t1785 = t1784 + t1401 * t1758;
   const double t1786 = t1541 * t1774;
-  const double t1787 = t1420 * t1777 + t1786;
+  const double t1787 = t1786 + t1420 * t1777;
   const double t1788 = t1563 * t1753;
-  const double t1789 = t1463 * t1751 + t1788;
+  const double t1789 = t1788 + t1463 * t1751;
   const double t1790 = t1556 * t1753;
-  const double t1791 = t1459 * t1752 + t1790;
+  const double t1791 = t1790 + t1459 * t1752;
   const double t1792 = t1489 * t1760;
-  const double t1793 = t1396 * t1759 + t1792;
+  const double t1793 = t1792 + t1396 * t1759;
   const double t1794 = t1539 * t1774;
-  const double t1795 = t1428 * t1778 + t1794;
+  const double t1795 = t1794 + t1428 * t1778;
   const double t1796 = t1560 * t1753;
-  const double t1797 = t1451 * t1750 + t1796;
+  const double t1797 = t1796 + t1451 * t1750;
   const double t1798 = t1498 * t1760;
-  const double t1799 = t1392 * t1763 + t1798;
+  const double t1799 = t1798 + t1392 * t1763;
   const double t1800 = t1519 * t1766;
-  const double t1801 = t1378 * t1769 + t1800;
+  const double t1801 = t1800 + t1378 * t1769;
   const double t1802 = t1535 * t1774;
-  const double t1803 = t1442 * t1776 + t1802;
+  const double t1803 = t1802 + t1442 * t1776;
   const double t1804 = t1511 * t1766;
-  const double t1805 = t1360 * t1770 + t1804;
+  const double t1805 = t1804 + t1360 * t1770;
   const double t1806 = t1371 * t1769 + t1520 * t1766;
   const double t1807 = t1538 * t1774;
-  const double t1808 = t1430 * t1778 + t1807;
+  const double t1808 = t1807 + t1430 * t1778;
   const double t1809 = t1425 * t1777 + t1542 * t1774;
   const double t1810 = t1495 * t1760;
-  const double t1811 = t1406 * t1758 + t1810;
+  const double t1811 = t1810 + t1406 * t1758;
   const double t1812 = t1382 * t1772 + t1514 * t1766;
   const double t1813 = t1457 * t1752 + t1555 * t1753;
   const double t1814 = t1512 * t1766;
-  const double t1815 = t1368 * t1770 + t1814;
+  const double t1815 = t1814 + t1368 * t1770;
   const double t1816 = t1564 * t1753;
-  const double t1817 = t1469 * t1751 + t1816;
+  const double t1817 = t1816 + t1469 * t1751;
   const double t1818 = t1497 * t1760;
-  const double t1819 = t1409 * t1763 + t1818;
+  const double t1819 = t1818 + t1409 * t1763;
   const double t1820 = t1412 * t1759 + t1490 * t1760;
   const double t1821 = t1561 * t1753;
-  const double t1822 = t1454 * t1750 + t1821;
+  const double t1822 = t1821 + t1454 * t1750;
   const double t1823 = t1536 * t1774;
-  const double t1824 = t1435 * t1776 + t1823;
+  const double t1824 = t1823 + t1435 * t1776;
   const double t1825 = -t1567;
   const double t1826 = t113 * t1795 + t143 * t1808 + t1430 * t1612 + t1538 * t1614 + t1608 * t1613;
   const double t1827 =
-      t113 * t1787 + t1425 * t1612 + t143 * t1809 + t1542 * t1614 + t1606 * t1613 + t1826;
+      t1826 + t113 * t1787 + t1425 * t1612 + t143 * t1809 + t1542 * t1614 + t1606 * t1613;
   const double t1828 = t1382 * t1621 + t14 * t1783 + t1514 * t1622 + t1594 * t1623 + t1812 * t45;
   const double t1829 =
-      t1368 * t1621 + t14 * t1805 + t1512 * t1622 + t1598 * t1623 + t1815 * t45 + t1828;
+      t1828 + t1368 * t1621 + t14 * t1805 + t1512 * t1622 + t1598 * t1623 + t1815 * t45;
   const double t1830 = t1409 * t1630 + t1497 * t1631 + t1588 * t1632 + t1799 * t64 + t1819 * t94;
   const double t1831 =
-      t1412 * t1630 + t1490 * t1631 + t1586 * t1632 + t1793 * t64 + t1820 * t94 + t1830;
+      t1830 + t1412 * t1630 + t1490 * t1631 + t1586 * t1632 + t1793 * t64 + t1820 * t94;
   const double t1832 = t1457 * t1639 + t1555 * t1641 + t1574 * t1640 + t1791 * t180 + t1813 * t186;
   const double t1833 =
-      t1469 * t1639 + t1564 * t1641 + t1578 * t1640 + t1789 * t180 + t1817 * t186 + t1832;
+      t1832 + t1469 * t1639 + t1564 * t1641 + t1578 * t1640 + t1789 * t180 + t1817 * t186;
   const double t1834 = t1160 * t158 + t1162 * t259 + t1164 * t275;
   const double t1835 = -t1477;
   const double t1836 = t113 * t1535 + t143 * t1536;
@@ -3103,111 +3109,111 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1838 = t113 * t425;
   const double t1839 = t113 * t1536 + t143 * t1604;
   const double t1840 = t143 * t1542;
-  const double t1841 = t113 * t1541 + t1840;
+  const double t1841 = t1840 + t113 * t1541;
   const double t1842 = t113 * t1542;
-  const double t1843 = t143 * t1606 + t1842;
+  const double t1843 = t1842 + t143 * t1606;
   const double t1844 = t113 * t1669 + t143 * t1777;
   const double t1845 = t113 * t1538 + t143 * t1608;
   const double t1846 = t113 * t1670 + t143 * t1778;
   const double t1847 = t113 * t1539 + t143 * t1538;
-  const double t1848 = -nu_q * t1845 + nu_r * t1847 + t113 * t1668 + t143 * t1779 + t1523 * t1846;
+  const double t1848 = nu_r * t1847 + t113 * t1668 + t143 * t1779 + t1523 * t1846 - nu_q * t1845;
   const double t1849 =
-      -nu_q * t1843 + nu_r * t1841 + t113 * t1667 + t143 * t1775 + t1524 * t1844 + t1848;
-  const double t1850 = -nu_q * t1839 + nu_r * t1836 + t113 * t1665 + t1160 * t591 + t1162 * t610 +
-                       t1164 * t1838 + t143 * t1780 + t1532 * t1837 + t1849;
+      t1848 + nu_r * t1841 + t113 * t1667 + t143 * t1775 + t1524 * t1844 - nu_q * t1843;
+  const double t1850 = t1849 + nu_r * t1836 + t113 * t1665 + t1160 * t591 + t1162 * t610 +
+                       t1164 * t1838 + t143 * t1780 + t1532 * t1837 - nu_q * t1839;
   const double t1851 = t113 * t1442 + t143 * t1435;
   const double t1852 = t113 * t1709 + t143 * t1802 + t1442 * t1837;
   const double t1853 = t113 * t1420 + t1425 * t143;
   const double t1854 = t1420 * t1844 + t143 * t1786 + t1664 * t1842;
   const double t1855 = t113 * t1428 + t143 * t1430;
   const double t1856 = t113 * t1702 + t1428 * t1846 + t143 * t1794;
-  const double t1857 = nu_p * t1845 - nu_r * t1855 + t1856;
-  const double t1858 = nu_p * t1843 - nu_r * t1853 + t1854 + t1857;
+  const double t1857 = t1856 + nu_p * t1845 - nu_r * t1855;
+  const double t1858 = t1854 + t1857 + nu_p * t1843 - nu_r * t1853;
   const double t1859 = t113 * t1733 + t143 * t1823 + t1435 * t1837;
   const double t1860 = t113 * t1717 + t1425 * t1844 + t1774 * t1840;
   const double t1861 = t113 * t1737 + t143 * t1807 + t1430 * t1846;
-  const double t1862 = -nu_p * t1847 + nu_q * t1855 + t1861;
-  const double t1863 = -nu_p * t1841 + nu_q * t1853 + t1860 + t1862;
+  const double t1862 = t1861 + nu_q * t1855 - nu_p * t1847;
+  const double t1863 = t1860 + t1862 + nu_q * t1853 - nu_p * t1841;
   const double t1864 = t113 * t1856 + t143 * t1861 + t1612 * t1855 + t1613 * t1845 + t1614 * t1847;
   const double t1865 =
-      t113 * t1854 + t143 * t1860 + t1612 * t1853 + t1613 * t1843 + t1614 * t1841 + t1864;
-  const double t1866 = t1160 * t590 + t1162 * t609 + t1849;
-  const double t1867 = -t1160 * t589 + t1848;
+      t1864 + t113 * t1854 + t143 * t1860 + t1612 * t1853 + t1613 * t1843 + t1614 * t1841;
+  const double t1866 = t1849 + t1160 * t590 + t1162 * t609;
+  const double t1867 = t1848 - t1160 * t589;
   const double t1868 = t1168 * t60 + t1170 * t167 + t1172 * t250;
   const double t1869 = t1520 * t45;
-  const double t1870 = t14 * t1519 + t1869;
+  const double t1870 = t1869 + t14 * t1519;
   const double t1871 = t14 * t1656 + t1769 * t45;
   const double t1872 = t14 * t417;
   const double t1873 = t14 * t1520;
-  const double t1874 = t1596 * t45 + t1873;
+  const double t1874 = t1873 + t1596 * t45;
   const double t1875 = t14 * t1511 + t1512 * t45;
   const double t1876 = t14 * t1661 + t1770 * t45;
   const double t1877 = t14 * t1512 + t1598 * t45;
   const double t1878 = t14 * t1514;
-  const double t1879 = t1594 * t45 + t1878;
+  const double t1879 = t1878 + t1594 * t45;
   const double t1880 = t14 * t1662 + t1772 * t45;
   const double t1881 = t1514 * t45;
-  const double t1882 = t14 * t1515 + t1881;
-  const double t1883 = -nu_q * t1879 + nu_r * t1882 + t14 * t1660 + t1507 * t1880 + t1768 * t45;
+  const double t1882 = t1881 + t14 * t1515;
+  const double t1883 = nu_r * t1882 + t14 * t1660 + t1507 * t1880 + t1768 * t45 - nu_q * t1879;
   const double t1884 =
-      -nu_q * t1877 + nu_r * t1875 + t14 * t1659 + t1501 * t1876 + t1767 * t45 + t1883;
-  const double t1885 = -nu_q * t1874 + nu_r * t1870 + t1168 * t644 + t1170 * t663 + t1172 * t1872 +
-                       t14 * t1658 + t1510 * t1871 + t1771 * t45 + t1884;
+      t1883 + nu_r * t1875 + t14 * t1659 + t1501 * t1876 + t1767 * t45 - nu_q * t1877;
+  const double t1885 = t1884 + nu_r * t1870 + t1168 * t644 + t1170 * t663 + t1172 * t1872 +
+                       t14 * t1658 + t1510 * t1871 + t1771 * t45 - nu_q * t1874;
   const double t1886 = t1371 * t45 + t1378 * t14;
   const double t1887 = t1378 * t1871 + t1657 * t1873 + t1800 * t45;
   const double t1888 = t1360 * t14 + t1368 * t45;
   const double t1889 = t1360 * t1876 + t14 * t1696 + t1804 * t45;
   const double t1890 = t1364 * t14 + t1382 * t45;
   const double t1891 = t1364 * t1880 + t1657 * t1878 + t1782 * t45;
-  const double t1892 = nu_p * t1879 - nu_r * t1890 + t1891;
-  const double t1893 = nu_p * t1877 - nu_r * t1888 + t1889 + t1892;
+  const double t1892 = t1891 + nu_p * t1879 - nu_r * t1890;
+  const double t1893 = t1889 + t1892 + nu_p * t1877 - nu_r * t1888;
   const double t1894 = t1371 * t1871 + t14 * t1727 + t1766 * t1869;
   const double t1895 = t1368 * t1876 + t14 * t1735 + t1814 * t45;
   const double t1896 = t1382 * t1880 + t14 * t1731 + t1766 * t1881;
-  const double t1897 = -nu_p * t1882 + nu_q * t1890 + t1896;
-  const double t1898 = -nu_p * t1875 + nu_q * t1888 + t1895 + t1897;
+  const double t1897 = t1896 + nu_q * t1890 - nu_p * t1882;
+  const double t1898 = t1895 + t1897 + nu_q * t1888 - nu_p * t1875;
   const double t1899 = t14 * t1891 + t1621 * t1890 + t1622 * t1882 + t1623 * t1879 + t1896 * t45;
   const double t1900 =
-      t14 * t1889 + t1621 * t1888 + t1622 * t1875 + t1623 * t1877 + t1895 * t45 + t1899;
-  const double t1901 = t1168 * t643 + t1170 * t662 + t1884;
-  const double t1902 = -t1168 * t642 + t1883;
+      t1899 + t14 * t1889 + t1621 * t1888 + t1622 * t1875 + t1623 * t1877 + t1895 * t45;
+  const double t1901 = t1884 + t1168 * t643 + t1170 * t662;
+  const double t1902 = t1883 - t1168 * t642;
   const double t1903 = t109 * t1144 + t1146 * t176 + t1148 * t267;
   const double t1904 = t1494 * t64 + t1495 * t94;
   const double t1905 = t1495 * t64 + t1584 * t94;
   const double t1906 = t441 * t64;
   const double t1907 = t1651 * t64 + t1758 * t94;
   const double t1908 = t1490 * t94;
-  const double t1909 = t1489 * t64 + t1908;
+  const double t1909 = t1908 + t1489 * t64;
   const double t1910 = t1652 * t64 + t1759 * t94;
   const double t1911 = t1490 * t64;
-  const double t1912 = t1586 * t94 + t1911;
+  const double t1912 = t1911 + t1586 * t94;
   const double t1913 = t1497 * t64 + t1588 * t94;
   const double t1914 = t1653 * t64 + t1763 * t94;
   const double t1915 = t1497 * t94 + t1498 * t64;
-  const double t1916 = -nu_q * t1913 + nu_r * t1915 + t1485 * t1914 + t1650 * t64 + t1762 * t94;
+  const double t1916 = nu_r * t1915 + t1485 * t1914 + t1650 * t64 + t1762 * t94 - nu_q * t1913;
   const double t1917 =
-      -nu_q * t1912 + nu_r * t1909 + t1479 * t1910 + t1649 * t64 + t1761 * t94 + t1916;
-  const double t1918 = -nu_q * t1905 + nu_r * t1904 + t1144 * t697 + t1146 * t716 + t1148 * t1906 +
-                       t1488 * t1907 + t1654 * t64 + t1764 * t94 + t1917;
+      t1916 + nu_r * t1909 + t1479 * t1910 + t1649 * t64 + t1761 * t94 - nu_q * t1912;
+  const double t1918 = t1917 + nu_r * t1904 + t1144 * t697 + t1146 * t716 + t1148 * t1906 +
+                       t1488 * t1907 + t1654 * t64 + t1764 * t94 - nu_q * t1905;
   const double t1919 = t1401 * t64 + t1406 * t94;
   const double t1920 = t1401 * t1907 + t1711 * t64 + t1784 * t94;
   const double t1921 = t1396 * t64 + t1412 * t94;
   const double t1922 = t1396 * t1910 + t1648 * t1911 + t1792 * t94;
   const double t1923 = t1392 * t64 + t1409 * t94;
   const double t1924 = t1392 * t1914 + t1706 * t64 + t1798 * t94;
-  const double t1925 = nu_p * t1913 - nu_r * t1923 + t1924;
-  const double t1926 = nu_p * t1912 - nu_r * t1921 + t1922 + t1925;
+  const double t1925 = t1924 + nu_p * t1913 - nu_r * t1923;
+  const double t1926 = t1922 + t1925 + nu_p * t1912 - nu_r * t1921;
   const double t1927 = t1406 * t1907 + t1721 * t64 + t1810 * t94;
   const double t1928 = t1412 * t1910 + t1725 * t64 + t1760 * t1908;
   const double t1929 = t1409 * t1914 + t1723 * t64 + t1818 * t94;
-  const double t1930 = -nu_p * t1915 + nu_q * t1923 + t1929;
-  const double t1931 = -nu_p * t1909 + nu_q * t1921 + t1928 + t1930;
+  const double t1930 = t1929 + nu_q * t1923 - nu_p * t1915;
+  const double t1931 = t1928 + t1930 + nu_q * t1921 - nu_p * t1909;
   const double t1932 = t1630 * t1923 + t1631 * t1915 + t1632 * t1913 + t1924 * t64 + t1929 * t94;
   const double t1933 =
-      t1630 * t1921 + t1631 * t1909 + t1632 * t1912 + t1922 * t64 + t1928 * t94 + t1932;
-  const double t1934 = t1144 * t696 + t1146 * t715 + t1917;
-  const double t1935 = -t1144 * t695 + t1916;
-  const double t1936 = t1152 * t233 + t1154 * t242 + t1156 * t187 + t1473;
+      t1932 + t1630 * t1921 + t1631 * t1909 + t1632 * t1912 + t1922 * t64 + t1928 * t94;
+  const double t1934 = t1917 + t1144 * t696 + t1146 * t715;
+  const double t1935 = t1916 - t1144 * t695;
+  const double t1936 = t1473 + t1152 * t233 + t1154 * t242 + t1156 * t187;
   const double t1937 = t180 * t433;
   const double t1938 = t1561 * t180 + t1576 * t186;
   const double t1939 = t1560 * t180 + t1561 * t186;
@@ -3216,33 +3222,33 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t1942 = t1564 * t180 + t1578 * t186;
   const double t1943 = t1676 * t180 + t1751 * t186;
   const double t1944 = t1555 * t180;
-  const double t1945 = t1574 * t186 + t1944;
+  const double t1945 = t1944 + t1574 * t186;
   const double t1946 = t1677 * t180 + t1752 * t186;
   const double t1947 = t1555 * t186;
-  const double t1948 = t1556 * t180 + t1947;
-  const double t1949 = -nu_q * t1945 + nu_r * t1948 + t1545 * t1946 + t1673 * t180 + t1755 * t186;
+  const double t1948 = t1947 + t1556 * t180;
+  const double t1949 = nu_r * t1948 + t1545 * t1946 + t1673 * t180 + t1755 * t186 - nu_q * t1945;
   const double t1950 =
-      -nu_q * t1942 + nu_r * t1941 + t1549 * t1943 + t1678 * t180 + t1754 * t186 + t1949;
-  const double t1951 = -nu_q * t1938 + nu_r * t1939 + t1152 * t750 + t1154 * t770 + t1156 * t1937 +
-                       t1554 * t1940 + t1675 * t180 + t1756 * t186 + t1950;
+      t1949 + nu_r * t1941 + t1549 * t1943 + t1678 * t180 + t1754 * t186 - nu_q * t1942;
+  const double t1951 = t1950 + nu_r * t1939 + t1152 * t750 + t1154 * t770 + t1156 * t1937 +
+                       t1554 * t1940 + t1675 * t180 + t1756 * t186 - nu_q * t1938;
   const double t1952 = t1451 * t180 + t1454 * t186;
   const double t1953 = t1451 * t1940 + t1704 * t180 + t1796 * t186;
   const double t1954 = t1463 * t180 + t1469 * t186;
   const double t1955 = t1463 * t1943 + t1713 * t180 + t1788 * t186;
   const double t1956 = t1457 * t186 + t1459 * t180;
   const double t1957 = t1459 * t1946 + t1672 * t1944 + t1790 * t186;
-  const double t1958 = nu_p * t1945 - nu_r * t1956 + t1957;
-  const double t1959 = nu_p * t1942 - nu_r * t1954 + t1955 + t1958;
+  const double t1958 = t1957 + nu_p * t1945 - nu_r * t1956;
+  const double t1959 = t1955 + t1958 + nu_p * t1942 - nu_r * t1954;
   const double t1960 = t1454 * t1940 + t1719 * t180 + t1821 * t186;
   const double t1961 = t1469 * t1943 + t1729 * t180 + t1816 * t186;
   const double t1962 = t1457 * t1946 + t1739 * t180 + t1753 * t1947;
-  const double t1963 = -nu_p * t1948 + nu_q * t1956 + t1962;
-  const double t1964 = -nu_p * t1941 + nu_q * t1954 + t1961 + t1963;
+  const double t1963 = t1962 + nu_q * t1956 - nu_p * t1948;
+  const double t1964 = t1961 + t1963 + nu_q * t1954 - nu_p * t1941;
   const double t1965 = t1639 * t1956 + t1640 * t1945 + t1641 * t1948 + t180 * t1957 + t186 * t1962;
   const double t1966 =
-      t1639 * t1954 + t1640 * t1942 + t1641 * t1941 + t180 * t1955 + t186 * t1961 + t1965;
-  const double t1967 = t1152 * t749 + t1154 * t769 + t1950;
-  const double t1968 = -t1152 * t748 + t1949;
+      t1965 + t1639 * t1954 + t1640 * t1942 + t1641 * t1941 + t180 * t1955 + t186 * t1961;
+  const double t1967 = t1950 + t1152 * t749 + t1154 * t769;
+  const double t1968 = t1949 - t1152 * t748;
   C[0] = 0;
   C[1] = -t1 - t3 - t5 - t7 - t8;
   C[2] = t10 + t11 + t12 + t13 + t9;
@@ -3311,161 +3317,156 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[63] = t1324 + t1329 + t1332;
   C[64] = t1335 + t1338;
   C[65] = t1341;
-  C[66] = -m_2 * t189 - m_2 * t252 - m_2 * t269 - m_2 * t277 - m_3 * t169 - m_3 * t178 -
-          m_3 * t244 - m_3 * t261 - m_4 * t111 - m_4 * t160 - m_4 * t235 - m_4 * t62 + t1343 +
-          t1345 + t1347 + t1349;
+  C[66] = t1343 + t1345 + t1347 + t1349 - m_2 * t189 - m_2 * t252 - m_2 * t269 - m_2 * t277 -
+          m_3 * t169 - m_3 * t178 - m_3 * t244 - m_3 * t261 - m_4 * t111 - m_4 * t160 - m_4 * t235 -
+          m_4 * t62;
   C[67] = m_2 * t827 + m_2 * t830 + m_2 * t840 + m_2 * t847 + m_3 * t815 + m_3 * t819 + m_3 * t823 +
           m_3 * t843 + m_4 * t794 + m_4 * t801 + m_4 * t808 + m_4 * t833;
   C[68] = t1350 + t1351 + t1352 + t1353;
   C[69] = t1354 + t1355 + t1356 + t1387 + t1389 + t1417 + t1447 + t1474;
-  C[70] = t110 * t1179 + t1176 * t234 + t1182 * t159 + t1185 * t61 + t1187 * t177 + t1189 * t260 +
-          t1191 * t268 + t1193 * t243 + t1195 * t168 + t1197 * t251 + t1199 * t188 + t1201 * t276 -
-          t1475 - t1476 - t1478 + t1500 + t1522 + t1544 + t1566;
-  C[71] = b_hip * t1210 - b_hip * t1212 - b_hip * t1217 + b_hip * t1230 + t110 * t1204 +
-          t1207 * t61 + t1215 * t234 + t1220 * t276 + t1223 * t251 + t1226 * t268 + t1229 * t188 +
-          t1233 * t260 + t1236 * t168 + t1239 * t243 + t1242 * t177 + t1245 * t159 + t1568 + t1569 +
-          t1570 + t1580 + t1590 + t1600 + t1610;
+  C[70] = t1500 + t1522 + t1544 + t1566 - t1475 - t1476 - t1478 + t110 * t1179 + t1176 * t234 +
+          t1182 * t159 + t1185 * t61 + t1187 * t177 + t1189 * t260 + t1191 * t268 + t1193 * t243 +
+          t1195 * t168 + t1197 * t251 + t1199 * t188 + t1201 * t276;
+  C[71] = t1568 + t1569 + t1570 + t1580 + t1590 + t1600 + t1610 + b_hip * t1210 + b_hip * t1230 +
+          t110 * t1204 + t1207 * t61 + t1215 * t234 + t1220 * t276 + t1223 * t251 + t1226 * t268 +
+          t1229 * t188 + t1233 * t260 + t1236 * t168 + t1239 * t243 + t1242 * t177 + t1245 * t159 -
+          b_hip * t1212 - b_hip * t1217;
   C[72] = t1355 + t1611;
-  C[73] = t1251 * t159 + t1256 * t260 + t1259 * t276 + t1617;
-  C[74] = t1262 * t159 + t1265 * t260 + t1618;
-  C[75] = t1268 * t159 + t1619;
+  C[73] = t1617 + t1251 * t159 + t1256 * t260 + t1259 * t276;
+  C[74] = t1618 + t1262 * t159 + t1265 * t260;
+  C[75] = t1619 + t1268 * t159;
   C[76] = t1356 + t1620;
-  C[77] = t1274 * t61 + t1279 * t168 + t1282 * t251 + t1626;
-  C[78] = t1285 * t61 + t1288 * t168 + t1627;
-  C[79] = t1291 * t61 + t1628;
+  C[77] = t1626 + t1274 * t61 + t1279 * t168 + t1282 * t251;
+  C[78] = t1627 + t1285 * t61 + t1288 * t168;
+  C[79] = t1628 + t1291 * t61;
   C[80] = t1354 + t1629;
-  C[81] = t110 * t1299 + t1304 * t177 + t1307 * t268 + t1635;
-  C[82] = t110 * t1310 + t1313 * t177 + t1636;
-  C[83] = t110 * t1316 + t1637;
+  C[81] = t1635 + t110 * t1299 + t1304 * t177 + t1307 * t268;
+  C[82] = t1636 + t110 * t1310 + t1313 * t177;
+  C[83] = t1637 + t110 * t1316;
   C[84] = t1474 + t1638;
-  C[85] = t1324 * t234 + t1329 * t243 + t1332 * t188 + t1644;
-  C[86] = t1335 * t234 + t1338 * t243 + t1645;
-  C[87] = t1341 * t234 + t1646;
+  C[85] = t1644 + t1324 * t234 + t1329 * t243 + t1332 * t188;
+  C[86] = t1645 + t1335 * t234 + t1338 * t243;
+  C[87] = t1646 + t1341 * t234;
   C[88] = -m_2 * t422 - m_2 * t430 - m_2 * t438 - m_2 * t446 - m_3 * t368 - m_3 * t402 -
           m_3 * t408 - m_3 * t412 - m_4 * t292 - m_4 * t334 - m_4 * t349 - m_4 * t387;
-  C[89] = m_2 * t882 + m_2 * t884 + m_2 * t886 + m_2 * t888 + m_3 * t862 - m_3 * t864 + m_3 * t870 -
-          m_3 * t872 + m_3 * t874 - m_3 * t876 + m_3 * t878 - m_3 * t880 + m_4 * t850 - m_4 * t852 +
-          m_4 * t854 - m_4 * t856 + m_4 * t858 - m_4 * t860 + m_4 * t866 - m_4 * t868 + t1342 +
-          t1344 + t1346 + t1348;
-  C[90] = -m_2 * t1190 - m_2 * t1196 - m_2 * t1198 - m_2 * t1200 + m_3 * t1186 + m_3 * t1188 +
-          m_3 * t1192 + m_3 * t1194 + m_4 * t1174 + m_4 * t1177 + m_4 * t1180 + m_4 * t1184;
-  C[91] = t112 * t855 - t1357 * t253 - t1388 * t190 - t1390 * t270 - t1418 * t278 + t1475 + t1476 +
-          t1478 + t161 * t859 + t1655 + t1663 + t1671 + t1679 + t170 * t875 + t179 * t871 +
-          t236 * t851 + t245 * t863 + t262 * t879 + t63 * t867;
-  C[92] = t1176 * t291 + t1179 * t348 + t1182 * t333 + t1185 * t386 + t1187 * t411 + t1189 * t407 +
-          t1191 * t445 + t1193 * t367 + t1195 * t401 + t1197 * t421 + t1199 * t437 + t1201 * t429 -
-          t1357 * t423 - t1361 - t1365 - t1379 - t1388 * t439 - t1390 * t447 - t1393 - t1397 -
-          t1402 - t1418 * t431 - t1421 - t1429 - t1443 - t1452 - t1460 - t1472 + t1483 * t1648 +
-          t1503 * t1657 + t1526 * t1664 + t1547 * t1672 + t1680 + t1681 + t1682 + t1683 + t1684 +
-          t1685 + t1686 + t1687 + t1688 + t1689 + t1690 + t1691 + t1692 + t1693 + t1694 + t1695 +
-          t1697 + t1698 + t1699 + t1700 + t1701 + t1703 + t1705 + t1707 + t1708 + t1710 + t1712 +
-          t1714 + t306 * t851 + t335 * t859 + t363 * t855 + t369 * t863 + t397 * t867 +
-          t403 * t875 + t409 * t879 + t415 * t871;
-  C[93] = -a_hip * t1210 - a_hip * t1212 + a_hip * t1217 + a_hip * t1230 - nu_p * t1480 -
-          nu_p * t1489 - nu_p * t1494 - nu_p * t1498 - nu_p * t1505 - nu_p * t1511 - nu_p * t1515 -
-          nu_p * t1519 - nu_p * t1528 - nu_p * t1535 - nu_p * t1539 - nu_p * t1541 - nu_p * t1550 -
-          nu_p * t1556 - nu_p * t1560 - nu_p * t1563 + nu_q * t1360 + nu_q * t1364 + nu_q * t1378 +
-          nu_q * t1392 + nu_q * t1396 + nu_q * t1401 + nu_q * t1420 + nu_q * t1428 + nu_q * t1442 +
-          nu_q * t1451 + nu_q * t1459 + nu_q * t1463 + t1204 * t348 + t1207 * t386 + t1215 * t291 +
-          t1220 * t429 + t1223 * t421 + t1226 * t445 + t1229 * t437 + t1233 * t407 + t1236 * t401 +
-          t1239 * t367 + t1242 * t411 + t1245 * t333 - t1357 * t568 - t1388 * t554 - t1390 * t561 -
-          t1418 * t575 + t1572 * t1672 + t1582 * t1648 + t1591 * t1657 + t1602 * t1664 - t1715 -
-          t1716 + t1718 + t1720 + t1722 + t1724 + t1726 + t1728 + t1730 + t1732 + t1734 + t1736 +
-          t1738 + t1740 + t466 * t855 + t485 * t867 + t504 * t851 + t510 * t863 + t529 * t859 +
-          t535 * t871 + t541 * t875 + t547 * t879;
-  C[94] = -t1418 * t582 + t1477 + t1671 + t577 * t859 + t579 * t879;
-  C[95] = t113 * t1710 + t1251 * t333 + t1256 * t407 + t1259 * t429 - t1418 * t619 + t143 * t1734 +
-          t1442 * t1612 + t1535 * t1614 + t1536 * t1613 + t1742 + t605 * t859 + t614 * t879;
-  C[96] = t1262 * t333 + t1265 * t407 + t1742 + t622 * t859 + t625 * t879;
-  C[97] = t1268 * t333 + t1741 + t628 * t859;
-  C[98] = -t1357 * t635 + t1477 + t1663 + t630 * t867 + t632 * t875;
-  C[99] = t1274 * t386 + t1279 * t401 + t1282 * t421 - t1357 * t672 + t1378 * t1621 + t14 * t1701 +
-          t1519 * t1622 + t1520 * t1623 + t1728 * t45 + t1744 + t658 * t867 + t667 * t875;
-  C[100] = t1285 * t386 + t1288 * t401 + t1744 + t675 * t867 + t678 * t875;
-  C[101] = t1291 * t386 + t1743 + t681 * t867;
-  C[102] = -t1390 * t688 + t1477 + t1655 + t683 * t855 + t685 * t871;
-  C[103] = t1299 * t348 + t1304 * t411 + t1307 * t445 - t1390 * t725 + t1401 * t1630 +
-           t1494 * t1631 + t1495 * t1632 + t1712 * t64 + t1722 * t94 + t1746 + t711 * t855 +
-           t720 * t871;
-  C[104] = t1310 * t348 + t1313 * t411 + t1746 + t728 * t855 + t731 * t871;
-  C[105] = t1316 * t348 + t1745 + t734 * t855;
-  C[106] = -t1388 * t741 + t1477 + t1679 + t736 * t851 + t738 * t863;
-  C[107] = t1324 * t291 + t1329 * t367 + t1332 * t437 - t1388 * t778 + t1451 * t1639 +
-           t1560 * t1641 + t1561 * t1640 + t1705 * t180 + t1720 * t186 + t1748 + t764 * t851 +
-           t773 * t863;
-  C[108] = t1335 * t291 + t1338 * t367 + t1748 + t781 * t851 + t784 * t863;
-  C[109] = t1341 * t291 + t1747 + t787 * t851;
+  C[89] = t1342 + t1344 + t1346 + t1348 + m_2 * t882 + m_2 * t884 + m_2 * t886 + m_2 * t888 +
+          m_3 * t862 + m_3 * t870 + m_3 * t874 + m_3 * t878 + m_4 * t850 + m_4 * t854 + m_4 * t858 +
+          m_4 * t866 - m_3 * t864 - m_3 * t872 - m_3 * t876 - m_3 * t880 - m_4 * t852 - m_4 * t856 -
+          m_4 * t860 - m_4 * t868;
+  C[90] = m_3 * t1186 + m_3 * t1188 + m_3 * t1192 + m_3 * t1194 + m_4 * t1174 + m_4 * t1177 +
+          m_4 * t1180 + m_4 * t1184 - m_2 * t1190 - m_2 * t1196 - m_2 * t1198 - m_2 * t1200;
+  C[91] = t1475 + t1476 + t1478 + t1655 + t1663 + t1671 + t1679 + t112 * t855 + t161 * t859 +
+          t170 * t875 + t179 * t871 + t236 * t851 + t245 * t863 + t262 * t879 + t63 * t867 -
+          t1357 * t253 - t1388 * t190 - t1390 * t270 - t1418 * t278;
+  C[92] = t1680 + t1681 + t1682 + t1683 + t1684 + t1685 + t1686 + t1687 + t1688 + t1689 + t1690 +
+          t1691 + t1692 + t1693 + t1694 + t1695 + t1697 + t1698 + t1699 + t1700 + t1701 + t1703 +
+          t1705 + t1707 + t1708 + t1710 + t1712 + t1714 - t1361 - t1365 - t1379 - t1393 - t1397 -
+          t1402 - t1421 - t1429 - t1443 - t1452 - t1460 - t1472 + t1176 * t291 + t1179 * t348 +
+          t1182 * t333 + t1185 * t386 + t1187 * t411 + t1189 * t407 + t1191 * t445 + t1193 * t367 +
+          t1195 * t401 + t1197 * t421 + t1199 * t437 + t1201 * t429 + t1483 * t1648 +
+          t1503 * t1657 + t1526 * t1664 + t1547 * t1672 + t306 * t851 + t335 * t859 + t363 * t855 +
+          t369 * t863 + t397 * t867 + t403 * t875 + t409 * t879 + t415 * t871 - t1357 * t423 -
+          t1388 * t439 - t1390 * t447 - t1418 * t431;
+  C[93] = t1718 + t1720 + t1722 + t1724 + t1726 + t1728 + t1730 + t1732 + t1734 + t1736 + t1738 +
+          t1740 - t1715 - t1716 + a_hip * t1217 + a_hip * t1230 + nu_q * t1360 + nu_q * t1364 +
+          nu_q * t1378 + nu_q * t1392 + nu_q * t1396 + nu_q * t1401 + nu_q * t1420 + nu_q * t1428 +
+          nu_q * t1442 + nu_q * t1451 + nu_q * t1459 + nu_q * t1463 + t1204 * t348 + t1207 * t386 +
+          t1215 * t291 + t1220 * t429 + t1223 * t421 + t1226 * t445 + t1229 * t437 + t1233 * t407 +
+          t1236 * t401 + t1239 * t367 + t1242 * t411 + t1245 * t333 + t1572 * t1672 +
+          t1582 * t1648 + t1591 * t1657 + t1602 * t1664 + t466 * t855 + t485 * t867 + t504 * t851 +
+          t510 * t863 + t529 * t859 + t535 * t871 + t541 * t875 + t547 * t879 - a_hip * t1210 -
+          a_hip * t1212 - nu_p * t1480 - nu_p * t1489 - nu_p * t1494 - nu_p * t1498 - nu_p * t1505 -
+          nu_p * t1511 - nu_p * t1515 - nu_p * t1519 - nu_p * t1528 - nu_p * t1535 - nu_p * t1539 -
+          nu_p * t1541 - nu_p * t1550 - nu_p * t1556 - nu_p * t1560 - nu_p * t1563 - t1357 * t568 -
+          t1388 * t554 - t1390 * t561 - t1418 * t575;
+  C[94] = t1477 + t1671 + t577 * t859 + t579 * t879 - t1418 * t582;
+  C[95] = t1742 + t113 * t1710 + t1251 * t333 + t1256 * t407 + t1259 * t429 + t143 * t1734 +
+          t1442 * t1612 + t1535 * t1614 + t1536 * t1613 + t605 * t859 + t614 * t879 - t1418 * t619;
+  C[96] = t1742 + t1262 * t333 + t1265 * t407 + t622 * t859 + t625 * t879;
+  C[97] = t1741 + t1268 * t333 + t628 * t859;
+  C[98] = t1477 + t1663 + t630 * t867 + t632 * t875 - t1357 * t635;
+  C[99] = t1744 + t1274 * t386 + t1279 * t401 + t1282 * t421 + t1378 * t1621 + t14 * t1701 +
+          t1519 * t1622 + t1520 * t1623 + t1728 * t45 + t658 * t867 + t667 * t875 - t1357 * t672;
+  C[100] = t1744 + t1285 * t386 + t1288 * t401 + t675 * t867 + t678 * t875;
+  C[101] = t1743 + t1291 * t386 + t681 * t867;
+  C[102] = t1477 + t1655 + t683 * t855 + t685 * t871 - t1390 * t688;
+  C[103] = t1746 + t1299 * t348 + t1304 * t411 + t1307 * t445 + t1401 * t1630 + t1494 * t1631 +
+           t1495 * t1632 + t1712 * t64 + t1722 * t94 + t711 * t855 + t720 * t871 - t1390 * t725;
+  C[104] = t1746 + t1310 * t348 + t1313 * t411 + t728 * t855 + t731 * t871;
+  C[105] = t1745 + t1316 * t348 + t734 * t855;
+  C[106] = t1477 + t1679 + t736 * t851 + t738 * t863 - t1388 * t741;
+  C[107] = t1748 + t1324 * t291 + t1329 * t367 + t1332 * t437 + t1451 * t1639 + t1560 * t1641 +
+           t1561 * t1640 + t1705 * t180 + t1720 * t186 + t764 * t851 + t773 * t863 - t1388 * t778;
+  C[108] = t1748 + t1335 * t291 + t1338 * t367 + t781 * t851 + t784 * t863;
+  C[109] = t1747 + t1341 * t291 + t787 * t851;
   C[110] = m_2 * t553 + m_2 * t560 + m_2 * t567 + m_2 * t574 + m_3 * t508 + m_3 * t533 +
            m_3 * t539 + m_3 * t545 + m_4 * t451 + m_4 * t470 + m_4 * t495 + m_4 * t514;
   C[111] = -m_2 * t963 - m_2 * t967 - m_2 * t976 - m_2 * t980 - m_3 * t921 - m_3 * t926 -
            m_3 * t932 - m_3 * t972 - m_4 * t891 - m_4 * t912 - m_4 * t935 - m_4 * t949;
-  C[112] = m_2 * t1218 - m_2 * t1219 + m_2 * t1221 - m_2 * t1222 + m_2 * t1224 - m_2 * t1225 +
-           m_2 * t1227 - m_2 * t1228 + m_3 * t1231 - m_3 * t1232 + m_3 * t1234 - m_3 * t1235 +
-           m_3 * t1237 - m_3 * t1238 + m_3 * t1240 - m_3 * t1241 + m_4 * t1202 - m_4 * t1203 +
-           m_4 * t1205 - m_4 * t1206 + m_4 * t1213 - m_4 * t1214 + m_4 * t1243 - m_4 * t1244;
-  C[113] = -(b_hip * b_hip) * t12 + t112 * t934 - t1568 - t1569 - t1570 + t161 * t911 +
-           t170 * t925 + t1757 + t1765 + t1773 + t1781 + t179 * t971 + t190 * t966 + t236 * t890 +
-           t245 * t920 + t253 * t979 + t262 * t931 + t270 * t975 + t278 * t962 + t450 * t800 +
-           t469 * t807 + t494 * t839 + t507 * t846 + t513 * t814 + t532 * t818 + t538 * t822 +
-           t544 * t826 + t552 * t829 + t559 * t842 + t566 * t832 + t573 * t849 + t63 * t948;
-  C[114] = (a_hip * a_hip) * t792 + nu_p * t1572 + nu_p * t1574 + nu_p * t1576 + nu_p * t1578 +
+  C[112] = m_2 * t1218 + m_2 * t1221 + m_2 * t1224 + m_2 * t1227 + m_3 * t1231 + m_3 * t1234 +
+           m_3 * t1237 + m_3 * t1240 + m_4 * t1202 + m_4 * t1205 + m_4 * t1213 + m_4 * t1243 -
+           m_2 * t1219 - m_2 * t1222 - m_2 * t1225 - m_2 * t1228 - m_3 * t1232 - m_3 * t1235 -
+           m_3 * t1238 - m_3 * t1241 - m_4 * t1203 - m_4 * t1206 - m_4 * t1214 - m_4 * t1244;
+  C[113] = t1757 + t1765 + t1773 + t1781 - t1568 - t1569 - t1570 + t112 * t934 + t161 * t911 +
+           t170 * t925 + t179 * t971 + t190 * t966 + t236 * t890 + t245 * t920 + t253 * t979 +
+           t262 * t931 + t270 * t975 + t278 * t962 + t450 * t800 + t469 * t807 + t494 * t839 +
+           t507 * t846 + t513 * t814 + t532 * t818 + t538 * t822 + t544 * t826 + t552 * t829 +
+           t559 * t842 + t566 * t832 + t573 * t849 + t63 * t948 - t12 * (b_hip * b_hip);
+  C[114] = t1715 + t1716 + t1783 + t1785 + t1787 + t1789 + t1791 + t1793 + t1795 + t1797 + t1799 +
+           t1801 + t1803 + t1805 + nu_p * t1572 + nu_p * t1574 + nu_p * t1576 + nu_p * t1578 +
            nu_p * t1582 + nu_p * t1584 + nu_p * t1586 + nu_p * t1588 + nu_p * t1591 + nu_p * t1594 +
-           nu_p * t1596 + nu_p * t1598 + nu_p * t1602 + nu_p * t1604 + nu_p * t1606 + nu_p * t1608 -
-           nu_r * t1368 - nu_r * t1371 - nu_r * t1382 - nu_r * t1406 - nu_r * t1409 - nu_r * t1412 -
-           nu_r * t1425 - nu_r * t1430 - nu_r * t1435 - nu_r * t1454 - nu_r * t1457 - nu_r * t1469 +
-           t1480 * t1760 + t1505 * t1766 + t1528 * t1774 + t1550 * t1753 + t1715 + t1716 + t1783 +
-           t1785 + t1787 + t1789 + t1791 + t1793 + t1795 + t1797 + t1799 + t1801 + t1803 + t1805 +
-           t306 * t890 + t335 * t911 + t363 * t934 + t369 * t920 + t397 * t948 + t403 * t925 +
-           t409 * t931 + t415 * t971 + t423 * t979 + t431 * t962 + t439 * t966 + t447 * t975 +
-           t450 * t857 + t469 * t869 + t494 * t853 + t507 * t865 + t513 * t861 + t532 * t873 +
-           t538 * t877 + t544 * t881 + t552 * t885 + t559 * t889 + t566 * t883 + t573 * t887;
+           nu_p * t1596 + nu_p * t1598 + nu_p * t1602 + nu_p * t1604 + nu_p * t1606 + nu_p * t1608 +
+           t1480 * t1760 + t1505 * t1766 + t1528 * t1774 + t1550 * t1753 + t306 * t890 +
+           t335 * t911 + t363 * t934 + t369 * t920 + t397 * t948 + t403 * t925 + t409 * t931 +
+           t415 * t971 + t423 * t979 + t431 * t962 + t439 * t966 + t447 * t975 + t450 * t857 +
+           t469 * t869 + t494 * t853 + t507 * t865 + t513 * t861 + t532 * t873 + t538 * t877 +
+           t544 * t881 + t552 * t885 + t559 * t889 + t566 * t883 + t573 * t887 +
+           t792 * (a_hip * a_hip) - nu_r * t1368 - nu_r * t1371 - nu_r * t1382 - nu_r * t1406 -
+           nu_r * t1409 - nu_r * t1412 - nu_r * t1425 - nu_r * t1430 - nu_r * t1435 - nu_r * t1454 -
+           nu_r * t1457 - nu_r * t1469;
   C[115] = t1380 + t1381 + t1383 + t1413 + t1414 + t1415 + t1431 + t1440 + t1441 + t1458 + t1466 +
-           t1471 + t1483 * t1760 + t1503 * t1766 + t1526 * t1774 + t1547 * t1753 - t1680 - t1681 -
-           t1682 - t1683 - t1684 - t1685 - t1686 - t1687 - t1688 - t1689 - t1690 - t1691 - t1692 -
-           t1693 - t1694 - t1695 + t1806 + t1808 + t1809 + t1811 + t1812 + t1813 + t1815 + t1817 +
-           t1819 + t1820 + t1822 + t1824 + t450 * t947 + t466 * t934 + t469 * t960 + t485 * t948 +
+           t1471 + t1806 + t1808 + t1809 + t1811 + t1812 + t1813 + t1815 + t1817 + t1819 + t1820 +
+           t1822 + t1824 - t1680 - t1681 - t1682 - t1683 - t1684 - t1685 - t1686 - t1687 - t1688 -
+           t1689 - t1690 - t1691 - t1692 - t1693 - t1694 - t1695 + t1483 * t1760 + t1503 * t1766 +
+           t1526 * t1774 + t1547 * t1753 + t450 * t947 + t466 * t934 + t469 * t960 + t485 * t948 +
            t494 * t903 + t504 * t890 + t507 * t922 + t510 * t920 + t513 * t917 + t529 * t911 +
            t532 * t973 + t535 * t971 + t538 * t928 + t541 * t925 + t544 * t933 + t547 * t931 +
            t552 * t968 + t554 * t966 + t559 * t977 + t561 * t975 + t566 * t981 + t568 * t979 +
            t573 * t964 + t575 * t962;
   C[116] = t1781 + t1825 + t513 * t983 + t544 * t985 + t573 * t988 + t577 * t911 + t579 * t931 +
            t582 * t962;
-  C[117] = t1006 * t544 + t1011 * t573 + t113 * t1803 + t143 * t1824 + t1435 * t1612 +
-           t1536 * t1614 + t1604 * t1613 + t1827 + t513 * t999 + t605 * t911 + t614 * t931 +
-           t619 * t962;
-  C[118] = t1014 * t513 + t1017 * t544 + t1827 + t622 * t911 + t625 * t931;
-  C[119] = t1020 * t513 + t1826 + t628 * t911;
-  C[120] = t1022 * t469 + t1024 * t538 + t1027 * t566 + t1773 + t1825 + t630 * t948 + t632 * t925 +
+  C[117] = t1827 + t1006 * t544 + t1011 * t573 + t113 * t1803 + t143 * t1824 + t1435 * t1612 +
+           t1536 * t1614 + t1604 * t1613 + t513 * t999 + t605 * t911 + t614 * t931 + t619 * t962;
+  C[118] = t1827 + t1014 * t513 + t1017 * t544 + t622 * t911 + t625 * t931;
+  C[119] = t1826 + t1020 * t513 + t628 * t911;
+  C[120] = t1773 + t1825 + t1022 * t469 + t1024 * t538 + t1027 * t566 + t630 * t948 + t632 * t925 +
            t635 * t979;
-  C[121] = t1038 * t469 + t1045 * t538 + t1050 * t566 + t1371 * t1621 + t14 * t1801 +
-           t1520 * t1622 + t1596 * t1623 + t1806 * t45 + t1829 + t658 * t948 + t667 * t925 +
-           t672 * t979;
-  C[122] = t1053 * t469 + t1056 * t538 + t1829 + t675 * t948 + t678 * t925;
-  C[123] = t1059 * t469 + t1828 + t681 * t948;
-  C[124] = t1061 * t450 + t1063 * t532 + t1066 * t559 + t1765 + t1825 + t683 * t934 + t685 * t971 +
+  C[121] = t1829 + t1038 * t469 + t1045 * t538 + t1050 * t566 + t1371 * t1621 + t14 * t1801 +
+           t1520 * t1622 + t1596 * t1623 + t1806 * t45 + t658 * t948 + t667 * t925 + t672 * t979;
+  C[122] = t1829 + t1053 * t469 + t1056 * t538 + t675 * t948 + t678 * t925;
+  C[123] = t1828 + t1059 * t469 + t681 * t948;
+  C[124] = t1765 + t1825 + t1061 * t450 + t1063 * t532 + t1066 * t559 + t683 * t934 + t685 * t971 +
            t688 * t975;
-  C[125] = t1079 * t450 + t1086 * t532 + t1091 * t559 + t1406 * t1630 + t1495 * t1631 +
-           t1584 * t1632 + t1785 * t64 + t1811 * t94 + t1831 + t711 * t934 + t720 * t971 +
-           t725 * t975;
-  C[126] = t1094 * t450 + t1097 * t532 + t1831 + t728 * t934 + t731 * t971;
-  C[127] = t1100 * t450 + t1830 + t734 * t934;
-  C[128] = t1102 * t494 + t1104 * t507 + t1107 * t552 + t1757 + t1825 + t736 * t890 + t738 * t920 +
+  C[125] = t1831 + t1079 * t450 + t1086 * t532 + t1091 * t559 + t1406 * t1630 + t1495 * t1631 +
+           t1584 * t1632 + t1785 * t64 + t1811 * t94 + t711 * t934 + t720 * t971 + t725 * t975;
+  C[126] = t1831 + t1094 * t450 + t1097 * t532 + t728 * t934 + t731 * t971;
+  C[127] = t1830 + t1100 * t450 + t734 * t934;
+  C[128] = t1757 + t1825 + t1102 * t494 + t1104 * t507 + t1107 * t552 + t736 * t890 + t738 * t920 +
            t741 * t966;
-  C[129] = t1120 * t494 + t1127 * t507 + t1132 * t552 + t1454 * t1639 + t1561 * t1641 +
-           t1576 * t1640 + t1797 * t180 + t1822 * t186 + t1833 + t764 * t890 + t773 * t920 +
-           t778 * t966;
-  C[130] = t1135 * t494 + t1138 * t507 + t1833 + t781 * t890 + t784 * t920;
-  C[131] = t1141 * t494 + t1832 + t787 * t890;
-  C[132] = -m_2 * t581 - m_3 * t578 - m_4 * t576 + t1349;
+  C[129] = t1833 + t1120 * t494 + t1127 * t507 + t1132 * t552 + t1454 * t1639 + t1561 * t1641 +
+           t1576 * t1640 + t1797 * t180 + t1822 * t186 + t764 * t890 + t773 * t920 + t778 * t966;
+  C[130] = t1833 + t1135 * t494 + t1138 * t507 + t781 * t890 + t784 * t920;
+  C[131] = t1832 + t1141 * t494 + t787 * t890;
+  C[132] = t1349 - m_2 * t581 - m_3 * t578 - m_4 * t576;
   C[133] = m_2 * t987 + m_3 * t984 + m_4 * t982;
   C[134] = t1352;
   C[135] = t1447 + t1834;
-  C[136] = t1182 * t158 + t1189 * t259 + t1201 * t275 + t1544 + t1835;
-  C[137] = t1220 * t275 + t1233 * t259 + t1245 * t158 + t1567 + t1610;
+  C[136] = t1544 + t1835 + t1182 * t158 + t1189 * t259 + t1201 * t275;
+  C[137] = t1567 + t1610 + t1220 * t275 + t1233 * t259 + t1245 * t158;
   C[138] = t1611 + t1834;
-  C[139] = t1251 * t158 + t1256 * t259 + t1259 * t275 + t1617;
-  C[140] = t1262 * t158 + t1265 * t259 + t1618;
-  C[141] = t1268 * t158 + t1619;
+  C[139] = t1617 + t1251 * t158 + t1256 * t259 + t1259 * t275;
+  C[140] = t1618 + t1262 * t158 + t1265 * t259;
+  C[141] = t1619 + t1268 * t158;
   C[142] = 0;
   C[143] = 0;
   C[144] = 0;
@@ -3478,24 +3479,25 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[151] = 0;
   C[152] = 0;
   C[153] = 0;
-  C[154] = -m_2 * t616 - m_2 * t618 + m_3 * t608 - m_3 * t611 + m_4 * t587 - m_4 * t592;
-  C[155] = m_2 * t1008 - m_2 * t1010 + m_3 * t1002 - m_3 * t1005 - m_4 * t993 + m_4 * t994;
-  C[156] = m_2 * t1257 + m_2 * t1258 + m_3 * t1254 - m_3 * t1255 + m_4 * t1246 - m_4 * t1247;
+  C[154] = m_3 * t608 + m_4 * t587 - m_2 * t616 - m_2 * t618 - m_3 * t611 - m_4 * t592;
+  C[155] = m_2 * t1008 + m_3 * t1002 + m_4 * t994 - m_2 * t1010 - m_3 * t1005 - m_4 * t993;
+  C[156] = m_2 * t1257 + m_2 * t1258 + m_3 * t1254 + m_4 * t1246 - m_3 * t1255 - m_4 * t1247;
   C[157] =
-      t1004 * t262 + t1009 * t278 + t161 * t992 + t1850 + t586 * t814 + t607 * t826 - t615 * t849;
-  C[158] = nu_p * t1839 - nu_r * t1851 + t1004 * t409 + t1009 * t431 + t1182 * t591 + t1189 * t610 +
-           t1201 * t1838 + t1852 + t1858 + t335 * t992 + t586 * t861 + t607 * t881 - t615 * t887;
-  C[159] = -nu_p * t1836 + nu_q * t1851 + t1004 * t547 + t1009 * t575 + t1220 * t1838 +
-           t1233 * t610 + t1245 * t591 + t1859 + t1863 + t529 * t992 + t586 * t917 + t607 * t933 -
+      t1850 + t1004 * t262 + t1009 * t278 + t161 * t992 + t586 * t814 + t607 * t826 - t615 * t849;
+  C[158] = t1852 + t1858 + nu_p * t1839 + t1004 * t409 + t1009 * t431 + t1182 * t591 +
+           t1189 * t610 + t1201 * t1838 + t335 * t992 + t586 * t861 + t607 * t881 - nu_r * t1851 -
+           t615 * t887;
+  C[159] = t1859 + t1863 + nu_q * t1851 + t1004 * t547 + t1009 * t575 + t1220 * t1838 +
+           t1233 * t610 + t1245 * t591 + t529 * t992 + t586 * t917 + t607 * t933 - nu_p * t1836 -
            t615 * t964;
   C[160] =
-      t1004 * t579 + t1009 * t582 + t1850 + t577 * t992 + t586 * t983 + t607 * t985 - t615 * t988;
-  C[161] = t1004 * t614 + t1006 * t607 + t1009 * t619 - t1011 * t615 + t113 * t1852 + t1251 * t591 +
+      t1850 + t1004 * t579 + t1009 * t582 + t577 * t992 + t586 * t983 + t607 * t985 - t615 * t988;
+  C[161] = t1865 + t1004 * t614 + t1006 * t607 + t1009 * t619 + t113 * t1852 + t1251 * t591 +
            t1256 * t610 + t1259 * t1838 + t143 * t1859 + t1612 * t1851 + t1613 * t1839 +
-           t1614 * t1836 + t1865 + t586 * t999 + t605 * t992;
-  C[162] = t1004 * t625 + t1014 * t586 + t1017 * t607 + t1262 * t591 + t1265 * t610 + t1865 +
+           t1614 * t1836 + t586 * t999 + t605 * t992 - t1011 * t615;
+  C[162] = t1865 + t1004 * t625 + t1014 * t586 + t1017 * t607 + t1262 * t591 + t1265 * t610 +
            t622 * t992;
-  C[163] = t1020 * t586 + t1268 * t591 + t1864 + t628 * t992;
+  C[163] = t1864 + t1020 * t586 + t1268 * t591 + t628 * t992;
   C[164] = 0;
   C[165] = 0;
   C[166] = 0;
@@ -3508,20 +3510,20 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[173] = 0;
   C[174] = 0;
   C[175] = 0;
-  C[176] = -m_3 * t623 - m_3 * t624 + m_4 * t620 - m_4 * t621;
-  C[177] = m_3 * t1015 - m_3 * t1016 + m_4 * t1012 - m_4 * t1013;
+  C[176] = m_4 * t620 - m_3 * t623 - m_3 * t624 - m_4 * t621;
+  C[177] = m_3 * t1015 + m_4 * t1012 - m_3 * t1016 - m_4 * t1013;
   C[178] = m_3 * t1263 + m_3 * t1264 + m_4 * t1260 - m_4 * t1261;
-  C[179] = t1003 * t262 + t161 * t990 + t1866 + t585 * t814 - t606 * t826;
+  C[179] = t1866 + t1003 * t262 + t161 * t990 + t585 * t814 - t606 * t826;
   C[180] =
-      t1003 * t409 + t1182 * t590 + t1189 * t609 + t1858 + t335 * t990 + t585 * t861 - t606 * t881;
+      t1858 + t1003 * t409 + t1182 * t590 + t1189 * t609 + t335 * t990 + t585 * t861 - t606 * t881;
   C[181] =
-      t1003 * t547 + t1233 * t609 + t1245 * t590 + t1863 + t529 * t990 + t585 * t917 - t606 * t933;
-  C[182] = t1003 * t579 + t1866 + t577 * t990 + t585 * t983 - t606 * t985;
+      t1863 + t1003 * t547 + t1233 * t609 + t1245 * t590 + t529 * t990 + t585 * t917 - t606 * t933;
+  C[182] = t1866 + t1003 * t579 + t577 * t990 + t585 * t983 - t606 * t985;
   C[183] =
-      t1003 * t614 - t1006 * t606 + t1251 * t590 + t1256 * t609 + t1865 + t585 * t999 + t605 * t990;
-  C[184] = t1003 * t625 + t1014 * t585 - t1017 * t606 + t1262 * t590 + t1265 * t609 + t1865 +
-           t622 * t990;
-  C[185] = t1020 * t585 + t1268 * t590 + t1864 + t628 * t990;
+      t1865 + t1003 * t614 + t1251 * t590 + t1256 * t609 + t585 * t999 + t605 * t990 - t1006 * t606;
+  C[184] = t1865 + t1003 * t625 + t1014 * t585 + t1262 * t590 + t1265 * t609 + t622 * t990 -
+           t1017 * t606;
+  C[185] = t1864 + t1020 * t585 + t1268 * t590 + t628 * t990;
   C[186] = 0;
   C[187] = 0;
   C[188] = 0;
@@ -3536,14 +3538,14 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[197] = 0;
   C[198] = m_4 * t626 + m_4 * t627;
   C[199] = -m_4 * t1018 - m_4 * t1019;
-  C[200] = -m_4 * t1266 + m_4 * t1267;
-  C[201] = t161 * t989 + t1867 + t584 * t814;
-  C[202] = -t1182 * t589 + t1857 + t335 * t989 + t584 * t861;
-  C[203] = -t1245 * t589 + t1862 + t529 * t989 + t584 * t917;
+  C[200] = m_4 * t1267 - m_4 * t1266;
+  C[201] = t1867 + t161 * t989 + t584 * t814;
+  C[202] = t1857 + t335 * t989 + t584 * t861 - t1182 * t589;
+  C[203] = t1862 + t529 * t989 + t584 * t917 - t1245 * t589;
   C[204] = t1867 + t577 * t989 + t584 * t983;
-  C[205] = -t1251 * t589 + t1864 + t584 * t999 + t605 * t989;
-  C[206] = t1014 * t584 - t1262 * t589 + t1864 + t622 * t989;
-  C[207] = t1020 * t584 - t1268 * t589 + t1864 + t628 * t989;
+  C[205] = t1864 + t584 * t999 + t605 * t989 - t1251 * t589;
+  C[206] = t1864 + t1014 * t584 + t622 * t989 - t1262 * t589;
+  C[207] = t1864 + t1020 * t584 + t628 * t989 - t1268 * t589;
   C[208] = 0;
   C[209] = 0;
   C[210] = 0;
@@ -3556,20 +3558,20 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[217] = 0;
   C[218] = 0;
   C[219] = 0;
-  C[220] = -m_2 * t634 - m_3 * t631 - m_4 * t629 + t1345;
+  C[220] = t1345 - m_2 * t634 - m_3 * t631 - m_4 * t629;
   C[221] = m_2 * t1026 + m_3 * t1023 + m_4 * t1021;
   C[222] = t1353;
   C[223] = t1387 + t1868;
-  C[224] = t1185 * t60 + t1195 * t167 + t1197 * t250 + t1522 + t1835;
-  C[225] = t1207 * t60 + t1223 * t250 + t1236 * t167 + t1567 + t1600;
+  C[224] = t1522 + t1835 + t1185 * t60 + t1195 * t167 + t1197 * t250;
+  C[225] = t1567 + t1600 + t1207 * t60 + t1223 * t250 + t1236 * t167;
   C[226] = 0;
   C[227] = 0;
   C[228] = 0;
   C[229] = 0;
   C[230] = t1620 + t1868;
-  C[231] = t1274 * t60 + t1279 * t167 + t1282 * t250 + t1626;
-  C[232] = t1285 * t60 + t1288 * t167 + t1627;
-  C[233] = t1291 * t60 + t1628;
+  C[231] = t1626 + t1274 * t60 + t1279 * t167 + t1282 * t250;
+  C[232] = t1627 + t1285 * t60 + t1288 * t167;
+  C[233] = t1628 + t1291 * t60;
   C[234] = 0;
   C[235] = 0;
   C[236] = 0;
@@ -3578,28 +3580,29 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[239] = 0;
   C[240] = 0;
   C[241] = 0;
-  C[242] = -m_2 * t669 - m_2 * t671 + m_3 * t661 - m_3 * t664 + m_4 * t640 - m_4 * t645;
-  C[243] = m_2 * t1047 - m_2 * t1049 - m_3 * t1043 + m_3 * t1044 + m_4 * t1028 - m_4 * t1033;
-  C[244] = m_2 * t1280 + m_2 * t1281 + m_3 * t1277 - m_3 * t1278 + m_4 * t1269 - m_4 * t1270;
+  C[242] = m_3 * t661 + m_4 * t640 - m_2 * t669 - m_2 * t671 - m_3 * t664 - m_4 * t645;
+  C[243] = m_2 * t1047 + m_3 * t1044 + m_4 * t1028 - m_2 * t1049 - m_3 * t1043 - m_4 * t1033;
+  C[244] = m_2 * t1280 + m_2 * t1281 + m_3 * t1277 + m_4 * t1269 - m_3 * t1278 - m_4 * t1270;
   C[245] =
-      t1032 * t63 + t1042 * t170 + t1048 * t253 + t1885 + t639 * t807 + t660 * t822 - t670 * t832;
-  C[246] = nu_p * t1874 - nu_r * t1886 + t1032 * t397 + t1042 * t403 + t1048 * t423 + t1185 * t644 +
-           t1195 * t663 + t1197 * t1872 + t1887 + t1893 + t639 * t869 + t660 * t877 - t670 * t883;
-  C[247] = -nu_p * t1870 + nu_q * t1886 + t1032 * t485 + t1042 * t541 + t1048 * t568 +
-           t1207 * t644 + t1223 * t1872 + t1236 * t663 + t1894 + t1898 + t639 * t960 + t660 * t928 -
+      t1885 + t1032 * t63 + t1042 * t170 + t1048 * t253 + t639 * t807 + t660 * t822 - t670 * t832;
+  C[246] = t1887 + t1893 + nu_p * t1874 + t1032 * t397 + t1042 * t403 + t1048 * t423 +
+           t1185 * t644 + t1195 * t663 + t1197 * t1872 + t639 * t869 + t660 * t877 - nu_r * t1886 -
+           t670 * t883;
+  C[247] = t1894 + t1898 + nu_q * t1886 + t1032 * t485 + t1042 * t541 + t1048 * t568 +
+           t1207 * t644 + t1223 * t1872 + t1236 * t663 + t639 * t960 + t660 * t928 - nu_p * t1870 -
            t670 * t981;
   C[248] = 0;
   C[249] = 0;
   C[250] = 0;
   C[251] = 0;
-  C[252] = t1022 * t639 + t1024 * t660 - t1027 * t670 + t1032 * t630 + t1042 * t632 + t1048 * t635 +
-           t1885;
-  C[253] = t1032 * t658 + t1038 * t639 + t1042 * t667 + t1045 * t660 + t1048 * t672 - t1050 * t670 +
+  C[252] = t1885 + t1022 * t639 + t1024 * t660 + t1032 * t630 + t1042 * t632 + t1048 * t635 -
+           t1027 * t670;
+  C[253] = t1900 + t1032 * t658 + t1038 * t639 + t1042 * t667 + t1045 * t660 + t1048 * t672 +
            t1274 * t644 + t1279 * t663 + t1282 * t1872 + t14 * t1887 + t1621 * t1886 +
-           t1622 * t1870 + t1623 * t1874 + t1894 * t45 + t1900;
-  C[254] = t1032 * t675 + t1042 * t678 + t1053 * t639 + t1056 * t660 + t1285 * t644 + t1288 * t663 +
-           t1900;
-  C[255] = t1032 * t681 + t1059 * t639 + t1291 * t644 + t1899;
+           t1622 * t1870 + t1623 * t1874 + t1894 * t45 - t1050 * t670;
+  C[254] = t1900 + t1032 * t675 + t1042 * t678 + t1053 * t639 + t1056 * t660 + t1285 * t644 +
+           t1288 * t663;
+  C[255] = t1899 + t1032 * t681 + t1059 * t639 + t1291 * t644;
   C[256] = 0;
   C[257] = 0;
   C[258] = 0;
@@ -3608,24 +3611,24 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[261] = 0;
   C[262] = 0;
   C[263] = 0;
-  C[264] = -m_3 * t676 - m_3 * t677 + m_4 * t673 - m_4 * t674;
-  C[265] = m_3 * t1054 - m_3 * t1055 + m_4 * t1051 - m_4 * t1052;
+  C[264] = m_4 * t673 - m_3 * t676 - m_3 * t677 - m_4 * t674;
+  C[265] = m_3 * t1054 + m_4 * t1051 - m_3 * t1055 - m_4 * t1052;
   C[266] = m_3 * t1286 + m_3 * t1287 + m_4 * t1283 - m_4 * t1284;
-  C[267] = t1030 * t63 + t1041 * t170 + t1901 + t638 * t807 - t659 * t822;
+  C[267] = t1901 + t1030 * t63 + t1041 * t170 + t638 * t807 - t659 * t822;
   C[268] =
-      t1030 * t397 + t1041 * t403 + t1185 * t643 + t1195 * t662 + t1893 + t638 * t869 - t659 * t877;
+      t1893 + t1030 * t397 + t1041 * t403 + t1185 * t643 + t1195 * t662 + t638 * t869 - t659 * t877;
   C[269] =
-      t1030 * t485 + t1041 * t541 + t1207 * t643 + t1236 * t662 + t1898 + t638 * t960 - t659 * t928;
+      t1898 + t1030 * t485 + t1041 * t541 + t1207 * t643 + t1236 * t662 + t638 * t960 - t659 * t928;
   C[270] = 0;
   C[271] = 0;
   C[272] = 0;
   C[273] = 0;
-  C[274] = t1022 * t638 - t1024 * t659 + t1030 * t630 + t1041 * t632 + t1901;
-  C[275] = t1030 * t658 + t1038 * t638 + t1041 * t667 - t1045 * t659 + t1274 * t643 + t1279 * t662 +
-           t1900;
-  C[276] = t1030 * t675 + t1041 * t678 + t1053 * t638 - t1056 * t659 + t1285 * t643 + t1288 * t662 +
-           t1900;
-  C[277] = t1030 * t681 + t1059 * t638 + t1291 * t643 + t1899;
+  C[274] = t1901 + t1022 * t638 + t1030 * t630 + t1041 * t632 - t1024 * t659;
+  C[275] = t1900 + t1030 * t658 + t1038 * t638 + t1041 * t667 + t1274 * t643 + t1279 * t662 -
+           t1045 * t659;
+  C[276] = t1900 + t1030 * t675 + t1041 * t678 + t1053 * t638 + t1285 * t643 + t1288 * t662 -
+           t1056 * t659;
+  C[277] = t1899 + t1030 * t681 + t1059 * t638 + t1291 * t643;
   C[278] = 0;
   C[279] = 0;
   C[280] = 0;
@@ -3636,18 +3639,18 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[285] = 0;
   C[286] = m_4 * t679 + m_4 * t680;
   C[287] = -m_4 * t1057 - m_4 * t1058;
-  C[288] = -m_4 * t1289 + m_4 * t1290;
-  C[289] = t1029 * t63 + t1902 + t637 * t807;
-  C[290] = t1029 * t397 - t1185 * t642 + t1892 + t637 * t869;
-  C[291] = t1029 * t485 - t1207 * t642 + t1897 + t637 * t960;
+  C[288] = m_4 * t1290 - m_4 * t1289;
+  C[289] = t1902 + t1029 * t63 + t637 * t807;
+  C[290] = t1892 + t1029 * t397 + t637 * t869 - t1185 * t642;
+  C[291] = t1897 + t1029 * t485 + t637 * t960 - t1207 * t642;
   C[292] = 0;
   C[293] = 0;
   C[294] = 0;
   C[295] = 0;
-  C[296] = t1022 * t637 + t1029 * t630 + t1902;
-  C[297] = t1029 * t658 + t1038 * t637 - t1274 * t642 + t1899;
-  C[298] = t1029 * t675 + t1053 * t637 - t1285 * t642 + t1899;
-  C[299] = t1029 * t681 + t1059 * t637 - t1291 * t642 + t1899;
+  C[296] = t1902 + t1022 * t637 + t1029 * t630;
+  C[297] = t1899 + t1029 * t658 + t1038 * t637 - t1274 * t642;
+  C[298] = t1899 + t1029 * t675 + t1053 * t637 - t1285 * t642;
+  C[299] = t1899 + t1029 * t681 + t1059 * t637 - t1291 * t642;
   C[300] = 0;
   C[301] = 0;
   C[302] = 0;
@@ -3656,12 +3659,12 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[305] = 0;
   C[306] = 0;
   C[307] = 0;
-  C[308] = -m_2 * t687 - m_3 * t684 - m_4 * t682 + t1343;
+  C[308] = t1343 - m_2 * t687 - m_3 * t684 - m_4 * t682;
   C[309] = m_2 * t1065 + m_3 * t1062 + m_4 * t1060;
   C[310] = t1350;
   C[311] = t1417 + t1903;
-  C[312] = t109 * t1179 + t1187 * t176 + t1191 * t267 + t1500 + t1835;
-  C[313] = t109 * t1204 + t1226 * t267 + t1242 * t176 + t1567 + t1590;
+  C[312] = t1500 + t1835 + t109 * t1179 + t1187 * t176 + t1191 * t267;
+  C[313] = t1567 + t1590 + t109 * t1204 + t1226 * t267 + t1242 * t176;
   C[314] = 0;
   C[315] = 0;
   C[316] = 0;
@@ -3671,22 +3674,23 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[320] = 0;
   C[321] = 0;
   C[322] = t1629 + t1903;
-  C[323] = t109 * t1299 + t1304 * t176 + t1307 * t267 + t1635;
-  C[324] = t109 * t1310 + t1313 * t176 + t1636;
-  C[325] = t109 * t1316 + t1637;
+  C[323] = t1635 + t109 * t1299 + t1304 * t176 + t1307 * t267;
+  C[324] = t1636 + t109 * t1310 + t1313 * t176;
+  C[325] = t1637 + t109 * t1316;
   C[326] = 0;
   C[327] = 0;
   C[328] = 0;
   C[329] = 0;
-  C[330] = -m_2 * t722 - m_2 * t724 + m_3 * t714 - m_3 * t717 + m_4 * t693 - m_4 * t698;
-  C[331] = m_2 * t1088 - m_2 * t1090 + m_3 * t1082 - m_3 * t1085 + m_4 * t1067 - m_4 * t1072;
-  C[332] = m_2 * t1305 + m_2 * t1306 - m_3 * t1302 + m_3 * t1303 + m_4 * t1292 - m_4 * t1293;
+  C[330] = m_3 * t714 + m_4 * t693 - m_2 * t722 - m_2 * t724 - m_3 * t717 - m_4 * t698;
+  C[331] = m_2 * t1088 + m_3 * t1082 + m_4 * t1067 - m_2 * t1090 - m_3 * t1085 - m_4 * t1072;
+  C[332] = m_2 * t1305 + m_2 * t1306 + m_3 * t1303 + m_4 * t1292 - m_3 * t1302 - m_4 * t1293;
   C[333] =
-      t1071 * t112 + t1084 * t179 + t1089 * t270 + t1918 + t692 * t800 + t713 * t818 - t721 * t842;
-  C[334] = nu_p * t1905 - nu_r * t1919 + t1071 * t363 + t1084 * t415 + t1089 * t447 + t1179 * t697 +
-           t1187 * t716 + t1191 * t1906 + t1920 + t1926 + t692 * t857 + t713 * t873 - t721 * t889;
-  C[335] = -nu_p * t1904 + nu_q * t1919 + t1071 * t466 + t1084 * t535 + t1089 * t561 +
-           t1204 * t697 + t1226 * t1906 + t1242 * t716 + t1927 + t1931 + t692 * t947 + t713 * t973 -
+      t1918 + t1071 * t112 + t1084 * t179 + t1089 * t270 + t692 * t800 + t713 * t818 - t721 * t842;
+  C[334] = t1920 + t1926 + nu_p * t1905 + t1071 * t363 + t1084 * t415 + t1089 * t447 +
+           t1179 * t697 + t1187 * t716 + t1191 * t1906 + t692 * t857 + t713 * t873 - nu_r * t1919 -
+           t721 * t889;
+  C[335] = t1927 + t1931 + nu_q * t1919 + t1071 * t466 + t1084 * t535 + t1089 * t561 +
+           t1204 * t697 + t1226 * t1906 + t1242 * t716 + t692 * t947 + t713 * t973 - nu_p * t1904 -
            t721 * t977;
   C[336] = 0;
   C[337] = 0;
@@ -3696,26 +3700,26 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[341] = 0;
   C[342] = 0;
   C[343] = 0;
-  C[344] = t1061 * t692 + t1063 * t713 - t1066 * t721 + t1071 * t683 + t1084 * t685 + t1089 * t688 +
-           t1918;
-  C[345] = t1071 * t711 + t1079 * t692 + t1084 * t720 + t1086 * t713 + t1089 * t725 - t1091 * t721 +
+  C[344] = t1918 + t1061 * t692 + t1063 * t713 + t1071 * t683 + t1084 * t685 + t1089 * t688 -
+           t1066 * t721;
+  C[345] = t1933 + t1071 * t711 + t1079 * t692 + t1084 * t720 + t1086 * t713 + t1089 * t725 +
            t1299 * t697 + t1304 * t716 + t1307 * t1906 + t1630 * t1919 + t1631 * t1904 +
-           t1632 * t1905 + t1920 * t64 + t1927 * t94 + t1933;
-  C[346] = t1071 * t728 + t1084 * t731 + t1094 * t692 + t1097 * t713 + t1310 * t697 + t1313 * t716 +
-           t1933;
-  C[347] = t1071 * t734 + t1100 * t692 + t1316 * t697 + t1932;
+           t1632 * t1905 + t1920 * t64 + t1927 * t94 - t1091 * t721;
+  C[346] = t1933 + t1071 * t728 + t1084 * t731 + t1094 * t692 + t1097 * t713 + t1310 * t697 +
+           t1313 * t716;
+  C[347] = t1932 + t1071 * t734 + t1100 * t692 + t1316 * t697;
   C[348] = 0;
   C[349] = 0;
   C[350] = 0;
   C[351] = 0;
-  C[352] = -m_3 * t729 - m_3 * t730 + m_4 * t726 - m_4 * t727;
-  C[353] = m_3 * t1095 - m_3 * t1096 + m_4 * t1092 - m_4 * t1093;
-  C[354] = m_3 * t1311 + m_3 * t1312 - m_4 * t1308 + m_4 * t1309;
-  C[355] = t1069 * t112 + t1083 * t179 + t1934 + t691 * t800 - t712 * t818;
+  C[352] = m_4 * t726 - m_3 * t729 - m_3 * t730 - m_4 * t727;
+  C[353] = m_3 * t1095 + m_4 * t1092 - m_3 * t1096 - m_4 * t1093;
+  C[354] = m_3 * t1311 + m_3 * t1312 + m_4 * t1309 - m_4 * t1308;
+  C[355] = t1934 + t1069 * t112 + t1083 * t179 + t691 * t800 - t712 * t818;
   C[356] =
-      t1069 * t363 + t1083 * t415 + t1179 * t696 + t1187 * t715 + t1926 + t691 * t857 - t712 * t873;
+      t1926 + t1069 * t363 + t1083 * t415 + t1179 * t696 + t1187 * t715 + t691 * t857 - t712 * t873;
   C[357] =
-      t1069 * t466 + t1083 * t535 + t1204 * t696 + t1242 * t715 + t1931 + t691 * t947 - t712 * t973;
+      t1931 + t1069 * t466 + t1083 * t535 + t1204 * t696 + t1242 * t715 + t691 * t947 - t712 * t973;
   C[358] = 0;
   C[359] = 0;
   C[360] = 0;
@@ -3724,22 +3728,22 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[363] = 0;
   C[364] = 0;
   C[365] = 0;
-  C[366] = t1061 * t691 - t1063 * t712 + t1069 * t683 + t1083 * t685 + t1934;
-  C[367] = t1069 * t711 + t1079 * t691 + t1083 * t720 - t1086 * t712 + t1299 * t696 + t1304 * t715 +
-           t1933;
-  C[368] = t1069 * t728 + t1083 * t731 + t1094 * t691 - t1097 * t712 + t1310 * t696 + t1313 * t715 +
-           t1933;
-  C[369] = t1069 * t734 + t1100 * t691 + t1316 * t696 + t1932;
+  C[366] = t1934 + t1061 * t691 + t1069 * t683 + t1083 * t685 - t1063 * t712;
+  C[367] = t1933 + t1069 * t711 + t1079 * t691 + t1083 * t720 + t1299 * t696 + t1304 * t715 -
+           t1086 * t712;
+  C[368] = t1933 + t1069 * t728 + t1083 * t731 + t1094 * t691 + t1310 * t696 + t1313 * t715 -
+           t1097 * t712;
+  C[369] = t1932 + t1069 * t734 + t1100 * t691 + t1316 * t696;
   C[370] = 0;
   C[371] = 0;
   C[372] = 0;
   C[373] = 0;
   C[374] = m_4 * t732 + m_4 * t733;
   C[375] = -m_4 * t1098 - m_4 * t1099;
-  C[376] = -m_4 * t1314 + m_4 * t1315;
-  C[377] = t1068 * t112 + t1935 + t690 * t800;
-  C[378] = t1068 * t363 - t1179 * t695 + t1925 + t690 * t857;
-  C[379] = t1068 * t466 - t1204 * t695 + t1930 + t690 * t947;
+  C[376] = m_4 * t1315 - m_4 * t1314;
+  C[377] = t1935 + t1068 * t112 + t690 * t800;
+  C[378] = t1925 + t1068 * t363 + t690 * t857 - t1179 * t695;
+  C[379] = t1930 + t1068 * t466 + t690 * t947 - t1204 * t695;
   C[380] = 0;
   C[381] = 0;
   C[382] = 0;
@@ -3748,20 +3752,20 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[385] = 0;
   C[386] = 0;
   C[387] = 0;
-  C[388] = t1061 * t690 + t1068 * t683 + t1935;
-  C[389] = t1068 * t711 + t1079 * t690 - t1299 * t695 + t1932;
-  C[390] = t1068 * t728 + t1094 * t690 - t1310 * t695 + t1932;
-  C[391] = t1068 * t734 + t1100 * t690 - t1316 * t695 + t1932;
+  C[388] = t1935 + t1061 * t690 + t1068 * t683;
+  C[389] = t1932 + t1068 * t711 + t1079 * t690 - t1299 * t695;
+  C[390] = t1932 + t1068 * t728 + t1094 * t690 - t1310 * t695;
+  C[391] = t1932 + t1068 * t734 + t1100 * t690 - t1316 * t695;
   C[392] = 0;
   C[393] = 0;
   C[394] = 0;
   C[395] = 0;
-  C[396] = -m_2 * t740 - m_3 * t737 - m_4 * t735 + t1347;
+  C[396] = t1347 - m_2 * t740 - m_3 * t737 - m_4 * t735;
   C[397] = m_2 * t1106 + m_3 * t1103 + m_4 * t1101;
   C[398] = t1351;
   C[399] = t1389 + t1936;
-  C[400] = t1176 * t233 + t1193 * t242 + t1199 * t187 + t1566 + t1835;
-  C[401] = t1215 * t233 + t1229 * t187 + t1239 * t242 + t1567 + t1580;
+  C[400] = t1566 + t1835 + t1176 * t233 + t1193 * t242 + t1199 * t187;
+  C[401] = t1567 + t1580 + t1215 * t233 + t1229 * t187 + t1239 * t242;
   C[402] = 0;
   C[403] = 0;
   C[404] = 0;
@@ -3775,18 +3779,19 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[412] = 0;
   C[413] = 0;
   C[414] = t1638 + t1936;
-  C[415] = t1324 * t233 + t1329 * t242 + t1332 * t187 + t1644;
-  C[416] = t1335 * t233 + t1338 * t242 + t1645;
-  C[417] = t1341 * t233 + t1646;
-  C[418] = -m_2 * t775 - m_2 * t777 + m_3 * t768 - m_3 * t771 + m_4 * t746 - m_4 * t751;
-  C[419] = m_2 * t1129 - m_2 * t1131 + m_3 * t1121 - m_3 * t1124 - m_4 * t1112 + m_4 * t1113;
-  C[420] = m_2 * t1330 + m_2 * t1331 + m_3 * t1327 - m_3 * t1328 + m_4 * t1317 - m_4 * t1318;
+  C[415] = t1644 + t1324 * t233 + t1329 * t242 + t1332 * t187;
+  C[416] = t1645 + t1335 * t233 + t1338 * t242;
+  C[417] = t1646 + t1341 * t233;
+  C[418] = m_3 * t768 + m_4 * t746 - m_2 * t775 - m_2 * t777 - m_3 * t771 - m_4 * t751;
+  C[419] = m_2 * t1129 + m_3 * t1121 + m_4 * t1113 - m_2 * t1131 - m_3 * t1124 - m_4 * t1112;
+  C[420] = m_2 * t1330 + m_2 * t1331 + m_3 * t1327 + m_4 * t1317 - m_3 * t1328 - m_4 * t1318;
   C[421] =
-      t1111 * t236 + t1123 * t245 + t1130 * t190 + t1951 + t745 * t839 + t767 * t846 - t774 * t829;
-  C[422] = nu_p * t1938 - nu_r * t1952 + t1111 * t306 + t1123 * t369 + t1130 * t439 + t1176 * t750 +
-           t1193 * t770 + t1199 * t1937 + t1953 + t1959 + t745 * t853 + t767 * t865 - t774 * t885;
-  C[423] = -nu_p * t1939 + nu_q * t1952 + t1111 * t504 + t1123 * t510 + t1130 * t554 +
-           t1215 * t750 + t1229 * t1937 + t1239 * t770 + t1960 + t1964 + t745 * t903 + t767 * t922 -
+      t1951 + t1111 * t236 + t1123 * t245 + t1130 * t190 + t745 * t839 + t767 * t846 - t774 * t829;
+  C[422] = t1953 + t1959 + nu_p * t1938 + t1111 * t306 + t1123 * t369 + t1130 * t439 +
+           t1176 * t750 + t1193 * t770 + t1199 * t1937 + t745 * t853 + t767 * t865 - nu_r * t1952 -
+           t774 * t885;
+  C[423] = t1960 + t1964 + nu_q * t1952 + t1111 * t504 + t1123 * t510 + t1130 * t554 +
+           t1215 * t750 + t1229 * t1937 + t1239 * t770 + t745 * t903 + t767 * t922 - nu_p * t1939 -
            t774 * t968;
   C[424] = 0;
   C[425] = 0;
@@ -3800,22 +3805,22 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[433] = 0;
   C[434] = 0;
   C[435] = 0;
-  C[436] = t1102 * t745 + t1104 * t767 - t1107 * t774 + t1111 * t736 + t1123 * t738 + t1130 * t741 +
-           t1951;
-  C[437] = t1111 * t764 + t1120 * t745 + t1123 * t773 + t1127 * t767 + t1130 * t778 - t1132 * t774 +
+  C[436] = t1951 + t1102 * t745 + t1104 * t767 + t1111 * t736 + t1123 * t738 + t1130 * t741 -
+           t1107 * t774;
+  C[437] = t1966 + t1111 * t764 + t1120 * t745 + t1123 * t773 + t1127 * t767 + t1130 * t778 +
            t1324 * t750 + t1329 * t770 + t1332 * t1937 + t1639 * t1952 + t1640 * t1938 +
-           t1641 * t1939 + t180 * t1953 + t186 * t1960 + t1966;
-  C[438] = t1111 * t781 + t1123 * t784 + t1135 * t745 + t1138 * t767 + t1335 * t750 + t1338 * t770 +
-           t1966;
-  C[439] = t1111 * t787 + t1141 * t745 + t1341 * t750 + t1965;
-  C[440] = -m_3 * t782 - m_3 * t783 - m_4 * t779 + m_4 * t780;
-  C[441] = m_3 * t1136 - m_3 * t1137 + m_4 * t1133 - m_4 * t1134;
+           t1641 * t1939 + t180 * t1953 + t186 * t1960 - t1132 * t774;
+  C[438] = t1966 + t1111 * t781 + t1123 * t784 + t1135 * t745 + t1138 * t767 + t1335 * t750 +
+           t1338 * t770;
+  C[439] = t1965 + t1111 * t787 + t1141 * t745 + t1341 * t750;
+  C[440] = m_4 * t780 - m_3 * t782 - m_3 * t783 - m_4 * t779;
+  C[441] = m_3 * t1136 + m_4 * t1133 - m_3 * t1137 - m_4 * t1134;
   C[442] = m_3 * t1336 + m_3 * t1337 + m_4 * t1333 - m_4 * t1334;
-  C[443] = t1109 * t236 + t1122 * t245 + t1967 + t744 * t839 - t766 * t846;
+  C[443] = t1967 + t1109 * t236 + t1122 * t245 + t744 * t839 - t766 * t846;
   C[444] =
-      t1109 * t306 + t1122 * t369 + t1176 * t749 + t1193 * t769 + t1959 + t744 * t853 - t766 * t865;
+      t1959 + t1109 * t306 + t1122 * t369 + t1176 * t749 + t1193 * t769 + t744 * t853 - t766 * t865;
   C[445] =
-      t1109 * t504 + t1122 * t510 + t1215 * t749 + t1239 * t769 + t1964 + t744 * t903 - t766 * t922;
+      t1964 + t1109 * t504 + t1122 * t510 + t1215 * t749 + t1239 * t769 + t744 * t903 - t766 * t922;
   C[446] = 0;
   C[447] = 0;
   C[448] = 0;
@@ -3828,18 +3833,18 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[455] = 0;
   C[456] = 0;
   C[457] = 0;
-  C[458] = t1102 * t744 - t1104 * t766 + t1109 * t736 + t1122 * t738 + t1967;
-  C[459] = t1109 * t764 + t1120 * t744 + t1122 * t773 - t1127 * t766 + t1324 * t749 + t1329 * t769 +
-           t1966;
-  C[460] = t1109 * t781 + t1122 * t784 + t1135 * t744 - t1138 * t766 + t1335 * t749 + t1338 * t769 +
-           t1966;
-  C[461] = t1109 * t787 + t1141 * t744 + t1341 * t749 + t1965;
+  C[458] = t1967 + t1102 * t744 + t1109 * t736 + t1122 * t738 - t1104 * t766;
+  C[459] = t1966 + t1109 * t764 + t1120 * t744 + t1122 * t773 + t1324 * t749 + t1329 * t769 -
+           t1127 * t766;
+  C[460] = t1966 + t1109 * t781 + t1122 * t784 + t1135 * t744 + t1335 * t749 + t1338 * t769 -
+           t1138 * t766;
+  C[461] = t1965 + t1109 * t787 + t1141 * t744 + t1341 * t749;
   C[462] = m_4 * t785 + m_4 * t786;
   C[463] = -m_4 * t1139 - m_4 * t1140;
-  C[464] = -m_4 * t1339 + m_4 * t1340;
-  C[465] = t1108 * t236 + t1968 + t743 * t839;
-  C[466] = t1108 * t306 - t1176 * t748 + t1958 + t743 * t853;
-  C[467] = t1108 * t504 - t1215 * t748 + t1963 + t743 * t903;
+  C[464] = m_4 * t1340 - m_4 * t1339;
+  C[465] = t1968 + t1108 * t236 + t743 * t839;
+  C[466] = t1958 + t1108 * t306 + t743 * t853 - t1176 * t748;
+  C[467] = t1963 + t1108 * t504 + t743 * t903 - t1215 * t748;
   C[468] = 0;
   C[469] = 0;
   C[470] = 0;
@@ -3852,10 +3857,10 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   C[477] = 0;
   C[478] = 0;
   C[479] = 0;
-  C[480] = t1102 * t743 + t1108 * t736 + t1968;
-  C[481] = t1108 * t764 + t1120 * t743 - t1324 * t748 + t1965;
-  C[482] = t1108 * t781 + t1135 * t743 - t1335 * t748 + t1965;
-  C[483] = t1108 * t787 + t1141 * t743 - t1341 * t748 + t1965;
+  C[480] = t1968 + t1102 * t743 + t1108 * t736;
+  C[481] = t1965 + t1108 * t764 + t1120 * t743 - t1324 * t748;
+  C[482] = t1965 + t1108 * t781 + t1135 * t743 - t1335 * t748;
+  C[483] = t1965 + t1108 * t787 + t1141 * t743 - t1341 * t748;
   return 0;
 }
 
@@ -3943,7 +3948,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t27 = sin(hr_knee);
   const double t28 = sin(hr_hip_y);
   const double t29 = t27 * t28;
-  const double t30 = -t21 * t26 + t21 * t29;
+  const double t30 = t21 * t29 - t21 * t26;
   const double t31 = l_23 * t30;
   const double t32 = cos(hr_hoof);
   const double t33 = t25 * t28;
@@ -3951,9 +3956,9 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t35 = t21 * t33 + t21 * t34;
   const double t36 = sin(hr_hoof);
   const double t37 = d_4z * (t30 * t32 + t35 * t36);
-  const double t38 = d_4x * (-t30 * t36 + t32 * t35);
-  const double t39 = -t37 + t38;
-  const double t40 = t24 - t31 + t39;
+  const double t38 = d_4x * (t32 * t35 - t30 * t36);
+  const double t39 = t38 - t37;
+  const double t40 = t24 + t39 - t31;
   const double t41 = sin(fr_hip_x);
   const double t42 = cos(fr_hip_y);
   const double t43 = l_12 * t42;
@@ -3963,7 +3968,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t47 = sin(fr_knee);
   const double t48 = sin(fr_hip_y);
   const double t49 = t47 * t48;
-  const double t50 = -t41 * t46 + t41 * t49;
+  const double t50 = t41 * t49 - t41 * t46;
   const double t51 = l_23 * t50;
   const double t52 = cos(fr_hoof);
   const double t53 = t45 * t48;
@@ -3971,9 +3976,9 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t55 = t41 * t53 + t41 * t54;
   const double t56 = sin(fr_hoof);
   const double t57 = d_4z * (t50 * t52 + t55 * t56);
-  const double t58 = d_4x * (-t50 * t56 + t52 * t55);
-  const double t59 = -t57 + t58;
-  const double t60 = t44 - t51 + t59;
+  const double t58 = d_4x * (t52 * t55 - t50 * t56);
+  const double t59 = t58 - t57;
+  const double t60 = t44 + t59 - t51;
   const double t61 = d_3 * t30;
   const double t62 = t24 - t61;
   const double t63 = sin(hl_hip_x);
@@ -3993,7 +3998,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t77 = sin(hl_knee);
   const double t78 = sin(hl_hip_y);
   const double t79 = t77 * t78;
-  const double t80 = -t63 * t76 + t63 * t79;
+  const double t80 = t63 * t79 - t63 * t76;
   const double t81 = d_3 * t80;
   const double t82 = t74 - t81;
   const double t83 = l_12 * t70;
@@ -4003,7 +4008,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t87 = sin(fl_knee);
   const double t88 = sin(fl_hip_y);
   const double t89 = t87 * t88;
-  const double t90 = -t69 * t86 + t69 * t89;
+  const double t90 = t69 * t89 - t69 * t86;
   const double t91 = l_23 * t90;
   const double t92 = cos(fl_hoof);
   const double t93 = t85 * t88;
@@ -4011,9 +4016,9 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t95 = t69 * t93 + t69 * t94;
   const double t96 = sin(fl_hoof);
   const double t97 = d_4z * (t90 * t92 + t95 * t96);
-  const double t98 = d_4x * (-t90 * t96 + t92 * t95);
-  const double t99 = -t97 + t98;
-  const double t100 = t84 - t91 + t99;
+  const double t98 = d_4x * (t92 * t95 - t90 * t96);
+  const double t99 = t98 - t97;
+  const double t100 = t84 + t99 - t91;
   const double t101 = l_23 * t80;
   const double t102 = cos(hl_hoof);
   const double t103 = t75 * t78;
@@ -4022,44 +4027,44 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t106 = sin(hl_hoof);
   const double t107 = d_4z * (t102 * t80 + t105 * t106);
   const double t108 = d_4x * (t102 * t105 - t106 * t80);
-  const double t109 = -t107 + t108;
-  const double t110 = -t101 + t109 + t74;
+  const double t109 = t108 - t107;
+  const double t110 = t109 + t74 - t101;
   const double t111 = d_2 * t22;
   const double t112 = t111 * t21;
   const double t113 = d_3 * t90;
-  const double t114 = -t113 + t84;
+  const double t114 = t84 - t113;
   const double t115 = d_3 * t50;
-  const double t116 = -t115 + t44;
+  const double t116 = t44 - t115;
   const double t117 = cos(fr_hip_x);
   const double t118 = t117 * t67;
   const double t119 = t117 * t43;
   const double t120 = t117 * t46 - t117 * t49;
   const double t121 = -t117 * t53 - t117 * t54;
-  const double t122 = d_4x * (-t120 * t56 + t121 * t52);
+  const double t122 = d_4x * (t121 * t52 - t120 * t56);
   const double t123 = l_23 * t120;
   const double t124 = d_4z * (t120 * t52 + t121 * t56);
   const double t125 = d_3 * t120;
-  const double t126 = -t11 * (t119 - t122 + t123 + t124) - t118 * t12 - t13 * (t119 + t125);
+  const double t126 = -t11 * (t119 + t123 + t124 - t122) - t118 * t12 - t13 * (t119 + t125);
   const double t127 = cos(fl_hip_x);
   const double t128 = t127 * t71;
   const double t129 = t127 * t83;
   const double t130 = t127 * t86 - t127 * t89;
   const double t131 = -t127 * t93 - t127 * t94;
-  const double t132 = d_4x * (-t130 * t96 + t131 * t92);
+  const double t132 = d_4x * (t131 * t92 - t130 * t96);
   const double t133 = l_23 * t130;
   const double t134 = d_4z * (t130 * t92 + t131 * t96);
   const double t135 = d_3 * t130;
-  const double t136 = -t11 * (t129 - t132 + t133 + t134) - t12 * t128 - t13 * (t129 + t135);
+  const double t136 = -t11 * (t129 + t133 + t134 - t132) - t12 * t128 - t13 * (t129 + t135);
   const double t137 = cos(hr_hip_x);
   const double t138 = t111 * t137;
   const double t139 = t137 * t23;
   const double t140 = t137 * t26 - t137 * t29;
   const double t141 = -t137 * t33 - t137 * t34;
-  const double t142 = d_4x * (-t140 * t36 + t141 * t32);
+  const double t142 = d_4x * (t141 * t32 - t140 * t36);
   const double t143 = l_23 * t140;
   const double t144 = d_4z * (t140 * t32 + t141 * t36);
   const double t145 = d_3 * t140;
-  const double t146 = -t11 * (t139 - t142 + t143 + t144) - t12 * t138 - t13 * (t139 + t145);
+  const double t146 = -t11 * (t139 + t143 + t144 - t142) - t12 * t138 - t13 * (t139 + t145);
   const double t147 = cos(hl_hip_x);
   const double t148 = t147 * t73;
   const double t149 = t147 * t76 - t147 * t79;
@@ -4069,10 +4074,10 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t153 = d_4z * (t102 * t149 + t106 * t150);
   const double t154 = t147 * t65;
   const double t155 = d_3 * t149;
-  const double t156 = -t11 * (t148 - t151 + t152 + t153) - t12 * t154 - t13 * (t148 + t155);
+  const double t156 = -t11 * (t148 + t152 + t153 - t151) - t12 * t154 - t13 * (t148 + t155);
   const double t157 = t93 + t94;
   const double t158 = t86 - t89;
-  const double t159 = d_4x * (-t157 * t96 + t158 * t92);
+  const double t159 = d_4x * (t158 * t92 - t157 * t96);
   const double t160 = l_23 * t157;
   const double t161 = d_4z * (t157 * t92 + t158 * t96);
   const double t162 = -a_hip;
@@ -4086,13 +4091,13 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t170 = -t119;
   const double t171 = l_23 * t165;
   const double t172 = t46 - t49;
-  const double t173 = d_4x * (-t165 * t56 + t172 * t52);
+  const double t173 = d_4x * (t172 * t52 - t165 * t56);
   const double t174 = d_4z * (t165 * t52 + t172 * t56);
   const double t175 = t122 - t124;
   const double t176 = d_2 * t48;
   const double t177 = t33 + t34;
   const double t178 = t26 - t29;
-  const double t179 = d_4x * (-t177 * t36 + t178 * t32);
+  const double t179 = d_4x * (t178 * t32 - t177 * t36);
   const double t180 = l_23 * t177;
   const double t181 = d_4z * (t177 * t32 + t178 * t36);
   const double t182 = l_12 * t28;
@@ -4129,49 +4134,49 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t213 = t173 - t174;
   const double t214 = t127 * t163;
   const double t215 = t127 * t206;
-  const double t216 = t127 * t160 - t215;
+  const double t216 = -t215 + t127 * t160;
   const double t217 = -t163 * t69;
   const double t218 = t169 * t69;
   const double t219 = t127 * t169;
   const double t220 = t206 * t69;
-  const double t221 = -t160 * t69 + t220;
+  const double t221 = t220 - t160 * t69;
   const double t222 = (t69 * t69);
   const double t223 = (t127 * t127);
   const double t224 = -t222 * t83 - t223 * t83;
   const double t225 = t127 * t189 - t69 * t99;
-  const double t226 = -t127 * t133 + t225 + t69 * t91;
+  const double t226 = t225 + t69 * t91 - t127 * t133;
   const double t227 = t113 * t69 - t127 * t135;
   const double t228 = t117 * t167;
   const double t229 = t117 * t213;
-  const double t230 = t117 * t171 - t229;
+  const double t230 = -t229 + t117 * t171;
   const double t231 = -t167 * t41;
   const double t232 = t213 * t41;
-  const double t233 = -t171 * t41 + t232;
+  const double t233 = t232 - t171 * t41;
   const double t234 = t117 * t166;
   const double t235 = t166 * t41;
   const double t236 = t117 * t175 - t41 * t59;
-  const double t237 = -t117 * t123 + t236 + t41 * t51;
+  const double t237 = t236 + t41 * t51 - t117 * t123;
   const double t238 = (t41 * t41);
   const double t239 = (t117 * t117);
   const double t240 = -t238 * t43 - t239 * t43;
   const double t241 = t115 * t41 - t117 * t125;
   const double t242 = t147 * t199;
   const double t243 = t147 * t204;
-  const double t244 = t147 * t195 - t243;
+  const double t244 = -t243 + t147 * t195;
   const double t245 = -t199 * t63;
   const double t246 = t201 * t63;
   const double t247 = (t63 * t63);
   const double t248 = (t147 * t147);
   const double t249 = -t247 * t73 - t248 * t73;
-  const double t250 = -t109 * t63 + t147 * t190;
-  const double t251 = t101 * t63 - t147 * t152 + t250;
+  const double t250 = t147 * t190 - t109 * t63;
+  const double t251 = t250 + t101 * t63 - t147 * t152;
   const double t252 = t204 * t63;
-  const double t253 = -t195 * t63 + t252;
+  const double t253 = t252 - t195 * t63;
   const double t254 = t147 * t201;
-  const double t255 = -t147 * t155 + t63 * t81;
+  const double t255 = t63 * t81 - t147 * t155;
   const double t256 = -t182 * t21;
   const double t257 = t202 * t21;
-  const double t258 = -t180 * t21 + t257;
+  const double t258 = t257 - t180 * t21;
   const double t259 = t137 * t182;
   const double t260 = t137 * t186;
   const double t261 = t186 * t21;
@@ -4179,57 +4184,57 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t263 = (t137 * t137);
   const double t264 = -t23 * t262 - t23 * t263;
   const double t265 = t137 * t191 - t21 * t39;
-  const double t266 = -t137 * t143 + t21 * t31 + t265;
+  const double t266 = t265 + t21 * t31 - t137 * t143;
   const double t267 = t137 * t202;
-  const double t268 = t137 * t180 - t267;
-  const double t269 = -t137 * t145 + t21 * t61;
-  tau_g[0] = t0 * t6 + t1 * t4 + 4 * t2 + 4 * t3 + 4 * t5;
-  tau_g[1] = -t10 * t4 - 4 * t11 - 4 * t12 - 4 * t13 - t14 * t7;
-  tau_g[2] = -t14 * t15 - t16 * t4 - 4 * t17 - 4 * t18 - 4 * t19;
+  const double t268 = -t267 + t137 * t180;
+  const double t269 = t21 * t61 - t137 * t145;
+  tau_g[0] = 4 * t2 + 4 * t3 + 4 * t5 + t0 * t6 + t1 * t4;
+  tau_g[1] = -4 * t11 - 4 * t12 - 4 * t13 - t10 * t4 - t14 * t7;
+  tau_g[2] = -4 * t17 - 4 * t18 - 4 * t19 - t14 * t15 - t16 * t4;
   tau_g[3] = t126 + t136 + t146 + t156 - t17 * (b_hip + t114) - t17 * (b_hip + t82) -
              t17 * (t116 + t20) - t17 * (t20 + t62) - t18 * (b_hip + t66) - t18 * (b_hip + t72) -
              t18 * (t112 + t20) - t18 * (t20 + t68) - t19 * (b_hip + t100) - t19 * (b_hip + t110) -
              t19 * (t20 + t40) - t19 * (t20 + t60);
-  tau_g[4] = -t118 * t3 - t128 * t3 - t138 * t3 - t154 * t3 - t17 * (t164 + t169) -
-             t17 * (t166 + t168) - t17 * (t183 + t186) - t17 * (t200 + t201) -
+  tau_g[4] = t2 * (t170 - t125) + t2 * (t184 - t155) + t2 * (t185 - t145) + t2 * (t188 - t135) +
+             t5 * (t170 + t175 - t123) + t5 * (t184 + t190 - t152) + t5 * (t185 + t191 - t143) +
+             t5 * (t188 + t189 - t133) - t118 * t3 - t128 * t3 - t138 * t3 - t154 * t3 -
+             t17 * (t164 + t169) - t17 * (t166 + t168) - t17 * (t183 + t186) - t17 * (t200 + t201) -
              t18 * (a_hip + t187) - t18 * (a_hip + t192) - t18 * (t162 + t176) -
-             t18 * (t162 + t193) - t19 * (-t159 + t160 + t161 + t164) -
-             t19 * (t168 + t171 - t173 + t174) - t19 * (-t179 + t180 + t181 + t183) -
-             t19 * (t195 - t197 + t198 + t200) + t2 * (-t125 + t170) + t2 * (-t135 + t188) +
-             t2 * (-t145 + t185) + t2 * (-t155 + t184) + t5 * (-t123 + t170 + t175) +
-             t5 * (-t133 + t188 + t189) + t5 * (-t143 + t185 + t191) + t5 * (-t152 + t184 + t190);
-  tau_g[5] = -t11 * (-t160 + t206 + t207) - t11 * (-t171 + t208 + t213) -
-             t11 * (-t180 + t202 + t203) - t11 * (-t195 + t204 + t205) - t12 * (a_hip - t176) -
-             t12 * (a_hip - t193) - t12 * (t162 - t187) - t12 * (t162 - t192) -
-             t13 * (-t166 + t208) - t13 * (-t169 + t207) - t13 * (-t186 + t203) -
-             t13 * (-t201 + t205) + t2 * (t113 + t210) + t2 * (t115 + t209) + t2 * (t211 + t61) +
-             t2 * (t212 + t81) + t3 * (b_hip - t112) + t3 * (b_hip - t68) + t3 * (t20 - t66) +
-             t3 * (t20 - t72) + t5 * (t101 + t107 - t108 + t212) + t5 * (t209 + t51 + t57 - t58) +
-             t5 * (t210 + t91 + t97 - t98) + t5 * (t211 + t31 + t37 - t38);
-  tau_g[6] = -t100 * t19 - t114 * t17 + t136 - t18 * t72;
-  tau_g[7] = -t11 * (t217 + t221) + t12 * t193 * t69 - t127 * t18 * t193 - t13 * (t217 - t218) -
-             t17 * (t214 + t219) - t19 * (t214 + t216) + t2 * (t224 + t227) +
-             t3 * (-t222 * t71 - t223 * t71) + t5 * (t224 + t226);
-  tau_g[8] = -t11 * t221 + t13 * t218 - t17 * t219 - t19 * t216 + t2 * t227 + t226 * t5;
-  tau_g[9] = -t11 * t220 + t19 * t215 + t225 * t5;
-  tau_g[10] = -t116 * t17 + t126 - t18 * t68 - t19 * t60;
-  tau_g[11] = -t11 * (t231 + t233) - t117 * t176 * t18 + t12 * t176 * t41 - t13 * (t231 - t235) -
-              t17 * (t228 + t234) - t19 * (t228 + t230) + t2 * (t240 + t241) +
-              t3 * (-t238 * t67 - t239 * t67) + t5 * (t237 + t240);
-  tau_g[12] = -t11 * t233 + t13 * t235 - t17 * t234 - t19 * t230 + t2 * t241 + t237 * t5;
-  tau_g[13] = -t11 * t232 + t19 * t229 + t236 * t5;
-  tau_g[14] = -t110 * t19 + t156 - t17 * t82 - t18 * t66;
-  tau_g[15] = -t11 * (t245 + t253) + t12 * t187 * t63 - t13 * (t245 - t246) - t147 * t18 * t187 -
-              t17 * (t242 + t254) - t19 * (t242 + t244) + t2 * (t249 + t255) +
-              t3 * (-t247 * t65 - t248 * t65) + t5 * (t249 + t251);
-  tau_g[16] = -t11 * t253 + t13 * t246 - t17 * t254 - t19 * t244 + t2 * t255 + t251 * t5;
-  tau_g[17] = -t11 * t252 + t19 * t243 + t250 * t5;
-  tau_g[18] = -t112 * t18 + t146 - t17 * t62 - t19 * t40;
-  tau_g[19] = -t11 * (t256 + t258) + t12 * t192 * t21 - t13 * (t256 - t261) - t137 * t18 * t192 -
-              t17 * (t259 + t260) - t19 * (t259 + t268) + t2 * (t264 + t269) +
-              t3 * (-t111 * t262 - t111 * t263) + t5 * (t264 + t266);
-  tau_g[20] = -t11 * t258 + t13 * t261 - t17 * t260 - t19 * t268 + t2 * t269 + t266 * t5;
-  tau_g[21] = -t11 * t257 + t19 * t267 + t265 * t5;
+             t18 * (t162 + t193) - t19 * (t160 + t161 + t164 - t159) -
+             t19 * (t168 + t171 + t174 - t173) - t19 * (t180 + t181 + t183 - t179) -
+             t19 * (t195 + t198 + t200 - t197);
+  tau_g[5] = t2 * (t113 + t210) + t2 * (t115 + t209) + t2 * (t211 + t61) + t2 * (t212 + t81) +
+             t3 * (b_hip - t112) + t3 * (b_hip - t68) + t3 * (t20 - t66) + t3 * (t20 - t72) +
+             t5 * (t101 + t107 + t212 - t108) + t5 * (t209 + t51 + t57 - t58) +
+             t5 * (t210 + t91 + t97 - t98) + t5 * (t211 + t31 + t37 - t38) -
+             t11 * (t202 + t203 - t180) - t11 * (t204 + t205 - t195) - t11 * (t206 + t207 - t160) -
+             t11 * (t208 + t213 - t171) - t12 * (a_hip - t176) - t12 * (a_hip - t193) -
+             t12 * (t162 - t187) - t12 * (t162 - t192) - t13 * (t203 - t186) - t13 * (t205 - t201) -
+             t13 * (t207 - t169) - t13 * (t208 - t166);
+  tau_g[6] = t136 - t100 * t19 - t114 * t17 - t18 * t72;
+  tau_g[7] = t2 * (t224 + t227) + t3 * (-t222 * t71 - t223 * t71) + t5 * (t224 + t226) -
+             t11 * (t217 + t221) - t13 * (t217 - t218) - t17 * (t214 + t219) - t19 * (t214 + t216) +
+             t12 * t193 * t69 - t127 * t18 * t193;
+  tau_g[8] = t13 * t218 + t2 * t227 + t226 * t5 - t11 * t221 - t17 * t219 - t19 * t216;
+  tau_g[9] = t19 * t215 + t225 * t5 - t11 * t220;
+  tau_g[10] = t126 - t116 * t17 - t18 * t68 - t19 * t60;
+  tau_g[11] = t2 * (t240 + t241) + t3 * (-t238 * t67 - t239 * t67) + t5 * (t237 + t240) -
+              t11 * (t231 + t233) - t13 * (t231 - t235) - t17 * (t228 + t234) -
+              t19 * (t228 + t230) + t12 * t176 * t41 - t117 * t176 * t18;
+  tau_g[12] = t13 * t235 + t2 * t241 + t237 * t5 - t11 * t233 - t17 * t234 - t19 * t230;
+  tau_g[13] = t19 * t229 + t236 * t5 - t11 * t232;
+  tau_g[14] = t156 - t110 * t19 - t17 * t82 - t18 * t66;
+  tau_g[15] = t2 * (t249 + t255) + t3 * (-t247 * t65 - t248 * t65) + t5 * (t249 + t251) -
+              t11 * (t245 + t253) - t13 * (t245 - t246) - t17 * (t242 + t254) -
+              t19 * (t242 + t244) + t12 * t187 * t63 - t147 * t18 * t187;
+  tau_g[16] = t13 * t246 + t2 * t255 + t251 * t5 - t11 * t253 - t17 * t254 - t19 * t244;
+  tau_g[17] = t19 * t243 + t250 * t5 - t11 * t252;
+  tau_g[18] = t146 - t112 * t18 - t17 * t62 - t19 * t40;
+  tau_g[19] = t2 * (t264 + t269) + t3 * (-t111 * t262 - t111 * t263) + t5 * (t264 + t266) -
+              t11 * (t256 + t258) - t13 * (t256 - t261) - t17 * (t259 + t260) -
+              t19 * (t259 + t268) + t12 * t192 * t21 - t137 * t18 * t192;
+  tau_g[20] = t13 * t261 + t2 * t269 + t266 * t5 - t11 * t258 - t17 * t260 - t19 * t268;
+  tau_g[21] = t19 * t267 + t265 * t5 - t11 * t257;
   return 0;
 }
 
@@ -4429,10 +4434,10 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fl_hip_2 = t10 * t6 - t7 * t9;
   const double w_v_fl_hip_3 = fl_hip_x_dot + nu_p;
   const double w_v_fl_hip_4 = nu_q * t10 + nu_r * t7;
-  const double w_v_fl_hip_5 = -nu_q * t7 + nu_r * t10;
+  const double w_v_fl_hip_5 = nu_r * t10 - nu_q * t7;
   const double t11 = b_hip * nu_r_dot;
-  const double t12 = -g * sin(pitch) + nu_u_dot;
-  const double t13 = -t11 + t12;
+  const double t12 = nu_u_dot - g * sin(pitch);
+  const double t13 = t12 - t11;
   const double w_a_fl_hip_0 = t13;
   const double t14 = a_hip * nu_q_dot;
   const double t15 = -t14;
@@ -4445,10 +4450,10 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t22 = nu_v_dot + t17 * sin(roll);
   const double t23 = t21 + t22;
   const double w_a_fl_hip_1 = fl_hip_x_dot * w_v_fl_hip_2 + t10 * t23 + t20 * t7;
-  const double w_a_fl_hip_2 = -fl_hip_x_dot * w_v_fl_hip_1 + t10 * t20 - t23 * t7;
+  const double w_a_fl_hip_2 = t10 * t20 - fl_hip_x_dot * w_v_fl_hip_1 - t23 * t7;
   const double w_a_fl_hip_3 = fl_hip_x_ddot + nu_p_dot;
   const double w_a_fl_hip_4 = fl_hip_x_dot * w_v_fl_hip_5 + nu_q_dot * t10 + nu_r_dot * t7;
-  const double w_a_fl_hip_5 = -fl_hip_x_dot * w_v_fl_hip_4 - nu_q_dot * t7 + nu_r_dot * t10;
+  const double w_a_fl_hip_5 = nu_r_dot * t10 - fl_hip_x_dot * w_v_fl_hip_4 - nu_q_dot * t7;
   const double w_p_fl_hip_0 = m_1 * w_v_fl_hip_0;
   const double w_p_fl_hip_1 = m_1 * w_v_fl_hip_1;
   const double w_p_fl_hip_2 = m_1 * w_v_fl_hip_2;
@@ -4457,95 +4462,95 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fl_hip_5 = I_1z * w_v_fl_hip_5;
   const double t24 = sin(fl_hip_y);
   const double t25 = cos(fl_hip_y);
-  const double w_v_fl_upper_0 = -t24 * w_v_fl_hip_2 + t25 * w_v_fl_hip_0;
+  const double w_v_fl_upper_0 = t25 * w_v_fl_hip_0 - t24 * w_v_fl_hip_2;
   const double w_v_fl_upper_2 = t24 * w_v_fl_hip_0 + t25 * w_v_fl_hip_2;
-  const double w_v_fl_upper_3 = -t24 * w_v_fl_hip_5 + t25 * w_v_fl_hip_3;
+  const double w_v_fl_upper_3 = t25 * w_v_fl_hip_3 - t24 * w_v_fl_hip_5;
   const double w_v_fl_upper_4 = fl_hip_y_dot + w_v_fl_hip_4;
   const double w_v_fl_upper_5 = t24 * w_v_fl_hip_3 + t25 * w_v_fl_hip_5;
   const double w_a_fl_upper_0 =
-      -fl_hip_y_dot * w_v_fl_upper_2 - t24 * w_a_fl_hip_2 + t25 * w_a_fl_hip_0;
+      t25 * w_a_fl_hip_0 - fl_hip_y_dot * w_v_fl_upper_2 - t24 * w_a_fl_hip_2;
   const double w_a_fl_upper_2 =
       fl_hip_y_dot * w_v_fl_upper_0 + t24 * w_a_fl_hip_0 + t25 * w_a_fl_hip_2;
   const double w_a_fl_upper_3 =
-      -fl_hip_y_dot * w_v_fl_upper_5 - t24 * w_a_fl_hip_5 + t25 * w_a_fl_hip_3;
+      t25 * w_a_fl_hip_3 - fl_hip_y_dot * w_v_fl_upper_5 - t24 * w_a_fl_hip_5;
   const double w_a_fl_upper_4 = fl_hip_y_ddot + w_a_fl_hip_4;
   const double w_a_fl_upper_5 =
       fl_hip_y_dot * w_v_fl_upper_3 + t24 * w_a_fl_hip_3 + t25 * w_a_fl_hip_5;
   const double t26 = d_2 * m_2;
   const double t27 = m_2 * w_v_fl_upper_0;
-  const double w_p_fl_upper_0 = -t26 * w_v_fl_upper_4 + t27;
+  const double w_p_fl_upper_0 = t27 - t26 * w_v_fl_upper_4;
   const double t28 = m_2 * w_v_fl_hip_1;
-  const double w_p_fl_upper_1 = t26 * w_v_fl_upper_3 + t28;
+  const double w_p_fl_upper_1 = t28 + t26 * w_v_fl_upper_3;
   const double w_p_fl_upper_2 = m_2 * w_v_fl_upper_2;
-  const double t29 = (d_2 * d_2) * m_2;
+  const double t29 = m_2 * (d_2 * d_2);
   const double t30 = I_2x + t29;
   const double w_p_fl_upper_3 = d_2 * t28 + t30 * w_v_fl_upper_3;
   const double t31 = I_2y + t29;
-  const double w_p_fl_upper_4 = -d_2 * t27 + t31 * w_v_fl_upper_4;
+  const double w_p_fl_upper_4 = t31 * w_v_fl_upper_4 - d_2 * t27;
   const double w_p_fl_upper_5 = I_2z * w_v_fl_upper_5;
   const double t32 = sin(fl_knee);
-  const double t33 = -l_12 * w_v_fl_upper_4 + w_v_fl_upper_0;
+  const double t33 = w_v_fl_upper_0 - l_12 * w_v_fl_upper_4;
   const double t34 = cos(fl_knee);
-  const double w_v_fl_lower_0 = -t32 * w_v_fl_upper_2 + t33 * t34;
-  const double w_v_fl_lower_1 = l_12 * w_v_fl_upper_3 + w_v_fl_hip_1;
+  const double w_v_fl_lower_0 = t33 * t34 - t32 * w_v_fl_upper_2;
+  const double w_v_fl_lower_1 = w_v_fl_hip_1 + l_12 * w_v_fl_upper_3;
   const double w_v_fl_lower_2 = t32 * t33 + t34 * w_v_fl_upper_2;
-  const double w_v_fl_lower_3 = -t32 * w_v_fl_upper_5 + t34 * w_v_fl_upper_3;
+  const double w_v_fl_lower_3 = t34 * w_v_fl_upper_3 - t32 * w_v_fl_upper_5;
   const double w_v_fl_lower_4 = fl_knee_dot + w_v_fl_upper_4;
   const double w_v_fl_lower_5 = t32 * w_v_fl_upper_3 + t34 * w_v_fl_upper_5;
-  const double t35 = -l_12 * w_a_fl_upper_4 + w_a_fl_upper_0;
-  const double w_a_fl_lower_0 = -fl_knee_dot * w_v_fl_lower_2 - t32 * w_a_fl_upper_2 + t34 * t35;
-  const double w_a_fl_lower_1 = l_12 * w_a_fl_upper_3 + w_a_fl_hip_1;
+  const double t35 = w_a_fl_upper_0 - l_12 * w_a_fl_upper_4;
+  const double w_a_fl_lower_0 = t34 * t35 - fl_knee_dot * w_v_fl_lower_2 - t32 * w_a_fl_upper_2;
+  const double w_a_fl_lower_1 = w_a_fl_hip_1 + l_12 * w_a_fl_upper_3;
   const double w_a_fl_lower_2 = fl_knee_dot * w_v_fl_lower_0 + t32 * t35 + t34 * w_a_fl_upper_2;
   const double w_a_fl_lower_3 =
-      -fl_knee_dot * w_v_fl_lower_5 - t32 * w_a_fl_upper_5 + t34 * w_a_fl_upper_3;
+      t34 * w_a_fl_upper_3 - fl_knee_dot * w_v_fl_lower_5 - t32 * w_a_fl_upper_5;
   const double w_a_fl_lower_4 = fl_knee_ddot + w_a_fl_upper_4;
   const double w_a_fl_lower_5 =
       fl_knee_dot * w_v_fl_lower_3 + t32 * w_a_fl_upper_3 + t34 * w_a_fl_upper_5;
   const double t36 = d_3 * m_3;
   const double t37 = m_3 * w_v_fl_lower_0;
-  const double w_p_fl_lower_0 = -t36 * w_v_fl_lower_4 + t37;
+  const double w_p_fl_lower_0 = t37 - t36 * w_v_fl_lower_4;
   const double t38 = m_3 * w_v_fl_lower_1;
-  const double w_p_fl_lower_1 = t36 * w_v_fl_lower_3 + t38;
+  const double w_p_fl_lower_1 = t38 + t36 * w_v_fl_lower_3;
   const double w_p_fl_lower_2 = m_3 * w_v_fl_lower_2;
-  const double t39 = (d_3 * d_3) * m_3;
+  const double t39 = m_3 * (d_3 * d_3);
   const double t40 = I_3x + t39;
   const double w_p_fl_lower_3 = d_3 * t38 + t40 * w_v_fl_lower_3;
   const double t41 = I_3y + t39;
-  const double w_p_fl_lower_4 = -d_3 * t37 + t41 * w_v_fl_lower_4;
+  const double w_p_fl_lower_4 = t41 * w_v_fl_lower_4 - d_3 * t37;
   const double w_p_fl_lower_5 = I_3z * w_v_fl_lower_5;
   const double t42 = sin(fl_hoof);
-  const double t43 = -l_23 * w_v_fl_lower_4 + w_v_fl_lower_0;
+  const double t43 = w_v_fl_lower_0 - l_23 * w_v_fl_lower_4;
   const double t44 = cos(fl_hoof);
-  const double w_v_fl_hoof_0 = -t42 * w_v_fl_lower_2 + t43 * t44;
-  const double w_v_fl_hoof_1 = l_23 * w_v_fl_lower_3 + w_v_fl_lower_1;
+  const double w_v_fl_hoof_0 = t43 * t44 - t42 * w_v_fl_lower_2;
+  const double w_v_fl_hoof_1 = w_v_fl_lower_1 + l_23 * w_v_fl_lower_3;
   const double w_v_fl_hoof_2 = t42 * t43 + t44 * w_v_fl_lower_2;
-  const double w_v_fl_hoof_3 = -t42 * w_v_fl_lower_5 + t44 * w_v_fl_lower_3;
+  const double w_v_fl_hoof_3 = t44 * w_v_fl_lower_3 - t42 * w_v_fl_lower_5;
   const double w_v_fl_hoof_4 = fl_hoof_dot + w_v_fl_lower_4;
   const double w_v_fl_hoof_5 = t42 * w_v_fl_lower_3 + t44 * w_v_fl_lower_5;
-  const double t45 = -l_23 * w_a_fl_lower_4 + w_a_fl_lower_0;
-  const double w_a_fl_hoof_0 = -fl_hoof_dot * w_v_fl_hoof_2 - t42 * w_a_fl_lower_2 + t44 * t45;
-  const double w_a_fl_hoof_1 = l_23 * w_a_fl_lower_3 + w_a_fl_lower_1;
+  const double t45 = w_a_fl_lower_0 - l_23 * w_a_fl_lower_4;
+  const double w_a_fl_hoof_0 = t44 * t45 - fl_hoof_dot * w_v_fl_hoof_2 - t42 * w_a_fl_lower_2;
+  const double w_a_fl_hoof_1 = w_a_fl_lower_1 + l_23 * w_a_fl_lower_3;
   const double w_a_fl_hoof_2 = fl_hoof_dot * w_v_fl_hoof_0 + t42 * t45 + t44 * w_a_fl_lower_2;
   const double w_a_fl_hoof_3 =
-      -fl_hoof_dot * w_v_fl_hoof_5 - t42 * w_a_fl_lower_5 + t44 * w_a_fl_lower_3;
+      t44 * w_a_fl_lower_3 - fl_hoof_dot * w_v_fl_hoof_5 - t42 * w_a_fl_lower_5;
   const double w_a_fl_hoof_4 = fl_hoof_ddot + w_a_fl_lower_4;
   const double w_a_fl_hoof_5 =
       fl_hoof_dot * w_v_fl_hoof_3 + t42 * w_a_fl_lower_3 + t44 * w_a_fl_lower_5;
   const double t46 = d_4z * m_4;
   const double t47 = m_4 * w_v_fl_hoof_0;
-  const double w_p_fl_hoof_0 = -t46 * w_v_fl_hoof_4 + t47;
+  const double w_p_fl_hoof_0 = t47 - t46 * w_v_fl_hoof_4;
   const double t48 = d_4x * m_4;
   const double t49 = t48 * w_v_fl_hoof_5;
   const double t50 = m_4 * w_v_fl_hoof_1;
-  const double w_p_fl_hoof_1 = t46 * w_v_fl_hoof_3 + t49 + t50;
+  const double w_p_fl_hoof_1 = t49 + t50 + t46 * w_v_fl_hoof_3;
   const double t51 = m_4 * w_v_fl_hoof_2;
-  const double w_p_fl_hoof_2 = -t48 * w_v_fl_hoof_4 + t51;
+  const double w_p_fl_hoof_2 = t51 - t48 * w_v_fl_hoof_4;
   const double t52 = (d_4z * d_4z);
   const double t53 = I_4x + m_4 * t52;
   const double w_p_fl_hoof_3 = d_4z * t49 + d_4z * t50 + t53 * w_v_fl_hoof_3;
   const double t54 = (d_4x * d_4x);
   const double t55 = I_4y + m_4 * (t52 + t54);
-  const double w_p_fl_hoof_4 = -d_4x * t51 - d_4z * t47 + t55 * w_v_fl_hoof_4;
+  const double w_p_fl_hoof_4 = t55 * w_v_fl_hoof_4 - d_4x * t51 - d_4z * t47;
   const double t56 = d_4z * t48;
   const double t57 = I_4z + m_4 * t54;
   const double w_p_fl_hoof_5 = d_4x * t50 + t56 * w_v_fl_hoof_3 + t57 * w_v_fl_hoof_5;
@@ -4559,16 +4564,16 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fr_hip_2 = t60 * t62 - t61 * t9;
   const double w_v_fr_hip_3 = fr_hip_x_dot + nu_p;
   const double w_v_fr_hip_4 = nu_q * t62 + nu_r * t61;
-  const double w_v_fr_hip_5 = -nu_q * t61 + nu_r * t62;
+  const double w_v_fr_hip_5 = nu_r * t62 - nu_q * t61;
   const double t63 = t11 + t12;
   const double w_a_fr_hip_0 = t63;
-  const double t64 = -t16 + t18;
+  const double t64 = t18 - t16;
   const double t65 = t15 + t64;
   const double w_a_fr_hip_1 = fr_hip_x_dot * w_v_fr_hip_2 + t23 * t62 + t61 * t65;
-  const double w_a_fr_hip_2 = -fr_hip_x_dot * w_v_fr_hip_1 - t23 * t61 + t62 * t65;
+  const double w_a_fr_hip_2 = t62 * t65 - fr_hip_x_dot * w_v_fr_hip_1 - t23 * t61;
   const double w_a_fr_hip_3 = fr_hip_x_ddot + nu_p_dot;
   const double w_a_fr_hip_4 = fr_hip_x_dot * w_v_fr_hip_5 + nu_q_dot * t62 + nu_r_dot * t61;
-  const double w_a_fr_hip_5 = -fr_hip_x_dot * w_v_fr_hip_4 - nu_q_dot * t61 + nu_r_dot * t62;
+  const double w_a_fr_hip_5 = nu_r_dot * t62 - fr_hip_x_dot * w_v_fr_hip_4 - nu_q_dot * t61;
   const double w_p_fr_hip_0 = m_1 * w_v_fr_hip_0;
   const double w_p_fr_hip_1 = m_1 * w_v_fr_hip_1;
   const double w_p_fr_hip_2 = m_1 * w_v_fr_hip_2;
@@ -4577,81 +4582,81 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hip_5 = I_1z * w_v_fr_hip_5;
   const double t66 = sin(fr_hip_y);
   const double t67 = cos(fr_hip_y);
-  const double w_v_fr_upper_0 = -t66 * w_v_fr_hip_2 + t67 * w_v_fr_hip_0;
+  const double w_v_fr_upper_0 = t67 * w_v_fr_hip_0 - t66 * w_v_fr_hip_2;
   const double w_v_fr_upper_2 = t66 * w_v_fr_hip_0 + t67 * w_v_fr_hip_2;
-  const double w_v_fr_upper_3 = -t66 * w_v_fr_hip_5 + t67 * w_v_fr_hip_3;
+  const double w_v_fr_upper_3 = t67 * w_v_fr_hip_3 - t66 * w_v_fr_hip_5;
   const double w_v_fr_upper_4 = fr_hip_y_dot + w_v_fr_hip_4;
   const double w_v_fr_upper_5 = t66 * w_v_fr_hip_3 + t67 * w_v_fr_hip_5;
   const double w_a_fr_upper_0 =
-      -fr_hip_y_dot * w_v_fr_upper_2 - t66 * w_a_fr_hip_2 + t67 * w_a_fr_hip_0;
+      t67 * w_a_fr_hip_0 - fr_hip_y_dot * w_v_fr_upper_2 - t66 * w_a_fr_hip_2;
   const double w_a_fr_upper_2 =
       fr_hip_y_dot * w_v_fr_upper_0 + t66 * w_a_fr_hip_0 + t67 * w_a_fr_hip_2;
   const double w_a_fr_upper_3 =
-      -fr_hip_y_dot * w_v_fr_upper_5 - t66 * w_a_fr_hip_5 + t67 * w_a_fr_hip_3;
+      t67 * w_a_fr_hip_3 - fr_hip_y_dot * w_v_fr_upper_5 - t66 * w_a_fr_hip_5;
   const double w_a_fr_upper_4 = fr_hip_y_ddot + w_a_fr_hip_4;
   const double w_a_fr_upper_5 =
       fr_hip_y_dot * w_v_fr_upper_3 + t66 * w_a_fr_hip_3 + t67 * w_a_fr_hip_5;
   const double t68 = m_2 * w_v_fr_upper_0;
-  const double w_p_fr_upper_0 = -t26 * w_v_fr_upper_4 + t68;
+  const double w_p_fr_upper_0 = t68 - t26 * w_v_fr_upper_4;
   const double t69 = m_2 * w_v_fr_hip_1;
-  const double w_p_fr_upper_1 = t26 * w_v_fr_upper_3 + t69;
+  const double w_p_fr_upper_1 = t69 + t26 * w_v_fr_upper_3;
   const double w_p_fr_upper_2 = m_2 * w_v_fr_upper_2;
   const double w_p_fr_upper_3 = d_2 * t69 + t30 * w_v_fr_upper_3;
-  const double w_p_fr_upper_4 = -d_2 * t68 + t31 * w_v_fr_upper_4;
+  const double w_p_fr_upper_4 = t31 * w_v_fr_upper_4 - d_2 * t68;
   const double w_p_fr_upper_5 = I_2z * w_v_fr_upper_5;
   const double t70 = sin(fr_knee);
   const double t71 = cos(fr_knee);
-  const double t72 = -l_12 * w_v_fr_upper_4 + w_v_fr_upper_0;
-  const double w_v_fr_lower_0 = -t70 * w_v_fr_upper_2 + t71 * t72;
-  const double w_v_fr_lower_1 = l_12 * w_v_fr_upper_3 + w_v_fr_hip_1;
+  const double t72 = w_v_fr_upper_0 - l_12 * w_v_fr_upper_4;
+  const double w_v_fr_lower_0 = t71 * t72 - t70 * w_v_fr_upper_2;
+  const double w_v_fr_lower_1 = w_v_fr_hip_1 + l_12 * w_v_fr_upper_3;
   const double w_v_fr_lower_2 = t70 * t72 + t71 * w_v_fr_upper_2;
-  const double w_v_fr_lower_3 = -t70 * w_v_fr_upper_5 + t71 * w_v_fr_upper_3;
+  const double w_v_fr_lower_3 = t71 * w_v_fr_upper_3 - t70 * w_v_fr_upper_5;
   const double w_v_fr_lower_4 = fr_knee_dot + w_v_fr_upper_4;
   const double w_v_fr_lower_5 = t70 * w_v_fr_upper_3 + t71 * w_v_fr_upper_5;
-  const double t73 = -l_12 * w_a_fr_upper_4 + w_a_fr_upper_0;
-  const double w_a_fr_lower_0 = -fr_knee_dot * w_v_fr_lower_2 - t70 * w_a_fr_upper_2 + t71 * t73;
-  const double w_a_fr_lower_1 = l_12 * w_a_fr_upper_3 + w_a_fr_hip_1;
+  const double t73 = w_a_fr_upper_0 - l_12 * w_a_fr_upper_4;
+  const double w_a_fr_lower_0 = t71 * t73 - fr_knee_dot * w_v_fr_lower_2 - t70 * w_a_fr_upper_2;
+  const double w_a_fr_lower_1 = w_a_fr_hip_1 + l_12 * w_a_fr_upper_3;
   const double w_a_fr_lower_2 = fr_knee_dot * w_v_fr_lower_0 + t70 * t73 + t71 * w_a_fr_upper_2;
   const double w_a_fr_lower_3 =
-      -fr_knee_dot * w_v_fr_lower_5 - t70 * w_a_fr_upper_5 + t71 * w_a_fr_upper_3;
+      t71 * w_a_fr_upper_3 - fr_knee_dot * w_v_fr_lower_5 - t70 * w_a_fr_upper_5;
   const double w_a_fr_lower_4 = fr_knee_ddot + w_a_fr_upper_4;
   const double w_a_fr_lower_5 =
       fr_knee_dot * w_v_fr_lower_3 + t70 * w_a_fr_upper_3 + t71 * w_a_fr_upper_5;
   const double t74 = m_3 * w_v_fr_lower_0;
-  const double w_p_fr_lower_0 = -t36 * w_v_fr_lower_4 + t74;
+  const double w_p_fr_lower_0 = t74 - t36 * w_v_fr_lower_4;
   const double t75 = m_3 * w_v_fr_lower_1;
-  const double w_p_fr_lower_1 = t36 * w_v_fr_lower_3 + t75;
+  const double w_p_fr_lower_1 = t75 + t36 * w_v_fr_lower_3;
   const double w_p_fr_lower_2 = m_3 * w_v_fr_lower_2;
   const double w_p_fr_lower_3 = d_3 * t75 + t40 * w_v_fr_lower_3;
-  const double w_p_fr_lower_4 = -d_3 * t74 + t41 * w_v_fr_lower_4;
+  const double w_p_fr_lower_4 = t41 * w_v_fr_lower_4 - d_3 * t74;
   const double w_p_fr_lower_5 = I_3z * w_v_fr_lower_5;
   const double t76 = sin(fr_hoof);
   const double t77 = cos(fr_hoof);
-  const double t78 = -l_23 * w_v_fr_lower_4 + w_v_fr_lower_0;
-  const double w_v_fr_hoof_0 = -t76 * w_v_fr_lower_2 + t77 * t78;
-  const double w_v_fr_hoof_1 = l_23 * w_v_fr_lower_3 + w_v_fr_lower_1;
+  const double t78 = w_v_fr_lower_0 - l_23 * w_v_fr_lower_4;
+  const double w_v_fr_hoof_0 = t77 * t78 - t76 * w_v_fr_lower_2;
+  const double w_v_fr_hoof_1 = w_v_fr_lower_1 + l_23 * w_v_fr_lower_3;
   const double w_v_fr_hoof_2 = t76 * t78 + t77 * w_v_fr_lower_2;
-  const double w_v_fr_hoof_3 = -t76 * w_v_fr_lower_5 + t77 * w_v_fr_lower_3;
+  const double w_v_fr_hoof_3 = t77 * w_v_fr_lower_3 - t76 * w_v_fr_lower_5;
   const double w_v_fr_hoof_4 = fr_hoof_dot + w_v_fr_lower_4;
   const double w_v_fr_hoof_5 = t76 * w_v_fr_lower_3 + t77 * w_v_fr_lower_5;
-  const double t79 = -l_23 * w_a_fr_lower_4 + w_a_fr_lower_0;
-  const double w_a_fr_hoof_0 = -fr_hoof_dot * w_v_fr_hoof_2 - t76 * w_a_fr_lower_2 + t77 * t79;
-  const double w_a_fr_hoof_1 = l_23 * w_a_fr_lower_3 + w_a_fr_lower_1;
+  const double t79 = w_a_fr_lower_0 - l_23 * w_a_fr_lower_4;
+  const double w_a_fr_hoof_0 = t77 * t79 - fr_hoof_dot * w_v_fr_hoof_2 - t76 * w_a_fr_lower_2;
+  const double w_a_fr_hoof_1 = w_a_fr_lower_1 + l_23 * w_a_fr_lower_3;
   const double w_a_fr_hoof_2 = fr_hoof_dot * w_v_fr_hoof_0 + t76 * t79 + t77 * w_a_fr_lower_2;
   const double w_a_fr_hoof_3 =
-      -fr_hoof_dot * w_v_fr_hoof_5 - t76 * w_a_fr_lower_5 + t77 * w_a_fr_lower_3;
+      t77 * w_a_fr_lower_3 - fr_hoof_dot * w_v_fr_hoof_5 - t76 * w_a_fr_lower_5;
   const double w_a_fr_hoof_4 = fr_hoof_ddot + w_a_fr_lower_4;
   const double w_a_fr_hoof_5 =
       fr_hoof_dot * w_v_fr_hoof_3 + t76 * w_a_fr_lower_3 + t77 * w_a_fr_lower_5;
   const double t80 = m_4 * w_v_fr_hoof_0;
-  const double w_p_fr_hoof_0 = -t46 * w_v_fr_hoof_4 + t80;
+  const double w_p_fr_hoof_0 = t80 - t46 * w_v_fr_hoof_4;
   const double t81 = t48 * w_v_fr_hoof_5;
   const double t82 = m_4 * w_v_fr_hoof_1;
-  const double w_p_fr_hoof_1 = t46 * w_v_fr_hoof_3 + t81 + t82;
+  const double w_p_fr_hoof_1 = t81 + t82 + t46 * w_v_fr_hoof_3;
   const double t83 = m_4 * w_v_fr_hoof_2;
-  const double w_p_fr_hoof_2 = -t48 * w_v_fr_hoof_4 + t83;
+  const double w_p_fr_hoof_2 = t83 - t48 * w_v_fr_hoof_4;
   const double w_p_fr_hoof_3 = d_4z * t81 + d_4z * t82 + t53 * w_v_fr_hoof_3;
-  const double w_p_fr_hoof_4 = -d_4x * t83 - d_4z * t80 + t55 * w_v_fr_hoof_4;
+  const double w_p_fr_hoof_4 = t55 * w_v_fr_hoof_4 - d_4x * t83 - d_4z * t80;
   const double w_p_fr_hoof_5 = d_4x * t82 + t56 * w_v_fr_hoof_3 + t57 * w_v_fr_hoof_5;
   const double w_v_hl_hip_0 = t1;
   const double t84 = t2 + t5;
@@ -4662,15 +4667,15 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_hl_hip_2 = t84 * t87 - t85 * t86;
   const double w_v_hl_hip_3 = hl_hip_x_dot + nu_p;
   const double w_v_hl_hip_4 = nu_q * t87 + nu_r * t85;
-  const double w_v_hl_hip_5 = -nu_q * t85 + nu_r * t87;
+  const double w_v_hl_hip_5 = nu_r * t87 - nu_q * t85;
   const double w_a_hl_hip_0 = t13;
   const double t88 = t14 + t19;
-  const double t89 = -t21 + t22;
+  const double t89 = t22 - t21;
   const double w_a_hl_hip_1 = hl_hip_x_dot * w_v_hl_hip_2 + t85 * t88 + t87 * t89;
-  const double w_a_hl_hip_2 = -hl_hip_x_dot * w_v_hl_hip_1 - t85 * t89 + t87 * t88;
+  const double w_a_hl_hip_2 = t87 * t88 - hl_hip_x_dot * w_v_hl_hip_1 - t85 * t89;
   const double w_a_hl_hip_3 = hl_hip_x_ddot + nu_p_dot;
   const double w_a_hl_hip_4 = hl_hip_x_dot * w_v_hl_hip_5 + nu_q_dot * t87 + nu_r_dot * t85;
-  const double w_a_hl_hip_5 = -hl_hip_x_dot * w_v_hl_hip_4 - nu_q_dot * t85 + nu_r_dot * t87;
+  const double w_a_hl_hip_5 = nu_r_dot * t87 - hl_hip_x_dot * w_v_hl_hip_4 - nu_q_dot * t85;
   const double w_p_hl_hip_0 = m_1 * w_v_hl_hip_0;
   const double w_p_hl_hip_1 = m_1 * w_v_hl_hip_1;
   const double w_p_hl_hip_2 = m_1 * w_v_hl_hip_2;
@@ -4679,69 +4684,69 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hip_5 = I_1z * w_v_hl_hip_5;
   const double t90 = sin(hl_hip_y);
   const double t91 = cos(hl_hip_y);
-  const double w_v_hl_upper_0 = -t90 * w_v_hl_hip_2 + t91 * w_v_hl_hip_0;
+  const double w_v_hl_upper_0 = t91 * w_v_hl_hip_0 - t90 * w_v_hl_hip_2;
   const double w_v_hl_upper_2 = t90 * w_v_hl_hip_0 + t91 * w_v_hl_hip_2;
-  const double w_v_hl_upper_3 = -t90 * w_v_hl_hip_5 + t91 * w_v_hl_hip_3;
+  const double w_v_hl_upper_3 = t91 * w_v_hl_hip_3 - t90 * w_v_hl_hip_5;
   const double w_v_hl_upper_4 = hl_hip_y_dot + w_v_hl_hip_4;
   const double w_v_hl_upper_5 = t90 * w_v_hl_hip_3 + t91 * w_v_hl_hip_5;
   const double w_a_hl_upper_0 =
-      -hl_hip_y_dot * w_v_hl_upper_2 - t90 * w_a_hl_hip_2 + t91 * w_a_hl_hip_0;
+      t91 * w_a_hl_hip_0 - hl_hip_y_dot * w_v_hl_upper_2 - t90 * w_a_hl_hip_2;
   const double w_a_hl_upper_2 =
       hl_hip_y_dot * w_v_hl_upper_0 + t90 * w_a_hl_hip_0 + t91 * w_a_hl_hip_2;
   const double w_a_hl_upper_3 =
-      -hl_hip_y_dot * w_v_hl_upper_5 - t90 * w_a_hl_hip_5 + t91 * w_a_hl_hip_3;
+      t91 * w_a_hl_hip_3 - hl_hip_y_dot * w_v_hl_upper_5 - t90 * w_a_hl_hip_5;
   const double w_a_hl_upper_4 = hl_hip_y_ddot + w_a_hl_hip_4;
   const double w_a_hl_upper_5 =
       hl_hip_y_dot * w_v_hl_upper_3 + t90 * w_a_hl_hip_3 + t91 * w_a_hl_hip_5;
   const double t92 = m_2 * w_v_hl_upper_0;
-  const double w_p_hl_upper_0 = -t26 * w_v_hl_upper_4 + t92;
+  const double w_p_hl_upper_0 = t92 - t26 * w_v_hl_upper_4;
   const double t93 = m_2 * w_v_hl_hip_1;
-  const double w_p_hl_upper_1 = t26 * w_v_hl_upper_3 + t93;
+  const double w_p_hl_upper_1 = t93 + t26 * w_v_hl_upper_3;
   const double w_p_hl_upper_2 = m_2 * w_v_hl_upper_2;
   const double w_p_hl_upper_3 = d_2 * t93 + t30 * w_v_hl_upper_3;
-  const double w_p_hl_upper_4 = -d_2 * t92 + t31 * w_v_hl_upper_4;
+  const double w_p_hl_upper_4 = t31 * w_v_hl_upper_4 - d_2 * t92;
   const double w_p_hl_upper_5 = I_2z * w_v_hl_upper_5;
   const double t94 = sin(hl_knee);
   const double t95 = cos(hl_knee);
-  const double t96 = -l_12 * w_v_hl_upper_4 + w_v_hl_upper_0;
-  const double w_v_hl_lower_0 = -t94 * w_v_hl_upper_2 + t95 * t96;
-  const double w_v_hl_lower_1 = l_12 * w_v_hl_upper_3 + w_v_hl_hip_1;
+  const double t96 = w_v_hl_upper_0 - l_12 * w_v_hl_upper_4;
+  const double w_v_hl_lower_0 = t95 * t96 - t94 * w_v_hl_upper_2;
+  const double w_v_hl_lower_1 = w_v_hl_hip_1 + l_12 * w_v_hl_upper_3;
   const double w_v_hl_lower_2 = t94 * t96 + t95 * w_v_hl_upper_2;
-  const double w_v_hl_lower_3 = -t94 * w_v_hl_upper_5 + t95 * w_v_hl_upper_3;
+  const double w_v_hl_lower_3 = t95 * w_v_hl_upper_3 - t94 * w_v_hl_upper_5;
   const double w_v_hl_lower_4 = hl_knee_dot + w_v_hl_upper_4;
   const double w_v_hl_lower_5 = t94 * w_v_hl_upper_3 + t95 * w_v_hl_upper_5;
-  const double t97 = -l_12 * w_a_hl_upper_4 + w_a_hl_upper_0;
-  const double w_a_hl_lower_0 = -hl_knee_dot * w_v_hl_lower_2 - t94 * w_a_hl_upper_2 + t95 * t97;
-  const double w_a_hl_lower_1 = l_12 * w_a_hl_upper_3 + w_a_hl_hip_1;
+  const double t97 = w_a_hl_upper_0 - l_12 * w_a_hl_upper_4;
+  const double w_a_hl_lower_0 = t95 * t97 - hl_knee_dot * w_v_hl_lower_2 - t94 * w_a_hl_upper_2;
+  const double w_a_hl_lower_1 = w_a_hl_hip_1 + l_12 * w_a_hl_upper_3;
   const double w_a_hl_lower_2 = hl_knee_dot * w_v_hl_lower_0 + t94 * t97 + t95 * w_a_hl_upper_2;
   const double w_a_hl_lower_3 =
-      -hl_knee_dot * w_v_hl_lower_5 - t94 * w_a_hl_upper_5 + t95 * w_a_hl_upper_3;
+      t95 * w_a_hl_upper_3 - hl_knee_dot * w_v_hl_lower_5 - t94 * w_a_hl_upper_5;
   const double w_a_hl_lower_4 = hl_knee_ddot + w_a_hl_upper_4;
   const double w_a_hl_lower_5 =
       hl_knee_dot * w_v_hl_lower_3 + t94 * w_a_hl_upper_3 + t95 * w_a_hl_upper_5;
   const double t98 = m_3 * w_v_hl_lower_0;
-  const double w_p_hl_lower_0 = -t36 * w_v_hl_lower_4 + t98;
+  const double w_p_hl_lower_0 = t98 - t36 * w_v_hl_lower_4;
   const double t99 = m_3 * w_v_hl_lower_1;
-  const double w_p_hl_lower_1 = t36 * w_v_hl_lower_3 + t99;
+  const double w_p_hl_lower_1 = t99 + t36 * w_v_hl_lower_3;
   const double w_p_hl_lower_2 = m_3 * w_v_hl_lower_2;
   const double w_p_hl_lower_3 = d_3 * t99 + t40 * w_v_hl_lower_3;
-  const double w_p_hl_lower_4 = -d_3 * t98 + t41 * w_v_hl_lower_4;
+  const double w_p_hl_lower_4 = t41 * w_v_hl_lower_4 - d_3 * t98;
   const double w_p_hl_lower_5 = I_3z * w_v_hl_lower_5;
   const double t100 = sin(hl_hoof);
-  const double t101 = -l_23 * w_v_hl_lower_4 + w_v_hl_lower_0;
+  const double t101 = w_v_hl_lower_0 - l_23 * w_v_hl_lower_4;
   const double t102 = cos(hl_hoof);
-  const double w_v_hl_hoof_0 = -t100 * w_v_hl_lower_2 + t101 * t102;
-  const double w_v_hl_hoof_1 = l_23 * w_v_hl_lower_3 + w_v_hl_lower_1;
+  const double w_v_hl_hoof_0 = t101 * t102 - t100 * w_v_hl_lower_2;
+  const double w_v_hl_hoof_1 = w_v_hl_lower_1 + l_23 * w_v_hl_lower_3;
   const double w_v_hl_hoof_2 = t100 * t101 + t102 * w_v_hl_lower_2;
-  const double w_v_hl_hoof_3 = -t100 * w_v_hl_lower_5 + t102 * w_v_hl_lower_3;
+  const double w_v_hl_hoof_3 = t102 * w_v_hl_lower_3 - t100 * w_v_hl_lower_5;
   const double w_v_hl_hoof_4 = hl_hoof_dot + w_v_hl_lower_4;
   const double w_v_hl_hoof_5 = t100 * w_v_hl_lower_3 + t102 * w_v_hl_lower_5;
-  const double t103 = -l_23 * w_a_hl_lower_4 + w_a_hl_lower_0;
-  const double w_a_hl_hoof_0 = -hl_hoof_dot * w_v_hl_hoof_2 - t100 * w_a_hl_lower_2 + t102 * t103;
-  const double w_a_hl_hoof_1 = l_23 * w_a_hl_lower_3 + w_a_hl_lower_1;
+  const double t103 = w_a_hl_lower_0 - l_23 * w_a_hl_lower_4;
+  const double w_a_hl_hoof_0 = t102 * t103 - hl_hoof_dot * w_v_hl_hoof_2 - t100 * w_a_hl_lower_2;
+  const double w_a_hl_hoof_1 = w_a_hl_lower_1 + l_23 * w_a_hl_lower_3;
   const double w_a_hl_hoof_2 = hl_hoof_dot * w_v_hl_hoof_0 + t100 * t103 + t102 * w_a_hl_lower_2;
   const double w_a_hl_hoof_3 =
-      -hl_hoof_dot * w_v_hl_hoof_5 - t100 * w_a_hl_lower_5 + t102 * w_a_hl_lower_3;
+      t102 * w_a_hl_lower_3 - hl_hoof_dot * w_v_hl_hoof_5 - t100 * w_a_hl_lower_5;
   const double w_a_hl_hoof_4 = hl_hoof_ddot + w_a_hl_lower_4;
   const double w_a_hl_hoof_5 =
       hl_hoof_dot * w_v_hl_hoof_3 + t100 * w_a_hl_lower_3 + t102 * w_a_hl_lower_5;
@@ -4753,7 +4758,7 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t107 = m_4 * w_v_hl_hoof_2;
   const double w_p_hl_hoof_2 = t107 - t48 * w_v_hl_hoof_4;
   const double w_p_hl_hoof_3 = d_4z * t105 + d_4z * t106 + t53 * w_v_hl_hoof_3;
-  const double w_p_hl_hoof_4 = -d_4x * t107 - d_4z * t104 + t55 * w_v_hl_hoof_4;
+  const double w_p_hl_hoof_4 = t55 * w_v_hl_hoof_4 - d_4x * t107 - d_4z * t104;
   const double w_p_hl_hoof_5 = d_4x * t106 + t56 * w_v_hl_hoof_3 + t57 * w_v_hl_hoof_5;
   const double w_v_hr_hip_0 = t58;
   const double t108 = t2 + t59;
@@ -4763,14 +4768,14 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_hr_hip_2 = t108 * t110 - t109 * t86;
   const double w_v_hr_hip_3 = hr_hip_x_dot + nu_p;
   const double w_v_hr_hip_4 = nu_q * t110 + nu_r * t109;
-  const double w_v_hr_hip_5 = -nu_q * t109 + nu_r * t110;
+  const double w_v_hr_hip_5 = nu_r * t110 - nu_q * t109;
   const double w_a_hr_hip_0 = t63;
   const double t111 = t14 + t64;
   const double w_a_hr_hip_1 = hr_hip_x_dot * w_v_hr_hip_2 + t109 * t111 + t110 * t89;
-  const double w_a_hr_hip_2 = -hr_hip_x_dot * w_v_hr_hip_1 - t109 * t89 + t110 * t111;
+  const double w_a_hr_hip_2 = t110 * t111 - hr_hip_x_dot * w_v_hr_hip_1 - t109 * t89;
   const double w_a_hr_hip_3 = hr_hip_x_ddot + nu_p_dot;
   const double w_a_hr_hip_4 = hr_hip_x_dot * w_v_hr_hip_5 + nu_q_dot * t110 + nu_r_dot * t109;
-  const double w_a_hr_hip_5 = -hr_hip_x_dot * w_v_hr_hip_4 - nu_q_dot * t109 + nu_r_dot * t110;
+  const double w_a_hr_hip_5 = nu_r_dot * t110 - hr_hip_x_dot * w_v_hr_hip_4 - nu_q_dot * t109;
   const double w_p_hr_hip_0 = m_1 * w_v_hr_hip_0;
   const double w_p_hr_hip_1 = m_1 * w_v_hr_hip_1;
   const double w_p_hr_hip_2 = m_1 * w_v_hr_hip_2;
@@ -4779,17 +4784,17 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_hip_5 = I_1z * w_v_hr_hip_5;
   const double t112 = sin(hr_hip_y);
   const double t113 = cos(hr_hip_y);
-  const double w_v_hr_upper_0 = -t112 * w_v_hr_hip_2 + t113 * w_v_hr_hip_0;
+  const double w_v_hr_upper_0 = t113 * w_v_hr_hip_0 - t112 * w_v_hr_hip_2;
   const double w_v_hr_upper_2 = t112 * w_v_hr_hip_0 + t113 * w_v_hr_hip_2;
-  const double w_v_hr_upper_3 = -t112 * w_v_hr_hip_5 + t113 * w_v_hr_hip_3;
+  const double w_v_hr_upper_3 = t113 * w_v_hr_hip_3 - t112 * w_v_hr_hip_5;
   const double w_v_hr_upper_4 = hr_hip_y_dot + w_v_hr_hip_4;
   const double w_v_hr_upper_5 = t112 * w_v_hr_hip_3 + t113 * w_v_hr_hip_5;
   const double w_a_hr_upper_0 =
-      -hr_hip_y_dot * w_v_hr_upper_2 - t112 * w_a_hr_hip_2 + t113 * w_a_hr_hip_0;
+      t113 * w_a_hr_hip_0 - hr_hip_y_dot * w_v_hr_upper_2 - t112 * w_a_hr_hip_2;
   const double w_a_hr_upper_2 =
       hr_hip_y_dot * w_v_hr_upper_0 + t112 * w_a_hr_hip_0 + t113 * w_a_hr_hip_2;
   const double w_a_hr_upper_3 =
-      -hr_hip_y_dot * w_v_hr_upper_5 - t112 * w_a_hr_hip_5 + t113 * w_a_hr_hip_3;
+      t113 * w_a_hr_hip_3 - hr_hip_y_dot * w_v_hr_upper_5 - t112 * w_a_hr_hip_5;
   const double w_a_hr_upper_4 = hr_hip_y_ddot + w_a_hr_hip_4;
   const double w_a_hr_upper_5 =
       hr_hip_y_dot * w_v_hr_upper_3 + t112 * w_a_hr_hip_3 + t113 * w_a_hr_hip_5;
@@ -4799,23 +4804,23 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_upper_1 = t115 + t26 * w_v_hr_upper_3;
   const double w_p_hr_upper_2 = m_2 * w_v_hr_upper_2;
   const double w_p_hr_upper_3 = d_2 * t115 + t30 * w_v_hr_upper_3;
-  const double w_p_hr_upper_4 = -d_2 * t114 + t31 * w_v_hr_upper_4;
+  const double w_p_hr_upper_4 = t31 * w_v_hr_upper_4 - d_2 * t114;
   const double w_p_hr_upper_5 = I_2z * w_v_hr_upper_5;
   const double t116 = sin(hr_knee);
-  const double t117 = -l_12 * w_v_hr_upper_4 + w_v_hr_upper_0;
+  const double t117 = w_v_hr_upper_0 - l_12 * w_v_hr_upper_4;
   const double t118 = cos(hr_knee);
-  const double w_v_hr_lower_0 = -t116 * w_v_hr_upper_2 + t117 * t118;
-  const double w_v_hr_lower_1 = l_12 * w_v_hr_upper_3 + w_v_hr_hip_1;
+  const double w_v_hr_lower_0 = t117 * t118 - t116 * w_v_hr_upper_2;
+  const double w_v_hr_lower_1 = w_v_hr_hip_1 + l_12 * w_v_hr_upper_3;
   const double w_v_hr_lower_2 = t116 * t117 + t118 * w_v_hr_upper_2;
-  const double w_v_hr_lower_3 = -t116 * w_v_hr_upper_5 + t118 * w_v_hr_upper_3;
+  const double w_v_hr_lower_3 = t118 * w_v_hr_upper_3 - t116 * w_v_hr_upper_5;
   const double w_v_hr_lower_4 = hr_knee_dot + w_v_hr_upper_4;
   const double w_v_hr_lower_5 = t116 * w_v_hr_upper_3 + t118 * w_v_hr_upper_5;
-  const double t119 = -l_12 * w_a_hr_upper_4 + w_a_hr_upper_0;
-  const double w_a_hr_lower_0 = -hr_knee_dot * w_v_hr_lower_2 - t116 * w_a_hr_upper_2 + t118 * t119;
-  const double w_a_hr_lower_1 = l_12 * w_a_hr_upper_3 + w_a_hr_hip_1;
+  const double t119 = w_a_hr_upper_0 - l_12 * w_a_hr_upper_4;
+  const double w_a_hr_lower_0 = t118 * t119 - hr_knee_dot * w_v_hr_lower_2 - t116 * w_a_hr_upper_2;
+  const double w_a_hr_lower_1 = w_a_hr_hip_1 + l_12 * w_a_hr_upper_3;
   const double w_a_hr_lower_2 = hr_knee_dot * w_v_hr_lower_0 + t116 * t119 + t118 * w_a_hr_upper_2;
   const double w_a_hr_lower_3 =
-      -hr_knee_dot * w_v_hr_lower_5 - t116 * w_a_hr_upper_5 + t118 * w_a_hr_upper_3;
+      t118 * w_a_hr_upper_3 - hr_knee_dot * w_v_hr_lower_5 - t116 * w_a_hr_upper_5;
   const double w_a_hr_lower_4 = hr_knee_ddot + w_a_hr_upper_4;
   const double w_a_hr_lower_5 =
       hr_knee_dot * w_v_hr_lower_3 + t116 * w_a_hr_upper_3 + t118 * w_a_hr_upper_5;
@@ -4825,23 +4830,23 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_lower_1 = t121 + t36 * w_v_hr_lower_3;
   const double w_p_hr_lower_2 = m_3 * w_v_hr_lower_2;
   const double w_p_hr_lower_3 = d_3 * t121 + t40 * w_v_hr_lower_3;
-  const double w_p_hr_lower_4 = -d_3 * t120 + t41 * w_v_hr_lower_4;
+  const double w_p_hr_lower_4 = t41 * w_v_hr_lower_4 - d_3 * t120;
   const double w_p_hr_lower_5 = I_3z * w_v_hr_lower_5;
   const double t122 = sin(hr_hoof);
   const double t123 = cos(hr_hoof);
-  const double t124 = -l_23 * w_v_hr_lower_4 + w_v_hr_lower_0;
-  const double w_v_hr_hoof_0 = -t122 * w_v_hr_lower_2 + t123 * t124;
-  const double w_v_hr_hoof_1 = l_23 * w_v_hr_lower_3 + w_v_hr_lower_1;
+  const double t124 = w_v_hr_lower_0 - l_23 * w_v_hr_lower_4;
+  const double w_v_hr_hoof_0 = t123 * t124 - t122 * w_v_hr_lower_2;
+  const double w_v_hr_hoof_1 = w_v_hr_lower_1 + l_23 * w_v_hr_lower_3;
   const double w_v_hr_hoof_2 = t122 * t124 + t123 * w_v_hr_lower_2;
-  const double w_v_hr_hoof_3 = -t122 * w_v_hr_lower_5 + t123 * w_v_hr_lower_3;
+  const double w_v_hr_hoof_3 = t123 * w_v_hr_lower_3 - t122 * w_v_hr_lower_5;
   const double w_v_hr_hoof_4 = hr_hoof_dot + w_v_hr_lower_4;
   const double w_v_hr_hoof_5 = t122 * w_v_hr_lower_3 + t123 * w_v_hr_lower_5;
-  const double t125 = -l_23 * w_a_hr_lower_4 + w_a_hr_lower_0;
-  const double w_a_hr_hoof_0 = -hr_hoof_dot * w_v_hr_hoof_2 - t122 * w_a_hr_lower_2 + t123 * t125;
-  const double w_a_hr_hoof_1 = l_23 * w_a_hr_lower_3 + w_a_hr_lower_1;
+  const double t125 = w_a_hr_lower_0 - l_23 * w_a_hr_lower_4;
+  const double w_a_hr_hoof_0 = t123 * t125 - hr_hoof_dot * w_v_hr_hoof_2 - t122 * w_a_hr_lower_2;
+  const double w_a_hr_hoof_1 = w_a_hr_lower_1 + l_23 * w_a_hr_lower_3;
   const double w_a_hr_hoof_2 = hr_hoof_dot * w_v_hr_hoof_0 + t122 * t125 + t123 * w_a_hr_lower_2;
   const double w_a_hr_hoof_3 =
-      -hr_hoof_dot * w_v_hr_hoof_5 - t122 * w_a_hr_lower_5 + t123 * w_a_hr_lower_3;
+      t123 * w_a_hr_lower_3 - hr_hoof_dot * w_v_hr_hoof_5 - t122 * w_a_hr_lower_5;
   const double w_a_hr_hoof_4 = hr_hoof_ddot + w_a_hr_lower_4;
   const double w_a_hr_hoof_5 =
       hr_hoof_dot * w_v_hr_hoof_3 + t122 * w_a_hr_lower_3 + t123 * w_a_hr_lower_5;
@@ -4853,310 +4858,335 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t129 = m_4 * w_v_hr_hoof_2;
   const double w_p_hr_hoof_2 = t129 - t48 * w_v_hr_hoof_4;
   const double w_p_hr_hoof_3 = d_4z * t127 + d_4z * t128 + t53 * w_v_hr_hoof_3;
-  const double w_p_hr_hoof_4 = -d_4x * t129 - d_4z * t126 + t55 * w_v_hr_hoof_4;
+  const double w_p_hr_hoof_4 = t55 * w_v_hr_hoof_4 - d_4x * t129 - d_4z * t126;
   const double w_p_hr_hoof_5 = d_4x * t128 + t56 * w_v_hr_hoof_3 + t57 * w_v_hr_hoof_5;
   const double t130 = m_4 * w_a_hr_hoof_0;
   const double w_f_hr_hoof_0 =
-      t130 - t46 * w_a_hr_hoof_4 - w_p_hr_hoof_1 * w_v_hr_hoof_5 + w_p_hr_hoof_2 * w_v_hr_hoof_4;
+      t130 + w_p_hr_hoof_2 * w_v_hr_hoof_4 - t46 * w_a_hr_hoof_4 - w_p_hr_hoof_1 * w_v_hr_hoof_5;
   const double t131 = t48 * w_a_hr_hoof_5;
   const double t132 = m_4 * w_a_hr_hoof_1;
   const double w_f_hr_hoof_1 = t131 + t132 + t46 * w_a_hr_hoof_3 + w_p_hr_hoof_0 * w_v_hr_hoof_5 -
                                w_p_hr_hoof_2 * w_v_hr_hoof_3;
   const double t133 = m_4 * w_a_hr_hoof_2;
   const double w_f_hr_hoof_2 =
-      t133 - t48 * w_a_hr_hoof_4 - w_p_hr_hoof_0 * w_v_hr_hoof_4 + w_p_hr_hoof_1 * w_v_hr_hoof_3;
-  const double w_f_hr_hoof_3 = d_4z * t131 + d_4z * t132 + t53 * w_a_hr_hoof_3 -
-                               w_p_hr_hoof_1 * w_v_hr_hoof_2 + w_p_hr_hoof_2 * w_v_hr_hoof_1 -
-                               w_p_hr_hoof_4 * w_v_hr_hoof_5 + w_p_hr_hoof_5 * w_v_hr_hoof_4;
-  const double w_f_hr_hoof_4 = -d_4x * t133 - d_4z * t130 + t55 * w_a_hr_hoof_4 +
-                               w_p_hr_hoof_0 * w_v_hr_hoof_2 - w_p_hr_hoof_2 * w_v_hr_hoof_0 +
-                               w_p_hr_hoof_3 * w_v_hr_hoof_5 - w_p_hr_hoof_5 * w_v_hr_hoof_3;
-  const double w_f_hr_hoof_5 = d_4x * t132 + t56 * w_a_hr_hoof_3 + t57 * w_a_hr_hoof_5 -
-                               w_p_hr_hoof_0 * w_v_hr_hoof_1 + w_p_hr_hoof_1 * w_v_hr_hoof_0 -
-                               w_p_hr_hoof_3 * w_v_hr_hoof_4 + w_p_hr_hoof_4 * w_v_hr_hoof_3;
+      t133 + w_p_hr_hoof_1 * w_v_hr_hoof_3 - t48 * w_a_hr_hoof_4 - w_p_hr_hoof_0 * w_v_hr_hoof_4;
+  const double w_f_hr_hoof_3 = d_4z * t131 + d_4z * t132 + t53 * w_a_hr_hoof_3 +
+                               w_p_hr_hoof_2 * w_v_hr_hoof_1 + w_p_hr_hoof_5 * w_v_hr_hoof_4 -
+                               w_p_hr_hoof_1 * w_v_hr_hoof_2 - w_p_hr_hoof_4 * w_v_hr_hoof_5;
+  const double w_f_hr_hoof_4 = t55 * w_a_hr_hoof_4 + w_p_hr_hoof_0 * w_v_hr_hoof_2 +
+                               w_p_hr_hoof_3 * w_v_hr_hoof_5 - d_4x * t133 - d_4z * t130 -
+                               w_p_hr_hoof_2 * w_v_hr_hoof_0 - w_p_hr_hoof_5 * w_v_hr_hoof_3;
+  const double w_f_hr_hoof_5 = d_4x * t132 + t56 * w_a_hr_hoof_3 + t57 * w_a_hr_hoof_5 +
+                               w_p_hr_hoof_1 * w_v_hr_hoof_0 + w_p_hr_hoof_4 * w_v_hr_hoof_3 -
+                               w_p_hr_hoof_0 * w_v_hr_hoof_1 - w_p_hr_hoof_3 * w_v_hr_hoof_4;
   const double t134 = m_3 * w_a_hr_lower_0;
   const double t135 = t122 * w_f_hr_hoof_2 + t123 * w_f_hr_hoof_0;
-  const double w_f_hr_lower_0 = t134 + t135 - t36 * w_a_hr_lower_4 -
-                                w_p_hr_lower_1 * w_v_hr_lower_5 + w_p_hr_lower_2 * w_v_hr_lower_4;
+  const double w_f_hr_lower_0 = t134 + t135 + w_p_hr_lower_2 * w_v_hr_lower_4 -
+                                t36 * w_a_hr_lower_4 - w_p_hr_lower_1 * w_v_hr_lower_5;
   const double t136 = m_3 * w_a_hr_lower_1;
-  const double w_f_hr_lower_1 = t136 + t36 * w_a_hr_lower_3 + w_f_hr_hoof_1 +
+  const double w_f_hr_lower_1 = t136 + w_f_hr_hoof_1 + t36 * w_a_hr_lower_3 +
                                 w_p_hr_lower_0 * w_v_hr_lower_5 - w_p_hr_lower_2 * w_v_hr_lower_3;
-  const double w_f_hr_lower_2 = m_3 * w_a_hr_lower_2 - t122 * w_f_hr_hoof_0 + t123 * w_f_hr_hoof_2 -
-                                w_p_hr_lower_0 * w_v_hr_lower_4 + w_p_hr_lower_1 * w_v_hr_lower_3;
+  const double w_f_hr_lower_2 = m_3 * w_a_hr_lower_2 + t123 * w_f_hr_hoof_2 +
+                                w_p_hr_lower_1 * w_v_hr_lower_3 - t122 * w_f_hr_hoof_0 -
+                                w_p_hr_lower_0 * w_v_hr_lower_4;
   const double w_f_hr_lower_3 = d_3 * t136 + l_23 * w_f_hr_hoof_1 + t122 * w_f_hr_hoof_5 +
-                                t123 * w_f_hr_hoof_3 + t40 * w_a_hr_lower_3 -
-                                w_p_hr_lower_1 * w_v_hr_lower_2 + w_p_hr_lower_2 * w_v_hr_lower_1 -
-                                w_p_hr_lower_4 * w_v_hr_lower_5 + w_p_hr_lower_5 * w_v_hr_lower_4;
-  const double w_f_hr_lower_4 = -d_3 * t134 - l_23 * t135 + t41 * w_a_hr_lower_4 + w_f_hr_hoof_4 +
-                                w_p_hr_lower_0 * w_v_hr_lower_2 - w_p_hr_lower_2 * w_v_hr_lower_0 +
-                                w_p_hr_lower_3 * w_v_hr_lower_5 - w_p_hr_lower_5 * w_v_hr_lower_3;
-  const double w_f_hr_lower_5 = I_3z * w_a_hr_lower_5 - t122 * w_f_hr_hoof_3 +
-                                t123 * w_f_hr_hoof_5 - w_p_hr_lower_0 * w_v_hr_lower_1 +
-                                w_p_hr_lower_1 * w_v_hr_lower_0 - w_p_hr_lower_3 * w_v_hr_lower_4 +
-                                w_p_hr_lower_4 * w_v_hr_lower_3;
+                                t123 * w_f_hr_hoof_3 + t40 * w_a_hr_lower_3 +
+                                w_p_hr_lower_2 * w_v_hr_lower_1 + w_p_hr_lower_5 * w_v_hr_lower_4 -
+                                w_p_hr_lower_1 * w_v_hr_lower_2 - w_p_hr_lower_4 * w_v_hr_lower_5;
+  const double w_f_hr_lower_4 = w_f_hr_hoof_4 + t41 * w_a_hr_lower_4 +
+                                w_p_hr_lower_0 * w_v_hr_lower_2 + w_p_hr_lower_3 * w_v_hr_lower_5 -
+                                d_3 * t134 - l_23 * t135 - w_p_hr_lower_2 * w_v_hr_lower_0 -
+                                w_p_hr_lower_5 * w_v_hr_lower_3;
+  const double w_f_hr_lower_5 = I_3z * w_a_hr_lower_5 + t123 * w_f_hr_hoof_5 +
+                                w_p_hr_lower_1 * w_v_hr_lower_0 + w_p_hr_lower_4 * w_v_hr_lower_3 -
+                                t122 * w_f_hr_hoof_3 - w_p_hr_lower_0 * w_v_hr_lower_1 -
+                                w_p_hr_lower_3 * w_v_hr_lower_4;
   const double t137 = m_2 * w_a_hr_upper_0;
   const double t138 = t116 * w_f_hr_lower_2 + t118 * w_f_hr_lower_0;
-  const double w_f_hr_upper_0 = t137 + t138 - t26 * w_a_hr_upper_4 -
-                                w_p_hr_upper_1 * w_v_hr_upper_5 + w_p_hr_upper_2 * w_v_hr_upper_4;
+  const double w_f_hr_upper_0 = t137 + t138 + w_p_hr_upper_2 * w_v_hr_upper_4 -
+                                t26 * w_a_hr_upper_4 - w_p_hr_upper_1 * w_v_hr_upper_5;
   const double t139 = m_2 * w_a_hr_hip_1;
-  const double w_f_hr_upper_1 = t139 + t26 * w_a_hr_upper_3 + w_f_hr_lower_1 +
+  const double w_f_hr_upper_1 = t139 + w_f_hr_lower_1 + t26 * w_a_hr_upper_3 +
                                 w_p_hr_upper_0 * w_v_hr_upper_5 - w_p_hr_upper_2 * w_v_hr_upper_3;
-  const double w_f_hr_upper_2 = m_2 * w_a_hr_upper_2 - t116 * w_f_hr_lower_0 +
-                                t118 * w_f_hr_lower_2 - w_p_hr_upper_0 * w_v_hr_upper_4 +
-                                w_p_hr_upper_1 * w_v_hr_upper_3;
+  const double w_f_hr_upper_2 = m_2 * w_a_hr_upper_2 + t118 * w_f_hr_lower_2 +
+                                w_p_hr_upper_1 * w_v_hr_upper_3 - t116 * w_f_hr_lower_0 -
+                                w_p_hr_upper_0 * w_v_hr_upper_4;
   const double w_f_hr_upper_3 = d_2 * t139 + l_12 * w_f_hr_lower_1 + t116 * w_f_hr_lower_5 +
-                                t118 * w_f_hr_lower_3 + t30 * w_a_hr_upper_3 -
-                                w_p_hr_upper_1 * w_v_hr_upper_2 + w_p_hr_upper_2 * w_v_hr_hip_1 -
-                                w_p_hr_upper_4 * w_v_hr_upper_5 + w_p_hr_upper_5 * w_v_hr_upper_4;
-  const double w_f_hr_upper_4 = -d_2 * t137 - l_12 * t138 + t31 * w_a_hr_upper_4 + w_f_hr_lower_4 +
-                                w_p_hr_upper_0 * w_v_hr_upper_2 - w_p_hr_upper_2 * w_v_hr_upper_0 +
-                                w_p_hr_upper_3 * w_v_hr_upper_5 - w_p_hr_upper_5 * w_v_hr_upper_3;
-  const double w_f_hr_upper_5 = I_2z * w_a_hr_upper_5 - t116 * w_f_hr_lower_3 +
-                                t118 * w_f_hr_lower_5 - w_p_hr_upper_0 * w_v_hr_hip_1 +
-                                w_p_hr_upper_1 * w_v_hr_upper_0 - w_p_hr_upper_3 * w_v_hr_upper_4 +
-                                w_p_hr_upper_4 * w_v_hr_upper_3;
-  const double w_f_hr_hip_0 = m_1 * w_a_hr_hip_0 + t112 * w_f_hr_upper_2 + t113 * w_f_hr_upper_0 -
-                              w_p_hr_hip_1 * w_v_hr_hip_5 + w_p_hr_hip_2 * w_v_hr_hip_4;
-  const double w_f_hr_hip_1 = m_1 * w_a_hr_hip_1 + w_f_hr_upper_1 + w_p_hr_hip_0 * w_v_hr_hip_5 -
+                                t118 * w_f_hr_lower_3 + t30 * w_a_hr_upper_3 +
+                                w_p_hr_upper_2 * w_v_hr_hip_1 + w_p_hr_upper_5 * w_v_hr_upper_4 -
+                                w_p_hr_upper_1 * w_v_hr_upper_2 - w_p_hr_upper_4 * w_v_hr_upper_5;
+  const double w_f_hr_upper_4 = w_f_hr_lower_4 + t31 * w_a_hr_upper_4 +
+                                w_p_hr_upper_0 * w_v_hr_upper_2 + w_p_hr_upper_3 * w_v_hr_upper_5 -
+                                d_2 * t137 - l_12 * t138 - w_p_hr_upper_2 * w_v_hr_upper_0 -
+                                w_p_hr_upper_5 * w_v_hr_upper_3;
+  const double w_f_hr_upper_5 = I_2z * w_a_hr_upper_5 + t118 * w_f_hr_lower_5 +
+                                w_p_hr_upper_1 * w_v_hr_upper_0 + w_p_hr_upper_4 * w_v_hr_upper_3 -
+                                t116 * w_f_hr_lower_3 - w_p_hr_upper_0 * w_v_hr_hip_1 -
+                                w_p_hr_upper_3 * w_v_hr_upper_4;
+  const double w_f_hr_hip_0 = m_1 * w_a_hr_hip_0 + t112 * w_f_hr_upper_2 + t113 * w_f_hr_upper_0 +
+                              w_p_hr_hip_2 * w_v_hr_hip_4 - w_p_hr_hip_1 * w_v_hr_hip_5;
+  const double w_f_hr_hip_1 = w_f_hr_upper_1 + m_1 * w_a_hr_hip_1 + w_p_hr_hip_0 * w_v_hr_hip_5 -
                               w_p_hr_hip_2 * w_v_hr_hip_3;
-  const double w_f_hr_hip_2 = m_1 * w_a_hr_hip_2 - t112 * w_f_hr_upper_0 + t113 * w_f_hr_upper_2 -
-                              w_p_hr_hip_0 * w_v_hr_hip_4 + w_p_hr_hip_1 * w_v_hr_hip_3;
-  const double w_f_hr_hip_3 = I_1x * w_a_hr_hip_3 + t112 * w_f_hr_upper_5 + t113 * w_f_hr_upper_3 -
-                              w_p_hr_hip_1 * w_v_hr_hip_2 + w_p_hr_hip_2 * w_v_hr_hip_1 -
-                              w_p_hr_hip_4 * w_v_hr_hip_5 + w_p_hr_hip_5 * w_v_hr_hip_4;
-  const double w_f_hr_hip_4 = I_1y * w_a_hr_hip_4 + w_f_hr_upper_4 + w_p_hr_hip_0 * w_v_hr_hip_2 -
-                              w_p_hr_hip_2 * w_v_hr_hip_0 + w_p_hr_hip_3 * w_v_hr_hip_5 -
+  const double w_f_hr_hip_2 = m_1 * w_a_hr_hip_2 + t113 * w_f_hr_upper_2 +
+                              w_p_hr_hip_1 * w_v_hr_hip_3 - t112 * w_f_hr_upper_0 -
+                              w_p_hr_hip_0 * w_v_hr_hip_4;
+  const double w_f_hr_hip_3 = I_1x * w_a_hr_hip_3 + t112 * w_f_hr_upper_5 + t113 * w_f_hr_upper_3 +
+                              w_p_hr_hip_2 * w_v_hr_hip_1 + w_p_hr_hip_5 * w_v_hr_hip_4 -
+                              w_p_hr_hip_1 * w_v_hr_hip_2 - w_p_hr_hip_4 * w_v_hr_hip_5;
+  const double w_f_hr_hip_4 = w_f_hr_upper_4 + I_1y * w_a_hr_hip_4 + w_p_hr_hip_0 * w_v_hr_hip_2 +
+                              w_p_hr_hip_3 * w_v_hr_hip_5 - w_p_hr_hip_2 * w_v_hr_hip_0 -
                               w_p_hr_hip_5 * w_v_hr_hip_3;
-  const double w_f_hr_hip_5 = I_1z * w_a_hr_hip_5 - t112 * w_f_hr_upper_3 + t113 * w_f_hr_upper_5 -
-                              w_p_hr_hip_0 * w_v_hr_hip_1 + w_p_hr_hip_1 * w_v_hr_hip_0 -
-                              w_p_hr_hip_3 * w_v_hr_hip_4 + w_p_hr_hip_4 * w_v_hr_hip_3;
+  const double w_f_hr_hip_5 = I_1z * w_a_hr_hip_5 + t113 * w_f_hr_upper_5 +
+                              w_p_hr_hip_1 * w_v_hr_hip_0 + w_p_hr_hip_4 * w_v_hr_hip_3 -
+                              t112 * w_f_hr_upper_3 - w_p_hr_hip_0 * w_v_hr_hip_1 -
+                              w_p_hr_hip_3 * w_v_hr_hip_4;
   const double t140 = m_4 * w_a_hl_hoof_0;
   const double w_f_hl_hoof_0 =
-      t140 - t46 * w_a_hl_hoof_4 - w_p_hl_hoof_1 * w_v_hl_hoof_5 + w_p_hl_hoof_2 * w_v_hl_hoof_4;
+      t140 + w_p_hl_hoof_2 * w_v_hl_hoof_4 - t46 * w_a_hl_hoof_4 - w_p_hl_hoof_1 * w_v_hl_hoof_5;
   const double t141 = t48 * w_a_hl_hoof_5;
   const double t142 = m_4 * w_a_hl_hoof_1;
   const double w_f_hl_hoof_1 = t141 + t142 + t46 * w_a_hl_hoof_3 + w_p_hl_hoof_0 * w_v_hl_hoof_5 -
                                w_p_hl_hoof_2 * w_v_hl_hoof_3;
   const double t143 = m_4 * w_a_hl_hoof_2;
   const double w_f_hl_hoof_2 =
-      t143 - t48 * w_a_hl_hoof_4 - w_p_hl_hoof_0 * w_v_hl_hoof_4 + w_p_hl_hoof_1 * w_v_hl_hoof_3;
-  const double w_f_hl_hoof_3 = d_4z * t141 + d_4z * t142 + t53 * w_a_hl_hoof_3 -
-                               w_p_hl_hoof_1 * w_v_hl_hoof_2 + w_p_hl_hoof_2 * w_v_hl_hoof_1 -
-                               w_p_hl_hoof_4 * w_v_hl_hoof_5 + w_p_hl_hoof_5 * w_v_hl_hoof_4;
-  const double w_f_hl_hoof_4 = -d_4x * t143 - d_4z * t140 + t55 * w_a_hl_hoof_4 +
-                               w_p_hl_hoof_0 * w_v_hl_hoof_2 - w_p_hl_hoof_2 * w_v_hl_hoof_0 +
-                               w_p_hl_hoof_3 * w_v_hl_hoof_5 - w_p_hl_hoof_5 * w_v_hl_hoof_3;
-  const double w_f_hl_hoof_5 = d_4x * t142 + t56 * w_a_hl_hoof_3 + t57 * w_a_hl_hoof_5 -
-                               w_p_hl_hoof_0 * w_v_hl_hoof_1 + w_p_hl_hoof_1 * w_v_hl_hoof_0 -
-                               w_p_hl_hoof_3 * w_v_hl_hoof_4 + w_p_hl_hoof_4 * w_v_hl_hoof_3;
+      t143 + w_p_hl_hoof_1 * w_v_hl_hoof_3 - t48 * w_a_hl_hoof_4 - w_p_hl_hoof_0 * w_v_hl_hoof_4;
+  const double w_f_hl_hoof_3 = d_4z * t141 + d_4z * t142 + t53 * w_a_hl_hoof_3 +
+                               w_p_hl_hoof_2 * w_v_hl_hoof_1 + w_p_hl_hoof_5 * w_v_hl_hoof_4 -
+                               w_p_hl_hoof_1 * w_v_hl_hoof_2 - w_p_hl_hoof_4 * w_v_hl_hoof_5;
+  const double w_f_hl_hoof_4 = t55 * w_a_hl_hoof_4 + w_p_hl_hoof_0 * w_v_hl_hoof_2 +
+                               w_p_hl_hoof_3 * w_v_hl_hoof_5 - d_4x * t143 - d_4z * t140 -
+                               w_p_hl_hoof_2 * w_v_hl_hoof_0 - w_p_hl_hoof_5 * w_v_hl_hoof_3;
+  const double w_f_hl_hoof_5 = d_4x * t142 + t56 * w_a_hl_hoof_3 + t57 * w_a_hl_hoof_5 +
+                               w_p_hl_hoof_1 * w_v_hl_hoof_0 + w_p_hl_hoof_4 * w_v_hl_hoof_3 -
+                               w_p_hl_hoof_0 * w_v_hl_hoof_1 - w_p_hl_hoof_3 * w_v_hl_hoof_4;
   const double t144 = m_3 * w_a_hl_lower_0;
   const double t145 = t100 * w_f_hl_hoof_2 + t102 * w_f_hl_hoof_0;
-  const double w_f_hl_lower_0 = t144 + t145 - t36 * w_a_hl_lower_4 -
-                                w_p_hl_lower_1 * w_v_hl_lower_5 + w_p_hl_lower_2 * w_v_hl_lower_4;
+  const double w_f_hl_lower_0 = t144 + t145 + w_p_hl_lower_2 * w_v_hl_lower_4 -
+                                t36 * w_a_hl_lower_4 - w_p_hl_lower_1 * w_v_hl_lower_5;
   const double t146 = m_3 * w_a_hl_lower_1;
-  const double w_f_hl_lower_1 = t146 + t36 * w_a_hl_lower_3 + w_f_hl_hoof_1 +
+  const double w_f_hl_lower_1 = t146 + w_f_hl_hoof_1 + t36 * w_a_hl_lower_3 +
                                 w_p_hl_lower_0 * w_v_hl_lower_5 - w_p_hl_lower_2 * w_v_hl_lower_3;
-  const double w_f_hl_lower_2 = m_3 * w_a_hl_lower_2 - t100 * w_f_hl_hoof_0 + t102 * w_f_hl_hoof_2 -
-                                w_p_hl_lower_0 * w_v_hl_lower_4 + w_p_hl_lower_1 * w_v_hl_lower_3;
+  const double w_f_hl_lower_2 = m_3 * w_a_hl_lower_2 + t102 * w_f_hl_hoof_2 +
+                                w_p_hl_lower_1 * w_v_hl_lower_3 - t100 * w_f_hl_hoof_0 -
+                                w_p_hl_lower_0 * w_v_hl_lower_4;
   const double w_f_hl_lower_3 = d_3 * t146 + l_23 * w_f_hl_hoof_1 + t100 * w_f_hl_hoof_5 +
-                                t102 * w_f_hl_hoof_3 + t40 * w_a_hl_lower_3 -
-                                w_p_hl_lower_1 * w_v_hl_lower_2 + w_p_hl_lower_2 * w_v_hl_lower_1 -
-                                w_p_hl_lower_4 * w_v_hl_lower_5 + w_p_hl_lower_5 * w_v_hl_lower_4;
-  const double w_f_hl_lower_4 = -d_3 * t144 - l_23 * t145 + t41 * w_a_hl_lower_4 + w_f_hl_hoof_4 +
-                                w_p_hl_lower_0 * w_v_hl_lower_2 - w_p_hl_lower_2 * w_v_hl_lower_0 +
-                                w_p_hl_lower_3 * w_v_hl_lower_5 - w_p_hl_lower_5 * w_v_hl_lower_3;
-  const double w_f_hl_lower_5 = I_3z * w_a_hl_lower_5 - t100 * w_f_hl_hoof_3 +
-                                t102 * w_f_hl_hoof_5 - w_p_hl_lower_0 * w_v_hl_lower_1 +
-                                w_p_hl_lower_1 * w_v_hl_lower_0 - w_p_hl_lower_3 * w_v_hl_lower_4 +
-                                w_p_hl_lower_4 * w_v_hl_lower_3;
+                                t102 * w_f_hl_hoof_3 + t40 * w_a_hl_lower_3 +
+                                w_p_hl_lower_2 * w_v_hl_lower_1 + w_p_hl_lower_5 * w_v_hl_lower_4 -
+                                w_p_hl_lower_1 * w_v_hl_lower_2 - w_p_hl_lower_4 * w_v_hl_lower_5;
+  const double w_f_hl_lower_4 = w_f_hl_hoof_4 + t41 * w_a_hl_lower_4 +
+                                w_p_hl_lower_0 * w_v_hl_lower_2 + w_p_hl_lower_3 * w_v_hl_lower_5 -
+                                d_3 * t144 - l_23 * t145 - w_p_hl_lower_2 * w_v_hl_lower_0 -
+                                w_p_hl_lower_5 * w_v_hl_lower_3;
+  const double w_f_hl_lower_5 = I_3z * w_a_hl_lower_5 + t102 * w_f_hl_hoof_5 +
+                                w_p_hl_lower_1 * w_v_hl_lower_0 + w_p_hl_lower_4 * w_v_hl_lower_3 -
+                                t100 * w_f_hl_hoof_3 - w_p_hl_lower_0 * w_v_hl_lower_1 -
+                                w_p_hl_lower_3 * w_v_hl_lower_4;
   const double t147 = m_2 * w_a_hl_upper_0;
   const double t148 = t94 * w_f_hl_lower_2 + t95 * w_f_hl_lower_0;
-  const double w_f_hl_upper_0 = t147 + t148 - t26 * w_a_hl_upper_4 -
-                                w_p_hl_upper_1 * w_v_hl_upper_5 + w_p_hl_upper_2 * w_v_hl_upper_4;
+  const double w_f_hl_upper_0 = t147 + t148 + w_p_hl_upper_2 * w_v_hl_upper_4 -
+                                t26 * w_a_hl_upper_4 - w_p_hl_upper_1 * w_v_hl_upper_5;
   const double t149 = m_2 * w_a_hl_hip_1;
-  const double w_f_hl_upper_1 = t149 + t26 * w_a_hl_upper_3 + w_f_hl_lower_1 +
+  const double w_f_hl_upper_1 = t149 + w_f_hl_lower_1 + t26 * w_a_hl_upper_3 +
                                 w_p_hl_upper_0 * w_v_hl_upper_5 - w_p_hl_upper_2 * w_v_hl_upper_3;
-  const double w_f_hl_upper_2 = m_2 * w_a_hl_upper_2 - t94 * w_f_hl_lower_0 + t95 * w_f_hl_lower_2 -
-                                w_p_hl_upper_0 * w_v_hl_upper_4 + w_p_hl_upper_1 * w_v_hl_upper_3;
+  const double w_f_hl_upper_2 = m_2 * w_a_hl_upper_2 + t95 * w_f_hl_lower_2 +
+                                w_p_hl_upper_1 * w_v_hl_upper_3 - t94 * w_f_hl_lower_0 -
+                                w_p_hl_upper_0 * w_v_hl_upper_4;
   const double w_f_hl_upper_3 = d_2 * t149 + l_12 * w_f_hl_lower_1 + t30 * w_a_hl_upper_3 +
-                                t94 * w_f_hl_lower_5 + t95 * w_f_hl_lower_3 -
-                                w_p_hl_upper_1 * w_v_hl_upper_2 + w_p_hl_upper_2 * w_v_hl_hip_1 -
-                                w_p_hl_upper_4 * w_v_hl_upper_5 + w_p_hl_upper_5 * w_v_hl_upper_4;
-  const double w_f_hl_upper_4 = -d_2 * t147 - l_12 * t148 + t31 * w_a_hl_upper_4 + w_f_hl_lower_4 +
-                                w_p_hl_upper_0 * w_v_hl_upper_2 - w_p_hl_upper_2 * w_v_hl_upper_0 +
-                                w_p_hl_upper_3 * w_v_hl_upper_5 - w_p_hl_upper_5 * w_v_hl_upper_3;
-  const double w_f_hl_upper_5 = I_2z * w_a_hl_upper_5 - t94 * w_f_hl_lower_3 +
-                                t95 * w_f_hl_lower_5 - w_p_hl_upper_0 * w_v_hl_hip_1 +
-                                w_p_hl_upper_1 * w_v_hl_upper_0 - w_p_hl_upper_3 * w_v_hl_upper_4 +
-                                w_p_hl_upper_4 * w_v_hl_upper_3;
-  const double w_f_hl_hip_0 = m_1 * w_a_hl_hip_0 + t90 * w_f_hl_upper_2 + t91 * w_f_hl_upper_0 -
-                              w_p_hl_hip_1 * w_v_hl_hip_5 + w_p_hl_hip_2 * w_v_hl_hip_4;
-  const double w_f_hl_hip_1 = m_1 * w_a_hl_hip_1 + w_f_hl_upper_1 + w_p_hl_hip_0 * w_v_hl_hip_5 -
+                                t94 * w_f_hl_lower_5 + t95 * w_f_hl_lower_3 +
+                                w_p_hl_upper_2 * w_v_hl_hip_1 + w_p_hl_upper_5 * w_v_hl_upper_4 -
+                                w_p_hl_upper_1 * w_v_hl_upper_2 - w_p_hl_upper_4 * w_v_hl_upper_5;
+  const double w_f_hl_upper_4 = w_f_hl_lower_4 + t31 * w_a_hl_upper_4 +
+                                w_p_hl_upper_0 * w_v_hl_upper_2 + w_p_hl_upper_3 * w_v_hl_upper_5 -
+                                d_2 * t147 - l_12 * t148 - w_p_hl_upper_2 * w_v_hl_upper_0 -
+                                w_p_hl_upper_5 * w_v_hl_upper_3;
+  const double w_f_hl_upper_5 = I_2z * w_a_hl_upper_5 + t95 * w_f_hl_lower_5 +
+                                w_p_hl_upper_1 * w_v_hl_upper_0 + w_p_hl_upper_4 * w_v_hl_upper_3 -
+                                t94 * w_f_hl_lower_3 - w_p_hl_upper_0 * w_v_hl_hip_1 -
+                                w_p_hl_upper_3 * w_v_hl_upper_4;
+  const double w_f_hl_hip_0 = m_1 * w_a_hl_hip_0 + t90 * w_f_hl_upper_2 + t91 * w_f_hl_upper_0 +
+                              w_p_hl_hip_2 * w_v_hl_hip_4 - w_p_hl_hip_1 * w_v_hl_hip_5;
+  const double w_f_hl_hip_1 = w_f_hl_upper_1 + m_1 * w_a_hl_hip_1 + w_p_hl_hip_0 * w_v_hl_hip_5 -
                               w_p_hl_hip_2 * w_v_hl_hip_3;
-  const double w_f_hl_hip_2 = m_1 * w_a_hl_hip_2 - t90 * w_f_hl_upper_0 + t91 * w_f_hl_upper_2 -
-                              w_p_hl_hip_0 * w_v_hl_hip_4 + w_p_hl_hip_1 * w_v_hl_hip_3;
-  const double w_f_hl_hip_3 = I_1x * w_a_hl_hip_3 + t90 * w_f_hl_upper_5 + t91 * w_f_hl_upper_3 -
-                              w_p_hl_hip_1 * w_v_hl_hip_2 + w_p_hl_hip_2 * w_v_hl_hip_1 -
-                              w_p_hl_hip_4 * w_v_hl_hip_5 + w_p_hl_hip_5 * w_v_hl_hip_4;
-  const double w_f_hl_hip_4 = I_1y * w_a_hl_hip_4 + w_f_hl_upper_4 + w_p_hl_hip_0 * w_v_hl_hip_2 -
-                              w_p_hl_hip_2 * w_v_hl_hip_0 + w_p_hl_hip_3 * w_v_hl_hip_5 -
+  const double w_f_hl_hip_2 = m_1 * w_a_hl_hip_2 + t91 * w_f_hl_upper_2 +
+                              w_p_hl_hip_1 * w_v_hl_hip_3 - t90 * w_f_hl_upper_0 -
+                              w_p_hl_hip_0 * w_v_hl_hip_4;
+  const double w_f_hl_hip_3 = I_1x * w_a_hl_hip_3 + t90 * w_f_hl_upper_5 + t91 * w_f_hl_upper_3 +
+                              w_p_hl_hip_2 * w_v_hl_hip_1 + w_p_hl_hip_5 * w_v_hl_hip_4 -
+                              w_p_hl_hip_1 * w_v_hl_hip_2 - w_p_hl_hip_4 * w_v_hl_hip_5;
+  const double w_f_hl_hip_4 = w_f_hl_upper_4 + I_1y * w_a_hl_hip_4 + w_p_hl_hip_0 * w_v_hl_hip_2 +
+                              w_p_hl_hip_3 * w_v_hl_hip_5 - w_p_hl_hip_2 * w_v_hl_hip_0 -
                               w_p_hl_hip_5 * w_v_hl_hip_3;
-  const double w_f_hl_hip_5 = I_1z * w_a_hl_hip_5 - t90 * w_f_hl_upper_3 + t91 * w_f_hl_upper_5 -
-                              w_p_hl_hip_0 * w_v_hl_hip_1 + w_p_hl_hip_1 * w_v_hl_hip_0 -
-                              w_p_hl_hip_3 * w_v_hl_hip_4 + w_p_hl_hip_4 * w_v_hl_hip_3;
+  const double w_f_hl_hip_5 = I_1z * w_a_hl_hip_5 + t91 * w_f_hl_upper_5 +
+                              w_p_hl_hip_1 * w_v_hl_hip_0 + w_p_hl_hip_4 * w_v_hl_hip_3 -
+                              t90 * w_f_hl_upper_3 - w_p_hl_hip_0 * w_v_hl_hip_1 -
+                              w_p_hl_hip_3 * w_v_hl_hip_4;
   const double t150 = m_4 * w_a_fr_hoof_0;
   const double w_f_fr_hoof_0 =
-      t150 - t46 * w_a_fr_hoof_4 - w_p_fr_hoof_1 * w_v_fr_hoof_5 + w_p_fr_hoof_2 * w_v_fr_hoof_4;
+      t150 + w_p_fr_hoof_2 * w_v_fr_hoof_4 - t46 * w_a_fr_hoof_4 - w_p_fr_hoof_1 * w_v_fr_hoof_5;
   const double t151 = t48 * w_a_fr_hoof_5;
   const double t152 = m_4 * w_a_fr_hoof_1;
   const double w_f_fr_hoof_1 = t151 + t152 + t46 * w_a_fr_hoof_3 + w_p_fr_hoof_0 * w_v_fr_hoof_5 -
                                w_p_fr_hoof_2 * w_v_fr_hoof_3;
   const double t153 = m_4 * w_a_fr_hoof_2;
   const double w_f_fr_hoof_2 =
-      t153 - t48 * w_a_fr_hoof_4 - w_p_fr_hoof_0 * w_v_fr_hoof_4 + w_p_fr_hoof_1 * w_v_fr_hoof_3;
-  const double w_f_fr_hoof_3 = d_4z * t151 + d_4z * t152 + t53 * w_a_fr_hoof_3 -
-                               w_p_fr_hoof_1 * w_v_fr_hoof_2 + w_p_fr_hoof_2 * w_v_fr_hoof_1 -
-                               w_p_fr_hoof_4 * w_v_fr_hoof_5 + w_p_fr_hoof_5 * w_v_fr_hoof_4;
-  const double w_f_fr_hoof_4 = -d_4x * t153 - d_4z * t150 + t55 * w_a_fr_hoof_4 +
-                               w_p_fr_hoof_0 * w_v_fr_hoof_2 - w_p_fr_hoof_2 * w_v_fr_hoof_0 +
-                               w_p_fr_hoof_3 * w_v_fr_hoof_5 - w_p_fr_hoof_5 * w_v_fr_hoof_3;
-  const double w_f_fr_hoof_5 = d_4x * t152 + t56 * w_a_fr_hoof_3 + t57 * w_a_fr_hoof_5 -
-                               w_p_fr_hoof_0 * w_v_fr_hoof_1 + w_p_fr_hoof_1 * w_v_fr_hoof_0 -
-                               w_p_fr_hoof_3 * w_v_fr_hoof_4 + w_p_fr_hoof_4 * w_v_fr_hoof_3;
+      t153 + w_p_fr_hoof_1 * w_v_fr_hoof_3 - t48 * w_a_fr_hoof_4 - w_p_fr_hoof_0 * w_v_fr_hoof_4;
+  const double w_f_fr_hoof_3 = d_4z * t151 + d_4z * t152 + t53 * w_a_fr_hoof_3 +
+                               w_p_fr_hoof_2 * w_v_fr_hoof_1 + w_p_fr_hoof_5 * w_v_fr_hoof_4 -
+                               w_p_fr_hoof_1 * w_v_fr_hoof_2 - w_p_fr_hoof_4 * w_v_fr_hoof_5;
+  const double w_f_fr_hoof_4 = t55 * w_a_fr_hoof_4 + w_p_fr_hoof_0 * w_v_fr_hoof_2 +
+                               w_p_fr_hoof_3 * w_v_fr_hoof_5 - d_4x * t153 - d_4z * t150 -
+                               w_p_fr_hoof_2 * w_v_fr_hoof_0 - w_p_fr_hoof_5 * w_v_fr_hoof_3;
+  const double w_f_fr_hoof_5 = d_4x * t152 + t56 * w_a_fr_hoof_3 + t57 * w_a_fr_hoof_5 +
+                               w_p_fr_hoof_1 * w_v_fr_hoof_0 + w_p_fr_hoof_4 * w_v_fr_hoof_3 -
+                               w_p_fr_hoof_0 * w_v_fr_hoof_1 - w_p_fr_hoof_3 * w_v_fr_hoof_4;
   const double t154 = m_3 * w_a_fr_lower_0;
   const double t155 = t76 * w_f_fr_hoof_2 + t77 * w_f_fr_hoof_0;
-  const double w_f_fr_lower_0 = t154 + t155 - t36 * w_a_fr_lower_4 -
-                                w_p_fr_lower_1 * w_v_fr_lower_5 + w_p_fr_lower_2 * w_v_fr_lower_4;
+  const double w_f_fr_lower_0 = t154 + t155 + w_p_fr_lower_2 * w_v_fr_lower_4 -
+                                t36 * w_a_fr_lower_4 - w_p_fr_lower_1 * w_v_fr_lower_5;
   const double t156 = m_3 * w_a_fr_lower_1;
-  const double w_f_fr_lower_1 = t156 + t36 * w_a_fr_lower_3 + w_f_fr_hoof_1 +
+  const double w_f_fr_lower_1 = t156 + w_f_fr_hoof_1 + t36 * w_a_fr_lower_3 +
                                 w_p_fr_lower_0 * w_v_fr_lower_5 - w_p_fr_lower_2 * w_v_fr_lower_3;
-  const double w_f_fr_lower_2 = m_3 * w_a_fr_lower_2 - t76 * w_f_fr_hoof_0 + t77 * w_f_fr_hoof_2 -
-                                w_p_fr_lower_0 * w_v_fr_lower_4 + w_p_fr_lower_1 * w_v_fr_lower_3;
+  const double w_f_fr_lower_2 = m_3 * w_a_fr_lower_2 + t77 * w_f_fr_hoof_2 +
+                                w_p_fr_lower_1 * w_v_fr_lower_3 - t76 * w_f_fr_hoof_0 -
+                                w_p_fr_lower_0 * w_v_fr_lower_4;
   const double w_f_fr_lower_3 = d_3 * t156 + l_23 * w_f_fr_hoof_1 + t40 * w_a_fr_lower_3 +
-                                t76 * w_f_fr_hoof_5 + t77 * w_f_fr_hoof_3 -
-                                w_p_fr_lower_1 * w_v_fr_lower_2 + w_p_fr_lower_2 * w_v_fr_lower_1 -
-                                w_p_fr_lower_4 * w_v_fr_lower_5 + w_p_fr_lower_5 * w_v_fr_lower_4;
-  const double w_f_fr_lower_4 = -d_3 * t154 - l_23 * t155 + t41 * w_a_fr_lower_4 + w_f_fr_hoof_4 +
-                                w_p_fr_lower_0 * w_v_fr_lower_2 - w_p_fr_lower_2 * w_v_fr_lower_0 +
-                                w_p_fr_lower_3 * w_v_fr_lower_5 - w_p_fr_lower_5 * w_v_fr_lower_3;
-  const double w_f_fr_lower_5 = I_3z * w_a_fr_lower_5 - t76 * w_f_fr_hoof_3 + t77 * w_f_fr_hoof_5 -
-                                w_p_fr_lower_0 * w_v_fr_lower_1 + w_p_fr_lower_1 * w_v_fr_lower_0 -
-                                w_p_fr_lower_3 * w_v_fr_lower_4 + w_p_fr_lower_4 * w_v_fr_lower_3;
+                                t76 * w_f_fr_hoof_5 + t77 * w_f_fr_hoof_3 +
+                                w_p_fr_lower_2 * w_v_fr_lower_1 + w_p_fr_lower_5 * w_v_fr_lower_4 -
+                                w_p_fr_lower_1 * w_v_fr_lower_2 - w_p_fr_lower_4 * w_v_fr_lower_5;
+  const double w_f_fr_lower_4 = w_f_fr_hoof_4 + t41 * w_a_fr_lower_4 +
+                                w_p_fr_lower_0 * w_v_fr_lower_2 + w_p_fr_lower_3 * w_v_fr_lower_5 -
+                                d_3 * t154 - l_23 * t155 - w_p_fr_lower_2 * w_v_fr_lower_0 -
+                                w_p_fr_lower_5 * w_v_fr_lower_3;
+  const double w_f_fr_lower_5 = I_3z * w_a_fr_lower_5 + t77 * w_f_fr_hoof_5 +
+                                w_p_fr_lower_1 * w_v_fr_lower_0 + w_p_fr_lower_4 * w_v_fr_lower_3 -
+                                t76 * w_f_fr_hoof_3 - w_p_fr_lower_0 * w_v_fr_lower_1 -
+                                w_p_fr_lower_3 * w_v_fr_lower_4;
   const double t157 = m_2 * w_a_fr_upper_0;
   const double t158 = t70 * w_f_fr_lower_2 + t71 * w_f_fr_lower_0;
-  const double w_f_fr_upper_0 = t157 + t158 - t26 * w_a_fr_upper_4 -
-                                w_p_fr_upper_1 * w_v_fr_upper_5 + w_p_fr_upper_2 * w_v_fr_upper_4;
+  const double w_f_fr_upper_0 = t157 + t158 + w_p_fr_upper_2 * w_v_fr_upper_4 -
+                                t26 * w_a_fr_upper_4 - w_p_fr_upper_1 * w_v_fr_upper_5;
   const double t159 = m_2 * w_a_fr_hip_1;
-  const double w_f_fr_upper_1 = t159 + t26 * w_a_fr_upper_3 + w_f_fr_lower_1 +
+  const double w_f_fr_upper_1 = t159 + w_f_fr_lower_1 + t26 * w_a_fr_upper_3 +
                                 w_p_fr_upper_0 * w_v_fr_upper_5 - w_p_fr_upper_2 * w_v_fr_upper_3;
-  const double w_f_fr_upper_2 = m_2 * w_a_fr_upper_2 - t70 * w_f_fr_lower_0 + t71 * w_f_fr_lower_2 -
-                                w_p_fr_upper_0 * w_v_fr_upper_4 + w_p_fr_upper_1 * w_v_fr_upper_3;
+  const double w_f_fr_upper_2 = m_2 * w_a_fr_upper_2 + t71 * w_f_fr_lower_2 +
+                                w_p_fr_upper_1 * w_v_fr_upper_3 - t70 * w_f_fr_lower_0 -
+                                w_p_fr_upper_0 * w_v_fr_upper_4;
   const double w_f_fr_upper_3 = d_2 * t159 + l_12 * w_f_fr_lower_1 + t30 * w_a_fr_upper_3 +
-                                t70 * w_f_fr_lower_5 + t71 * w_f_fr_lower_3 -
-                                w_p_fr_upper_1 * w_v_fr_upper_2 + w_p_fr_upper_2 * w_v_fr_hip_1 -
-                                w_p_fr_upper_4 * w_v_fr_upper_5 + w_p_fr_upper_5 * w_v_fr_upper_4;
-  const double w_f_fr_upper_4 = -d_2 * t157 - l_12 * t158 + t31 * w_a_fr_upper_4 + w_f_fr_lower_4 +
-                                w_p_fr_upper_0 * w_v_fr_upper_2 - w_p_fr_upper_2 * w_v_fr_upper_0 +
-                                w_p_fr_upper_3 * w_v_fr_upper_5 - w_p_fr_upper_5 * w_v_fr_upper_3;
-  const double w_f_fr_upper_5 = I_2z * w_a_fr_upper_5 - t70 * w_f_fr_lower_3 +
-                                t71 * w_f_fr_lower_5 - w_p_fr_upper_0 * w_v_fr_hip_1 +
-                                w_p_fr_upper_1 * w_v_fr_upper_0 - w_p_fr_upper_3 * w_v_fr_upper_4 +
-                                w_p_fr_upper_4 * w_v_fr_upper_3;
-  const double w_f_fr_hip_0 = m_1 * w_a_fr_hip_0 + t66 * w_f_fr_upper_2 + t67 * w_f_fr_upper_0 -
-                              w_p_fr_hip_1 * w_v_fr_hip_5 + w_p_fr_hip_2 * w_v_fr_hip_4;
-  const double w_f_fr_hip_1 = m_1 * w_a_fr_hip_1 + w_f_fr_upper_1 + w_p_fr_hip_0 * w_v_fr_hip_5 -
+                                t70 * w_f_fr_lower_5 + t71 * w_f_fr_lower_3 +
+                                w_p_fr_upper_2 * w_v_fr_hip_1 + w_p_fr_upper_5 * w_v_fr_upper_4 -
+                                w_p_fr_upper_1 * w_v_fr_upper_2 - w_p_fr_upper_4 * w_v_fr_upper_5;
+  const double w_f_fr_upper_4 = w_f_fr_lower_4 + t31 * w_a_fr_upper_4 +
+                                w_p_fr_upper_0 * w_v_fr_upper_2 + w_p_fr_upper_3 * w_v_fr_upper_5 -
+                                d_2 * t157 - l_12 * t158 - w_p_fr_upper_2 * w_v_fr_upper_0 -
+                                w_p_fr_upper_5 * w_v_fr_upper_3;
+  const double w_f_fr_upper_5 = I_2z * w_a_fr_upper_5 + t71 * w_f_fr_lower_5 +
+                                w_p_fr_upper_1 * w_v_fr_upper_0 + w_p_fr_upper_4 * w_v_fr_upper_3 -
+                                t70 * w_f_fr_lower_3 - w_p_fr_upper_0 * w_v_fr_hip_1 -
+                                w_p_fr_upper_3 * w_v_fr_upper_4;
+  const double w_f_fr_hip_0 = m_1 * w_a_fr_hip_0 + t66 * w_f_fr_upper_2 + t67 * w_f_fr_upper_0 +
+                              w_p_fr_hip_2 * w_v_fr_hip_4 - w_p_fr_hip_1 * w_v_fr_hip_5;
+  const double w_f_fr_hip_1 = w_f_fr_upper_1 + m_1 * w_a_fr_hip_1 + w_p_fr_hip_0 * w_v_fr_hip_5 -
                               w_p_fr_hip_2 * w_v_fr_hip_3;
-  const double w_f_fr_hip_2 = m_1 * w_a_fr_hip_2 - t66 * w_f_fr_upper_0 + t67 * w_f_fr_upper_2 -
-                              w_p_fr_hip_0 * w_v_fr_hip_4 + w_p_fr_hip_1 * w_v_fr_hip_3;
-  const double w_f_fr_hip_3 = I_1x * w_a_fr_hip_3 + t66 * w_f_fr_upper_5 + t67 * w_f_fr_upper_3 -
-                              w_p_fr_hip_1 * w_v_fr_hip_2 + w_p_fr_hip_2 * w_v_fr_hip_1 -
-                              w_p_fr_hip_4 * w_v_fr_hip_5 + w_p_fr_hip_5 * w_v_fr_hip_4;
-  const double w_f_fr_hip_4 = I_1y * w_a_fr_hip_4 + w_f_fr_upper_4 + w_p_fr_hip_0 * w_v_fr_hip_2 -
-                              w_p_fr_hip_2 * w_v_fr_hip_0 + w_p_fr_hip_3 * w_v_fr_hip_5 -
+  const double w_f_fr_hip_2 = m_1 * w_a_fr_hip_2 + t67 * w_f_fr_upper_2 +
+                              w_p_fr_hip_1 * w_v_fr_hip_3 - t66 * w_f_fr_upper_0 -
+                              w_p_fr_hip_0 * w_v_fr_hip_4;
+  const double w_f_fr_hip_3 = I_1x * w_a_fr_hip_3 + t66 * w_f_fr_upper_5 + t67 * w_f_fr_upper_3 +
+                              w_p_fr_hip_2 * w_v_fr_hip_1 + w_p_fr_hip_5 * w_v_fr_hip_4 -
+                              w_p_fr_hip_1 * w_v_fr_hip_2 - w_p_fr_hip_4 * w_v_fr_hip_5;
+  const double w_f_fr_hip_4 = w_f_fr_upper_4 + I_1y * w_a_fr_hip_4 + w_p_fr_hip_0 * w_v_fr_hip_2 +
+                              w_p_fr_hip_3 * w_v_fr_hip_5 - w_p_fr_hip_2 * w_v_fr_hip_0 -
                               w_p_fr_hip_5 * w_v_fr_hip_3;
-  const double w_f_fr_hip_5 = I_1z * w_a_fr_hip_5 - t66 * w_f_fr_upper_3 + t67 * w_f_fr_upper_5 -
-                              w_p_fr_hip_0 * w_v_fr_hip_1 + w_p_fr_hip_1 * w_v_fr_hip_0 -
-                              w_p_fr_hip_3 * w_v_fr_hip_4 + w_p_fr_hip_4 * w_v_fr_hip_3;
+  const double w_f_fr_hip_5 = I_1z * w_a_fr_hip_5 + t67 * w_f_fr_upper_5 +
+                              w_p_fr_hip_1 * w_v_fr_hip_0 + w_p_fr_hip_4 * w_v_fr_hip_3 -
+                              t66 * w_f_fr_upper_3 - w_p_fr_hip_0 * w_v_fr_hip_1 -
+                              w_p_fr_hip_3 * w_v_fr_hip_4;
   const double t160 = m_4 * w_a_fl_hoof_0;
   const double w_f_fl_hoof_0 =
-      t160 - t46 * w_a_fl_hoof_4 - w_p_fl_hoof_1 * w_v_fl_hoof_5 + w_p_fl_hoof_2 * w_v_fl_hoof_4;
+      t160 + w_p_fl_hoof_2 * w_v_fl_hoof_4 - t46 * w_a_fl_hoof_4 - w_p_fl_hoof_1 * w_v_fl_hoof_5;
   const double t161 = t48 * w_a_fl_hoof_5;
   const double t162 = m_4 * w_a_fl_hoof_1;
   const double w_f_fl_hoof_1 = t161 + t162 + t46 * w_a_fl_hoof_3 + w_p_fl_hoof_0 * w_v_fl_hoof_5 -
                                w_p_fl_hoof_2 * w_v_fl_hoof_3;
   const double t163 = m_4 * w_a_fl_hoof_2;
   const double w_f_fl_hoof_2 =
-      t163 - t48 * w_a_fl_hoof_4 - w_p_fl_hoof_0 * w_v_fl_hoof_4 + w_p_fl_hoof_1 * w_v_fl_hoof_3;
-  const double w_f_fl_hoof_3 = d_4z * t161 + d_4z * t162 + t53 * w_a_fl_hoof_3 -
-                               w_p_fl_hoof_1 * w_v_fl_hoof_2 + w_p_fl_hoof_2 * w_v_fl_hoof_1 -
-                               w_p_fl_hoof_4 * w_v_fl_hoof_5 + w_p_fl_hoof_5 * w_v_fl_hoof_4;
-  const double w_f_fl_hoof_4 = -d_4x * t163 - d_4z * t160 + t55 * w_a_fl_hoof_4 +
-                               w_p_fl_hoof_0 * w_v_fl_hoof_2 - w_p_fl_hoof_2 * w_v_fl_hoof_0 +
-                               w_p_fl_hoof_3 * w_v_fl_hoof_5 - w_p_fl_hoof_5 * w_v_fl_hoof_3;
-  const double w_f_fl_hoof_5 = d_4x * t162 + t56 * w_a_fl_hoof_3 + t57 * w_a_fl_hoof_5 -
-                               w_p_fl_hoof_0 * w_v_fl_hoof_1 + w_p_fl_hoof_1 * w_v_fl_hoof_0 -
-                               w_p_fl_hoof_3 * w_v_fl_hoof_4 + w_p_fl_hoof_4 * w_v_fl_hoof_3;
+      t163 + w_p_fl_hoof_1 * w_v_fl_hoof_3 - t48 * w_a_fl_hoof_4 - w_p_fl_hoof_0 * w_v_fl_hoof_4;
+  const double w_f_fl_hoof_3 = d_4z * t161 + d_4z * t162 + t53 * w_a_fl_hoof_3 +
+                               w_p_fl_hoof_2 * w_v_fl_hoof_1 + w_p_fl_hoof_5 * w_v_fl_hoof_4 -
+                               w_p_fl_hoof_1 * w_v_fl_hoof_2 - w_p_fl_hoof_4 * w_v_fl_hoof_5;
+  const double w_f_fl_hoof_4 = t55 * w_a_fl_hoof_4 + w_p_fl_hoof_0 * w_v_fl_hoof_2 +
+                               w_p_fl_hoof_3 * w_v_fl_hoof_5 - d_4x * t163 - d_4z * t160 -
+                               w_p_fl_hoof_2 * w_v_fl_hoof_0 - w_p_fl_hoof_5 * w_v_fl_hoof_3;
+  const double w_f_fl_hoof_5 = d_4x * t162 + t56 * w_a_fl_hoof_3 + t57 * w_a_fl_hoof_5 +
+                               w_p_fl_hoof_1 * w_v_fl_hoof_0 + w_p_fl_hoof_4 * w_v_fl_hoof_3 -
+                               w_p_fl_hoof_0 * w_v_fl_hoof_1 - w_p_fl_hoof_3 * w_v_fl_hoof_4;
   const double t164 = m_3 * w_a_fl_lower_0;
   const double t165 = t42 * w_f_fl_hoof_2 + t44 * w_f_fl_hoof_0;
-  const double w_f_fl_lower_0 = t164 + t165 - t36 * w_a_fl_lower_4 -
-                                w_p_fl_lower_1 * w_v_fl_lower_5 + w_p_fl_lower_2 * w_v_fl_lower_4;
+  const double w_f_fl_lower_0 = t164 + t165 + w_p_fl_lower_2 * w_v_fl_lower_4 -
+                                t36 * w_a_fl_lower_4 - w_p_fl_lower_1 * w_v_fl_lower_5;
   const double t166 = m_3 * w_a_fl_lower_1;
-  const double w_f_fl_lower_1 = t166 + t36 * w_a_fl_lower_3 + w_f_fl_hoof_1 +
+  const double w_f_fl_lower_1 = t166 + w_f_fl_hoof_1 + t36 * w_a_fl_lower_3 +
                                 w_p_fl_lower_0 * w_v_fl_lower_5 - w_p_fl_lower_2 * w_v_fl_lower_3;
-  const double w_f_fl_lower_2 = m_3 * w_a_fl_lower_2 - t42 * w_f_fl_hoof_0 + t44 * w_f_fl_hoof_2 -
-                                w_p_fl_lower_0 * w_v_fl_lower_4 + w_p_fl_lower_1 * w_v_fl_lower_3;
+  const double w_f_fl_lower_2 = m_3 * w_a_fl_lower_2 + t44 * w_f_fl_hoof_2 +
+                                w_p_fl_lower_1 * w_v_fl_lower_3 - t42 * w_f_fl_hoof_0 -
+                                w_p_fl_lower_0 * w_v_fl_lower_4;
   const double w_f_fl_lower_3 = d_3 * t166 + l_23 * w_f_fl_hoof_1 + t40 * w_a_fl_lower_3 +
-                                t42 * w_f_fl_hoof_5 + t44 * w_f_fl_hoof_3 -
-                                w_p_fl_lower_1 * w_v_fl_lower_2 + w_p_fl_lower_2 * w_v_fl_lower_1 -
-                                w_p_fl_lower_4 * w_v_fl_lower_5 + w_p_fl_lower_5 * w_v_fl_lower_4;
-  const double w_f_fl_lower_4 = -d_3 * t164 - l_23 * t165 + t41 * w_a_fl_lower_4 + w_f_fl_hoof_4 +
-                                w_p_fl_lower_0 * w_v_fl_lower_2 - w_p_fl_lower_2 * w_v_fl_lower_0 +
-                                w_p_fl_lower_3 * w_v_fl_lower_5 - w_p_fl_lower_5 * w_v_fl_lower_3;
-  const double w_f_fl_lower_5 = I_3z * w_a_fl_lower_5 - t42 * w_f_fl_hoof_3 + t44 * w_f_fl_hoof_5 -
-                                w_p_fl_lower_0 * w_v_fl_lower_1 + w_p_fl_lower_1 * w_v_fl_lower_0 -
-                                w_p_fl_lower_3 * w_v_fl_lower_4 + w_p_fl_lower_4 * w_v_fl_lower_3;
+                                t42 * w_f_fl_hoof_5 + t44 * w_f_fl_hoof_3 +
+                                w_p_fl_lower_2 * w_v_fl_lower_1 + w_p_fl_lower_5 * w_v_fl_lower_4 -
+                                w_p_fl_lower_1 * w_v_fl_lower_2 - w_p_fl_lower_4 * w_v_fl_lower_5;
+  const double w_f_fl_lower_4 = w_f_fl_hoof_4 + t41 * w_a_fl_lower_4 +
+                                w_p_fl_lower_0 * w_v_fl_lower_2 + w_p_fl_lower_3 * w_v_fl_lower_5 -
+                                d_3 * t164 - l_23 * t165 - w_p_fl_lower_2 * w_v_fl_lower_0 -
+                                w_p_fl_lower_5 * w_v_fl_lower_3;
+  const double w_f_fl_lower_5 = I_3z * w_a_fl_lower_5 + t44 * w_f_fl_hoof_5 +
+                                w_p_fl_lower_1 * w_v_fl_lower_0 + w_p_fl_lower_4 * w_v_fl_lower_3 -
+                                t42 * w_f_fl_hoof_3 - w_p_fl_lower_0 * w_v_fl_lower_1 -
+                                w_p_fl_lower_3 * w_v_fl_lower_4;
   const double t167 = m_2 * w_a_fl_upper_0;
   const double t168 = t32 * w_f_fl_lower_2 + t34 * w_f_fl_lower_0;
-  const double w_f_fl_upper_0 = t167 + t168 - t26 * w_a_fl_upper_4 -
-                                w_p_fl_upper_1 * w_v_fl_upper_5 + w_p_fl_upper_2 * w_v_fl_upper_4;
+  const double w_f_fl_upper_0 = t167 + t168 + w_p_fl_upper_2 * w_v_fl_upper_4 -
+                                t26 * w_a_fl_upper_4 - w_p_fl_upper_1 * w_v_fl_upper_5;
   const double t169 = m_2 * w_a_fl_hip_1;
-  const double w_f_fl_upper_1 = t169 + t26 * w_a_fl_upper_3 + w_f_fl_lower_1 +
+  const double w_f_fl_upper_1 = t169 + w_f_fl_lower_1 + t26 * w_a_fl_upper_3 +
                                 w_p_fl_upper_0 * w_v_fl_upper_5 - w_p_fl_upper_2 * w_v_fl_upper_3;
-  const double w_f_fl_upper_2 = m_2 * w_a_fl_upper_2 - t32 * w_f_fl_lower_0 + t34 * w_f_fl_lower_2 -
-                                w_p_fl_upper_0 * w_v_fl_upper_4 + w_p_fl_upper_1 * w_v_fl_upper_3;
+  const double w_f_fl_upper_2 = m_2 * w_a_fl_upper_2 + t34 * w_f_fl_lower_2 +
+                                w_p_fl_upper_1 * w_v_fl_upper_3 - t32 * w_f_fl_lower_0 -
+                                w_p_fl_upper_0 * w_v_fl_upper_4;
   const double w_f_fl_upper_3 = d_2 * t169 + l_12 * w_f_fl_lower_1 + t30 * w_a_fl_upper_3 +
-                                t32 * w_f_fl_lower_5 + t34 * w_f_fl_lower_3 -
-                                w_p_fl_upper_1 * w_v_fl_upper_2 + w_p_fl_upper_2 * w_v_fl_hip_1 -
-                                w_p_fl_upper_4 * w_v_fl_upper_5 + w_p_fl_upper_5 * w_v_fl_upper_4;
-  const double w_f_fl_upper_4 = -d_2 * t167 - l_12 * t168 + t31 * w_a_fl_upper_4 + w_f_fl_lower_4 +
-                                w_p_fl_upper_0 * w_v_fl_upper_2 - w_p_fl_upper_2 * w_v_fl_upper_0 +
-                                w_p_fl_upper_3 * w_v_fl_upper_5 - w_p_fl_upper_5 * w_v_fl_upper_3;
-  const double w_f_fl_upper_5 = I_2z * w_a_fl_upper_5 - t32 * w_f_fl_lower_3 +
-                                t34 * w_f_fl_lower_5 - w_p_fl_upper_0 * w_v_fl_hip_1 +
-                                w_p_fl_upper_1 * w_v_fl_upper_0 - w_p_fl_upper_3 * w_v_fl_upper_4 +
-                                w_p_fl_upper_4 * w_v_fl_upper_3;
-  const double w_f_fl_hip_0 = m_1 * w_a_fl_hip_0 + t24 * w_f_fl_upper_2 + t25 * w_f_fl_upper_0 -
-                              w_p_fl_hip_1 * w_v_fl_hip_5 + w_p_fl_hip_2 * w_v_fl_hip_4;
-  const double w_f_fl_hip_1 = m_1 * w_a_fl_hip_1 + w_f_fl_upper_1 + w_p_fl_hip_0 * w_v_fl_hip_5 -
+                                t32 * w_f_fl_lower_5 + t34 * w_f_fl_lower_3 +
+                                w_p_fl_upper_2 * w_v_fl_hip_1 + w_p_fl_upper_5 * w_v_fl_upper_4 -
+                                w_p_fl_upper_1 * w_v_fl_upper_2 - w_p_fl_upper_4 * w_v_fl_upper_5;
+  const double w_f_fl_upper_4 = w_f_fl_lower_4 + t31 * w_a_fl_upper_4 +
+                                w_p_fl_upper_0 * w_v_fl_upper_2 + w_p_fl_upper_3 * w_v_fl_upper_5 -
+                                d_2 * t167 - l_12 * t168 - w_p_fl_upper_2 * w_v_fl_upper_0 -
+                                w_p_fl_upper_5 * w_v_fl_upper_3;
+  const double w_f_fl_upper_5 = I_2z * w_a_fl_upper_5 + t34 * w_f_fl_lower_5 +
+                                w_p_fl_upper_1 * w_v_fl_upper_0 + w_p_fl_upper_4 * w_v_fl_upper_3 -
+                                t32 * w_f_fl_lower_3 - w_p_fl_upper_0 * w_v_fl_hip_1 -
+                                w_p_fl_upper_3 * w_v_fl_upper_4;
+  const double w_f_fl_hip_0 = m_1 * w_a_fl_hip_0 + t24 * w_f_fl_upper_2 + t25 * w_f_fl_upper_0 +
+                              w_p_fl_hip_2 * w_v_fl_hip_4 - w_p_fl_hip_1 * w_v_fl_hip_5;
+  const double w_f_fl_hip_1 = w_f_fl_upper_1 + m_1 * w_a_fl_hip_1 + w_p_fl_hip_0 * w_v_fl_hip_5 -
                               w_p_fl_hip_2 * w_v_fl_hip_3;
-  const double w_f_fl_hip_2 = m_1 * w_a_fl_hip_2 - t24 * w_f_fl_upper_0 + t25 * w_f_fl_upper_2 -
-                              w_p_fl_hip_0 * w_v_fl_hip_4 + w_p_fl_hip_1 * w_v_fl_hip_3;
-  const double w_f_fl_hip_3 = I_1x * w_a_fl_hip_3 + t24 * w_f_fl_upper_5 + t25 * w_f_fl_upper_3 -
-                              w_p_fl_hip_1 * w_v_fl_hip_2 + w_p_fl_hip_2 * w_v_fl_hip_1 -
-                              w_p_fl_hip_4 * w_v_fl_hip_5 + w_p_fl_hip_5 * w_v_fl_hip_4;
-  const double w_f_fl_hip_4 = I_1y * w_a_fl_hip_4 + w_f_fl_upper_4 + w_p_fl_hip_0 * w_v_fl_hip_2 -
-                              w_p_fl_hip_2 * w_v_fl_hip_0 + w_p_fl_hip_3 * w_v_fl_hip_5 -
+  const double w_f_fl_hip_2 = m_1 * w_a_fl_hip_2 + t25 * w_f_fl_upper_2 +
+                              w_p_fl_hip_1 * w_v_fl_hip_3 - t24 * w_f_fl_upper_0 -
+                              w_p_fl_hip_0 * w_v_fl_hip_4;
+  const double w_f_fl_hip_3 = I_1x * w_a_fl_hip_3 + t24 * w_f_fl_upper_5 + t25 * w_f_fl_upper_3 +
+                              w_p_fl_hip_2 * w_v_fl_hip_1 + w_p_fl_hip_5 * w_v_fl_hip_4 -
+                              w_p_fl_hip_1 * w_v_fl_hip_2 - w_p_fl_hip_4 * w_v_fl_hip_5;
+  const double w_f_fl_hip_4 = w_f_fl_upper_4 + I_1y * w_a_fl_hip_4 + w_p_fl_hip_0 * w_v_fl_hip_2 +
+                              w_p_fl_hip_3 * w_v_fl_hip_5 - w_p_fl_hip_2 * w_v_fl_hip_0 -
                               w_p_fl_hip_5 * w_v_fl_hip_3;
-  const double w_f_fl_hip_5 = I_1z * w_a_fl_hip_5 - t24 * w_f_fl_upper_3 + t25 * w_f_fl_upper_5 -
-                              w_p_fl_hip_0 * w_v_fl_hip_1 + w_p_fl_hip_1 * w_v_fl_hip_0 -
-                              w_p_fl_hip_3 * w_v_fl_hip_4 + w_p_fl_hip_4 * w_v_fl_hip_3;
+  const double w_f_fl_hip_5 = I_1z * w_a_fl_hip_5 + t25 * w_f_fl_upper_5 +
+                              w_p_fl_hip_1 * w_v_fl_hip_0 + w_p_fl_hip_4 * w_v_fl_hip_3 -
+                              t24 * w_f_fl_upper_3 - w_p_fl_hip_0 * w_v_fl_hip_1 -
+                              w_p_fl_hip_3 * w_v_fl_hip_4;
   const double t170 = m_p * nu_r;
   const double t171 = m_p * nu_q;
   const double t172 = m_p * nu_p;
   const double t173 = t10 * w_f_fl_hip_1 - t7 * w_f_fl_hip_2;
-  const double t174 = -t85 * w_f_hl_hip_2 + t87 * w_f_hl_hip_1;
-  const double t175 = -t109 * w_f_hr_hip_2 + t110 * w_f_hr_hip_1;
-  const double t176 = -t61 * w_f_fr_hip_2 + t62 * w_f_fr_hip_1;
+  const double t174 = t87 * w_f_hl_hip_1 - t85 * w_f_hl_hip_2;
+  const double t175 = t110 * w_f_hr_hip_1 - t109 * w_f_hr_hip_2;
+  const double t176 = t62 * w_f_fr_hip_1 - t61 * w_f_fr_hip_2;
   const double t177 = t85 * w_f_hl_hip_1 + t87 * w_f_hl_hip_2;
   const double t178 = t109 * w_f_hr_hip_1 + t110 * w_f_hr_hip_2;
   const double t179 = t61 * w_f_fr_hip_1 + t62 * w_f_fr_hip_2;
@@ -5164,21 +5194,21 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t181 = I_py * nu_q;
   const double t182 = I_pz * nu_r;
   const double t183 = I_px * nu_p;
-  tau[0] = m_p * t12 - nu_v * t170 + nu_w * t171 + w_f_fl_hip_0 + w_f_fr_hip_0 + w_f_hl_hip_0 +
-           w_f_hr_hip_0;
-  tau[1] = m_p * t22 + nu_u * t170 - nu_w * t172 + t173 + t174 + t175 + t176;
-  tau[2] = m_p * t18 - nu_u * t171 + nu_v * t172 + t177 + t178 + t179 + t180;
-  tau[3] = I_px * nu_p_dot + b_hip * t177 - b_hip * t178 - b_hip * t179 + b_hip * t180 +
-           nu_q * t182 - nu_r * t181 + w_f_fl_hip_3 + w_f_fr_hip_3 + w_f_hl_hip_3 + w_f_hr_hip_3;
-  tau[4] = I_py * nu_q_dot + a_hip * t177 + a_hip * t178 - a_hip * t179 - a_hip * t180 -
-           nu_p * t182 + nu_r * t183 + t10 * w_f_fl_hip_4 - t109 * w_f_hr_hip_5 +
-           t110 * w_f_hr_hip_4 - t61 * w_f_fr_hip_5 + t62 * w_f_fr_hip_4 - t7 * w_f_fl_hip_5 -
-           t85 * w_f_hl_hip_5 + t87 * w_f_hl_hip_4;
-  tau[5] = I_pz * nu_r_dot + a_hip * t173 - a_hip * t174 - a_hip * t175 + a_hip * t176 -
-           b_hip * w_f_fl_hip_0 + b_hip * w_f_fr_hip_0 - b_hip * w_f_hl_hip_0 +
-           b_hip * w_f_hr_hip_0 + nu_p * t181 - nu_q * t183 + t10 * w_f_fl_hip_5 +
-           t109 * w_f_hr_hip_4 + t110 * w_f_hr_hip_5 + t61 * w_f_fr_hip_4 + t62 * w_f_fr_hip_5 +
-           t7 * w_f_fl_hip_4 + t85 * w_f_hl_hip_4 + t87 * w_f_hl_hip_5;
+  tau[0] = w_f_fl_hip_0 + w_f_fr_hip_0 + w_f_hl_hip_0 + w_f_hr_hip_0 + m_p * t12 + nu_w * t171 -
+           nu_v * t170;
+  tau[1] = t173 + t174 + t175 + t176 + m_p * t22 + nu_u * t170 - nu_w * t172;
+  tau[2] = t177 + t178 + t179 + t180 + m_p * t18 + nu_v * t172 - nu_u * t171;
+  tau[3] = w_f_fl_hip_3 + w_f_fr_hip_3 + w_f_hl_hip_3 + w_f_hr_hip_3 + I_px * nu_p_dot +
+           b_hip * t177 + b_hip * t180 + nu_q * t182 - b_hip * t178 - b_hip * t179 - nu_r * t181;
+  tau[4] = I_py * nu_q_dot + a_hip * t177 + a_hip * t178 + nu_r * t183 + t10 * w_f_fl_hip_4 +
+           t110 * w_f_hr_hip_4 + t62 * w_f_fr_hip_4 + t87 * w_f_hl_hip_4 - a_hip * t179 -
+           a_hip * t180 - nu_p * t182 - t109 * w_f_hr_hip_5 - t61 * w_f_fr_hip_5 -
+           t7 * w_f_fl_hip_5 - t85 * w_f_hl_hip_5;
+  tau[5] = I_pz * nu_r_dot + a_hip * t173 + a_hip * t176 + b_hip * w_f_fr_hip_0 +
+           b_hip * w_f_hr_hip_0 + nu_p * t181 + t10 * w_f_fl_hip_5 + t109 * w_f_hr_hip_4 +
+           t110 * w_f_hr_hip_5 + t61 * w_f_fr_hip_4 + t62 * w_f_fr_hip_5 + t7 * w_f_fl_hip_4 +
+           t85 * w_f_hl_hip_4 + t87 * w_f_hl_hip_5 - a_hip * t174 - a_hip * t175 -
+           b_hip * w_f_fl_hip_0 - b_hip * w_f_hl_hip_0 - nu_q * t183;
   tau[6] = w_f_fl_hip_3;
   tau[7] = w_f_fl_upper_4;
   tau[8] = w_f_fl_lower_4;
@@ -5397,7 +5427,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fl_hip_2 = t10 * t6 - t7 * t9;
   const double w_v_fl_hip_3 = fl_hip_x_dot + nu_p;
   const double w_v_fl_hip_4 = nu_q * t10 + nu_r * t7;
-  const double w_v_fl_hip_5 = -nu_q * t7 + nu_r * t10;
+  const double w_v_fl_hip_5 = nu_r * t10 - nu_q * t7;
   const double t11 = g * sin(pitch);
   const double t12 = -t11;
   const double w_a_fl_hip_0 = t12;
@@ -5405,7 +5435,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t14 = t13 * cos(roll);
   const double t15 = t13 * sin(roll);
   const double w_a_fl_hip_1 = fl_hip_x_dot * w_v_fl_hip_2 + t10 * t15 + t14 * t7;
-  const double w_a_fl_hip_2 = -fl_hip_x_dot * w_v_fl_hip_1 + t10 * t14 - t15 * t7;
+  const double w_a_fl_hip_2 = t10 * t14 - fl_hip_x_dot * w_v_fl_hip_1 - t15 * t7;
   const double w_a_fl_hip_4 = fl_hip_x_dot * w_v_fl_hip_5;
   const double w_a_fl_hip_5 = -fl_hip_x_dot * w_v_fl_hip_4;
   const double w_p_fl_hip_0 = m_1 * w_v_fl_hip_0;
@@ -5416,87 +5446,87 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fl_hip_5 = I_1z * w_v_fl_hip_5;
   const double t16 = sin(fl_hip_y);
   const double t17 = cos(fl_hip_y);
-  const double w_v_fl_upper_0 = -t16 * w_v_fl_hip_2 + t17 * w_v_fl_hip_0;
+  const double w_v_fl_upper_0 = t17 * w_v_fl_hip_0 - t16 * w_v_fl_hip_2;
   const double w_v_fl_upper_2 = t16 * w_v_fl_hip_0 + t17 * w_v_fl_hip_2;
-  const double w_v_fl_upper_3 = -t16 * w_v_fl_hip_5 + t17 * w_v_fl_hip_3;
+  const double w_v_fl_upper_3 = t17 * w_v_fl_hip_3 - t16 * w_v_fl_hip_5;
   const double w_v_fl_upper_4 = fl_hip_y_dot + w_v_fl_hip_4;
   const double w_v_fl_upper_5 = t16 * w_v_fl_hip_3 + t17 * w_v_fl_hip_5;
   const double w_a_fl_upper_0 =
-      -fl_hip_y_dot * w_v_fl_upper_2 - t16 * w_a_fl_hip_2 + t17 * w_a_fl_hip_0;
+      t17 * w_a_fl_hip_0 - fl_hip_y_dot * w_v_fl_upper_2 - t16 * w_a_fl_hip_2;
   const double w_a_fl_upper_2 =
       fl_hip_y_dot * w_v_fl_upper_0 + t16 * w_a_fl_hip_0 + t17 * w_a_fl_hip_2;
   const double w_a_fl_upper_3 = -fl_hip_y_dot * w_v_fl_upper_5 - t16 * w_a_fl_hip_5;
   const double w_a_fl_upper_5 = fl_hip_y_dot * w_v_fl_upper_3 + t17 * w_a_fl_hip_5;
   const double t18 = d_2 * m_2;
   const double t19 = m_2 * w_v_fl_upper_0;
-  const double w_p_fl_upper_0 = -t18 * w_v_fl_upper_4 + t19;
+  const double w_p_fl_upper_0 = t19 - t18 * w_v_fl_upper_4;
   const double t20 = m_2 * w_v_fl_hip_1;
-  const double w_p_fl_upper_1 = t18 * w_v_fl_upper_3 + t20;
+  const double w_p_fl_upper_1 = t20 + t18 * w_v_fl_upper_3;
   const double w_p_fl_upper_2 = m_2 * w_v_fl_upper_2;
-  const double t21 = (d_2 * d_2) * m_2;
+  const double t21 = m_2 * (d_2 * d_2);
   const double t22 = I_2x + t21;
   const double w_p_fl_upper_3 = d_2 * t20 + t22 * w_v_fl_upper_3;
   const double t23 = I_2y + t21;
-  const double w_p_fl_upper_4 = -d_2 * t19 + t23 * w_v_fl_upper_4;
+  const double w_p_fl_upper_4 = t23 * w_v_fl_upper_4 - d_2 * t19;
   const double w_p_fl_upper_5 = I_2z * w_v_fl_upper_5;
   const double t24 = sin(fl_knee);
-  const double t25 = -l_12 * w_v_fl_upper_4 + w_v_fl_upper_0;
+  const double t25 = w_v_fl_upper_0 - l_12 * w_v_fl_upper_4;
   const double t26 = cos(fl_knee);
-  const double w_v_fl_lower_0 = -t24 * w_v_fl_upper_2 + t25 * t26;
-  const double w_v_fl_lower_1 = l_12 * w_v_fl_upper_3 + w_v_fl_hip_1;
+  const double w_v_fl_lower_0 = t25 * t26 - t24 * w_v_fl_upper_2;
+  const double w_v_fl_lower_1 = w_v_fl_hip_1 + l_12 * w_v_fl_upper_3;
   const double w_v_fl_lower_2 = t24 * t25 + t26 * w_v_fl_upper_2;
-  const double w_v_fl_lower_3 = -t24 * w_v_fl_upper_5 + t26 * w_v_fl_upper_3;
+  const double w_v_fl_lower_3 = t26 * w_v_fl_upper_3 - t24 * w_v_fl_upper_5;
   const double w_v_fl_lower_4 = fl_knee_dot + w_v_fl_upper_4;
   const double w_v_fl_lower_5 = t24 * w_v_fl_upper_3 + t26 * w_v_fl_upper_5;
-  const double t27 = -l_12 * w_a_fl_hip_4 + w_a_fl_upper_0;
-  const double w_a_fl_lower_0 = -fl_knee_dot * w_v_fl_lower_2 - t24 * w_a_fl_upper_2 + t26 * t27;
-  const double w_a_fl_lower_1 = l_12 * w_a_fl_upper_3 + w_a_fl_hip_1;
+  const double t27 = w_a_fl_upper_0 - l_12 * w_a_fl_hip_4;
+  const double w_a_fl_lower_0 = t26 * t27 - fl_knee_dot * w_v_fl_lower_2 - t24 * w_a_fl_upper_2;
+  const double w_a_fl_lower_1 = w_a_fl_hip_1 + l_12 * w_a_fl_upper_3;
   const double w_a_fl_lower_2 = fl_knee_dot * w_v_fl_lower_0 + t24 * t27 + t26 * w_a_fl_upper_2;
   const double w_a_fl_lower_3 =
-      -fl_knee_dot * w_v_fl_lower_5 - t24 * w_a_fl_upper_5 + t26 * w_a_fl_upper_3;
+      t26 * w_a_fl_upper_3 - fl_knee_dot * w_v_fl_lower_5 - t24 * w_a_fl_upper_5;
   const double w_a_fl_lower_5 =
       fl_knee_dot * w_v_fl_lower_3 + t24 * w_a_fl_upper_3 + t26 * w_a_fl_upper_5;
   const double t28 = d_3 * m_3;
   const double t29 = m_3 * w_v_fl_lower_0;
-  const double w_p_fl_lower_0 = -t28 * w_v_fl_lower_4 + t29;
+  const double w_p_fl_lower_0 = t29 - t28 * w_v_fl_lower_4;
   const double t30 = m_3 * w_v_fl_lower_1;
-  const double w_p_fl_lower_1 = t28 * w_v_fl_lower_3 + t30;
+  const double w_p_fl_lower_1 = t30 + t28 * w_v_fl_lower_3;
   const double w_p_fl_lower_2 = m_3 * w_v_fl_lower_2;
-  const double t31 = (d_3 * d_3) * m_3;
+  const double t31 = m_3 * (d_3 * d_3);
   const double t32 = I_3x + t31;
   const double w_p_fl_lower_3 = d_3 * t30 + t32 * w_v_fl_lower_3;
   const double t33 = I_3y + t31;
-  const double w_p_fl_lower_4 = -d_3 * t29 + t33 * w_v_fl_lower_4;
+  const double w_p_fl_lower_4 = t33 * w_v_fl_lower_4 - d_3 * t29;
   const double w_p_fl_lower_5 = I_3z * w_v_fl_lower_5;
   const double t34 = sin(fl_hoof);
-  const double t35 = -l_23 * w_v_fl_lower_4 + w_v_fl_lower_0;
+  const double t35 = w_v_fl_lower_0 - l_23 * w_v_fl_lower_4;
   const double t36 = cos(fl_hoof);
-  const double w_v_fl_hoof_0 = -t34 * w_v_fl_lower_2 + t35 * t36;
-  const double w_v_fl_hoof_1 = l_23 * w_v_fl_lower_3 + w_v_fl_lower_1;
+  const double w_v_fl_hoof_0 = t35 * t36 - t34 * w_v_fl_lower_2;
+  const double w_v_fl_hoof_1 = w_v_fl_lower_1 + l_23 * w_v_fl_lower_3;
   const double w_v_fl_hoof_2 = t34 * t35 + t36 * w_v_fl_lower_2;
-  const double w_v_fl_hoof_3 = -t34 * w_v_fl_lower_5 + t36 * w_v_fl_lower_3;
+  const double w_v_fl_hoof_3 = t36 * w_v_fl_lower_3 - t34 * w_v_fl_lower_5;
   const double w_v_fl_hoof_4 = fl_hoof_dot + w_v_fl_lower_4;
   const double w_v_fl_hoof_5 = t34 * w_v_fl_lower_3 + t36 * w_v_fl_lower_5;
-  const double t37 = -l_23 * w_a_fl_hip_4 + w_a_fl_lower_0;
-  const double w_a_fl_hoof_0 = -fl_hoof_dot * w_v_fl_hoof_2 - t34 * w_a_fl_lower_2 + t36 * t37;
-  const double w_a_fl_hoof_1 = l_23 * w_a_fl_lower_3 + w_a_fl_lower_1;
+  const double t37 = w_a_fl_lower_0 - l_23 * w_a_fl_hip_4;
+  const double w_a_fl_hoof_0 = t36 * t37 - fl_hoof_dot * w_v_fl_hoof_2 - t34 * w_a_fl_lower_2;
+  const double w_a_fl_hoof_1 = w_a_fl_lower_1 + l_23 * w_a_fl_lower_3;
   const double w_a_fl_hoof_2 = fl_hoof_dot * w_v_fl_hoof_0 + t34 * t37 + t36 * w_a_fl_lower_2;
   const double w_a_fl_hoof_3 =
-      -fl_hoof_dot * w_v_fl_hoof_5 - t34 * w_a_fl_lower_5 + t36 * w_a_fl_lower_3;
+      t36 * w_a_fl_lower_3 - fl_hoof_dot * w_v_fl_hoof_5 - t34 * w_a_fl_lower_5;
   const double w_a_fl_hoof_5 =
       fl_hoof_dot * w_v_fl_hoof_3 + t34 * w_a_fl_lower_3 + t36 * w_a_fl_lower_5;
   const double t38 = d_4z * m_4;
   const double w_p_fl_hoof_0 = m_4 * w_v_fl_hoof_0 - t38 * w_v_fl_hoof_4;
   const double t39 = d_4x * m_4;
   const double t40 = t39 * w_v_fl_hoof_5;
-  const double w_p_fl_hoof_1 = m_4 * w_v_fl_hoof_1 + t38 * w_v_fl_hoof_3 + t40;
+  const double w_p_fl_hoof_1 = t40 + m_4 * w_v_fl_hoof_1 + t38 * w_v_fl_hoof_3;
   const double w_p_fl_hoof_2 = m_4 * w_v_fl_hoof_2 - t39 * w_v_fl_hoof_4;
   const double t41 = (d_4z * d_4z);
   const double t42 = I_4x + m_4 * t41;
   const double w_p_fl_hoof_3 = d_4z * t40 + t38 * w_v_fl_hoof_1 + t42 * w_v_fl_hoof_3;
   const double t43 = (d_4x * d_4x);
   const double t44 = I_4y + m_4 * (t41 + t43);
-  const double w_p_fl_hoof_4 = -t38 * w_v_fl_hoof_0 - t39 * w_v_fl_hoof_2 + t44 * w_v_fl_hoof_4;
+  const double w_p_fl_hoof_4 = t44 * w_v_fl_hoof_4 - t38 * w_v_fl_hoof_0 - t39 * w_v_fl_hoof_2;
   const double t45 = d_4z * t39;
   const double t46 = I_4z + m_4 * t43;
   const double w_p_fl_hoof_5 = t39 * w_v_fl_hoof_1 + t45 * w_v_fl_hoof_3 + t46 * w_v_fl_hoof_5;
@@ -5510,10 +5540,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fr_hip_2 = t49 * t51 - t50 * t9;
   const double w_v_fr_hip_3 = fr_hip_x_dot + nu_p;
   const double w_v_fr_hip_4 = nu_q * t51 + nu_r * t50;
-  const double w_v_fr_hip_5 = -nu_q * t50 + nu_r * t51;
+  const double w_v_fr_hip_5 = nu_r * t51 - nu_q * t50;
   const double w_a_fr_hip_0 = t12;
   const double w_a_fr_hip_1 = fr_hip_x_dot * w_v_fr_hip_2 + t14 * t50 + t15 * t51;
-  const double w_a_fr_hip_2 = -fr_hip_x_dot * w_v_fr_hip_1 + t14 * t51 - t15 * t50;
+  const double w_a_fr_hip_2 = t14 * t51 - fr_hip_x_dot * w_v_fr_hip_1 - t15 * t50;
   const double w_a_fr_hip_4 = fr_hip_x_dot * w_v_fr_hip_5;
   const double w_a_fr_hip_5 = -fr_hip_x_dot * w_v_fr_hip_4;
   const double w_p_fr_hip_0 = m_1 * w_v_fr_hip_0;
@@ -5524,70 +5554,70 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hip_5 = I_1z * w_v_fr_hip_5;
   const double t52 = sin(fr_hip_y);
   const double t53 = cos(fr_hip_y);
-  const double w_v_fr_upper_0 = -t52 * w_v_fr_hip_2 + t53 * w_v_fr_hip_0;
+  const double w_v_fr_upper_0 = t53 * w_v_fr_hip_0 - t52 * w_v_fr_hip_2;
   const double w_v_fr_upper_2 = t52 * w_v_fr_hip_0 + t53 * w_v_fr_hip_2;
-  const double w_v_fr_upper_3 = -t52 * w_v_fr_hip_5 + t53 * w_v_fr_hip_3;
+  const double w_v_fr_upper_3 = t53 * w_v_fr_hip_3 - t52 * w_v_fr_hip_5;
   const double w_v_fr_upper_4 = fr_hip_y_dot + w_v_fr_hip_4;
   const double w_v_fr_upper_5 = t52 * w_v_fr_hip_3 + t53 * w_v_fr_hip_5;
   const double w_a_fr_upper_0 =
-      -fr_hip_y_dot * w_v_fr_upper_2 - t52 * w_a_fr_hip_2 + t53 * w_a_fr_hip_0;
+      t53 * w_a_fr_hip_0 - fr_hip_y_dot * w_v_fr_upper_2 - t52 * w_a_fr_hip_2;
   const double w_a_fr_upper_2 =
       fr_hip_y_dot * w_v_fr_upper_0 + t52 * w_a_fr_hip_0 + t53 * w_a_fr_hip_2;
   const double w_a_fr_upper_3 = -fr_hip_y_dot * w_v_fr_upper_5 - t52 * w_a_fr_hip_5;
   const double w_a_fr_upper_5 = fr_hip_y_dot * w_v_fr_upper_3 + t53 * w_a_fr_hip_5;
   const double w_p_fr_upper_0 = m_2 * w_v_fr_upper_0 - t18 * w_v_fr_upper_4;
   const double t54 = m_2 * w_v_fr_hip_1;
-  const double w_p_fr_upper_1 = t18 * w_v_fr_upper_3 + t54;
+  const double w_p_fr_upper_1 = t54 + t18 * w_v_fr_upper_3;
   const double w_p_fr_upper_2 = m_2 * w_v_fr_upper_2;
   const double w_p_fr_upper_3 = d_2 * t54 + t22 * w_v_fr_upper_3;
-  const double w_p_fr_upper_4 = -t18 * w_v_fr_upper_0 + t23 * w_v_fr_upper_4;
+  const double w_p_fr_upper_4 = t23 * w_v_fr_upper_4 - t18 * w_v_fr_upper_0;
   const double w_p_fr_upper_5 = I_2z * w_v_fr_upper_5;
   const double t55 = sin(fr_knee);
   const double t56 = cos(fr_knee);
-  const double t57 = -l_12 * w_v_fr_upper_4 + w_v_fr_upper_0;
-  const double w_v_fr_lower_0 = -t55 * w_v_fr_upper_2 + t56 * t57;
-  const double w_v_fr_lower_1 = l_12 * w_v_fr_upper_3 + w_v_fr_hip_1;
+  const double t57 = w_v_fr_upper_0 - l_12 * w_v_fr_upper_4;
+  const double w_v_fr_lower_0 = t56 * t57 - t55 * w_v_fr_upper_2;
+  const double w_v_fr_lower_1 = w_v_fr_hip_1 + l_12 * w_v_fr_upper_3;
   const double w_v_fr_lower_2 = t55 * t57 + t56 * w_v_fr_upper_2;
-  const double w_v_fr_lower_3 = -t55 * w_v_fr_upper_5 + t56 * w_v_fr_upper_3;
+  const double w_v_fr_lower_3 = t56 * w_v_fr_upper_3 - t55 * w_v_fr_upper_5;
   const double w_v_fr_lower_4 = fr_knee_dot + w_v_fr_upper_4;
   const double w_v_fr_lower_5 = t55 * w_v_fr_upper_3 + t56 * w_v_fr_upper_5;
-  const double t58 = -l_12 * w_a_fr_hip_4 + w_a_fr_upper_0;
-  const double w_a_fr_lower_0 = -fr_knee_dot * w_v_fr_lower_2 - t55 * w_a_fr_upper_2 + t56 * t58;
-  const double w_a_fr_lower_1 = l_12 * w_a_fr_upper_3 + w_a_fr_hip_1;
+  const double t58 = w_a_fr_upper_0 - l_12 * w_a_fr_hip_4;
+  const double w_a_fr_lower_0 = t56 * t58 - fr_knee_dot * w_v_fr_lower_2 - t55 * w_a_fr_upper_2;
+  const double w_a_fr_lower_1 = w_a_fr_hip_1 + l_12 * w_a_fr_upper_3;
   const double w_a_fr_lower_2 = fr_knee_dot * w_v_fr_lower_0 + t55 * t58 + t56 * w_a_fr_upper_2;
   const double w_a_fr_lower_3 =
-      -fr_knee_dot * w_v_fr_lower_5 - t55 * w_a_fr_upper_5 + t56 * w_a_fr_upper_3;
+      t56 * w_a_fr_upper_3 - fr_knee_dot * w_v_fr_lower_5 - t55 * w_a_fr_upper_5;
   const double w_a_fr_lower_5 =
       fr_knee_dot * w_v_fr_lower_3 + t55 * w_a_fr_upper_3 + t56 * w_a_fr_upper_5;
   const double w_p_fr_lower_0 = m_3 * w_v_fr_lower_0 - t28 * w_v_fr_lower_4;
   const double w_p_fr_lower_1 = m_3 * w_v_fr_lower_1 + t28 * w_v_fr_lower_3;
   const double w_p_fr_lower_2 = m_3 * w_v_fr_lower_2;
   const double w_p_fr_lower_3 = t28 * w_v_fr_lower_1 + t32 * w_v_fr_lower_3;
-  const double w_p_fr_lower_4 = -t28 * w_v_fr_lower_0 + t33 * w_v_fr_lower_4;
+  const double w_p_fr_lower_4 = t33 * w_v_fr_lower_4 - t28 * w_v_fr_lower_0;
   const double w_p_fr_lower_5 = I_3z * w_v_fr_lower_5;
   const double t59 = sin(fr_hoof);
   const double t60 = cos(fr_hoof);
-  const double t61 = -l_23 * w_v_fr_lower_4 + w_v_fr_lower_0;
-  const double w_v_fr_hoof_0 = -t59 * w_v_fr_lower_2 + t60 * t61;
-  const double w_v_fr_hoof_1 = l_23 * w_v_fr_lower_3 + w_v_fr_lower_1;
+  const double t61 = w_v_fr_lower_0 - l_23 * w_v_fr_lower_4;
+  const double w_v_fr_hoof_0 = t60 * t61 - t59 * w_v_fr_lower_2;
+  const double w_v_fr_hoof_1 = w_v_fr_lower_1 + l_23 * w_v_fr_lower_3;
   const double w_v_fr_hoof_2 = t59 * t61 + t60 * w_v_fr_lower_2;
-  const double w_v_fr_hoof_3 = -t59 * w_v_fr_lower_5 + t60 * w_v_fr_lower_3;
+  const double w_v_fr_hoof_3 = t60 * w_v_fr_lower_3 - t59 * w_v_fr_lower_5;
   const double w_v_fr_hoof_4 = fr_hoof_dot + w_v_fr_lower_4;
   const double w_v_fr_hoof_5 = t59 * w_v_fr_lower_3 + t60 * w_v_fr_lower_5;
-  const double t62 = -l_23 * w_a_fr_hip_4 + w_a_fr_lower_0;
-  const double w_a_fr_hoof_0 = -fr_hoof_dot * w_v_fr_hoof_2 - t59 * w_a_fr_lower_2 + t60 * t62;
-  const double w_a_fr_hoof_1 = l_23 * w_a_fr_lower_3 + w_a_fr_lower_1;
+  const double t62 = w_a_fr_lower_0 - l_23 * w_a_fr_hip_4;
+  const double w_a_fr_hoof_0 = t60 * t62 - fr_hoof_dot * w_v_fr_hoof_2 - t59 * w_a_fr_lower_2;
+  const double w_a_fr_hoof_1 = w_a_fr_lower_1 + l_23 * w_a_fr_lower_3;
   const double w_a_fr_hoof_2 = fr_hoof_dot * w_v_fr_hoof_0 + t59 * t62 + t60 * w_a_fr_lower_2;
   const double w_a_fr_hoof_3 =
-      -fr_hoof_dot * w_v_fr_hoof_5 - t59 * w_a_fr_lower_5 + t60 * w_a_fr_lower_3;
+      t60 * w_a_fr_lower_3 - fr_hoof_dot * w_v_fr_hoof_5 - t59 * w_a_fr_lower_5;
   const double w_a_fr_hoof_5 =
       fr_hoof_dot * w_v_fr_hoof_3 + t59 * w_a_fr_lower_3 + t60 * w_a_fr_lower_5;
   const double w_p_fr_hoof_0 = m_4 * w_v_fr_hoof_0 - t38 * w_v_fr_hoof_4;
   const double t63 = t39 * w_v_fr_hoof_5;
-  const double w_p_fr_hoof_1 = m_4 * w_v_fr_hoof_1 + t38 * w_v_fr_hoof_3 + t63;
+  const double w_p_fr_hoof_1 = t63 + m_4 * w_v_fr_hoof_1 + t38 * w_v_fr_hoof_3;
   const double w_p_fr_hoof_2 = m_4 * w_v_fr_hoof_2 - t39 * w_v_fr_hoof_4;
   const double w_p_fr_hoof_3 = d_4z * t63 + t38 * w_v_fr_hoof_1 + t42 * w_v_fr_hoof_3;
-  const double w_p_fr_hoof_4 = -t38 * w_v_fr_hoof_0 - t39 * w_v_fr_hoof_2 + t44 * w_v_fr_hoof_4;
+  const double w_p_fr_hoof_4 = t44 * w_v_fr_hoof_4 - t38 * w_v_fr_hoof_0 - t39 * w_v_fr_hoof_2;
   const double w_p_fr_hoof_5 = t39 * w_v_fr_hoof_1 + t45 * w_v_fr_hoof_3 + t46 * w_v_fr_hoof_5;
   const double w_v_hl_hip_0 = t1;
   const double t64 = t2 + t5;
@@ -5598,10 +5628,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_v_hl_hip_2 = t64 * t67 - t65 * t66;
   const double w_v_hl_hip_3 = hl_hip_x_dot + nu_p;
   const double w_v_hl_hip_4 = nu_q * t67 + nu_r * t65;
-  const double w_v_hl_hip_5 = -nu_q * t65 + nu_r * t67;
+  const double w_v_hl_hip_5 = nu_r * t67 - nu_q * t65;
   const double w_a_hl_hip_0 = t12;
   const double w_a_hl_hip_1 = hl_hip_x_dot * w_v_hl_hip_2 + t14 * t65 + t15 * t67;
-  const double w_a_hl_hip_2 = -hl_hip_x_dot * w_v_hl_hip_1 + t14 * t67 - t15 * t65;
+  const double w_a_hl_hip_2 = t14 * t67 - hl_hip_x_dot * w_v_hl_hip_1 - t15 * t65;
   const double w_a_hl_hip_4 = hl_hip_x_dot * w_v_hl_hip_5;
   const double w_a_hl_hip_5 = -hl_hip_x_dot * w_v_hl_hip_4;
   const double w_p_hl_hip_0 = m_1 * w_v_hl_hip_0;
@@ -5612,13 +5642,13 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hip_5 = I_1z * w_v_hl_hip_5;
   const double t68 = sin(hl_hip_y);
   const double t69 = cos(hl_hip_y);
-  const double w_v_hl_upper_0 = -t68 * w_v_hl_hip_2 + t69 * w_v_hl_hip_0;
+  const double w_v_hl_upper_0 = t69 * w_v_hl_hip_0 - t68 * w_v_hl_hip_2;
   const double w_v_hl_upper_2 = t68 * w_v_hl_hip_0 + t69 * w_v_hl_hip_2;
-  const double w_v_hl_upper_3 = -t68 * w_v_hl_hip_5 + t69 * w_v_hl_hip_3;
+  const double w_v_hl_upper_3 = t69 * w_v_hl_hip_3 - t68 * w_v_hl_hip_5;
   const double w_v_hl_upper_4 = hl_hip_y_dot + w_v_hl_hip_4;
   const double w_v_hl_upper_5 = t68 * w_v_hl_hip_3 + t69 * w_v_hl_hip_5;
   const double w_a_hl_upper_0 =
-      -hl_hip_y_dot * w_v_hl_upper_2 - t68 * w_a_hl_hip_2 + t69 * w_a_hl_hip_0;
+      t69 * w_a_hl_hip_0 - hl_hip_y_dot * w_v_hl_upper_2 - t68 * w_a_hl_hip_2;
   const double w_a_hl_upper_2 =
       hl_hip_y_dot * w_v_hl_upper_0 + t68 * w_a_hl_hip_0 + t69 * w_a_hl_hip_2;
   const double w_a_hl_upper_3 = -hl_hip_y_dot * w_v_hl_upper_5 - t68 * w_a_hl_hip_5;
@@ -5627,67 +5657,67 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_upper_1 = m_2 * w_v_hl_hip_1 + t18 * w_v_hl_upper_3;
   const double w_p_hl_upper_2 = m_2 * w_v_hl_upper_2;
   const double w_p_hl_upper_3 = t18 * w_v_hl_hip_1 + t22 * w_v_hl_upper_3;
-  const double w_p_hl_upper_4 = -t18 * w_v_hl_upper_0 + t23 * w_v_hl_upper_4;
+  const double w_p_hl_upper_4 = t23 * w_v_hl_upper_4 - t18 * w_v_hl_upper_0;
   const double w_p_hl_upper_5 = I_2z * w_v_hl_upper_5;
   const double t70 = sin(hl_knee);
   const double t71 = cos(hl_knee);
-  const double t72 = -l_12 * w_v_hl_upper_4 + w_v_hl_upper_0;
-  const double w_v_hl_lower_0 = -t70 * w_v_hl_upper_2 + t71 * t72;
-  const double w_v_hl_lower_1 = l_12 * w_v_hl_upper_3 + w_v_hl_hip_1;
+  const double t72 = w_v_hl_upper_0 - l_12 * w_v_hl_upper_4;
+  const double w_v_hl_lower_0 = t71 * t72 - t70 * w_v_hl_upper_2;
+  const double w_v_hl_lower_1 = w_v_hl_hip_1 + l_12 * w_v_hl_upper_3;
   const double w_v_hl_lower_2 = t70 * t72 + t71 * w_v_hl_upper_2;
-  const double w_v_hl_lower_3 = -t70 * w_v_hl_upper_5 + t71 * w_v_hl_upper_3;
+  const double w_v_hl_lower_3 = t71 * w_v_hl_upper_3 - t70 * w_v_hl_upper_5;
   const double w_v_hl_lower_4 = hl_knee_dot + w_v_hl_upper_4;
   const double w_v_hl_lower_5 = t70 * w_v_hl_upper_3 + t71 * w_v_hl_upper_5;
-  const double t73 = -l_12 * w_a_hl_hip_4 + w_a_hl_upper_0;
-  const double w_a_hl_lower_0 = -hl_knee_dot * w_v_hl_lower_2 - t70 * w_a_hl_upper_2 + t71 * t73;
-  const double w_a_hl_lower_1 = l_12 * w_a_hl_upper_3 + w_a_hl_hip_1;
+  const double t73 = w_a_hl_upper_0 - l_12 * w_a_hl_hip_4;
+  const double w_a_hl_lower_0 = t71 * t73 - hl_knee_dot * w_v_hl_lower_2 - t70 * w_a_hl_upper_2;
+  const double w_a_hl_lower_1 = w_a_hl_hip_1 + l_12 * w_a_hl_upper_3;
   const double w_a_hl_lower_2 = hl_knee_dot * w_v_hl_lower_0 + t70 * t73 + t71 * w_a_hl_upper_2;
   const double w_a_hl_lower_3 =
-      -hl_knee_dot * w_v_hl_lower_5 - t70 * w_a_hl_upper_5 + t71 * w_a_hl_upper_3;
+      t71 * w_a_hl_upper_3 - hl_knee_dot * w_v_hl_lower_5 - t70 * w_a_hl_upper_5;
   const double w_a_hl_lower_5 =
       hl_knee_dot * w_v_hl_lower_3 + t70 * w_a_hl_upper_3 + t71 * w_a_hl_upper_5;
   const double w_p_hl_lower_0 = m_3 * w_v_hl_lower_0 - t28 * w_v_hl_lower_4;
   const double w_p_hl_lower_1 = m_3 * w_v_hl_lower_1 + t28 * w_v_hl_lower_3;
   const double w_p_hl_lower_2 = m_3 * w_v_hl_lower_2;
   const double w_p_hl_lower_3 = t28 * w_v_hl_lower_1 + t32 * w_v_hl_lower_3;
-  const double w_p_hl_lower_4 = -t28 * w_v_hl_lower_0 + t33 * w_v_hl_lower_4;
+  const double w_p_hl_lower_4 = t33 * w_v_hl_lower_4 - t28 * w_v_hl_lower_0;
   const double w_p_hl_lower_5 = I_3z * w_v_hl_lower_5;
   const double t74 = sin(hl_hoof);
-  const double t75 = -l_23 * w_v_hl_lower_4 + w_v_hl_lower_0;
+  const double t75 = w_v_hl_lower_0 - l_23 * w_v_hl_lower_4;
   const double t76 = cos(hl_hoof);
-  const double w_v_hl_hoof_0 = -t74 * w_v_hl_lower_2 + t75 * t76;
-  const double w_v_hl_hoof_1 = l_23 * w_v_hl_lower_3 + w_v_hl_lower_1;
+  const double w_v_hl_hoof_0 = t75 * t76 - t74 * w_v_hl_lower_2;
+  const double w_v_hl_hoof_1 = w_v_hl_lower_1 + l_23 * w_v_hl_lower_3;
   const double w_v_hl_hoof_2 = t74 * t75 + t76 * w_v_hl_lower_2;
-  const double w_v_hl_hoof_3 = -t74 * w_v_hl_lower_5 + t76 * w_v_hl_lower_3;
+  const double w_v_hl_hoof_3 = t76 * w_v_hl_lower_3 - t74 * w_v_hl_lower_5;
   const double w_v_hl_hoof_4 = hl_hoof_dot + w_v_hl_lower_4;
   const double w_v_hl_hoof_5 = t74 * w_v_hl_lower_3 + t76 * w_v_hl_lower_5;
-  const double t77 = -l_23 * w_a_hl_hip_4 + w_a_hl_lower_0;
-  const double w_a_hl_hoof_0 = -hl_hoof_dot * w_v_hl_hoof_2 - t74 * w_a_hl_lower_2 + t76 * t77;
-  const double w_a_hl_hoof_1 = l_23 * w_a_hl_lower_3 + w_a_hl_lower_1;
+  const double t77 = w_a_hl_lower_0 - l_23 * w_a_hl_hip_4;
+  const double w_a_hl_hoof_0 = t76 * t77 - hl_hoof_dot * w_v_hl_hoof_2 - t74 * w_a_hl_lower_2;
+  const double w_a_hl_hoof_1 = w_a_hl_lower_1 + l_23 * w_a_hl_lower_3;
   const double w_a_hl_hoof_2 = hl_hoof_dot * w_v_hl_hoof_0 + t74 * t77 + t76 * w_a_hl_lower_2;
   const double w_a_hl_hoof_3 =
-      -hl_hoof_dot * w_v_hl_hoof_5 - t74 * w_a_hl_lower_5 + t76 * w_a_hl_lower_3;
+      t76 * w_a_hl_lower_3 - hl_hoof_dot * w_v_hl_hoof_5 - t74 * w_a_hl_lower_5;
   const double w_a_hl_hoof_5 =
       hl_hoof_dot * w_v_hl_hoof_3 + t74 * w_a_hl_lower_3 + t76 * w_a_hl_lower_5;
   const double w_p_hl_hoof_0 = m_4 * w_v_hl_hoof_0 - t38 * w_v_hl_hoof_4;
   const double t78 = m_4 * w_v_hl_hoof_1;
-  const double w_p_hl_hoof_1 = t38 * w_v_hl_hoof_3 + t39 * w_v_hl_hoof_5 + t78;
+  const double w_p_hl_hoof_1 = t78 + t38 * w_v_hl_hoof_3 + t39 * w_v_hl_hoof_5;
   const double w_p_hl_hoof_2 = m_4 * w_v_hl_hoof_2 - t39 * w_v_hl_hoof_4;
   const double w_p_hl_hoof_3 = d_4z * t78 + t42 * w_v_hl_hoof_3 + t45 * w_v_hl_hoof_5;
-  const double w_p_hl_hoof_4 = -t38 * w_v_hl_hoof_0 - t39 * w_v_hl_hoof_2 + t44 * w_v_hl_hoof_4;
+  const double w_p_hl_hoof_4 = t44 * w_v_hl_hoof_4 - t38 * w_v_hl_hoof_0 - t39 * w_v_hl_hoof_2;
   const double w_p_hl_hoof_5 = d_4x * t78 + t45 * w_v_hl_hoof_3 + t46 * w_v_hl_hoof_5;
   const double w_v_hr_hip_0 = t47;
   const double t79 = t2 + t48;
   const double t80 = sin(hr_hip_x);
   const double t81 = cos(hr_hip_x);
   const double w_v_hr_hip_1 = t66 * t81 + t79 * t80;
-  const double w_v_hr_hip_2 = -t66 * t80 + t79 * t81;
+  const double w_v_hr_hip_2 = t79 * t81 - t66 * t80;
   const double w_v_hr_hip_3 = hr_hip_x_dot + nu_p;
   const double w_v_hr_hip_4 = nu_q * t81 + nu_r * t80;
-  const double w_v_hr_hip_5 = -nu_q * t80 + nu_r * t81;
+  const double w_v_hr_hip_5 = nu_r * t81 - nu_q * t80;
   const double w_a_hr_hip_0 = t12;
   const double w_a_hr_hip_1 = hr_hip_x_dot * w_v_hr_hip_2 + t14 * t80 + t15 * t81;
-  const double w_a_hr_hip_2 = -hr_hip_x_dot * w_v_hr_hip_1 + t14 * t81 - t15 * t80;
+  const double w_a_hr_hip_2 = t14 * t81 - hr_hip_x_dot * w_v_hr_hip_1 - t15 * t80;
   const double w_a_hr_hip_4 = hr_hip_x_dot * w_v_hr_hip_5;
   const double w_a_hr_hip_5 = -hr_hip_x_dot * w_v_hr_hip_4;
   const double w_p_hr_hip_0 = m_1 * w_v_hr_hip_0;
@@ -5698,362 +5728,386 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_hip_5 = I_1z * w_v_hr_hip_5;
   const double t82 = sin(hr_hip_y);
   const double t83 = cos(hr_hip_y);
-  const double w_v_hr_upper_0 = -t82 * w_v_hr_hip_2 + t83 * w_v_hr_hip_0;
+  const double w_v_hr_upper_0 = t83 * w_v_hr_hip_0 - t82 * w_v_hr_hip_2;
   const double w_v_hr_upper_2 = t82 * w_v_hr_hip_0 + t83 * w_v_hr_hip_2;
-  const double w_v_hr_upper_3 = -t82 * w_v_hr_hip_5 + t83 * w_v_hr_hip_3;
+  const double w_v_hr_upper_3 = t83 * w_v_hr_hip_3 - t82 * w_v_hr_hip_5;
   const double w_v_hr_upper_4 = hr_hip_y_dot + w_v_hr_hip_4;
   const double w_v_hr_upper_5 = t82 * w_v_hr_hip_3 + t83 * w_v_hr_hip_5;
   const double w_a_hr_upper_0 =
-      -hr_hip_y_dot * w_v_hr_upper_2 - t82 * w_a_hr_hip_2 + t83 * w_a_hr_hip_0;
+      t83 * w_a_hr_hip_0 - hr_hip_y_dot * w_v_hr_upper_2 - t82 * w_a_hr_hip_2;
   const double w_a_hr_upper_2 =
       hr_hip_y_dot * w_v_hr_upper_0 + t82 * w_a_hr_hip_0 + t83 * w_a_hr_hip_2;
   const double w_a_hr_upper_3 = -hr_hip_y_dot * w_v_hr_upper_5 - t82 * w_a_hr_hip_5;
   const double w_a_hr_upper_5 = hr_hip_y_dot * w_v_hr_upper_3 + t83 * w_a_hr_hip_5;
   const double t84 = m_2 * w_v_hr_upper_0;
-  const double w_p_hr_upper_0 = -t18 * w_v_hr_upper_4 + t84;
+  const double w_p_hr_upper_0 = t84 - t18 * w_v_hr_upper_4;
   const double w_p_hr_upper_1 = m_2 * w_v_hr_hip_1 + t18 * w_v_hr_upper_3;
   const double w_p_hr_upper_2 = m_2 * w_v_hr_upper_2;
   const double w_p_hr_upper_3 = t18 * w_v_hr_hip_1 + t22 * w_v_hr_upper_3;
-  const double w_p_hr_upper_4 = -d_2 * t84 + t23 * w_v_hr_upper_4;
+  const double w_p_hr_upper_4 = t23 * w_v_hr_upper_4 - d_2 * t84;
   const double w_p_hr_upper_5 = I_2z * w_v_hr_upper_5;
   const double t85 = sin(hr_knee);
-  const double t86 = -l_12 * w_v_hr_upper_4 + w_v_hr_upper_0;
+  const double t86 = w_v_hr_upper_0 - l_12 * w_v_hr_upper_4;
   const double t87 = cos(hr_knee);
-  const double w_v_hr_lower_0 = -t85 * w_v_hr_upper_2 + t86 * t87;
-  const double w_v_hr_lower_1 = l_12 * w_v_hr_upper_3 + w_v_hr_hip_1;
+  const double w_v_hr_lower_0 = t86 * t87 - t85 * w_v_hr_upper_2;
+  const double w_v_hr_lower_1 = w_v_hr_hip_1 + l_12 * w_v_hr_upper_3;
   const double w_v_hr_lower_2 = t85 * t86 + t87 * w_v_hr_upper_2;
-  const double w_v_hr_lower_3 = -t85 * w_v_hr_upper_5 + t87 * w_v_hr_upper_3;
+  const double w_v_hr_lower_3 = t87 * w_v_hr_upper_3 - t85 * w_v_hr_upper_5;
   const double w_v_hr_lower_4 = hr_knee_dot + w_v_hr_upper_4;
   const double w_v_hr_lower_5 = t85 * w_v_hr_upper_3 + t87 * w_v_hr_upper_5;
-  const double t88 = -l_12 * w_a_hr_hip_4 + w_a_hr_upper_0;
-  const double w_a_hr_lower_0 = -hr_knee_dot * w_v_hr_lower_2 - t85 * w_a_hr_upper_2 + t87 * t88;
-  const double w_a_hr_lower_1 = l_12 * w_a_hr_upper_3 + w_a_hr_hip_1;
+  const double t88 = w_a_hr_upper_0 - l_12 * w_a_hr_hip_4;
+  const double w_a_hr_lower_0 = t87 * t88 - hr_knee_dot * w_v_hr_lower_2 - t85 * w_a_hr_upper_2;
+  const double w_a_hr_lower_1 = w_a_hr_hip_1 + l_12 * w_a_hr_upper_3;
   const double w_a_hr_lower_2 = hr_knee_dot * w_v_hr_lower_0 + t85 * t88 + t87 * w_a_hr_upper_2;
   const double w_a_hr_lower_3 =
-      -hr_knee_dot * w_v_hr_lower_5 - t85 * w_a_hr_upper_5 + t87 * w_a_hr_upper_3;
+      t87 * w_a_hr_upper_3 - hr_knee_dot * w_v_hr_lower_5 - t85 * w_a_hr_upper_5;
   const double w_a_hr_lower_5 =
       hr_knee_dot * w_v_hr_lower_3 + t85 * w_a_hr_upper_3 + t87 * w_a_hr_upper_5;
   const double t89 = m_3 * w_v_hr_lower_0;
-  const double w_p_hr_lower_0 = -t28 * w_v_hr_lower_4 + t89;
+  const double w_p_hr_lower_0 = t89 - t28 * w_v_hr_lower_4;
   const double t90 = m_3 * w_v_hr_lower_1;
-  const double w_p_hr_lower_1 = t28 * w_v_hr_lower_3 + t90;
+  const double w_p_hr_lower_1 = t90 + t28 * w_v_hr_lower_3;
   const double w_p_hr_lower_2 = m_3 * w_v_hr_lower_2;
   const double w_p_hr_lower_3 = d_3 * t90 + t32 * w_v_hr_lower_3;
-  const double w_p_hr_lower_4 = -d_3 * t89 + t33 * w_v_hr_lower_4;
+  const double w_p_hr_lower_4 = t33 * w_v_hr_lower_4 - d_3 * t89;
   const double w_p_hr_lower_5 = I_3z * w_v_hr_lower_5;
   const double t91 = sin(hr_hoof);
   const double t92 = cos(hr_hoof);
-  const double t93 = -l_23 * w_v_hr_lower_4 + w_v_hr_lower_0;
-  const double w_v_hr_hoof_0 = -t91 * w_v_hr_lower_2 + t92 * t93;
-  const double w_v_hr_hoof_1 = l_23 * w_v_hr_lower_3 + w_v_hr_lower_1;
+  const double t93 = w_v_hr_lower_0 - l_23 * w_v_hr_lower_4;
+  const double w_v_hr_hoof_0 = t92 * t93 - t91 * w_v_hr_lower_2;
+  const double w_v_hr_hoof_1 = w_v_hr_lower_1 + l_23 * w_v_hr_lower_3;
   const double w_v_hr_hoof_2 = t91 * t93 + t92 * w_v_hr_lower_2;
-  const double w_v_hr_hoof_3 = -t91 * w_v_hr_lower_5 + t92 * w_v_hr_lower_3;
+  const double w_v_hr_hoof_3 = t92 * w_v_hr_lower_3 - t91 * w_v_hr_lower_5;
   const double w_v_hr_hoof_4 = hr_hoof_dot + w_v_hr_lower_4;
   const double w_v_hr_hoof_5 = t91 * w_v_hr_lower_3 + t92 * w_v_hr_lower_5;
-  const double t94 = -l_23 * w_a_hr_hip_4 + w_a_hr_lower_0;
-  const double w_a_hr_hoof_0 = -hr_hoof_dot * w_v_hr_hoof_2 - t91 * w_a_hr_lower_2 + t92 * t94;
-  const double w_a_hr_hoof_1 = l_23 * w_a_hr_lower_3 + w_a_hr_lower_1;
+  const double t94 = w_a_hr_lower_0 - l_23 * w_a_hr_hip_4;
+  const double w_a_hr_hoof_0 = t92 * t94 - hr_hoof_dot * w_v_hr_hoof_2 - t91 * w_a_hr_lower_2;
+  const double w_a_hr_hoof_1 = w_a_hr_lower_1 + l_23 * w_a_hr_lower_3;
   const double w_a_hr_hoof_2 = hr_hoof_dot * w_v_hr_hoof_0 + t91 * t94 + t92 * w_a_hr_lower_2;
   const double w_a_hr_hoof_3 =
-      -hr_hoof_dot * w_v_hr_hoof_5 - t91 * w_a_hr_lower_5 + t92 * w_a_hr_lower_3;
+      t92 * w_a_hr_lower_3 - hr_hoof_dot * w_v_hr_hoof_5 - t91 * w_a_hr_lower_5;
   const double w_a_hr_hoof_5 =
       hr_hoof_dot * w_v_hr_hoof_3 + t91 * w_a_hr_lower_3 + t92 * w_a_hr_lower_5;
   const double w_p_hr_hoof_0 = m_4 * w_v_hr_hoof_0 - t38 * w_v_hr_hoof_4;
   const double t95 = t39 * w_v_hr_hoof_5;
-  const double w_p_hr_hoof_1 = m_4 * w_v_hr_hoof_1 + t38 * w_v_hr_hoof_3 + t95;
+  const double w_p_hr_hoof_1 = t95 + m_4 * w_v_hr_hoof_1 + t38 * w_v_hr_hoof_3;
   const double w_p_hr_hoof_2 = m_4 * w_v_hr_hoof_2 - t39 * w_v_hr_hoof_4;
   const double w_p_hr_hoof_3 = d_4z * t95 + t38 * w_v_hr_hoof_1 + t42 * w_v_hr_hoof_3;
-  const double w_p_hr_hoof_4 = -t38 * w_v_hr_hoof_0 - t39 * w_v_hr_hoof_2 + t44 * w_v_hr_hoof_4;
+  const double w_p_hr_hoof_4 = t44 * w_v_hr_hoof_4 - t38 * w_v_hr_hoof_0 - t39 * w_v_hr_hoof_2;
   const double w_p_hr_hoof_5 = t39 * w_v_hr_hoof_1 + t45 * w_v_hr_hoof_3 + t46 * w_v_hr_hoof_5;
   const double t96 = m_4 * w_a_hr_hoof_0;
   const double w_f_hr_hoof_0 =
-      -t38 * w_a_hr_hip_4 + t96 - w_p_hr_hoof_1 * w_v_hr_hoof_5 + w_p_hr_hoof_2 * w_v_hr_hoof_4;
+      t96 + w_p_hr_hoof_2 * w_v_hr_hoof_4 - t38 * w_a_hr_hip_4 - w_p_hr_hoof_1 * w_v_hr_hoof_5;
   const double t97 = t39 * w_a_hr_hoof_5;
   const double t98 = m_4 * w_a_hr_hoof_1;
-  const double w_f_hr_hoof_1 = t38 * w_a_hr_hoof_3 + t97 + t98 + w_p_hr_hoof_0 * w_v_hr_hoof_5 -
+  const double w_f_hr_hoof_1 = t97 + t98 + t38 * w_a_hr_hoof_3 + w_p_hr_hoof_0 * w_v_hr_hoof_5 -
                                w_p_hr_hoof_2 * w_v_hr_hoof_3;
   const double t99 = m_4 * w_a_hr_hoof_2;
   const double w_f_hr_hoof_2 =
-      -t39 * w_a_hr_hip_4 + t99 - w_p_hr_hoof_0 * w_v_hr_hoof_4 + w_p_hr_hoof_1 * w_v_hr_hoof_3;
-  const double w_f_hr_hoof_3 = d_4z * t97 + d_4z * t98 + t42 * w_a_hr_hoof_3 -
-                               w_p_hr_hoof_1 * w_v_hr_hoof_2 + w_p_hr_hoof_2 * w_v_hr_hoof_1 -
-                               w_p_hr_hoof_4 * w_v_hr_hoof_5 + w_p_hr_hoof_5 * w_v_hr_hoof_4;
-  const double w_f_hr_hoof_4 = -d_4x * t99 - d_4z * t96 + t44 * w_a_hr_hip_4 +
-                               w_p_hr_hoof_0 * w_v_hr_hoof_2 - w_p_hr_hoof_2 * w_v_hr_hoof_0 +
-                               w_p_hr_hoof_3 * w_v_hr_hoof_5 - w_p_hr_hoof_5 * w_v_hr_hoof_3;
-  const double w_f_hr_hoof_5 = d_4x * t98 + t45 * w_a_hr_hoof_3 + t46 * w_a_hr_hoof_5 -
-                               w_p_hr_hoof_0 * w_v_hr_hoof_1 + w_p_hr_hoof_1 * w_v_hr_hoof_0 -
-                               w_p_hr_hoof_3 * w_v_hr_hoof_4 + w_p_hr_hoof_4 * w_v_hr_hoof_3;
+      t99 + w_p_hr_hoof_1 * w_v_hr_hoof_3 - t39 * w_a_hr_hip_4 - w_p_hr_hoof_0 * w_v_hr_hoof_4;
+  const double w_f_hr_hoof_3 = d_4z * t97 + d_4z * t98 + t42 * w_a_hr_hoof_3 +
+                               w_p_hr_hoof_2 * w_v_hr_hoof_1 + w_p_hr_hoof_5 * w_v_hr_hoof_4 -
+                               w_p_hr_hoof_1 * w_v_hr_hoof_2 - w_p_hr_hoof_4 * w_v_hr_hoof_5;
+  const double w_f_hr_hoof_4 = t44 * w_a_hr_hip_4 + w_p_hr_hoof_0 * w_v_hr_hoof_2 +
+                               w_p_hr_hoof_3 * w_v_hr_hoof_5 - d_4x * t99 - d_4z * t96 -
+                               w_p_hr_hoof_2 * w_v_hr_hoof_0 - w_p_hr_hoof_5 * w_v_hr_hoof_3;
+  const double w_f_hr_hoof_5 = d_4x * t98 + t45 * w_a_hr_hoof_3 + t46 * w_a_hr_hoof_5 +
+                               w_p_hr_hoof_1 * w_v_hr_hoof_0 + w_p_hr_hoof_4 * w_v_hr_hoof_3 -
+                               w_p_hr_hoof_0 * w_v_hr_hoof_1 - w_p_hr_hoof_3 * w_v_hr_hoof_4;
   const double t100 = m_3 * w_a_hr_lower_0;
   const double t101 = t91 * w_f_hr_hoof_2 + t92 * w_f_hr_hoof_0;
-  const double w_f_hr_lower_0 = t100 + t101 - t28 * w_a_hr_hip_4 - w_p_hr_lower_1 * w_v_hr_lower_5 +
-                                w_p_hr_lower_2 * w_v_hr_lower_4;
+  const double w_f_hr_lower_0 = t100 + t101 + w_p_hr_lower_2 * w_v_hr_lower_4 - t28 * w_a_hr_hip_4 -
+                                w_p_hr_lower_1 * w_v_hr_lower_5;
   const double t102 = m_3 * w_a_hr_lower_1;
-  const double w_f_hr_lower_1 = t102 + t28 * w_a_hr_lower_3 + w_f_hr_hoof_1 +
+  const double w_f_hr_lower_1 = t102 + w_f_hr_hoof_1 + t28 * w_a_hr_lower_3 +
                                 w_p_hr_lower_0 * w_v_hr_lower_5 - w_p_hr_lower_2 * w_v_hr_lower_3;
-  const double w_f_hr_lower_2 = m_3 * w_a_hr_lower_2 - t91 * w_f_hr_hoof_0 + t92 * w_f_hr_hoof_2 -
-                                w_p_hr_lower_0 * w_v_hr_lower_4 + w_p_hr_lower_1 * w_v_hr_lower_3;
+  const double w_f_hr_lower_2 = m_3 * w_a_hr_lower_2 + t92 * w_f_hr_hoof_2 +
+                                w_p_hr_lower_1 * w_v_hr_lower_3 - t91 * w_f_hr_hoof_0 -
+                                w_p_hr_lower_0 * w_v_hr_lower_4;
   const double w_f_hr_lower_3 = d_3 * t102 + l_23 * w_f_hr_hoof_1 + t32 * w_a_hr_lower_3 +
-                                t91 * w_f_hr_hoof_5 + t92 * w_f_hr_hoof_3 -
-                                w_p_hr_lower_1 * w_v_hr_lower_2 + w_p_hr_lower_2 * w_v_hr_lower_1 -
-                                w_p_hr_lower_4 * w_v_hr_lower_5 + w_p_hr_lower_5 * w_v_hr_lower_4;
-  const double w_f_hr_lower_4 = -d_3 * t100 - l_23 * t101 + t33 * w_a_hr_hip_4 + w_f_hr_hoof_4 +
-                                w_p_hr_lower_0 * w_v_hr_lower_2 - w_p_hr_lower_2 * w_v_hr_lower_0 +
-                                w_p_hr_lower_3 * w_v_hr_lower_5 - w_p_hr_lower_5 * w_v_hr_lower_3;
-  const double w_f_hr_lower_5 = I_3z * w_a_hr_lower_5 - t91 * w_f_hr_hoof_3 + t92 * w_f_hr_hoof_5 -
-                                w_p_hr_lower_0 * w_v_hr_lower_1 + w_p_hr_lower_1 * w_v_hr_lower_0 -
-                                w_p_hr_lower_3 * w_v_hr_lower_4 + w_p_hr_lower_4 * w_v_hr_lower_3;
+                                t91 * w_f_hr_hoof_5 + t92 * w_f_hr_hoof_3 +
+                                w_p_hr_lower_2 * w_v_hr_lower_1 + w_p_hr_lower_5 * w_v_hr_lower_4 -
+                                w_p_hr_lower_1 * w_v_hr_lower_2 - w_p_hr_lower_4 * w_v_hr_lower_5;
+  const double w_f_hr_lower_4 = w_f_hr_hoof_4 + t33 * w_a_hr_hip_4 +
+                                w_p_hr_lower_0 * w_v_hr_lower_2 + w_p_hr_lower_3 * w_v_hr_lower_5 -
+                                d_3 * t100 - l_23 * t101 - w_p_hr_lower_2 * w_v_hr_lower_0 -
+                                w_p_hr_lower_5 * w_v_hr_lower_3;
+  const double w_f_hr_lower_5 = I_3z * w_a_hr_lower_5 + t92 * w_f_hr_hoof_5 +
+                                w_p_hr_lower_1 * w_v_hr_lower_0 + w_p_hr_lower_4 * w_v_hr_lower_3 -
+                                t91 * w_f_hr_hoof_3 - w_p_hr_lower_0 * w_v_hr_lower_1 -
+                                w_p_hr_lower_3 * w_v_hr_lower_4;
   const double t103 = m_2 * w_a_hr_upper_0;
   const double t104 = t85 * w_f_hr_lower_2 + t87 * w_f_hr_lower_0;
-  const double w_f_hr_upper_0 = t103 + t104 - t18 * w_a_hr_hip_4 - w_p_hr_upper_1 * w_v_hr_upper_5 +
-                                w_p_hr_upper_2 * w_v_hr_upper_4;
+  const double w_f_hr_upper_0 = t103 + t104 + w_p_hr_upper_2 * w_v_hr_upper_4 - t18 * w_a_hr_hip_4 -
+                                w_p_hr_upper_1 * w_v_hr_upper_5;
   const double t105 = m_2 * w_a_hr_hip_1;
-  const double w_f_hr_upper_1 = t105 + t18 * w_a_hr_upper_3 + w_f_hr_lower_1 +
+  const double w_f_hr_upper_1 = t105 + w_f_hr_lower_1 + t18 * w_a_hr_upper_3 +
                                 w_p_hr_upper_0 * w_v_hr_upper_5 - w_p_hr_upper_2 * w_v_hr_upper_3;
-  const double w_f_hr_upper_2 = m_2 * w_a_hr_upper_2 - t85 * w_f_hr_lower_0 + t87 * w_f_hr_lower_2 -
-                                w_p_hr_upper_0 * w_v_hr_upper_4 + w_p_hr_upper_1 * w_v_hr_upper_3;
+  const double w_f_hr_upper_2 = m_2 * w_a_hr_upper_2 + t87 * w_f_hr_lower_2 +
+                                w_p_hr_upper_1 * w_v_hr_upper_3 - t85 * w_f_hr_lower_0 -
+                                w_p_hr_upper_0 * w_v_hr_upper_4;
   const double w_f_hr_upper_3 = d_2 * t105 + l_12 * w_f_hr_lower_1 + t22 * w_a_hr_upper_3 +
-                                t85 * w_f_hr_lower_5 + t87 * w_f_hr_lower_3 -
-                                w_p_hr_upper_1 * w_v_hr_upper_2 + w_p_hr_upper_2 * w_v_hr_hip_1 -
-                                w_p_hr_upper_4 * w_v_hr_upper_5 + w_p_hr_upper_5 * w_v_hr_upper_4;
-  const double w_f_hr_upper_4 = -d_2 * t103 - l_12 * t104 + t23 * w_a_hr_hip_4 + w_f_hr_lower_4 +
-                                w_p_hr_upper_0 * w_v_hr_upper_2 - w_p_hr_upper_2 * w_v_hr_upper_0 +
-                                w_p_hr_upper_3 * w_v_hr_upper_5 - w_p_hr_upper_5 * w_v_hr_upper_3;
-  const double w_f_hr_upper_5 = I_2z * w_a_hr_upper_5 - t85 * w_f_hr_lower_3 +
-                                t87 * w_f_hr_lower_5 - w_p_hr_upper_0 * w_v_hr_hip_1 +
-                                w_p_hr_upper_1 * w_v_hr_upper_0 - w_p_hr_upper_3 * w_v_hr_upper_4 +
-                                w_p_hr_upper_4 * w_v_hr_upper_3;
-  const double w_f_hr_hip_0 = m_1 * w_a_hr_hip_0 + t82 * w_f_hr_upper_2 + t83 * w_f_hr_upper_0 -
-                              w_p_hr_hip_1 * w_v_hr_hip_5 + w_p_hr_hip_2 * w_v_hr_hip_4;
-  const double w_f_hr_hip_1 = m_1 * w_a_hr_hip_1 + w_f_hr_upper_1 + w_p_hr_hip_0 * w_v_hr_hip_5 -
+                                t85 * w_f_hr_lower_5 + t87 * w_f_hr_lower_3 +
+                                w_p_hr_upper_2 * w_v_hr_hip_1 + w_p_hr_upper_5 * w_v_hr_upper_4 -
+                                w_p_hr_upper_1 * w_v_hr_upper_2 - w_p_hr_upper_4 * w_v_hr_upper_5;
+  const double w_f_hr_upper_4 = w_f_hr_lower_4 + t23 * w_a_hr_hip_4 +
+                                w_p_hr_upper_0 * w_v_hr_upper_2 + w_p_hr_upper_3 * w_v_hr_upper_5 -
+                                d_2 * t103 - l_12 * t104 - w_p_hr_upper_2 * w_v_hr_upper_0 -
+                                w_p_hr_upper_5 * w_v_hr_upper_3;
+  const double w_f_hr_upper_5 = I_2z * w_a_hr_upper_5 + t87 * w_f_hr_lower_5 +
+                                w_p_hr_upper_1 * w_v_hr_upper_0 + w_p_hr_upper_4 * w_v_hr_upper_3 -
+                                t85 * w_f_hr_lower_3 - w_p_hr_upper_0 * w_v_hr_hip_1 -
+                                w_p_hr_upper_3 * w_v_hr_upper_4;
+  const double w_f_hr_hip_0 = m_1 * w_a_hr_hip_0 + t82 * w_f_hr_upper_2 + t83 * w_f_hr_upper_0 +
+                              w_p_hr_hip_2 * w_v_hr_hip_4 - w_p_hr_hip_1 * w_v_hr_hip_5;
+  const double w_f_hr_hip_1 = w_f_hr_upper_1 + m_1 * w_a_hr_hip_1 + w_p_hr_hip_0 * w_v_hr_hip_5 -
                               w_p_hr_hip_2 * w_v_hr_hip_3;
-  const double w_f_hr_hip_2 = m_1 * w_a_hr_hip_2 - t82 * w_f_hr_upper_0 + t83 * w_f_hr_upper_2 -
-                              w_p_hr_hip_0 * w_v_hr_hip_4 + w_p_hr_hip_1 * w_v_hr_hip_3;
-  const double w_f_hr_hip_3 = t82 * w_f_hr_upper_5 + t83 * w_f_hr_upper_3 -
-                              w_p_hr_hip_1 * w_v_hr_hip_2 + w_p_hr_hip_2 * w_v_hr_hip_1 -
-                              w_p_hr_hip_4 * w_v_hr_hip_5 + w_p_hr_hip_5 * w_v_hr_hip_4;
-  const double w_f_hr_hip_4 = I_1y * w_a_hr_hip_4 + w_f_hr_upper_4 + w_p_hr_hip_0 * w_v_hr_hip_2 -
-                              w_p_hr_hip_2 * w_v_hr_hip_0 + w_p_hr_hip_3 * w_v_hr_hip_5 -
+  const double w_f_hr_hip_2 = m_1 * w_a_hr_hip_2 + t83 * w_f_hr_upper_2 +
+                              w_p_hr_hip_1 * w_v_hr_hip_3 - t82 * w_f_hr_upper_0 -
+                              w_p_hr_hip_0 * w_v_hr_hip_4;
+  const double w_f_hr_hip_3 = t82 * w_f_hr_upper_5 + t83 * w_f_hr_upper_3 +
+                              w_p_hr_hip_2 * w_v_hr_hip_1 + w_p_hr_hip_5 * w_v_hr_hip_4 -
+                              w_p_hr_hip_1 * w_v_hr_hip_2 - w_p_hr_hip_4 * w_v_hr_hip_5;
+  const double w_f_hr_hip_4 = w_f_hr_upper_4 + I_1y * w_a_hr_hip_4 + w_p_hr_hip_0 * w_v_hr_hip_2 +
+                              w_p_hr_hip_3 * w_v_hr_hip_5 - w_p_hr_hip_2 * w_v_hr_hip_0 -
                               w_p_hr_hip_5 * w_v_hr_hip_3;
-  const double w_f_hr_hip_5 = I_1z * w_a_hr_hip_5 - t82 * w_f_hr_upper_3 + t83 * w_f_hr_upper_5 -
-                              w_p_hr_hip_0 * w_v_hr_hip_1 + w_p_hr_hip_1 * w_v_hr_hip_0 -
-                              w_p_hr_hip_3 * w_v_hr_hip_4 + w_p_hr_hip_4 * w_v_hr_hip_3;
+  const double w_f_hr_hip_5 = I_1z * w_a_hr_hip_5 + t83 * w_f_hr_upper_5 +
+                              w_p_hr_hip_1 * w_v_hr_hip_0 + w_p_hr_hip_4 * w_v_hr_hip_3 -
+                              t82 * w_f_hr_upper_3 - w_p_hr_hip_0 * w_v_hr_hip_1 -
+                              w_p_hr_hip_3 * w_v_hr_hip_4;
   const double t106 = m_4 * w_a_hl_hoof_0;
   const double w_f_hl_hoof_0 =
-      t106 - t38 * w_a_hl_hip_4 - w_p_hl_hoof_1 * w_v_hl_hoof_5 + w_p_hl_hoof_2 * w_v_hl_hoof_4;
+      t106 + w_p_hl_hoof_2 * w_v_hl_hoof_4 - t38 * w_a_hl_hip_4 - w_p_hl_hoof_1 * w_v_hl_hoof_5;
   const double t107 = t39 * w_a_hl_hoof_5;
   const double t108 = m_4 * w_a_hl_hoof_1;
   const double w_f_hl_hoof_1 = t107 + t108 + t38 * w_a_hl_hoof_3 + w_p_hl_hoof_0 * w_v_hl_hoof_5 -
                                w_p_hl_hoof_2 * w_v_hl_hoof_3;
   const double t109 = m_4 * w_a_hl_hoof_2;
   const double w_f_hl_hoof_2 =
-      t109 - t39 * w_a_hl_hip_4 - w_p_hl_hoof_0 * w_v_hl_hoof_4 + w_p_hl_hoof_1 * w_v_hl_hoof_3;
-  const double w_f_hl_hoof_3 = d_4z * t107 + d_4z * t108 + t42 * w_a_hl_hoof_3 -
-                               w_p_hl_hoof_1 * w_v_hl_hoof_2 + w_p_hl_hoof_2 * w_v_hl_hoof_1 -
-                               w_p_hl_hoof_4 * w_v_hl_hoof_5 + w_p_hl_hoof_5 * w_v_hl_hoof_4;
-  const double w_f_hl_hoof_4 = -d_4x * t109 - d_4z * t106 + t44 * w_a_hl_hip_4 +
-                               w_p_hl_hoof_0 * w_v_hl_hoof_2 - w_p_hl_hoof_2 * w_v_hl_hoof_0 +
-                               w_p_hl_hoof_3 * w_v_hl_hoof_5 - w_p_hl_hoof_5 * w_v_hl_hoof_3;
-  const double w_f_hl_hoof_5 = d_4x * t108 + t45 * w_a_hl_hoof_3 + t46 * w_a_hl_hoof_5 -
-                               w_p_hl_hoof_0 * w_v_hl_hoof_1 + w_p_hl_hoof_1 * w_v_hl_hoof_0 -
-                               w_p_hl_hoof_3 * w_v_hl_hoof_4 + w_p_hl_hoof_4 * w_v_hl_hoof_3;
+      t109 + w_p_hl_hoof_1 * w_v_hl_hoof_3 - t39 * w_a_hl_hip_4 - w_p_hl_hoof_0 * w_v_hl_hoof_4;
+  const double w_f_hl_hoof_3 = d_4z * t107 + d_4z * t108 + t42 * w_a_hl_hoof_3 +
+                               w_p_hl_hoof_2 * w_v_hl_hoof_1 + w_p_hl_hoof_5 * w_v_hl_hoof_4 -
+                               w_p_hl_hoof_1 * w_v_hl_hoof_2 - w_p_hl_hoof_4 * w_v_hl_hoof_5;
+  const double w_f_hl_hoof_4 = t44 * w_a_hl_hip_4 + w_p_hl_hoof_0 * w_v_hl_hoof_2 +
+                               w_p_hl_hoof_3 * w_v_hl_hoof_5 - d_4x * t109 - d_4z * t106 -
+                               w_p_hl_hoof_2 * w_v_hl_hoof_0 - w_p_hl_hoof_5 * w_v_hl_hoof_3;
+  const double w_f_hl_hoof_5 = d_4x * t108 + t45 * w_a_hl_hoof_3 + t46 * w_a_hl_hoof_5 +
+                               w_p_hl_hoof_1 * w_v_hl_hoof_0 + w_p_hl_hoof_4 * w_v_hl_hoof_3 -
+                               w_p_hl_hoof_0 * w_v_hl_hoof_1 - w_p_hl_hoof_3 * w_v_hl_hoof_4;
   const double t110 = t74 * w_f_hl_hoof_2 + t76 * w_f_hl_hoof_0;
-  const double w_f_hl_lower_0 = m_3 * w_a_hl_lower_0 + t110 - t28 * w_a_hl_hip_4 -
-                                w_p_hl_lower_1 * w_v_hl_lower_5 + w_p_hl_lower_2 * w_v_hl_lower_4;
-  const double w_f_hl_lower_1 = m_3 * w_a_hl_lower_1 + t28 * w_a_hl_lower_3 + w_f_hl_hoof_1 +
+  const double w_f_hl_lower_0 = t110 + m_3 * w_a_hl_lower_0 + w_p_hl_lower_2 * w_v_hl_lower_4 -
+                                t28 * w_a_hl_hip_4 - w_p_hl_lower_1 * w_v_hl_lower_5;
+  const double w_f_hl_lower_1 = w_f_hl_hoof_1 + m_3 * w_a_hl_lower_1 + t28 * w_a_hl_lower_3 +
                                 w_p_hl_lower_0 * w_v_hl_lower_5 - w_p_hl_lower_2 * w_v_hl_lower_3;
-  const double w_f_hl_lower_2 = m_3 * w_a_hl_lower_2 - t74 * w_f_hl_hoof_0 + t76 * w_f_hl_hoof_2 -
-                                w_p_hl_lower_0 * w_v_hl_lower_4 + w_p_hl_lower_1 * w_v_hl_lower_3;
+  const double w_f_hl_lower_2 = m_3 * w_a_hl_lower_2 + t76 * w_f_hl_hoof_2 +
+                                w_p_hl_lower_1 * w_v_hl_lower_3 - t74 * w_f_hl_hoof_0 -
+                                w_p_hl_lower_0 * w_v_hl_lower_4;
   const double w_f_hl_lower_3 = l_23 * w_f_hl_hoof_1 + t28 * w_a_hl_lower_1 + t32 * w_a_hl_lower_3 +
-                                t74 * w_f_hl_hoof_5 + t76 * w_f_hl_hoof_3 -
-                                w_p_hl_lower_1 * w_v_hl_lower_2 + w_p_hl_lower_2 * w_v_hl_lower_1 -
-                                w_p_hl_lower_4 * w_v_hl_lower_5 + w_p_hl_lower_5 * w_v_hl_lower_4;
-  const double w_f_hl_lower_4 = -l_23 * t110 - t28 * w_a_hl_lower_0 + t33 * w_a_hl_hip_4 +
-                                w_f_hl_hoof_4 + w_p_hl_lower_0 * w_v_hl_lower_2 -
-                                w_p_hl_lower_2 * w_v_hl_lower_0 + w_p_hl_lower_3 * w_v_hl_lower_5 -
-                                w_p_hl_lower_5 * w_v_hl_lower_3;
-  const double w_f_hl_lower_5 = I_3z * w_a_hl_lower_5 - t74 * w_f_hl_hoof_3 + t76 * w_f_hl_hoof_5 -
-                                w_p_hl_lower_0 * w_v_hl_lower_1 + w_p_hl_lower_1 * w_v_hl_lower_0 -
-                                w_p_hl_lower_3 * w_v_hl_lower_4 + w_p_hl_lower_4 * w_v_hl_lower_3;
+                                t74 * w_f_hl_hoof_5 + t76 * w_f_hl_hoof_3 +
+                                w_p_hl_lower_2 * w_v_hl_lower_1 + w_p_hl_lower_5 * w_v_hl_lower_4 -
+                                w_p_hl_lower_1 * w_v_hl_lower_2 - w_p_hl_lower_4 * w_v_hl_lower_5;
+  const double w_f_hl_lower_4 = w_f_hl_hoof_4 + t33 * w_a_hl_hip_4 +
+                                w_p_hl_lower_0 * w_v_hl_lower_2 + w_p_hl_lower_3 * w_v_hl_lower_5 -
+                                l_23 * t110 - t28 * w_a_hl_lower_0 -
+                                w_p_hl_lower_2 * w_v_hl_lower_0 - w_p_hl_lower_5 * w_v_hl_lower_3;
+  const double w_f_hl_lower_5 = I_3z * w_a_hl_lower_5 + t76 * w_f_hl_hoof_5 +
+                                w_p_hl_lower_1 * w_v_hl_lower_0 + w_p_hl_lower_4 * w_v_hl_lower_3 -
+                                t74 * w_f_hl_hoof_3 - w_p_hl_lower_0 * w_v_hl_lower_1 -
+                                w_p_hl_lower_3 * w_v_hl_lower_4;
   const double t111 = t70 * w_f_hl_lower_2 + t71 * w_f_hl_lower_0;
-  const double w_f_hl_upper_0 = m_2 * w_a_hl_upper_0 + t111 - t18 * w_a_hl_hip_4 -
-                                w_p_hl_upper_1 * w_v_hl_upper_5 + w_p_hl_upper_2 * w_v_hl_upper_4;
+  const double w_f_hl_upper_0 = t111 + m_2 * w_a_hl_upper_0 + w_p_hl_upper_2 * w_v_hl_upper_4 -
+                                t18 * w_a_hl_hip_4 - w_p_hl_upper_1 * w_v_hl_upper_5;
   const double t112 = m_2 * w_a_hl_hip_1;
-  const double w_f_hl_upper_1 = t112 + t18 * w_a_hl_upper_3 + w_f_hl_lower_1 +
+  const double w_f_hl_upper_1 = t112 + w_f_hl_lower_1 + t18 * w_a_hl_upper_3 +
                                 w_p_hl_upper_0 * w_v_hl_upper_5 - w_p_hl_upper_2 * w_v_hl_upper_3;
-  const double w_f_hl_upper_2 = m_2 * w_a_hl_upper_2 - t70 * w_f_hl_lower_0 + t71 * w_f_hl_lower_2 -
-                                w_p_hl_upper_0 * w_v_hl_upper_4 + w_p_hl_upper_1 * w_v_hl_upper_3;
+  const double w_f_hl_upper_2 = m_2 * w_a_hl_upper_2 + t71 * w_f_hl_lower_2 +
+                                w_p_hl_upper_1 * w_v_hl_upper_3 - t70 * w_f_hl_lower_0 -
+                                w_p_hl_upper_0 * w_v_hl_upper_4;
   const double w_f_hl_upper_3 = d_2 * t112 + l_12 * w_f_hl_lower_1 + t22 * w_a_hl_upper_3 +
-                                t70 * w_f_hl_lower_5 + t71 * w_f_hl_lower_3 -
-                                w_p_hl_upper_1 * w_v_hl_upper_2 + w_p_hl_upper_2 * w_v_hl_hip_1 -
-                                w_p_hl_upper_4 * w_v_hl_upper_5 + w_p_hl_upper_5 * w_v_hl_upper_4;
-  const double w_f_hl_upper_4 = -l_12 * t111 - t18 * w_a_hl_upper_0 + t23 * w_a_hl_hip_4 +
-                                w_f_hl_lower_4 + w_p_hl_upper_0 * w_v_hl_upper_2 -
-                                w_p_hl_upper_2 * w_v_hl_upper_0 + w_p_hl_upper_3 * w_v_hl_upper_5 -
-                                w_p_hl_upper_5 * w_v_hl_upper_3;
-  const double w_f_hl_upper_5 = I_2z * w_a_hl_upper_5 - t70 * w_f_hl_lower_3 +
-                                t71 * w_f_hl_lower_5 - w_p_hl_upper_0 * w_v_hl_hip_1 +
-                                w_p_hl_upper_1 * w_v_hl_upper_0 - w_p_hl_upper_3 * w_v_hl_upper_4 +
-                                w_p_hl_upper_4 * w_v_hl_upper_3;
-  const double w_f_hl_hip_0 = m_1 * w_a_hl_hip_0 + t68 * w_f_hl_upper_2 + t69 * w_f_hl_upper_0 -
-                              w_p_hl_hip_1 * w_v_hl_hip_5 + w_p_hl_hip_2 * w_v_hl_hip_4;
-  const double w_f_hl_hip_1 = m_1 * w_a_hl_hip_1 + w_f_hl_upper_1 + w_p_hl_hip_0 * w_v_hl_hip_5 -
+                                t70 * w_f_hl_lower_5 + t71 * w_f_hl_lower_3 +
+                                w_p_hl_upper_2 * w_v_hl_hip_1 + w_p_hl_upper_5 * w_v_hl_upper_4 -
+                                w_p_hl_upper_1 * w_v_hl_upper_2 - w_p_hl_upper_4 * w_v_hl_upper_5;
+  const double w_f_hl_upper_4 = w_f_hl_lower_4 + t23 * w_a_hl_hip_4 +
+                                w_p_hl_upper_0 * w_v_hl_upper_2 + w_p_hl_upper_3 * w_v_hl_upper_5 -
+                                l_12 * t111 - t18 * w_a_hl_upper_0 -
+                                w_p_hl_upper_2 * w_v_hl_upper_0 - w_p_hl_upper_5 * w_v_hl_upper_3;
+  const double w_f_hl_upper_5 = I_2z * w_a_hl_upper_5 + t71 * w_f_hl_lower_5 +
+                                w_p_hl_upper_1 * w_v_hl_upper_0 + w_p_hl_upper_4 * w_v_hl_upper_3 -
+                                t70 * w_f_hl_lower_3 - w_p_hl_upper_0 * w_v_hl_hip_1 -
+                                w_p_hl_upper_3 * w_v_hl_upper_4;
+  const double w_f_hl_hip_0 = m_1 * w_a_hl_hip_0 + t68 * w_f_hl_upper_2 + t69 * w_f_hl_upper_0 +
+                              w_p_hl_hip_2 * w_v_hl_hip_4 - w_p_hl_hip_1 * w_v_hl_hip_5;
+  const double w_f_hl_hip_1 = w_f_hl_upper_1 + m_1 * w_a_hl_hip_1 + w_p_hl_hip_0 * w_v_hl_hip_5 -
                               w_p_hl_hip_2 * w_v_hl_hip_3;
-  const double w_f_hl_hip_2 = m_1 * w_a_hl_hip_2 - t68 * w_f_hl_upper_0 + t69 * w_f_hl_upper_2 -
-                              w_p_hl_hip_0 * w_v_hl_hip_4 + w_p_hl_hip_1 * w_v_hl_hip_3;
-  const double w_f_hl_hip_3 = t68 * w_f_hl_upper_5 + t69 * w_f_hl_upper_3 -
-                              w_p_hl_hip_1 * w_v_hl_hip_2 + w_p_hl_hip_2 * w_v_hl_hip_1 -
-                              w_p_hl_hip_4 * w_v_hl_hip_5 + w_p_hl_hip_5 * w_v_hl_hip_4;
-  const double w_f_hl_hip_4 = I_1y * w_a_hl_hip_4 + w_f_hl_upper_4 + w_p_hl_hip_0 * w_v_hl_hip_2 -
-                              w_p_hl_hip_2 * w_v_hl_hip_0 + w_p_hl_hip_3 * w_v_hl_hip_5 -
+  const double w_f_hl_hip_2 = m_1 * w_a_hl_hip_2 + t69 * w_f_hl_upper_2 +
+                              w_p_hl_hip_1 * w_v_hl_hip_3 - t68 * w_f_hl_upper_0 -
+                              w_p_hl_hip_0 * w_v_hl_hip_4;
+  const double w_f_hl_hip_3 = t68 * w_f_hl_upper_5 + t69 * w_f_hl_upper_3 +
+                              w_p_hl_hip_2 * w_v_hl_hip_1 + w_p_hl_hip_5 * w_v_hl_hip_4 -
+                              w_p_hl_hip_1 * w_v_hl_hip_2 - w_p_hl_hip_4 * w_v_hl_hip_5;
+  const double w_f_hl_hip_4 = w_f_hl_upper_4 + I_1y * w_a_hl_hip_4 + w_p_hl_hip_0 * w_v_hl_hip_2 +
+                              w_p_hl_hip_3 * w_v_hl_hip_5 - w_p_hl_hip_2 * w_v_hl_hip_0 -
                               w_p_hl_hip_5 * w_v_hl_hip_3;
-  const double w_f_hl_hip_5 = I_1z * w_a_hl_hip_5 - t68 * w_f_hl_upper_3 + t69 * w_f_hl_upper_5 -
-                              w_p_hl_hip_0 * w_v_hl_hip_1 + w_p_hl_hip_1 * w_v_hl_hip_0 -
-                              w_p_hl_hip_3 * w_v_hl_hip_4 + w_p_hl_hip_4 * w_v_hl_hip_3;
+  const double w_f_hl_hip_5 = I_1z * w_a_hl_hip_5 + t69 * w_f_hl_upper_5 +
+                              w_p_hl_hip_1 * w_v_hl_hip_0 + w_p_hl_hip_4 * w_v_hl_hip_3 -
+                              t68 * w_f_hl_upper_3 - w_p_hl_hip_0 * w_v_hl_hip_1 -
+                              w_p_hl_hip_3 * w_v_hl_hip_4;
   const double t113 = m_4 * w_a_fr_hoof_0;
   const double w_f_fr_hoof_0 =
-      t113 - t38 * w_a_fr_hip_4 - w_p_fr_hoof_1 * w_v_fr_hoof_5 + w_p_fr_hoof_2 * w_v_fr_hoof_4;
+      t113 + w_p_fr_hoof_2 * w_v_fr_hoof_4 - t38 * w_a_fr_hip_4 - w_p_fr_hoof_1 * w_v_fr_hoof_5;
   const double t114 = t39 * w_a_fr_hoof_5;
   const double t115 = m_4 * w_a_fr_hoof_1;
   const double w_f_fr_hoof_1 = t114 + t115 + t38 * w_a_fr_hoof_3 + w_p_fr_hoof_0 * w_v_fr_hoof_5 -
                                w_p_fr_hoof_2 * w_v_fr_hoof_3;
   const double t116 = m_4 * w_a_fr_hoof_2;
   const double w_f_fr_hoof_2 =
-      t116 - t39 * w_a_fr_hip_4 - w_p_fr_hoof_0 * w_v_fr_hoof_4 + w_p_fr_hoof_1 * w_v_fr_hoof_3;
-  const double w_f_fr_hoof_3 = d_4z * t114 + d_4z * t115 + t42 * w_a_fr_hoof_3 -
-                               w_p_fr_hoof_1 * w_v_fr_hoof_2 + w_p_fr_hoof_2 * w_v_fr_hoof_1 -
-                               w_p_fr_hoof_4 * w_v_fr_hoof_5 + w_p_fr_hoof_5 * w_v_fr_hoof_4;
-  const double w_f_fr_hoof_4 = -d_4x * t116 - d_4z * t113 + t44 * w_a_fr_hip_4 +
-                               w_p_fr_hoof_0 * w_v_fr_hoof_2 - w_p_fr_hoof_2 * w_v_fr_hoof_0 +
-                               w_p_fr_hoof_3 * w_v_fr_hoof_5 - w_p_fr_hoof_5 * w_v_fr_hoof_3;
-  const double w_f_fr_hoof_5 = d_4x * t115 + t45 * w_a_fr_hoof_3 + t46 * w_a_fr_hoof_5 -
-                               w_p_fr_hoof_0 * w_v_fr_hoof_1 + w_p_fr_hoof_1 * w_v_fr_hoof_0 -
-                               w_p_fr_hoof_3 * w_v_fr_hoof_4 + w_p_fr_hoof_4 * w_v_fr_hoof_3;
+      t116 + w_p_fr_hoof_1 * w_v_fr_hoof_3 - t39 * w_a_fr_hip_4 - w_p_fr_hoof_0 * w_v_fr_hoof_4;
+  const double w_f_fr_hoof_3 = d_4z * t114 + d_4z * t115 + t42 * w_a_fr_hoof_3 +
+                               w_p_fr_hoof_2 * w_v_fr_hoof_1 + w_p_fr_hoof_5 * w_v_fr_hoof_4 -
+                               w_p_fr_hoof_1 * w_v_fr_hoof_2 - w_p_fr_hoof_4 * w_v_fr_hoof_5;
+  const double w_f_fr_hoof_4 = t44 * w_a_fr_hip_4 + w_p_fr_hoof_0 * w_v_fr_hoof_2 +
+                               w_p_fr_hoof_3 * w_v_fr_hoof_5 - d_4x * t116 - d_4z * t113 -
+                               w_p_fr_hoof_2 * w_v_fr_hoof_0 - w_p_fr_hoof_5 * w_v_fr_hoof_3;
+  const double w_f_fr_hoof_5 = d_4x * t115 + t45 * w_a_fr_hoof_3 + t46 * w_a_fr_hoof_5 +
+                               w_p_fr_hoof_1 * w_v_fr_hoof_0 + w_p_fr_hoof_4 * w_v_fr_hoof_3 -
+                               w_p_fr_hoof_0 * w_v_fr_hoof_1 - w_p_fr_hoof_3 * w_v_fr_hoof_4;
   const double t117 = t59 * w_f_fr_hoof_2 + t60 * w_f_fr_hoof_0;
-  const double w_f_fr_lower_0 = m_3 * w_a_fr_lower_0 + t117 - t28 * w_a_fr_hip_4 -
-                                w_p_fr_lower_1 * w_v_fr_lower_5 + w_p_fr_lower_2 * w_v_fr_lower_4;
-  const double w_f_fr_lower_1 = m_3 * w_a_fr_lower_1 + t28 * w_a_fr_lower_3 + w_f_fr_hoof_1 +
+  const double w_f_fr_lower_0 = t117 + m_3 * w_a_fr_lower_0 + w_p_fr_lower_2 * w_v_fr_lower_4 -
+                                t28 * w_a_fr_hip_4 - w_p_fr_lower_1 * w_v_fr_lower_5;
+  const double w_f_fr_lower_1 = w_f_fr_hoof_1 + m_3 * w_a_fr_lower_1 + t28 * w_a_fr_lower_3 +
                                 w_p_fr_lower_0 * w_v_fr_lower_5 - w_p_fr_lower_2 * w_v_fr_lower_3;
-  const double w_f_fr_lower_2 = m_3 * w_a_fr_lower_2 - t59 * w_f_fr_hoof_0 + t60 * w_f_fr_hoof_2 -
-                                w_p_fr_lower_0 * w_v_fr_lower_4 + w_p_fr_lower_1 * w_v_fr_lower_3;
+  const double w_f_fr_lower_2 = m_3 * w_a_fr_lower_2 + t60 * w_f_fr_hoof_2 +
+                                w_p_fr_lower_1 * w_v_fr_lower_3 - t59 * w_f_fr_hoof_0 -
+                                w_p_fr_lower_0 * w_v_fr_lower_4;
   const double w_f_fr_lower_3 = l_23 * w_f_fr_hoof_1 + t28 * w_a_fr_lower_1 + t32 * w_a_fr_lower_3 +
-                                t59 * w_f_fr_hoof_5 + t60 * w_f_fr_hoof_3 -
-                                w_p_fr_lower_1 * w_v_fr_lower_2 + w_p_fr_lower_2 * w_v_fr_lower_1 -
-                                w_p_fr_lower_4 * w_v_fr_lower_5 + w_p_fr_lower_5 * w_v_fr_lower_4;
-  const double w_f_fr_lower_4 = -l_23 * t117 - t28 * w_a_fr_lower_0 + t33 * w_a_fr_hip_4 +
-                                w_f_fr_hoof_4 + w_p_fr_lower_0 * w_v_fr_lower_2 -
-                                w_p_fr_lower_2 * w_v_fr_lower_0 + w_p_fr_lower_3 * w_v_fr_lower_5 -
-                                w_p_fr_lower_5 * w_v_fr_lower_3;
-  const double w_f_fr_lower_5 = I_3z * w_a_fr_lower_5 - t59 * w_f_fr_hoof_3 + t60 * w_f_fr_hoof_5 -
-                                w_p_fr_lower_0 * w_v_fr_lower_1 + w_p_fr_lower_1 * w_v_fr_lower_0 -
-                                w_p_fr_lower_3 * w_v_fr_lower_4 + w_p_fr_lower_4 * w_v_fr_lower_3;
+                                t59 * w_f_fr_hoof_5 + t60 * w_f_fr_hoof_3 +
+                                w_p_fr_lower_2 * w_v_fr_lower_1 + w_p_fr_lower_5 * w_v_fr_lower_4 -
+                                w_p_fr_lower_1 * w_v_fr_lower_2 - w_p_fr_lower_4 * w_v_fr_lower_5;
+  const double w_f_fr_lower_4 = w_f_fr_hoof_4 + t33 * w_a_fr_hip_4 +
+                                w_p_fr_lower_0 * w_v_fr_lower_2 + w_p_fr_lower_3 * w_v_fr_lower_5 -
+                                l_23 * t117 - t28 * w_a_fr_lower_0 -
+                                w_p_fr_lower_2 * w_v_fr_lower_0 - w_p_fr_lower_5 * w_v_fr_lower_3;
+  const double w_f_fr_lower_5 = I_3z * w_a_fr_lower_5 + t60 * w_f_fr_hoof_5 +
+                                w_p_fr_lower_1 * w_v_fr_lower_0 + w_p_fr_lower_4 * w_v_fr_lower_3 -
+                                t59 * w_f_fr_hoof_3 - w_p_fr_lower_0 * w_v_fr_lower_1 -
+                                w_p_fr_lower_3 * w_v_fr_lower_4;
   const double t118 = t55 * w_f_fr_lower_2 + t56 * w_f_fr_lower_0;
-  const double w_f_fr_upper_0 = m_2 * w_a_fr_upper_0 + t118 - t18 * w_a_fr_hip_4 -
-                                w_p_fr_upper_1 * w_v_fr_upper_5 + w_p_fr_upper_2 * w_v_fr_upper_4;
+  const double w_f_fr_upper_0 = t118 + m_2 * w_a_fr_upper_0 + w_p_fr_upper_2 * w_v_fr_upper_4 -
+                                t18 * w_a_fr_hip_4 - w_p_fr_upper_1 * w_v_fr_upper_5;
   const double t119 = m_2 * w_a_fr_hip_1;
-  const double w_f_fr_upper_1 = t119 + t18 * w_a_fr_upper_3 + w_f_fr_lower_1 +
+  const double w_f_fr_upper_1 = t119 + w_f_fr_lower_1 + t18 * w_a_fr_upper_3 +
                                 w_p_fr_upper_0 * w_v_fr_upper_5 - w_p_fr_upper_2 * w_v_fr_upper_3;
-  const double w_f_fr_upper_2 = m_2 * w_a_fr_upper_2 - t55 * w_f_fr_lower_0 + t56 * w_f_fr_lower_2 -
-                                w_p_fr_upper_0 * w_v_fr_upper_4 + w_p_fr_upper_1 * w_v_fr_upper_3;
+  const double w_f_fr_upper_2 = m_2 * w_a_fr_upper_2 + t56 * w_f_fr_lower_2 +
+                                w_p_fr_upper_1 * w_v_fr_upper_3 - t55 * w_f_fr_lower_0 -
+                                w_p_fr_upper_0 * w_v_fr_upper_4;
   const double w_f_fr_upper_3 = d_2 * t119 + l_12 * w_f_fr_lower_1 + t22 * w_a_fr_upper_3 +
-                                t55 * w_f_fr_lower_5 + t56 * w_f_fr_lower_3 -
-                                w_p_fr_upper_1 * w_v_fr_upper_2 + w_p_fr_upper_2 * w_v_fr_hip_1 -
-                                w_p_fr_upper_4 * w_v_fr_upper_5 + w_p_fr_upper_5 * w_v_fr_upper_4;
-  const double w_f_fr_upper_4 = -l_12 * t118 - t18 * w_a_fr_upper_0 + t23 * w_a_fr_hip_4 +
-                                w_f_fr_lower_4 + w_p_fr_upper_0 * w_v_fr_upper_2 -
-                                w_p_fr_upper_2 * w_v_fr_upper_0 + w_p_fr_upper_3 * w_v_fr_upper_5 -
-                                w_p_fr_upper_5 * w_v_fr_upper_3;
-  const double w_f_fr_upper_5 = I_2z * w_a_fr_upper_5 - t55 * w_f_fr_lower_3 +
-                                t56 * w_f_fr_lower_5 - w_p_fr_upper_0 * w_v_fr_hip_1 +
-                                w_p_fr_upper_1 * w_v_fr_upper_0 - w_p_fr_upper_3 * w_v_fr_upper_4 +
-                                w_p_fr_upper_4 * w_v_fr_upper_3;
-  const double w_f_fr_hip_0 = m_1 * w_a_fr_hip_0 + t52 * w_f_fr_upper_2 + t53 * w_f_fr_upper_0 -
-                              w_p_fr_hip_1 * w_v_fr_hip_5 + w_p_fr_hip_2 * w_v_fr_hip_4;
-  const double w_f_fr_hip_1 = m_1 * w_a_fr_hip_1 + w_f_fr_upper_1 + w_p_fr_hip_0 * w_v_fr_hip_5 -
+                                t55 * w_f_fr_lower_5 + t56 * w_f_fr_lower_3 +
+                                w_p_fr_upper_2 * w_v_fr_hip_1 + w_p_fr_upper_5 * w_v_fr_upper_4 -
+                                w_p_fr_upper_1 * w_v_fr_upper_2 - w_p_fr_upper_4 * w_v_fr_upper_5;
+  const double w_f_fr_upper_4 = w_f_fr_lower_4 + t23 * w_a_fr_hip_4 +
+                                w_p_fr_upper_0 * w_v_fr_upper_2 + w_p_fr_upper_3 * w_v_fr_upper_5 -
+                                l_12 * t118 - t18 * w_a_fr_upper_0 -
+                                w_p_fr_upper_2 * w_v_fr_upper_0 - w_p_fr_upper_5 * w_v_fr_upper_3;
+  const double w_f_fr_upper_5 = I_2z * w_a_fr_upper_5 + t56 * w_f_fr_lower_5 +
+                                w_p_fr_upper_1 * w_v_fr_upper_0 + w_p_fr_upper_4 * w_v_fr_upper_3 -
+                                t55 * w_f_fr_lower_3 - w_p_fr_upper_0 * w_v_fr_hip_1 -
+                                w_p_fr_upper_3 * w_v_fr_upper_4;
+  const double w_f_fr_hip_0 = m_1 * w_a_fr_hip_0 + t52 * w_f_fr_upper_2 + t53 * w_f_fr_upper_0 +
+                              w_p_fr_hip_2 * w_v_fr_hip_4 - w_p_fr_hip_1 * w_v_fr_hip_5;
+  const double w_f_fr_hip_1 = w_f_fr_upper_1 + m_1 * w_a_fr_hip_1 + w_p_fr_hip_0 * w_v_fr_hip_5 -
                               w_p_fr_hip_2 * w_v_fr_hip_3;
-  const double w_f_fr_hip_2 = m_1 * w_a_fr_hip_2 - t52 * w_f_fr_upper_0 + t53 * w_f_fr_upper_2 -
-                              w_p_fr_hip_0 * w_v_fr_hip_4 + w_p_fr_hip_1 * w_v_fr_hip_3;
-  const double w_f_fr_hip_3 = t52 * w_f_fr_upper_5 + t53 * w_f_fr_upper_3 -
-                              w_p_fr_hip_1 * w_v_fr_hip_2 + w_p_fr_hip_2 * w_v_fr_hip_1 -
-                              w_p_fr_hip_4 * w_v_fr_hip_5 + w_p_fr_hip_5 * w_v_fr_hip_4;
-  const double w_f_fr_hip_4 = I_1y * w_a_fr_hip_4 + w_f_fr_upper_4 + w_p_fr_hip_0 * w_v_fr_hip_2 -
-                              w_p_fr_hip_2 * w_v_fr_hip_0 + w_p_fr_hip_3 * w_v_fr_hip_5 -
+  const double w_f_fr_hip_2 = m_1 * w_a_fr_hip_2 + t53 * w_f_fr_upper_2 +
+                              w_p_fr_hip_1 * w_v_fr_hip_3 - t52 * w_f_fr_upper_0 -
+                              w_p_fr_hip_0 * w_v_fr_hip_4;
+  const double w_f_fr_hip_3 = t52 * w_f_fr_upper_5 + t53 * w_f_fr_upper_3 +
+                              w_p_fr_hip_2 * w_v_fr_hip_1 + w_p_fr_hip_5 * w_v_fr_hip_4 -
+                              w_p_fr_hip_1 * w_v_fr_hip_2 - w_p_fr_hip_4 * w_v_fr_hip_5;
+  const double w_f_fr_hip_4 = w_f_fr_upper_4 + I_1y * w_a_fr_hip_4 + w_p_fr_hip_0 * w_v_fr_hip_2 +
+                              w_p_fr_hip_3 * w_v_fr_hip_5 - w_p_fr_hip_2 * w_v_fr_hip_0 -
                               w_p_fr_hip_5 * w_v_fr_hip_3;
-  const double w_f_fr_hip_5 = I_1z * w_a_fr_hip_5 - t52 * w_f_fr_upper_3 + t53 * w_f_fr_upper_5 -
-                              w_p_fr_hip_0 * w_v_fr_hip_1 + w_p_fr_hip_1 * w_v_fr_hip_0 -
-                              w_p_fr_hip_3 * w_v_fr_hip_4 + w_p_fr_hip_4 * w_v_fr_hip_3;
+  const double w_f_fr_hip_5 = I_1z * w_a_fr_hip_5 + t53 * w_f_fr_upper_5 +
+                              w_p_fr_hip_1 * w_v_fr_hip_0 + w_p_fr_hip_4 * w_v_fr_hip_3 -
+                              t52 * w_f_fr_upper_3 - w_p_fr_hip_0 * w_v_fr_hip_1 -
+                              w_p_fr_hip_3 * w_v_fr_hip_4;
   const double t120 = m_4 * w_a_fl_hoof_0;
   const double w_f_fl_hoof_0 =
-      t120 - t38 * w_a_fl_hip_4 - w_p_fl_hoof_1 * w_v_fl_hoof_5 + w_p_fl_hoof_2 * w_v_fl_hoof_4;
+      t120 + w_p_fl_hoof_2 * w_v_fl_hoof_4 - t38 * w_a_fl_hip_4 - w_p_fl_hoof_1 * w_v_fl_hoof_5;
   const double t121 = m_4 * w_a_fl_hoof_1;
   const double w_f_fl_hoof_1 = t121 + t38 * w_a_fl_hoof_3 + t39 * w_a_fl_hoof_5 +
                                w_p_fl_hoof_0 * w_v_fl_hoof_5 - w_p_fl_hoof_2 * w_v_fl_hoof_3;
   const double t122 = m_4 * w_a_fl_hoof_2;
   const double w_f_fl_hoof_2 =
-      t122 - t39 * w_a_fl_hip_4 - w_p_fl_hoof_0 * w_v_fl_hoof_4 + w_p_fl_hoof_1 * w_v_fl_hoof_3;
-  const double w_f_fl_hoof_3 = d_4z * t121 + t42 * w_a_fl_hoof_3 + t45 * w_a_fl_hoof_5 -
-                               w_p_fl_hoof_1 * w_v_fl_hoof_2 + w_p_fl_hoof_2 * w_v_fl_hoof_1 -
-                               w_p_fl_hoof_4 * w_v_fl_hoof_5 + w_p_fl_hoof_5 * w_v_fl_hoof_4;
-  const double w_f_fl_hoof_4 = -d_4x * t122 - d_4z * t120 + t44 * w_a_fl_hip_4 +
-                               w_p_fl_hoof_0 * w_v_fl_hoof_2 - w_p_fl_hoof_2 * w_v_fl_hoof_0 +
-                               w_p_fl_hoof_3 * w_v_fl_hoof_5 - w_p_fl_hoof_5 * w_v_fl_hoof_3;
-  const double w_f_fl_hoof_5 = d_4x * t121 + t45 * w_a_fl_hoof_3 + t46 * w_a_fl_hoof_5 -
-                               w_p_fl_hoof_0 * w_v_fl_hoof_1 + w_p_fl_hoof_1 * w_v_fl_hoof_0 -
-                               w_p_fl_hoof_3 * w_v_fl_hoof_4 + w_p_fl_hoof_4 * w_v_fl_hoof_3;
+      t122 + w_p_fl_hoof_1 * w_v_fl_hoof_3 - t39 * w_a_fl_hip_4 - w_p_fl_hoof_0 * w_v_fl_hoof_4;
+  const double w_f_fl_hoof_3 = d_4z * t121 + t42 * w_a_fl_hoof_3 + t45 * w_a_fl_hoof_5 +
+                               w_p_fl_hoof_2 * w_v_fl_hoof_1 + w_p_fl_hoof_5 * w_v_fl_hoof_4 -
+                               w_p_fl_hoof_1 * w_v_fl_hoof_2 - w_p_fl_hoof_4 * w_v_fl_hoof_5;
+  const double w_f_fl_hoof_4 = t44 * w_a_fl_hip_4 + w_p_fl_hoof_0 * w_v_fl_hoof_2 +
+                               w_p_fl_hoof_3 * w_v_fl_hoof_5 - d_4x * t122 - d_4z * t120 -
+                               w_p_fl_hoof_2 * w_v_fl_hoof_0 - w_p_fl_hoof_5 * w_v_fl_hoof_3;
+  const double w_f_fl_hoof_5 = d_4x * t121 + t45 * w_a_fl_hoof_3 + t46 * w_a_fl_hoof_5 +
+                               w_p_fl_hoof_1 * w_v_fl_hoof_0 + w_p_fl_hoof_4 * w_v_fl_hoof_3 -
+                               w_p_fl_hoof_0 * w_v_fl_hoof_1 - w_p_fl_hoof_3 * w_v_fl_hoof_4;
   const double t123 = m_3 * w_a_fl_lower_0;
   const double t124 = t34 * w_f_fl_hoof_2 + t36 * w_f_fl_hoof_0;
-  const double w_f_fl_lower_0 = t123 + t124 - t28 * w_a_fl_hip_4 - w_p_fl_lower_1 * w_v_fl_lower_5 +
-                                w_p_fl_lower_2 * w_v_fl_lower_4;
+  const double w_f_fl_lower_0 = t123 + t124 + w_p_fl_lower_2 * w_v_fl_lower_4 - t28 * w_a_fl_hip_4 -
+                                w_p_fl_lower_1 * w_v_fl_lower_5;
   const double t125 = m_3 * w_a_fl_lower_1;
-  const double w_f_fl_lower_1 = t125 + t28 * w_a_fl_lower_3 + w_f_fl_hoof_1 +
+  const double w_f_fl_lower_1 = t125 + w_f_fl_hoof_1 + t28 * w_a_fl_lower_3 +
                                 w_p_fl_lower_0 * w_v_fl_lower_5 - w_p_fl_lower_2 * w_v_fl_lower_3;
-  const double w_f_fl_lower_2 = m_3 * w_a_fl_lower_2 - t34 * w_f_fl_hoof_0 + t36 * w_f_fl_hoof_2 -
-                                w_p_fl_lower_0 * w_v_fl_lower_4 + w_p_fl_lower_1 * w_v_fl_lower_3;
+  const double w_f_fl_lower_2 = m_3 * w_a_fl_lower_2 + t36 * w_f_fl_hoof_2 +
+                                w_p_fl_lower_1 * w_v_fl_lower_3 - t34 * w_f_fl_hoof_0 -
+                                w_p_fl_lower_0 * w_v_fl_lower_4;
   const double w_f_fl_lower_3 = d_3 * t125 + l_23 * w_f_fl_hoof_1 + t32 * w_a_fl_lower_3 +
-                                t34 * w_f_fl_hoof_5 + t36 * w_f_fl_hoof_3 -
-                                w_p_fl_lower_1 * w_v_fl_lower_2 + w_p_fl_lower_2 * w_v_fl_lower_1 -
-                                w_p_fl_lower_4 * w_v_fl_lower_5 + w_p_fl_lower_5 * w_v_fl_lower_4;
-  const double w_f_fl_lower_4 = -d_3 * t123 - l_23 * t124 + t33 * w_a_fl_hip_4 + w_f_fl_hoof_4 +
-                                w_p_fl_lower_0 * w_v_fl_lower_2 - w_p_fl_lower_2 * w_v_fl_lower_0 +
-                                w_p_fl_lower_3 * w_v_fl_lower_5 - w_p_fl_lower_5 * w_v_fl_lower_3;
-  const double w_f_fl_lower_5 = I_3z * w_a_fl_lower_5 - t34 * w_f_fl_hoof_3 + t36 * w_f_fl_hoof_5 -
-                                w_p_fl_lower_0 * w_v_fl_lower_1 + w_p_fl_lower_1 * w_v_fl_lower_0 -
-                                w_p_fl_lower_3 * w_v_fl_lower_4 + w_p_fl_lower_4 * w_v_fl_lower_3;
+                                t34 * w_f_fl_hoof_5 + t36 * w_f_fl_hoof_3 +
+                                w_p_fl_lower_2 * w_v_fl_lower_1 + w_p_fl_lower_5 * w_v_fl_lower_4 -
+                                w_p_fl_lower_1 * w_v_fl_lower_2 - w_p_fl_lower_4 * w_v_fl_lower_5;
+  const double w_f_fl_lower_4 = w_f_fl_hoof_4 + t33 * w_a_fl_hip_4 +
+                                w_p_fl_lower_0 * w_v_fl_lower_2 + w_p_fl_lower_3 * w_v_fl_lower_5 -
+                                d_3 * t123 - l_23 * t124 - w_p_fl_lower_2 * w_v_fl_lower_0 -
+                                w_p_fl_lower_5 * w_v_fl_lower_3;
+  const double w_f_fl_lower_5 = I_3z * w_a_fl_lower_5 + t36 * w_f_fl_hoof_5 +
+                                w_p_fl_lower_1 * w_v_fl_lower_0 + w_p_fl_lower_4 * w_v_fl_lower_3 -
+                                t34 * w_f_fl_hoof_3 - w_p_fl_lower_0 * w_v_fl_lower_1 -
+                                w_p_fl_lower_3 * w_v_fl_lower_4;
   const double t126 = m_2 * w_a_fl_upper_0;
   const double t127 = t24 * w_f_fl_lower_2 + t26 * w_f_fl_lower_0;
-  const double w_f_fl_upper_0 = t126 + t127 - t18 * w_a_fl_hip_4 - w_p_fl_upper_1 * w_v_fl_upper_5 +
-                                w_p_fl_upper_2 * w_v_fl_upper_4;
+  const double w_f_fl_upper_0 = t126 + t127 + w_p_fl_upper_2 * w_v_fl_upper_4 - t18 * w_a_fl_hip_4 -
+                                w_p_fl_upper_1 * w_v_fl_upper_5;
   const double t128 = m_2 * w_a_fl_hip_1;
-  const double w_f_fl_upper_1 = t128 + t18 * w_a_fl_upper_3 + w_f_fl_lower_1 +
+  const double w_f_fl_upper_1 = t128 + w_f_fl_lower_1 + t18 * w_a_fl_upper_3 +
                                 w_p_fl_upper_0 * w_v_fl_upper_5 - w_p_fl_upper_2 * w_v_fl_upper_3;
-  const double w_f_fl_upper_2 = m_2 * w_a_fl_upper_2 - t24 * w_f_fl_lower_0 + t26 * w_f_fl_lower_2 -
-                                w_p_fl_upper_0 * w_v_fl_upper_4 + w_p_fl_upper_1 * w_v_fl_upper_3;
+  const double w_f_fl_upper_2 = m_2 * w_a_fl_upper_2 + t26 * w_f_fl_lower_2 +
+                                w_p_fl_upper_1 * w_v_fl_upper_3 - t24 * w_f_fl_lower_0 -
+                                w_p_fl_upper_0 * w_v_fl_upper_4;
   const double w_f_fl_upper_3 = d_2 * t128 + l_12 * w_f_fl_lower_1 + t22 * w_a_fl_upper_3 +
-                                t24 * w_f_fl_lower_5 + t26 * w_f_fl_lower_3 -
-                                w_p_fl_upper_1 * w_v_fl_upper_2 + w_p_fl_upper_2 * w_v_fl_hip_1 -
-                                w_p_fl_upper_4 * w_v_fl_upper_5 + w_p_fl_upper_5 * w_v_fl_upper_4;
-  const double w_f_fl_upper_4 = -d_2 * t126 - l_12 * t127 + t23 * w_a_fl_hip_4 + w_f_fl_lower_4 +
-                                w_p_fl_upper_0 * w_v_fl_upper_2 - w_p_fl_upper_2 * w_v_fl_upper_0 +
-                                w_p_fl_upper_3 * w_v_fl_upper_5 - w_p_fl_upper_5 * w_v_fl_upper_3;
-  const double w_f_fl_upper_5 = I_2z * w_a_fl_upper_5 - t24 * w_f_fl_lower_3 +
-                                t26 * w_f_fl_lower_5 - w_p_fl_upper_0 * w_v_fl_hip_1 +
-                                w_p_fl_upper_1 * w_v_fl_upper_0 - w_p_fl_upper_3 * w_v_fl_upper_4 +
-                                w_p_fl_upper_4 * w_v_fl_upper_3;
-  const double w_f_fl_hip_0 = m_1 * w_a_fl_hip_0 + t16 * w_f_fl_upper_2 + t17 * w_f_fl_upper_0 -
-                              w_p_fl_hip_1 * w_v_fl_hip_5 + w_p_fl_hip_2 * w_v_fl_hip_4;
-  const double w_f_fl_hip_1 = m_1 * w_a_fl_hip_1 + w_f_fl_upper_1 + w_p_fl_hip_0 * w_v_fl_hip_5 -
+                                t24 * w_f_fl_lower_5 + t26 * w_f_fl_lower_3 +
+                                w_p_fl_upper_2 * w_v_fl_hip_1 + w_p_fl_upper_5 * w_v_fl_upper_4 -
+                                w_p_fl_upper_1 * w_v_fl_upper_2 - w_p_fl_upper_4 * w_v_fl_upper_5;
+  const double w_f_fl_upper_4 = w_f_fl_lower_4 + t23 * w_a_fl_hip_4 +
+                                w_p_fl_upper_0 * w_v_fl_upper_2 + w_p_fl_upper_3 * w_v_fl_upper_5 -
+                                d_2 * t126 - l_12 * t127 - w_p_fl_upper_2 * w_v_fl_upper_0 -
+                                w_p_fl_upper_5 * w_v_fl_upper_3;
+  const double w_f_fl_upper_5 = I_2z * w_a_fl_upper_5 + t26 * w_f_fl_lower_5 +
+                                w_p_fl_upper_1 * w_v_fl_upper_0 + w_p_fl_upper_4 * w_v_fl_upper_3 -
+                                t24 * w_f_fl_lower_3 - w_p_fl_upper_0 * w_v_fl_hip_1 -
+                                w_p_fl_upper_3 * w_v_fl_upper_4;
+  const double w_f_fl_hip_0 = m_1 * w_a_fl_hip_0 + t16 * w_f_fl_upper_2 + t17 * w_f_fl_upper_0 +
+                              w_p_fl_hip_2 * w_v_fl_hip_4 - w_p_fl_hip_1 * w_v_fl_hip_5;
+  const double w_f_fl_hip_1 = w_f_fl_upper_1 + m_1 * w_a_fl_hip_1 + w_p_fl_hip_0 * w_v_fl_hip_5 -
                               w_p_fl_hip_2 * w_v_fl_hip_3;
-  const double w_f_fl_hip_2 = m_1 * w_a_fl_hip_2 - t16 * w_f_fl_upper_0 + t17 * w_f_fl_upper_2 -
-                              w_p_fl_hip_0 * w_v_fl_hip_4 + w_p_fl_hip_1 * w_v_fl_hip_3;
-  const double w_f_fl_hip_3 = t16 * w_f_fl_upper_5 + t17 * w_f_fl_upper_3 -
-                              w_p_fl_hip_1 * w_v_fl_hip_2 + w_p_fl_hip_2 * w_v_fl_hip_1 -
-                              w_p_fl_hip_4 * w_v_fl_hip_5 + w_p_fl_hip_5 * w_v_fl_hip_4;
-  const double w_f_fl_hip_4 = I_1y * w_a_fl_hip_4 + w_f_fl_upper_4 + w_p_fl_hip_0 * w_v_fl_hip_2 -
-                              w_p_fl_hip_2 * w_v_fl_hip_0 + w_p_fl_hip_3 * w_v_fl_hip_5 -
+  const double w_f_fl_hip_2 = m_1 * w_a_fl_hip_2 + t17 * w_f_fl_upper_2 +
+                              w_p_fl_hip_1 * w_v_fl_hip_3 - t16 * w_f_fl_upper_0 -
+                              w_p_fl_hip_0 * w_v_fl_hip_4;
+  const double w_f_fl_hip_3 = t16 * w_f_fl_upper_5 + t17 * w_f_fl_upper_3 +
+                              w_p_fl_hip_2 * w_v_fl_hip_1 + w_p_fl_hip_5 * w_v_fl_hip_4 -
+                              w_p_fl_hip_1 * w_v_fl_hip_2 - w_p_fl_hip_4 * w_v_fl_hip_5;
+  const double w_f_fl_hip_4 = w_f_fl_upper_4 + I_1y * w_a_fl_hip_4 + w_p_fl_hip_0 * w_v_fl_hip_2 +
+                              w_p_fl_hip_3 * w_v_fl_hip_5 - w_p_fl_hip_2 * w_v_fl_hip_0 -
                               w_p_fl_hip_5 * w_v_fl_hip_3;
-  const double w_f_fl_hip_5 = I_1z * w_a_fl_hip_5 - t16 * w_f_fl_upper_3 + t17 * w_f_fl_upper_5 -
-                              w_p_fl_hip_0 * w_v_fl_hip_1 + w_p_fl_hip_1 * w_v_fl_hip_0 -
-                              w_p_fl_hip_3 * w_v_fl_hip_4 + w_p_fl_hip_4 * w_v_fl_hip_3;
+  const double w_f_fl_hip_5 = I_1z * w_a_fl_hip_5 + t17 * w_f_fl_upper_5 +
+                              w_p_fl_hip_1 * w_v_fl_hip_0 + w_p_fl_hip_4 * w_v_fl_hip_3 -
+                              t16 * w_f_fl_upper_3 - w_p_fl_hip_0 * w_v_fl_hip_1 -
+                              w_p_fl_hip_3 * w_v_fl_hip_4;
   const double w_Ic_hr_hoof_I00 = t42;
   const double w_Ic_hr_hoof_I02 = t45;
   const double w_Ic_hr_hoof_I11 = t44;
@@ -6061,16 +6115,16 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hr_hoof_h_0 = t39;
   const double t129 = -t38;
   const double w_Ic_hr_hoof_h_2 = t129;
-  const double t130 = -t91 * w_Ic_hr_hoof_h_0 + t92 * w_Ic_hr_hoof_h_2;
+  const double t130 = t92 * w_Ic_hr_hoof_h_2 - t91 * w_Ic_hr_hoof_h_0;
   const double t131 = l_23 * t130;
   const double t132 = -2 * t131;
   const double t133 = t92 * w_Ic_hr_hoof_I02;
   const double t134 = t133 + t91 * w_Ic_hr_hoof_I22;
   const double t135 = t91 * w_Ic_hr_hoof_I02;
   const double t136 = t135 + t92 * w_Ic_hr_hoof_I00;
-  const double t137 = (l_23 * l_23) * m_4;
+  const double t137 = m_4 * (l_23 * l_23);
   const double t138 = t137 + t32;
-  const double w_Ic_hr_lower_I00 = t132 + t134 * t91 + t136 * t92 + t138;
+  const double w_Ic_hr_lower_I00 = t132 + t138 + t134 * t91 + t136 * t92;
   const double t139 = t91 * w_Ic_hr_hoof_h_2;
   const double t140 = t92 * w_Ic_hr_hoof_h_0;
   const double t141 = t139 + t140;
@@ -6078,11 +6132,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t142 = t137 + t33;
   const double w_Ic_hr_lower_I11 = t132 + t142 + w_Ic_hr_hoof_I11;
   const double w_Ic_hr_lower_I22 =
-      I_3z - t91 * (t133 - t91 * w_Ic_hr_hoof_I00) + t92 * (-t135 + t92 * w_Ic_hr_hoof_I22);
+      I_3z + t92 * (-t135 + t92 * w_Ic_hr_hoof_I22) - t91 * (t133 - t91 * w_Ic_hr_hoof_I00);
   const double w_Ic_hr_lower_h_0 = t141;
-  const double t143 = -l_23 * m_4 - t28;
+  const double t143 = -t28 - l_23 * m_4;
   const double w_Ic_hr_lower_h_2 = t130 + t143;
-  const double t144 = -t85 * w_Ic_hr_lower_h_0 + t87 * w_Ic_hr_lower_h_2;
+  const double t144 = t87 * w_Ic_hr_lower_h_2 - t85 * w_Ic_hr_lower_h_0;
   const double t145 = l_12 * t144;
   const double t146 = -2 * t145;
   const double t147 = t87 * w_Ic_hr_lower_I02;
@@ -6090,9 +6144,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t149 = t85 * w_Ic_hr_lower_I02;
   const double t150 = t149 + t87 * w_Ic_hr_lower_I00;
   const double t151 = m_3 + m_4;
-  const double t152 = (l_12 * l_12) * t151;
+  const double t152 = t151 * (l_12 * l_12);
   const double t153 = t152 + t22;
-  const double w_Ic_hr_upper_I00 = t146 + t148 * t85 + t150 * t87 + t153;
+  const double w_Ic_hr_upper_I00 = t146 + t153 + t148 * t85 + t150 * t87;
   const double t154 = t85 * w_Ic_hr_lower_h_2;
   const double t155 = t87 * w_Ic_hr_lower_h_0;
   const double t156 = t154 + t155;
@@ -6100,9 +6154,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t157 = t152 + t23;
   const double w_Ic_hr_upper_I11 = t146 + t157 + w_Ic_hr_lower_I11;
   const double w_Ic_hr_upper_I22 =
-      I_2z - t85 * (t147 - t85 * w_Ic_hr_lower_I00) + t87 * (-t149 + t87 * w_Ic_hr_lower_I22);
+      I_2z + t87 * (-t149 + t87 * w_Ic_hr_lower_I22) - t85 * (t147 - t85 * w_Ic_hr_lower_I00);
   const double w_Ic_hr_upper_h_0 = t156;
-  const double t158 = -l_12 * t151 - t18;
+  const double t158 = -t18 - l_12 * t151;
   const double w_Ic_hr_upper_h_2 = t144 + t158;
   const double t159 = t83 * w_Ic_hr_upper_I02;
   const double t160 = t159 + t82 * w_Ic_hr_upper_I22;
@@ -6112,11 +6166,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hr_hip_I02 = t160 * t83 - t162 * t82;
   const double w_Ic_hr_hip_I11 = I_1y + w_Ic_hr_upper_I11;
   const double w_Ic_hr_hip_I22 =
-      I_1z - t82 * (t159 - t82 * w_Ic_hr_upper_I00) + t83 * (-t161 + t83 * w_Ic_hr_upper_I22);
+      I_1z + t83 * (-t161 + t83 * w_Ic_hr_upper_I22) - t82 * (t159 - t82 * w_Ic_hr_upper_I00);
   const double t163 = t82 * w_Ic_hr_upper_h_2;
   const double t164 = t83 * w_Ic_hr_upper_h_0;
   const double w_Ic_hr_hip_h_0 = t163 + t164;
-  const double t165 = -t82 * w_Ic_hr_upper_h_0 + t83 * w_Ic_hr_upper_h_2;
+  const double t165 = t83 * w_Ic_hr_upper_h_2 - t82 * w_Ic_hr_upper_h_0;
   const double w_Ic_hr_hip_h_2 = t165;
   const double w_Ic_hl_hoof_I00 = t42;
   const double w_Ic_hl_hoof_I02 = t45;
@@ -6124,7 +6178,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hl_hoof_I22 = t46;
   const double w_Ic_hl_hoof_h_0 = t39;
   const double w_Ic_hl_hoof_h_2 = t129;
-  const double t166 = -t74 * w_Ic_hl_hoof_h_0 + t76 * w_Ic_hl_hoof_h_2;
+  const double t166 = t76 * w_Ic_hl_hoof_h_2 - t74 * w_Ic_hl_hoof_h_0;
   const double t167 = l_23 * t166;
   const double t168 = -2 * t167;
   const double t169 = t76 * w_Ic_hl_hoof_I02;
@@ -6138,10 +6192,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hl_lower_I02 = l_23 * t175 + t170 * t76 - t172 * t74;
   const double w_Ic_hl_lower_I11 = t142 + t168 + w_Ic_hl_hoof_I11;
   const double w_Ic_hl_lower_I22 =
-      I_3z - t74 * (t169 - t74 * w_Ic_hl_hoof_I00) + t76 * (-t171 + t76 * w_Ic_hl_hoof_I22);
+      I_3z + t76 * (-t171 + t76 * w_Ic_hl_hoof_I22) - t74 * (t169 - t74 * w_Ic_hl_hoof_I00);
   const double w_Ic_hl_lower_h_0 = t175;
   const double w_Ic_hl_lower_h_2 = t143 + t166;
-  const double t176 = -t70 * w_Ic_hl_lower_h_0 + t71 * w_Ic_hl_lower_h_2;
+  const double t176 = t71 * w_Ic_hl_lower_h_2 - t70 * w_Ic_hl_lower_h_0;
   const double t177 = l_12 * t176;
   const double t178 = -2 * t177;
   const double t179 = t71 * w_Ic_hl_lower_I02;
@@ -6155,7 +6209,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hl_upper_I02 = l_12 * t185 + t180 * t71 - t182 * t70;
   const double w_Ic_hl_upper_I11 = t157 + t178 + w_Ic_hl_lower_I11;
   const double w_Ic_hl_upper_I22 =
-      I_2z - t70 * (t179 - t70 * w_Ic_hl_lower_I00) + t71 * (-t181 + t71 * w_Ic_hl_lower_I22);
+      I_2z + t71 * (-t181 + t71 * w_Ic_hl_lower_I22) - t70 * (t179 - t70 * w_Ic_hl_lower_I00);
   const double w_Ic_hl_upper_h_0 = t185;
   const double w_Ic_hl_upper_h_2 = t158 + t176;
   const double t186 = t69 * w_Ic_hl_upper_I02;
@@ -6166,11 +6220,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_hl_hip_I02 = t187 * t69 - t189 * t68;
   const double w_Ic_hl_hip_I11 = I_1y + w_Ic_hl_upper_I11;
   const double w_Ic_hl_hip_I22 =
-      I_1z - t68 * (t186 - t68 * w_Ic_hl_upper_I00) + t69 * (-t188 + t69 * w_Ic_hl_upper_I22);
+      I_1z + t69 * (-t188 + t69 * w_Ic_hl_upper_I22) - t68 * (t186 - t68 * w_Ic_hl_upper_I00);
   const double t190 = t68 * w_Ic_hl_upper_h_2;
   const double t191 = t69 * w_Ic_hl_upper_h_0;
   const double w_Ic_hl_hip_h_0 = t190 + t191;
-  const double t192 = -t68 * w_Ic_hl_upper_h_0 + t69 * w_Ic_hl_upper_h_2;
+  const double t192 = t69 * w_Ic_hl_upper_h_2 - t68 * w_Ic_hl_upper_h_0;
   const double w_Ic_hl_hip_h_2 = t192;
   const double w_Ic_fr_hoof_I00 = t42;
   const double w_Ic_fr_hoof_I02 = t45;
@@ -6178,7 +6232,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_fr_hoof_I22 = t46;
   const double w_Ic_fr_hoof_h_0 = t39;
   const double w_Ic_fr_hoof_h_2 = t129;
-  const double t193 = -t59 * w_Ic_fr_hoof_h_0 + t60 * w_Ic_fr_hoof_h_2;
+  const double t193 = t60 * w_Ic_fr_hoof_h_2 - t59 * w_Ic_fr_hoof_h_0;
   const double t194 = l_23 * t193;
   const double t195 = -2 * t194;
   const double t196 = t60 * w_Ic_fr_hoof_I02;
@@ -6192,10 +6246,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_fr_lower_I02 = l_23 * t202 + t197 * t60 - t199 * t59;
   const double w_Ic_fr_lower_I11 = t142 + t195 + w_Ic_fr_hoof_I11;
   const double w_Ic_fr_lower_I22 =
-      I_3z - t59 * (t196 - t59 * w_Ic_fr_hoof_I00) + t60 * (-t198 + t60 * w_Ic_fr_hoof_I22);
+      I_3z + t60 * (-t198 + t60 * w_Ic_fr_hoof_I22) - t59 * (t196 - t59 * w_Ic_fr_hoof_I00);
   const double w_Ic_fr_lower_h_0 = t202;
   const double w_Ic_fr_lower_h_2 = t143 + t193;
-  const double t203 = -t55 * w_Ic_fr_lower_h_0 + t56 * w_Ic_fr_lower_h_2;
+  const double t203 = t56 * w_Ic_fr_lower_h_2 - t55 * w_Ic_fr_lower_h_0;
   const double t204 = l_12 * t203;
   const double t205 = -2 * t204;
   const double t206 = t55 * w_Ic_fr_lower_I02;
@@ -6206,10 +6260,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t210 = t55 * w_Ic_fr_lower_h_2;
   const double t211 = t56 * w_Ic_fr_lower_h_0;
   const double t212 = t210 + t211;
-  const double w_Ic_fr_upper_I02 = l_12 * t212 - t207 * t55 + t209 * t56;
+  const double w_Ic_fr_upper_I02 = l_12 * t212 + t209 * t56 - t207 * t55;
   const double w_Ic_fr_upper_I11 = t157 + t205 + w_Ic_fr_lower_I11;
   const double w_Ic_fr_upper_I22 =
-      I_2z - t55 * (t208 - t55 * w_Ic_fr_lower_I00) + t56 * (-t206 + t56 * w_Ic_fr_lower_I22);
+      I_2z + t56 * (-t206 + t56 * w_Ic_fr_lower_I22) - t55 * (t208 - t55 * w_Ic_fr_lower_I00);
   const double w_Ic_fr_upper_h_0 = t212;
   const double w_Ic_fr_upper_h_2 = t158 + t203;
   const double t213 = t53 * w_Ic_fr_upper_I02;
@@ -6220,11 +6274,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_fr_hip_I02 = t214 * t53 - t216 * t52;
   const double w_Ic_fr_hip_I11 = I_1y + w_Ic_fr_upper_I11;
   const double w_Ic_fr_hip_I22 =
-      I_1z - t52 * (t213 - t52 * w_Ic_fr_upper_I00) + t53 * (-t215 + t53 * w_Ic_fr_upper_I22);
+      I_1z + t53 * (-t215 + t53 * w_Ic_fr_upper_I22) - t52 * (t213 - t52 * w_Ic_fr_upper_I00);
   const double t217 = t52 * w_Ic_fr_upper_h_2;
   const double t218 = t53 * w_Ic_fr_upper_h_0;
   const double w_Ic_fr_hip_h_0 = t217 + t218;
-  const double t219 = -t52 * w_Ic_fr_upper_h_0 + t53 * w_Ic_fr_upper_h_2;
+  const double t219 = t53 * w_Ic_fr_upper_h_2 - t52 * w_Ic_fr_upper_h_0;
   const double w_Ic_fr_hip_h_2 = t219;
   const double w_Ic_fl_hoof_I00 = t42;
   const double w_Ic_fl_hoof_I02 = t45;
@@ -6232,7 +6286,7 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_Ic_fl_hoof_I22 = t46;
   const double w_Ic_fl_hoof_h_0 = t39;
   const double w_Ic_fl_hoof_h_2 = t129;
-  const double t220 = -t34 * w_Ic_fl_hoof_h_0 + t36 * w_Ic_fl_hoof_h_2;
+  const double t220 = t36 * w_Ic_fl_hoof_h_2 - t34 * w_Ic_fl_hoof_h_0;
   const double t221 = l_23 * t220;
   const double t222 = -2 * t221;
   const double t223 = t34 * w_Ic_fl_hoof_I02;
@@ -6243,13 +6297,13 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t227 = t34 * w_Ic_fl_hoof_h_2;
   const double t228 = t36 * w_Ic_fl_hoof_h_0;
   const double t229 = t227 + t228;
-  const double w_Ic_fl_lower_I02 = l_23 * t229 - t224 * t34 + t226 * t36;
+  const double w_Ic_fl_lower_I02 = l_23 * t229 + t226 * t36 - t224 * t34;
   const double w_Ic_fl_lower_I11 = t142 + t222 + w_Ic_fl_hoof_I11;
   const double w_Ic_fl_lower_I22 =
-      I_3z - t34 * (t225 - t34 * w_Ic_fl_hoof_I00) + t36 * (-t223 + t36 * w_Ic_fl_hoof_I22);
+      I_3z + t36 * (-t223 + t36 * w_Ic_fl_hoof_I22) - t34 * (t225 - t34 * w_Ic_fl_hoof_I00);
   const double w_Ic_fl_lower_h_0 = t229;
   const double w_Ic_fl_lower_h_2 = t143 + t220;
-  const double t230 = -t24 * w_Ic_fl_lower_h_0 + t26 * w_Ic_fl_lower_h_2;
+  const double t230 = t26 * w_Ic_fl_lower_h_2 - t24 * w_Ic_fl_lower_h_0;
   const double t231 = l_12 * t230;
   const double t232 = -2 * t231;
   const double t233 = t24 * w_Ic_fl_lower_I02;
@@ -6260,25 +6314,25 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t237 = t24 * w_Ic_fl_lower_h_2;
   const double t238 = t26 * w_Ic_fl_lower_h_0;
   const double t239 = t237 + t238;
-  const double w_Ic_fl_upper_I02 = l_12 * t239 - t234 * t24 + t236 * t26;
+  const double w_Ic_fl_upper_I02 = l_12 * t239 + t236 * t26 - t234 * t24;
   const double w_Ic_fl_upper_I11 = t157 + t232 + w_Ic_fl_lower_I11;
   const double w_Ic_fl_upper_I22 =
-      I_2z - t24 * (t235 - t24 * w_Ic_fl_lower_I00) + t26 * (-t233 + t26 * w_Ic_fl_lower_I22);
+      I_2z + t26 * (-t233 + t26 * w_Ic_fl_lower_I22) - t24 * (t235 - t24 * w_Ic_fl_lower_I00);
   const double w_Ic_fl_upper_h_0 = t239;
   const double w_Ic_fl_upper_h_2 = t158 + t230;
   const double t240 = t17 * w_Ic_fl_upper_I02;
-  const double t241 = t16 * w_Ic_fl_upper_I22 + t240;
+  const double t241 = t240 + t16 * w_Ic_fl_upper_I22;
   const double t242 = t16 * w_Ic_fl_upper_I02;
-  const double t243 = t17 * w_Ic_fl_upper_I00 + t242;
+  const double t243 = t242 + t17 * w_Ic_fl_upper_I00;
   const double w_Ic_fl_hip_I00 = I_1x + t16 * t241 + t17 * t243;
-  const double w_Ic_fl_hip_I02 = -t16 * t243 + t17 * t241;
+  const double w_Ic_fl_hip_I02 = t17 * t241 - t16 * t243;
   const double w_Ic_fl_hip_I11 = I_1y + w_Ic_fl_upper_I11;
   const double w_Ic_fl_hip_I22 =
-      I_1z - t16 * (-t16 * w_Ic_fl_upper_I00 + t240) + t17 * (t17 * w_Ic_fl_upper_I22 - t242);
+      I_1z + t17 * (-t242 + t17 * w_Ic_fl_upper_I22) - t16 * (t240 - t16 * w_Ic_fl_upper_I00);
   const double t244 = t16 * w_Ic_fl_upper_h_2;
   const double t245 = t17 * w_Ic_fl_upper_h_0;
   const double w_Ic_fl_hip_h_0 = t244 + t245;
-  const double t246 = -t16 * w_Ic_fl_upper_h_0 + t17 * w_Ic_fl_upper_h_2;
+  const double t246 = t17 * w_Ic_fl_upper_h_2 - t16 * w_Ic_fl_upper_h_0;
   const double w_Ic_fl_hip_h_2 = t246;
   const double t247 = (b_hip * b_hip);
   const double t248 = 4 * m_1 + 4 * m_2 + 4 * t151;
@@ -6290,20 +6344,20 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t254 = b_hip * t253;
   const double t255 = t65 * w_Ic_hl_hip_h_2;
   const double t256 = b_hip * t255;
-  const double t257 = 2 * t250 + 2 * t252 - 2 * t254 - 2 * t256;
-  const double w_Ic_base_I00 = I_px + t247 * t248 + t257 + w_Ic_fl_hip_I00 + w_Ic_fr_hip_I00 +
-                               w_Ic_hl_hip_I00 + w_Ic_hr_hip_I00;
+  const double t257 = -2 * t254 - 2 * t256 + 2 * t250 + 2 * t252;
+  const double w_Ic_base_I00 = I_px + t257 + w_Ic_fl_hip_I00 + w_Ic_fr_hip_I00 + w_Ic_hl_hip_I00 +
+                               w_Ic_hr_hip_I00 + t247 * t248;
   const double t258 = a_hip * t251 - t50 * w_Ic_fr_hip_I02;
   const double t259 = a_hip * t253 - t7 * w_Ic_fl_hip_I02;
   const double t260 = -a_hip * t249 - t80 * w_Ic_hr_hip_I02;
   const double t261 = -a_hip * t255 - t65 * w_Ic_hl_hip_I02;
-  const double w_Ic_base_I01 = -b_hip * w_Ic_fl_hip_h_0 + b_hip * w_Ic_fr_hip_h_0 -
-                               b_hip * w_Ic_hl_hip_h_0 + b_hip * w_Ic_hr_hip_h_0 + t258 + t259 +
-                               t260 + t261;
+  const double w_Ic_base_I01 = t258 + t259 + t260 + t261 + b_hip * w_Ic_fr_hip_h_0 +
+                               b_hip * w_Ic_hr_hip_h_0 - b_hip * w_Ic_fl_hip_h_0 -
+                               b_hip * w_Ic_hl_hip_h_0;
   const double t262 = t51 * w_Ic_fr_hip_h_2;
-  const double t263 = -a_hip * t262 + t51 * w_Ic_fr_hip_I02;
+  const double t263 = t51 * w_Ic_fr_hip_I02 - a_hip * t262;
   const double t264 = t10 * w_Ic_fl_hip_h_2;
-  const double t265 = -a_hip * t264 + t10 * w_Ic_fl_hip_I02;
+  const double t265 = t10 * w_Ic_fl_hip_I02 - a_hip * t264;
   const double t266 = t81 * w_Ic_hr_hip_h_2;
   const double t267 = a_hip * t266 + t81 * w_Ic_hr_hip_I02;
   const double t268 = t67 * w_Ic_hl_hip_h_2;
@@ -6322,22 +6376,22 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t280 = t279 * w_Ic_fl_hip_h_0 + t279 * w_Ic_fr_hip_h_0 - t279 * w_Ic_hl_hip_h_0 -
                       t279 * w_Ic_hr_hip_h_0;
   const double w_Ic_base_I11 =
-      I_py + t248 * t275 + t270 * w_Ic_fr_hip_I11 + t271 * w_Ic_fl_hip_I22 +
+      I_py + t280 + t248 * t275 + t270 * w_Ic_fr_hip_I11 + t271 * w_Ic_fl_hip_I22 +
       t272 * w_Ic_fr_hip_I22 + t273 * w_Ic_hl_hip_I11 + t274 * w_Ic_hl_hip_I22 +
-      t276 * w_Ic_hr_hip_I11 + t277 * w_Ic_hr_hip_I22 + t278 * w_Ic_fl_hip_I11 + t280;
+      t276 * w_Ic_hr_hip_I11 + t277 * w_Ic_hr_hip_I22 + t278 * w_Ic_fl_hip_I11;
   const double t281 = t80 * t81;
   const double t282 = t65 * t67;
   const double t283 = t50 * t51;
   const double t284 = t10 * t7;
-  const double w_Ic_base_I12 = b_hip * t262 - b_hip * t264 + b_hip * t266 - b_hip * t268 +
-                               t281 * w_Ic_hr_hip_I11 - t281 * w_Ic_hr_hip_I22 +
-                               t282 * w_Ic_hl_hip_I11 - t282 * w_Ic_hl_hip_I22 +
-                               t283 * w_Ic_fr_hip_I11 - t283 * w_Ic_fr_hip_I22 +
-                               t284 * w_Ic_fl_hip_I11 - t284 * w_Ic_fl_hip_I22;
+  const double w_Ic_base_I12 = b_hip * t262 + b_hip * t266 + t281 * w_Ic_hr_hip_I11 +
+                               t282 * w_Ic_hl_hip_I11 + t283 * w_Ic_fr_hip_I11 +
+                               t284 * w_Ic_fl_hip_I11 - b_hip * t264 - b_hip * t268 -
+                               t281 * w_Ic_hr_hip_I22 - t282 * w_Ic_hl_hip_I22 -
+                               t283 * w_Ic_fr_hip_I22 - t284 * w_Ic_fl_hip_I22;
   const double w_Ic_base_I22 =
-      I_pz + t248 * (t247 + t275) + t257 + t270 * w_Ic_fr_hip_I22 + t271 * w_Ic_fl_hip_I11 +
+      I_pz + t257 + t280 + t248 * (t247 + t275) + t270 * w_Ic_fr_hip_I22 + t271 * w_Ic_fl_hip_I11 +
       t272 * w_Ic_fr_hip_I11 + t273 * w_Ic_hl_hip_I22 + t274 * w_Ic_hl_hip_I11 +
-      t276 * w_Ic_hr_hip_I22 + t277 * w_Ic_hr_hip_I11 + t278 * w_Ic_fl_hip_I22 + t280;
+      t276 * w_Ic_hr_hip_I22 + t277 * w_Ic_hr_hip_I11 + t278 * w_Ic_fl_hip_I22;
   const double w_Ic_base_h_0 =
       w_Ic_fl_hip_h_0 + w_Ic_fr_hip_h_0 + w_Ic_hl_hip_h_0 + w_Ic_hr_hip_h_0;
   const double w_Ic_base_h_1 = -t249 - t251 - t253 - t255;
@@ -6346,86 +6400,86 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_F_fl_upper_at_fl_hip_2 = -t244 - t245;
   const double w_F_fl_lower_at_fl_upper_0 = t230;
   const double w_F_fl_lower_at_fl_upper_2 = -t237 - t238;
-  const double w_F_fl_lower_at_fl_upper_4 = -t231 + w_Ic_fl_lower_I11;
+  const double w_F_fl_lower_at_fl_upper_4 = w_Ic_fl_lower_I11 - t231;
   const double w_F_fl_lower_at_fl_hip_0 =
       t16 * w_F_fl_lower_at_fl_upper_2 + t17 * w_F_fl_lower_at_fl_upper_0;
   const double w_F_fl_lower_at_fl_hip_2 =
-      -t16 * w_F_fl_lower_at_fl_upper_0 + t17 * w_F_fl_lower_at_fl_upper_2;
+      t17 * w_F_fl_lower_at_fl_upper_2 - t16 * w_F_fl_lower_at_fl_upper_0;
   const double w_F_fl_hoof_at_fl_lower_0 = t220;
   const double w_F_fl_hoof_at_fl_lower_2 = -t227 - t228;
-  const double w_F_fl_hoof_at_fl_lower_4 = -t221 + w_Ic_fl_hoof_I11;
+  const double w_F_fl_hoof_at_fl_lower_4 = w_Ic_fl_hoof_I11 - t221;
   const double t285 = t24 * w_F_fl_hoof_at_fl_lower_2 + t26 * w_F_fl_hoof_at_fl_lower_0;
   const double w_F_fl_hoof_at_fl_upper_0 = t285;
   const double w_F_fl_hoof_at_fl_upper_2 =
-      -t24 * w_F_fl_hoof_at_fl_lower_0 + t26 * w_F_fl_hoof_at_fl_lower_2;
-  const double w_F_fl_hoof_at_fl_upper_4 = -l_12 * t285 + w_F_fl_hoof_at_fl_lower_4;
+      t26 * w_F_fl_hoof_at_fl_lower_2 - t24 * w_F_fl_hoof_at_fl_lower_0;
+  const double w_F_fl_hoof_at_fl_upper_4 = w_F_fl_hoof_at_fl_lower_4 - l_12 * t285;
   const double w_F_fl_hoof_at_fl_hip_0 =
       t16 * w_F_fl_hoof_at_fl_upper_2 + t17 * w_F_fl_hoof_at_fl_upper_0;
   const double w_F_fl_hoof_at_fl_hip_2 =
-      -t16 * w_F_fl_hoof_at_fl_upper_0 + t17 * w_F_fl_hoof_at_fl_upper_2;
+      t17 * w_F_fl_hoof_at_fl_upper_2 - t16 * w_F_fl_hoof_at_fl_upper_0;
   const double w_F_fr_upper_at_fr_hip_0 = t219;
   const double w_F_fr_upper_at_fr_hip_2 = -t217 - t218;
   const double w_F_fr_lower_at_fr_upper_0 = t203;
   const double w_F_fr_lower_at_fr_upper_2 = -t210 - t211;
-  const double w_F_fr_lower_at_fr_upper_4 = -t204 + w_Ic_fr_lower_I11;
+  const double w_F_fr_lower_at_fr_upper_4 = w_Ic_fr_lower_I11 - t204;
   const double w_F_fr_lower_at_fr_hip_0 =
       t52 * w_F_fr_lower_at_fr_upper_2 + t53 * w_F_fr_lower_at_fr_upper_0;
   const double w_F_fr_lower_at_fr_hip_2 =
-      -t52 * w_F_fr_lower_at_fr_upper_0 + t53 * w_F_fr_lower_at_fr_upper_2;
+      t53 * w_F_fr_lower_at_fr_upper_2 - t52 * w_F_fr_lower_at_fr_upper_0;
   const double w_F_fr_hoof_at_fr_lower_0 = t193;
   const double w_F_fr_hoof_at_fr_lower_2 = -t200 - t201;
-  const double w_F_fr_hoof_at_fr_lower_4 = -t194 + w_Ic_fr_hoof_I11;
+  const double w_F_fr_hoof_at_fr_lower_4 = w_Ic_fr_hoof_I11 - t194;
   const double t286 = t55 * w_F_fr_hoof_at_fr_lower_2 + t56 * w_F_fr_hoof_at_fr_lower_0;
   const double w_F_fr_hoof_at_fr_upper_0 = t286;
   const double w_F_fr_hoof_at_fr_upper_2 =
-      -t55 * w_F_fr_hoof_at_fr_lower_0 + t56 * w_F_fr_hoof_at_fr_lower_2;
-  const double w_F_fr_hoof_at_fr_upper_4 = -l_12 * t286 + w_F_fr_hoof_at_fr_lower_4;
+      t56 * w_F_fr_hoof_at_fr_lower_2 - t55 * w_F_fr_hoof_at_fr_lower_0;
+  const double w_F_fr_hoof_at_fr_upper_4 = w_F_fr_hoof_at_fr_lower_4 - l_12 * t286;
   const double w_F_fr_hoof_at_fr_hip_0 =
       t52 * w_F_fr_hoof_at_fr_upper_2 + t53 * w_F_fr_hoof_at_fr_upper_0;
   const double w_F_fr_hoof_at_fr_hip_2 =
-      -t52 * w_F_fr_hoof_at_fr_upper_0 + t53 * w_F_fr_hoof_at_fr_upper_2;
+      t53 * w_F_fr_hoof_at_fr_upper_2 - t52 * w_F_fr_hoof_at_fr_upper_0;
   const double w_F_hl_upper_at_hl_hip_0 = t192;
   const double w_F_hl_upper_at_hl_hip_2 = -t190 - t191;
   const double w_F_hl_lower_at_hl_upper_0 = t176;
   const double w_F_hl_lower_at_hl_upper_2 = -t183 - t184;
-  const double w_F_hl_lower_at_hl_upper_4 = -t177 + w_Ic_hl_lower_I11;
+  const double w_F_hl_lower_at_hl_upper_4 = w_Ic_hl_lower_I11 - t177;
   const double w_F_hl_lower_at_hl_hip_0 =
       t68 * w_F_hl_lower_at_hl_upper_2 + t69 * w_F_hl_lower_at_hl_upper_0;
   const double w_F_hl_lower_at_hl_hip_2 =
-      -t68 * w_F_hl_lower_at_hl_upper_0 + t69 * w_F_hl_lower_at_hl_upper_2;
+      t69 * w_F_hl_lower_at_hl_upper_2 - t68 * w_F_hl_lower_at_hl_upper_0;
   const double w_F_hl_hoof_at_hl_lower_0 = t166;
   const double w_F_hl_hoof_at_hl_lower_2 = -t173 - t174;
-  const double w_F_hl_hoof_at_hl_lower_4 = -t167 + w_Ic_hl_hoof_I11;
+  const double w_F_hl_hoof_at_hl_lower_4 = w_Ic_hl_hoof_I11 - t167;
   const double t287 = t70 * w_F_hl_hoof_at_hl_lower_2 + t71 * w_F_hl_hoof_at_hl_lower_0;
   const double w_F_hl_hoof_at_hl_upper_0 = t287;
   const double w_F_hl_hoof_at_hl_upper_2 =
-      -t70 * w_F_hl_hoof_at_hl_lower_0 + t71 * w_F_hl_hoof_at_hl_lower_2;
-  const double w_F_hl_hoof_at_hl_upper_4 = -l_12 * t287 + w_F_hl_hoof_at_hl_lower_4;
+      t71 * w_F_hl_hoof_at_hl_lower_2 - t70 * w_F_hl_hoof_at_hl_lower_0;
+  const double w_F_hl_hoof_at_hl_upper_4 = w_F_hl_hoof_at_hl_lower_4 - l_12 * t287;
   const double w_F_hl_hoof_at_hl_hip_0 =
       t68 * w_F_hl_hoof_at_hl_upper_2 + t69 * w_F_hl_hoof_at_hl_upper_0;
   const double w_F_hl_hoof_at_hl_hip_2 =
-      -t68 * w_F_hl_hoof_at_hl_upper_0 + t69 * w_F_hl_hoof_at_hl_upper_2;
+      t69 * w_F_hl_hoof_at_hl_upper_2 - t68 * w_F_hl_hoof_at_hl_upper_0;
   const double w_F_hr_upper_at_hr_hip_0 = t165;
   const double w_F_hr_upper_at_hr_hip_2 = -t163 - t164;
   const double w_F_hr_lower_at_hr_upper_0 = t144;
   const double w_F_hr_lower_at_hr_upper_2 = -t154 - t155;
-  const double w_F_hr_lower_at_hr_upper_4 = -t145 + w_Ic_hr_lower_I11;
+  const double w_F_hr_lower_at_hr_upper_4 = w_Ic_hr_lower_I11 - t145;
   const double w_F_hr_lower_at_hr_hip_0 =
       t82 * w_F_hr_lower_at_hr_upper_2 + t83 * w_F_hr_lower_at_hr_upper_0;
   const double w_F_hr_lower_at_hr_hip_2 =
-      -t82 * w_F_hr_lower_at_hr_upper_0 + t83 * w_F_hr_lower_at_hr_upper_2;
+      t83 * w_F_hr_lower_at_hr_upper_2 - t82 * w_F_hr_lower_at_hr_upper_0;
   const double w_F_hr_hoof_at_hr_lower_0 = t130;
   const double w_F_hr_hoof_at_hr_lower_2 = -t139 - t140;
-  const double w_F_hr_hoof_at_hr_lower_4 = -t131 + w_Ic_hr_hoof_I11;
+  const double w_F_hr_hoof_at_hr_lower_4 = w_Ic_hr_hoof_I11 - t131;
   const double t288 = t85 * w_F_hr_hoof_at_hr_lower_2 + t87 * w_F_hr_hoof_at_hr_lower_0;
   const double w_F_hr_hoof_at_hr_upper_0 = t288;
   const double w_F_hr_hoof_at_hr_upper_2 =
-      -t85 * w_F_hr_hoof_at_hr_lower_0 + t87 * w_F_hr_hoof_at_hr_lower_2;
-  const double w_F_hr_hoof_at_hr_upper_4 = -l_12 * t288 + w_F_hr_hoof_at_hr_lower_4;
+      t87 * w_F_hr_hoof_at_hr_lower_2 - t85 * w_F_hr_hoof_at_hr_lower_0;
+  const double w_F_hr_hoof_at_hr_upper_4 = w_F_hr_hoof_at_hr_lower_4 - l_12 * t288;
   const double w_F_hr_hoof_at_hr_hip_0 =
       t82 * w_F_hr_hoof_at_hr_upper_2 + t83 * w_F_hr_hoof_at_hr_upper_0;
   const double w_F_hr_hoof_at_hr_hip_2 =
-      -t82 * w_F_hr_hoof_at_hr_upper_0 + t83 * w_F_hr_hoof_at_hr_upper_2;
+      t83 * w_F_hr_hoof_at_hr_upper_2 - t82 * w_F_hr_hoof_at_hr_upper_0;
   const double t289 = (1.0 / w_Ic_hr_hoof_I11);
   const double w_fd_L1_0 = t289 * w_F_hr_hoof_at_hr_lower_4;
   const double w_fd_L2_0 = t289 * w_F_hr_hoof_at_hr_upper_4;
@@ -6439,43 +6493,43 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_fd_L20_0 = t289 * (t292 * t81 + t81 * w_F_hr_hoof_at_hr_upper_4);
   const double w_fd_L21_0 =
       t289 * (b_hip * w_F_hr_hoof_at_hr_hip_0 + t292 * t80 + t80 * w_F_hr_hoof_at_hr_upper_4);
-  const double w_fd_D1 = -w_Ic_hr_hoof_I11 * (w_fd_L1_0 * w_fd_L1_0) + w_Ic_hr_lower_I11;
+  const double w_fd_D1 = w_Ic_hr_lower_I11 - w_Ic_hr_hoof_I11 * (w_fd_L1_0 * w_fd_L1_0);
   const double t293 = (1.0 / w_fd_D1);
   const double t294 = w_Ic_hr_hoof_I11 * w_fd_L1_0;
-  const double w_fd_L2_1 = t293 * (-t294 * w_fd_L2_0 + w_F_hr_lower_at_hr_upper_4);
-  const double w_fd_L16_1 = t293 * (-t294 * w_fd_L16_0 + w_F_hr_lower_at_hr_hip_0);
+  const double w_fd_L2_1 = t293 * (w_F_hr_lower_at_hr_upper_4 - t294 * w_fd_L2_0);
+  const double w_fd_L16_1 = t293 * (w_F_hr_lower_at_hr_hip_0 - t294 * w_fd_L16_0);
   const double t295 = w_Ic_hr_hoof_I11 * w_fd_L17_0;
   const double t296 = t80 * w_F_hr_lower_at_hr_hip_2;
-  const double w_fd_L17_1 = t293 * (-t295 * w_fd_L1_0 - t296);
+  const double w_fd_L17_1 = t293 * (-t296 - t295 * w_fd_L1_0);
   const double t297 = w_Ic_hr_hoof_I11 * w_fd_L18_0;
   const double t298 = t81 * w_F_hr_lower_at_hr_hip_2;
-  const double w_fd_L18_1 = t293 * (-t297 * w_fd_L1_0 + t298);
+  const double w_fd_L18_1 = t293 * (t298 - t297 * w_fd_L1_0);
   const double t299 = w_Ic_hr_hoof_I11 * w_fd_L19_0;
   const double w_fd_L19_1 = t293 * (-b_hip * t298 - t299 * w_fd_L1_0);
   const double w_fd_L20_1 =
-      t293 * (a_hip * t298 - t294 * w_fd_L20_0 + t81 * w_F_hr_lower_at_hr_upper_4);
-  const double w_fd_L21_1 = t293 * (a_hip * t296 + b_hip * w_F_hr_lower_at_hr_hip_0 -
-                                    t294 * w_fd_L21_0 + t80 * w_F_hr_lower_at_hr_upper_4);
-  const double w_fd_D2 = -w_Ic_hr_hoof_I11 * (w_fd_L2_0 * w_fd_L2_0) + w_Ic_hr_upper_I11 -
+      t293 * (a_hip * t298 + t81 * w_F_hr_lower_at_hr_upper_4 - t294 * w_fd_L20_0);
+  const double w_fd_L21_1 = t293 * (a_hip * t296 + b_hip * w_F_hr_lower_at_hr_hip_0 +
+                                    t80 * w_F_hr_lower_at_hr_upper_4 - t294 * w_fd_L21_0);
+  const double w_fd_D2 = w_Ic_hr_upper_I11 - w_Ic_hr_hoof_I11 * (w_fd_L2_0 * w_fd_L2_0) -
                          w_fd_D1 * (w_fd_L2_1 * w_fd_L2_1);
   const double t300 = (1.0 / w_fd_D2);
   const double t301 = w_fd_D1 * w_fd_L16_1;
   const double t302 = w_Ic_hr_hoof_I11 * w_fd_L2_0;
   const double w_fd_L16_2 =
-      t300 * (-t301 * w_fd_L2_1 - t302 * w_fd_L16_0 + w_F_hr_upper_at_hr_hip_0);
+      t300 * (w_F_hr_upper_at_hr_hip_0 - t301 * w_fd_L2_1 - t302 * w_fd_L16_0);
   const double t303 = w_fd_D1 * w_fd_L2_1;
   const double t304 = t80 * w_F_hr_upper_at_hr_hip_2;
-  const double w_fd_L17_2 = t300 * (-t295 * w_fd_L2_0 - t303 * w_fd_L17_1 - t304);
+  const double w_fd_L17_2 = t300 * (-t304 - t295 * w_fd_L2_0 - t303 * w_fd_L17_1);
   const double t305 = w_fd_D1 * w_fd_L18_1;
   const double t306 = t81 * w_F_hr_upper_at_hr_hip_2;
-  const double w_fd_L18_2 = t300 * (-t297 * w_fd_L2_0 - t305 * w_fd_L2_1 + t306);
+  const double w_fd_L18_2 = t300 * (t306 - t297 * w_fd_L2_0 - t305 * w_fd_L2_1);
   const double t307 = w_fd_D1 * w_fd_L19_1;
   const double w_fd_L19_2 = t300 * (-b_hip * t306 - t299 * w_fd_L2_0 - t307 * w_fd_L2_1);
   const double w_fd_L20_2 =
-      t300 * (a_hip * t306 - t302 * w_fd_L20_0 - t303 * w_fd_L20_1 + t81 * w_Ic_hr_upper_I11);
+      t300 * (a_hip * t306 + t81 * w_Ic_hr_upper_I11 - t302 * w_fd_L20_0 - t303 * w_fd_L20_1);
   const double w_fd_L21_2 =
-      t300 * (a_hip * t304 + b_hip * w_F_hr_upper_at_hr_hip_0 - t302 * w_fd_L21_0 -
-              t303 * w_fd_L21_1 + t80 * w_Ic_hr_upper_I11);
+      t300 * (a_hip * t304 + b_hip * w_F_hr_upper_at_hr_hip_0 + t80 * w_Ic_hr_upper_I11 -
+              t302 * w_fd_L21_0 - t303 * w_fd_L21_1);
   const double t308 = (1.0 / w_Ic_hr_hip_I00);
   const double w_fd_L17_3 = -t266 * t308;
   const double w_fd_L18_3 = -t249 * t308;
@@ -6494,48 +6548,48 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t312 = a_hip * w_F_hl_hoof_at_hl_hip_2;
   const double w_fd_L20_4 = t309 * (t312 * t67 + t67 * w_F_hl_hoof_at_hl_upper_4);
   const double w_fd_L21_4 =
-      t309 * (-b_hip * w_F_hl_hoof_at_hl_hip_0 + t312 * t65 + t65 * w_F_hl_hoof_at_hl_upper_4);
-  const double w_fd_D5 = -w_Ic_hl_hoof_I11 * (w_fd_L5_4 * w_fd_L5_4) + w_Ic_hl_lower_I11;
+      t309 * (t312 * t65 + t65 * w_F_hl_hoof_at_hl_upper_4 - b_hip * w_F_hl_hoof_at_hl_hip_0);
+  const double w_fd_D5 = w_Ic_hl_lower_I11 - w_Ic_hl_hoof_I11 * (w_fd_L5_4 * w_fd_L5_4);
   const double t313 = (1.0 / w_fd_D5);
   const double t314 = w_Ic_hl_hoof_I11 * w_fd_L5_4;
-  const double w_fd_L6_5 = t313 * (-t314 * w_fd_L6_4 + w_F_hl_lower_at_hl_upper_4);
-  const double w_fd_L16_5 = t313 * (-t314 * w_fd_L16_4 + w_F_hl_lower_at_hl_hip_0);
+  const double w_fd_L6_5 = t313 * (w_F_hl_lower_at_hl_upper_4 - t314 * w_fd_L6_4);
+  const double w_fd_L16_5 = t313 * (w_F_hl_lower_at_hl_hip_0 - t314 * w_fd_L16_4);
   const double t315 = t65 * w_F_hl_lower_at_hl_hip_2;
-  const double w_fd_L17_5 = t313 * (-t314 * w_fd_L17_4 - t315);
+  const double w_fd_L17_5 = t313 * (-t315 - t314 * w_fd_L17_4);
   const double t316 = t67 * w_F_hl_lower_at_hl_hip_2;
-  const double w_fd_L18_5 = t313 * (-t314 * w_fd_L18_4 + t316);
+  const double w_fd_L18_5 = t313 * (t316 - t314 * w_fd_L18_4);
   const double w_fd_L19_5 = t313 * (b_hip * t316 - t314 * w_fd_L19_4);
   const double w_fd_L20_5 =
-      t313 * (a_hip * t316 - t314 * w_fd_L20_4 + t67 * w_F_hl_lower_at_hl_upper_4);
-  const double w_fd_L21_5 = t313 * (a_hip * t315 - b_hip * w_F_hl_lower_at_hl_hip_0 -
-                                    t314 * w_fd_L21_4 + t65 * w_F_hl_lower_at_hl_upper_4);
-  const double w_fd_D6 = -w_Ic_hl_hoof_I11 * (w_fd_L6_4 * w_fd_L6_4) + w_Ic_hl_upper_I11 -
+      t313 * (a_hip * t316 + t67 * w_F_hl_lower_at_hl_upper_4 - t314 * w_fd_L20_4);
+  const double w_fd_L21_5 = t313 * (a_hip * t315 + t65 * w_F_hl_lower_at_hl_upper_4 -
+                                    b_hip * w_F_hl_lower_at_hl_hip_0 - t314 * w_fd_L21_4);
+  const double w_fd_D6 = w_Ic_hl_upper_I11 - w_Ic_hl_hoof_I11 * (w_fd_L6_4 * w_fd_L6_4) -
                          w_fd_D5 * (w_fd_L6_5 * w_fd_L6_5);
   const double t317 = (1.0 / w_fd_D6);
   const double t318 = w_fd_D5 * w_fd_L6_5;
   const double t319 = w_Ic_hl_hoof_I11 * w_fd_L16_4;
   const double w_fd_L16_6 =
-      t317 * (-t318 * w_fd_L16_5 - t319 * w_fd_L6_4 + w_F_hl_upper_at_hl_hip_0);
+      t317 * (w_F_hl_upper_at_hl_hip_0 - t318 * w_fd_L16_5 - t319 * w_fd_L6_4);
   const double t320 = w_fd_D5 * w_fd_L17_5;
   const double t321 = w_Ic_hl_hoof_I11 * w_fd_L17_4;
   const double t322 = t65 * w_F_hl_upper_at_hl_hip_2;
-  const double w_fd_L17_6 = t317 * (-t320 * w_fd_L6_5 - t321 * w_fd_L6_4 - t322);
+  const double w_fd_L17_6 = t317 * (-t322 - t320 * w_fd_L6_5 - t321 * w_fd_L6_4);
   const double t323 = w_fd_D5 * w_fd_L18_5;
   const double t324 = w_Ic_hl_hoof_I11 * w_fd_L18_4;
   const double t325 = t67 * w_F_hl_upper_at_hl_hip_2;
-  const double w_fd_L18_6 = t317 * (-t323 * w_fd_L6_5 - t324 * w_fd_L6_4 + t325);
+  const double w_fd_L18_6 = t317 * (t325 - t323 * w_fd_L6_5 - t324 * w_fd_L6_4);
   const double t326 = w_fd_D5 * w_fd_L19_5;
   const double t327 = w_Ic_hl_hoof_I11 * w_fd_L6_4;
   const double w_fd_L19_6 = t317 * (b_hip * t325 - t326 * w_fd_L6_5 - t327 * w_fd_L19_4);
   const double w_fd_L20_6 =
-      t317 * (a_hip * t325 - t318 * w_fd_L20_5 - t327 * w_fd_L20_4 + t67 * w_Ic_hl_upper_I11);
+      t317 * (a_hip * t325 + t67 * w_Ic_hl_upper_I11 - t318 * w_fd_L20_5 - t327 * w_fd_L20_4);
   const double w_fd_L21_6 =
-      t317 * (a_hip * t322 - b_hip * w_F_hl_upper_at_hl_hip_0 - t318 * w_fd_L21_5 -
-              t327 * w_fd_L21_4 + t65 * w_Ic_hl_upper_I11);
+      t317 * (a_hip * t322 + t65 * w_Ic_hl_upper_I11 - b_hip * w_F_hl_upper_at_hl_hip_0 -
+              t318 * w_fd_L21_5 - t327 * w_fd_L21_4);
   const double t328 = (1.0 / w_Ic_hl_hip_I00);
   const double w_fd_L17_7 = -t268 * t328;
   const double w_fd_L18_7 = -t255 * t328;
-  const double w_fd_L19_7 = t328 * (-t256 + w_Ic_hl_hip_I00);
+  const double w_fd_L19_7 = t328 * (w_Ic_hl_hip_I00 - t256);
   const double w_fd_L20_7 = t261 * t328;
   const double w_fd_L21_7 = t269 * t328;
   const double t329 = (1.0 / w_Ic_fr_hoof_I11);
@@ -6548,49 +6602,49 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_fd_L18_8 = t331;
   const double w_fd_L19_8 = -b_hip * t331;
   const double t332 = a_hip * w_F_fr_hoof_at_fr_hip_2;
-  const double w_fd_L20_8 = t329 * (-t332 * t51 + t51 * w_F_fr_hoof_at_fr_upper_4);
+  const double w_fd_L20_8 = t329 * (t51 * w_F_fr_hoof_at_fr_upper_4 - t332 * t51);
   const double w_fd_L21_8 =
-      t329 * (b_hip * w_F_fr_hoof_at_fr_hip_0 - t332 * t50 + t50 * w_F_fr_hoof_at_fr_upper_4);
-  const double w_fd_D9 = -w_Ic_fr_hoof_I11 * (w_fd_L9_8 * w_fd_L9_8) + w_Ic_fr_lower_I11;
+      t329 * (b_hip * w_F_fr_hoof_at_fr_hip_0 + t50 * w_F_fr_hoof_at_fr_upper_4 - t332 * t50);
+  const double w_fd_D9 = w_Ic_fr_lower_I11 - w_Ic_fr_hoof_I11 * (w_fd_L9_8 * w_fd_L9_8);
   const double t333 = (1.0 / w_fd_D9);
   const double t334 = w_Ic_fr_hoof_I11 * w_fd_L10_8;
-  const double w_fd_L10_9 = t333 * (-t334 * w_fd_L9_8 + w_F_fr_lower_at_fr_upper_4);
+  const double w_fd_L10_9 = t333 * (w_F_fr_lower_at_fr_upper_4 - t334 * w_fd_L9_8);
   const double t335 = w_Ic_fr_hoof_I11 * w_fd_L16_8;
-  const double w_fd_L16_9 = t333 * (-t335 * w_fd_L9_8 + w_F_fr_lower_at_fr_hip_0);
+  const double w_fd_L16_9 = t333 * (w_F_fr_lower_at_fr_hip_0 - t335 * w_fd_L9_8);
   const double t336 = w_Ic_fr_hoof_I11 * w_fd_L17_8;
   const double t337 = t50 * w_F_fr_lower_at_fr_hip_2;
-  const double w_fd_L17_9 = t333 * (-t336 * w_fd_L9_8 - t337);
+  const double w_fd_L17_9 = t333 * (-t337 - t336 * w_fd_L9_8);
   const double t338 = w_Ic_fr_hoof_I11 * w_fd_L18_8;
   const double t339 = t51 * w_F_fr_lower_at_fr_hip_2;
-  const double w_fd_L18_9 = t333 * (-t338 * w_fd_L9_8 + t339);
+  const double w_fd_L18_9 = t333 * (t339 - t338 * w_fd_L9_8);
   const double t340 = w_Ic_fr_hoof_I11 * w_fd_L19_8;
   const double w_fd_L19_9 = t333 * (-b_hip * t339 - t340 * w_fd_L9_8);
   const double t341 = w_Ic_fr_hoof_I11 * w_fd_L20_8;
   const double w_fd_L20_9 =
-      t333 * (-a_hip * t339 - t341 * w_fd_L9_8 + t51 * w_F_fr_lower_at_fr_upper_4);
+      t333 * (t51 * w_F_fr_lower_at_fr_upper_4 - a_hip * t339 - t341 * w_fd_L9_8);
   const double w_fd_L21_9 =
-      t333 * (-a_hip * t337 + b_hip * w_F_fr_lower_at_fr_hip_0 + t50 * w_F_fr_lower_at_fr_upper_4 -
+      t333 * (b_hip * w_F_fr_lower_at_fr_hip_0 + t50 * w_F_fr_lower_at_fr_upper_4 - a_hip * t337 -
               w_Ic_fr_hoof_I11 * w_fd_L21_8 * w_fd_L9_8);
-  const double w_fd_D10 = -w_Ic_fr_hoof_I11 * (w_fd_L10_8 * w_fd_L10_8) + w_Ic_fr_upper_I11 -
+  const double w_fd_D10 = w_Ic_fr_upper_I11 - w_Ic_fr_hoof_I11 * (w_fd_L10_8 * w_fd_L10_8) -
                           w_fd_D9 * (w_fd_L10_9 * w_fd_L10_9);
   const double t342 = w_fd_D9 * w_fd_L16_9;
   const double t343 = (1.0 / w_fd_D10);
   const double w_fd_L16_10 =
-      t343 * (-t334 * w_fd_L16_8 - t342 * w_fd_L10_9 + w_F_fr_upper_at_fr_hip_0);
+      t343 * (w_F_fr_upper_at_fr_hip_0 - t334 * w_fd_L16_8 - t342 * w_fd_L10_9);
   const double t344 = w_fd_D9 * w_fd_L17_9;
   const double t345 = t50 * w_F_fr_upper_at_fr_hip_2;
-  const double w_fd_L17_10 = t343 * (-t336 * w_fd_L10_8 - t344 * w_fd_L10_9 - t345);
+  const double w_fd_L17_10 = t343 * (-t345 - t336 * w_fd_L10_8 - t344 * w_fd_L10_9);
   const double t346 = w_fd_D9 * w_fd_L18_9;
   const double t347 = t51 * w_F_fr_upper_at_fr_hip_2;
-  const double w_fd_L18_10 = t343 * (-t338 * w_fd_L10_8 - t346 * w_fd_L10_9 + t347);
+  const double w_fd_L18_10 = t343 * (t347 - t338 * w_fd_L10_8 - t346 * w_fd_L10_9);
   const double t348 = w_fd_D9 * w_fd_L19_9;
   const double w_fd_L19_10 = t343 * (-b_hip * t347 - t340 * w_fd_L10_8 - t348 * w_fd_L10_9);
   const double t349 = w_fd_D9 * w_fd_L20_9;
   const double w_fd_L20_10 =
-      t343 * (-a_hip * t347 - t334 * w_fd_L20_8 - t349 * w_fd_L10_9 + t51 * w_Ic_fr_upper_I11);
+      t343 * (t51 * w_Ic_fr_upper_I11 - a_hip * t347 - t334 * w_fd_L20_8 - t349 * w_fd_L10_9);
   const double w_fd_L21_10 =
-      t343 * (-a_hip * t345 + b_hip * w_F_fr_upper_at_fr_hip_0 - t334 * w_fd_L21_8 +
-              t50 * w_Ic_fr_upper_I11 - w_fd_D9 * w_fd_L10_9 * w_fd_L21_9);
+      t343 * (b_hip * w_F_fr_upper_at_fr_hip_0 + t50 * w_Ic_fr_upper_I11 - a_hip * t345 -
+              t334 * w_fd_L21_8 - w_fd_D9 * w_fd_L10_9 * w_fd_L21_9);
   const double t350 = (1.0 / w_Ic_fr_hip_I00);
   const double w_fd_L17_11 = -t262 * t350;
   const double w_fd_L18_11 = -t251 * t350;
@@ -6607,53 +6661,53 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_fd_L18_12 = t353;
   const double w_fd_L19_12 = b_hip * t353;
   const double t354 = a_hip * w_F_fl_hoof_at_fl_hip_2;
-  const double w_fd_L20_12 = t351 * (-t10 * t354 + t10 * w_F_fl_hoof_at_fl_upper_4);
+  const double w_fd_L20_12 = t351 * (t10 * w_F_fl_hoof_at_fl_upper_4 - t10 * t354);
   const double w_fd_L21_12 =
-      t351 * (-b_hip * w_F_fl_hoof_at_fl_hip_0 - t354 * t7 + t7 * w_F_fl_hoof_at_fl_upper_4);
-  const double w_fd_D13 = -w_Ic_fl_hoof_I11 * (w_fd_L13_12 * w_fd_L13_12) + w_Ic_fl_lower_I11;
+      t351 * (t7 * w_F_fl_hoof_at_fl_upper_4 - b_hip * w_F_fl_hoof_at_fl_hip_0 - t354 * t7);
+  const double w_fd_D13 = w_Ic_fl_lower_I11 - w_Ic_fl_hoof_I11 * (w_fd_L13_12 * w_fd_L13_12);
   const double t355 = w_Ic_fl_hoof_I11 * w_fd_L13_12;
   const double t356 = (1.0 / w_fd_D13);
-  const double w_fd_L14_13 = t356 * (-t355 * w_fd_L14_12 + w_F_fl_lower_at_fl_upper_4);
+  const double w_fd_L14_13 = t356 * (w_F_fl_lower_at_fl_upper_4 - t355 * w_fd_L14_12);
   const double t357 = w_Ic_fl_hoof_I11 * w_fd_L16_12;
-  const double w_fd_L16_13 = t356 * (-t357 * w_fd_L13_12 + w_F_fl_lower_at_fl_hip_0);
+  const double w_fd_L16_13 = t356 * (w_F_fl_lower_at_fl_hip_0 - t357 * w_fd_L13_12);
   const double t358 = w_Ic_fl_hoof_I11 * w_fd_L17_12;
   const double t359 = t7 * w_F_fl_lower_at_fl_hip_2;
-  const double w_fd_L17_13 = t356 * (-t358 * w_fd_L13_12 - t359);
+  const double w_fd_L17_13 = t356 * (-t359 - t358 * w_fd_L13_12);
   const double t360 = t10 * w_F_fl_lower_at_fl_hip_2;
-  const double w_fd_L18_13 = t356 * (-t355 * w_fd_L18_12 + t360);
+  const double w_fd_L18_13 = t356 * (t360 - t355 * w_fd_L18_12);
   const double w_fd_L19_13 = t356 * (b_hip * t360 - t355 * w_fd_L19_12);
   const double w_fd_L20_13 =
-      t356 * (-a_hip * t360 + t10 * w_F_fl_lower_at_fl_upper_4 - t355 * w_fd_L20_12);
-  const double w_fd_L21_13 = t356 * (-a_hip * t359 - b_hip * w_F_fl_lower_at_fl_hip_0 -
-                                     t355 * w_fd_L21_12 + t7 * w_F_fl_lower_at_fl_upper_4);
-  const double w_fd_D14 = -w_Ic_fl_hoof_I11 * (w_fd_L14_12 * w_fd_L14_12) + w_Ic_fl_upper_I11 -
+      t356 * (t10 * w_F_fl_lower_at_fl_upper_4 - a_hip * t360 - t355 * w_fd_L20_12);
+  const double w_fd_L21_13 = t356 * (t7 * w_F_fl_lower_at_fl_upper_4 - a_hip * t359 -
+                                     b_hip * w_F_fl_lower_at_fl_hip_0 - t355 * w_fd_L21_12);
+  const double w_fd_D14 = w_Ic_fl_upper_I11 - w_Ic_fl_hoof_I11 * (w_fd_L14_12 * w_fd_L14_12) -
                           w_fd_D13 * (w_fd_L14_13 * w_fd_L14_13);
   const double t361 = w_fd_D13 * w_fd_L16_13;
   const double t362 = (1.0 / w_fd_D14);
   const double w_fd_L16_14 =
-      t362 * (-t357 * w_fd_L14_12 - t361 * w_fd_L14_13 + w_F_fl_upper_at_fl_hip_0);
+      t362 * (w_F_fl_upper_at_fl_hip_0 - t357 * w_fd_L14_12 - t361 * w_fd_L14_13);
   const double t363 = w_fd_D13 * w_fd_L17_13;
   const double t364 = t7 * w_F_fl_upper_at_fl_hip_2;
-  const double w_fd_L17_14 = t362 * (-t358 * w_fd_L14_12 - t363 * w_fd_L14_13 - t364);
+  const double w_fd_L17_14 = t362 * (-t364 - t358 * w_fd_L14_12 - t363 * w_fd_L14_13);
   const double t365 = w_fd_D13 * w_fd_L18_13;
   const double t366 = w_Ic_fl_hoof_I11 * w_fd_L14_12;
   const double t367 = t10 * w_F_fl_upper_at_fl_hip_2;
-  const double w_fd_L18_14 = t362 * (-t365 * w_fd_L14_13 - t366 * w_fd_L18_12 + t367);
+  const double w_fd_L18_14 = t362 * (t367 - t365 * w_fd_L14_13 - t366 * w_fd_L18_12);
   const double t368 = w_fd_D13 * w_fd_L19_13;
   const double w_fd_L19_14 = t362 * (b_hip * t367 - t366 * w_fd_L19_12 - t368 * w_fd_L14_13);
-  const double w_fd_L20_14 = t362 * (-a_hip * t367 + t10 * w_Ic_fl_upper_I11 - t366 * w_fd_L20_12 -
+  const double w_fd_L20_14 = t362 * (t10 * w_Ic_fl_upper_I11 - a_hip * t367 - t366 * w_fd_L20_12 -
                                      w_fd_D13 * w_fd_L14_13 * w_fd_L20_13);
   const double t369 = w_fd_D13 * w_fd_L21_13;
   const double w_fd_L21_14 =
-      t362 * (-a_hip * t364 - b_hip * w_F_fl_upper_at_fl_hip_0 - t366 * w_fd_L21_12 -
-              t369 * w_fd_L14_13 + t7 * w_Ic_fl_upper_I11);
+      t362 * (t7 * w_Ic_fl_upper_I11 - a_hip * t364 - b_hip * w_F_fl_upper_at_fl_hip_0 -
+              t366 * w_fd_L21_12 - t369 * w_fd_L14_13);
   const double t370 = (1.0 / w_Ic_fl_hip_I00);
   const double w_fd_L17_15 = -t264 * t370;
   const double w_fd_L18_15 = -t253 * t370;
-  const double w_fd_L19_15 = t370 * (-t254 + w_Ic_fl_hip_I00);
+  const double w_fd_L19_15 = t370 * (w_Ic_fl_hip_I00 - t254);
   const double w_fd_L20_15 = t259 * t370;
   const double w_fd_L21_15 = t265 * t370;
-  const double t371 = 4 * m_1 + 4 * m_2 + 4 * m_3 + 4 * m_4 + m_p;
+  const double t371 = m_p + 4 * m_1 + 4 * m_2 + 4 * m_3 + 4 * m_4;
   const double w_fd_D16 =
       t371 - w_Ic_fl_hoof_I11 * (w_fd_L16_12 * w_fd_L16_12) -
       w_Ic_fr_hoof_I11 * (w_fd_L16_8 * w_fd_L16_8) - w_Ic_hl_hoof_I11 * (w_fd_L16_4 * w_fd_L16_4) -
@@ -6692,14 +6746,14 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t387 = w_Ic_hr_hoof_I11 * w_fd_L20_0;
   const double t388 = w_fd_D14 * w_fd_L20_14;
   const double w_fd_L20_16 =
-      t376 * (-t301 * w_fd_L20_1 - t319 * w_fd_L20_4 - t335 * w_fd_L20_8 - t342 * w_fd_L20_9 -
-              t357 * w_fd_L20_12 - t361 * w_fd_L20_13 - t373 * w_fd_L20_2 - t375 * w_fd_L20_10 -
-              t385 * w_fd_L16_6 - t386 * w_fd_L16_5 - t387 * w_fd_L16_0 - t388 * w_fd_L16_14 +
-              w_Ic_base_h_2);
+      t376 * (w_Ic_base_h_2 - t301 * w_fd_L20_1 - t319 * w_fd_L20_4 - t335 * w_fd_L20_8 -
+              t342 * w_fd_L20_9 - t357 * w_fd_L20_12 - t361 * w_fd_L20_13 - t373 * w_fd_L20_2 -
+              t375 * w_fd_L20_10 - t385 * w_fd_L16_6 - t386 * w_fd_L16_5 - t387 * w_fd_L16_0 -
+              t388 * w_fd_L16_14);
   const double w_fd_L21_16 =
-      t376 * (-t301 * w_fd_L21_1 - t319 * w_fd_L21_4 - t335 * w_fd_L21_8 - t342 * w_fd_L21_9 -
-              t357 * w_fd_L21_12 - t361 * w_fd_L21_13 - t373 * w_fd_L21_2 - t375 * w_fd_L21_10 -
-              w_Ic_base_h_1 - w_Ic_hr_hoof_I11 * w_fd_L16_0 * w_fd_L21_0 -
+      t376 * (-w_Ic_base_h_1 - t301 * w_fd_L21_1 - t319 * w_fd_L21_4 - t335 * w_fd_L21_8 -
+              t342 * w_fd_L21_9 - t357 * w_fd_L21_12 - t361 * w_fd_L21_13 - t373 * w_fd_L21_2 -
+              t375 * w_fd_L21_10 - w_Ic_hr_hoof_I11 * w_fd_L16_0 * w_fd_L21_0 -
               w_fd_D14 * w_fd_L16_14 * w_fd_L21_14 - w_fd_D5 * w_fd_L16_5 * w_fd_L21_5 -
               w_fd_D6 * w_fd_L16_6 * w_fd_L21_6);
   const double w_fd_D17 =
@@ -6729,11 +6783,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t396 = w_fd_D16 * w_fd_L19_16;
   const double t397 = w_Ic_hr_hip_I00 * w_fd_L19_3;
   const double w_fd_L19_17 =
-      t393 * (-t295 * w_fd_L19_0 - t307 * w_fd_L17_1 - t321 * w_fd_L19_4 - t326 * w_fd_L17_5 -
-              t340 * w_fd_L17_8 - t348 * w_fd_L17_9 - t358 * w_fd_L19_12 - t363 * w_fd_L19_13 -
-              t374 * w_fd_L19_14 - t381 * w_fd_L17_6 - t382 * w_fd_L17_2 - t383 * w_fd_L17_10 -
-              t391 * w_fd_L19_7 - t394 * w_fd_L17_11 - t395 * w_fd_L17_15 - t396 * w_fd_L17_16 -
-              t397 * w_fd_L17_3 - w_Ic_base_h_2);
+      t393 * (-w_Ic_base_h_2 - t295 * w_fd_L19_0 - t307 * w_fd_L17_1 - t321 * w_fd_L19_4 -
+              t326 * w_fd_L17_5 - t340 * w_fd_L17_8 - t348 * w_fd_L17_9 - t358 * w_fd_L19_12 -
+              t363 * w_fd_L19_13 - t374 * w_fd_L19_14 - t381 * w_fd_L17_6 - t382 * w_fd_L17_2 -
+              t383 * w_fd_L17_10 - t391 * w_fd_L19_7 - t394 * w_fd_L17_11 - t395 * w_fd_L17_15 -
+              t396 * w_fd_L17_16 - t397 * w_fd_L17_3);
   const double t398 = w_fd_D2 * w_fd_L20_2;
   const double t399 = w_Ic_hl_hip_I00 * w_fd_L20_7;
   const double t400 = w_Ic_hr_hip_I00 * w_fd_L20_3;
@@ -6750,10 +6804,10 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t405 = w_Ic_hl_hip_I00 * w_fd_L21_7;
   const double t406 = w_fd_D10 * w_fd_L21_10;
   const double w_fd_L21_17 =
-      t393 * (-t295 * w_fd_L21_0 - t320 * w_fd_L21_5 - t321 * w_fd_L21_4 - t336 * w_fd_L21_8 -
-              t344 * w_fd_L21_9 - t358 * w_fd_L21_12 - t363 * w_fd_L21_13 - t372 * w_fd_L21_6 -
-              t374 * w_fd_L21_14 - t390 * w_fd_L21_11 - t403 * w_fd_L17_16 - t404 * w_fd_L17_3 -
-              t405 * w_fd_L17_7 - t406 * w_fd_L17_10 + w_Ic_base_h_0 -
+      t393 * (w_Ic_base_h_0 - t295 * w_fd_L21_0 - t320 * w_fd_L21_5 - t321 * w_fd_L21_4 -
+              t336 * w_fd_L21_8 - t344 * w_fd_L21_9 - t358 * w_fd_L21_12 - t363 * w_fd_L21_13 -
+              t372 * w_fd_L21_6 - t374 * w_fd_L21_14 - t390 * w_fd_L21_11 - t403 * w_fd_L17_16 -
+              t404 * w_fd_L17_3 - t405 * w_fd_L17_7 - t406 * w_fd_L17_10 -
               w_Ic_fl_hip_I00 * w_fd_L17_15 * w_fd_L21_15 - w_fd_D1 * w_fd_L17_1 * w_fd_L21_1 -
               w_fd_D2 * w_fd_L17_2 * w_fd_L21_2);
   const double w_fd_D18 =
@@ -6771,16 +6825,16 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t408 = w_Ic_fl_hoof_I11 * w_fd_L19_12;
   const double t409 = (1.0 / w_fd_D18);
   const double w_fd_L19_18 =
-      t409 * (-t297 * w_fd_L19_0 - t307 * w_fd_L18_1 - t323 * w_fd_L19_5 - t324 * w_fd_L19_4 -
-              t338 * w_fd_L19_8 - t346 * w_fd_L19_9 - t365 * w_fd_L19_13 - t377 * w_fd_L19_6 -
-              t378 * w_fd_L19_14 - t380 * w_fd_L19_2 - t383 * w_fd_L18_10 - t394 * w_fd_L18_11 -
-              t395 * w_fd_L18_15 - t396 * w_fd_L18_16 - t397 * w_fd_L18_3 - t407 * w_fd_L18_17 -
-              t408 * w_fd_L18_12 + w_Ic_base_h_1 - w_Ic_hl_hip_I00 * w_fd_L18_7 * w_fd_L19_7);
+      t409 * (w_Ic_base_h_1 - t297 * w_fd_L19_0 - t307 * w_fd_L18_1 - t323 * w_fd_L19_5 -
+              t324 * w_fd_L19_4 - t338 * w_fd_L19_8 - t346 * w_fd_L19_9 - t365 * w_fd_L19_13 -
+              t377 * w_fd_L19_6 - t378 * w_fd_L19_14 - t380 * w_fd_L19_2 - t383 * w_fd_L18_10 -
+              t394 * w_fd_L18_11 - t395 * w_fd_L18_15 - t396 * w_fd_L18_16 - t397 * w_fd_L18_3 -
+              t407 * w_fd_L18_17 - t408 * w_fd_L18_12 - w_Ic_hl_hip_I00 * w_fd_L18_7 * w_fd_L19_7);
   const double w_fd_L20_18 =
-      t409 * (-t297 * w_fd_L20_0 - t305 * w_fd_L20_1 - t323 * w_fd_L20_5 - t324 * w_fd_L20_4 -
-              t338 * w_fd_L20_8 - t346 * w_fd_L20_9 - t365 * w_fd_L20_13 - t377 * w_fd_L20_6 -
-              t378 * w_fd_L20_14 - t379 * w_fd_L20_10 - t380 * w_fd_L20_2 - t392 * w_fd_L20_16 -
-              t399 * w_fd_L18_7 - t400 * w_fd_L18_3 - t401 * w_fd_L18_15 - w_Ic_base_h_0 -
+      t409 * (-w_Ic_base_h_0 - t297 * w_fd_L20_0 - t305 * w_fd_L20_1 - t323 * w_fd_L20_5 -
+              t324 * w_fd_L20_4 - t338 * w_fd_L20_8 - t346 * w_fd_L20_9 - t365 * w_fd_L20_13 -
+              t377 * w_fd_L20_6 - t378 * w_fd_L20_14 - t379 * w_fd_L20_10 - t380 * w_fd_L20_2 -
+              t392 * w_fd_L20_16 - t399 * w_fd_L18_7 - t400 * w_fd_L18_3 - t401 * w_fd_L18_15 -
               w_Ic_fl_hoof_I11 * w_fd_L18_12 * w_fd_L20_12 -
               w_Ic_fr_hip_I00 * w_fd_L18_11 * w_fd_L20_11 - w_fd_D17 * w_fd_L18_17 * w_fd_L20_17);
   const double t410 = w_Ic_fl_hoof_I11 * w_fd_L21_12;
@@ -6808,17 +6862,17 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t414 = w_Ic_hl_hoof_I11 * w_fd_L20_4;
   const double t415 = (1.0 / w_fd_D19);
   const double w_fd_L20_19 =
-      t415 * (-t299 * w_fd_L20_0 - t307 * w_fd_L20_1 - t326 * w_fd_L20_5 - t340 * w_fd_L20_8 -
-              t348 * w_fd_L20_9 - t368 * w_fd_L20_13 - t381 * w_fd_L20_6 - t382 * w_fd_L20_2 -
-              t383 * w_fd_L20_10 - t384 * w_fd_L20_14 - t394 * w_fd_L20_11 - t396 * w_fd_L20_16 -
-              t399 * w_fd_L19_7 - t400 * w_fd_L19_3 - t401 * w_fd_L19_15 - t407 * w_fd_L20_17 -
-              t408 * w_fd_L20_12 - t413 * w_fd_L19_18 - t414 * w_fd_L19_4 + w_Ic_base_I01);
+      t415 * (w_Ic_base_I01 - t299 * w_fd_L20_0 - t307 * w_fd_L20_1 - t326 * w_fd_L20_5 -
+              t340 * w_fd_L20_8 - t348 * w_fd_L20_9 - t368 * w_fd_L20_13 - t381 * w_fd_L20_6 -
+              t382 * w_fd_L20_2 - t383 * w_fd_L20_10 - t384 * w_fd_L20_14 - t394 * w_fd_L20_11 -
+              t396 * w_fd_L20_16 - t399 * w_fd_L19_7 - t400 * w_fd_L19_3 - t401 * w_fd_L19_15 -
+              t407 * w_fd_L20_17 - t408 * w_fd_L20_12 - t413 * w_fd_L19_18 - t414 * w_fd_L19_4);
   const double w_fd_L21_19 =
-      t415 * (-t299 * w_fd_L21_0 - t307 * w_fd_L21_1 - t326 * w_fd_L21_5 - t340 * w_fd_L21_8 -
-              t348 * w_fd_L21_9 - t368 * w_fd_L21_13 - t381 * w_fd_L21_6 - t382 * w_fd_L21_2 -
-              t383 * w_fd_L21_10 - t384 * w_fd_L21_14 - t394 * w_fd_L21_11 - t395 * w_fd_L21_15 -
-              t396 * w_fd_L21_16 - t404 * w_fd_L19_3 - t405 * w_fd_L19_7 - t407 * w_fd_L21_17 -
-              t408 * w_fd_L21_12 + w_Ic_base_I02 - w_Ic_hl_hoof_I11 * w_fd_L19_4 * w_fd_L21_4 -
+      t415 * (w_Ic_base_I02 - t299 * w_fd_L21_0 - t307 * w_fd_L21_1 - t326 * w_fd_L21_5 -
+              t340 * w_fd_L21_8 - t348 * w_fd_L21_9 - t368 * w_fd_L21_13 - t381 * w_fd_L21_6 -
+              t382 * w_fd_L21_2 - t383 * w_fd_L21_10 - t384 * w_fd_L21_14 - t394 * w_fd_L21_11 -
+              t395 * w_fd_L21_15 - t396 * w_fd_L21_16 - t404 * w_fd_L19_3 - t405 * w_fd_L19_7 -
+              t407 * w_fd_L21_17 - t408 * w_fd_L21_12 - w_Ic_hl_hoof_I11 * w_fd_L19_4 * w_fd_L21_4 -
               w_fd_D18 * w_fd_L19_18 * w_fd_L21_18);
   const double w_fd_D20 =
       w_Ic_base_I11 - w_Ic_fl_hip_I00 * (w_fd_L20_15 * w_fd_L20_15) -
@@ -6834,11 +6888,11 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
       w_fd_D6 * (w_fd_L20_6 * w_fd_L20_6) - w_fd_D9 * (w_fd_L20_9 * w_fd_L20_9);
   const double t416 = (1.0 / w_fd_D20);
   const double w_fd_L21_20 =
-      t416 * (-t341 * w_fd_L21_8 - t349 * w_fd_L21_9 - t369 * w_fd_L20_13 - t385 * w_fd_L21_6 -
-              t386 * w_fd_L21_5 - t387 * w_fd_L21_0 - t388 * w_fd_L21_14 - t398 * w_fd_L21_2 -
-              t401 * w_fd_L21_15 - t402 * w_fd_L21_1 - t403 * w_fd_L20_16 - t404 * w_fd_L20_3 -
-              t405 * w_fd_L20_7 - t406 * w_fd_L20_10 - t410 * w_fd_L20_12 - t411 * w_fd_L20_11 -
-              t412 * w_fd_L20_17 - t413 * w_fd_L21_18 - t414 * w_fd_L21_4 + w_Ic_base_I12 -
+      t416 * (w_Ic_base_I12 - t341 * w_fd_L21_8 - t349 * w_fd_L21_9 - t369 * w_fd_L20_13 -
+              t385 * w_fd_L21_6 - t386 * w_fd_L21_5 - t387 * w_fd_L21_0 - t388 * w_fd_L21_14 -
+              t398 * w_fd_L21_2 - t401 * w_fd_L21_15 - t402 * w_fd_L21_1 - t403 * w_fd_L20_16 -
+              t404 * w_fd_L20_3 - t405 * w_fd_L20_7 - t406 * w_fd_L20_10 - t410 * w_fd_L20_12 -
+              t411 * w_fd_L20_11 - t412 * w_fd_L20_17 - t413 * w_fd_L21_18 - t414 * w_fd_L21_4 -
               w_fd_D19 * w_fd_L20_19 * w_fd_L21_19);
   const double w_fd_D21 =
       w_Ic_base_I22 - w_Ic_fl_hip_I00 * (w_fd_L21_15 * w_fd_L21_15) -
@@ -6877,8 +6931,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_fd_y15 = t420 + tau_fl_hip_x;
   const double t421 = m_p * nu_q;
   const double t422 = m_p * nu_r;
-  const double w_fd_y16 = m_p * t11 + nu_v * t422 - nu_w * t421 + tau_u - w_f_fl_hip_0 -
-                          w_f_fr_hip_0 - w_f_hl_hip_0 - w_f_hr_hip_0 - w_fd_L16_0 * w_fd_y0 -
+  const double w_fd_y16 = tau_u - w_f_fl_hip_0 - w_f_fr_hip_0 - w_f_hl_hip_0 - w_f_hr_hip_0 +
+                          m_p * t11 + nu_v * t422 - nu_w * t421 - w_fd_L16_0 * w_fd_y0 -
                           w_fd_L16_1 * w_fd_y1 - w_fd_L16_10 * w_fd_y10 - w_fd_L16_12 * w_fd_y12 -
                           w_fd_L16_13 * w_fd_y13 - w_fd_L16_14 * w_fd_y14 - w_fd_L16_2 * w_fd_y2 -
                           w_fd_L16_4 * w_fd_y4 - w_fd_L16_5 * w_fd_y5 - w_fd_L16_6 * w_fd_y6 -
@@ -6893,8 +6947,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t430 = t67 * w_f_hl_hip_1;
   const double t431 = t51 * w_f_fr_hip_1;
   const double w_fd_y17 =
-      -m_p * t15 - nu_u * t422 + nu_w * t423 + t424 + t425 - t426 - t427 + t428 + t429 - t430 -
-      t431 + tau_v - w_fd_L17_0 * w_fd_y0 - w_fd_L17_1 * w_fd_y1 - w_fd_L17_10 * w_fd_y10 -
+      t424 + t425 + t428 + t429 + tau_v - t426 - t427 - t430 - t431 + nu_w * t423 - m_p * t15 -
+      nu_u * t422 - w_fd_L17_0 * w_fd_y0 - w_fd_L17_1 * w_fd_y1 - w_fd_L17_10 * w_fd_y10 -
       w_fd_L17_11 * w_fd_y11 - w_fd_L17_12 * w_fd_y12 - w_fd_L17_13 * w_fd_y13 -
       w_fd_L17_14 * w_fd_y14 - w_fd_L17_15 * w_fd_y15 - w_fd_L17_16 * w_fd_y16 -
       w_fd_L17_2 * w_fd_y2 - w_fd_L17_3 * w_fd_y3 - w_fd_L17_4 * w_fd_y4 - w_fd_L17_5 * w_fd_y5 -
@@ -6907,8 +6961,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t437 = t7 * w_f_fl_hip_1;
   const double t438 = t80 * w_f_hr_hip_1;
   const double t439 = t81 * w_f_hr_hip_2;
-  const double w_fd_y18 = -m_p * t14 + nu_u * t421 - nu_v * t423 - t432 - t433 - t434 - t435 -
-                          t436 - t437 - t438 - t439 + tau_w - w_fd_L18_0 * w_fd_y0 -
+  const double w_fd_y18 = tau_w - t432 - t433 - t434 - t435 - t436 - t437 - t438 - t439 +
+                          nu_u * t421 - m_p * t14 - nu_v * t423 - w_fd_L18_0 * w_fd_y0 -
                           w_fd_L18_1 * w_fd_y1 - w_fd_L18_10 * w_fd_y10 - w_fd_L18_11 * w_fd_y11 -
                           w_fd_L18_12 * w_fd_y12 - w_fd_L18_13 * w_fd_y13 - w_fd_L18_14 * w_fd_y14 -
                           w_fd_L18_15 * w_fd_y15 - w_fd_L18_16 * w_fd_y16 - w_fd_L18_17 * w_fd_y17 -
@@ -6920,19 +6974,19 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t442 = t432 + t436;
   const double t443 = nu_q * nu_r;
   const double t444 = t435 + t437;
-  const double w_fd_y19 = I_py * t443 - I_pz * t443 + b_hip * t440 - b_hip * t441 + b_hip * t442 -
-                          b_hip * t444 + t417 + t418 + t419 + t420 + tau_p - w_fd_L19_0 * w_fd_y0 -
-                          w_fd_L19_1 * w_fd_y1 - w_fd_L19_10 * w_fd_y10 - w_fd_L19_11 * w_fd_y11 -
-                          w_fd_L19_12 * w_fd_y12 - w_fd_L19_13 * w_fd_y13 - w_fd_L19_14 * w_fd_y14 -
-                          w_fd_L19_15 * w_fd_y15 - w_fd_L19_16 * w_fd_y16 - w_fd_L19_17 * w_fd_y17 -
-                          w_fd_L19_18 * w_fd_y18 - w_fd_L19_2 * w_fd_y2 - w_fd_L19_3 * w_fd_y3 -
-                          w_fd_L19_4 * w_fd_y4 - w_fd_L19_5 * w_fd_y5 - w_fd_L19_6 * w_fd_y6 -
-                          w_fd_L19_7 * w_fd_y7 - w_fd_L19_8 * w_fd_y8 - w_fd_L19_9 * w_fd_y9;
+  const double w_fd_y19 =
+      t417 + t418 + t419 + t420 + tau_p + I_py * t443 + b_hip * t440 + b_hip * t442 - I_pz * t443 -
+      b_hip * t441 - b_hip * t444 - w_fd_L19_0 * w_fd_y0 - w_fd_L19_1 * w_fd_y1 -
+      w_fd_L19_10 * w_fd_y10 - w_fd_L19_11 * w_fd_y11 - w_fd_L19_12 * w_fd_y12 -
+      w_fd_L19_13 * w_fd_y13 - w_fd_L19_14 * w_fd_y14 - w_fd_L19_15 * w_fd_y15 -
+      w_fd_L19_16 * w_fd_y16 - w_fd_L19_17 * w_fd_y17 - w_fd_L19_18 * w_fd_y18 -
+      w_fd_L19_2 * w_fd_y2 - w_fd_L19_3 * w_fd_y3 - w_fd_L19_4 * w_fd_y4 - w_fd_L19_5 * w_fd_y5 -
+      w_fd_L19_6 * w_fd_y6 - w_fd_L19_7 * w_fd_y7 - w_fd_L19_8 * w_fd_y8 - w_fd_L19_9 * w_fd_y9;
   const double t445 = nu_p * nu_r;
   const double w_fd_y20 =
-      -I_px * t445 + I_pz * t445 - a_hip * t440 - a_hip * t441 + a_hip * t442 + a_hip * t444 -
-      t10 * w_f_fl_hip_4 + t50 * w_f_fr_hip_5 - t51 * w_f_fr_hip_4 + t65 * w_f_hl_hip_5 -
-      t67 * w_f_hl_hip_4 + t7 * w_f_fl_hip_5 + t80 * w_f_hr_hip_5 - t81 * w_f_hr_hip_4 + tau_q -
+      tau_q + I_pz * t445 + a_hip * t442 + a_hip * t444 + t50 * w_f_fr_hip_5 + t65 * w_f_hl_hip_5 +
+      t7 * w_f_fl_hip_5 + t80 * w_f_hr_hip_5 - I_px * t445 - a_hip * t440 - a_hip * t441 -
+      t10 * w_f_fl_hip_4 - t51 * w_f_fr_hip_4 - t67 * w_f_hl_hip_4 - t81 * w_f_hr_hip_4 -
       w_fd_L20_0 * w_fd_y0 - w_fd_L20_1 * w_fd_y1 - w_fd_L20_10 * w_fd_y10 -
       w_fd_L20_11 * w_fd_y11 - w_fd_L20_12 * w_fd_y12 - w_fd_L20_13 * w_fd_y13 -
       w_fd_L20_14 * w_fd_y14 - w_fd_L20_15 * w_fd_y15 - w_fd_L20_16 * w_fd_y16 -
@@ -6941,17 +6995,17 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
       w_fd_L20_6 * w_fd_y6 - w_fd_L20_7 * w_fd_y7 - w_fd_L20_8 * w_fd_y8 - w_fd_L20_9 * w_fd_y9;
   const double t446 = nu_p * nu_q;
   const double w_fd_y21 =
-      I_px * t446 - I_py * t446 + a_hip * (-t424 + t430) + a_hip * (-t425 + t427) -
-      a_hip * (t426 - t428) - a_hip * (-t429 + t431) + b_hip * w_f_fl_hip_0 - b_hip * w_f_fr_hip_0 +
-      b_hip * w_f_hl_hip_0 - b_hip * w_f_hr_hip_0 - t10 * w_f_fl_hip_5 - t50 * w_f_fr_hip_4 -
+      tau_r + I_px * t446 + a_hip * (t427 - t425) + a_hip * (t430 - t424) + b_hip * w_f_fl_hip_0 +
+      b_hip * w_f_hl_hip_0 - I_py * t446 - a_hip * (t426 - t428) - a_hip * (t431 - t429) -
+      b_hip * w_f_fr_hip_0 - b_hip * w_f_hr_hip_0 - t10 * w_f_fl_hip_5 - t50 * w_f_fr_hip_4 -
       t51 * w_f_fr_hip_5 - t65 * w_f_hl_hip_4 - t67 * w_f_hl_hip_5 - t7 * w_f_fl_hip_4 -
-      t80 * w_f_hr_hip_4 - t81 * w_f_hr_hip_5 + tau_r - w_fd_L21_0 * w_fd_y0 -
-      w_fd_L21_1 * w_fd_y1 - w_fd_L21_10 * w_fd_y10 - w_fd_L21_11 * w_fd_y11 -
-      w_fd_L21_12 * w_fd_y12 - w_fd_L21_13 * w_fd_y13 - w_fd_L21_14 * w_fd_y14 -
-      w_fd_L21_15 * w_fd_y15 - w_fd_L21_16 * w_fd_y16 - w_fd_L21_17 * w_fd_y17 -
-      w_fd_L21_18 * w_fd_y18 - w_fd_L21_19 * w_fd_y19 - w_fd_L21_2 * w_fd_y2 -
-      w_fd_L21_20 * w_fd_y20 - w_fd_L21_3 * w_fd_y3 - w_fd_L21_4 * w_fd_y4 - w_fd_L21_5 * w_fd_y5 -
-      w_fd_L21_6 * w_fd_y6 - w_fd_L21_7 * w_fd_y7 - w_fd_L21_8 * w_fd_y8 - w_fd_L21_9 * w_fd_y9;
+      t80 * w_f_hr_hip_4 - t81 * w_f_hr_hip_5 - w_fd_L21_0 * w_fd_y0 - w_fd_L21_1 * w_fd_y1 -
+      w_fd_L21_10 * w_fd_y10 - w_fd_L21_11 * w_fd_y11 - w_fd_L21_12 * w_fd_y12 -
+      w_fd_L21_13 * w_fd_y13 - w_fd_L21_14 * w_fd_y14 - w_fd_L21_15 * w_fd_y15 -
+      w_fd_L21_16 * w_fd_y16 - w_fd_L21_17 * w_fd_y17 - w_fd_L21_18 * w_fd_y18 -
+      w_fd_L21_19 * w_fd_y19 - w_fd_L21_2 * w_fd_y2 - w_fd_L21_20 * w_fd_y20 -
+      w_fd_L21_3 * w_fd_y3 - w_fd_L21_4 * w_fd_y4 - w_fd_L21_5 * w_fd_y5 - w_fd_L21_6 * w_fd_y6 -
+      w_fd_L21_7 * w_fd_y7 - w_fd_L21_8 * w_fd_y8 - w_fd_L21_9 * w_fd_y9;
   const double w_fd_x21 = w_fd_y21 / w_fd_D21;
   const double w_fd_x20 = t416 * w_fd_y20 - w_fd_L21_20 * w_fd_x21;
   const double w_fd_x19 = t415 * w_fd_y19 - w_fd_L20_19 * w_fd_x20 - w_fd_L21_19 * w_fd_x21;
@@ -7097,8 +7151,8 @@ int quadruped_kinematics(const double* restrict q, const double* restrict v,
   const double t12 = nu_q * t3;
   const double t13 = nu_r * t7;
   const double t14 = (1.0 / t1);
-  q_dot[0] = nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2;
-  q_dot[1] = nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4;
+  q_dot[0] = nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2;
+  q_dot[1] = nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4;
   q_dot[2] = -nu_u * t6 + nu_v * t1 * t3 + nu_w * t1 * t7;
   q_dot[3] = nu_p + t11 * t12 + t11 * t13;
   q_dot[4] = nu_q * t7 - nu_r * t3;
@@ -7163,7 +7217,7 @@ int quadruped_advance_T(const double* restrict theta, const double* restrict p,
   const double t12 = sin(th_4);
   const double t13 = d_3 * (-t0 * t11 + t0 * t12 * t6);
   const double t14 = d_3 * (t11 * t4 - t12 * t8);
-  const double t15 = -t0 * t13 + t14 * t4;
+  const double t15 = t14 * t4 - t0 * t13;
   const double t16 = l_12 * t0;
   const double t17 = d_3 * (t10 * t6 + t12 * t2);
   const double t18 = t0 * t17;
@@ -7205,13 +7259,13 @@ int quadruped_advance_T(const double* restrict theta, const double* restrict p,
   T[34] = t0;
   T[35] = 0;
   T[36] = 0;
-  T[37] = t1 * t9 + t15 + t5 * t9;
+  T[37] = t15 + t1 * t9 + t5 * t9;
   T[38] = t15;
   T[39] = -t14 - t4 * t9;
-  T[40] = t16 * t6 + t18;
+  T[40] = t18 + t16 * t6;
   T[41] = t18;
   T[42] = t13 - t16 * t2;
-  T[43] = -l_12 * t8 + t19;
+  T[43] = t19 - l_12 * t8;
   T[44] = t19;
   T[45] = 1;
   T[46] = 0;
@@ -7278,13 +7332,13 @@ int quadruped_advance_T_dot(const double* restrict theta, const double* restrict
   const double t18 = t17 * t6;
   const double t19 = d_3 * (t0 * t16 + t0 * t18);
   const double t20 = d_3 * (-t16 * t4 - t18 * t4);
-  const double t21 = -t0 * t19 + t20 * t4;
+  const double t21 = t20 * t4 - t0 * t19;
   const double t22 = t15 * t6;
   const double t23 = t22 * t4;
   const double t24 = t17 * t2;
   const double t25 = t24 * t4;
-  const double t26 = d_3 * (-t23 + t25);
-  const double t27 = t21 * thd_4 + thd_2 * (-d_3 * t0 * (t23 - t25) - t0 * t26);
+  const double t26 = d_3 * (t25 - t23);
+  const double t27 = t21 * thd_4 + thd_2 * (-t0 * t26 - d_3 * t0 * (t23 - t25));
   const double t28 = l_12 * t2;
   const double t29 = d_3 * (t22 - t24);
   const double t30 = t0 * t29;
@@ -7310,16 +7364,16 @@ int quadruped_advance_T_dot(const double* restrict theta, const double* restrict
   Tdot_qd[9] = 0;
   Tdot_qd[10] = t13;
   Tdot_qd[11] = t14;
-  Tdot_qd[12] = thd_3 * (t27 + thd_3 * (-t1 * t28 + t21 - t28 * t5)) + thd_4 * (t21 * thd_3 + t27);
-  Tdot_qd[13] = thd_2 * (-t20 * thd_4 + thd_2 * (-d_3 * (-t0 * t22 + t0 * t24) + t33) +
-                         thd_3 * (-t20 + t35)) +
-                thd_3 * (t31 + thd_2 * (t32 * t4 + t35) + thd_3 * (t30 + t33)) +
-                thd_4 * (t30 * thd_3 + t31 + t32 * t9);
+  Tdot_qd[12] = thd_3 * (t27 + thd_3 * (t21 - t1 * t28 - t28 * t5)) + thd_4 * (t27 + t21 * thd_3);
+  Tdot_qd[13] =
+      thd_2 * (thd_2 * (t33 - d_3 * (t0 * t24 - t0 * t22)) + thd_3 * (t35 - t20) - t20 * thd_4) +
+      thd_3 * (t31 + thd_2 * (t35 + t32 * t4) + thd_3 * (t30 + t33)) +
+      thd_4 * (t31 + t30 * thd_3 + t32 * t9);
   Tdot_qd[14] = thd_2 * (t19 * thd_4 + thd_2 * (t26 + t39) + thd_3 * (t19 + t40)) +
-                thd_3 * (t37 + thd_2 * (t38 + t40) + thd_3 * (-t36 + t39)) +
-                thd_4 * (-t36 * thd_3 + t37 + t38 * thd_2);
+                thd_3 * (t37 + thd_2 * (t38 + t40) + thd_3 * (t39 - t36)) +
+                thd_4 * (t37 + t38 * thd_2 - t36 * thd_3);
   Tdot_qd[15] = 0;
-  Tdot_qd[16] = -t11 * thd_4 + t13;
+  Tdot_qd[16] = t13 - t11 * thd_4;
   Tdot_qd[17] = t14 + t9 * thd_4;
   return 0;
 }
@@ -7377,7 +7431,7 @@ int quadruped_advance_twists(const double* restrict theta, const double* restric
   const double t14 = d_3 * (-t0 * t12 + t0 * t13 * t8);
   const double t15 = t4 * t8;
   const double t16 = d_3 * (t12 * t4 - t13 * t15);
-  const double t17 = -t0 * t14 + t16 * t4;
+  const double t17 = t16 * t4 - t0 * t14;
   const double t18 = l_12 * t2;
   const double t19 = t0 * thd_4;
   const double t20 = d_3 * (t11 * t8 + t13 * t2);
@@ -7390,14 +7444,14 @@ int quadruped_advance_twists(const double* restrict theta, const double* restric
   t[4] = 0;
   t[5] = 0;
   t[6] = thd_3 * (t1 * t3 + t3 * t5);
-  t[7] = -t4 * t6 + t7 * t9;
+  t[7] = t7 * t9 - t4 * t6;
   t[8] = -t0 * t6 - t10 * t9;
   t[9] = thd_2;
   t[10] = t10;
   t[11] = t7;
-  t[12] = t17 * thd_4 + thd_3 * (t1 * t18 + t17 + t18 * t5);
+  t[12] = t17 * thd_4 + thd_3 * (t17 + t1 * t18 + t18 * t5);
   t[13] = t19 * t20 + thd_2 * (-t16 - t18 * t4) + thd_3 * (t0 * t20 + t21 * t8);
-  t[14] = -t20 * t22 + thd_2 * (t14 - t2 * t21) + thd_3 * (-l_12 * t15 - t20 * t4);
+  t[14] = thd_2 * (t14 - t2 * t21) + thd_3 * (-l_12 * t15 - t20 * t4) - t20 * t22;
   t[15] = thd_2;
   t[16] = t10 + t22;
   t[17] = t19 + t7;
@@ -7449,7 +7503,7 @@ int quadruped_advance_centres(const double* restrict theta, const double* restri
   G[4] = -t1 * t3;
   G[5] = t3 * t4;
   G[6] = d_3 * (t0 * t5 + t2 * t6) + l_12 * t0;
-  G[7] = d_3 * (-t1 * t8 + t1 * t9) - t1 * t7;
+  G[7] = d_3 * (t1 * t9 - t1 * t8) - t1 * t7;
   G[8] = d_3 * (t4 * t8 - t4 * t9) + t4 * t7;
   return 0;
 }
@@ -7505,7 +7559,7 @@ int quadruped_advance_rotations(const double* restrict theta, double* restrict R
   R[15] = -t5;
   R[16] = t1;
   R[17] = t0 * t2;
-  R[18] = -t7 + t9;
+  R[18] = t9 - t7;
   R[19] = 0;
   R[20] = t10 + t11;
   R[21] = t1 * t10 + t1 * t11;
@@ -7556,7 +7610,7 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   const double t1 = (t0 * t0);
   const double t2 = cos(th_3);
   const double t3 = (t2 * t2);
-  const double t4 = (d_2 * d_2) * m_2;
+  const double t4 = m_2 * (d_2 * d_2);
   const double t5 = t3 * t4;
   const double t6 = cos(th_2);
   const double t7 = (t6 * t6);
@@ -7566,9 +7620,9 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   const double t11 = sin(th_4);
   const double t12 = sin(th_3);
   const double t13 = t11 * t12;
-  const double t14 = -t0 * t10 + t0 * t13;
+  const double t14 = t0 * t13 - t0 * t10;
   const double t15 = d_3 * t14;
-  const double t16 = -t0 * t8 + t15;
+  const double t16 = t15 - t0 * t8;
   const double t17 = t12 * t9;
   const double t18 = t11 * t2;
   const double t19 = t17 + t18;
@@ -7581,10 +7635,10 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   const double t26 = l_12 * t12;
   const double t27 = d_3 * t19;
   const double t28 = t0 * t27;
-  const double t29 = t0 * t26 + t28;
+  const double t29 = t28 + t0 * t26;
   const double t30 = m_3 * t25;
   const double t31 = t27 * t6;
-  const double t32 = -t26 * t6 - t31;
+  const double t32 = -t31 - t26 * t6;
   const double t33 = m_3 * t16;
   const double t34 = t12 * t2;
   const double t35 = t34 * t6;
@@ -7594,35 +7648,35 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   const double t39 = I_3x * t38;
   const double t40 = t0 * t17 + t0 * t18;
   const double t41 = t0 * (t19 * t37 + t21 * t39) + t6 * (I_3x * t21 * t40 + I_3z * t14 * t19);
-  const double t42 = t0 * (-I_2x * t35 + I_2z * t35) + t29 * t30 + t32 * t33 + t41 +
-                     t6 * (I_2x * t36 - I_2z * t36);
-  const double t43 = t28 * t30 - t31 * t33 + t41;
+  const double t42 =
+      t41 + t0 * (I_2z * t35 - I_2x * t35) + t29 * t30 + t32 * t33 + t6 * (I_2x * t36 - I_2z * t36);
+  const double t43 = t41 + t28 * t30 - t31 * t33;
   const double t44 = t22 * t4;
   const double t45 = t0 * t6;
   const double t46 = I_2z * t3;
   const double t47 = I_2x * t22;
   const double t48 = I_2y * t45 - t45 * t46 - t45 * t47;
-  const double t49 = -t0 * t15 + t24 * t6;
-  const double t50 = t1 * t8 + t49 + t7 * t8;
+  const double t49 = t24 * t6 - t0 * t15;
+  const double t50 = t49 + t1 * t8 + t7 * t8;
   const double t51 = d_2 * t2;
   const double t52 = I_3y * t45 + t14 * t37 + t39 * t40;
   const double t53 = t0 * (t0 * (I_3x * (t38 * t38) + I_3y * t1 + I_3z * (t23 * t23)) + t52 * t6) +
                      t6 * (t0 * t52 + t6 * (I_3x * (t40 * t40) + I_3y * t7 + I_3z * (t14 * t14)));
-  const double t54 = m_3 * t28 * t29 - m_3 * t31 * t32 + m_3 * t49 * t50 + t53;
-  const double t55 = (d_3 * d_3) * m_3 * t20;
+  const double t54 = t53 + m_3 * t28 * t29 + m_3 * t49 * t50 - m_3 * t31 * t32;
+  const double t55 = m_3 * t20 * (d_3 * d_3);
   inertia[0] = I_1x + I_2x * t3 + I_2z * t22 + I_3x * (t21 * t21) + I_3z * t20 + m_3 * (t16 * t16) +
                m_3 * (t25 * t25) + t1 * t5 + t5 * t7;
   inertia[1] = t42;
   inertia[2] = t43;
   inertia[3] = t42;
-  inertia[4] = m_2 * ((t1 * t51 + t51 * t7) * (t1 * t51 + t51 * t7)) + m_3 * (t29 * t29) +
+  inertia[4] = t53 + m_2 * ((t1 * t51 + t51 * t7) * (t1 * t51 + t51 * t7)) + m_3 * (t29 * t29) +
                m_3 * (t32 * t32) + m_3 * (t50 * t50) +
                t0 * (t0 * (I_2y * t1 + t46 * t7 + t47 * t7) + t48 * t6) + t1 * t44 + t44 * t7 +
-               t53 + t6 * (t0 * t48 + t6 * (I_2y * t7 + t1 * t46 + t1 * t47));
+               t6 * (t0 * t48 + t6 * (I_2y * t7 + t1 * t46 + t1 * t47));
   inertia[5] = t54;
   inertia[6] = t43;
   inertia[7] = t54;
-  inertia[8] = m_3 * (t49 * t49) + t1 * t55 + t53 + t55 * t7;
+  inertia[8] = t53 + m_3 * (t49 * t49) + t1 * t55 + t55 * t7;
   return 0;
 }
 
@@ -7677,7 +7731,7 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t5 = t4 * thd_3;
   const double t6 = sin(th_3);
   const double t7 = d_2 * t6;
-  const double t8 = m_2 * (-t1 * t3 + t5 * t7);
+  const double t8 = m_2 * (t5 * t7 - t1 * t3);
   const double t9 = t3 * t4;
   const double t10 = t0 * t3;
   const double t11 = t0 * thd_3;
@@ -7687,7 +7741,7 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t15 = t14 * t4;
   const double t16 = I_2x * t15 - I_2z * t15;
   const double t17 = t0 * t14;
-  const double t18 = -I_2x * t17 + I_2z * t17;
+  const double t18 = I_2z * t17 - I_2x * t17;
   const double t19 = cos(th_4);
   const double t20 = t19 * t6;
   const double t21 = sin(th_4);
@@ -7700,13 +7754,13 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t28 = t27 * t4;
   const double t29 = t19 * t2;
   const double t30 = t21 * t6;
-  const double t31 = -t29 * t4 + t30 * t4;
+  const double t31 = t30 * t4 - t29 * t4;
   const double t32 = d_3 * t31;
-  const double t33 = -t24 * thd_4 + thd_2 * (t28 - t32) + thd_3 * (-t24 + t26);
+  const double t33 = thd_2 * (t28 - t32) + thd_3 * (t26 - t24) - t24 * thd_4;
   const double t34 = -t0 * t27;
   const double t35 = t0 * t30;
   const double t36 = t0 * t29;
-  const double t37 = -t35 + t36;
+  const double t37 = t36 - t35;
   const double t38 = d_3 * t37;
   const double t39 = t34 - t38;
   const double t40 = m_3 * t39;
@@ -7715,7 +7769,7 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t43 = t25 * t4;
   const double t44 = d_3 * (t35 - t36);
   const double t45 = t42 * thd_4 + thd_2 * (t34 + t44) + thd_3 * (t42 + t43);
-  const double t46 = m_3 * (-t28 + t32);
+  const double t46 = m_3 * (t32 - t28);
   const double t47 = t4 * thd_4;
   const double t48 = -t47 - t5;
   const double t49 = t20 + t22;
@@ -7737,8 +7791,8 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t65 = -t52 * t59;
   const double t66 = t4 * t61;
   const double t67 = t43 + t66;
-  const double t68 = t65 + t67 * thd_2 + thd_3 * (-t0 * t59 + t34);
-  const double t69 = m_2 * (-t11 * t3 + t12 * t7);
+  const double t68 = t65 + t67 * thd_2 + thd_3 * (t34 - t0 * t59);
+  const double t69 = m_2 * (t12 * t7 - t11 * t3);
   const double t70 = (t4 * t4);
   const double t71 = I_2z * (t2 * t2);
   const double t72 = I_2x * (t6 * t6);
@@ -7752,9 +7806,9 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t80 = I_3x * (t41 * t41) + I_3y * t73 + I_3z * (t31 * t31);
   const double t81 = I_3y * t75 + t31 * t54 + t41 * t55;
   const double t82 = I_3x * (t23 * t23) + I_3y * t70 + I_3z * (t37 * t37);
-  const double t83 = t0 * (t48 * t80 + t53 * t81) + t4 * (t48 * t81 + t53 * t82) - t78 + t79;
-  const double t84 = t5 * t59 + t60 + t62 * thd_2;
-  const double t85 = -t11 * t59 + t65 + t66 * thd_2;
+  const double t83 = t79 - t78 + t0 * (t48 * t80 + t53 * t81) + t4 * (t48 * t81 + t53 * t82);
+  const double t84 = t60 + t5 * t59 + t62 * thd_2;
+  const double t85 = t65 + t66 * thd_2 - t11 * t59;
   const double t86 = t0 * t7;
   const double t87 = t4 * t7;
   const double t88 = m_3 * (-t26 - t62);
@@ -7765,30 +7819,30 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t93 = t4 * t76;
   const double t94 = t2 * t73;
   const double t95 = t0 * t38 - t32 * t4;
-  const double t96 = l_12 * t94 + t27 * t70 + t95;
+  const double t96 = t95 + l_12 * t94 + t27 * t70;
   const double t97 = t0 * t24 - t4 * t42;
   const double t98 = t97 * thd_4 + thd_2 * (-t38 * t4 - t4 * t44);
-  const double t99 = m_3 * (t98 + thd_3 * (-t25 * t70 - t25 * t73 + t97));
+  const double t99 = m_3 * (t98 + thd_3 * (t97 - t25 * t70 - t25 * t73));
   const double t100 = t4 * t81;
   const double t101 = t0 * t81;
-  const double t102 = t0 * (-t101 * thd_2 + t12 * t80 + t51 * t90) + t1 * (t101 + t4 * t82) -
-                      t12 * (t0 * t80 + t100) + t4 * (-t1 * t82 + t100 * thd_2 + t56 * t90);
-  const double t103 = m_3 * (t97 * thd_3 + t98);
+  const double t102 = t0 * (t12 * t80 + t51 * t90 - t101 * thd_2) + t1 * (t101 + t4 * t82) +
+                      t4 * (t100 * thd_2 + t56 * t90 - t1 * t82) - t12 * (t100 + t0 * t80);
+  const double t103 = m_3 * (t98 + t97 * thd_3);
   const double t104 = m_3 * t62;
   const double t105 = m_3 * t66;
-  C[0] =
-      -t10 * t13 + t11 * t18 - t16 * t5 + t33 * t40 + t45 * t46 + t48 * t51 + t53 * t56 - t8 * t9;
-  C[1] = t0 * (t11 * t76 - t5 * t74) - t10 * t58 + t39 * t63 + t4 * (t11 * t77 - t5 * t76) +
-         t46 * t68 - t57 + t64 - t69 * t9 + t83;
-  C[2] = t40 * t84 + t46 * t85 + t83;
-  C[3] = t13 * t87 + t33 * t89 + t45 * t88 + t57 - t64 - t8 * t86 + t91;
-  C[4] = m_2 * thd_3 * (d_2 * t94 + t3 * t70) * (-t7 * t70 - t7 * t73) +
-         t0 * (t12 * t74 - t92 * thd_2) + t1 * (t4 * t77 + t92) + t102 - t12 * (t0 * t74 + t93) +
-         t4 * (-t1 * t77 + t93 * thd_2) + t58 * t87 + t63 * t67 + t68 * t88 - t69 * t86 + t96 * t99;
+  C[0] = t11 * t18 + t33 * t40 + t45 * t46 + t48 * t51 + t53 * t56 - t10 * t13 - t16 * t5 - t8 * t9;
+  C[1] = t64 + t83 - t57 + t0 * (t11 * t76 - t5 * t74) + t39 * t63 + t4 * (t11 * t77 - t5 * t76) +
+         t46 * t68 - t10 * t58 - t69 * t9;
+  C[2] = t83 + t40 * t84 + t46 * t85;
+  C[3] = t57 + t91 - t64 + t13 * t87 + t33 * t89 + t45 * t88 - t8 * t86;
+  C[4] = t102 + t0 * (t12 * t74 - t92 * thd_2) + t1 * (t92 + t4 * t77) +
+         t4 * (t93 * thd_2 - t1 * t77) + t58 * t87 + t63 * t67 + t68 * t88 + t96 * t99 -
+         t12 * (t93 + t0 * t74) - t69 * t86 +
+         m_2 * thd_3 * (d_2 * t94 + t3 * t70) * (-t7 * t70 - t7 * t73);
   C[5] = t102 + t103 * t96 + t84 * t89 + t85 * t88;
-  C[6] = -t104 * t45 + t105 * t33 + t91;
-  C[7] = t102 - t104 * t68 + t63 * t66 + t95 * t99;
-  C[8] = t102 + t103 * t95 - t104 * t85 + t105 * t84;
+  C[6] = t91 + t105 * t33 - t104 * t45;
+  C[7] = t102 + t63 * t66 + t95 * t99 - t104 * t68;
+  C[8] = t102 + t103 * t95 + t105 * t84 - t104 * t85;
   return 0;
 }
 
@@ -7836,8 +7890,8 @@ int quadruped_advance_gravity(const double* restrict theta, const double* restri
   const double t8 = cos(th_2);
   const double t9 = t6 * t8;
   const double t10 = d_3 * t8 * (t0 * t5 + t4 * t6);
-  tau_g[0] = -t2 * t3 + t7 * (d_3 * (t1 * t5 * t6 - t2 * t4) - l_12 * t2);
-  tau_g[1] = -t3 * t9 + t7 * (-l_12 * t9 - t10);
+  tau_g[0] = t7 * (d_3 * (-t2 * t4 + t1 * t5 * t6) - l_12 * t2) - t2 * t3;
+  tau_g[1] = t7 * (-t10 - l_12 * t9) - t3 * t9;
   tau_g[2] = -t10 * t7;
   return 0;
 }
@@ -7873,7 +7927,7 @@ int quadruped_advance_friction(const double* restrict theta, const double* restr
   const double thd_3 = theta_dot[1];
   const double thd_4 = theta_dot[2];
   const double f = p[33];
-  const double t0 = f * ((sin(th_2) * sin(th_2)) + (cos(th_2) * cos(th_2)));
+  const double t0 = f * ((cos(th_2) * cos(th_2)) + (sin(th_2) * sin(th_2)));
   tau_f[0] = -f * thd_2;
   tau_f[1] = -t0 * thd_3;
   tau_f[2] = -t0 * thd_4;
@@ -7956,7 +8010,7 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   const double t17 = t13 * t16;
   const double t18 = t4 * t7;
   const double t19 = t13 * t18;
-  const double t20 = -t17 + t19;
+  const double t20 = t19 - t17;
   const double t21 = d_3 * t20;
   const double t22 = t15 - t21;
   const double t23 = m_3 * t22;
@@ -7966,29 +8020,29 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   const double t27 = t0 * t14;
   const double t28 = t0 * t16 - t0 * t18;
   const double t29 = d_3 * t28;
-  const double t30 = -t27 + t29;
+  const double t30 = t29 - t27;
   const double t31 = m_3 * t30;
   const double t32 = t1 * t7;
   const double t33 = I_2x * t32;
   const double t34 = I_2z * t32;
-  const double t35 = -t13 * t33 + t13 * t34;
+  const double t35 = t13 * t34 - t13 * t33;
   const double t36 = t0 * t33 - t0 * t34;
   const double t37 = I_3z * t20;
   const double t38 = -t13 * t5 - t13 * t8;
-  const double t39 = -t16 + t18;
+  const double t39 = t18 - t16;
   const double t40 = I_3x * t39;
   const double t41 = t37 * t9 + t38 * t40;
   const double t42 = t0 * t5 + t0 * t8;
-  const double t43 = I_3z * t28 * t9 + t40 * t42;
+  const double t43 = t40 * t42 + I_3z * t28 * t9;
   const double t44 = t0 * t41 + t13 * t43;
-  const double t45 = t0 * t35 + t12 * t23 + t13 * t36 + t26 * t31 + t44;
+  const double t45 = t44 + t0 * t35 + t12 * t23 + t13 * t36 + t26 * t31;
   const double t46 = d_2 * t7;
   const double t47 = t0 * t46;
   const double t48 = g * m_2;
-  const double t49 = t11 * t23 - t25 * t31 + t44;
+  const double t49 = t44 + t11 * t23 - t25 * t31;
   const double t50 = (t7 * t7);
   const double t51 = (t0 * t0);
-  const double t52 = (d_2 * d_2) * m_2;
+  const double t52 = m_2 * (d_2 * d_2);
   const double t53 = t51 * t52;
   const double t54 = (t13 * t13);
   const double t55 = t52 * t54;
@@ -8005,13 +8059,13 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   const double t66 = t0 * thd_4;
   const double t67 = d_3 * t39;
   const double t68 = t66 * t67;
-  const double t69 = t68 + thd_2 * (t24 + t25) + thd_3 * (t0 * t67 + t27);
+  const double t69 = t68 + thd_2 * (t24 + t25) + thd_3 * (t27 + t0 * t67);
   const double t70 = t35 * t62;
   const double t71 = t13 * thd_4;
   const double t72 = -t67 * t71;
-  const double t73 = t12 * thd_2 + t72 + thd_3 * (-t13 * t67 + t15);
+  const double t73 = t72 + t12 * thd_2 + thd_3 * (t15 - t13 * t67);
   const double t74 = t13 * thd_3;
-  const double t75 = m_2 * (-t46 * t74 + t59 * t63);
+  const double t75 = m_2 * (t59 * t63 - t46 * t74);
   const double t76 = I_2z * t50;
   const double t77 = I_2x * t56;
   const double t78 = I_2y * t54 + t51 * t76 + t51 * t77;
@@ -8023,71 +8077,72 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   const double t84 = -t61 - t66;
   const double t85 = I_3x * (t42 * t42) + I_3y * t54 + I_3z * (t28 * t28);
   const double t86 = t71 + t74;
-  const double t87 = I_3x * t38 * t42 + I_3y * t79 + t28 * t37;
+  const double t87 = I_3y * t79 + t28 * t37 + I_3x * t38 * t42;
   const double t88 = I_3x * (t38 * t38) + I_3y * t51 + I_3z * (t20 * t20);
-  const double t89 = t0 * (t84 * t87 + t86 * t88) + t13 * (t84 * t85 + t86 * t87) - t82 + t83;
-  const double t90 = t10 * t62 + t61 * t67 + t68;
-  const double t91 = t10 * t59 - t67 * t74 + t72;
-  const double t92 = m_2 * (-t46 * t62 + t61 * t63);
+  const double t89 = t83 - t82 + t0 * (t84 * t87 + t86 * t88) + t13 * (t84 * t85 + t86 * t87);
+  const double t90 = t68 + t10 * t62 + t61 * t67;
+  const double t91 = t72 + t10 * t59 - t67 * t74;
+  const double t92 = m_2 * (t61 * t63 - t46 * t62);
   const double t93 = m_2 * (t46 * t59 + t63 * t74);
   const double t94 = d_3 * t38;
-  const double t95 = -t94 * thd_4 + thd_2 * (t27 - t29) + thd_3 * (t24 - t94);
+  const double t95 = thd_2 * (t27 - t29) + thd_3 * (t24 - t94) - t94 * thd_4;
   const double t96 = d_3 * t42;
   const double t97 = d_3 * (t17 - t19);
   const double t98 = m_3 * (t96 * thd_4 + thd_2 * (t15 + t97) + thd_3 * (t3 + t96));
   const double t99 = m_3 * t26;
   const double t100 = f * (t51 + t54);
   const double t101 = t13 * t80;
-  const double t102 = t0 * t81 + t101;
-  const double t103 = -t0 * t29 + t13 * t21;
+  const double t102 = t101 + t0 * t81;
+  const double t103 = t13 * t21 - t0 * t29;
   const double t104 = t103 + t14 * t51 + t14 * t54;
   const double t105 = t0 * t80;
   const double t106 = t105 + t13 * t78;
   const double t107 = t46 * t51 + t46 * t54;
   const double t108 = t13 * t87;
-  const double t109 = t0 * t88 + t108;
+  const double t109 = t108 + t0 * t88;
   const double t110 = t0 * t87;
   const double t111 = t110 + t13 * t85;
   const double t112 = t0 * t109 + t111 * t13;
-  const double t113 = -t0 * t96 + t13 * t94;
+  const double t113 = t13 * t94 - t0 * t96;
   const double t114 = t113 * thd_4 + thd_2 * (-t0 * t21 - t0 * t97);
-  const double t115 = t113 * thd_3 + t114;
+  const double t115 = t114 + t113 * thd_3;
   const double t116 = m_3 * t104;
   const double t117 = m_3 * t12;
   const double t118 = t0 * (-t71 - t74) + t13 * (t61 + t66);
-  const double t119 = t0 * (t110 * thd_2 + t118 * t41 - t62 * t88) + t109 * t62 - t111 * t59 +
-                      t13 * (-t108 * thd_2 + t118 * t43 + t59 * t85);
+  const double t119 = t0 * (t110 * thd_2 + t118 * t41 - t62 * t88) + t109 * t62 +
+                      t13 * (t118 * t43 + t59 * t85 - t108 * thd_2) - t111 * t59;
   const double t120 = t13 * t63;
   const double t121 = m_3 * t103;
-  const double t122 = t104 * t121 + t11 * t117 + t112 - t25 * t99;
+  const double t122 = t112 + t104 * t121 + t11 * t117 - t25 * t99;
   const double t123 = t114 + thd_3 * (t113 - t2 * t51 - t2 * t54);
   const double t124 = t0 * t63;
-  const double t125 = t118 * t58 + t82 - t83;
+  const double t125 = t82 - t83 + t118 * t58;
   const double t126 = m_3 * t25;
-  const double t127 = (d_3 * d_3) * m_3 * t57;
+  const double t127 = m_3 * t57 * (d_3 * d_3);
   const double t128 = m_3 * t11;
-  tau[0] = f * thd_2 - g * t31 + t45 * thdd_3 + t47 * t48 + t49 * thdd_4 +
-           thd_2 * (t23 * t95 + t30 * t98 + t35 * t74 - t36 * t61 + t41 * t86 + t43 * t84 -
+  tau[0] = f * thd_2 + t45 * thdd_3 + t47 * t48 + t49 * thdd_4 +
+           thd_2 * (t23 * t95 + t30 * t98 + t35 * t74 + t41 * t86 + t43 * t84 - t36 * t61 -
                     t47 * t92 - t65 * t93) +
-           thd_3 * (t0 * (-t61 * t80 + t74 * t81) + t13 * (-t61 * t78 + t74 * t80) + t23 * t69 +
-                    t31 * t73 - t47 * t75 - t60 - t64 * t65 + t70 + t89) +
-           thd_4 * (t23 * t90 + t31 * t91 + t89) +
-           thdd_2 * (I_1x + I_2x * t50 + I_2z * t56 + m_3 * (t22 * t22) + m_3 * (t30 * t30) +
-                     t50 * t53 + t50 * t55 + t58);
-  tau[1] =
-      -g * t99 + t100 * thd_3 + t120 * t48 + t122 * thdd_4 + t45 * thdd_2 +
-      thd_2 * (t117 * t95 - t120 * t92 + t124 * t93 + t125 + t26 * t98 + t60 - t70) +
-      thd_3 * (m_2 * t107 * thd_3 * (-t51 * t63 - t54 * t63) + t0 * (t105 * thd_2 - t62 * t81) +
-               t102 * t62 - t106 * t59 + t116 * t123 + t117 * t69 + t119 - t120 * t75 + t124 * t64 +
-               t13 * (-t101 * thd_2 + t59 * t78) + t73 * t99) +
-      thd_4 * (t115 * t116 + t117 * t90 + t119 + t91 * t99) +
-      thdd_3 * (m_2 * (t107 * t107) + m_3 * (t104 * t104) + m_3 * (t12 * t12) + m_3 * (t26 * t26) +
-                t0 * t102 + t106 * t13 + t112 + t53 * t56 + t55 * t56);
+           thd_3 * (t70 + t89 - t60 + t0 * (t74 * t81 - t61 * t80) + t13 * (t74 * t80 - t61 * t78) +
+                    t23 * t69 + t31 * t73 - t47 * t75 - t64 * t65) +
+           thd_4 * (t89 + t23 * t90 + t31 * t91) +
+           thdd_2 * (I_1x + t58 + I_2x * t50 + I_2z * t56 + m_3 * (t22 * t22) + m_3 * (t30 * t30) +
+                     t50 * t53 + t50 * t55) -
+           g * t31;
+  tau[1] = t100 * thd_3 + t120 * t48 + t122 * thdd_4 + t45 * thdd_2 +
+           thd_2 * (t125 + t60 - t70 + t117 * t95 + t124 * t93 + t26 * t98 - t120 * t92) +
+           thd_3 * (t119 + t0 * (t105 * thd_2 - t62 * t81) + t102 * t62 + t116 * t123 + t117 * t69 +
+                    t124 * t64 + t13 * (t59 * t78 - t101 * thd_2) + t73 * t99 - t106 * t59 -
+                    t120 * t75 + m_2 * t107 * thd_3 * (-t51 * t63 - t54 * t63)) +
+           thd_4 * (t119 + t115 * t116 + t117 * t90 + t91 * t99) +
+           thdd_3 * (t112 + m_2 * (t107 * t107) + m_3 * (t104 * t104) + m_3 * (t12 * t12) +
+                     m_3 * (t26 * t26) + t0 * t102 + t106 * t13 + t53 * t56 + t55 * t56) -
+           g * t99;
   tau[2] = g * t126 + t100 * thd_4 + t122 * thdd_3 + t49 * thdd_2 +
            thd_2 * (t125 + t128 * t95 - t25 * t98) +
-           thd_3 * (t119 + t121 * t123 - t126 * t73 + t128 * t69) +
-           thd_4 * (t115 * t121 + t119 - t126 * t91 + t128 * t90) +
-           thdd_4 * (m_3 * (t103 * t103) + t112 + t127 * t51 + t127 * t54);
+           thd_3 * (t119 + t121 * t123 + t128 * t69 - t126 * t73) +
+           thd_4 * (t119 + t115 * t121 + t128 * t90 - t126 * t91) +
+           thdd_4 * (t112 + m_3 * (t103 * t103) + t127 * t51 + t127 * t54);
   return 0;
 }
 
@@ -8158,16 +8213,16 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double g7 = g5 * g6;
   const double g8 = g4 + g7;
   const double g9 = (g8 * g8);
-  const double g10 = (d_3 * d_3) * g9 * m_3;
+  const double g10 = g9 * m_3 * (d_3 * d_3);
   const double g11 = cos(th_2);
   const double g12 = (g11 * g11);
   const double g13 = g3 * g6;
   const double g14 = g2 * g5;
-  const double g15 = -g0 * g13 + g0 * g14;
+  const double g15 = g0 * g14 - g0 * g13;
   const double g16 = d_3 * g15;
   const double g17 = g11 * g13 - g11 * g14;
   const double g18 = d_3 * g17;
-  const double g19 = -g0 * g16 + g11 * g18;
+  const double g19 = g11 * g18 - g0 * g16;
   const double g20 = I_3z * g17;
   const double g21 = g0 * g11;
   const double g22 = g0 * g4 + g0 * g7;
@@ -8177,47 +8232,47 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double g26 =
       g0 * (g0 * (I_3x * (g23 * g23) + I_3y * g1 + I_3z * (g17 * g17)) + g11 * g25) +
       g11 * (g0 * g25 + g11 * (I_3x * (g22 * g22) + I_3y * g12 + I_3z * (g15 * g15)));
-  const double g27 = g1 * g10 + g10 * g12 + (g19 * g19) * m_3 + g26;
+  const double g27 = g26 + g1 * g10 + g10 * g12 + m_3 * (g19 * g19);
   const double g28 = g2 * l_12;
   const double g29 = d_3 * g8;
   const double g30 = g0 * g29;
-  const double g31 = g0 * g28 + g30;
+  const double g31 = g30 + g0 * g28;
   const double g32 = g6 * l_12;
-  const double g33 = -g11 * g32 - g18;
+  const double g33 = -g18 - g11 * g32;
   const double g34 = g33 * m_3;
   const double g35 = g11 * g29;
-  const double g36 = -g11 * g28 - g35;
-  const double g37 = -g0 * g32 + g16;
+  const double g36 = -g35 - g11 * g28;
+  const double g37 = g16 - g0 * g32;
   const double g38 = g37 * m_3;
   const double g39 = g2 * g6;
   const double g40 = g11 * g39;
   const double g41 = g0 * g39;
   const double g42 = g13 - g14;
   const double g43 = g0 * (g20 * g8 + g24 * g42) + g11 * (I_3x * g22 * g42 + I_3z * g15 * g8);
-  const double g44 = g0 * (-I_2x * g40 + I_2z * g40) + g11 * (I_2x * g41 - I_2z * g41) + g31 * g34 +
-                     g36 * g38 + g43;
+  const double g44 = g43 + g0 * (I_2z * g40 - I_2x * g40) + g11 * (I_2x * g41 - I_2z * g41) +
+                     g31 * g34 + g36 * g38;
   const double g45 = (g6 * g6);
-  const double g46 = (d_2 * d_2) * m_2;
+  const double g46 = m_2 * (d_2 * d_2);
   const double g47 = g1 * g46;
   const double g48 = g12 * g46;
   const double g49 = (g2 * g2);
   const double g50 = (1.0 / (I_1x + I_2x * g45 + I_2z * g49 + I_3x * (g42 * g42) + I_3z * g9 +
-                             (g33 * g33) * m_3 + (g37 * g37) * m_3 + g45 * g47 + g45 * g48));
+                             g45 * g47 + g45 * g48 + m_3 * (g33 * g33) + m_3 * (g37 * g37)));
   const double g51 = I_2z * g45;
   const double g52 = I_2x * g49;
   const double g53 = I_2y * g21 - g21 * g51 - g21 * g52;
-  const double g54 = g1 * g32 + g12 * g32 + g19;
+  const double g54 = g19 + g1 * g32 + g12 * g32;
   const double g55 = d_2 * g6;
-  const double g56 = g0 * (g0 * (I_2y * g1 + g12 * g51 + g12 * g52) + g11 * g53) +
-                     g11 * (g0 * g53 + g11 * (I_2y * g12 + g1 * g51 + g1 * g52)) + g26 +
-                     (g31 * g31) * m_3 + (g36 * g36) * m_3 + g47 * g49 + g48 * g49 +
-                     (g54 * g54) * m_3 + m_2 * ((g1 * g55 + g12 * g55) * (g1 * g55 + g12 * g55));
-  const double g57 = -(g44 * g44) * g50 + g56;
-  const double g58 = g30 * g34 - g35 * g38 + g43;
+  const double g56 = g26 + g0 * (g0 * (I_2y * g1 + g12 * g51 + g12 * g52) + g11 * g53) +
+                     g11 * (g0 * g53 + g11 * (I_2y * g12 + g1 * g51 + g1 * g52)) + g47 * g49 +
+                     g48 * g49 + m_2 * ((g1 * g55 + g12 * g55) * (g1 * g55 + g12 * g55)) +
+                     m_3 * (g31 * g31) + m_3 * (g36 * g36) + m_3 * (g54 * g54);
+  const double g57 = g56 - g50 * (g44 * g44);
+  const double g58 = g43 + g30 * g34 - g35 * g38;
   if (!(g57 *
             (g27 - g50 * (g58 * g58) -
-             ((g19 * g54 * m_3 + g26 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58) *
-              (g19 * g54 * m_3 + g26 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)) /
+             ((g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58) *
+              (g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)) /
                  g57) /
             (g27 * g56) >
         1e-09)) {
@@ -8227,7 +8282,7 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t1 = (t0 * t0);
   const double t2 = sin(th_2);
   const double t3 = (t2 * t2);
-  const double t4 = (d_2 * d_2) * m_2;
+  const double t4 = m_2 * (d_2 * d_2);
   const double t5 = t3 * t4;
   const double t6 = cos(th_2);
   const double t7 = (t6 * t6);
@@ -8239,14 +8294,14 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t13 = sin(th_4);
   const double t14 = sin(th_3);
   const double t15 = t13 * t14;
-  const double t16 = -t12 * t2 + t15 * t2;
+  const double t16 = t15 * t2 - t12 * t2;
   const double t17 = d_3 * t16;
-  const double t18 = -t10 + t17;
+  const double t18 = t17 - t10;
   const double t19 = (t14 * t14);
   const double t20 = -t6 * t9;
   const double t21 = t15 * t6;
   const double t22 = t12 * t6;
-  const double t23 = -t21 + t22;
+  const double t23 = t22 - t21;
   const double t24 = d_3 * t23;
   const double t25 = t20 - t24;
   const double t26 = t11 * t14;
@@ -8255,8 +8310,8 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t29 = (t28 * t28);
   const double t30 = t12 - t15;
   const double t31 = I_3x * (t30 * t30) + I_3z * t29;
-  const double t32 = (1.0 / (I_1x + I_2x * t1 + I_2z * t19 + m_3 * (t18 * t18) + m_3 * (t25 * t25) +
-                             t1 * t5 + t1 * t8 + t31));
+  const double t32 = (1.0 / (I_1x + t31 + I_2x * t1 + I_2z * t19 + m_3 * (t18 * t18) +
+                             m_3 * (t25 * t25) + t1 * t5 + t1 * t8));
   const double t33 = d_3 * t28;
   const double t34 = t33 * t6;
   const double t35 = m_3 * t18;
@@ -8267,9 +8322,9 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t40 = I_3x * t30;
   const double t41 = t28 * t38 + t39 * t40;
   const double t42 = t2 * t26 + t2 * t27;
-  const double t43 = I_3z * t16 * t28 + t40 * t42;
+  const double t43 = t40 * t42 + I_3z * t16 * t28;
   const double t44 = t2 * t41 + t43 * t6;
-  const double t45 = -t34 * t35 + t36 * t37 + t44;
+  const double t45 = t44 + t36 * t37 - t34 * t35;
   const double t46 = l_12 * t14;
   const double t47 = t46 * t6;
   const double t48 = -t34 - t47;
@@ -8280,38 +8335,38 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t53 = t0 * t14;
   const double t54 = I_2x * t53;
   const double t55 = I_2z * t53;
-  const double t56 = -t54 * t6 + t55 * t6;
+  const double t56 = t55 * t6 - t54 * t6;
   const double t57 = t2 * t54 - t2 * t55;
-  const double t58 = t2 * t56 + t25 * t52 + t35 * t48 + t44 + t57 * t6;
+  const double t58 = t44 + t2 * t56 + t25 * t52 + t35 * t48 + t57 * t6;
   const double t59 = t32 * t58;
-  const double t60 = -t17 * t2 + t24 * t6;
-  const double t61 = t3 * t9 + t60 + t7 * t9;
+  const double t60 = t24 * t6 - t17 * t2;
+  const double t61 = t60 + t3 * t9 + t7 * t9;
   const double t62 = m_3 * t61;
   const double t63 = t2 * t6;
-  const double t64 = I_3x * t39 * t42 + I_3y * t63 + t16 * t38;
+  const double t64 = I_3y * t63 + t16 * t38 + I_3x * t39 * t42;
   const double t65 = t6 * t64;
   const double t66 = I_3x * (t39 * t39) + I_3y * t3 + I_3z * (t23 * t23);
-  const double t67 = t2 * t66 + t65;
+  const double t67 = t65 + t2 * t66;
   const double t68 = t2 * t64;
   const double t69 = I_3x * (t42 * t42) + I_3y * t7 + I_3z * (t16 * t16);
-  const double t70 = t6 * t69 + t68;
+  const double t70 = t68 + t6 * t69;
   const double t71 = t2 * t67 + t6 * t70;
-  const double t72 = -t34 * t49 + t37 * t52 - t45 * t59 + t60 * t62 + t71;
+  const double t72 = t71 + t37 * t52 + t60 * t62 - t34 * t49 - t45 * t59;
   const double t73 = I_2z * t1;
   const double t74 = I_2x * t19;
   const double t75 = I_2y * t63 - t63 * t73 - t63 * t74;
   const double t76 = t6 * t75;
   const double t77 = I_2y * t3 + t7 * t73 + t7 * t74;
-  const double t78 = t2 * t77 + t76;
+  const double t78 = t76 + t2 * t77;
   const double t79 = t2 * t75;
   const double t80 = I_2y * t7 + t3 * t73 + t3 * t74;
-  const double t81 = t6 * t80 + t79;
+  const double t81 = t79 + t6 * t80;
   const double t82 = d_2 * t3;
   const double t83 = d_2 * t7;
   const double t84 = t0 * t82 + t0 * t83;
   const double t85 =
-      (1.0 / (m_2 * (t84 * t84) + m_3 * (t48 * t48) + m_3 * (t51 * t51) + m_3 * (t61 * t61) +
-              t19 * t5 + t19 * t8 + t2 * t78 - t32 * (t58 * t58) + t6 * t81 + t71));
+      (1.0 / (t71 + m_2 * (t84 * t84) + m_3 * (t48 * t48) + m_3 * (t51 * t51) + m_3 * (t61 * t61) +
+              t19 * t5 + t19 * t8 + t2 * t78 + t6 * t81 - t32 * (t58 * t58)));
   const double t86 = t2 * thd_2;
   const double t87 = t57 * t86;
   const double t88 = t2 * thd_3;
@@ -8330,59 +8385,58 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double t101 = t100 + t51 * thd_2 + thd_3 * (t20 - t6 * t95);
   const double t102 = t2 * t89;
   const double t103 = t6 * thd_3;
-  const double t104 = m_2 * (-t103 * t89 + t86 * t91);
+  const double t104 = m_2 * (t86 * t91 - t103 * t89);
   const double t105 = t43 * t86;
   const double t106 = t41 * t90;
   const double t107 = -t88 - t94;
   const double t108 = t103 + t99;
-  const double t109 =
-      -t105 + t106 + t2 * (t107 * t64 + t108 * t66) + t6 * (t107 * t69 + t108 * t64);
-  const double t110 = t34 * thd_2 + t88 * t95 + t96;
-  const double t111 = t100 - t103 * t95 + t33 * t86;
+  const double t109 = t106 - t105 + t2 * (t107 * t64 + t108 * t66) + t6 * (t107 * t69 + t108 * t64);
+  const double t110 = t96 + t34 * thd_2 + t88 * t95;
+  const double t111 = t100 + t33 * t86 - t103 * t95;
   const double t112 = m_2 * (t88 * t91 - t89 * t90);
   const double t113 = m_2 * (t103 * t91 + t86 * t89);
   const double t114 = d_3 * t39;
-  const double t115 = -t114 * thd_4 + thd_2 * (t10 - t17) + thd_3 * (-t114 + t47);
+  const double t115 = thd_2 * (t10 - t17) + thd_3 * (t47 - t114) - t114 * thd_4;
   const double t116 = d_3 * t42;
   const double t117 = d_3 * (t21 - t22);
   const double t118 = t116 * thd_4 + thd_2 * (t117 + t20) + thd_3 * (t116 + t50);
   const double t119 = g * m_2;
   const double t120 =
-      t32 * (C_2 - f * thd_2 + g * t35 - t102 * t119 -
-             thd_2 * (-t102 * t112 + t103 * t56 + t107 * t43 + t108 * t41 - t113 * t93 +
-                      t115 * t36 + t118 * t35 - t57 * t88) -
-             thd_3 * (t101 * t35 - t102 * t104 + t109 + t2 * (t103 * t77 - t75 * t88) + t36 * t97 +
-                      t6 * (t103 * t75 - t80 * t88) - t87 - t92 * t93 + t98) -
+      t32 * (C_2 + g * t35 - f * thd_2 - t102 * t119 -
+             thd_2 * (t103 * t56 + t107 * t43 + t108 * t41 + t115 * t36 + t118 * t35 - t102 * t112 -
+                      t113 * t93 - t57 * t88) -
+             thd_3 * (t109 + t98 - t87 + t101 * t35 + t2 * (t103 * t77 - t75 * t88) + t36 * t97 +
+                      t6 * (t103 * t75 - t80 * t88) - t102 * t104 - t92 * t93) -
              thd_4 * (t109 + t110 * t36 + t111 * t35));
   const double t121 = f * (t3 + t7);
   const double t122 = t114 * t6 - t116 * t2;
   const double t123 = t122 * thd_4 + thd_2 * (-t117 * t2 - t2 * t24);
-  const double t124 = m_3 * (t122 * thd_3 + t123);
+  const double t124 = m_3 * (t123 + t122 * thd_3);
   const double t125 = t2 * (-t103 - t99) + t6 * (t88 + t94);
-  const double t126 = t2 * (t125 * t41 - t66 * t90 + t68 * thd_2) +
-                      t6 * (t125 * t43 - t65 * thd_2 + t69 * t86) + t67 * t90 - t70 * t86;
+  const double t126 = t2 * (t125 * t41 + t68 * thd_2 - t66 * t90) +
+                      t6 * (t125 * t43 + t69 * t86 - t65 * thd_2) + t67 * t90 - t70 * t86;
   const double t127 = t6 * t91;
   const double t128 = t123 + thd_3 * (t122 - t3 * t46 - t46 * t7);
   const double t129 = t2 * t91;
   const double t130 = t105 - t106 + t125 * t31;
   const double t131 =
       t85 * (C_3 + g * t49 - t119 * t127 - t120 * t58 - t121 * thd_3 -
-             thd_2 * (-t112 * t127 + t113 * t129 + t115 * t52 + t118 * t49 + t130 + t87 - t98) -
-             thd_3 * (m_2 * t84 * thd_3 * (-t14 * t82 - t14 * t83) + t101 * t49 - t104 * t127 +
-                      t126 + t128 * t62 + t129 * t92 + t2 * (-t77 * t90 + t79 * thd_2) + t52 * t97 +
-                      t6 * (-t76 * thd_2 + t80 * t86) + t78 * t90 - t81 * t86) -
-             thd_4 * (t110 * t52 + t111 * t49 + t124 * t61 + t126));
+             thd_2 * (t130 + t87 - t98 + t113 * t129 + t115 * t52 + t118 * t49 - t112 * t127) -
+             thd_3 * (t126 + t101 * t49 + t128 * t62 + t129 * t92 + t2 * (t79 * thd_2 - t77 * t90) +
+                      t52 * t97 + t6 * (t80 * t86 - t76 * thd_2) + t78 * t90 - t104 * t127 -
+                      t81 * t86 + m_2 * t84 * thd_3 * (-t14 * t82 - t14 * t83)) -
+             thd_4 * (t126 + t110 * t52 + t111 * t49 + t124 * t61));
   const double t132 = m_3 * t34;
   const double t133 = m_3 * t37;
-  const double t134 = (d_3 * d_3) * m_3 * t29;
+  const double t134 = m_3 * t29 * (d_3 * d_3);
   const double t135 =
       (C_4 - g * t132 - t120 * t45 - t121 * thd_4 - t131 * t72 -
-       thd_2 * (t115 * t133 - t118 * t132 + t130) -
-       thd_3 * (m_3 * t128 * t60 - t101 * t132 + t126 + t133 * t97) -
-       thd_4 * (t110 * t133 - t111 * t132 + t124 * t60 + t126)) /
-      (m_3 * (t60 * t60) + t134 * t3 + t134 * t7 - t32 * (t45 * t45) + t71 - (t72 * t72) * t85);
+       thd_2 * (t130 + t115 * t133 - t118 * t132) -
+       thd_3 * (t126 + t133 * t97 - t101 * t132 + m_3 * t128 * t60) -
+       thd_4 * (t126 + t110 * t133 + t124 * t60 - t111 * t132)) /
+      (t71 + m_3 * (t60 * t60) + t134 * t3 + t134 * t7 - t32 * (t45 * t45) - t85 * (t72 * t72));
   const double t136 = t131 - t135 * t72 * t85;
-  theta_ddot[0] = t120 - t135 * t32 * t45 - t136 * t59;
+  theta_ddot[0] = t120 - t136 * t59 - t135 * t32 * t45;
   theta_ddot[1] = t136;
   theta_ddot[2] = t135;
   return 0;
@@ -8452,26 +8506,26 @@ int quadruped_advance_kinetic_energy(const double* restrict theta, const double*
   const double t14 = t3 * t6;
   const double t15 = I_2z * t14;
   const double t16 = I_2x * t14;
-  const double t17 = -t1 * t15 + t1 * t16;
-  const double t18 = t1 * thd_4 + t10;
+  const double t17 = t1 * t16 - t1 * t15;
+  const double t18 = t10 + t1 * thd_4;
   const double t19 = sin(th_4);
   const double t20 = t19 * t6;
   const double t21 = cos(th_4);
   const double t22 = t21 * t3;
-  const double t23 = -t0 * t20 + t0 * t22;
+  const double t23 = t0 * t22 - t0 * t20;
   const double t24 = t21 * t6;
   const double t25 = t19 * t3;
   const double t26 = -t0 * t24 - t0 * t25;
-  const double t27 = t0 * thd_4 + t13;
+  const double t27 = t13 + t0 * thd_4;
   const double t28 = t1 * t20 - t1 * t22;
   const double t29 = I_3z * t23;
   const double t30 = t1 * t24 + t1 * t25;
-  const double t31 = I_3x * t26 * t30 + I_3y * t2 + t28 * t29;
+  const double t31 = I_3y * t2 + t28 * t29 + I_3x * t26 * t30;
   const double t32 = t24 + t25;
-  const double t33 = -t20 + t22;
+  const double t33 = t22 - t20;
   const double t34 = I_3x * t33;
   const double t35 = t26 * t34 + t29 * t32;
-  const double t36 = I_3z * t28 * t32 + t30 * t34;
+  const double t36 = t30 * t34 + I_3z * t28 * t32;
   const double t37 = (1.0 / 2.0) * thd_2;
   const double t38 = t0 * t15 - t0 * t16;
   const double t39 = l_12 * t3;
@@ -8486,26 +8540,26 @@ int quadruped_advance_kinetic_energy(const double* restrict theta, const double*
   const double t48 = t47 * thd_2;
   const double t49 = t47 * thd_3;
   E_k[0] =
+      t37 * (t10 * t38 + t13 * t17 + thd_2 * (I_2x * t4 + I_2z * t7)) +
+      t37 * (t18 * t35 + t27 * t36 + thd_2 * (I_3x * (t33 * t33) + I_3z * (t32 * t32))) +
       (1.0 / 2.0) * I_1x * (thd_2 * thd_2) +
       (1.0 / 2.0) * m_2 *
-          (((-t0 * t48 + t10 * t46) * (-t0 * t48 + t10 * t46)) +
-           ((-t1 * t48 - t13 * t46) * (-t1 * t48 - t13 * t46)) +
-           ((t11 * t49 + t12 * t49) * (t11 * t49 + t12 * t49))) +
+          (((t10 * t46 - t0 * t48) * (t10 * t46 - t0 * t48)) +
+           ((t11 * t49 + t12 * t49) * (t11 * t49 + t12 * t49)) +
+           ((-t1 * t48 - t13 * t46) * (-t1 * t48 - t13 * t46))) +
       (1.0 / 2.0) * m_3 *
-          (((-t0 * t40 + t10 * t41 - t23 * t42 + t32 * t43) *
-            (-t0 * t40 + t10 * t41 - t23 * t42 + t32 * t43)) +
-           ((-t1 * t40 - t13 * t41 + t28 * t42 - t32 * t45) *
-            (-t1 * t40 - t13 * t41 + t28 * t42 - t32 * t45)) +
+          (((t10 * t41 + t32 * t43 - t0 * t40 - t23 * t42) *
+            (t10 * t41 + t32 * t43 - t0 * t40 - t23 * t42)) +
            ((t11 * t44 + t12 * t44 + t23 * t45 - t28 * t43) *
-            (t11 * t44 + t12 * t44 + t23 * t45 - t28 * t43))) +
+            (t11 * t44 + t12 * t44 + t23 * t45 - t28 * t43)) +
+           ((t28 * t42 - t1 * t40 - t13 * t41 - t32 * t45) *
+            (t28 * t42 - t1 * t40 - t13 * t41 - t32 * t45))) +
       (1.0 / 2.0) * t10 * (t10 * (I_2y * t11 + t12 * t5 + t12 * t8) + t13 * t9 + t38 * thd_2) +
       (1.0 / 2.0) * t13 * (t10 * t9 + t13 * (I_2y * t12 + t11 * t5 + t11 * t8) + t17 * thd_2) +
       (1.0 / 2.0) * t18 *
           (t18 * (I_3x * (t26 * t26) + I_3y * t11 + I_3z * (t23 * t23)) + t27 * t31 + t35 * thd_2) +
       (1.0 / 2.0) * t27 *
-          (t18 * t31 + t27 * (I_3x * (t30 * t30) + I_3y * t12 + I_3z * (t28 * t28)) + t36 * thd_2) +
-      t37 * (t10 * t38 + t13 * t17 + thd_2 * (I_2x * t4 + I_2z * t7)) +
-      t37 * (t18 * t35 + t27 * t36 + thd_2 * (I_3x * (t33 * t33) + I_3z * (t32 * t32)));
+          (t18 * t31 + t27 * (I_3x * (t30 * t30) + I_3y * t12 + I_3z * (t28 * t28)) + t36 * thd_2);
   return 0;
 }
 
@@ -8536,7 +8590,7 @@ int quadruped_hoof_T(const double* restrict theta, const double* restrict p, dou
   const double d_4z = p[21];
   const double t0 = sin(th_hoof);
   const double t1 = cos(th_hoof);
-  T[0] = -d_4x * t0 + d_4z * t1;
+  T[0] = d_4z * t1 - d_4x * t0;
   T[1] = 0;
   T[2] = -d_4x * t1 - d_4z * t0;
   T[3] = 0;
@@ -8615,7 +8669,7 @@ int quadruped_hoof_mass_matrix(const double* restrict theta, const double* restr
   const double d_4z = p[21];
   const double t0 = sin(th_hoof);
   const double t1 = cos(th_hoof);
-  inertia[0] = I_4y + m_4 * ((-d_4x * t0 + d_4z * t1) * (-d_4x * t0 + d_4z * t1)) +
+  inertia[0] = I_4y + m_4 * ((d_4z * t1 - d_4x * t0) * (d_4z * t1 - d_4x * t0)) +
                m_4 * ((-d_4x * t1 - d_4z * t0) * (-d_4x * t1 - d_4z * t0));
   return 0;
 }
@@ -8761,8 +8815,8 @@ int quadruped_hoof_inverse_dynamics(const double* restrict theta, const double* 
   const double t4 = d_4x * t1 - d_4z * t0;
   const double t5 = -t4;
   const double t6 = t3 * thd_hoof;
-  tau[0] = f * thd_hoof - g * t3 + thd_hoof * (t4 * t6 + t5 * t6) +
-           thdd_hoof_0 * (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5));
+  tau[0] = f * thd_hoof + thd_hoof * (t4 * t6 + t5 * t6) +
+           thdd_hoof_0 * (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5)) - g * t3;
   return 0;
 }
 
@@ -8810,7 +8864,7 @@ int quadruped_hoof_forward_dynamics(const double* restrict theta, const double* 
   const double g = p[34];
   const double g0 = sin(th_hoof);
   const double g1 = cos(th_hoof);
-  if (!(I_4y + m_4 * ((-d_4x * g0 + d_4z * g1) * (-d_4x * g0 + d_4z * g1)) +
+  if (!(I_4y + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0)) +
             m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)) >
         1e-09)) {
     return 100;
@@ -8820,10 +8874,10 @@ int quadruped_hoof_forward_dynamics(const double* restrict theta, const double* 
   const double t2 = -d_4x * t1 - d_4z * t0;
   const double t3 = d_4x * t0;
   const double t4 = d_4z * t1;
-  const double t5 = -t3 + t4;
+  const double t5 = t4 - t3;
   const double t6 = m_4 * t2;
   const double t7 = t6 * thd_hoof;
-  theta_ddot[0] = (-f * thd_hoof + g * t6 + tau_hoof_0 - thd_hoof * (t5 * t7 + t7 * (t3 - t4))) /
+  theta_ddot[0] = (tau_hoof_0 + g * t6 - f * thd_hoof - thd_hoof * (t5 * t7 + t7 * (t3 - t4))) /
                   (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5));
   return 0;
 }
@@ -8898,7 +8952,7 @@ int quadruped_balance_T_dot(const double* restrict theta, const double* restrict
   const double t1 = cos(th_s);
   const double t2 = sin(th_s);
   Tdot_qd[0] = 0;
-  Tdot_qd[1] = t0 * (-a_s * t1 + b_s * t2);
+  Tdot_qd[1] = t0 * (b_s * t2 - a_s * t1);
   Tdot_qd[2] = t0 * (-a_s * t2 - b_s * t1);
   Tdot_qd[3] = 0;
   Tdot_qd[4] = 0;
@@ -9083,8 +9137,8 @@ int quadruped_balance_inverse_dynamics(const double* restrict theta,
   const double t3 = m_s * t2;
   const double t4 = -a_s * t1 - b_s * t0;
   const double t5 = t4 * thd_s;
-  tau[0] = f * thd_s - g * t3 + thd_s * (-m_s * t2 * t5 + t3 * t5) +
-           thdd_s_0 * (I_sx + m_s * (t2 * t2) + m_s * (t4 * t4));
+  tau[0] = f * thd_s + thd_s * (t3 * t5 - m_s * t2 * t5) +
+           thdd_s_0 * (I_sx + m_s * (t2 * t2) + m_s * (t4 * t4)) - g * t3;
   return 0;
 }
 
@@ -9141,8 +9195,7 @@ int quadruped_balance_forward_dynamics(const double* restrict theta,
   const double t1 = sin(th_s);
   const double t2 = a_s * t0 - b_s * t1;
   const double t3 = -a_s * t1 - b_s * t0;
-  theta_ddot[0] =
-      (-f * thd_s + g * m_s * t2 + tau_s_0) / (I_sx + m_s * (t2 * t2) + m_s * (t3 * t3));
+  theta_ddot[0] = (tau_s_0 - f * thd_s + g * m_s * t2) / (I_sx + m_s * (t2 * t2) + m_s * (t3 * t3));
   return 0;
 }
 
@@ -9215,7 +9268,7 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t6 = t2 * t5;
   const double t7 = cos(th_knee_i);
   const double t8 = t1 * t7;
-  const double t9 = -t6 + t8;
+  const double t9 = t8 - t6;
   const double t10 = d_2 - l_12;
   const double t11 = t10 * t9;
   const double t12 = t2 * t7;
@@ -9236,7 +9289,7 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t27 = -t26;
   const double t28 = t25 + t27;
   const double t29 = t21 * t9;
-  const double t30 = -t14 * t17 + t29;
+  const double t30 = t29 - t14 * t17;
   const double t31 = s_prop * t30;
   const double t32 = (1.0 / 2.0) * t31;
   const double t33 = l_12 * t14;
@@ -9248,7 +9301,7 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t39 = sin(th_hip_j);
   const double t40 = sin(th_knee_j);
   const double t41 = l_12 * l_23 * t40;
-  const double t42 = (t39 * t39) * t41;
+  const double t42 = t41 * (t39 * t39);
   const double t43 = t38 * t42;
   const double t44 = (t7 * t7);
   const double t45 = t36 * t44;
@@ -9268,68 +9321,68 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
                              t42 * t54 - t43 * t45 - t43 * t56 - t43 * t57 - t45 * t55 - t47 * t49 -
                              t49 * t52 - t49 * t53 - t49 * t54 - t55 * t56 - t55 * t57));
   const double t59 = t6 - t8;
-  const double t60 = t17 * t59 + t22;
+  const double t60 = t22 + t17 * t59;
   const double t61 = t17 * t20;
   const double t62 = -t61;
-  const double t63 = t21 * t59 + t62;
+  const double t63 = t62 + t21 * t59;
   const double t64 = t39 * t63 + t48 * t60;
   const double t65 = cos(th_knee_j);
   const double t66 =
-      l_12 * t20 - l_12 * t64 - l_23 * (t40 * (-t39 * t60 + t48 * t63) + t64 * t65) + s_prop * t63;
-  const double t67 = -t16 + t66;
+      l_12 * t20 + s_prop * t63 - l_12 * t64 - l_23 * (t40 * (t48 * t63 - t39 * t60) + t64 * t65);
+  const double t67 = t66 - t16;
   const double t68 = t14 * t21;
   const double t69 = t18 + t68;
   const double t70 = t48 * t69;
   const double t71 = t30 * t39;
   const double t72 = t70 + t71;
   const double t73 = t30 * t48;
-  const double t74 = -t39 * t69 + t73;
+  const double t74 = t73 - t39 * t69;
   const double t75 = t65 * t74;
-  const double t76 = l_23 * (-t40 * t72 + t75);
+  const double t76 = l_23 * (t75 - t40 * t72);
   const double t77 = t29 + t61;
   const double t78 = t23 * t48;
-  const double t79 = -t39 * t77 + t78;
+  const double t79 = t78 - t39 * t77;
   const double t80 = t23 * t39;
   const double t81 = t48 * t77;
   const double t82 = t80 + t81;
   const double t83 = t40 * t79 + t65 * t82;
   const double t84 = l_12 * t82;
-  const double t85 = -l_23 * t83 + t24 + t26 - t84;
+  const double t85 = t24 + t26 - t84 - l_23 * t83;
   const double t86 = t3 + t85;
   const double t87 = t65 * t79;
-  const double t88 = l_23 * (-t40 * t82 + t87);
-  const double t89 = t58 * (-t67 * t76 + t86 * t88);
+  const double t88 = l_23 * (t87 - t40 * t82);
+  const double t89 = t58 * (t86 * t88 - t67 * t76);
   const double t90 = d_2 * t82;
   const double t91 = -t24;
   const double t92 = t90 + t91;
   const double t93 = t27 + t92;
-  const double t94 = t58 * (-t66 * t76 + t85 * t88);
+  const double t94 = t58 * (t85 * t88 - t66 * t76);
   const double t95 = -t80;
-  const double t96 = -t29 + t62;
-  const double t97 = t39 * t96 + t78;
-  const double t98 = -l_12 * t97 - l_23 * (t40 * (t48 * t96 + t95) + t65 * t97) + s_prop * t96;
+  const double t96 = t62 - t29;
+  const double t97 = t78 + t39 * t96;
+  const double t98 = s_prop * t96 - l_12 * t97 - l_23 * (t40 * (t95 + t48 * t96) + t65 * t97);
   const double t99 = -t71;
   const double t100 = t19 - t68;
-  const double t101 = t100 * t39 + t73;
-  const double t102 = -l_12 * t101 - l_23 * (t101 * t65 + t40 * (t100 * t48 + t99)) + s_prop * t100;
+  const double t101 = t73 + t100 * t39;
+  const double t102 = s_prop * t100 - l_12 * t101 - l_23 * (t101 * t65 + t40 * (t99 + t100 * t48));
   const double t103 = t58 * (t102 * t88 - t76 * t98);
   const double t104 = d_2 * t72;
-  const double t105 = -t104 + t31;
+  const double t105 = t31 - t104;
   const double t106 = t105 + t33;
-  const double t107 = t89 + 1;
-  const double t108 = t94 + 1;
-  const double t109 = t103 + 1;
+  const double t107 = 1 + t89;
+  const double t108 = 1 + t94;
+  const double t109 = 1 + t103;
   const double t110 = d_3 * t83;
   const double t111 = t110 + t84;
-  const double t112 = -l_12 * t79 - l_23 * (t40 * (-t81 + t95) + t87);
-  const double t113 = l_12 * t74 + l_23 * (t40 * (-t70 + t99) + t75);
+  const double t112 = -l_12 * t79 - l_23 * (t87 + t40 * (t95 - t81));
+  const double t113 = l_12 * t74 + l_23 * (t75 + t40 * (t99 - t70));
   const double t114 = t58 * (t112 * t86 + t113 * t67);
   const double t115 = t111 + t91;
   const double t116 = t115 + t27;
   const double t117 = t58 * (t112 * t85 + t113 * t66);
   const double t118 = t58 * (t102 * t112 + t113 * t98);
   const double t119 = d_3 * (t40 * t74 + t65 * t72);
-  const double t120 = -l_12 * t72 - t119;
+  const double t120 = -t119 - l_12 * t72;
   const double t121 = t120 + t31;
   const double t122 = t121 + t33;
   T[0] = t0 * t1;
@@ -9386,15 +9439,15 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   T[51] = 0;
   T[52] = 0;
   T[53] = 0;
-  T[54] = t4 + t89 * t90 + t93;
-  T[55] = t90 * t94 + t93;
-  T[56] = t103 * t90 + t92;
+  T[54] = t4 + t93 + t89 * t90;
+  T[55] = t93 + t90 * t94;
+  T[56] = t92 + t103 * t90;
   T[57] = 0;
   T[58] = 0;
   T[59] = 0;
-  T[60] = -t104 * t89 + t106 + t16;
-  T[61] = -t104 * t94 + t106;
-  T[62] = -t103 * t104 + t105;
+  T[60] = t106 + t16 - t104 * t89;
+  T[61] = t106 - t104 * t94;
+  T[62] = t105 - t103 * t104;
   T[63] = 0;
   T[64] = 0;
   T[65] = 0;
@@ -9404,15 +9457,15 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   T[69] = 0;
   T[70] = 0;
   T[71] = 0;
-  T[72] = t110 * t114 + t111 * t89 + t116 + t4;
-  T[73] = t110 * t117 + t111 * t94 + t116;
-  T[74] = t103 * t111 + t110 * t118 + t115;
+  T[72] = t116 + t4 + t110 * t114 + t111 * t89;
+  T[73] = t116 + t110 * t117 + t111 * t94;
+  T[74] = t115 + t103 * t111 + t110 * t118;
   T[75] = 0;
   T[76] = 0;
   T[77] = 0;
-  T[78] = -t114 * t119 + t120 * t89 + t122 + t16;
-  T[79] = -t117 * t119 + t120 * t94 + t122;
-  T[80] = t103 * t120 - t118 * t119 + t121;
+  T[78] = t122 + t16 + t120 * t89 - t114 * t119;
+  T[79] = t122 + t120 * t94 - t117 * t119;
+  T[80] = t121 + t103 * t120 - t118 * t119;
   T[81] = 0;
   T[82] = 0;
   T[83] = 0;
@@ -9500,7 +9553,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t11 = l_23 * t0;
   const double t12 = t0 * t5;
   const double t13 = t2 * t3;
-  const double t14 = -t12 + t13;
+  const double t14 = t13 - t12;
   const double t15 = t14 * t8;
   const double t16 = -t15 * thd_knee_i;
   const double t17 = l_23 * t2;
@@ -9515,14 +9568,14 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t26 = (1.0 / 2.0) * t25;
   const double t27 = l_12 * t7;
   const double t28 = -t27;
-  const double t29 = -t26 + t28;
+  const double t29 = t28 - t26;
   const double t30 = t14 * t22;
   const double t31 = -t30;
   const double t32 = t20 + t31;
   const double t33 = s_prop * t32;
   const double t34 = (1.0 / 2.0) * thd_hip_i;
   const double t35 = -t33 * t34;
-  const double t36 = t29 * thd_knee_i + t35;
+  const double t36 = t35 + t29 * thd_knee_i;
   const double t37 = t14 * t18;
   const double t38 = -t37;
   const double t39 = t22 * t7;
@@ -9536,11 +9589,11 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t47 = t38 - t46;
   const double t48 = s_prop * t47;
   const double t49 = t34 * t48;
-  const double t50 = t44 * thd_knee_i + t49;
+  const double t50 = t49 + t44 * thd_knee_i;
   const double t51 = sin(th_hip_j);
   const double t52 = (t51 * t51);
   const double t53 = l_12 * l_23;
-  const double t54 = (t18 * t18) * t53;
+  const double t54 = t53 * (t18 * t18);
   const double t55 = t52 * t54;
   const double t56 = (t0 * t0);
   const double t57 = sin(th_knee_j);
@@ -9554,7 +9607,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t65 = t59 * t64;
   const double t66 = cos(th_hip_j);
   const double t67 = (t66 * t66);
-  const double t68 = (t22 * t22) * t53;
+  const double t68 = t53 * (t22 * t22);
   const double t69 = t67 * t68;
   const double t70 = t61 * t64;
   const double t71 = t57 * t70;
@@ -9573,10 +9626,10 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t82 = t80 + t81;
   const double t83 = cos(th_knee_j);
   const double t84 = t24 * t66;
-  const double t85 = -t51 * t79 + t84;
+  const double t85 = t84 - t51 * t79;
   const double t86 = t57 * t85 + t82 * t83;
   const double t87 = l_12 * t82;
-  const double t88 = -l_23 * t86 + t25 + t27 - t87;
+  const double t88 = t25 + t27 - t87 - l_23 * t86;
   const double t89 = t37 + t46;
   const double t90 = t66 * t89;
   const double t91 = t18 * t45;
@@ -9585,9 +9638,9 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t94 = t90 + t93;
   const double t95 = t51 * t89;
   const double t96 = t66 * t92;
-  const double t97 = -t95 + t96;
+  const double t97 = t96 - t95;
   const double t98 = t83 * t97;
-  const double t99 = -t57 * t94 + t98;
+  const double t99 = t98 - t57 * t94;
   const double t100 = l_23 * t99;
   const double t101 = t40 * t51;
   const double t102 = t19 + t30;
@@ -9597,18 +9650,18 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t106 = -t105;
   const double t107 = t102 * t51;
   const double t108 = t40 * t66;
-  const double t109 = -t107 + t108;
+  const double t109 = t108 - t107;
   const double t110 = t109 * t57;
   const double t111 = t104 * t83;
   const double t112 = t110 + t111;
   const double t113 = t41 + t43;
-  const double t114 = -l_23 * t112 + t106 + t113;
+  const double t114 = t106 + t113 - l_23 * t112;
   const double t115 = t109 * t83;
-  const double t116 = -t104 * t57 + t115;
+  const double t116 = t115 - t104 * t57;
   const double t117 = l_23 * t116;
-  const double t118 = -t100 * t88 + t114 * t117;
+  const double t118 = t114 * t117 - t100 * t88;
   const double t119 = t118 * t77;
-  const double t120 = -t11 + t88;
+  const double t120 = t88 - t11;
   const double t121 = l_23 * t120;
   const double t122 = t114 + t17;
   const double t123 = t117 * t122 - t121 * t99;
@@ -9620,7 +9673,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t129 = t108 + t128;
   const double t130 = t127 * t57 + t129 * t83;
   const double t131 = l_12 * t129;
-  const double t132 = -l_23 * t130 - t131 + t33;
+  const double t132 = t33 - t131 - l_23 * t130;
   const double t133 = -t93;
   const double t134 = t47 * t66;
   const double t135 = t133 + t134;
@@ -9628,8 +9681,8 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t137 = t136 + t96;
   const double t138 = t135 * t57 + t137 * t83;
   const double t139 = -l_12 * t137;
-  const double t140 = -l_23 * t138 + t139 + t48;
-  const double t141 = -t100 * t132 + t117 * t140;
+  const double t140 = t139 + t48 - l_23 * t138;
+  const double t141 = t117 * t140 - t100 * t132;
   const double t142 = t141 * t77;
   const double t143 = t119 * thd_knee_i + t124 * thd_hoof_i + t142 * thd_hip_i;
   const double t144 = d_2 * t109;
@@ -9641,7 +9694,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t150 = l_23 * t149;
   const double t151 = t150 * t88;
   const double t152 = -t110;
-  const double t153 = -t103 + t125;
+  const double t153 = t125 - t103;
   const double t154 = t153 * t83;
   const double t155 = t152 + t154;
   const double t156 = l_23 * t114;
@@ -9654,8 +9707,8 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t163 = l_12 * t109;
   const double t164 = -t162 - t163;
   const double t165 = t117 * t164;
-  const double t166 = -t100 * t160 + t165;
-  const double t167 = t77 * (-t151 + t157 + t166);
+  const double t166 = t165 - t100 * t160;
+  const double t167 = t77 * (t157 + t166 - t151);
   const double t168 = d_2 * t104;
   const double t169 = t62 * t83;
   const double t170 = t58 * t83;
@@ -9670,15 +9723,15 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t176 = t83 * t94;
   const double t177 = t146 - t176;
   const double t178 = l_23 * t177;
-  const double t179 = -t111 + t152;
+  const double t179 = t152 - t111;
   const double t180 = t159 - t57 * t82;
   const double t181 = (l_23 * l_23);
   const double t182 = t181 * t99;
-  const double t183 = -(t116 * t116) * t181 + t180 * t182;
-  const double t184 = t77 * (t156 * t179 - t178 * t88 + t183);
-  const double t185 = t147 * t57 + t98;
+  const double t183 = t180 * t182 - t181 * (t116 * t116);
+  const double t184 = t77 * (t183 + t156 * t179 - t178 * t88);
+  const double t185 = t98 + t147 * t57;
   const double t186 = l_12 * t97;
-  const double t187 = l_23 * t185 + t186;
+  const double t187 = t186 + l_23 * t185;
   const double t188 = t114 * t164 + t187 * t88;
   const double t189 = t188 * t77;
   const double t190 = t120 * t187 + t122 * t164;
@@ -9690,43 +9743,42 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t196 = -t78;
   const double t197 = t196 + t46;
   const double t198 = t195 * t66 + t197 * t51;
-  const double t199 = -l_12 * t198 + l_12 * t21 -
-                      l_23 * (t198 * t83 + t57 * (-t195 * t51 + t197 * t66)) + s_prop * t197;
+  const double t199 = l_12 * t21 + s_prop * t197 - l_12 * t198 -
+                      l_23 * (t198 * t83 + t57 * (t197 * t66 - t195 * t51));
   const double t200 = -t100 * t199;
-  const double t201 = t77 * (t156 * t180 + t200);
+  const double t201 = t77 * (t200 + t156 * t180);
   const double t202 = d_2 * t82;
   const double t203 = -t25;
   const double t204 = t202 + t203;
   const double t205 = t204 + t28;
-  const double t206 = t119 * t202 + t168 * t201 + t205;
+  const double t206 = t205 + t119 * t202 + t168 * t201;
   const double t207 = d_2 * t129;
   const double t208 = t135 * t83;
-  const double t209 = -t137 * t57 + t208;
+  const double t209 = t208 - t137 * t57;
   const double t210 = l_23 * t209;
   const double t211 = t127 * t83;
-  const double t212 = -t129 * t57 + t211;
+  const double t212 = t211 - t129 * t57;
   const double t213 = -t39;
   const double t214 = t196 + t213;
-  const double t215 = t214 * t51 + t84;
-  const double t216 =
-      -l_12 * t215 - l_23 * (t215 * t83 + t57 * (t158 + t214 * t66)) + s_prop * t214;
+  const double t215 = t84 + t214 * t51;
+  const double t216 = s_prop * t214 - l_12 * t215 - l_23 * (t215 * t83 + t57 * (t158 + t214 * t66));
   const double t217 = -t100 * t216;
-  const double t218 = t117 * t132 + t217;
-  const double t219 = t77 * (t156 * t212 - t210 * t88 + t218);
+  const double t218 = t217 + t117 * t132;
+  const double t219 = t77 * (t218 + t156 * t212 - t210 * t88);
   const double t220 = -t33;
   const double t221 = t207 + t220;
   const double t222 = t121 * t149;
   const double t223 = l_23 * t122;
   const double t224 = t155 * t223;
-  const double t225 = t77 * (t166 - t222 + t224);
+  const double t225 = t77 * (t166 + t224 - t222);
   const double t226 = t123 * t174;
-  const double t227 = t77 * (-t121 * t177 + t179 * t223 + t183);
+  const double t227 = t77 * (t183 + t179 * t223 - t121 * t177);
   const double t228 = t180 * t223;
-  const double t229 = t77 * (-t117 * t120 + t117 * t88 + t200 + t228);
-  const double t230 = t124 * t202 + t205;
-  const double t231 = -t17 + t199;
-  const double t232 = t77 * (-t100 * t231 + t228);
-  const double t233 = t77 * (-t121 * t209 + t212 * t223 + t218);
+  const double t229 = t77 * (t200 + t228 + t117 * t88 - t117 * t120);
+  const double t230 = t205 + t124 * t202;
+  const double t231 = t199 - t17;
+  const double t232 = t77 * (t228 - t100 * t231);
+  const double t233 = t77 * (t218 + t212 * t223 - t121 * t209);
   const double t234 = t132 * t150;
   const double t235 = -t128;
   const double t236 = -t108;
@@ -9738,38 +9790,36 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t242 = l_23 * (t208 + t57 * (t240 + t241));
   const double t243 = l_12 * t135;
   const double t244 = -t242 - t243;
-  const double t245 = t77 * (-t100 * t237 + t117 * t244 - t234 + t239);
-  const double t246 = t77 * (t180 * t238 + t217);
-  const double t247 = t142 * t202 + t168 * t246 + t204;
+  const double t245 = t77 * (t239 - t234 + t117 * t244 - t100 * t237);
+  const double t246 = t77 * (t217 + t180 * t238);
+  const double t247 = t204 + t142 * t202 + t168 * t246;
   const double t248 = t141 * t174;
-  const double t249 = t77 * (-t116 * t181 * t209 - t132 * t178 + t179 * t238 + t182 * t212);
+  const double t249 = t77 * (t179 * t238 + t182 * t212 - t132 * t178 - t116 * t181 * t209);
   const double t250 = t213 + t37;
   const double t251 = t126 + t250 * t51;
-  const double t252 =
-      -l_12 * t251 - l_23 * (t251 * t83 + t57 * (t235 + t250 * t66)) + s_prop * t250;
+  const double t252 = s_prop * t250 - l_12 * t251 - l_23 * (t251 * t83 + t57 * (t235 + t250 * t66));
   const double t253 = t31 + t91;
   const double t254 = t134 + t253 * t51;
-  const double t255 =
-      -l_12 * t254 - l_23 * (t254 * t83 + t57 * (t240 + t253 * t66)) + s_prop * t253;
-  const double t256 = t77 * (-t100 * t252 + t117 * t255 - t132 * t210 + t212 * t238);
+  const double t255 = s_prop * t253 - l_12 * t254 - l_23 * (t254 * t83 + t57 * (t240 + t253 * t66));
+  const double t256 = t77 * (t117 * t255 + t212 * t238 - t100 * t252 - t132 * t210);
   const double t257 = d_2 * t94;
   const double t258 = d_2 * t97;
   const double t259 = -t258;
-  const double t260 = -t168 + t41;
+  const double t260 = t41 - t168;
   const double t261 = t260 + t43;
-  const double t262 = -t119 * t168 - t201 * t257 + t261;
+  const double t262 = t261 - t119 * t168 - t201 * t257;
   const double t263 = d_2 * t137;
-  const double t264 = -t263 + t48;
-  const double t265 = -t124 * t168 + t261;
-  const double t266 = -t142 * t168 - t246 * t257 + t260;
+  const double t264 = t48 - t263;
+  const double t265 = t261 - t124 * t168;
+  const double t266 = t260 - t142 * t168 - t246 * t257;
   const double t267 = t175 + t184;
   const double t268 = t226 + t227;
   const double t269 = t248 + t249;
   const double t270 = d_3 * t112;
   const double t271 = l_12 * t147 + l_23 * (t148 + t57 * (t241 + t95));
   const double t272 = -l_12 * t153 - l_23 * (t154 + t57 * (t107 + t236));
-  const double t273 = t160 * t187 + (t164 * t164);
-  const double t274 = t77 * (t114 * t272 + t271 * t88 + t273);
+  const double t273 = (t164 * t164) + t160 * t187;
+  const double t274 = t77 * (t273 + t114 * t272 + t271 * t88);
   const double t275 = d_3 * t161;
   const double t276 = t105 + t270;
   const double t277 = t163 + t275;
@@ -9777,49 +9827,49 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t279 = d_3 * t116;
   const double t280 = l_23 * t187;
   const double t281 = -t165 - t180 * t280;
-  const double t282 = t77 * (t151 - t157 + t281);
+  const double t282 = t77 * (t151 + t281 - t157);
   const double t283 = d_3 * t86;
   const double t284 = t283 + t87;
   const double t285 = t162 + t163;
   const double t286 = t164 * t88 + t187 * t199;
-  const double t287 = t77 * (t114 * t160 + t285 * t88 + t286);
+  const double t287 = t77 * (t286 + t114 * t160 + t285 * t88);
   const double t288 = t203 + t284;
   const double t289 = t28 + t288;
-  const double t290 = t119 * t284 + t189 * t283 + t201 * t276 + t270 * t287 + t289;
+  const double t290 = t289 + t119 * t284 + t189 * t283 + t201 * t276 + t270 * t287;
   const double t291 = t242 + t243;
   const double t292 = t132 * t164 + t187 * t216;
-  const double t293 = t77 * (t114 * t237 + t291 * t88 + t292);
+  const double t293 = t77 * (t292 + t114 * t237 + t291 * t88);
   const double t294 = d_3 * t130;
   const double t295 = t131 + t294;
   const double t296 = t220 + t295;
-  const double t297 = t77 * (t120 * t271 + t122 * t272 + t273);
-  const double t298 = t77 * (t222 - t224 + t281);
+  const double t297 = t77 * (t273 + t120 * t271 + t122 * t272);
+  const double t298 = t77 * (t222 + t281 - t224);
   const double t299 = t174 * t190;
   const double t300 = t120 * t285 + t122 * t160;
   const double t301 = t77 * (t286 + t300);
-  const double t302 = t124 * t284 + t191 * t283 + t289;
-  const double t303 = t77 * (t120 * t164 + t187 * t231 + t300);
-  const double t304 = t77 * (t120 * t291 + t122 * t237 + t292);
+  const double t302 = t289 + t124 * t284 + t191 * t283;
+  const double t303 = t77 * (t300 + t120 * t164 + t187 * t231);
+  const double t304 = t77 * (t292 + t120 * t291 + t122 * t237);
   const double t305 = t77 * (t132 * t271 + t140 * t272 + t164 * t244 + t187 * t237);
   const double t306 = t174 * t192;
-  const double t307 = t77 * (-t164 * t210 - t212 * t280 + t234 - t239);
-  const double t308 = t77 * (t132 * t285 + t140 * t160 + t292);
-  const double t309 = t142 * t284 + t193 * t283 + t246 * t276 + t270 * t308 + t288;
+  const double t307 = t77 * (t234 - t239 - t164 * t210 - t212 * t280);
+  const double t308 = t77 * (t292 + t132 * t285 + t140 * t160);
+  const double t309 = t288 + t142 * t284 + t193 * t283 + t246 * t276 + t270 * t308;
   const double t310 = t77 * (t132 * t291 + t140 * t237 + t164 * t255 + t187 * t252);
   const double t311 = d_3 * (t145 + t176);
   const double t312 = d_3 * t185;
-  const double t313 = -l_12 * t94 - t311;
+  const double t313 = -t311 - l_12 * t94;
   const double t314 = -t186 - t312;
   const double t315 = d_3 * t99;
   const double t316 = -t315;
   const double t317 = t106 - t270;
   const double t318 = t113 + t317;
-  const double t319 = t119 * t317 - t189 * t270 + t201 * t313 - t287 * t311 + t318;
+  const double t319 = t318 + t119 * t317 + t201 * t313 - t189 * t270 - t287 * t311;
   const double t320 = d_3 * t138;
   const double t321 = t139 - t320;
   const double t322 = t321 + t48;
-  const double t323 = t124 * t317 - t191 * t270 + t318;
-  const double t324 = t142 * t317 - t193 * t270 + t246 * t313 - t308 * t311 + t317 + t41;
+  const double t323 = t318 + t124 * t317 - t191 * t270;
+  const double t324 = t317 + t41 + t142 * t317 + t246 * t313 - t193 * t270 - t308 * t311;
   const double t325 = t201 + t287;
   const double t326 = t246 + t308;
   Tdot_qd[0] = -t0 * t1;
@@ -9831,42 +9881,42 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   Tdot_qd[6] = thd_hoof_i * (t10 + thd_hoof_i * (t11 + t9)) + thd_knee_i * (t10 + t9 * thd_hoof_i);
   Tdot_qd[7] = 0;
   Tdot_qd[8] =
-      thd_hoof_i * (t16 + thd_hoof_i * (-t15 + t17)) + thd_knee_i * (-t15 * thd_hoof_i + t16);
+      thd_hoof_i * (t16 + thd_hoof_i * (t17 - t15)) + thd_knee_i * (t16 - t15 * thd_hoof_i);
   Tdot_qd[9] = 0;
   Tdot_qd[10] = 0;
   Tdot_qd[11] = 0;
-  Tdot_qd[12] = thd_hip_i * (-t26 * thd_hoof_i - t26 * thd_knee_i + t35) +
+  Tdot_qd[12] = thd_hip_i * (t35 - t26 * thd_hoof_i - t26 * thd_knee_i) +
                 thd_hoof_i * (t36 + thd_hoof_i * (t11 + t29)) +
-                thd_knee_i * (t29 * thd_hoof_i + t36);
+                thd_knee_i * (t36 + t29 * thd_hoof_i);
   Tdot_qd[13] = 0;
-  Tdot_qd[14] = thd_hip_i * (t42 * thd_hoof_i + t42 * thd_knee_i + t49) +
+  Tdot_qd[14] = thd_hip_i * (t49 + t42 * thd_hoof_i + t42 * thd_knee_i) +
                 thd_hoof_i * (t50 + thd_hoof_i * (t17 + t44)) +
-                thd_knee_i * (t44 * thd_hoof_i + t50);
+                thd_knee_i * (t50 + t44 * thd_hoof_i);
   Tdot_qd[15] = 0;
   Tdot_qd[16] = 0;
   Tdot_qd[17] = 0;
   Tdot_qd[18] =
       thd_hip_i *
-          (t143 * (t142 * t144 + t144 + t168 * t245) + t194 * (t168 * t248 + t168 * t249) +
-           t247 * thd_hoof_i + t247 * thd_knee_i + thd_hip_i * (t142 * t207 + t168 * t256 + t221)) +
-      thd_hoof_i * (t143 * (t124 * t144 + t144 + t168 * t225) + t194 * (t168 * t226 + t168 * t227) +
-                    thd_hip_i * (t124 * t207 + t168 * t233 + t221) +
-                    thd_hoof_i * (t11 + t168 * t232 + t230) + thd_knee_i * (t168 * t229 + t230)) +
+          (t143 * (t144 + t142 * t144 + t168 * t245) + t194 * (t168 * t248 + t168 * t249) +
+           t247 * thd_hoof_i + t247 * thd_knee_i + thd_hip_i * (t221 + t142 * t207 + t168 * t256)) +
+      thd_hoof_i * (t143 * (t144 + t124 * t144 + t168 * t225) + t194 * (t168 * t226 + t168 * t227) +
+                    thd_hip_i * (t221 + t124 * t207 + t168 * t233) +
+                    thd_hoof_i * (t11 + t230 + t168 * t232) + thd_knee_i * (t230 + t168 * t229)) +
       thd_knee_i *
-          (t143 * (t119 * t144 + t144 + t167 * t168) + t194 * (t168 * t175 + t168 * t184) +
-           t206 * thd_hoof_i + t206 * thd_knee_i + thd_hip_i * (t119 * t207 + t168 * t219 + t221));
+          (t143 * (t144 + t119 * t144 + t167 * t168) + t194 * (t168 * t175 + t168 * t184) +
+           t206 * thd_hoof_i + t206 * thd_knee_i + thd_hip_i * (t221 + t119 * t207 + t168 * t219));
   Tdot_qd[19] = 0;
   Tdot_qd[20] =
-      thd_hip_i * (t143 * (-t142 * t258 - t245 * t257 + t259) +
-                   t194 * (-t248 * t257 - t249 * t257) + t266 * thd_hoof_i + t266 * thd_knee_i +
-                   thd_hip_i * (-t142 * t263 - t256 * t257 + t264)) +
+      thd_hip_i *
+          (t143 * (t259 - t142 * t258 - t245 * t257) + t194 * (-t248 * t257 - t249 * t257) +
+           t266 * thd_hoof_i + t266 * thd_knee_i + thd_hip_i * (t264 - t142 * t263 - t256 * t257)) +
       thd_hoof_i *
-          (t143 * (-t124 * t258 - t225 * t257 + t259) + t194 * (-t226 * t257 - t227 * t257) +
-           thd_hip_i * (-t124 * t263 - t233 * t257 + t264) +
-           thd_hoof_i * (t17 - t232 * t257 + t265) + thd_knee_i * (-t229 * t257 + t265)) +
+          (t143 * (t259 - t124 * t258 - t225 * t257) + t194 * (-t226 * t257 - t227 * t257) +
+           thd_hip_i * (t264 - t124 * t263 - t233 * t257) +
+           thd_hoof_i * (t17 + t265 - t232 * t257) + thd_knee_i * (t265 - t229 * t257)) +
       thd_knee_i *
-          (t143 * (-t119 * t258 - t167 * t257 + t259) + t194 * (-t175 * t257 - t184 * t257) +
-           t262 * thd_hoof_i + t262 * thd_knee_i + thd_hip_i * (-t119 * t263 - t219 * t257 + t264));
+          (t143 * (t259 - t119 * t258 - t167 * t257) + t194 * (-t175 * t257 - t184 * t257) +
+           t262 * thd_hoof_i + t262 * thd_knee_i + thd_hip_i * (t264 - t119 * t263 - t219 * t257));
   Tdot_qd[21] = 0;
   Tdot_qd[22] =
       thd_hip_i *
@@ -9877,40 +9927,40 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
           (t143 * t167 + t194 * t267 + t201 * thd_hoof_i + t201 * thd_knee_i + t219 * thd_hip_i);
   Tdot_qd[23] = 0;
   Tdot_qd[24] =
-      thd_hip_i * (t143 * (t142 * t277 + t193 * t275 + t245 * t276 + t270 * t305 + t277) +
-                   t194 * (t142 * t279 + t193 * t279 + t248 * t276 + t249 * t276 + t270 * t306 +
-                           t270 * t307 + t279) +
+      thd_hip_i * (t143 * (t277 + t142 * t277 + t193 * t275 + t245 * t276 + t270 * t305) +
+                   t194 * (t279 + t142 * t279 + t193 * t279 + t248 * t276 + t249 * t276 +
+                           t270 * t306 + t270 * t307) +
                    t309 * thd_hoof_i + t309 * thd_knee_i +
-                   thd_hip_i * (t142 * t295 + t193 * t294 + t256 * t276 + t270 * t310 + t296)) +
-      thd_hoof_i * (t143 * (t124 * t277 + t191 * t275 + t225 * t276 + t270 * t297 + t277) +
-                    t194 * (t124 * t279 + t191 * t279 + t226 * t276 + t227 * t276 + t270 * t298 +
-                            t270 * t299 + t279) +
-                    thd_hip_i * (t124 * t295 + t191 * t294 + t233 * t276 + t270 * t304 + t296) +
-                    thd_hoof_i * (t11 + t232 * t276 + t270 * t303 + t302) +
-                    thd_knee_i * (t229 * t276 + t270 * t301 + t302)) +
-      thd_knee_i * (t143 * (t119 * t277 + t167 * t276 + t189 * t275 + t270 * t274 + t277) +
-                    t194 * (t119 * t279 + t175 * t276 + t184 * t276 + t189 * t279 + t270 * t278 +
-                            t270 * t282 + t279) +
+                   thd_hip_i * (t296 + t142 * t295 + t193 * t294 + t256 * t276 + t270 * t310)) +
+      thd_hoof_i * (t143 * (t277 + t124 * t277 + t191 * t275 + t225 * t276 + t270 * t297) +
+                    t194 * (t279 + t124 * t279 + t191 * t279 + t226 * t276 + t227 * t276 +
+                            t270 * t298 + t270 * t299) +
+                    thd_hip_i * (t296 + t124 * t295 + t191 * t294 + t233 * t276 + t270 * t304) +
+                    thd_hoof_i * (t11 + t302 + t232 * t276 + t270 * t303) +
+                    thd_knee_i * (t302 + t229 * t276 + t270 * t301)) +
+      thd_knee_i * (t143 * (t277 + t119 * t277 + t167 * t276 + t189 * t275 + t270 * t274) +
+                    t194 * (t279 + t119 * t279 + t175 * t276 + t184 * t276 + t189 * t279 +
+                            t270 * t278 + t270 * t282) +
                     t290 * thd_hoof_i + t290 * thd_knee_i +
-                    thd_hip_i * (t119 * t295 + t189 * t294 + t219 * t276 + t270 * t293 + t296));
+                    thd_hip_i * (t296 + t119 * t295 + t189 * t294 + t219 * t276 + t270 * t293));
   Tdot_qd[25] = 0;
   Tdot_qd[26] =
-      thd_hip_i * (t143 * (t142 * t314 - t193 * t312 + t245 * t313 - t305 * t311 + t314) +
-                   t194 * (-t142 * t315 - t193 * t315 + t248 * t313 + t249 * t313 - t306 * t311 -
-                           t307 * t311 + t316) +
+      thd_hip_i * (t143 * (t314 + t142 * t314 + t245 * t313 - t193 * t312 - t305 * t311) +
+                   t194 * (t316 + t248 * t313 + t249 * t313 - t142 * t315 - t193 * t315 -
+                           t306 * t311 - t307 * t311) +
                    t324 * thd_hoof_i + t324 * thd_knee_i +
-                   thd_hip_i * (t142 * t321 - t193 * t320 + t256 * t313 - t310 * t311 + t322)) +
-      thd_hoof_i * (t143 * (t124 * t314 - t191 * t312 + t225 * t313 - t297 * t311 + t314) +
-                    t194 * (-t124 * t315 - t191 * t315 + t226 * t313 + t227 * t313 - t298 * t311 -
-                            t299 * t311 + t316) +
-                    thd_hip_i * (t124 * t321 - t191 * t320 + t233 * t313 - t304 * t311 + t322) +
-                    thd_hoof_i * (t17 + t232 * t313 - t303 * t311 + t323) +
-                    thd_knee_i * (t229 * t313 - t301 * t311 + t323)) +
-      thd_knee_i * (t143 * (t119 * t314 + t167 * t313 - t189 * t312 - t274 * t311 + t314) +
-                    t194 * (-t119 * t315 + t175 * t313 + t184 * t313 - t189 * t315 - t278 * t311 -
-                            t282 * t311 + t316) +
+                   thd_hip_i * (t322 + t142 * t321 + t256 * t313 - t193 * t320 - t310 * t311)) +
+      thd_hoof_i * (t143 * (t314 + t124 * t314 + t225 * t313 - t191 * t312 - t297 * t311) +
+                    t194 * (t316 + t226 * t313 + t227 * t313 - t124 * t315 - t191 * t315 -
+                            t298 * t311 - t299 * t311) +
+                    thd_hip_i * (t322 + t124 * t321 + t233 * t313 - t191 * t320 - t304 * t311) +
+                    thd_hoof_i * (t17 + t323 + t232 * t313 - t303 * t311) +
+                    thd_knee_i * (t323 + t229 * t313 - t301 * t311)) +
+      thd_knee_i * (t143 * (t314 + t119 * t314 + t167 * t313 - t189 * t312 - t274 * t311) +
+                    t194 * (t316 + t175 * t313 + t184 * t313 - t119 * t315 - t189 * t315 -
+                            t278 * t311 - t282 * t311) +
                     t319 * thd_hoof_i + t319 * thd_knee_i +
-                    thd_hip_i * (t119 * t321 - t189 * t320 + t219 * t313 - t293 * t311 + t322));
+                    thd_hip_i * (t322 + t119 * t321 + t219 * t313 - t189 * t320 - t293 * t311));
   Tdot_qd[27] = 0;
   Tdot_qd[28] =
       thd_hip_i * (t143 * (t245 + t305) + t194 * (t269 + t306 + t307) + t326 * thd_hoof_i +
@@ -10001,7 +10051,7 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t10 = d_2 - l_12;
   const double t11 = t10 * t9;
   const double t12 = l_23 * t0;
-  const double t13 = -t11 + t12;
+  const double t13 = t12 - t11;
   const double t14 = l_23 * t3;
   const double t15 = -t14;
   const double t16 = (t7 * t7);
@@ -10011,7 +10061,7 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t20 = sin(th_hip_j);
   const double t21 = sin(th_knee_j);
   const double t22 = l_12 * l_23 * t21;
-  const double t23 = (t20 * t20) * t22;
+  const double t23 = t22 * (t20 * t20);
   const double t24 = t1 * t23;
   const double t25 = (t5 * t5);
   const double t26 = t18 * t25;
@@ -10031,34 +10081,34 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t38 = t31 * t37;
   const double t39 = t3 * t5;
   const double t40 = t0 * t7;
-  const double t41 = -t39 + t40;
-  const double t42 = t17 * t41 + t38;
+  const double t41 = t40 - t39;
+  const double t42 = t38 + t17 * t41;
   const double t43 = t17 * t37;
   const double t44 = -t43;
-  const double t45 = t31 * t41 + t44;
+  const double t45 = t44 + t31 * t41;
   const double t46 = t20 * t45 + t28 * t42;
   const double t47 = cos(th_knee_j);
   const double t48 =
-      l_12 * t37 - l_12 * t46 - l_23 * (t21 * (-t20 * t42 + t28 * t45) + t46 * t47) + s_prop * t45;
-  const double t49 = -t12 + t48;
+      l_12 * t37 + s_prop * t45 - l_12 * t46 - l_23 * (t21 * (t28 * t45 - t20 * t42) + t46 * t47);
+  const double t49 = t48 - t12;
   const double t50 = t31 * t9;
   const double t51 = t39 - t40;
   const double t52 = t17 * t51;
   const double t53 = t50 + t52;
   const double t54 = t28 * t53;
   const double t55 = t31 * t51;
-  const double t56 = -t17 * t9 + t55;
+  const double t56 = t55 - t17 * t9;
   const double t57 = t20 * t56;
   const double t58 = t54 + t57;
   const double t59 = t28 * t56;
-  const double t60 = -t20 * t53 + t59;
+  const double t60 = t59 - t20 * t53;
   const double t61 = t47 * t60;
-  const double t62 = l_23 * (-t21 * t58 + t61);
+  const double t62 = l_23 * (t61 - t21 * t58);
   const double t63 = t43 + t55;
   const double t64 = -t52;
   const double t65 = t38 + t64;
   const double t66 = t28 * t65;
-  const double t67 = -t20 * t63 + t66;
+  const double t67 = t66 - t20 * t63;
   const double t68 = t20 * t65;
   const double t69 = t28 * t63;
   const double t70 = t68 + t69;
@@ -10066,22 +10116,22 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t72 = s_prop * t65;
   const double t73 = l_12 * t70;
   const double t74 = l_12 * t51;
-  const double t75 = -l_23 * t71 + t72 - t73 + t74;
+  const double t75 = t72 + t74 - t73 - l_23 * t71;
   const double t76 = t14 + t75;
   const double t77 = t47 * t67;
-  const double t78 = l_23 * (-t21 * t70 + t77);
-  const double t79 = t36 * (-t49 * t62 + t76 * t78);
+  const double t78 = l_23 * (t77 - t21 * t70);
+  const double t79 = t36 * (t76 * t78 - t49 * t62);
   const double t80 = d_2 * t70;
   const double t81 = -t74;
   const double t82 = -t72;
   const double t83 = t80 + t82;
   const double t84 = t81 + t83;
-  const double t85 = t15 + t79 * t80 + t84;
-  const double t86 = t79 + 1;
+  const double t85 = t15 + t84 + t79 * t80;
+  const double t86 = 1 + t79;
   const double t87 = -t68;
-  const double t88 = -l_12 * t67 - l_23 * (t21 * (-t69 + t87) + t77);
+  const double t88 = -l_12 * t67 - l_23 * (t77 + t21 * (t87 - t69));
   const double t89 = -t57;
-  const double t90 = l_12 * t60 + l_23 * (t21 * (-t54 + t89) + t61);
+  const double t90 = l_12 * t60 + l_23 * (t61 + t21 * (t89 - t54));
   const double t91 = t36 * (t49 * t90 + t76 * t88);
   const double t92 = t86 + t91;
   const double t93 = t10 * t51;
@@ -10090,21 +10140,21 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t96 = t73 + t95;
   const double t97 = t82 + t96;
   const double t98 = t81 + t97;
-  const double t99 = t15 + t79 * t96 + t91 * t95 + t98;
+  const double t99 = t15 + t98 + t79 * t96 + t91 * t95;
   const double t100 = d_2 * t58;
   const double t101 = l_12 * t9;
   const double t102 = s_prop * t56;
-  const double t103 = -t100 + t102;
+  const double t103 = t102 - t100;
   const double t104 = t101 + t103;
-  const double t105 = -t100 * t79 + t104 + t12;
+  const double t105 = t104 + t12 - t100 * t79;
   const double t106 = (1.0 / 2.0) * t72;
-  const double t107 = -t106 + t81;
+  const double t107 = t81 - t106;
   const double t108 = t107 + t15;
   const double t109 = d_3 * (t21 * t60 + t47 * t58);
-  const double t110 = -l_12 * t58 - t109;
+  const double t110 = -t109 - l_12 * t58;
   const double t111 = t102 + t110;
   const double t112 = t101 + t111;
-  const double t113 = -t109 * t91 + t110 * t79 + t112 + t12;
+  const double t113 = t112 + t12 + t110 * t79 - t109 * t91;
   const double t114 = (1.0 / 2.0) * t102;
   const double t115 = t101 + t114;
   const double t116 = t115 + t12;
@@ -10112,58 +10162,56 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t118 = m_p * t108;
   const double t119 = m_p * t115;
   const double t120 = t36 * (t48 * t90 + t75 * t88);
-  const double t121 = t36 * (-t48 * t62 + t75 * t78);
-  const double t122 = -t109 * t120 + t110 * t121 + t112;
+  const double t121 = t36 * (t75 * t78 - t48 * t62);
+  const double t122 = t112 + t110 * t121 - t109 * t120;
   const double t123 = m_3 * t113;
-  const double t124 = t120 * t95 + t121 * t96 + t98;
-  const double t125 = -t100 * t121 + t104;
-  const double t126 = t121 * t80 + t84;
+  const double t124 = t98 + t120 * t95 + t121 * t96;
+  const double t125 = t104 - t100 * t121;
+  const double t126 = t84 + t121 * t80;
   const double t127 = m_2 * t85;
-  const double t128 = t121 + 1;
+  const double t128 = 1 + t121;
   const double t129 = I_2y * t86;
   const double t130 = t120 + t128;
   const double t131 = I_3y * t92;
-  const double t132 = m_2 * t105 * t125 - m_2 * t11 * t13 + m_2 * t93 * t94 + m_3 * t124 * t99 +
-                      t107 * t118 + t116 * t119 + t117 + t122 * t123 + t126 * t127 + t128 * t129 +
-                      t130 * t131;
-  const double t133 = -t50 + t64;
-  const double t134 = t133 * t20 + t59;
-  const double t135 = -l_12 * t134 - l_23 * (t134 * t47 + t21 * (t133 * t28 + t89)) + s_prop * t133;
+  const double t132 = t117 + t107 * t118 + t116 * t119 + t122 * t123 + t126 * t127 + t128 * t129 +
+                      t130 * t131 + m_2 * t105 * t125 + m_2 * t93 * t94 + m_3 * t124 * t99 -
+                      m_2 * t11 * t13;
+  const double t133 = t64 - t50;
+  const double t134 = t59 + t133 * t20;
+  const double t135 = s_prop * t133 - l_12 * t134 - l_23 * (t134 * t47 + t21 * (t89 + t133 * t28));
   const double t136 = t44 - t55;
-  const double t137 = t136 * t20 + t66;
-  const double t138 = -l_12 * t137 - l_23 * (t137 * t47 + t21 * (t136 * t28 + t87)) + s_prop * t136;
+  const double t137 = t66 + t136 * t20;
+  const double t138 = s_prop * t136 - l_12 * t137 - l_23 * (t137 * t47 + t21 * (t87 + t136 * t28));
   const double t139 = t36 * (t135 * t88 + t138 * t90);
   const double t140 = t36 * (t135 * t78 - t138 * t62);
-  const double t141 = -t109 * t139 + t110 * t140 + t111;
-  const double t142 = t139 * t95 + t140 * t96 + t97;
+  const double t141 = t111 + t110 * t140 - t109 * t139;
+  const double t142 = t97 + t139 * t95 + t140 * t96;
   const double t143 = m_3 * t142;
-  const double t144 = -t100 * t140 + t103;
+  const double t144 = t103 - t100 * t140;
   const double t145 = m_2 * t144;
-  const double t146 = t140 * t80 + t83;
-  const double t147 = t140 + 1;
+  const double t146 = t83 + t140 * t80;
+  const double t147 = 1 + t140;
   const double t148 = t139 + t147;
-  const double t149 = I_py + m_p * t114 * t116 + t105 * t145 - t106 * t118 + t123 * t141 +
-                      t127 * t146 + t129 * t147 + t131 * t148 + t143 * t99;
+  const double t149 = I_py + t105 * t145 + t123 * t141 + t127 * t146 + t129 * t147 + t131 * t148 +
+                      t143 * t99 - t106 * t118 + m_p * t114 * t116;
   const double t150 = m_2 * (t10 * t10);
-  const double t151 = I_2y * t128 * t147 + I_3y * t130 * t148 + I_py + m_2 * t126 * t146 +
-                      m_3 * t122 * t141 - m_p * t106 * t107 + t114 * t119 + t124 * t143 +
-                      t125 * t145;
+  const double t151 = I_py + t114 * t119 + t124 * t143 + t125 * t145 + I_2y * t128 * t147 +
+                      I_3y * t130 * t148 + m_2 * t126 * t146 + m_3 * t122 * t141 -
+                      m_p * t106 * t107;
   const double t152 = (1.0 / 4.0) * m_p * (s_prop * s_prop);
-  inertia[0] = I_2y * (t86 * t86) + I_3y * (t92 * t92) + I_3y + m_2 * (t105 * t105) +
+  inertia[0] = I_3y + t117 + I_2y * (t86 * t86) + I_3y * (t92 * t92) + m_2 * (t105 * t105) +
                m_2 * (t13 * t13) + m_2 * (t85 * t85) + m_2 * (t94 * t94) + m_3 * (t113 * t113) +
-               m_3 * (t99 * t99) + m_p * (t108 * t108) + m_p * (t116 * t116) + t1 * t2 + t117 +
-               t2 * t4;
+               m_3 * (t99 * t99) + m_p * (t108 * t108) + m_p * (t116 * t116) + t1 * t2 + t2 * t4;
   inertia[1] = t132;
   inertia[2] = t149;
   inertia[3] = t132;
-  inertia[4] = I_2y * (t128 * t128) + I_3y * (t130 * t130) + m_2 * (t125 * t125) +
+  inertia[4] = t117 + I_2y * (t128 * t128) + I_3y * (t130 * t130) + m_2 * (t125 * t125) +
                m_2 * (t126 * t126) + m_3 * (t122 * t122) + m_3 * (t124 * t124) +
-               m_p * (t107 * t107) + m_p * (t115 * t115) + t117 + t150 * (t51 * t51) +
-               t150 * (t9 * t9);
+               m_p * (t107 * t107) + m_p * (t115 * t115) + t150 * (t51 * t51) + t150 * (t9 * t9);
   inertia[5] = t151;
   inertia[6] = t149;
   inertia[7] = t151;
-  inertia[8] = I_2y * (t147 * t147) + I_3y * (t148 * t148) + I_py + m_2 * (t144 * t144) +
+  inertia[8] = I_py + I_2y * (t147 * t147) + I_3y * (t148 * t148) + m_2 * (t144 * t144) +
                m_2 * (t146 * t146) + m_3 * (t141 * t141) + m_3 * (t142 * t142) +
                t152 * (t56 * t56) + t152 * (t65 * t65);
   return 0;
@@ -10244,7 +10292,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t4 = t2 * t3;
   const double t5 = cos(th_knee_i);
   const double t6 = t0 * t5;
-  const double t7 = -t4 + t6;
+  const double t7 = t6 - t4;
   const double t8 = sin(th_hip_i);
   const double t9 = t7 * t8;
   const double t10 = -t9;
@@ -10264,12 +10312,12 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t24 = s_prop * t23;
   const double t25 = (1.0 / 2.0) * thd_hip_i;
   const double t26 = t24 * t25;
-  const double t27 = t20 * thd_knee_i + t26;
+  const double t27 = t26 + t20 * thd_knee_i;
   const double t28 = t27 + thd_hoof_i * (t1 + t20);
   const double t29 = l_23 * t3;
   const double t30 = t21 * t8;
   const double t31 = t14 * t7;
-  const double t32 = -t30 + t31;
+  const double t32 = t31 - t30;
   const double t33 = s_prop * t32;
   const double t34 = (1.0 / 2.0) * t33;
   const double t35 = l_12 * t21;
@@ -10278,7 +10326,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t38 = (t8 * t8);
   const double t39 = sin(th_hip_j);
   const double t40 = l_12 * l_23;
-  const double t41 = (t39 * t39) * t40;
+  const double t41 = t40 * (t39 * t39);
   const double t42 = t38 * t41;
   const double t43 = (t3 * t3);
   const double t44 = sin(th_knee_j);
@@ -10314,18 +10362,18 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t72 = -t71;
   const double t73 = t39 * t68;
   const double t74 = t16 * t53;
-  const double t75 = -t73 + t74;
+  const double t75 = t74 - t73;
   const double t76 = t44 * t75;
   const double t77 = cos(th_knee_j);
   const double t78 = t70 * t77;
   const double t79 = t76 + t78;
   const double t80 = t17 + t19;
-  const double t81 = -l_23 * t79 + t72 + t80;
+  const double t81 = t72 + t80 - l_23 * t79;
   const double t82 = t1 + t81;
   const double t83 = -t66;
-  const double t84 = -t69 + t83;
+  const double t84 = t83 - t69;
   const double t85 = t75 * t77;
-  const double t86 = t44 * t84 + t85;
+  const double t86 = t85 + t44 * t84;
   const double t87 = l_23 * t86;
   const double t88 = l_12 * t75;
   const double t89 = -t87 - t88;
@@ -10339,25 +10387,25 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t97 = t39 * t96;
   const double t98 = t93 + t97;
   const double t99 = t53 * t96;
-  const double t100 = -t39 * t92 + t99;
+  const double t100 = t99 - t39 * t92;
   const double t101 = t100 * t44 + t77 * t98;
   const double t102 = l_12 * t98;
   const double t103 = s_prop * t96;
   const double t104 = l_12 * t13;
-  const double t105 = -l_23 * t101 - t102 + t103 + t104;
+  const double t105 = t103 + t104 - t102 - l_23 * t101;
   const double t106 = t105 - t29;
   const double t107 = t22 + t9;
   const double t108 = t107 * t53;
   const double t109 = t32 * t39;
   const double t110 = -t109;
-  const double t111 = -t108 + t110;
+  const double t111 = t110 - t108;
   const double t112 = t107 * t39;
   const double t113 = t32 * t53;
-  const double t114 = -t112 + t113;
+  const double t114 = t113 - t112;
   const double t115 = t114 * t77;
-  const double t116 = t111 * t44 + t115;
+  const double t116 = t115 + t111 * t44;
   const double t117 = l_12 * t114;
-  const double t118 = l_23 * t116 + t117;
+  const double t118 = t117 + l_23 * t116;
   const double t119 = t106 * t118 + t82 * t89;
   const double t120 = t119 * t65;
   const double t121 = d_3 * t116;
@@ -10365,7 +10413,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t123 = t122 * t77;
   const double t124 = t114 * t44;
   const double t125 = d_3 * (t123 + t124);
-  const double t126 = -l_12 * t122 - t125;
+  const double t126 = -t125 - l_12 * t122;
   const double t127 = -t124;
   const double t128 = t111 * t77;
   const double t129 = l_23 * (t127 + t128);
@@ -10380,21 +10428,21 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t138 = -l_12 * t100 - l_23 * (t137 + t44 * (t136 - t93));
   const double t139 = t115 - t122 * t44;
   const double t140 = l_23 * t139;
-  const double t141 = -t44 * t70 + t85;
+  const double t141 = t85 - t44 * t70;
   const double t142 = l_23 * t141;
   const double t143 = t142 * t89;
-  const double t144 = -t138 * t140 + t143;
-  const double t145 = t65 * (-t130 + t135 + t144);
+  const double t144 = t143 - t138 * t140;
+  const double t145 = t65 * (t135 + t144 - t130);
   const double t146 = -t117 - t121;
-  const double t147 = -t106 * t140 + t142 * t82;
+  const double t147 = t142 * t82 - t106 * t140;
   const double t148 = t147 * t65;
   const double t149 = -t113;
   const double t150 = l_12 * t111 + l_23 * (t128 + t44 * (t112 + t149));
   const double t151 = -t74;
   const double t152 = -l_12 * t84 - l_23 * (t132 + t44 * (t151 + t73));
-  const double t153 = t118 * t138 + (t89 * t89);
-  const double t154 = t65 * (t106 * t150 + t152 * t82 + t153);
-  const double t155 = -t105 * t140 + t142 * t81;
+  const double t153 = (t89 * t89) + t118 * t138;
+  const double t154 = t65 * (t153 + t106 * t150 + t152 * t82);
+  const double t155 = t142 * t81 - t105 * t140;
   const double t156 = t155 * t65;
   const double t157 = -t31;
   const double t158 = t157 + t94;
@@ -10405,15 +10453,15 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t163 = t160 * t44 + t162 * t77;
   const double t164 = l_12 * t162;
   const double t165 = s_prop * t158;
-  const double t166 = -l_23 * t163 - t164 + t165;
+  const double t166 = t165 - t164 - l_23 * t163;
   const double t167 = t23 * t53;
   const double t168 = t110 + t167;
   const double t169 = t23 * t39;
   const double t170 = t113 + t169;
   const double t171 = t168 * t44 + t170 * t77;
   const double t172 = -l_12 * t170;
-  const double t173 = -l_23 * t171 + t172 + t24;
-  const double t174 = -t140 * t166 + t142 * t173;
+  const double t173 = t172 + t24 - l_23 * t171;
+  const double t174 = t142 * t173 - t140 * t166;
   const double t175 = t174 * t65;
   const double t176 = t148 * thd_hoof_i + t156 * thd_knee_i + t175 * thd_hip_i;
   const double t177 = t48 * t77;
@@ -10428,16 +10476,16 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
                       (t64 * t64);
   const double t184 = t119 * t183;
   const double t185 = t137 - t44 * t98;
-  const double t186 = -l_23 * t118 * t185 - t143;
-  const double t187 = t65 * (t130 - t135 + t186);
+  const double t186 = -t143 - l_23 * t118 * t185;
+  const double t187 = t65 * (t130 + t186 - t135);
   const double t188 = d_3 * t139;
   const double t189 = t147 * t183;
-  const double t190 = l_23 * (-t123 + t127);
+  const double t190 = l_23 * (t127 - t123);
   const double t191 = t131 - t78;
   const double t192 = (l_23 * l_23);
   const double t193 = t139 * t192;
-  const double t194 = -(t141 * t141) * t192 + t185 * t193;
-  const double t195 = t65 * (-t106 * t190 + t134 * t191 + t194);
+  const double t194 = t185 * t193 - t192 * (t141 * t141);
+  const double t195 = t65 * (t194 + t134 * t191 - t106 * t190);
   const double t196 = -t188;
   const double t197 = t105 * t118 + t81 * t89;
   const double t198 = t197 * t65;
@@ -10448,24 +10496,24 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t203 = -t91;
   const double t204 = t203 + t22;
   const double t205 = t202 * t53 + t204 * t39;
-  const double t206 = -l_12 * t205 + l_12 * t90 -
-                      l_23 * (t205 * t77 + t44 * (-t202 * t39 + t204 * t53)) + s_prop * t204;
+  const double t206 = l_12 * t90 + s_prop * t204 - l_12 * t205 -
+                      l_23 * (t205 * t77 + t44 * (t204 * t53 - t202 * t39));
   const double t207 = t105 * t89 + t118 * t206;
   const double t208 = t87 + t88;
   const double t209 = t106 * t208 + t138 * t82;
   const double t210 = t65 * (t207 + t209);
   const double t211 = -t140 * t206;
   const double t212 = t134 * t185;
-  const double t213 = t65 * (t105 * t142 - t106 * t142 + t211 + t212);
+  const double t213 = t65 * (t211 + t212 + t105 * t142 - t106 * t142);
   const double t214 = d_3 * t79;
-  const double t215 = -t214 + t72;
+  const double t215 = t72 - t214;
   const double t216 = t120 * t214;
   const double t217 = t215 + t80;
-  const double t218 = t148 * t215 - t216 + t217;
+  const double t218 = t217 - t216 + t148 * t215;
   const double t219 = -t1;
   const double t220 = t206 + t219;
-  const double t221 = t65 * (t106 * t89 + t118 * t220 + t209);
-  const double t222 = t65 * (-t140 * t220 + t212);
+  const double t221 = t65 * (t209 + t106 * t89 + t118 * t220);
+  const double t222 = t65 * (t212 - t140 * t220);
   const double t223 = -t161;
   const double t224 = t160 * t77;
   const double t225 = -l_12 * t160 - l_23 * (t224 + t44 * (t151 + t223));
@@ -10476,45 +10524,44 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t230 = t228 + t229;
   const double t231 = -t15;
   const double t232 = t203 + t231;
-  const double t233 = t232 * t39 + t99;
-  const double t234 =
-      -l_12 * t233 - l_23 * (t233 * t77 + t44 * (t136 + t232 * t53)) + s_prop * t232;
+  const double t233 = t99 + t232 * t39;
+  const double t234 = s_prop * t232 - l_12 * t233 - l_23 * (t233 * t77 + t44 * (t136 + t232 * t53));
   const double t235 = t118 * t234 + t166 * t89;
-  const double t236 = t65 * (t106 * t230 + t225 * t82 + t235);
+  const double t236 = t65 * (t235 + t106 * t230 + t225 * t82);
   const double t237 = d_3 * t171;
-  const double t238 = -t170 * t44 + t227;
+  const double t238 = t227 - t170 * t44;
   const double t239 = l_23 * t238;
-  const double t240 = -t162 * t44 + t224;
+  const double t240 = t224 - t162 * t44;
   const double t241 = l_23 * t240;
   const double t242 = -t140 * t234;
-  const double t243 = t142 * t166 + t242;
-  const double t244 = t65 * (-t106 * t239 + t241 * t82 + t243);
+  const double t243 = t242 + t142 * t166;
+  const double t244 = t65 * (t243 + t241 * t82 - t106 * t239);
   const double t245 = t172 - t237;
   const double t246 = t24 + t245;
-  const double t247 = t176 * (-t120 * t121 - t125 * t154 + t126 * t145 + t146 * t148 + t146) +
-                      t201 * (-t120 * t188 - t125 * t184 - t125 * t187 + t126 * t189 + t126 * t195 -
-                              t148 * t188 + t196) +
-                      thd_hip_i * (-t120 * t237 - t125 * t236 + t126 * t244 + t148 * t245 + t246) +
-                      thd_hoof_i * (t1 - t125 * t221 + t126 * t222 + t218) +
-                      thd_knee_i * (-t125 * t210 + t126 * t213 + t218);
+  const double t247 = t176 * (t146 + t126 * t145 + t146 * t148 - t120 * t121 - t125 * t154) +
+                      t201 * (t196 + t126 * t189 + t126 * t195 - t120 * t188 - t125 * t184 -
+                              t125 * t187 - t148 * t188) +
+                      thd_hip_i * (t246 + t126 * t244 + t148 * t245 - t120 * t237 - t125 * t236) +
+                      thd_hoof_i * (t1 + t218 + t126 * t222 - t125 * t221) +
+                      thd_knee_i * (t218 + t126 * t213 - t125 * t210);
   const double t248 = t126 + t33;
   const double t249 = t248 + t35;
-  const double t250 = m_3 * (-t120 * t125 + t126 * t148 + t249 + t29);
+  const double t250 = m_3 * (t249 + t29 + t126 * t148 - t120 * t125);
   const double t251 = (1.0 / 2.0) * t103;
   const double t252 = -t104;
-  const double t253 = -t251 + t252;
+  const double t253 = t252 - t251;
   const double t254 = -t165 * t25;
-  const double t255 = t253 * thd_knee_i + t254;
+  const double t255 = t254 + t253 * thd_knee_i;
   const double t256 = t255 + thd_hoof_i * (t253 + t29);
   const double t257 = -t19;
-  const double t258 = -t18 + t257;
+  const double t258 = t257 - t18;
   const double t259 = t219 + t258;
   const double t260 = m_p * t259;
   const double t261 = t214 + t71;
   const double t262 = -t17;
   const double t263 = t261 + t262;
   const double t264 = t257 + t263;
-  const double t265 = t148 * t261 + t216 + t219 + t264;
+  const double t265 = t216 + t219 + t264 + t148 * t261;
   const double t266 = d_3 * t86;
   const double t267 = t266 + t88;
   const double t268 = d_3 * t141;
@@ -10523,49 +10570,49 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t271 = -t103;
   const double t272 = t270 + t271;
   const double t273 = t252 + t272;
-  const double t274 = t120 * t269 + t148 * t270 + t273;
+  const double t274 = t273 + t120 * t269 + t148 * t270;
   const double t275 = d_3 * t163;
   const double t276 = t164 + t275;
   const double t277 = -t165;
   const double t278 = t276 + t277;
   const double t279 =
-      m_3 * (t176 * (t120 * t266 + t145 * t261 + t148 * t267 + t154 * t214 + t267) +
-             t201 * (t120 * t268 + t148 * t268 + t184 * t214 + t187 * t214 + t189 * t261 +
-                     t195 * t261 + t268) +
-             thd_hip_i * (t120 * t275 + t148 * t276 + t214 * t236 + t244 * t261 + t278) +
-             thd_hoof_i * (t214 * t221 + t222 * t261 + t274 + t29) +
-             thd_knee_i * (t210 * t214 + t213 * t261 + t274));
+      m_3 * (t176 * (t267 + t120 * t266 + t145 * t261 + t148 * t267 + t154 * t214) +
+             t201 * (t268 + t120 * t268 + t148 * t268 + t184 * t214 + t187 * t214 + t189 * t261 +
+                     t195 * t261) +
+             thd_hip_i * (t278 + t120 * t275 + t148 * t276 + t214 * t236 + t244 * t261) +
+             thd_hoof_i * (t274 + t29 + t214 * t221 + t222 * t261) +
+             thd_knee_i * (t274 + t210 * t214 + t213 * t261));
   const double t280 = d_2 * t70;
   const double t281 = d_2 * t75;
   const double t282 = d_2 * t98;
   const double t283 = t271 + t282;
   const double t284 = t252 + t283;
-  const double t285 = t148 * t282 + t284;
+  const double t285 = t284 + t148 * t282;
   const double t286 = d_2 * t162;
   const double t287 = t277 + t286;
-  const double t288 = t176 * (t145 * t280 + t148 * t281 + t281) +
+  const double t288 = t176 * (t281 + t145 * t280 + t148 * t281) +
                       t201 * (t189 * t280 + t195 * t280) +
-                      thd_hip_i * (t148 * t286 + t244 * t280 + t287) +
-                      thd_hoof_i * (t222 * t280 + t285 + t29) + thd_knee_i * (t213 * t280 + t285);
+                      thd_hip_i * (t287 + t148 * t286 + t244 * t280) +
+                      thd_hoof_i * (t285 + t29 + t222 * t280) + thd_knee_i * (t285 + t213 * t280);
   const double t289 = t148 * t280;
   const double t290 = t262 + t280;
   const double t291 = t257 + t290;
   const double t292 = m_2 * (t219 + t289 + t291);
   const double t293 = d_2 * t122;
-  const double t294 = -t293 + t33;
+  const double t294 = t33 - t293;
   const double t295 = t294 + t35;
-  const double t296 = -t148 * t293 + t29 + t295;
+  const double t296 = t29 + t295 - t148 * t293;
   const double t297 = t17 - t280;
   const double t298 = t19 + t297;
-  const double t299 = -t289 + t298;
+  const double t299 = t298 - t289;
   const double t300 = d_2 * t114;
   const double t301 = -t300;
   const double t302 = d_2 * t170;
   const double t303 = t24 - t302;
   const double t304 =
-      m_2 * (t176 * (-t145 * t293 - t148 * t300 + t301) + t201 * (-t189 * t293 - t195 * t293) +
-             thd_hip_i * (-t148 * t302 - t244 * t293 + t303) +
-             thd_hoof_i * (t1 - t222 * t293 + t299) + thd_knee_i * (-t213 * t293 + t299));
+      m_2 * (t176 * (t301 - t145 * t293 - t148 * t300) + t201 * (-t189 * t293 - t195 * t293) +
+             thd_hip_i * (t303 - t148 * t302 - t244 * t293) +
+             thd_hoof_i * (t1 + t299 - t222 * t293) + thd_knee_i * (t299 - t213 * t293));
   const double t305 = d_2 - l_12;
   const double t306 = t13 * t305;
   const double t307 = t306 * thd_knee_i;
@@ -10576,7 +10623,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t312 = t311 + thd_hoof_i * (t1 - t309);
   const double t313 = t21 * t305;
   const double t314 = m_2 * (t29 - t313);
-  const double t315 = t148 + 1;
+  const double t315 = 1 + t148;
   const double t316 = t120 + t315;
   const double t317 = t189 + t195;
   const double t318 =
@@ -10585,126 +10632,124 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t319 =
       t145 * t176 + t201 * t317 + t213 * thd_knee_i + t222 * thd_hoof_i + t244 * thd_hip_i;
   const double t320 = I_2y * t315;
-  const double t321 = m_p * (t253 * thd_hoof_i + t255);
-  const double t322 = t20 * thd_hoof_i + t27;
-  const double t323 = t65 * (t105 * t150 + t152 * t81 + t153);
+  const double t321 = m_p * (t255 + t253 * thd_hoof_i);
+  const double t322 = t27 + t20 * thd_hoof_i;
+  const double t323 = t65 * (t153 + t105 * t150 + t152 * t81);
   const double t324 = t105 * t129;
   const double t325 = l_23 * t81;
   const double t326 = t133 * t325;
-  const double t327 = t65 * (t144 - t324 + t326);
+  const double t327 = t65 * (t144 + t326 - t324);
   const double t328 = t183 * t197;
   const double t329 = t65 * (t186 + t324 - t326);
   const double t330 = t155 * t183;
-  const double t331 = t65 * (-t105 * t190 + t191 * t325 + t194);
-  const double t332 = t65 * (t105 * t208 + t138 * t81 + t207);
+  const double t331 = t65 * (t194 + t191 * t325 - t105 * t190);
+  const double t332 = t65 * (t207 + t105 * t208 + t138 * t81);
   const double t333 = t198 * t214;
-  const double t334 = t65 * (t185 * t325 + t211);
-  const double t335 = -t125 * t332 + t126 * t334 + t156 * t215 + t217 - t333;
-  const double t336 = t65 * (t105 * t230 + t225 * t81 + t235);
-  const double t337 = t65 * (-t105 * t239 + t241 * t81 + t243);
-  const double t338 = t176 * (-t121 * t198 - t125 * t323 + t126 * t327 + t146 * t156 + t146) +
-                      t201 * (-t125 * t328 - t125 * t329 + t126 * t330 + t126 * t331 - t156 * t188 -
-                              t188 * t198 + t196) +
+  const double t334 = t65 * (t211 + t185 * t325);
+  const double t335 = t217 - t333 + t126 * t334 + t156 * t215 - t125 * t332;
+  const double t336 = t65 * (t235 + t105 * t230 + t225 * t81);
+  const double t337 = t65 * (t243 + t241 * t81 - t105 * t239);
+  const double t338 = t176 * (t146 + t126 * t327 + t146 * t156 - t121 * t198 - t125 * t323) +
+                      t201 * (t196 + t126 * t330 + t126 * t331 - t125 * t328 - t125 * t329 -
+                              t156 * t188 - t188 * t198) +
                       t335 * thd_hoof_i + t335 * thd_knee_i +
-                      thd_hip_i * (-t125 * t336 + t126 * t337 + t156 * t245 - t198 * t237 + t246);
+                      thd_hip_i * (t246 + t126 * t337 + t156 * t245 - t125 * t336 - t198 * t237);
   const double t339 = t156 * t280;
-  const double t340 = -t293 * t334 + t298 - t339;
-  const double t341 = m_2 * (t176 * (-t156 * t300 - t293 * t327 + t301) +
+  const double t340 = t298 - t339 - t293 * t334;
+  const double t341 = m_2 * (t176 * (t301 - t156 * t300 - t293 * t327) +
                              t201 * (-t293 * t330 - t293 * t331) + t340 * thd_hoof_i +
-                             t340 * thd_knee_i + thd_hip_i * (-t156 * t302 - t293 * t337 + t303));
-  const double t342 = t156 * t282 + t280 * t334 + t284;
-  const double t343 = t176 * (t156 * t281 + t280 * t327 + t281) +
+                             t340 * thd_knee_i + thd_hip_i * (t303 - t156 * t302 - t293 * t337));
+  const double t342 = t284 + t156 * t282 + t280 * t334;
+  const double t343 = t176 * (t281 + t156 * t281 + t280 * t327) +
                       t201 * (t280 * t330 + t280 * t331) + t342 * thd_hoof_i + t342 * thd_knee_i +
-                      thd_hip_i * (t156 * t286 + t280 * t337 + t287);
-  const double t344 = -t309 * thd_hoof_i + t311;
+                      thd_hip_i * (t287 + t156 * t286 + t280 * t337);
+  const double t344 = t311 - t309 * thd_hoof_i;
   const double t345 = t330 + t331;
   const double t346 = t332 + t334;
   const double t347 = I_3y * (t176 * (t323 + t327) + t201 * (t328 + t329 + t345) +
                               t346 * thd_hoof_i + t346 * thd_knee_i + thd_hip_i * (t336 + t337));
-  const double t348 = t156 * t270 + t198 * t269 + t214 * t332 + t261 * t334 + t273;
+  const double t348 = t273 + t156 * t270 + t198 * t269 + t214 * t332 + t261 * t334;
   const double t349 =
-      m_3 * (t176 * (t156 * t267 + t198 * t266 + t214 * t323 + t261 * t327 + t267) +
-             t201 * (t156 * t268 + t198 * t268 + t214 * t328 + t214 * t329 + t261 * t330 +
-                     t261 * t331 + t268) +
+      m_3 * (t176 * (t267 + t156 * t267 + t198 * t266 + t214 * t323 + t261 * t327) +
+             t201 * (t268 + t156 * t268 + t198 * t268 + t214 * t328 + t214 * t329 + t261 * t330 +
+                     t261 * t331) +
              t348 * thd_hoof_i + t348 * thd_knee_i +
-             thd_hip_i * (t156 * t276 + t198 * t275 + t214 * t336 + t261 * t337 + t278));
-  const double t350 = t306 * thd_hoof_i + t307;
+             thd_hip_i * (t278 + t156 * t276 + t198 * t275 + t214 * t336 + t261 * t337));
+  const double t350 = t307 + t306 * thd_hoof_i;
   const double t351 =
       t176 * t327 + t201 * t345 + t334 * thd_hoof_i + t334 * thd_knee_i + t337 * thd_hip_i;
-  const double t352 = -t251 * thd_hoof_i - t251 * thd_knee_i + t254;
-  const double t353 = t18 * thd_hoof_i + t18 * thd_knee_i + t26;
+  const double t352 = t254 - t251 * thd_hoof_i - t251 * thd_knee_i;
+  const double t353 = t26 + t18 * thd_hoof_i + t18 * thd_knee_i;
   const double t354 = -t228 - t229;
   const double t355 = t65 * (t118 * t225 + t150 * t166 + t152 * t173 + t354 * t89);
   const double t356 = t129 * t166;
   const double t357 = l_23 * t173;
   const double t358 = t133 * t357;
-  const double t359 = t65 * (-t140 * t225 + t142 * t354 - t356 + t358);
+  const double t359 = t65 * (t358 - t356 + t142 * t354 - t140 * t225);
   const double t360 = t183 * t199;
   const double t361 = t174 * t183;
-  const double t362 = t65 * (-t118 * t241 - t239 * t89 + t356 - t358);
-  const double t363 = t65 * (-t141 * t192 * t238 - t166 * t190 + t191 * t357 + t193 * t240);
-  const double t364 = t65 * (t138 * t173 + t166 * t208 + t235);
-  const double t365 = t65 * (t185 * t357 + t242);
-  const double t366 = t175 * t270 + t200 * t269 + t214 * t364 + t261 * t365 + t272;
+  const double t362 = t65 * (t356 - t358 - t118 * t241 - t239 * t89);
+  const double t363 = t65 * (t191 * t357 + t193 * t240 - t166 * t190 - t141 * t192 * t238);
+  const double t364 = t65 * (t235 + t138 * t173 + t166 * t208);
+  const double t365 = t65 * (t242 + t185 * t357);
+  const double t366 = t272 + t175 * t270 + t200 * t269 + t214 * t364 + t261 * t365;
   const double t367 = t157 + t30;
   const double t368 = t167 + t367 * t39;
-  const double t369 =
-      -l_12 * t368 - l_23 * (t368 * t77 + t44 * (t226 + t367 * t53)) + s_prop * t367;
+  const double t369 = s_prop * t367 - l_12 * t368 - l_23 * (t368 * t77 + t44 * (t226 + t367 * t53));
   const double t370 = t231 + t9;
   const double t371 = t159 + t370 * t39;
-  const double t372 =
-      -l_12 * t371 - l_23 * (t371 * t77 + t44 * (t223 + t370 * t53)) + s_prop * t370;
+  const double t372 = s_prop * t370 - l_12 * t371 - l_23 * (t371 * t77 + t44 * (t223 + t370 * t53));
   const double t373 = t65 * (t118 * t372 + t166 * t230 + t173 * t225 + t369 * t89);
-  const double t374 = t65 * (-t140 * t372 + t142 * t369 - t166 * t239 + t173 * t241);
+  const double t374 = t65 * (t142 * t369 + t173 * t241 - t140 * t372 - t166 * t239);
   const double t375 =
-      m_3 * (t176 * (t175 * t267 + t200 * t266 + t214 * t355 + t261 * t359 + t267) +
-             t201 * (t175 * t268 + t200 * t268 + t214 * t360 + t214 * t362 + t261 * t361 +
-                     t261 * t363 + t268) +
+      m_3 * (t176 * (t267 + t175 * t267 + t200 * t266 + t214 * t355 + t261 * t359) +
+             t201 * (t268 + t175 * t268 + t200 * t268 + t214 * t360 + t214 * t362 + t261 * t361 +
+                     t261 * t363) +
              t366 * thd_hoof_i + t366 * thd_knee_i +
-             thd_hip_i * (t175 * t276 + t200 * t275 + t214 * t373 + t261 * t374 + t278));
+             thd_hip_i * (t278 + t175 * t276 + t200 * t275 + t214 * t373 + t261 * t374));
   const double t376 = t200 * t214;
-  const double t377 = -t125 * t364 + t126 * t365 + t17 + t175 * t215 + t215 - t376;
-  const double t378 = t176 * (-t121 * t200 - t125 * t355 + t126 * t359 + t146 * t175 + t146) +
-                      t201 * (-t125 * t360 - t125 * t362 + t126 * t361 + t126 * t363 - t175 * t188 -
-                              t188 * t200 + t196) +
+  const double t377 = t17 + t215 - t376 + t126 * t365 + t175 * t215 - t125 * t364;
+  const double t378 = t176 * (t146 + t126 * t359 + t146 * t175 - t121 * t200 - t125 * t355) +
+                      t201 * (t196 + t126 * t361 + t126 * t363 - t125 * t360 - t125 * t362 -
+                              t175 * t188 - t188 * t200) +
                       t377 * thd_hoof_i + t377 * thd_knee_i +
-                      thd_hip_i * (-t125 * t373 + t126 * t374 + t175 * t245 - t200 * t237 + t246);
-  const double t379 = t175 * t282 + t280 * t365 + t283;
-  const double t380 = t176 * (t175 * t281 + t280 * t359 + t281) +
+                      thd_hip_i * (t246 + t126 * t374 + t175 * t245 - t125 * t373 - t200 * t237);
+  const double t379 = t283 + t175 * t282 + t280 * t365;
+  const double t380 = t176 * (t281 + t175 * t281 + t280 * t359) +
                       t201 * (t280 * t361 + t280 * t363) + t379 * thd_hoof_i + t379 * thd_knee_i +
-                      thd_hip_i * (t175 * t286 + t280 * t374 + t287);
+                      thd_hip_i * (t287 + t175 * t286 + t280 * t374);
   const double t381 = t361 + t363;
   const double t382 = t364 + t365;
   const double t383 = I_3y * (t176 * (t355 + t359) + t201 * (t360 + t362 + t381) +
                               t382 * thd_hoof_i + t382 * thd_knee_i + thd_hip_i * (t373 + t374));
   const double t384 = t175 * t280;
-  const double t385 = -t293 * t365 + t297 - t384;
-  const double t386 = m_2 * (t176 * (-t175 * t300 - t293 * t359 + t301) +
+  const double t385 = t297 - t384 - t293 * t365;
+  const double t386 = m_2 * (t176 * (t301 - t175 * t300 - t293 * t359) +
                              t201 * (-t293 * t361 - t293 * t363) + t385 * thd_hoof_i +
-                             t385 * thd_knee_i + thd_hip_i * (-t175 * t302 - t293 * t374 + t303));
+                             t385 * thd_knee_i + thd_hip_i * (t303 - t175 * t302 - t293 * t374));
   const double t387 =
       t176 * t359 + t201 * t381 + t365 * thd_hoof_i + t365 * thd_knee_i + t374 * thd_hip_i;
   const double t388 = m_2 * t313;
   const double t389 = m_p * t258;
   const double t390 = m_2 * t309;
   const double t391 = m_p * t36;
-  const double t392 = m_3 * (-t125 * t198 + t126 * t156 + t249);
-  const double t393 = t156 * t261 + t264 + t333;
-  const double t394 = -t156 * t293 + t295;
+  const double t392 = m_3 * (t249 + t126 * t156 - t125 * t198);
+  const double t393 = t264 + t333 + t156 * t261;
+  const double t394 = t295 - t156 * t293;
   const double t395 = t291 + t339;
   const double t396 = m_2 * t288;
-  const double t397 = t156 + 1;
+  const double t397 = 1 + t156;
   const double t398 = t198 + t397;
   const double t399 = I_2y * t397;
   const double t400 = m_2 * t343;
   const double t401 = m_2 * t380;
-  const double t402 = m_3 * (-t125 * t200 + t126 * t175 + t248);
+  const double t402 = m_3 * (t248 + t126 * t175 - t125 * t200);
   const double t403 = m_p * t18;
   const double t404 = m_p * t34;
-  const double t405 = t175 * t261 + t263 + t376;
-  const double t406 = -t175 * t293 + t294;
+  const double t405 = t263 + t376 + t175 * t261;
+  const double t406 = t294 - t175 * t293;
   const double t407 = t290 + t384;
-  const double t408 = t175 + 1;
+  const double t408 = 1 + t175;
   const double t409 = t200 + t408;
   const double t410 = I_2y * t408;
   C[0] = t247 * t250 + t256 * t260 + t265 * t279 + t28 * t37 + t288 * t292 + t296 * t304 +
@@ -10713,18 +10758,18 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
          t314 * t344 + t316 * t347 + t320 * t351 + t322 * t37;
   C[2] = t250 * t378 + t260 * t352 + t265 * t375 + t292 * t380 + t296 * t386 + t316 * t383 +
          t320 * t387 + t353 * t37;
-  C[3] = t247 * t392 + t256 * t389 + t279 * t393 + t28 * t391 + t304 * t394 + t308 * t390 -
-         t312 * t388 + t318 * t398 + t319 * t399 + t395 * t396;
-  C[4] = t258 * t321 + t322 * t391 + t338 * t392 + t341 * t394 - t344 * t388 + t347 * t398 +
-         t349 * t393 + t350 * t390 + t351 * t399 + t395 * t400;
+  C[3] = t247 * t392 + t256 * t389 + t279 * t393 + t28 * t391 + t304 * t394 + t308 * t390 +
+         t318 * t398 + t319 * t399 + t395 * t396 - t312 * t388;
+  C[4] = t258 * t321 + t322 * t391 + t338 * t392 + t341 * t394 + t347 * t398 + t349 * t393 +
+         t350 * t390 + t351 * t399 + t395 * t400 - t344 * t388;
   C[5] = t352 * t389 + t353 * t391 + t375 * t393 + t378 * t392 + t383 * t398 + t386 * t394 +
          t387 * t399 + t395 * t401;
-  C[6] = t247 * t402 - t256 * t403 + t279 * t405 + t28 * t404 + t304 * t406 + t318 * t409 +
-         t319 * t410 + t396 * t407;
-  C[7] = -t18 * t321 + t322 * t404 + t338 * t402 + t341 * t406 + t347 * t409 + t349 * t405 +
-         t351 * t410 + t400 * t407;
-  C[8] = -t352 * t403 + t353 * t404 + t375 * t405 + t378 * t402 + t383 * t409 + t386 * t406 +
-         t387 * t410 + t401 * t407;
+  C[6] = t247 * t402 + t279 * t405 + t28 * t404 + t304 * t406 + t318 * t409 + t319 * t410 +
+         t396 * t407 - t256 * t403;
+  C[7] = t322 * t404 + t338 * t402 + t341 * t406 + t347 * t409 + t349 * t405 + t351 * t410 +
+         t400 * t407 - t18 * t321;
+  C[8] = t353 * t404 + t375 * t405 + t378 * t402 + t383 * t409 + t386 * t406 + t387 * t410 +
+         t401 * t407 - t352 * t403;
   return 0;
 }
 
@@ -10802,7 +10847,7 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double t9 = sin(th_hip_i);
   const double t10 = t0 * t5;
   const double t11 = t3 * t6;
-  const double t12 = -t10 + t11;
+  const double t12 = t11 - t10;
   const double t13 = cos(th_hip_i);
   const double t14 = t12 * t13;
   const double t15 = t14 - t8 * t9;
@@ -10818,14 +10863,14 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double t25 = cos(th_hip_j);
   const double t26 = t21 * t9;
   const double t27 = -t26;
-  const double t28 = t13 * t23 + t27;
+  const double t28 = t27 + t13 * t23;
   const double t29 = sin(th_hip_j);
   const double t30 = t24 * t25 + t28 * t29;
   const double t31 = cos(th_knee_j);
   const double t32 = sin(th_knee_j);
   const double t33 =
-      l_12 * t21 - l_12 * t30 - l_23 * (t30 * t31 + t32 * (-t24 * t29 + t25 * t28)) + s_prop * t28;
-  const double t34 = -t2 + t33;
+      l_12 * t21 + s_prop * t28 - l_12 * t30 - l_23 * (t30 * t31 + t32 * (t25 * t28 - t24 * t29));
+  const double t34 = t33 - t2;
   const double t35 = t13 * t8;
   const double t36 = t12 * t9;
   const double t37 = t35 + t36;
@@ -10833,32 +10878,32 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double t39 = t15 * t29;
   const double t40 = t38 + t39;
   const double t41 = t15 * t25;
-  const double t42 = -t29 * t37 + t41;
+  const double t42 = t41 - t29 * t37;
   const double t43 = t31 * t42;
-  const double t44 = l_23 * (-t32 * t40 + t43);
+  const double t44 = l_23 * (t43 - t32 * t40);
   const double t45 = t14 + t26;
   const double t46 = -t36;
   const double t47 = t22 + t46;
   const double t48 = t25 * t47;
-  const double t49 = -t29 * t45 + t48;
+  const double t49 = t48 - t29 * t45;
   const double t50 = t29 * t47;
   const double t51 = t25 * t45;
   const double t52 = t50 + t51;
-  const double t53 = l_12 * t12 - l_12 * t52 - l_23 * (t31 * t52 + t32 * t49) + s_prop * t47;
-  const double t54 = l_23 * t6 + t53;
+  const double t53 = l_12 * t12 + s_prop * t47 - l_12 * t52 - l_23 * (t31 * t52 + t32 * t49);
+  const double t54 = t53 + l_23 * t6;
   const double t55 = t31 * t49;
-  const double t56 = l_23 * (-t32 * t52 + t55);
-  const double t57 = -t34 * t44 + t54 * t56;
+  const double t56 = l_23 * (t55 - t32 * t52);
+  const double t57 = t54 * t56 - t34 * t44;
   const double t58 = (t29 * t29);
   const double t59 = (t9 * t9);
   const double t60 = t58 * t59;
   const double t61 = (t5 * t5);
   const double t62 = l_12 * l_23 * t32;
-  const double t63 = (t0 * t0) * t62;
+  const double t63 = t62 * (t0 * t0);
   const double t64 = t61 * t63;
   const double t65 = (t3 * t3);
   const double t66 = t63 * t65;
-  const double t67 = (t6 * t6) * t62;
+  const double t67 = t62 * (t6 * t6);
   const double t68 = t61 * t67;
   const double t69 = t65 * t67;
   const double t70 = (t25 * t25);
@@ -10871,12 +10916,12 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
                              t64 * t73 - t64 * t75 - t66 * t72 - t66 * t73 - t66 * t75 - t68 * t72 -
                              t68 * t73 - t68 * t75 - t69 * t72 - t69 * t75 - t71 * t74));
   const double t77 = d_3 * (t31 * t40 + t32 * t42);
-  const double t78 = -l_12 * t40 - t77;
+  const double t78 = -t77 - l_12 * t40;
   const double t79 = t76 * t78;
   const double t80 = -t50;
-  const double t81 = -l_12 * t49 - l_23 * (t32 * (-t51 + t80) + t55);
+  const double t81 = -l_12 * t49 - l_23 * (t55 + t32 * (t80 - t51));
   const double t82 = -t39;
-  const double t83 = l_12 * t42 + l_23 * (t32 * (-t38 + t82) + t43);
+  const double t83 = l_12 * t42 + l_23 * (t43 + t32 * (t82 - t38));
   const double t84 = t76 * t77;
   const double t85 = t16 + t78;
   const double t86 = t18 + t85;
@@ -10886,20 +10931,20 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double t90 = t18 + t89;
   const double t91 = g * m_2;
   const double t92 = t8 * (d_2 - l_12);
-  const double t93 = -t33 * t44 + t53 * t56;
-  const double t94 = -t35 + t46;
-  const double t95 = t29 * t94 + t41;
-  const double t96 = -l_12 * t95 - l_23 * (t31 * t95 + t32 * (t25 * t94 + t82)) + s_prop * t94;
-  const double t97 = -t14 + t27;
-  const double t98 = t29 * t97 + t48;
-  const double t99 = -l_12 * t98 - l_23 * (t31 * t98 + t32 * (t25 * t97 + t80)) + s_prop * t97;
-  const double t100 = -t44 * t99 + t56 * t96;
-  tau_g[0] = -t0 * t1 * (d_3 - l_23) + t1 * (t2 + t57 * t79 - t84 * (t34 * t83 + t54 * t81) + t86) +
-             t20 * (t19 + t2) + t91 * (t2 - t92) + t91 * (t2 - t57 * t88 + t90);
-  tau_g[1] = t1 * (t79 * t93 - t84 * (t33 * t83 + t53 * t81) + t86) + t19 * t20 - t91 * t92 +
-             t91 * (-t88 * t93 + t90);
-  tau_g[2] = t1 * (t100 * t79 - t84 * (t81 * t96 + t83 * t99) + t85) + t17 * t20 +
-             t91 * (-t100 * t88 + t89);
+  const double t93 = t53 * t56 - t33 * t44;
+  const double t94 = t46 - t35;
+  const double t95 = t41 + t29 * t94;
+  const double t96 = s_prop * t94 - l_12 * t95 - l_23 * (t31 * t95 + t32 * (t82 + t25 * t94));
+  const double t97 = t27 - t14;
+  const double t98 = t48 + t29 * t97;
+  const double t99 = s_prop * t97 - l_12 * t98 - l_23 * (t31 * t98 + t32 * (t80 + t25 * t97));
+  const double t100 = t56 * t96 - t44 * t99;
+  tau_g[0] = t1 * (t2 + t86 + t57 * t79 - t84 * (t34 * t83 + t54 * t81)) + t20 * (t19 + t2) +
+             t91 * (t2 - t92) + t91 * (t2 + t90 - t57 * t88) - t0 * t1 * (d_3 - l_23);
+  tau_g[1] = t1 * (t86 + t79 * t93 - t84 * (t33 * t83 + t53 * t81)) + t19 * t20 +
+             t91 * (t90 - t88 * t93) - t91 * t92;
+  tau_g[2] = t1 * (t85 + t100 * t79 - t84 * (t81 * t96 + t83 * t99)) + t17 * t20 +
+             t91 * (t89 - t100 * t88);
   return 0;
 }
 
@@ -10977,53 +11022,53 @@ int quadruped_propelling_friction(const double* restrict theta, const double* re
   const double t10 = t0 * t3;
   const double t11 = t10 - t9;
   const double t12 = sin(th_hip_i);
-  const double t13 = t11 * t12 + t8;
+  const double t13 = t8 + t11 * t12;
   const double t14 = cos(th_hip_j);
   const double t15 = t12 * t6;
   const double t16 = -t15;
-  const double t17 = t11 * t7 + t16;
+  const double t17 = t16 + t11 * t7;
   const double t18 = sin(th_hip_j);
   const double t19 = t13 * t14 + t17 * t18;
   const double t20 = cos(th_knee_j);
   const double t21 = sin(th_knee_j);
   const double t22 =
-      -l_12 * t19 + l_12 * t6 - l_23 * (t19 * t20 + t21 * (-t13 * t18 + t14 * t17)) + s_prop * t17;
-  const double t23 = -l_23 * t0 + t22;
+      l_12 * t6 + s_prop * t17 - l_12 * t19 - l_23 * (t19 * t20 + t21 * (t14 * t17 - t13 * t18));
+  const double t23 = t22 - l_23 * t0;
   const double t24 = t2 + t5;
   const double t25 = t24 * t7;
-  const double t26 = -t10 + t9;
+  const double t26 = t9 - t10;
   const double t27 = t12 * t26;
   const double t28 = t25 + t27;
   const double t29 = t14 * t28;
   const double t30 = t26 * t7;
-  const double t31 = -t12 * t24 + t30;
+  const double t31 = t30 - t12 * t24;
   const double t32 = t18 * t31;
   const double t33 = t14 * t31;
-  const double t34 = -t18 * t28 + t33;
+  const double t34 = t33 - t18 * t28;
   const double t35 = t20 * t34;
-  const double t36 = l_23 * (-t21 * (t29 + t32) + t35);
+  const double t36 = l_23 * (t35 - t21 * (t29 + t32));
   const double t37 = t15 + t30;
   const double t38 = -t27;
   const double t39 = t38 + t8;
   const double t40 = t14 * t39;
-  const double t41 = -t18 * t37 + t40;
+  const double t41 = t40 - t18 * t37;
   const double t42 = t18 * t39;
   const double t43 = t14 * t37;
   const double t44 = t42 + t43;
-  const double t45 = l_12 * t26 - l_12 * t44 - l_23 * (t20 * t44 + t21 * t41) + s_prop * t39;
-  const double t46 = l_23 * t4 + t45;
+  const double t45 = l_12 * t26 + s_prop * t39 - l_12 * t44 - l_23 * (t20 * t44 + t21 * t41);
+  const double t46 = t45 + l_23 * t4;
   const double t47 = t20 * t41;
-  const double t48 = l_23 * (-t21 * t44 + t47);
-  const double t49 = -t23 * t36 + t46 * t48;
-  const double t50 = -t22 * t36 + t45 * t48;
+  const double t48 = l_23 * (t47 - t21 * t44);
+  const double t49 = t46 * t48 - t23 * t36;
+  const double t50 = t45 * t48 - t22 * t36;
   const double t51 = (t18 * t18);
   const double t52 = l_12 * l_23 * t21;
-  const double t53 = (t3 * t3) * t52;
+  const double t53 = t52 * (t3 * t3);
   const double t54 = t51 * t53;
   const double t55 = (t0 * t0);
   const double t56 = (t12 * t12);
   const double t57 = t55 * t56;
-  const double t58 = (t1 * t1) * t52;
+  const double t58 = t52 * (t1 * t1);
   const double t59 = t51 * t58;
   const double t60 = (t4 * t4);
   const double t61 = t54 * t60;
@@ -11044,18 +11089,18 @@ int quadruped_propelling_friction(const double* restrict theta, const double* re
   const double t74 = t72 * thd_hoof_i;
   const double t75 = -t42;
   const double t76 = t16 - t30;
-  const double t77 = t18 * t76 + t40;
-  const double t78 = -l_12 * t77 - l_23 * (t20 * t77 + t21 * (t14 * t76 + t75)) + s_prop * t76;
+  const double t77 = t40 + t18 * t76;
+  const double t78 = s_prop * t76 - l_12 * t77 - l_23 * (t20 * t77 + t21 * (t75 + t14 * t76));
   const double t79 = -t32;
-  const double t80 = -t25 + t38;
-  const double t81 = t18 * t80 + t33;
-  const double t82 = -l_12 * t81 - l_23 * (t20 * t81 + t21 * (t14 * t80 + t79)) + s_prop * t80;
-  const double t83 = -t36 * t78 + t48 * t82;
+  const double t80 = t38 - t25;
+  const double t81 = t33 + t18 * t80;
+  const double t82 = s_prop * t80 - l_12 * t81 - l_23 * (t20 * t81 + t21 * (t79 + t14 * t80));
+  const double t83 = t48 * t82 - t36 * t78;
   const double t84 = t72 * thd_hip_i;
   const double t85 = f * t72;
   const double t86 = t85 * (t49 * t74 + t50 * t73 + t83 * t84);
-  const double t87 = -l_12 * t41 - l_23 * (t21 * (-t43 + t75) + t47);
-  const double t88 = l_12 * t34 + l_23 * (t21 * (-t29 + t79) + t35);
+  const double t87 = -l_12 * t41 - l_23 * (t47 + t21 * (t75 - t43));
+  const double t88 = l_12 * t34 + l_23 * (t35 + t21 * (t79 - t29));
   const double t89 = t23 * t88 + t46 * t87;
   const double t90 = t22 * t88 + t45 * t87;
   const double t91 = t78 * t88 + t82 * t87;
@@ -11161,7 +11206,7 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t11 = d_2 - l_12;
   const double t12 = t10 * t11;
   const double t13 = l_23 * t1;
-  const double t14 = -t12 + t13;
+  const double t14 = t13 - t12;
   const double t15 = l_23 * t4;
   const double t16 = -t15;
   const double t17 = sin(th_knee_j);
@@ -11200,7 +11245,7 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t48 = t37 * t47;
   const double t49 = t4 * t6;
   const double t50 = t1 * t8;
-  const double t51 = -t49 + t50;
+  const double t51 = t50 - t49;
   const double t52 = t18 * t51;
   const double t53 = t48 + t52;
   const double t54 = t33 * t53;
@@ -11212,13 +11257,13 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t60 = t54 + t59;
   const double t61 = cos(th_knee_j);
   const double t62 = t33 * t58;
-  const double t63 = -t22 * t53 + t62;
+  const double t63 = t62 - t22 * t53;
   const double t64 = t17 * t63 + t60 * t61;
   const double t65 = l_12 * t60;
   const double t66 = s_prop * t58;
   const double t67 = l_12 * t47;
-  const double t68 = -l_23 * t64 - t65 + t66 + t67;
-  const double t69 = -t13 + t68;
+  const double t68 = t66 + t67 - t65 - l_23 * t64;
+  const double t69 = t68 - t13;
   const double t70 = t10 * t37;
   const double t71 = t49 - t50;
   const double t72 = t18 * t71;
@@ -11226,14 +11271,14 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t74 = t33 * t73;
   const double t75 = t10 * t18;
   const double t76 = t37 * t71;
-  const double t77 = -t75 + t76;
+  const double t77 = t76 - t75;
   const double t78 = t22 * t77;
   const double t79 = t74 + t78;
   const double t80 = t22 * t73;
   const double t81 = t33 * t77;
-  const double t82 = -t80 + t81;
+  const double t82 = t81 - t80;
   const double t83 = t61 * t82;
-  const double t84 = -t17 * t79 + t83;
+  const double t84 = t83 - t17 * t79;
   const double t85 = l_23 * t84;
   const double t86 = -t72;
   const double t87 = t48 + t86;
@@ -11245,14 +11290,14 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t93 = -t92;
   const double t94 = t22 * t89;
   const double t95 = t33 * t87;
-  const double t96 = -t94 + t95;
+  const double t96 = t95 - t94;
   const double t97 = t17 * t96;
   const double t98 = t61 * t91;
   const double t99 = t97 + t98;
   const double t100 = l_12 * t71;
   const double t101 = s_prop * t87;
   const double t102 = t100 + t101;
-  const double t103 = -l_23 * t99 + t102 + t93;
+  const double t103 = t102 + t93 - l_23 * t99;
   const double t104 = t103 + t15;
   const double t105 = t61 * t96;
   const double t106 = t105 - t17 * t91;
@@ -11266,7 +11311,7 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t114 = t110 + t113;
   const double t115 = t112 + t114;
   const double t116 = t111 + t115 + t16;
-  const double t117 = t109 + 1;
+  const double t117 = 1 + t109;
   const double t118 = -t88;
   const double t119 = t118 - t90;
   const double t120 = t105 + t119 * t17;
@@ -11275,9 +11320,9 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t123 = -t121 - t122;
   const double t124 = -t78;
   const double t125 = t124 - t74;
-  const double t126 = t125 * t17 + t83;
+  const double t126 = t83 + t125 * t17;
   const double t127 = l_12 * t82;
-  const double t128 = l_23 * t126 + t127;
+  const double t128 = t127 + l_23 * t126;
   const double t129 = t104 * t123 + t128 * t69;
   const double t130 = t129 * t46;
   const double t131 = t117 + t130;
@@ -11288,23 +11333,23 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t136 = t130 * t134;
   const double t137 = t113 + t135;
   const double t138 = t112 + t137;
-  const double t139 = t109 * t135 + t136 + t138 + t16;
+  const double t139 = t136 + t138 + t16 + t109 * t135;
   const double t140 = d_2 * t79;
   const double t141 = l_12 * t10;
   const double t142 = s_prop * t77;
-  const double t143 = -t140 + t142;
+  const double t143 = t142 - t140;
   const double t144 = t141 + t143;
-  const double t145 = -t109 * t140 + t13 + t144;
+  const double t145 = t13 + t144 - t109 * t140;
   const double t146 = (1.0 / 2.0) * t101;
   const double t147 = t112 - t146;
   const double t148 = t147 + t16;
   const double t149 = t61 * t79;
   const double t150 = t17 * t82;
   const double t151 = d_3 * (t149 + t150);
-  const double t152 = -l_12 * t79 - t151;
+  const double t152 = -t151 - l_12 * t79;
   const double t153 = t142 + t152;
   const double t154 = t141 + t153;
-  const double t155 = t109 * t152 + t13 - t130 * t151 + t154;
+  const double t155 = t13 + t154 + t109 * t152 - t130 * t151;
   const double t156 = (1.0 / 2.0) * t142;
   const double t157 = t141 + t156;
   const double t158 = t13 + t157;
@@ -11317,22 +11362,22 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t165 = t164 * t46;
   const double t166 = t103 * t107 - t68 * t85;
   const double t167 = t166 * t46;
-  const double t168 = -t151 * t165 + t152 * t167 + t154;
+  const double t168 = t154 + t152 * t167 - t151 * t165;
   const double t169 = m_3 * t168;
   const double t170 = t134 * t165;
-  const double t171 = t135 * t167 + t138 + t170;
+  const double t171 = t138 + t170 + t135 * t167;
   const double t172 = m_3 * t139;
-  const double t173 = -t140 * t167 + t144;
+  const double t173 = t144 - t140 * t167;
   const double t174 = m_2 * t173;
   const double t175 = t110 * t167;
   const double t176 = t115 + t175;
   const double t177 = m_2 * t116;
-  const double t178 = t167 + 1;
+  const double t178 = 1 + t167;
   const double t179 = I_2y * t117;
   const double t180 = t165 + t178;
   const double t181 = I_3y * t131;
-  const double t182 = -t12 * t160 + t132 * t161 + t145 * t174 + t148 * t162 + t155 * t169 +
-                      t158 * t163 + t159 + t171 * t172 + t176 * t177 + t178 * t179 + t180 * t181;
+  const double t182 = t159 + t132 * t161 + t145 * t174 + t148 * t162 + t155 * t169 + t158 * t163 +
+                      t171 * t172 + t176 * t177 + t178 * t179 + t180 * t181 - t12 * t160;
   const double t183 = g * m_2;
   const double t184 = (1.0 / 2.0) * t66;
   const double t185 = -t76;
@@ -11340,12 +11385,12 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t187 = s_prop * t186;
   const double t188 = (1.0 / 2.0) * thd_hip_i;
   const double t189 = -t187 * t188;
-  const double t190 = -t184 * thd_hoof_i - t184 * thd_knee_i + t189;
+  const double t190 = t189 - t184 * thd_hoof_i - t184 * thd_knee_i;
   const double t191 = m_p * t148;
-  const double t192 = -t70 + t86;
+  const double t192 = t86 - t70;
   const double t193 = s_prop * t192;
   const double t194 = t188 * t193;
-  const double t195 = t146 * thd_hoof_i + t146 * thd_knee_i + t194;
+  const double t195 = t194 + t146 * thd_hoof_i + t146 * thd_knee_i;
   const double t196 = m_p * t158;
   const double t197 = d_3 * t120;
   const double t198 = t192 * t33;
@@ -11354,30 +11399,30 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t201 = t200 + t81;
   const double t202 = t17 * t199 + t201 * t61;
   const double t203 = -l_12 * t201;
-  const double t204 = -l_23 * t202 + t193 + t203;
+  const double t204 = t193 + t203 - l_23 * t202;
   const double t205 = t186 * t33;
   const double t206 = t118 + t205;
   const double t207 = t186 * t22;
   const double t208 = t207 + t95;
   const double t209 = t17 * t206 + t208 * t61;
   const double t210 = l_12 * t208;
-  const double t211 = -l_23 * t209 + t187 - t210;
+  const double t211 = t187 - t210 - l_23 * t209;
   const double t212 = t123 * t204 + t128 * t211;
   const double t213 = t212 * t46;
   const double t214 = t119 * t61;
   const double t215 = -t95;
-  const double t216 = -l_12 * t119 - l_23 * (t17 * (t215 + t94) + t214);
+  const double t216 = -l_12 * t119 - l_23 * (t214 + t17 * (t215 + t94));
   const double t217 = -t200;
   const double t218 = -t81;
   const double t219 = t199 * t61;
-  const double t220 = l_23 * (t17 * (t217 + t218) + t219);
+  const double t220 = l_23 * (t219 + t17 * (t217 + t218));
   const double t221 = l_12 * t199;
   const double t222 = -t220 - t221;
   const double t223 = t125 * t61;
-  const double t224 = l_12 * t125 + l_23 * (t17 * (t218 + t80) + t223);
+  const double t224 = l_12 * t125 + l_23 * (t223 + t17 * (t218 + t80));
   const double t225 = -t207;
   const double t226 = t206 * t61;
-  const double t227 = -l_12 * t206 - l_23 * (t17 * (t215 + t225) + t226);
+  const double t227 = -l_12 * t206 - l_23 * (t226 + t17 * (t215 + t225));
   const double t228 = t46 * (t123 * t222 + t128 * t227 + t204 * t216 + t211 * t224);
   const double t229 = -t150;
   const double t230 = t223 + t229;
@@ -11387,7 +11432,7 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t234 = t214 + t233;
   const double t235 = l_23 * t204;
   const double t236 = t234 * t235;
-  const double t237 = t46 * (t107 * t222 - t227 * t85 - t232 + t236);
+  const double t237 = t46 * (t236 - t232 + t107 * t222 - t227 * t85);
   const double t238 = t122 + t197;
   const double t239 = t107 * t204 - t211 * t85;
   const double t240 = t239 * t46;
@@ -11405,228 +11450,225 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t249 = t212 * t248;
   const double t250 = d_3 * t106;
   const double t251 = t239 * t248;
-  const double t252 = -t17 * t201 + t219;
+  const double t252 = t219 - t17 * t201;
   const double t253 = l_23 * t252;
-  const double t254 = -t17 * t208 + t226;
+  const double t254 = t226 - t17 * t208;
   const double t255 = l_23 * t254;
-  const double t256 = t46 * (-t123 * t253 - t128 * t255 + t232 - t236);
+  const double t256 = t46 * (t232 - t236 - t123 * t253 - t128 * t255);
   const double t257 = (l_23 * l_23);
-  const double t258 = -t149 + t229;
+  const double t258 = t229 - t149;
   const double t259 = t257 * t84;
   const double t260 = t233 - t98;
-  const double t261 = t46 * (-t106 * t252 * t257 - t231 * t258 + t235 * t260 + t254 * t259);
+  const double t261 = t46 * (t235 * t260 + t254 * t259 - t231 * t258 - t106 * t252 * t257);
   const double t262 = d_3 * t64;
   const double t263 = t262 + t65;
   const double t264 = -t59;
   const double t265 = t61 * t63;
-  const double t266 = -l_12 * t63 - l_23 * (t17 * (t264 - t54) + t265);
+  const double t266 = -l_12 * t63 - l_23 * (t265 + t17 * (t264 - t54));
   const double t267 = t121 + t122;
   const double t268 = -t48;
   const double t269 = -t52;
   const double t270 = t268 + t269;
-  const double t271 = t22 * t270 + t62;
-  const double t272 =
-      -l_12 * t271 - l_23 * (t17 * (t264 + t270 * t33) + t271 * t61) + s_prop * t270;
+  const double t271 = t62 + t22 * t270;
+  const double t272 = s_prop * t270 - l_12 * t271 - l_23 * (t17 * (t264 + t270 * t33) + t271 * t61);
   const double t273 = t123 * t211 + t128 * t272;
-  const double t274 = t46 * (t204 * t266 + t211 * t267 + t273);
+  const double t274 = t46 * (t273 + t204 * t266 + t211 * t267);
   const double t275 = -t272 * t85;
-  const double t276 = -t17 * t60 + t265;
-  const double t277 = t46 * (t235 * t276 + t275);
+  const double t276 = t265 - t17 * t60;
+  const double t277 = t46 * (t275 + t235 * t276);
   const double t278 = -t66;
   const double t279 = t263 + t278;
-  const double t280 = t134 * t274 + t135 * t277 + t213 * t262 + t240 * t263 + t279;
+  const double t280 = t279 + t134 * t274 + t135 * t277 + t213 * t262 + t240 * t263;
   const double t281 = t185 + t75;
   const double t282 = t198 + t22 * t281;
-  const double t283 =
-      -l_12 * t282 - l_23 * (t17 * (t217 + t281 * t33) + t282 * t61) + s_prop * t281;
+  const double t283 = s_prop * t281 - l_12 * t282 - l_23 * (t17 * (t217 + t281 * t33) + t282 * t61);
   const double t284 = t220 + t221;
   const double t285 = t268 + t72;
   const double t286 = t205 + t22 * t285;
-  const double t287 =
-      -l_12 * t286 - l_23 * (t17 * (t225 + t285 * t33) + t286 * t61) + s_prop * t285;
+  const double t287 = s_prop * t285 - l_12 * t286 - l_23 * (t17 * (t225 + t285 * t33) + t286 * t61);
   const double t288 = t46 * (t123 * t283 + t128 * t287 + t204 * t227 + t211 * t284);
   const double t289 = d_3 * t209;
   const double t290 = t210 + t289;
   const double t291 = t46 * (t107 * t283 + t204 * t255 - t211 * t253 - t287 * t85);
   const double t292 = -t187;
   const double t293 = t290 + t292;
-  const double t294 = t241 * (t134 * t228 + t135 * t237 + t197 * t213 + t238 * t240 + t238) +
-                      t242 * (t134 * t249 + t134 * t256 + t135 * t251 + t135 * t261 + t213 * t250 +
-                              t240 * t250 + t250) +
+  const double t294 = t241 * (t238 + t134 * t228 + t135 * t237 + t197 * t213 + t238 * t240) +
+                      t242 * (t250 + t134 * t249 + t134 * t256 + t135 * t251 + t135 * t261 +
+                              t213 * t250 + t240 * t250) +
                       t280 * thd_hoof_i + t280 * thd_knee_i +
-                      thd_hip_i * (t134 * t288 + t135 * t291 + t213 * t289 + t240 * t290 + t293);
+                      thd_hip_i * (t293 + t134 * t288 + t135 * t291 + t213 * t289 + t240 * t290);
   const double t295 = m_3 * t294;
   const double t296 = d_3 * t126;
   const double t297 = -t127 - t296;
   const double t298 = d_3 * t84;
   const double t299 = -t298;
   const double t300 = t134 * t213;
-  const double t301 = -t134 + t93;
-  const double t302 = t101 - t151 * t274 + t152 * t277 + t240 * t301 - t300 + t301;
+  const double t301 = t93 - t134;
+  const double t302 = t101 + t301 - t300 + t152 * t277 + t240 * t301 - t151 * t274;
   const double t303 = d_3 * t202;
   const double t304 = t203 - t303;
   const double t305 = t193 + t304;
-  const double t306 = t241 * (-t151 * t228 + t152 * t237 - t213 * t296 + t240 * t297 + t297) +
-                      t242 * (-t151 * t249 - t151 * t256 + t152 * t251 + t152 * t261 - t213 * t298 -
-                              t240 * t298 + t299) +
+  const double t306 = t241 * (t297 + t152 * t237 + t240 * t297 - t151 * t228 - t213 * t296) +
+                      t242 * (t299 + t152 * t251 + t152 * t261 - t151 * t249 - t151 * t256 -
+                              t213 * t298 - t240 * t298) +
                       t302 * thd_hoof_i + t302 * thd_knee_i +
-                      thd_hip_i * (-t151 * t288 + t152 * t291 - t213 * t303 + t240 * t304 + t305);
+                      thd_hip_i * (t305 + t152 * t291 + t240 * t304 - t151 * t288 - t213 * t303);
   const double t307 = m_3 * t155;
   const double t308 = d_2 * t96;
   const double t309 = d_2 * t60;
   const double t310 = t278 + t309;
-  const double t311 = t110 * t277 + t240 * t309 + t310;
+  const double t311 = t310 + t110 * t277 + t240 * t309;
   const double t312 = d_2 * t208;
   const double t313 = t292 + t312;
-  const double t314 = t241 * (t110 * t237 + t240 * t308 + t308) +
+  const double t314 = t241 * (t308 + t110 * t237 + t240 * t308) +
                       t242 * (t110 * t251 + t110 * t261) + t311 * thd_hoof_i + t311 * thd_knee_i +
-                      thd_hip_i * (t110 * t291 + t240 * t312 + t313);
+                      thd_hip_i * (t313 + t110 * t291 + t240 * t312);
   const double t315 = t251 + t261;
   const double t316 = t274 + t277;
   const double t317 = t241 * (t228 + t237) + t242 * (t249 + t256 + t315) + t316 * thd_hoof_i +
                       t316 * thd_knee_i + thd_hip_i * (t288 + t291);
   const double t318 = t110 * t240;
   const double t319 = t101 - t110;
-  const double t320 = -t140 * t277 - t318 + t319;
+  const double t320 = t319 - t318 - t140 * t277;
   const double t321 = d_2 * t82;
   const double t322 = -t321;
   const double t323 = d_2 * t201;
   const double t324 = t193 - t323;
-  const double t325 = t241 * (-t140 * t237 - t240 * t321 + t322) +
+  const double t325 = t241 * (t322 - t140 * t237 - t240 * t321) +
                       t242 * (-t140 * t251 - t140 * t261) + t320 * thd_hoof_i + t320 * thd_knee_i +
-                      thd_hip_i * (-t140 * t291 - t240 * t323 + t324);
+                      thd_hip_i * (t324 - t140 * t291 - t240 * t323);
   const double t326 = m_2 * t145;
   const double t327 =
       t237 * t241 + t242 * t315 + t277 * thd_hoof_i + t277 * thd_knee_i + t291 * thd_hip_i;
   const double t328 = -t67;
-  const double t329 = -t184 + t328;
+  const double t329 = t328 - t184;
   const double t330 = t189 + t329 * thd_knee_i;
-  const double t331 = t329 * thd_hoof_i + t330;
+  const double t331 = t330 + t329 * thd_hoof_i;
   const double t332 = t100 + t146;
   const double t333 = t194 + t332 * thd_knee_i;
-  const double t334 = t332 * thd_hoof_i + t333;
+  const double t334 = t333 + t332 * thd_hoof_i;
   const double t335 = (t123 * t123) + t128 * t266;
-  const double t336 = t46 * (t103 * t216 + t224 * t68 + t335);
+  const double t336 = t46 * (t335 + t103 * t216 + t224 * t68);
   const double t337 = l_23 * t68;
   const double t338 = t230 * t337;
   const double t339 = l_23 * t103;
   const double t340 = t234 * t339;
   const double t341 = t107 * t123;
-  const double t342 = -t266 * t85 + t341;
-  const double t343 = t46 * (-t338 + t340 + t342);
+  const double t342 = t341 - t266 * t85;
+  const double t343 = t46 * (t340 + t342 - t338);
   const double t344 = t164 * t248;
   const double t345 = l_23 * t276;
-  const double t346 = -t128 * t345 - t341;
-  const double t347 = t46 * (t338 - t340 + t346);
+  const double t346 = -t341 - t128 * t345;
+  const double t347 = t46 * (t338 + t346 - t340);
   const double t348 = t166 * t248;
-  const double t349 = -(t106 * t106) * t257 + t259 * t276;
-  const double t350 = t46 * (-t258 * t337 + t260 * t339 + t349);
+  const double t349 = t259 * t276 - t257 * (t106 * t106);
+  const double t350 = t46 * (t349 + t260 * t339 - t258 * t337);
   const double t351 = t57 + t75;
   const double t352 = t269 + t70;
   const double t353 = t22 * t352 + t33 * t351;
-  const double t354 = -l_12 * t353 + l_12 * t51 -
-                      l_23 * (t17 * (-t22 * t351 + t33 * t352) + t353 * t61) + s_prop * t352;
+  const double t354 = l_12 * t51 + s_prop * t352 - l_12 * t353 -
+                      l_23 * (t17 * (t33 * t352 - t22 * t351) + t353 * t61);
   const double t355 = t123 * t68 + t128 * t354;
-  const double t356 = t46 * (t103 * t266 + t267 * t68 + t355);
+  const double t356 = t46 * (t355 + t103 * t266 + t267 * t68);
   const double t357 = -t354 * t85;
-  const double t358 = t46 * (t103 * t345 + t357);
+  const double t358 = t46 * (t357 + t103 * t345);
   const double t359 = t102 + t301;
-  const double t360 = -t151 * t356 + t152 * t358 + t167 * t301 - t170 + t359;
-  const double t361 = t46 * (t103 * t227 + t273 + t284 * t68);
-  const double t362 = t107 * t211 + t275;
-  const double t363 = t46 * (t103 * t255 - t252 * t337 + t362);
-  const double t364 = t241 * (-t151 * t336 + t152 * t343 - t165 * t296 + t167 * t297 + t297) +
-                      t242 * (-t151 * t344 - t151 * t347 + t152 * t348 + t152 * t350 - t165 * t298 -
-                              t167 * t298 + t299) +
+  const double t360 = t359 - t170 + t152 * t358 + t167 * t301 - t151 * t356;
+  const double t361 = t46 * (t273 + t103 * t227 + t284 * t68);
+  const double t362 = t275 + t107 * t211;
+  const double t363 = t46 * (t362 + t103 * t255 - t252 * t337);
+  const double t364 = t241 * (t297 + t152 * t343 + t167 * t297 - t151 * t336 - t165 * t296) +
+                      t242 * (t299 + t152 * t348 + t152 * t350 - t151 * t344 - t151 * t347 -
+                              t165 * t298 - t167 * t298) +
                       t360 * thd_hoof_i + t360 * thd_knee_i +
-                      thd_hip_i * (-t151 * t361 + t152 * t363 - t165 * t303 + t167 * t304 + t305);
+                      thd_hip_i * (t305 + t152 * t363 + t167 * t304 - t151 * t361 - t165 * t303);
   const double t365 = t100 + t319;
-  const double t366 = -t140 * t358 - t175 + t365;
-  const double t367 = t241 * (-t140 * t343 - t167 * t321 + t322) +
+  const double t366 = t365 - t175 - t140 * t358;
+  const double t367 = t241 * (t322 - t140 * t343 - t167 * t321) +
                       t242 * (-t140 * t348 - t140 * t350) + t366 * thd_hoof_i + t366 * thd_knee_i +
-                      thd_hip_i * (-t140 * t363 - t167 * t323 + t324);
+                      thd_hip_i * (t324 - t140 * t363 - t167 * t323);
   const double t368 = t310 + t328;
-  const double t369 = t110 * t358 + t167 * t309 + t368;
-  const double t370 = t241 * (t110 * t343 + t167 * t308 + t308) +
+  const double t369 = t368 + t110 * t358 + t167 * t309;
+  const double t370 = t241 * (t308 + t110 * t343 + t167 * t308) +
                       t242 * (t110 * t348 + t110 * t350) + t369 * thd_hoof_i + t369 * thd_knee_i +
-                      thd_hip_i * (t110 * t363 + t167 * t312 + t313);
+                      thd_hip_i * (t313 + t110 * t363 + t167 * t312);
   const double t371 = -t132 * thd_knee_i;
-  const double t372 = -t132 * thd_hoof_i + t371;
+  const double t372 = t371 - t132 * thd_hoof_i;
   const double t373 = t348 + t350;
   const double t374 = t356 + t358;
   const double t375 = t241 * (t336 + t343) + t242 * (t344 + t347 + t373) + t374 * thd_hoof_i +
                       t374 * thd_knee_i + thd_hip_i * (t361 + t363);
   const double t376 = t279 + t328;
-  const double t377 = t134 * t356 + t135 * t358 + t165 * t262 + t167 * t263 + t376;
-  const double t378 = t241 * (t134 * t336 + t135 * t343 + t165 * t197 + t167 * t238 + t238) +
-                      t242 * (t134 * t344 + t134 * t347 + t135 * t348 + t135 * t350 + t165 * t250 +
-                              t167 * t250 + t250) +
+  const double t377 = t376 + t134 * t356 + t135 * t358 + t165 * t262 + t167 * t263;
+  const double t378 = t241 * (t238 + t134 * t336 + t135 * t343 + t165 * t197 + t167 * t238) +
+                      t242 * (t250 + t134 * t344 + t134 * t347 + t135 * t348 + t135 * t350 +
+                              t165 * t250 + t167 * t250) +
                       t377 * thd_hoof_i + t377 * thd_knee_i +
-                      thd_hip_i * (t134 * t361 + t135 * t363 + t165 * t289 + t167 * t290 + t293);
+                      thd_hip_i * (t293 + t134 * t361 + t135 * t363 + t165 * t289 + t167 * t290);
   const double t379 = t11 * t47;
   const double t380 = t379 * thd_knee_i;
-  const double t381 = t379 * thd_hoof_i + t380;
+  const double t381 = t380 + t379 * thd_hoof_i;
   const double t382 =
       t241 * t343 + t242 * t373 + t358 * thd_hoof_i + t358 * thd_knee_i + t363 * thd_hip_i;
-  const double t383 = -t151 * t213 + t152 * t240 + t153;
+  const double t383 = t153 + t152 * t240 - t151 * t213;
   const double t384 = m_3 * t383;
-  const double t385 = t135 * t240 + t137 + t300;
+  const double t385 = t137 + t300 + t135 * t240;
   const double t386 = m_3 * t385;
-  const double t387 = -t140 * t240 + t143;
+  const double t387 = t143 - t140 * t240;
   const double t388 = m_2 * t387;
   const double t389 = t114 + t318;
-  const double t390 = t240 + 1;
+  const double t390 = 1 + t240;
   const double t391 = t213 + t390;
   const double t392 = I_2y * t390;
-  const double t393 = I_py + t117 * t392 + t139 * t386 + t145 * t388 - t146 * t191 + t155 * t384 +
-                      t156 * t196 + t177 * t389 + t181 * t391;
+  const double t393 = I_py + t117 * t392 + t139 * t386 + t145 * t388 + t155 * t384 + t156 * t196 +
+                      t177 * t389 + t181 * t391 - t146 * t191;
   const double t394 = t333 + thd_hoof_i * (t15 + t332);
   const double t395 = l_23 * t69;
   const double t396 = t230 * t395;
   const double t397 = l_23 * t104;
   const double t398 = t234 * t397;
-  const double t399 = t46 * (t342 - t396 + t398);
-  const double t400 = t46 * (t104 * t216 + t224 * t69 + t335);
+  const double t399 = t46 * (t342 + t398 - t396);
+  const double t400 = t46 * (t335 + t104 * t216 + t224 * t69);
   const double t401 = t129 * t248;
   const double t402 = t46 * (t346 + t396 - t398);
   const double t403 = t108 * t248;
-  const double t404 = t46 * (-t258 * t395 + t260 * t397 + t349);
+  const double t404 = t46 * (t349 + t260 * t397 - t258 * t395);
   const double t405 = t104 * t266 + t267 * t69;
   const double t406 = t46 * (t355 + t405);
   const double t407 = t104 * t345;
-  const double t408 = t46 * (-t106 * t395 + t107 * t68 + t357 + t407);
-  const double t409 = t109 * t301 - t136 + t359;
+  const double t408 = t46 * (t357 + t407 + t107 * t68 - t106 * t395);
+  const double t409 = t359 - t136 + t109 * t301;
   const double t410 = t16 + t354;
-  const double t411 = t46 * (t123 * t69 + t128 * t410 + t405);
+  const double t411 = t46 * (t405 + t123 * t69 + t128 * t410);
   const double t412 = t46 * (t407 - t410 * t85);
-  const double t413 = t46 * (t104 * t227 + t273 + t284 * t69);
-  const double t414 = t46 * (t104 * t255 - t252 * t395 + t362);
-  const double t415 = t241 * (t109 * t297 - t130 * t296 - t151 * t400 + t152 * t399 + t297) +
-                      t242 * (-t109 * t298 - t130 * t298 - t151 * t401 - t151 * t402 + t152 * t403 +
-                              t152 * t404 + t299) +
-                      thd_hip_i * (t109 * t304 - t130 * t303 - t151 * t413 + t152 * t414 + t305) +
-                      thd_hoof_i * (t15 - t151 * t411 + t152 * t412 + t409) +
-                      thd_knee_i * (-t151 * t406 + t152 * t408 + t409);
+  const double t413 = t46 * (t273 + t104 * t227 + t284 * t69);
+  const double t414 = t46 * (t362 + t104 * t255 - t252 * t395);
+  const double t415 = t241 * (t297 + t109 * t297 + t152 * t399 - t130 * t296 - t151 * t400) +
+                      t242 * (t299 + t152 * t403 + t152 * t404 - t109 * t298 - t130 * t298 -
+                              t151 * t401 - t151 * t402) +
+                      thd_hip_i * (t305 + t109 * t304 + t152 * t414 - t130 * t303 - t151 * t413) +
+                      thd_hoof_i * (t15 + t409 + t152 * t412 - t151 * t411) +
+                      thd_knee_i * (t409 + t152 * t408 - t151 * t406);
   const double t416 = t330 + thd_hoof_i * (t13 + t329);
-  const double t417 = t109 * t263 + t130 * t262 + t376;
-  const double t418 = t241 * (t109 * t238 + t130 * t197 + t134 * t400 + t135 * t399 + t238) +
-                      t242 * (t109 * t250 + t130 * t250 + t134 * t401 + t134 * t402 + t135 * t403 +
-                              t135 * t404 + t250) +
-                      thd_hip_i * (t109 * t290 + t130 * t289 + t134 * t413 + t135 * t414 + t293) +
-                      thd_hoof_i * (t13 + t134 * t411 + t135 * t412 + t417) +
-                      thd_knee_i * (t134 * t406 + t135 * t408 + t417);
-  const double t419 = t109 * t309 + t368;
-  const double t420 = t241 * (t109 * t308 + t110 * t399 + t308) +
+  const double t417 = t376 + t109 * t263 + t130 * t262;
+  const double t418 = t241 * (t238 + t109 * t238 + t130 * t197 + t134 * t400 + t135 * t399) +
+                      t242 * (t250 + t109 * t250 + t130 * t250 + t134 * t401 + t134 * t402 +
+                              t135 * t403 + t135 * t404) +
+                      thd_hip_i * (t293 + t109 * t290 + t130 * t289 + t134 * t413 + t135 * t414) +
+                      thd_hoof_i * (t13 + t417 + t134 * t411 + t135 * t412) +
+                      thd_knee_i * (t417 + t134 * t406 + t135 * t408);
+  const double t419 = t368 + t109 * t309;
+  const double t420 = t241 * (t308 + t109 * t308 + t110 * t399) +
                       t242 * (t110 * t403 + t110 * t404) +
-                      thd_hip_i * (t109 * t312 + t110 * t414 + t313) +
-                      thd_hoof_i * (t110 * t412 + t13 + t419) + thd_knee_i * (t110 * t408 + t419);
-  const double t421 = -t111 + t365;
-  const double t422 = t241 * (-t109 * t321 - t140 * t399 + t322) +
+                      thd_hip_i * (t313 + t109 * t312 + t110 * t414) +
+                      thd_hoof_i * (t13 + t419 + t110 * t412) + thd_knee_i * (t419 + t110 * t408);
+  const double t421 = t365 - t111;
+  const double t422 = t241 * (t322 - t109 * t321 - t140 * t399) +
                       t242 * (-t140 * t403 - t140 * t404) +
-                      thd_hip_i * (-t109 * t323 - t140 * t414 + t324) +
-                      thd_hoof_i * (-t140 * t412 + t15 + t421) + thd_knee_i * (-t140 * t408 + t421);
+                      thd_hip_i * (t324 - t109 * t323 - t140 * t414) +
+                      thd_hoof_i * (t15 + t421 - t140 * t412) + thd_knee_i * (t421 - t140 * t408);
   const double t423 = t380 + thd_hoof_i * (t13 + t379);
-  const double t424 = t371 + thd_hoof_i * (-t132 + t15);
+  const double t424 = t371 + thd_hoof_i * (t15 - t132);
   const double t425 = t403 + t404;
   const double t426 = t241 * (t399 + t400) + t242 * (t401 + t402 + t425) +
                       thd_hip_i * (t413 + t414) + thd_hoof_i * (t411 + t412) +
@@ -11637,8 +11679,8 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t429 = f * t241;
   const double t430 = m_2 * t389;
   const double t431 = I_3y * t391;
-  const double t432 = I_py - t146 * t162 + t156 * t163 + t168 * t384 + t171 * t386 + t173 * t388 +
-                      t176 * t430 + t178 * t392 + t180 * t431;
+  const double t432 = I_py + t156 * t163 + t168 * t384 + t171 * t386 + t173 * t388 + t176 * t430 +
+                      t178 * t392 + t180 * t431 - t146 * t162;
   const double t433 = m_2 * (t11 * t11);
   const double t434 = m_2 * t132;
   const double t435 = m_3 * t171;
@@ -11650,41 +11692,42 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t441 = m_p * t156;
   const double t442 = (1.0 / 4.0) * m_p * (s_prop * s_prop);
   const double t443 = m_p * t146;
-  tau[0] = f * thd_hoof_i + g * m_3 * t0 * t1 - g * t196 - g * t307 + t109 * t429 + t130 * t428 -
-           t14 * t183 - t145 * t183 + t182 * thdd_prop_1 + t393 * thdd_prop_2 +
+  tau[0] = f * thd_hoof_i + t109 * t429 + t130 * t428 + t182 * thdd_prop_1 + t393 * thdd_prop_2 +
            thd_hip_i * (t139 * t295 + t177 * t314 + t179 * t327 + t181 * t317 + t190 * t191 +
                         t195 * t196 + t306 * t307 + t325 * t326) +
            thd_hoof_i * (t160 * t424 + t161 * t423 + t172 * t418 + t177 * t420 + t179 * t427 +
                          t181 * t426 + t191 * t416 + t196 * t394 + t307 * t415 + t326 * t422) +
            thd_knee_i * (t160 * t372 + t161 * t381 + t172 * t378 + t177 * t370 + t179 * t382 +
                          t181 * t375 + t191 * t331 + t196 * t334 + t307 * t364 + t326 * t367) +
-           thdd_prop_0 * (I_2y * (t117 * t117) + I_3y * (t131 * t131) + I_3y + m_2 * (t116 * t116) +
-                          m_2 * (t133 * t133) + m_2 * (t14 * t14) + m_2 * (t145 * t145) +
-                          m_3 * (t139 * t139) + m_3 * (t155 * t155) + m_p * (t148 * t148) +
-                          m_p * (t158 * t158) + t159 + t2 * t3 + t3 * t5);
-  tau[1] = f * thd_knee_i - g * t163 - g * t169 + t12 * t183 + t165 * t428 + t167 * t429 -
-           t173 * t183 + t182 * thdd_prop_0 + t432 * thdd_prop_2 +
+           thdd_prop_0 * (I_3y + t159 + I_2y * (t117 * t117) + I_3y * (t131 * t131) +
+                          m_2 * (t116 * t116) + m_2 * (t133 * t133) + m_2 * (t14 * t14) +
+                          m_2 * (t145 * t145) + m_3 * (t139 * t139) + m_3 * (t155 * t155) +
+                          m_p * (t148 * t148) + m_p * (t158 * t158) + t2 * t3 + t3 * t5) -
+           g * t196 - g * t307 - t14 * t183 - t145 * t183 + g * m_3 * t0 * t1;
+  tau[1] = f * thd_knee_i + t12 * t183 + t165 * t428 + t167 * t429 + t182 * thdd_prop_0 +
+           t432 * thdd_prop_2 +
            thd_hip_i * (t162 * t190 + t163 * t195 + t169 * t306 + t171 * t295 + t174 * t325 +
                         t180 * t440 + t314 * t436 + t327 * t439) +
            thd_hoof_i * (t162 * t416 + t163 * t394 + t169 * t415 + t174 * t422 + t418 * t435 +
-                         t420 * t436 + t423 * t434 - t424 * t437 + t426 * t438 + t427 * t439) +
-           thd_knee_i * (t162 * t331 + t163 * t334 + t169 * t364 + t174 * t367 + t370 * t436 -
-                         t372 * t437 + t375 * t438 + t378 * t435 + t381 * t434 + t382 * t439) +
-           thdd_prop_1 * (I_2y * (t178 * t178) + I_3y * (t180 * t180) + m_2 * (t173 * t173) +
+                         t420 * t436 + t423 * t434 + t426 * t438 + t427 * t439 - t424 * t437) +
+           thd_knee_i * (t162 * t331 + t163 * t334 + t169 * t364 + t174 * t367 + t370 * t436 +
+                         t375 * t438 + t378 * t435 + t381 * t434 + t382 * t439 - t372 * t437) +
+           thdd_prop_1 * (t159 + I_2y * (t178 * t178) + I_3y * (t180 * t180) + m_2 * (t173 * t173) +
                           m_2 * (t176 * t176) + m_3 * (t168 * t168) + m_3 * (t171 * t171) +
-                          m_p * (t147 * t147) + m_p * (t157 * t157) + (t10 * t10) * t433 + t159 +
-                          t433 * (t71 * t71));
-  tau[2] = f * thd_hip_i - g * t384 - g * t388 - g * t441 + t213 * t428 + t240 * t429 +
-           t393 * thdd_prop_0 + t432 * thdd_prop_1 +
-           thd_hip_i * (-t190 * t443 + t195 * t441 + t294 * t386 + t306 * t384 + t314 * t430 +
-                        t325 * t388 + t327 * t392 + t391 * t440) +
-           thd_hoof_i * (t384 * t415 + t386 * t418 + t388 * t422 + t392 * t427 + t394 * t441 -
-                         t416 * t443 + t420 * t430 + t426 * t431) +
-           thd_knee_i * (-t331 * t443 + t334 * t441 + t364 * t384 + t367 * t388 + t370 * t430 +
-                         t375 * t431 + t378 * t386 + t382 * t392) +
-           thdd_prop_2 * (I_2y * (t390 * t390) + I_3y * (t391 * t391) + I_py + m_2 * (t387 * t387) +
+                          m_p * (t147 * t147) + m_p * (t157 * t157) + t433 * (t10 * t10) +
+                          t433 * (t71 * t71)) -
+           g * t163 - g * t169 - t173 * t183;
+  tau[2] = f * thd_hip_i + t213 * t428 + t240 * t429 + t393 * thdd_prop_0 + t432 * thdd_prop_1 +
+           thd_hip_i * (t195 * t441 + t294 * t386 + t306 * t384 + t314 * t430 + t325 * t388 +
+                        t327 * t392 + t391 * t440 - t190 * t443) +
+           thd_hoof_i * (t384 * t415 + t386 * t418 + t388 * t422 + t392 * t427 + t394 * t441 +
+                         t420 * t430 + t426 * t431 - t416 * t443) +
+           thd_knee_i * (t334 * t441 + t364 * t384 + t367 * t388 + t370 * t430 + t375 * t431 +
+                         t378 * t386 + t382 * t392 - t331 * t443) +
+           thdd_prop_2 * (I_py + I_2y * (t390 * t390) + I_3y * (t391 * t391) + m_2 * (t387 * t387) +
                           m_2 * (t389 * t389) + m_3 * (t383 * t383) + m_3 * (t385 * t385) +
-                          t442 * (t77 * t77) + t442 * (t87 * t87));
+                          t442 * (t77 * t77) + t442 * (t87 * t87)) -
+           g * t384 - g * t388 - g * t441;
   return 0;
 }
 
@@ -11755,11 +11798,11 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g7 = sin(th_knee_i);
   const double g8 = sin(th_knee_j);
   const double g9 = g8 * l_12 * l_23;
-  const double g10 = (g7 * g7) * g9;
+  const double g10 = g9 * (g7 * g7);
   const double g11 = g10 * g6;
   const double g12 = g11 * g4;
   const double g13 = cos(th_knee_i);
-  const double g14 = (g13 * g13) * g9;
+  const double g14 = g9 * (g13 * g13);
   const double g15 = g14 * g6;
   const double g16 = g15 * g4;
   const double g17 = cos(th_hoof_i);
@@ -11789,7 +11832,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g41 = g28 * g4;
   const double g42 = g0 * g7;
   const double g43 = g13 * g17;
-  const double g44 = -g42 + g43;
+  const double g44 = g43 - g42;
   const double g45 = g2 * g44;
   const double g46 = -g45;
   const double g47 = g0 * g13;
@@ -11801,10 +11844,10 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g53 = (1.0 / 2.0) * g52;
   const double g54 = g44 * l_12;
   const double g55 = -g54;
-  const double g56 = -g53 + g55;
+  const double g56 = g55 - g53;
   const double g57 = g47 + g48;
   const double g58 = g21 * g44;
-  const double g59 = -g2 * g57 + g58;
+  const double g59 = g58 - g2 * g57;
   const double g60 = g59 * s_prop;
   const double g61 = (1.0 / 2.0) * g60;
   const double g62 = g57 * l_12;
@@ -11814,21 +11857,21 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g65 = g2 * g49;
   const double g66 = g58 + g65;
   const double g67 = g24 * g51;
-  const double g68 = -g5 * g66 + g67;
+  const double g68 = g67 - g5 * g66;
   const double g69 = g5 * g51;
   const double g70 = g24 * g66;
   const double g71 = g69 + g70;
   const double g72 = cos(th_knee_j);
   const double g73 = g68 * g8 + g71 * g72;
   const double g74 = g71 * l_12;
-  const double g75 = g52 + g54 - g73 * l_23 - g74;
+  const double g75 = g52 + g54 - g74 - g73 * l_23;
   const double g76 = -g69;
   const double g77 = g68 * g72;
-  const double g78 = -g68 * l_12 - l_23 * (g77 + g8 * (-g70 + g76));
+  const double g78 = -g68 * l_12 - l_23 * (g77 + g8 * (g76 - g70));
   const double g79 = g42 - g43;
-  const double g80 = g2 * g79 + g50;
+  const double g80 = g50 + g2 * g79;
   const double g81 = -g65;
-  const double g82 = g21 * g79 + g81;
+  const double g82 = g81 + g21 * g79;
   const double g83 = g24 * g80 + g5 * g82;
   const double g84 =
       g49 * l_12 + g82 * s_prop - g83 * l_12 - l_23 * (g72 * g83 + g8 * (g24 * g82 - g5 * g80));
@@ -11838,98 +11881,98 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g88 = g5 * g59;
   const double g89 = -g88;
   const double g90 = g24 * g59;
-  const double g91 = -g5 * g86 + g90;
+  const double g91 = g90 - g5 * g86;
   const double g92 = g72 * g91;
-  const double g93 = g91 * l_12 + l_23 * (g8 * (-g87 + g89) + g92);
+  const double g93 = g91 * l_12 + l_23 * (g92 + g8 * (g89 - g87));
   const double g94 = g64 * (g75 * g78 + g84 * g93);
   const double g95 = d_3 * g73;
   const double g96 = g74 + g95;
   const double g97 = g87 + g88;
-  const double g98 = l_23 * (-g8 * g97 + g92);
-  const double g99 = l_23 * (-g71 * g8 + g77);
+  const double g98 = l_23 * (g92 - g8 * g97);
+  const double g99 = l_23 * (g77 - g71 * g8);
   const double g100 = g64 * (g75 * g99 - g84 * g98);
   const double g101 = -g52;
   const double g102 = g101 + g96;
   const double g103 = g102 + g55;
-  const double g104 = g100 * g96 + g103 + g94 * g95;
+  const double g104 = g103 + g100 * g96 + g94 * g95;
   const double g105 = d_2 * g97;
-  const double g106 = -g105 + g60;
+  const double g106 = g60 - g105;
   const double g107 = g106 + g62;
-  const double g108 = -g100 * g105 + g107;
+  const double g108 = g107 - g100 * g105;
   const double g109 = d_2 * g71;
   const double g110 = g101 + g109;
   const double g111 = g110 + g55;
-  const double g112 = g100 * g109 + g111;
-  const double g113 = g100 + 1;
+  const double g112 = g111 + g100 * g109;
+  const double g113 = 1 + g100;
   const double g114 = g113 + g94;
   const double g115 = d_2 - l_12;
-  const double g116 = (g115 * g115) * m_2;
+  const double g116 = m_2 * (g115 * g115);
   const double g117 = d_3 * (g72 * g97 + g8 * g91);
   const double g118 = -g117 - g97 * l_12;
   const double g119 = g118 + g60;
   const double g120 = g119 + g62;
-  const double g121 = g100 * g118 - g117 * g94 + g120;
+  const double g121 = g120 + g100 * g118 - g117 * g94;
   const double g122 = I_2y + I_py;
-  const double g123 = I_2y * (g113 * g113) + I_3y * (g114 * g114) + (g104 * g104) * m_3 +
-                      (g108 * g108) * m_2 + (g112 * g112) * m_2 + g116 * (g44 * g44) +
-                      g116 * (g57 * g57) + (g121 * g121) * m_3 + g122 + (g56 * g56) * m_p +
-                      (g63 * g63) * m_p;
+  const double g123 = g122 + I_2y * (g113 * g113) + I_3y * (g114 * g114) + g116 * (g44 * g44) +
+                      g116 * (g57 * g57) + m_2 * (g108 * g108) + m_2 * (g112 * g112) +
+                      m_3 * (g104 * g104) + m_3 * (g121 * g121) + m_p * (g56 * g56) +
+                      m_p * (g63 * g63);
   const double g124 = (1.0 / 4.0) * m_p * (s_prop * s_prop);
   const double g125 = g46 - g85;
-  const double g126 = g125 * g5 + g90;
-  const double g127 = g125 * s_prop - g126 * l_12 - l_23 * (g126 * g72 + g8 * (g125 * g24 + g89));
-  const double g128 = -g58 + g81;
-  const double g129 = g128 * g5 + g67;
-  const double g130 = g128 * s_prop - g129 * l_12 - l_23 * (g129 * g72 + g8 * (g128 * g24 + g76));
+  const double g126 = g90 + g125 * g5;
+  const double g127 = g125 * s_prop - g126 * l_12 - l_23 * (g126 * g72 + g8 * (g89 + g125 * g24));
+  const double g128 = g81 - g58;
+  const double g129 = g67 + g128 * g5;
+  const double g130 = g128 * s_prop - g129 * l_12 - l_23 * (g129 * g72 + g8 * (g76 + g128 * g24));
   const double g131 = g64 * (g127 * g78 + g130 * g93);
   const double g132 = g64 * (g127 * g99 - g130 * g98);
-  const double g133 = -g117 * g131 + g118 * g132 + g119;
+  const double g133 = g119 + g118 * g132 - g117 * g131;
   const double g134 = g102 + g131 * g95 + g132 * g96;
-  const double g135 = g109 * g132 + g110;
-  const double g136 = g132 + 1;
+  const double g135 = g110 + g109 * g132;
+  const double g136 = 1 + g132;
   const double g137 = g131 + g136;
-  const double g138 = -g105 * g132 + g106;
-  const double g139 = I_2y * (g136 * g136) + I_3y * (g137 * g137) + I_py + g124 * (g51 * g51) +
-                      g124 * (g59 * g59) + (g133 * g133) * m_3 + (g134 * g134) * m_3 +
-                      (g135 * g135) * m_2 + (g138 * g138) * m_2;
+  const double g138 = g106 - g105 * g132;
+  const double g139 = I_py + I_2y * (g136 * g136) + I_3y * (g137 * g137) + g124 * (g51 * g51) +
+                      g124 * (g59 * g59) + m_2 * (g135 * g135) + m_2 * (g138 * g138) +
+                      m_3 * (g133 * g133) + m_3 * (g134 * g134);
   const double g140 = m_3 * ((d_3 - l_23) * (d_3 - l_23));
   const double g141 = g115 * g57;
   const double g142 = g0 * l_23;
-  const double g143 = -g141 + g142;
+  const double g143 = g142 - g141;
   const double g144 = g17 * l_23;
   const double g145 = -g144;
-  const double g146 = -g142 + g84;
+  const double g146 = g84 - g142;
   const double g147 = g144 + g75;
-  const double g148 = g64 * (-g146 * g98 + g147 * g99);
-  const double g149 = g109 * g148 + g111 + g145;
-  const double g150 = g148 + 1;
+  const double g148 = g64 * (g147 * g99 - g146 * g98);
+  const double g149 = g111 + g145 + g109 * g148;
+  const double g150 = 1 + g148;
   const double g151 = g64 * (g146 * g93 + g147 * g78);
   const double g152 = g150 + g151;
   const double g153 = g115 * g44;
   const double g154 = g145 + g153;
   const double g155 = g103 + g145 + g148 * g96 + g151 * g95;
-  const double g156 = -g105 * g148 + g107 + g142;
+  const double g156 = g107 + g142 - g105 * g148;
   const double g157 = g145 + g56;
-  const double g158 = -g117 * g151 + g118 * g148 + g120 + g142;
+  const double g158 = g120 + g142 + g118 * g148 - g117 * g151;
   const double g159 = g142 + g63;
-  const double g160 = (1.0 / (I_2y * (g150 * g150) + I_3y * (g152 * g152) + I_3y + g1 * g140 +
-                              g122 + g140 * g18 + (g143 * g143) * m_2 + (g149 * g149) * m_2 +
-                              (g154 * g154) * m_2 + (g155 * g155) * m_3 + (g156 * g156) * m_2 +
-                              (g157 * g157) * m_p + (g158 * g158) * m_3 + (g159 * g159) * m_p));
+  const double g160 = (1.0 / (I_3y + g122 + I_2y * (g150 * g150) + I_3y * (g152 * g152) +
+                              g1 * g140 + g140 * g18 + m_2 * (g143 * g143) + m_2 * (g149 * g149) +
+                              m_2 * (g154 * g154) + m_2 * (g156 * g156) + m_3 * (g155 * g155) +
+                              m_3 * (g158 * g158) + m_p * (g157 * g157) + m_p * (g159 * g159)));
   const double g161 = g157 * m_p;
   const double g162 = g63 * m_p;
   const double g163 = g112 * m_2;
   const double g164 = I_2y * g150;
   const double g165 = I_3y * g152;
-  const double g166 = g104 * g155 * m_3 + g108 * g156 * m_2 + g113 * g164 + g114 * g165 +
-                      g121 * g158 * m_3 + g122 - g141 * g143 * m_2 + g149 * g163 +
-                      g153 * g154 * m_2 + g159 * g162 + g161 * g56;
+  const double g166 = g122 + g113 * g164 + g114 * g165 + g149 * g163 + g159 * g162 + g161 * g56 +
+                      g104 * g155 * m_3 + g108 * g156 * m_2 + g121 * g158 * m_3 +
+                      g153 * g154 * m_2 - g141 * g143 * m_2;
   const double g167 = g123 - g160 * (g166 * g166);
   const double g168 = g133 * m_3;
   const double g169 = g134 * m_3;
   const double g170 = g138 * m_2;
-  const double g171 = I_py + g135 * g149 * m_2 + g136 * g164 + g137 * g165 + g155 * g169 +
-                      g156 * g170 + g158 * g168 + g159 * g61 * m_p - g161 * g53;
+  const double g171 = I_py + g136 * g164 + g137 * g165 + g155 * g169 + g156 * g170 + g158 * g168 -
+                      g161 * g53 + g135 * g149 * m_2 + g159 * g61 * m_p;
   if (!(fabs((g12 + g16 + g20 + g27 + g29 + g30 + g31 + g32 + g34 + g35 + g36 + g37 + g38 + g39 +
               g40 + g41) /
              (l_12 * l_23)) > 1e-06)) {
@@ -11937,10 +11980,10 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   }
   if (!(g167 *
             (g139 - g160 * (g171 * g171) -
-             ((I_2y * g113 * g136 + I_3y * g114 * g137 + I_py + g104 * g169 + g108 * g170 +
-               g121 * g168 + g135 * g163 - g160 * g166 * g171 + g162 * g61 - g53 * g56 * m_p) *
-              (I_2y * g113 * g136 + I_3y * g114 * g137 + I_py + g104 * g169 + g108 * g170 +
-               g121 * g168 + g135 * g163 - g160 * g166 * g171 + g162 * g61 - g53 * g56 * m_p)) /
+             ((I_py + g104 * g169 + g108 * g170 + g121 * g168 + g135 * g163 + g162 * g61 +
+               I_2y * g113 * g136 + I_3y * g114 * g137 - g160 * g166 * g171 - g53 * g56 * m_p) *
+              (I_py + g104 * g169 + g108 * g170 + g121 * g168 + g135 * g163 + g162 * g61 +
+               I_2y * g113 * g136 + I_3y * g114 * g137 - g160 * g166 * g171 - g53 * g56 * m_p)) /
                  g167) /
             (g123 * g139) >
         1e-09)) {
@@ -11960,7 +12003,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t11 = d_2 - l_12;
   const double t12 = t10 * t11;
   const double t13 = l_23 * t0;
-  const double t14 = -t12 + t13;
+  const double t14 = t13 - t12;
   const double t15 = l_23 * t4;
   const double t16 = -t15;
   const double t17 = sin(th_knee_j);
@@ -12000,7 +12043,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t49 = t33 * t48;
   const double t50 = t4 * t6;
   const double t51 = t0 * t8;
-  const double t52 = -t50 + t51;
+  const double t52 = t51 - t50;
   const double t53 = t21 * t52;
   const double t54 = t49 + t53;
   const double t55 = t37 * t54;
@@ -12012,13 +12055,13 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t61 = t55 + t60;
   const double t62 = cos(th_knee_j);
   const double t63 = t37 * t59;
-  const double t64 = -t19 * t54 + t63;
+  const double t64 = t63 - t19 * t54;
   const double t65 = t17 * t64 + t61 * t62;
   const double t66 = l_12 * t61;
   const double t67 = s_prop * t59;
   const double t68 = l_12 * t48;
-  const double t69 = -l_23 * t65 - t66 + t67 + t68;
-  const double t70 = -t13 + t69;
+  const double t69 = t67 + t68 - t66 - l_23 * t65;
+  const double t70 = t69 - t13;
   const double t71 = t10 * t33;
   const double t72 = t50 - t51;
   const double t73 = t21 * t72;
@@ -12026,14 +12069,14 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t75 = t37 * t74;
   const double t76 = t10 * t21;
   const double t77 = t33 * t72;
-  const double t78 = -t76 + t77;
+  const double t78 = t77 - t76;
   const double t79 = t19 * t78;
   const double t80 = t75 + t79;
   const double t81 = t19 * t74;
   const double t82 = t37 * t78;
-  const double t83 = -t81 + t82;
+  const double t83 = t82 - t81;
   const double t84 = t62 * t83;
-  const double t85 = -t17 * t80 + t84;
+  const double t85 = t84 - t17 * t80;
   const double t86 = l_23 * t85;
   const double t87 = -t73;
   const double t88 = t49 + t87;
@@ -12045,14 +12088,14 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t94 = -t93;
   const double t95 = t19 * t90;
   const double t96 = t37 * t88;
-  const double t97 = -t95 + t96;
+  const double t97 = t96 - t95;
   const double t98 = t17 * t97;
   const double t99 = t62 * t92;
   const double t100 = t98 + t99;
   const double t101 = l_12 * t72;
   const double t102 = s_prop * t88;
   const double t103 = t101 + t102;
-  const double t104 = -l_23 * t100 + t103 + t94;
+  const double t104 = t103 + t94 - l_23 * t100;
   const double t105 = t104 + t15;
   const double t106 = t62 * t97;
   const double t107 = t106 - t17 * t92;
@@ -12066,7 +12109,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t115 = t111 + t114;
   const double t116 = t113 + t115;
   const double t117 = t112 + t116 + t16;
-  const double t118 = t110 + 1;
+  const double t118 = 1 + t110;
   const double t119 = -t89;
   const double t120 = t119 - t91;
   const double t121 = t106 + t120 * t17;
@@ -12075,9 +12118,9 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t124 = -t122 - t123;
   const double t125 = -t79;
   const double t126 = t125 - t75;
-  const double t127 = t126 * t17 + t84;
+  const double t127 = t84 + t126 * t17;
   const double t128 = l_12 * t83;
-  const double t129 = l_23 * t127 + t128;
+  const double t129 = t128 + l_23 * t127;
   const double t130 = t105 * t124 + t129 * t70;
   const double t131 = t130 * t47;
   const double t132 = t118 + t131;
@@ -12088,35 +12131,34 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t137 = t131 * t135;
   const double t138 = t114 + t136;
   const double t139 = t113 + t138;
-  const double t140 = t110 * t136 + t137 + t139 + t16;
+  const double t140 = t137 + t139 + t16 + t110 * t136;
   const double t141 = d_2 * t80;
   const double t142 = l_12 * t10;
   const double t143 = s_prop * t78;
-  const double t144 = -t141 + t143;
+  const double t144 = t143 - t141;
   const double t145 = t142 + t144;
-  const double t146 = -t110 * t141 + t13 + t145;
+  const double t146 = t13 + t145 - t110 * t141;
   const double t147 = (1.0 / 2.0) * t102;
   const double t148 = t113 - t147;
   const double t149 = t148 + t16;
   const double t150 = t62 * t80;
   const double t151 = t17 * t83;
   const double t152 = d_3 * (t150 + t151);
-  const double t153 = -l_12 * t80 - t152;
+  const double t153 = -t152 - l_12 * t80;
   const double t154 = t143 + t153;
   const double t155 = t142 + t154;
-  const double t156 = t110 * t153 + t13 - t131 * t152 + t155;
+  const double t156 = t13 + t155 + t110 * t153 - t131 * t152;
   const double t157 = (1.0 / 2.0) * t143;
   const double t158 = t142 + t157;
   const double t159 = t13 + t158;
   const double t160 = I_2y + I_py;
   const double t161 =
-      (1.0 / (I_2y * (t118 * t118) + I_3y * (t132 * t132) + I_3y + m_2 * (t117 * t117) +
+      (1.0 / (I_3y + t160 + I_2y * (t118 * t118) + I_3y * (t132 * t132) + m_2 * (t117 * t117) +
               m_2 * (t134 * t134) + m_2 * (t14 * t14) + m_2 * (t146 * t146) + m_3 * (t140 * t140) +
-              m_3 * (t156 * t156) + m_p * (t149 * t149) + m_p * (t159 * t159) + t1 * t3 + t160 +
-              t3 * t5));
+              m_3 * (t156 * t156) + m_p * (t149 * t149) + m_p * (t159 * t159) + t1 * t3 + t3 * t5));
   const double t162 = m_p * t149;
   const double t163 = m_p * t159;
-  const double t164 = -t71 + t87;
+  const double t164 = t87 - t71;
   const double t165 = t164 * t37;
   const double t166 = t125 + t165;
   const double t167 = t164 * t19;
@@ -12124,7 +12166,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t169 = t166 * t17 + t168 * t62;
   const double t170 = -l_12 * t168;
   const double t171 = s_prop * t164;
-  const double t172 = -l_23 * t169 + t170 + t171;
+  const double t172 = t170 + t171 - l_23 * t169;
   const double t173 = -t77;
   const double t174 = t173 + t57;
   const double t175 = t174 * t37;
@@ -12134,41 +12176,41 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t179 = t17 * t176 + t178 * t62;
   const double t180 = l_12 * t178;
   const double t181 = s_prop * t174;
-  const double t182 = -l_23 * t179 - t180 + t181;
+  const double t182 = t181 - t180 - l_23 * t179;
   const double t183 = t124 * t172 + t129 * t182;
   const double t184 = t183 * t47;
   const double t185 = t108 * t172 - t182 * t86;
   const double t186 = t185 * t47;
-  const double t187 = -t152 * t184 + t153 * t186 + t154;
+  const double t187 = t154 + t153 * t186 - t152 * t184;
   const double t188 = m_3 * t187;
   const double t189 = t135 * t184;
-  const double t190 = t136 * t186 + t138 + t189;
+  const double t190 = t138 + t189 + t136 * t186;
   const double t191 = m_3 * t190;
-  const double t192 = -t141 * t186 + t144;
+  const double t192 = t144 - t141 * t186;
   const double t193 = m_2 * t192;
   const double t194 = t111 * t186;
   const double t195 = t115 + t194;
   const double t196 = m_2 * t117;
-  const double t197 = t186 + 1;
+  const double t197 = 1 + t186;
   const double t198 = t184 + t197;
   const double t199 = I_3y * t132;
   const double t200 = I_2y * t197;
-  const double t201 = I_py + t118 * t200 + t140 * t191 + t146 * t193 - t147 * t162 + t156 * t188 +
-                      t157 * t163 + t195 * t196 + t198 * t199;
+  const double t201 = I_py + t118 * t200 + t140 * t191 + t146 * t193 + t156 * t188 + t157 * t163 +
+                      t195 * t196 + t198 * t199 - t147 * t162;
   const double t202 = (1.0 / 4.0) * m_p * (s_prop * s_prop);
   const double t203 = t104 * t124 + t129 * t69;
   const double t204 = t203 * t47;
   const double t205 = t135 * t204;
   const double t206 = t104 * t108 - t69 * t86;
   const double t207 = t206 * t47;
-  const double t208 = t136 * t207 + t139 + t205;
-  const double t209 = -t141 * t207 + t145;
+  const double t208 = t139 + t205 + t136 * t207;
+  const double t209 = t145 - t141 * t207;
   const double t210 = t111 * t207;
   const double t211 = t116 + t210;
-  const double t212 = t207 + 1;
+  const double t212 = 1 + t207;
   const double t213 = t204 + t212;
   const double t214 = m_2 * (t11 * t11);
-  const double t215 = -t152 * t204 + t153 * t207 + t155;
+  const double t215 = t155 + t153 * t207 - t152 * t204;
   const double t216 = m_2 * t14;
   const double t217 = m_2 * t134;
   const double t218 = m_p * t158;
@@ -12176,17 +12218,17 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t220 = m_3 * t140;
   const double t221 = m_2 * t209;
   const double t222 = I_2y * t212;
-  const double t223 = t118 * t222 - t12 * t216 + t133 * t217 + t146 * t221 + t148 * t162 +
-                      t156 * t219 + t159 * t218 + t160 + t196 * t211 + t199 * t213 + t208 * t220;
-  const double t224 = (1.0 / (I_2y * (t212 * t212) + I_3y * (t213 * t213) + m_2 * (t209 * t209) +
-                              m_2 * (t211 * t211) + m_3 * (t208 * t208) + m_3 * (t215 * t215) +
-                              m_p * (t148 * t148) + m_p * (t158 * t158) + (t10 * t10) * t214 +
-                              t160 - t161 * (t223 * t223) + t214 * (t72 * t72)));
+  const double t223 = t160 + t118 * t222 + t133 * t217 + t146 * t221 + t148 * t162 + t156 * t219 +
+                      t159 * t218 + t196 * t211 + t199 * t213 + t208 * t220 - t12 * t216;
+  const double t224 = (1.0 / (t160 + I_2y * (t212 * t212) + I_3y * (t213 * t213) +
+                              m_2 * (t209 * t209) + m_2 * (t211 * t211) + m_3 * (t208 * t208) +
+                              m_3 * (t215 * t215) + m_p * (t148 * t148) + m_p * (t158 * t158) +
+                              t214 * (t10 * t10) + t214 * (t72 * t72) - t161 * (t223 * t223)));
   const double t225 = t161 * t223;
   const double t226 = m_2 * t211;
   const double t227 = m_p * t148;
-  const double t228 = I_3y * t198 * t213 + I_py - t147 * t227 + t157 * t218 + t187 * t219 +
-                      t191 * t208 + t193 * t209 + t195 * t226 + t200 * t212 - t201 * t225;
+  const double t228 = I_py + t157 * t218 + t187 * t219 + t191 * t208 + t193 * t209 + t195 * t226 +
+                      t200 * t212 - t147 * t227 - t201 * t225 + I_3y * t198 * t213;
   const double t229 = t131 * thd_hoof_i + t184 * thd_hip_i + t204 * thd_knee_i;
   const double t230 = f * t229;
   const double t231 = t110 * thd_hoof_i + t186 * thd_hip_i + t207 * thd_knee_i;
@@ -12195,26 +12237,26 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t234 = m_3 * t156;
   const double t235 = (1.0 / 2.0) * t67;
   const double t236 = -t68;
-  const double t237 = -t235 + t236;
+  const double t237 = t236 - t235;
   const double t238 = (1.0 / 2.0) * thd_hip_i;
   const double t239 = -t181 * t238;
-  const double t240 = t237 * thd_knee_i + t239;
-  const double t241 = t237 * thd_hoof_i + t240;
+  const double t240 = t239 + t237 * thd_knee_i;
+  const double t241 = t240 + t237 * thd_hoof_i;
   const double t242 = t101 + t147;
   const double t243 = t171 * t238;
-  const double t244 = t242 * thd_knee_i + t243;
-  const double t245 = t242 * thd_hoof_i + t244;
+  const double t244 = t243 + t242 * thd_knee_i;
+  const double t245 = t244 + t242 * thd_hoof_i;
   const double t246 = t126 * t62;
   const double t247 = -t82;
-  const double t248 = l_12 * t126 + l_23 * (t17 * (t247 + t81) + t246);
+  const double t248 = l_12 * t126 + l_23 * (t246 + t17 * (t247 + t81));
   const double t249 = t120 * t62;
   const double t250 = -t96;
-  const double t251 = -l_12 * t120 - l_23 * (t17 * (t250 + t95) + t249);
+  const double t251 = -l_12 * t120 - l_23 * (t249 + t17 * (t250 + t95));
   const double t252 = -t60;
   const double t253 = t62 * t64;
-  const double t254 = -l_12 * t64 - l_23 * (t17 * (t252 - t55) + t253);
+  const double t254 = -l_12 * t64 - l_23 * (t253 + t17 * (t252 - t55));
   const double t255 = (t124 * t124) + t129 * t254;
-  const double t256 = t47 * (t104 * t251 + t248 * t69 + t255);
+  const double t256 = t47 * (t255 + t104 * t251 + t248 * t69);
   const double t257 = d_3 * t127;
   const double t258 = -t151;
   const double t259 = l_23 * (t246 + t258);
@@ -12224,8 +12266,8 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t263 = l_23 * t104;
   const double t264 = t262 * t263;
   const double t265 = t108 * t124;
-  const double t266 = -t254 * t86 + t265;
-  const double t267 = t47 * (-t260 + t264 + t266);
+  const double t266 = t265 - t254 * t86;
+  const double t267 = t47 * (t264 + t266 - t260);
   const double t268 = -t128 - t257;
   const double t269 = t1 * t62;
   const double t270 = t5 * t62;
@@ -12241,86 +12283,85 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
        t272 * t275 + t273 * t275 + t275 * t44) /
       (t46 * t46);
   const double t278 = t203 * t277;
-  const double t279 = -t17 * t61 + t253;
-  const double t280 = -l_23 * t129 * t279 - t265;
-  const double t281 = t47 * (t260 - t264 + t280);
+  const double t279 = t253 - t17 * t61;
+  const double t280 = -t265 - l_23 * t129 * t279;
+  const double t281 = t47 * (t260 + t280 - t264);
   const double t282 = d_3 * t85;
   const double t283 = t206 * t277;
-  const double t284 = l_23 * (-t150 + t258);
+  const double t284 = l_23 * (t258 - t150);
   const double t285 = t261 - t99;
   const double t286 = (l_23 * l_23);
   const double t287 = t286 * t85;
-  const double t288 = -(t107 * t107) * t286 + t279 * t287;
-  const double t289 = t47 * (t263 * t285 - t284 * t69 + t288);
+  const double t288 = t279 * t287 - t286 * (t107 * t107);
+  const double t289 = t47 * (t288 + t263 * t285 - t284 * t69);
   const double t290 = -t282;
   const double t291 = t122 + t123;
   const double t292 = t58 + t76;
   const double t293 = -t53;
   const double t294 = t293 + t71;
   const double t295 = t19 * t294 + t292 * t37;
-  const double t296 = -l_12 * t295 + l_12 * t52 -
-                      l_23 * (t17 * (-t19 * t292 + t294 * t37) + t295 * t62) + s_prop * t294;
+  const double t296 = l_12 * t52 + s_prop * t294 - l_12 * t295 -
+                      l_23 * (t17 * (t294 * t37 - t19 * t292) + t295 * t62);
   const double t297 = t124 * t69 + t129 * t296;
-  const double t298 = t47 * (t104 * t254 + t291 * t69 + t297);
-  const double t299 = -t135 + t94;
+  const double t298 = t47 * (t297 + t104 * t254 + t291 * t69);
+  const double t299 = t94 - t135;
   const double t300 = -t296 * t86;
-  const double t301 = t47 * (t263 * t279 + t300);
+  const double t301 = t47 * (t300 + t263 * t279);
   const double t302 = t103 + t299;
-  const double t303 = -t152 * t298 + t153 * t301 - t205 + t207 * t299 + t302;
+  const double t303 = t302 - t205 + t153 * t301 + t207 * t299 - t152 * t298;
   const double t304 = -t177;
   const double t305 = t176 * t62;
-  const double t306 = -l_12 * t176 - l_23 * (t17 * (t250 + t304) + t305);
+  const double t306 = -l_12 * t176 - l_23 * (t305 + t17 * (t250 + t304));
   const double t307 = -t167;
   const double t308 = t166 * t62;
-  const double t309 = l_23 * (t17 * (t247 + t307) + t308);
+  const double t309 = l_23 * (t308 + t17 * (t247 + t307));
   const double t310 = l_12 * t166;
   const double t311 = t309 + t310;
   const double t312 = -t49;
   const double t313 = t293 + t312;
-  const double t314 = t19 * t313 + t63;
-  const double t315 =
-      -l_12 * t314 - l_23 * (t17 * (t252 + t313 * t37) + t314 * t62) + s_prop * t313;
+  const double t314 = t63 + t19 * t313;
+  const double t315 = s_prop * t313 - l_12 * t314 - l_23 * (t17 * (t252 + t313 * t37) + t314 * t62);
   const double t316 = t124 * t182 + t129 * t315;
-  const double t317 = t47 * (t104 * t306 + t311 * t69 + t316);
+  const double t317 = t47 * (t316 + t104 * t306 + t311 * t69);
   const double t318 = d_3 * t169;
-  const double t319 = -t168 * t17 + t308;
+  const double t319 = t308 - t168 * t17;
   const double t320 = l_23 * t319;
-  const double t321 = -t17 * t178 + t305;
+  const double t321 = t305 - t17 * t178;
   const double t322 = l_23 * t321;
   const double t323 = -t315 * t86;
-  const double t324 = t108 * t182 + t323;
-  const double t325 = t47 * (t104 * t322 - t320 * t69 + t324);
+  const double t324 = t323 + t108 * t182;
+  const double t325 = t47 * (t324 + t104 * t322 - t320 * t69);
   const double t326 = t170 - t318;
   const double t327 = t171 + t326;
-  const double t328 = t229 * (-t152 * t278 - t152 * t281 + t153 * t283 + t153 * t289 - t204 * t282 -
-                              t207 * t282 + t290) +
-                      t231 * (-t152 * t256 + t153 * t267 - t204 * t257 + t207 * t268 + t268) +
+  const double t328 = t229 * (t290 + t153 * t283 + t153 * t289 - t152 * t278 - t152 * t281 -
+                              t204 * t282 - t207 * t282) +
+                      t231 * (t268 + t153 * t267 + t207 * t268 - t152 * t256 - t204 * t257) +
                       t303 * thd_hoof_i + t303 * thd_knee_i +
-                      thd_hip_i * (-t152 * t317 + t153 * t325 - t204 * t318 + t207 * t326 + t327);
+                      thd_hip_i * (t327 + t153 * t325 + t207 * t326 - t152 * t317 - t204 * t318);
   const double t329 = d_2 * t83;
   const double t330 = -t329;
   const double t331 = t102 - t111;
   const double t332 = t101 + t331;
-  const double t333 = -t141 * t301 - t210 + t332;
+  const double t333 = t332 - t210 - t141 * t301;
   const double t334 = d_2 * t168;
   const double t335 = t171 - t334;
   const double t336 = t229 * (-t141 * t283 - t141 * t289) +
-                      t231 * (-t141 * t267 - t207 * t329 + t330) + t333 * thd_hoof_i +
-                      t333 * thd_knee_i + thd_hip_i * (-t141 * t325 - t207 * t334 + t335);
+                      t231 * (t330 - t141 * t267 - t207 * t329) + t333 * thd_hoof_i +
+                      t333 * thd_knee_i + thd_hip_i * (t335 - t141 * t325 - t207 * t334);
   const double t337 = d_2 * t97;
   const double t338 = d_2 * t61;
   const double t339 = -t67;
   const double t340 = t338 + t339;
   const double t341 = t236 + t340;
-  const double t342 = t111 * t301 + t207 * t338 + t341;
+  const double t342 = t341 + t111 * t301 + t207 * t338;
   const double t343 = d_2 * t178;
   const double t344 = -t181;
   const double t345 = t343 + t344;
   const double t346 = t229 * (t111 * t283 + t111 * t289) +
-                      t231 * (t111 * t267 + t207 * t337 + t337) + t342 * thd_hoof_i +
-                      t342 * thd_knee_i + thd_hip_i * (t111 * t325 + t207 * t343 + t345);
+                      t231 * (t337 + t111 * t267 + t207 * t337) + t342 * thd_hoof_i +
+                      t342 * thd_knee_i + thd_hip_i * (t345 + t111 * t325 + t207 * t343);
   const double t347 = -t133 * thd_knee_i;
-  const double t348 = -t133 * thd_hoof_i + t347;
+  const double t348 = t347 - t133 * thd_hoof_i;
   const double t349 = t283 + t289;
   const double t350 = t298 + t301;
   const double t351 = t229 * (t278 + t281 + t349) + t231 * (t256 + t267) + t350 * thd_hoof_i +
@@ -12332,18 +12373,18 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t356 = t355 + t66;
   const double t357 = t339 + t356;
   const double t358 = t236 + t357;
-  const double t359 = t135 * t298 + t136 * t301 + t204 * t355 + t207 * t356 + t358;
+  const double t359 = t358 + t135 * t298 + t136 * t301 + t204 * t355 + t207 * t356;
   const double t360 = d_3 * t179;
   const double t361 = t180 + t360;
   const double t362 = t344 + t361;
-  const double t363 = t229 * (t135 * t278 + t135 * t281 + t136 * t283 + t136 * t289 + t204 * t354 +
-                              t207 * t354 + t354) +
-                      t231 * (t135 * t256 + t136 * t267 + t204 * t352 + t207 * t353 + t353) +
+  const double t363 = t229 * (t354 + t135 * t278 + t135 * t281 + t136 * t283 + t136 * t289 +
+                              t204 * t354 + t207 * t354) +
+                      t231 * (t353 + t135 * t256 + t136 * t267 + t204 * t352 + t207 * t353) +
                       t359 * thd_hoof_i + t359 * thd_knee_i +
-                      thd_hip_i * (t135 * t317 + t136 * t325 + t204 * t360 + t207 * t361 + t362);
+                      thd_hip_i * (t362 + t135 * t317 + t136 * t325 + t204 * t360 + t207 * t361);
   const double t364 = t11 * t48;
   const double t365 = t364 * thd_knee_i;
-  const double t366 = t364 * thd_hoof_i + t365;
+  const double t366 = t365 + t364 * thd_hoof_i;
   const double t367 =
       t229 * t349 + t231 * t267 + t301 * thd_hoof_i + t301 * thd_knee_i + t325 * thd_hip_i;
   const double t368 = I_2y * t118;
@@ -12351,117 +12392,116 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t370 = t259 * t70;
   const double t371 = l_23 * t105;
   const double t372 = t262 * t371;
-  const double t373 = t47 * (t266 - t370 + t372);
-  const double t374 = t47 * (t105 * t251 + t248 * t70 + t255);
+  const double t373 = t47 * (t266 + t372 - t370);
+  const double t374 = t47 * (t255 + t105 * t251 + t248 * t70);
   const double t375 = t130 * t277;
   const double t376 = t47 * (t280 + t370 - t372);
   const double t377 = t109 * t277;
-  const double t378 = t47 * (-t284 * t70 + t285 * t371 + t288);
+  const double t378 = t47 * (t288 + t285 * t371 - t284 * t70);
   const double t379 = t105 * t254 + t291 * t70;
   const double t380 = t47 * (t297 + t379);
   const double t381 = t279 * t371;
-  const double t382 = t47 * (t108 * t69 - t108 * t70 + t300 + t381);
-  const double t383 = t110 * t299 - t137 + t302;
+  const double t382 = t47 * (t300 + t381 + t108 * t69 - t108 * t70);
+  const double t383 = t302 - t137 + t110 * t299;
   const double t384 = t16 + t296;
-  const double t385 = t47 * (t124 * t70 + t129 * t384 + t379);
+  const double t385 = t47 * (t379 + t124 * t70 + t129 * t384);
   const double t386 = t47 * (t381 - t384 * t86);
-  const double t387 = t47 * (t105 * t306 + t311 * t70 + t316);
-  const double t388 = t47 * (t105 * t322 - t320 * t70 + t324);
-  const double t389 = t229 * (-t110 * t282 - t131 * t282 - t152 * t375 - t152 * t376 + t153 * t377 +
-                              t153 * t378 + t290) +
-                      t231 * (t110 * t268 - t131 * t257 - t152 * t374 + t153 * t373 + t268) +
-                      thd_hip_i * (t110 * t326 - t131 * t318 - t152 * t387 + t153 * t388 + t327) +
-                      thd_hoof_i * (t15 - t152 * t385 + t153 * t386 + t383) +
-                      thd_knee_i * (-t152 * t380 + t153 * t382 + t383);
+  const double t387 = t47 * (t316 + t105 * t306 + t311 * t70);
+  const double t388 = t47 * (t324 + t105 * t322 - t320 * t70);
+  const double t389 = t229 * (t290 + t153 * t377 + t153 * t378 - t110 * t282 - t131 * t282 -
+                              t152 * t375 - t152 * t376) +
+                      t231 * (t268 + t110 * t268 + t153 * t373 - t131 * t257 - t152 * t374) +
+                      thd_hip_i * (t327 + t110 * t326 + t153 * t388 - t131 * t318 - t152 * t387) +
+                      thd_hoof_i * (t15 + t383 + t153 * t386 - t152 * t385) +
+                      thd_knee_i * (t383 + t153 * t382 - t152 * t380);
   const double t390 = t240 + thd_hoof_i * (t13 + t237);
-  const double t391 = t110 * t356 + t131 * t355 + t358;
-  const double t392 = t229 * (t110 * t354 + t131 * t354 + t135 * t375 + t135 * t376 + t136 * t377 +
-                              t136 * t378 + t354) +
-                      t231 * (t110 * t353 + t131 * t352 + t135 * t374 + t136 * t373 + t353) +
-                      thd_hip_i * (t110 * t361 + t131 * t360 + t135 * t387 + t136 * t388 + t362) +
-                      thd_hoof_i * (t13 + t135 * t385 + t136 * t386 + t391) +
-                      thd_knee_i * (t135 * t380 + t136 * t382 + t391);
-  const double t393 = t110 * t338 + t341;
+  const double t391 = t358 + t110 * t356 + t131 * t355;
+  const double t392 = t229 * (t354 + t110 * t354 + t131 * t354 + t135 * t375 + t135 * t376 +
+                              t136 * t377 + t136 * t378) +
+                      t231 * (t353 + t110 * t353 + t131 * t352 + t135 * t374 + t136 * t373) +
+                      thd_hip_i * (t362 + t110 * t361 + t131 * t360 + t135 * t387 + t136 * t388) +
+                      thd_hoof_i * (t13 + t391 + t135 * t385 + t136 * t386) +
+                      thd_knee_i * (t391 + t135 * t380 + t136 * t382);
+  const double t393 = t341 + t110 * t338;
   const double t394 = t229 * (t111 * t377 + t111 * t378) +
-                      t231 * (t110 * t337 + t111 * t373 + t337) +
-                      thd_hip_i * (t110 * t343 + t111 * t388 + t345) +
-                      thd_hoof_i * (t111 * t386 + t13 + t393) + thd_knee_i * (t111 * t382 + t393);
-  const double t395 = -t112 + t332;
+                      t231 * (t337 + t110 * t337 + t111 * t373) +
+                      thd_hip_i * (t345 + t110 * t343 + t111 * t388) +
+                      thd_hoof_i * (t13 + t393 + t111 * t386) + thd_knee_i * (t393 + t111 * t382);
+  const double t395 = t332 - t112;
   const double t396 = t229 * (-t141 * t377 - t141 * t378) +
-                      t231 * (-t110 * t329 - t141 * t373 + t330) +
-                      thd_hip_i * (-t110 * t334 - t141 * t388 + t335) +
-                      thd_hoof_i * (-t141 * t386 + t15 + t395) + thd_knee_i * (-t141 * t382 + t395);
+                      t231 * (t330 - t110 * t329 - t141 * t373) +
+                      thd_hip_i * (t335 - t110 * t334 - t141 * t388) +
+                      thd_hoof_i * (t15 + t395 - t141 * t386) + thd_knee_i * (t395 - t141 * t382);
   const double t397 = m_2 * t396;
   const double t398 = t365 + thd_hoof_i * (t13 + t364);
-  const double t399 = t347 + thd_hoof_i * (-t133 + t15);
+  const double t399 = t347 + thd_hoof_i * (t15 - t133);
   const double t400 = t377 + t378;
   const double t401 =
       I_3y * (t229 * (t375 + t376 + t400) + t231 * (t373 + t374) + thd_hip_i * (t387 + t388) +
               thd_hoof_i * (t385 + t386) + thd_knee_i * (t380 + t382));
   const double t402 =
       t229 * t400 + t231 * t373 + t382 * thd_knee_i + t386 * thd_hoof_i + t388 * thd_hip_i;
-  const double t403 = -t235 * thd_hoof_i - t235 * thd_knee_i + t239;
-  const double t404 = t147 * thd_hoof_i + t147 * thd_knee_i + t243;
+  const double t403 = t239 - t235 * thd_hoof_i - t235 * thd_knee_i;
+  const double t404 = t243 + t147 * thd_hoof_i + t147 * thd_knee_i;
   const double t405 = -t309 - t310;
   const double t406 = t47 * (t124 * t405 + t129 * t306 + t172 * t251 + t182 * t248);
   const double t407 = t182 * t259;
   const double t408 = l_23 * t172;
   const double t409 = t262 * t408;
-  const double t410 = t47 * (t108 * t405 - t306 * t86 - t407 + t409);
+  const double t410 = t47 * (t409 - t407 + t108 * t405 - t306 * t86);
   const double t411 = t183 * t277;
   const double t412 = t185 * t277;
-  const double t413 = t47 * (-t124 * t320 - t129 * t322 + t407 - t409);
-  const double t414 = t47 * (-t107 * t286 * t319 - t182 * t284 + t285 * t408 + t287 * t321);
-  const double t415 = t47 * (t172 * t254 + t182 * t291 + t316);
-  const double t416 = t47 * (t279 * t408 + t323);
-  const double t417 = t135 * t415 + t136 * t416 + t184 * t355 + t186 * t356 + t357;
+  const double t413 = t47 * (t407 - t409 - t124 * t320 - t129 * t322);
+  const double t414 = t47 * (t285 * t408 + t287 * t321 - t182 * t284 - t107 * t286 * t319);
+  const double t415 = t47 * (t316 + t172 * t254 + t182 * t291);
+  const double t416 = t47 * (t323 + t279 * t408);
+  const double t417 = t357 + t135 * t415 + t136 * t416 + t184 * t355 + t186 * t356;
   const double t418 = t173 + t76;
   const double t419 = t165 + t19 * t418;
-  const double t420 =
-      -l_12 * t419 - l_23 * (t17 * (t307 + t37 * t418) + t419 * t62) + s_prop * t418;
+  const double t420 = s_prop * t418 - l_12 * t419 - l_23 * (t17 * (t307 + t37 * t418) + t419 * t62);
   const double t421 = t312 + t73;
   const double t422 = t175 + t19 * t421;
-  const double t423 =
-      -l_12 * t422 - l_23 * (t17 * (t304 + t37 * t421) + t422 * t62) + s_prop * t421;
+  const double t423 = s_prop * t421 - l_12 * t422 - l_23 * (t17 * (t304 + t37 * t421) + t422 * t62);
   const double t424 = t47 * (t124 * t420 + t129 * t423 + t172 * t306 + t182 * t311);
   const double t425 = t47 * (t108 * t420 + t172 * t322 - t182 * t320 - t423 * t86);
   const double t426 =
-      m_3 * (t229 * (t135 * t411 + t135 * t413 + t136 * t412 + t136 * t414 + t184 * t354 +
-                     t186 * t354 + t354) +
-             t231 * (t135 * t406 + t136 * t410 + t184 * t352 + t186 * t353 + t353) +
+      m_3 * (t229 * (t354 + t135 * t411 + t135 * t413 + t136 * t412 + t136 * t414 + t184 * t354 +
+                     t186 * t354) +
+             t231 * (t353 + t135 * t406 + t136 * t410 + t184 * t352 + t186 * t353) +
              t417 * thd_hoof_i + t417 * thd_knee_i +
-             thd_hip_i * (t135 * t424 + t136 * t425 + t184 * t360 + t186 * t361 + t362));
-  const double t427 = t102 - t152 * t415 + t153 * t416 + t186 * t299 - t189 + t299;
-  const double t428 = t229 * (-t152 * t411 - t152 * t413 + t153 * t412 + t153 * t414 - t184 * t282 -
-                              t186 * t282 + t290) +
-                      t231 * (-t152 * t406 + t153 * t410 - t184 * t257 + t186 * t268 + t268) +
+             thd_hip_i * (t362 + t135 * t424 + t136 * t425 + t184 * t360 + t186 * t361));
+  const double t427 = t102 + t299 - t189 + t153 * t416 + t186 * t299 - t152 * t415;
+  const double t428 = t229 * (t290 + t153 * t412 + t153 * t414 - t152 * t411 - t152 * t413 -
+                              t184 * t282 - t186 * t282) +
+                      t231 * (t268 + t153 * t410 + t186 * t268 - t152 * t406 - t184 * t257) +
                       t427 * thd_hoof_i + t427 * thd_knee_i +
-                      thd_hip_i * (-t152 * t424 + t153 * t425 - t184 * t318 + t186 * t326 + t327);
-  const double t429 = t111 * t416 + t186 * t338 + t340;
+                      thd_hip_i * (t327 + t153 * t425 + t186 * t326 - t152 * t424 - t184 * t318);
+  const double t429 = t340 + t111 * t416 + t186 * t338;
   const double t430 = t229 * (t111 * t412 + t111 * t414) +
-                      t231 * (t111 * t410 + t186 * t337 + t337) + t429 * thd_hoof_i +
-                      t429 * thd_knee_i + thd_hip_i * (t111 * t425 + t186 * t343 + t345);
+                      t231 * (t337 + t111 * t410 + t186 * t337) + t429 * thd_hoof_i +
+                      t429 * thd_knee_i + thd_hip_i * (t345 + t111 * t425 + t186 * t343);
   const double t431 = t412 + t414;
   const double t432 = t415 + t416;
   const double t433 = I_3y * (t229 * (t411 + t413 + t431) + t231 * (t406 + t410) +
                               t432 * thd_hoof_i + t432 * thd_knee_i + thd_hip_i * (t424 + t425));
-  const double t434 = -t141 * t416 - t194 + t331;
+  const double t434 = t331 - t194 - t141 * t416;
   const double t435 = t229 * (-t141 * t412 - t141 * t414) +
-                      t231 * (-t141 * t410 - t186 * t329 + t330) + t434 * thd_hoof_i +
-                      t434 * thd_knee_i + thd_hip_i * (-t141 * t425 - t186 * t334 + t335);
+                      t231 * (t330 - t141 * t410 - t186 * t329) + t434 * thd_hoof_i +
+                      t434 * thd_knee_i + thd_hip_i * (t335 - t141 * t425 - t186 * t334);
   const double t436 = m_2 * t435;
   const double t437 =
       t229 * t431 + t231 * t410 + t416 * thd_hoof_i + t416 * thd_knee_i + t425 * thd_hip_i;
   const double t438 =
       t161 *
-      (-f * thd_hoof_i - g * m_3 * t0 * t2 + g * t163 + g * t234 - t110 * t232 - t131 * t230 +
-       t14 * t233 + t146 * t233 + tau_prop_0 -
+      (tau_prop_0 + g * t163 + g * t234 + t14 * t233 + t146 * t233 - f * thd_hoof_i - t110 * t232 -
+       t131 * t230 -
        thd_hip_i * (t132 * t433 + t140 * t426 + t146 * t436 + t162 * t403 + t163 * t404 +
                     t196 * t430 + t234 * t428 + t368 * t437) -
        thd_hoof_i * (t132 * t401 + t146 * t397 + t162 * t390 + t163 * t369 + t196 * t394 +
                      t216 * t399 + t217 * t398 + t220 * t392 + t234 * t389 + t368 * t402) -
-       thd_knee_i * (m_2 * t146 * t336 + t162 * t241 + t163 * t245 + t196 * t346 + t199 * t351 +
-                     t216 * t348 + t217 * t366 + t220 * t363 + t234 * t328 + t367 * t368));
+       thd_knee_i * (t162 * t241 + t163 * t245 + t196 * t346 + t199 * t351 + t216 * t348 +
+                     t217 * t366 + t220 * t363 + t234 * t328 + t367 * t368 + m_2 * t146 * t336) -
+       g * m_3 * t0 * t2);
   const double t439 = m_2 * t133;
   const double t440 = m_3 * t208;
   const double t441 = m_2 * t12;
@@ -12469,30 +12509,30 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t443 = m_2 * t394;
   const double t444 = m_2 * t430;
   const double t445 =
-      t224 * (-f * thd_knee_i + g * t218 + g * t219 - t12 * t233 - t204 * t230 - t207 * t232 +
-              t209 * t233 - t223 * t438 + tau_prop_1 -
+      t224 * (tau_prop_1 + g * t218 + g * t219 + t209 * t233 - f * thd_knee_i - t12 * t233 -
+              t204 * t230 - t207 * t232 - t223 * t438 -
               thd_hip_i * (t208 * t426 + t209 * t436 + t211 * t444 + t213 * t433 + t218 * t404 +
                            t219 * t428 + t222 * t437 + t227 * t403) -
               thd_hoof_i * (t209 * t397 + t211 * t443 + t213 * t401 + t218 * t369 + t219 * t389 +
                             t222 * t402 + t227 * t390 + t392 * t440 + t398 * t439 - t399 * t441) -
               thd_knee_i * (t213 * t442 + t218 * t245 + t219 * t328 + t221 * t336 + t222 * t367 +
-                            t226 * t346 + t227 * t241 - t348 * t441 + t363 * t440 + t366 * t439));
+                            t226 * t346 + t227 * t241 + t363 * t440 + t366 * t439 - t348 * t441));
   const double t446 = m_p * t157;
   const double t447 = m_p * t147;
   const double t448 =
-      (-f * thd_hip_i + g * t188 + g * t193 + g * t446 - t184 * t230 - t186 * t232 - t201 * t438 -
-       t228 * t445 + tau_prop_2 -
+      (tau_prop_2 + g * t188 + g * t193 + g * t446 - f * thd_hip_i - t184 * t230 - t186 * t232 -
+       t201 * t438 - t228 * t445 -
        thd_hip_i * (t188 * t428 + t190 * t426 + t193 * t435 + t195 * t444 + t198 * t433 +
-                    t200 * t437 - t403 * t447 + t404 * t446) -
+                    t200 * t437 + t404 * t446 - t403 * t447) -
        thd_hoof_i * (t188 * t389 + t191 * t392 + t193 * t396 + t195 * t443 + t198 * t401 +
                      t200 * t402 + t369 * t446 - t390 * t447) -
-       thd_knee_i * (m_2 * t195 * t346 + t188 * t328 + t191 * t363 + t193 * t336 + t198 * t442 +
-                     t200 * t367 - t241 * t447 + t245 * t446)) /
-      (I_2y * (t197 * t197) + I_3y * (t198 * t198) + I_py + m_2 * (t192 * t192) +
-       m_2 * (t195 * t195) + m_3 * (t187 * t187) + m_3 * (t190 * t190) - t161 * (t201 * t201) +
-       t202 * (t78 * t78) + t202 * (t88 * t88) - t224 * (t228 * t228));
-  const double t449 = -t224 * t228 * t448 + t445;
-  theta_ddot[0] = -t161 * t201 * t448 - t225 * t449 + t438;
+       thd_knee_i * (t188 * t328 + t191 * t363 + t193 * t336 + t198 * t442 + t200 * t367 +
+                     t245 * t446 - t241 * t447 + m_2 * t195 * t346)) /
+      (I_py + I_2y * (t197 * t197) + I_3y * (t198 * t198) + m_2 * (t192 * t192) +
+       m_2 * (t195 * t195) + m_3 * (t187 * t187) + m_3 * (t190 * t190) + t202 * (t78 * t78) +
+       t202 * (t88 * t88) - t161 * (t201 * t201) - t224 * (t228 * t228));
+  const double t449 = t445 - t224 * t228 * t448;
+  theta_ddot[0] = t438 - t225 * t449 - t161 * t201 * t448;
   theta_ddot[1] = t449;
   theta_ddot[2] = t448;
   return 0;
@@ -12538,10 +12578,10 @@ int quadruped_propelling_closure(const double* restrict theta, const double* res
   const double t3 = cos(th_hoof_i);
   const double t4 = t0 * t1 + t2 * t3;
   const double t5 = cos(th_hip_i);
-  const double t6 = -t0 * t2 + t1 * t3;
+  const double t6 = t1 * t3 - t0 * t2;
   const double t7 = t5 * t6;
   const double t8 = sin(th_hip_i);
-  const double t9 = -t4 * t8 + t7;
+  const double t9 = t7 - t4 * t8;
   const double t10 = cos(th_hip_j);
   const double t11 = t6 * t8;
   const double t12 = t11 + t4 * t5;
@@ -12551,11 +12591,11 @@ int quadruped_propelling_closure(const double* restrict theta, const double* res
   const double t16 = sin(th_knee_j);
   const double t17 = -t4;
   const double t18 = -t11 + t17 * t5;
-  const double t19 = t17 * t8 + t7;
+  const double t19 = t7 + t17 * t8;
   const double t20 = t10 * t19 + t13 * t18;
-  f[0] = l_12 * t14 - l_12 * t4 - l_23 * t0 + l_23 * (t14 * t15 + t16 * (t10 * t9 - t12 * t13)) -
-         s_prop * t9 + s_prop;
-  f[1] = l_12 * t20 - l_12 * t6 - l_23 * t3 + l_23 * (t15 * t20 + t16 * (t10 * t18 - t13 * t19)) -
+  f[0] = s_prop + l_12 * t14 + l_23 * (t14 * t15 + t16 * (t10 * t9 - t12 * t13)) - l_12 * t4 -
+         l_23 * t0 - s_prop * t9;
+  f[1] = l_12 * t20 + l_23 * (t15 * t20 + t16 * (t10 * t18 - t13 * t19)) - l_12 * t6 - l_23 * t3 -
          s_prop * t18;
   return 0;
 }

@@ -46,10 +46,10 @@ int tripod_contact_cpg_hopf_rhs(const double* restrict x, const double* restrict
   const double t5 = (1.0 / 2.0) * hopf_w_lo;
   const double t6 = t4 - t5;
   const double t7 = t4 + t5 + t6 * va;
-  const double t8 = -(t3 * t3) - (t7 * t7) + 1;
+  const double t8 = 1 - (t3 * t3) - (t7 * t7);
   const double t9 = hopf_P0 / T;
-  x_dot[0] = t9 * (hopf_alpha * t3 * t8 + t7) / t2;
-  x_dot[1] = t9 * (hopf_alpha * t7 * t8 - t3) / t6;
+  x_dot[0] = t9 * (t7 + hopf_alpha * t3 * t8) / t2;
+  x_dot[1] = t9 * (-t3 + hopf_alpha * t7 * t8) / t6;
   return 0;
 }
 
@@ -98,7 +98,7 @@ int tripod_contact_cpg_van_der_pol_rhs(const double* restrict x, const double* r
   const double t7 = vdp_P0 / T;
   const double t8 = t4 + t5 + t6 * xa;
   x_dot[0] = t3 * t7 / t6;
-  x_dot[1] = t7 * (t3 * vdp_eps * (1 - (t8 * t8)) - t8) / t2;
+  x_dot[1] = t7 * (-t8 + t3 * vdp_eps * (1 - (t8 * t8))) / t2;
   return 0;
 }
 
@@ -146,7 +146,7 @@ int tripod_contact_cpg_rayleigh_rhs(const double* restrict x, const double* rest
   const double t6 = t4 - t5;
   const double t7 = ray_P0 / T;
   x_dot[0] = t3 * t7 / t6;
-  x_dot[1] = t7 * (ray_eps * t3 * (1 - (t3 * t3)) - t4 - t5 - t6 * xa) / t2;
+  x_dot[1] = t7 * (-t4 - t5 - t6 * xa + ray_eps * t3 * (1 - (t3 * t3))) / t2;
   return 0;
 }
 
@@ -205,8 +205,9 @@ int tripod_contact_cpg_stick_slip_rhs(const double* restrict x, const double* re
   const double t8 = 1 - t6;
   x_dot[0] = t6 * t7 / t2;
   x_dot[1] = t7 *
-             (-t0 - t1 - t2 * xa +
-              (ss_fk + (-ss_fk + ss_fs) * exp(-(t8 * t8) / (ss_vs * ss_vs))) * tanh(t8 / ss_eps)) /
+             (-t0 - t1 +
+              (ss_fk + (ss_fs - ss_fk) * exp(-(t8 * t8) / (ss_vs * ss_vs))) * tanh(t8 / ss_eps) -
+              t2 * xa) /
              t5;
   return 0;
 }
@@ -255,28 +256,27 @@ int tripod_contact_leg_angles(const double* restrict z, const double* restrict p
   const double g0 = -l_1;
   const double g1 = (1.0 / 16.0) * (stride * stride);
   const double g2 = (D_0 * D_0);
-  const double g3 = g0 + sqrt(g1 * (xa * xa) + g2);
-  const double g4 = g0 + sqrt(g1 * (xb * xb) + g2);
+  const double g3 = g0 + sqrt(g2 + g1 * (xa * xa));
+  const double g4 = g0 + sqrt(g2 + g1 * (xb * xb));
   const double g5 = (g4 * g4);
   const double g6 = (1.0 / 2.0) * H;
-  const double g7 = ((-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0));
+  const double g7 = ((h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb)));
   const double g8 = ((l_2 + l_3) * (l_2 + l_3));
-  const double g9 = -((-l_2 + l_3) * (-l_2 + l_3));
+  const double g9 = -((l_3 - l_2) * (l_3 - l_2));
   const double g10 = (g3 * g3);
-  const double g11 = ((-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0));
+  const double g11 = ((h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va)));
   if (!(fmin(
             fmin(fmin(fmin(fmin(fmin(fmin(fmin(fmin(M_B, T), g), h_0), l_1), l_2), l_3), m_1), m_2),
             m_3) > 0.0)) {
     return 100;
   }
-  if (!(-1000000000000.0 * (cpg * cpg) * ((cpg - 3) * (cpg - 3)) * ((cpg - 2) * (cpg - 2)) *
-                ((cpg - 1) * (cpg - 1)) +
-            1 >
+  if (!(1 - 1000000000000.0 * (cpg * cpg) * ((-1 + cpg) * (-1 + cpg)) * ((-3 + cpg) * (-3 + cpg)) *
+                ((-2 + cpg) * (-2 + cpg)) >
         0.0)) {
     return 101;
   }
-  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), -g10 - g11 + g8),
-             -g5 - g7 + g8) > 0.0)) {
+  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), g8 - g10 - g11),
+             g8 - g5 - g7) > 0.0)) {
     return 102;
   }
   const double t0 = (1.0 / 4.0) * stride;
@@ -284,7 +284,7 @@ int tripod_contact_leg_angles(const double* restrict z, const double* restrict p
   const double t2 = -l_1;
   const double t3 = (1.0 / 16.0) * (stride * stride);
   const double t4 = (D_0 * D_0);
-  const double t5 = t2 + sqrt(t3 * (xa * xa) + t4);
+  const double t5 = t2 + sqrt(t4 + t3 * (xa * xa));
   const double t6 = (t5 * t5);
   const double t7 = (1.0 / 2.0) * H;
   const double t8 = h_0 - t7 * (1 - va);
@@ -292,21 +292,21 @@ int tripod_contact_leg_angles(const double* restrict z, const double* restrict p
   const double t10 = t6 + t9;
   const double t11 = (l_3 * l_3);
   const double t12 = (l_2 * l_2);
-  const double t13 = -t11 + t12;
+  const double t13 = t12 - t11;
   const double t14 = (1.0 / 2.0) / l_2;
   const double t15 = t11 + t12;
   const double t16 = t14 / l_3;
   const double t17 = -t0 * xb;
-  const double t18 = t2 + sqrt(t3 * (xb * xb) + t4);
+  const double t18 = t2 + sqrt(t4 + t3 * (xb * xb));
   const double t19 = (t18 * t18);
   const double t20 = h_0 - t7 * (1 - vb);
   const double t21 = (t20 * t20);
   const double t22 = t19 + t21;
   phi[0] = atan2(t1, D_0);
-  phi[1] = acos(t14 * (t10 + t13) / sqrt(t10)) - atan2(t8, t5);
+  phi[1] = -atan2(t8, t5) + acos(t14 * (t10 + t13) / sqrt(t10));
   phi[2] = 3.14159265358979323846 - acos(t16 * (t15 - t6 - t9));
   phi[3] = atan2(t17, D_0);
-  phi[4] = acos(t14 * (t13 + t22) / sqrt(t22)) - atan2(t20, t18);
+  phi[4] = -atan2(t20, t18) + acos(t14 * (t13 + t22) / sqrt(t22));
   phi[5] = 3.14159265358979323846 - acos(t16 * (t15 - t19 - t21));
   foot[0] = t1;
   foot[1] = t8;
@@ -360,28 +360,27 @@ int tripod_contact_support_heights(const double* restrict z, const double* restr
   const double g0 = -l_1;
   const double g1 = (1.0 / 16.0) * (stride * stride);
   const double g2 = (D_0 * D_0);
-  const double g3 = g0 + sqrt(g1 * (xa * xa) + g2);
-  const double g4 = g0 + sqrt(g1 * (xb * xb) + g2);
+  const double g3 = g0 + sqrt(g2 + g1 * (xa * xa));
+  const double g4 = g0 + sqrt(g2 + g1 * (xb * xb));
   const double g5 = (g4 * g4);
   const double g6 = (1.0 / 2.0) * H;
-  const double g7 = ((-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0));
+  const double g7 = ((h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb)));
   const double g8 = ((l_2 + l_3) * (l_2 + l_3));
-  const double g9 = -((-l_2 + l_3) * (-l_2 + l_3));
+  const double g9 = -((l_3 - l_2) * (l_3 - l_2));
   const double g10 = (g3 * g3);
-  const double g11 = ((-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0));
+  const double g11 = ((h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va)));
   if (!(fmin(
             fmin(fmin(fmin(fmin(fmin(fmin(fmin(fmin(M_B, T), g), h_0), l_1), l_2), l_3), m_1), m_2),
             m_3) > 0.0)) {
     return 100;
   }
-  if (!(-1000000000000.0 * (cpg * cpg) * ((cpg - 3) * (cpg - 3)) * ((cpg - 2) * (cpg - 2)) *
-                ((cpg - 1) * (cpg - 1)) +
-            1 >
+  if (!(1 - 1000000000000.0 * (cpg * cpg) * ((-1 + cpg) * (-1 + cpg)) * ((-3 + cpg) * (-3 + cpg)) *
+                ((-2 + cpg) * (-2 + cpg)) >
         0.0)) {
     return 101;
   }
-  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), -g10 - g11 + g8),
-             -g5 - g7 + g8) > 0.0)) {
+  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), g8 - g10 - g11),
+             g8 - g5 - g7) > 0.0)) {
     return 102;
   }
   const double t0 = -h_0;
@@ -473,28 +472,27 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double g0 = -l_1;
   const double g1 = (1.0 / 16.0) * (stride * stride);
   const double g2 = (D_0 * D_0);
-  const double g3 = g0 + sqrt(g1 * (xa * xa) + g2);
-  const double g4 = g0 + sqrt(g1 * (xb * xb) + g2);
+  const double g3 = g0 + sqrt(g2 + g1 * (xa * xa));
+  const double g4 = g0 + sqrt(g2 + g1 * (xb * xb));
   const double g5 = (g4 * g4);
   const double g6 = (1.0 / 2.0) * H;
-  const double g7 = ((-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0));
+  const double g7 = ((h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb)));
   const double g8 = ((l_2 + l_3) * (l_2 + l_3));
-  const double g9 = -((-l_2 + l_3) * (-l_2 + l_3));
+  const double g9 = -((l_3 - l_2) * (l_3 - l_2));
   const double g10 = (g3 * g3);
-  const double g11 = ((-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0));
+  const double g11 = ((h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va)));
   if (!(fmin(
             fmin(fmin(fmin(fmin(fmin(fmin(fmin(fmin(M_B, T), g), h_0), l_1), l_2), l_3), m_1), m_2),
             m_3) > 0.0)) {
     return 100;
   }
-  if (!(-1000000000000.0 * (cpg * cpg) * ((cpg - 3) * (cpg - 3)) * ((cpg - 2) * (cpg - 2)) *
-                ((cpg - 1) * (cpg - 1)) +
-            1 >
+  if (!(1 - 1000000000000.0 * (cpg * cpg) * ((-1 + cpg) * (-1 + cpg)) * ((-3 + cpg) * (-3 + cpg)) *
+                ((-2 + cpg) * (-2 + cpg)) >
         0.0)) {
     return 101;
   }
-  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), -g10 - g11 + g8),
-             -g5 - g7 + g8) > 0.0)) {
+  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), g8 - g10 - g11),
+             g8 - g5 - g7) > 0.0)) {
     return 102;
   }
   const double t0 = (1.0 / 2.0) * H;
@@ -520,7 +518,7 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t20 = t18 + t19;
   const double t21 = (1.0 / sqrt(t20));
   const double t22 = (l_2 * l_2);
-  const double t23 = -(l_3 * l_3) + t22;
+  const double t23 = t22 - (l_3 * l_3);
   const double t24 = t20 + t23;
   const double t25 = (1.0 / 2.0) * t24;
   const double t26 = t21 * t25;
@@ -564,28 +562,28 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t64 = -t63;
   const double t65 = (1.0 / 2.0) * ss_x_hi;
   const double t66 = t64 + t65;
-  const double t67 = -ss_fk + ss_fs;
+  const double t67 = ss_fs - ss_fk;
   const double t68 = (1.0 / (ss_vs * ss_vs));
   const double t69 = t58 * va;
   const double t70 = -t57;
-  const double t71 = t56 + t70 + 1;
-  const double t72 = -t69 + t71;
+  const double t71 = 1 + t56 + t70;
+  const double t72 = t71 - t69;
   const double t73 = t67 * exp(-t68 * (t72 * t72));
   const double t74 = ss_fk + t73;
   const double t75 = (1.0 / ss_eps);
   const double t76 = tanh(t72 * t75);
   const double t77 = -t65;
   const double t78 = t64 + t77;
-  const double t79 = -t66 * xa + t74 * t76 + t78;
+  const double t79 = t78 + t74 * t76 - t66 * xa;
   const double t80 = (1.0 / 2.0) * cpg;
   const double t81 = (1.0 / 3.0) * cpg;
-  const double t82 = t81 * (cpg - 2) * (t80 - 1.0 / 2.0);
+  const double t82 = t81 * (-2 + cpg) * (-1.0 / 2.0 + t80);
   const double t83 = t79 * t82;
   const double t84 = (1.0 / 2.0) * ray_w_lo;
   const double t85 = (1.0 / 2.0) * ray_w_hi;
-  const double t86 = -t84 + t85;
+  const double t86 = t85 - t84;
   const double t87 = t84 + t85;
-  const double t88 = t86 * va + t87;
+  const double t88 = t87 + t86 * va;
   const double t89 = (t88 * t88);
   const double t90 = ray_eps * (1 - t89);
   const double t91 = (1.0 / 2.0) * ray_x_lo;
@@ -594,17 +592,17 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t94 = t92 + t93;
   const double t95 = -t93;
   const double t96 = t92 + t95;
-  const double t97 = t88 * t90 - t94 * xa + t96;
+  const double t97 = t96 + t88 * t90 - t94 * xa;
   const double t98 = (1.0 / t86);
   const double t99 = -cpg;
-  const double t100 = t80 * (cpg - 1) * (t99 + 3);
+  const double t100 = t80 * (-1 + cpg) * (3 + t99);
   const double t101 = ray_P0 * t100 * t60;
   const double t102 = t101 * t98;
   const double t103 = (1.0 / 2.0) * hopf_w_lo;
   const double t104 = (1.0 / 2.0) * hopf_w_hi;
-  const double t105 = -t103 + t104;
+  const double t105 = t104 - t103;
   const double t106 = t103 + t104;
-  const double t107 = t105 * va + t106;
+  const double t107 = t106 + t105 * va;
   const double t108 = (1.0 / 2.0) * hopf_x_lo;
   const double t109 = -t108;
   const double t110 = (1.0 / 2.0) * hopf_x_hi;
@@ -614,18 +612,18 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t114 = t112 + t113;
   const double t115 = (t114 * t114);
   const double t116 = (t107 * t107);
-  const double t117 = hopf_alpha * (-t115 - t116 + 1);
+  const double t117 = hopf_alpha * (1 - t115 - t116);
   const double t118 = -t110;
   const double t119 = t109 + t118;
-  const double t120 = t107 * t117 - t112 + t119;
+  const double t120 = t119 - t112 + t107 * t117;
   const double t121 = (1.0 / t105);
   const double t122 = -t80;
-  const double t123 = (1 - t81) * (t122 + 1) * (t99 + 1);
+  const double t123 = (1 + t122) * (1 + t99) * (1 - t81);
   const double t124 = hopf_P0 * t123 * t60;
   const double t125 = t121 * t124;
   const double t126 = (1.0 / 2.0) * vdp_w_lo;
   const double t127 = (1.0 / 2.0) * vdp_w_hi;
-  const double t128 = -t126 + t127;
+  const double t128 = t127 - t126;
   const double t129 = (1.0 / t128);
   const double t130 = (1.0 / 2.0) * vdp_x_lo;
   const double t131 = -t130;
@@ -636,42 +634,42 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t136 = t134 + t135;
   const double t137 = 1 - (t136 * t136);
   const double t138 = t126 + t127;
-  const double t139 = t128 * va + t138;
+  const double t139 = t138 + t128 * va;
   const double t140 = t139 * vdp_eps;
   const double t141 = -t132;
   const double t142 = t131 + t141;
-  const double t143 = -t134 + t137 * t140 + t142;
-  const double t144 = cpg * (t122 + 3.0 / 2.0) * (t99 + 2);
+  const double t143 = t142 - t134 + t137 * t140;
+  const double t144 = cpg * (2 + t99) * (3.0 / 2.0 + t122);
   const double t145 = t60 * vdp_P0;
   const double t146 = t144 * t145;
-  const double t147 = t102 * t97 + t120 * t125 + t129 * t143 * t146 + t62 * t83;
+  const double t147 = t102 * t97 + t120 * t125 + t62 * t83 + t129 * t143 * t146;
   const double t148 = t0 * t147;
-  const double t149 = t86 * vb + t87;
+  const double t149 = t87 + t86 * vb;
   const double t150 = (t149 * t149);
   const double t151 = ray_eps * (1 - t150);
-  const double t152 = t149 * t151 - t94 * xb + t96;
+  const double t152 = t96 + t149 * t151 - t94 * xb;
   const double t153 = t58 * vb;
-  const double t154 = -t153 + t71;
-  const double t155 = t67 * exp(-(t154 * t154) * t68);
+  const double t154 = t71 - t153;
+  const double t155 = t67 * exp(-t68 * (t154 * t154));
   const double t156 = ss_fk + t155;
   const double t157 = tanh(t154 * t75);
-  const double t158 = t156 * t157 - t66 * xb + t78;
+  const double t158 = t78 + t156 * t157 - t66 * xb;
   const double t159 = t158 * t82;
-  const double t160 = t105 * vb + t106;
+  const double t160 = t106 + t105 * vb;
   const double t161 = t111 * xb;
   const double t162 = t113 + t161;
   const double t163 = (t162 * t162);
   const double t164 = (t160 * t160);
-  const double t165 = hopf_alpha * (-t163 - t164 + 1);
-  const double t166 = t119 + t160 * t165 - t161;
+  const double t165 = hopf_alpha * (1 - t163 - t164);
+  const double t166 = t119 - t161 + t160 * t165;
   const double t167 = t133 * xb;
   const double t168 = t135 + t167;
   const double t169 = 1 - (t168 * t168);
-  const double t170 = t128 * vb + t138;
+  const double t170 = t138 + t128 * vb;
   const double t171 = t170 * vdp_eps;
   const double t172 = t142 - t167 + t169 * t171;
   const double t173 = t144 * t172;
-  const double t174 = t102 * t152 + t125 * t166 + t129 * t145 * t173 + t159 * t62;
+  const double t174 = t102 * t152 + t125 * t166 + t159 * t62 + t129 * t145 * t173;
   const double t175 = t0 * t7;
   const double t176 = t148 * t5 + t174 * t175;
   const double t177 = (1.0 / 4.0) * stride;
@@ -699,7 +697,7 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t199 = t194 - t198;
   const double t200 = (1.0 / t31);
   const double t201 = t17 * t200;
-  const double t202 = t178 * t186 - t178 * t187 - t188 * t190 * t24 * xa + t199 * t201;
+  const double t202 = t178 * t186 + t199 * t201 - t178 * t187 - t188 * t190 * t24 * xa;
   const double t203 = t202 * t21;
   const double t204 = t178 * t184 + t203 * t34;
   const double t205 = (1.0 / t66);
@@ -722,13 +720,13 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t222 = t2 * t221;
   const double t223 = t220 - t222;
   const double t224 = t179 * t19;
-  const double t225 = -t19 * t21 + t201 * t223 + t224 * t25 - t26;
+  const double t225 = -t26 + t201 * t223 + t224 * t25 - t19 * t21;
   const double t226 = t21 * t225;
-  const double t227 = -t218 * t34 + t226 * t34;
-  const double t228 = t178 * t183 + t203;
-  const double t229 = -t228 * t35 + t228;
-  const double t230 = -t218 + t226;
-  const double t231 = t230 - t35 * (t230 + 1);
+  const double t227 = t226 * t34 - t218 * t34;
+  const double t228 = t203 + t178 * t183;
+  const double t229 = t228 - t228 * t35;
+  const double t230 = t226 - t218;
+  const double t231 = t230 - t35 * (1 + t230);
   const double t232 = t177 * xb;
   const double t233 = pow(t43, -3.0 / 2.0);
   const double t234 = t233 * t53;
@@ -751,13 +749,13 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t251 = t247 - t250;
   const double t252 = (1.0 / t52);
   const double t253 = t252 * t40;
-  const double t254 = -t188 * t240 * t45 * xb + t232 * t242 - t232 * t243 + t251 * t253;
+  const double t254 = t232 * t242 + t251 * t253 - t232 * t243 - t188 * t240 * t45 * xb;
   const double t255 = t254 * t44;
   const double t256 = t232 * t238 + t255 * t34;
   const double t257 = t205 * (t153 + t206);
   const double t258 = t160 + t162 * t165;
   const double t259 = t170 * t214;
-  const double t260 = t124 * t212 * t258 + t146 * t259 + t149 * t210 + t208 * t257;
+  const double t260 = t146 * t259 + t149 * t210 + t208 * t257 + t124 * t212 * t258;
   const double t261 = t177 * t260;
   const double t262 = t234 * t6;
   const double t263 = t233 * t42;
@@ -766,20 +764,20 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t266 = t46 * t48;
   const double t267 = t266 * t6;
   const double t268 = t265 - t267;
-  const double t269 = t253 * t268 + t263 * t46 - t42 * t44 - t47;
+  const double t269 = -t47 + t253 * t268 + t263 * t46 - t42 * t44;
   const double t270 = t269 * t44;
-  const double t271 = t0 * (-t262 * t34 + t270 * t34);
-  const double t272 = t232 * t237 + t255;
-  const double t273 = -t272 * t35 + t272;
-  const double t274 = -t262 + t270;
-  const double t275 = t0 * (t274 - t35 * (t274 + 1));
+  const double t271 = t0 * (t270 * t34 - t262 * t34);
+  const double t272 = t255 + t232 * t237;
+  const double t273 = t272 - t272 * t35;
+  const double t274 = t270 - t262;
+  const double t275 = t0 * (t274 - t35 * (1 + t274));
   const double t276 = (1.0 / (T * T));
-  const double t277 = (ss_P0 * ss_P0) * t276;
+  const double t277 = t276 * (ss_P0 * ss_P0);
   const double t278 = t277 * t59 * (t63 + t77);
-  const double t279 = t68 * (-ss_w_hi + ss_w_lo);
+  const double t279 = t68 * (ss_w_lo - ss_w_hi);
   const double t280 = t75 * (t55 + t70);
   const double t281 = t277 / (t58 * t58);
-  const double t282 = (ray_P0 * ray_P0) * t276;
+  const double t282 = t276 * (ray_P0 * ray_P0);
   const double t283 = t209 * t282;
   const double t284 = t283 * t98 * (t91 + t95);
   const double t285 = ray_eps * (ray_w_hi - ray_w_lo);
@@ -787,7 +785,7 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t287 = hopf_alpha * (hopf_x_hi - hopf_x_lo);
   const double t288 = t107 * t114;
   const double t289 = t108 + t118;
-  const double t290 = (hopf_P0 * hopf_P0) * t276;
+  const double t290 = t276 * (hopf_P0 * hopf_P0);
   const double t291 = t121 * t290;
   const double t292 = hopf_alpha * (hopf_w_hi - hopf_w_lo);
   const double t293 = t290 / (t105 * t105);
@@ -798,19 +796,19 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t298 = t297 * vdp_eps;
   const double t299 =
       t0 *
-      (t100 * (t284 * t88 + t286 * t97 * (-t285 * t89 + t86 * t90)) +
-       t123 * (t120 * t293 * (t105 * t117 - t116 * t292) + t213 * t291 * (-t287 * t288 + t289)) +
-       t144 * (t137 * t143 * t298 + t215 * t297 * (-t136 * t140 * t294 + t295)) +
+      (t100 * (t284 * t88 + t286 * t97 * (t86 * t90 - t285 * t89)) +
+       t123 * (t120 * t293 * (t105 * t117 - t116 * t292) + t213 * t291 * (t289 - t287 * t288)) +
+       t144 * (t137 * t143 * t298 + t215 * t297 * (t295 - t136 * t140 * t294)) +
        t82 *
-           (t207 * t278 + t281 * t79 * (-t279 * t72 * t73 * t76 + t280 * t74 * (1 - (t76 * t76)))));
+           (t207 * t278 + t281 * t79 * (t280 * t74 * (1 - (t76 * t76)) - t279 * t72 * t73 * t76)));
   const double t300 = t160 * t162;
   const double t301 = t212 * t291;
   const double t302 =
-      t100 * (t149 * t284 + t152 * t286 * (-t150 * t285 + t151 * t86)) +
-      t123 * (t166 * t293 * (t105 * t165 - t164 * t292) + t258 * t301 * (-t287 * t300 + t289)) +
-      t144 * (t169 * t172 * t298 + t259 * t297 * (-t168 * t171 * t294 + t295)) +
-      t82 * (t158 * t281 * (-t154 * t155 * t157 * t279 + t156 * t280 * (1 - (t157 * t157))) +
-             t257 * t278);
+      t100 * (t149 * t284 + t152 * t286 * (t151 * t86 - t150 * t285)) +
+      t123 * (t166 * t293 * (t105 * t165 - t164 * t292) + t258 * t301 * (t289 - t287 * t300)) +
+      t144 * (t169 * t172 * t298 + t259 * t297 * (t295 - t168 * t171 * t294)) +
+      t82 * (t257 * t278 +
+             t158 * t281 * (t156 * t280 * (1 - (t157 * t157)) - t154 * t155 * t157 * t279));
   const double t303 = t175 * t302 + t299 * t5;
   const double t304 = pow(t20, -5.0 / 2.0);
   const double t305 = t304 * t32;
@@ -847,22 +845,22 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t336 = t18 * t319;
   const double t337 = t195 * t24;
   const double t338 =
-      t21 * (t185 * t318 - t185 * t319 - t186 + t187 + t189 * t328 + t190 * t25 -
-             t199 * t312 * t329 - t2 * t309 * t324 * t325 +
-             t201 * (t182 * t219 - t182 * t221 + t191 * t323 - t191 * t326 - t27 * t336 +
-                     t308 * t333 - t322 * t333 + t328 * t337 - t335 * t336) -
-             t31 * t317 - t320 * t323 + t320 * t326 + t331 * (-t194 + t198));
+      t21 * (t187 - t186 + t185 * t318 + t189 * t328 + t190 * t25 +
+             t201 * (t182 * t219 + t191 * t323 + t308 * t333 + t328 * t337 - t182 * t221 -
+                     t191 * t326 - t27 * t336 - t322 * t333 - t335 * t336) +
+             t320 * t326 + t331 * (t198 - t194) - t185 * t319 - t31 * t317 - t320 * t323 -
+             t199 * t312 * t329 - t2 * t309 * t324 * t325);
   const double t339 = t12 * (t216 * t216);
   const double t340 = 3 * t19 * t305;
   const double t341 = 2 * t189 * t225;
-  const double t342 = -t220 + t222;
+  const double t342 = t222 - t220;
   const double t343 = (3.0 / 2.0) * t24;
   const double t344 = (t2 * t2 * t2);
-  const double t345 = t21 * (2 * t179 * t344 - 3 * t185 + t189 * t343 +
-                             t201 * (-t19 * t27 - t19 * t335 + 2 * t19 * t337 + t219 - t221) +
-                             t223 * t330 * t342 - t304 * t343 * t344);
+  const double t345 = t21 * (-3 * t185 + t189 * t343 +
+                             t201 * (t219 - t221 - t19 * t27 - t19 * t335 + 2 * t19 * t337) +
+                             2 * t179 * t344 + t223 * t330 * t342 - t304 * t343 * t344);
   const double t346 = (1.0 / 4.0) * (H * H);
-  const double t347 = (t147 * t147) * t346;
+  const double t347 = t346 * (t147 * t147);
   const double t348 = t100 * t283;
   const double t349 = t214 * t276 * t296;
   const double t350 = t205 * t277;
@@ -870,7 +868,7 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t352 =
       t177 *
       (t123 * (t120 * t301 * (t105 - t288 * t292) + t211 * t351 * (t111 * t117 - t115 * t287)) +
-       t143 * t144 * t349 + t348 * t97 + t350 * t83);
+       t348 * t97 + t350 * t83 + t143 * t144 * t349);
   const double t353 = (3.0 / 2.0) * stride;
   const double t354 = t192 * t2;
   const double t355 = t305 * t354;
@@ -882,16 +880,16 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t361 = (3.0 / 8.0) * stride;
   const double t362 = t178 * t182;
   const double t363 = stride * t354;
-  const double t364 = t21 * (-t178 * t223 * t329 - t179 * t193 * t24 + t19 * t192 * t325 * t361 +
-                             t201 * (-t195 * t25 * t363 + t2 * t27 * t362 + t29 * t334 * t363) +
-                             t21 * t362 - t224 * t313 + t331 * t342);
+  const double t364 = t21 * (t201 * (t2 * t27 * t362 + t29 * t334 * t363 - t195 * t25 * t363) +
+                             t21 * t362 + t331 * t342 - t224 * t313 - t178 * t223 * t329 -
+                             t179 * t193 * t24 + t19 * t192 * t325 * t361);
   const double t365 = 2 * t364;
   const double t366 = H * t188;
   const double t367 = t147 * t216 * t366;
   const double t368 = (3.0 / 4.0) * stride;
   const double t369 = 2 * t35;
-  const double t370 = t180 * t318 - t180 * t319 - t183 + t310 + t314 + t338;
-  const double t371 = -t180 + t340 - t341 + t345;
+  const double t370 = t310 + t314 + t338 - t183 + t180 * t318 - t180 * t319;
+  const double t371 = t340 + t345 - t180 - t341;
   const double t372 = pow(t43, -5.0 / 2.0);
   const double t373 = t372 * t53;
   const double t374 = t245 * t6;
@@ -907,14 +905,14 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t384 = t232 * t236;
   const double t385 = t235 * t252;
   const double t386 = t40 / pow(t51, 3.0 / 2.0);
-  const double t387 = t386 * (-t265 + t267);
+  const double t387 = t386 * (t267 - t265);
   const double t388 = t372 * t45;
   const double t389 = t49 / (t43 * t43 * t43);
   const double t390 = t384 * t6;
   const double t391 =
       t44 *
-      (-t232 * t268 * t385 - t233 * t246 * t45 + t245 * t361 * t388 * t42 + t251 * t387 +
-       t253 * (-stride * t248 * t374 * t46 + t389 * t390 + t390 * t48) - t263 * t379 + t384 * t44);
+      (t251 * t387 + t253 * (t389 * t390 + t390 * t48 - stride * t248 * t374 * t46) + t384 * t44 -
+       t263 * t379 - t232 * t268 * t385 - t233 * t246 * t45 + t245 * t361 * t388 * t42);
   const double t392 = 2 * t391;
   const double t393 = t174 * t260 * t366;
   const double t394 = (1.0 / t38);
@@ -936,59 +934,57 @@ int tripod_contact_mass_centre_kinematics(const double* restrict z, const double
   const double t410 = t249 * t332;
   const double t411 = t403 * t41;
   const double t412 =
-      t44 * (t239 * t409 + t240 * t46 + t241 * t401 - t241 * t403 - t242 + t243 -
-             t251 * t378 * t385 + t251 * t386 * (-t247 + t250) +
-             t253 * (t236 * t264 - t236 * t266 + t244 * t406 - t244 * t407 - t389 * t411 +
-                     t395 * t410 - t405 * t410 + t408 * t409 - t411 * t48) -
-             t324 * t388 * t396 * t6 - t400 * t52 - t404 * t406 + t404 * t407);
+      t44 * (t243 - t242 + t239 * t409 + t240 * t46 + t241 * t401 +
+             t253 * (t236 * t264 + t244 * t406 + t395 * t410 + t408 * t409 - t236 * t266 -
+                     t244 * t407 - t389 * t411 - t405 * t410 - t411 * t48) +
+             t404 * t407 - t241 * t403 - t400 * t52 - t404 * t406 + t251 * t386 * (t250 - t247) -
+             t251 * t378 * t385 - t324 * t388 * t396 * t6);
   const double t413 = t12 * (t260 * t260);
   const double t414 = 3 * t373 * t42;
   const double t415 = t269 * t382;
   const double t416 = (t6 * t6 * t6);
   const double t417 = (3.0 / 2.0) * t45;
-  const double t418 = t44 * (t239 * t417 - 3 * t241 +
-                             t253 * (t264 - t266 - t389 * t42 + 2 * t408 * t42 - t42 * t48) +
-                             t268 * t387 - t372 * t416 * t417 + t381 * t416);
-  const double t419 = (t174 * t174) * t346;
+  const double t418 = t44 * (-3 * t241 + t239 * t417 +
+                             t253 * (t264 - t266 - t389 * t42 - t42 * t48 + 2 * t408 * t42) +
+                             t268 * t387 + t381 * t416 - t372 * t416 * t417);
+  const double t419 = t346 * (t174 * t174);
   const double t420 =
       t177 *
       (t123 * (t166 * t301 * (t105 - t292 * t300) + t258 * t351 * (t111 * t165 - t163 * t287)) +
        t152 * t348 + t159 * t350 + t173 * t349);
-  const double t421 = t234 * t401 - t234 * t403 - t237 + t397 + t402 + t412;
-  const double t422 = -t234 + t414 - t415 + t418;
+  const double t421 = t397 + t402 + t412 - t237 + t234 * t401 - t234 * t403;
+  const double t422 = t414 + t418 - t234 - t415;
   y[0] = t8;
   y[1] = t8;
-  y[2] = t33 * t34 + t8;
-  y[3] = t33 - t35 * (t2 + t33) + t8;
+  y[2] = t8 + t33 * t34;
+  y[3] = t33 + t8 - t35 * (t2 + t33);
   y[4] = t8;
-  y[5] = t34 * t54 + t8;
-  y[6] = -t35 * (t54 + t6) + t54 + t8;
+  y[5] = t8 + t34 * t54;
+  y[6] = t54 + t8 - t35 * (t54 + t6);
   y_dot[0] = t176;
   y_dot[1] = t176;
-  y_dot[2] = t148 * t227 + t176 - t204 * t217;
-  y_dot[3] = t148 * t231 + t176 - t217 * t229;
+  y_dot[2] = t176 + t148 * t227 - t204 * t217;
+  y_dot[3] = t176 + t148 * t231 - t217 * t229;
   y_dot[4] = t176;
-  y_dot[5] = t174 * t271 + t176 - t256 * t261;
-  y_dot[6] = t174 * t275 + t176 - t261 * t273;
+  y_dot[5] = t176 + t174 * t271 - t256 * t261;
+  y_dot[6] = t176 + t174 * t275 - t261 * t273;
   y_ddot[0] = t303;
   y_ddot[1] = t303;
-  y_ddot[2] = -t204 * t352 + t227 * t299 + t303 +
-              t339 * (-t184 + t310 * t34 + t314 * t34 + t315 * t318 - t315 * t319 + t338 * t34) +
-              t347 * (-t315 + t34 * t340 - t34 * t341 + t34 * t345) -
-              t367 * (-t34 * t356 + t34 * t358 - t34 * t360 + t34 * t365);
-  y_ddot[3] =
-      -t229 * t352 + t231 * t299 + t303 + t339 * (-t35 * t370 + t370) +
-      t347 * (-t35 * t371 + t371) -
-      t367 * (-t356 + t358 - t360 + t365 - t369 * (-t355 * t368 + t357 * t362 - t359 + t364));
+  y_ddot[2] = t303 + t227 * t299 +
+              t339 * (-t184 + t310 * t34 + t314 * t34 + t315 * t318 + t338 * t34 - t315 * t319) +
+              t347 * (-t315 + t34 * t340 + t34 * t345 - t34 * t341) - t204 * t352 -
+              t367 * (t34 * t358 + t34 * t365 - t34 * t356 - t34 * t360);
+  y_ddot[3] = t303 + t231 * t299 + t339 * (t370 - t35 * t370) + t347 * (t371 - t35 * t371) -
+              t229 * t352 -
+              t367 * (t358 + t365 - t356 - t360 - t369 * (t364 - t359 + t357 * t362 - t355 * t368));
   y_ddot[4] = t303;
-  y_ddot[5] = -t256 * t420 + t271 * t302 + t303 -
-              t393 * (-t34 * t376 + t34 * t380 - t34 * t383 + t34 * t392) +
+  y_ddot[5] = t303 + t271 * t302 +
               t413 * (-t238 + t34 * t397 + t34 * t402 + t34 * t412 + t398 * t401 - t398 * t403) +
-              t419 * (t34 * t414 - t34 * t415 + t34 * t418 - t398);
-  y_ddot[6] = -t273 * t420 + t275 * t302 + t303 -
-              t393 * (-t369 * (-t239 * t254 - t368 * t375 + t377 * t384 + t391) - t376 + t380 -
-                      t383 + t392) +
-              t413 * (-t35 * t421 + t421) + t419 * (-t35 * t422 + t422);
+              t419 * (-t398 + t34 * t414 + t34 * t418 - t34 * t415) - t256 * t420 -
+              t393 * (t34 * t380 + t34 * t392 - t34 * t376 - t34 * t383);
+  y_ddot[6] =
+      t303 + t275 * t302 + t413 * (t421 - t35 * t421) + t419 * (t422 - t35 * t422) - t273 * t420 -
+      t393 * (t380 + t392 - t376 - t383 - t369 * (t391 + t377 * t384 - t239 * t254 - t368 * t375));
   return 0;
 }
 
@@ -1067,28 +1063,27 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double g0 = -l_1;
   const double g1 = (1.0 / 16.0) * (stride * stride);
   const double g2 = (D_0 * D_0);
-  const double g3 = g0 + sqrt(g1 * (xa * xa) + g2);
-  const double g4 = g0 + sqrt(g1 * (xb * xb) + g2);
+  const double g3 = g0 + sqrt(g2 + g1 * (xa * xa));
+  const double g4 = g0 + sqrt(g2 + g1 * (xb * xb));
   const double g5 = (g4 * g4);
   const double g6 = (1.0 / 2.0) * H;
-  const double g7 = ((-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0));
+  const double g7 = ((h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb)));
   const double g8 = ((l_2 + l_3) * (l_2 + l_3));
-  const double g9 = -((-l_2 + l_3) * (-l_2 + l_3));
+  const double g9 = -((l_3 - l_2) * (l_3 - l_2));
   const double g10 = (g3 * g3);
-  const double g11 = ((-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0));
+  const double g11 = ((h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va)));
   if (!(fmin(
             fmin(fmin(fmin(fmin(fmin(fmin(fmin(fmin(M_B, T), g), h_0), l_1), l_2), l_3), m_1), m_2),
             m_3) > 0.0)) {
     return 100;
   }
-  if (!(-1000000000000.0 * (cpg * cpg) * ((cpg - 3) * (cpg - 3)) * ((cpg - 2) * (cpg - 2)) *
-                ((cpg - 1) * (cpg - 1)) +
-            1 >
+  if (!(1 - 1000000000000.0 * (cpg * cpg) * ((-1 + cpg) * (-1 + cpg)) * ((-3 + cpg) * (-3 + cpg)) *
+                ((-2 + cpg) * (-2 + cpg)) >
         0.0)) {
     return 101;
   }
-  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), -g10 - g11 + g8),
-             -g5 - g7 + g8) > 0.0)) {
+  if (!(fmin(fmin(fmin(fmin(fmin(g3, g4), g10 + g11 + g9), g5 + g7 + g9), g8 - g10 - g11),
+             g8 - g5 - g7) > 0.0)) {
     return 102;
   }
   const double t0 = (xb * xb);
@@ -1113,7 +1108,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t19 = t14 + t18;
   const double t20 = pow(t19, -3.0 / 2.0);
   const double t21 = (l_2 * l_2);
-  const double t22 = -(l_3 * l_3) + t21;
+  const double t22 = t21 - (l_3 * l_3);
   const double t23 = t19 + t22;
   const double t24 = (1.0 / 2.0) * t23;
   const double t25 = t18 * t20;
@@ -1131,7 +1126,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t37 = (1.0 / t36);
   const double t38 = t37 * t9;
   const double t39 = (1.0 / sqrt(t19));
-  const double t40 = -t18 * t39 + t24 * t25 - t24 * t39 + t34 * t38;
+  const double t40 = t24 * t25 + t34 * t38 - t18 * t39 - t24 * t39;
   const double t41 = t20 * t40;
   const double t42 = t13 * t41;
   const double t43 = (1.0 / 8.0) * stride;
@@ -1150,35 +1145,35 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t56 = (1.0 / 16.0) * stride;
   const double t57 = t52 * t55 * t56;
   const double t58 = t54 - t57;
-  const double t59 = -t23 * t43 * t45 * xb + t38 * t58 + t47 * t49 - t49 * t50;
+  const double t59 = t38 * t58 + t47 * t49 - t49 * t50 - t23 * t43 * t45 * xb;
   const double t60 = 2 * t20;
   const double t61 = t17 * t60;
   const double t62 = t59 * t61;
   const double t63 = t10 * t49;
   const double t64 = (3.0 / 4.0) * stride;
-  const double t65 = -t24 * t46 + t36 * t9;
+  const double t65 = t36 * t9 - t24 * t46;
   const double t66 = pow(t19, -5.0 / 2.0);
   const double t67 = t65 * t66;
   const double t68 = t17 * t67;
   const double t69 = t37 * t7;
   const double t70 = t9 / pow(t35, 3.0 / 2.0);
-  const double t71 = t70 * (-t30 + t33);
+  const double t71 = t70 * (t33 - t30);
   const double t72 = t23 * t66;
   const double t73 = stride * t52;
   const double t74 = t27 / (t19 * t19 * t19);
   const double t75 = t17 * t63;
   const double t76 =
-      t39 * (-t13 * t25 + (3.0 / 8.0) * t18 * t72 * t73 - t20 * t23 * t53 - t34 * t49 * t69 +
-             t38 * (-t17 * t24 * t26 * t73 + t31 * t75 + t74 * t75) + t39 * t63 + t58 * t71);
+      t39 * (t38 * (t31 * t75 + t74 * t75 - t17 * t24 * t26 * t73) + t39 * t63 + t58 * t71 -
+             t13 * t25 - t20 * t23 * t53 - t34 * t49 * t69 + (3.0 / 8.0) * t18 * t72 * t73);
   const double t77 = a_3 / l_3;
   const double t78 = 2 * t77;
   const double t79 = (3.0 / 2.0) * t68 * t73;
   const double t80 = 2 * t76;
   const double t81 = (1.0 / 2.0) * ray_w_lo;
   const double t82 = (1.0 / 2.0) * ray_w_hi;
-  const double t83 = -t81 + t82;
+  const double t83 = t82 - t81;
   const double t84 = t81 + t82;
-  const double t85 = t83 * vb + t84;
+  const double t85 = t84 + t83 * vb;
   const double t86 = (t85 * t85);
   const double t87 = ray_eps * (1 - t86);
   const double t88 = (1.0 / 2.0) * ray_x_lo;
@@ -1187,10 +1182,10 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t91 = t89 + t90;
   const double t92 = -t90;
   const double t93 = t89 + t92;
-  const double t94 = t85 * t87 - t91 * xb + t93;
+  const double t94 = t93 + t85 * t87 - t91 * xb;
   const double t95 = -cpg;
   const double t96 = (1.0 / 2.0) * cpg;
-  const double t97 = t96 * (cpg - 1) * (t95 + 3);
+  const double t97 = t96 * (-1 + cpg) * (3 + t95);
   const double t98 = t94 * t97;
   const double t99 = (1.0 / t83);
   const double t100 = (1.0 / T);
@@ -1200,7 +1195,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t104 = -t103;
   const double t105 = (1.0 / 2.0) * ss_x_hi;
   const double t106 = t104 + t105;
-  const double t107 = -ss_fk + ss_fs;
+  const double t107 = ss_fs - ss_fk;
   const double t108 = (1.0 / (ss_vs * ss_vs));
   const double t109 = (1.0 / 2.0) * ss_w_lo;
   const double t110 = -t109;
@@ -1208,25 +1203,25 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t112 = t110 + t111;
   const double t113 = t112 * vb;
   const double t114 = -t111;
-  const double t115 = t110 + t114 + 1;
-  const double t116 = -t113 + t115;
+  const double t115 = 1 + t110 + t114;
+  const double t116 = t115 - t113;
   const double t117 = t107 * exp(-t108 * (t116 * t116));
   const double t118 = ss_fk + t117;
   const double t119 = (1.0 / ss_eps);
   const double t120 = tanh(t116 * t119);
   const double t121 = -t105;
   const double t122 = t104 + t121;
-  const double t123 = -t106 * xb + t118 * t120 + t122;
+  const double t123 = t122 + t118 * t120 - t106 * xb;
   const double t124 = (1.0 / t112);
   const double t125 = (1.0 / 3.0) * cpg;
-  const double t126 = t125 * (cpg - 2) * (t96 - 1.0 / 2.0);
+  const double t126 = t125 * (-2 + cpg) * (-1.0 / 2.0 + t96);
   const double t127 = ss_P0 * t100 * t126;
   const double t128 = t124 * t127;
   const double t129 = (1.0 / 2.0) * hopf_w_lo;
   const double t130 = (1.0 / 2.0) * hopf_w_hi;
-  const double t131 = -t129 + t130;
+  const double t131 = t130 - t129;
   const double t132 = t129 + t130;
-  const double t133 = t131 * vb + t132;
+  const double t133 = t132 + t131 * vb;
   const double t134 = (1.0 / 2.0) * hopf_x_lo;
   const double t135 = -t134;
   const double t136 = (1.0 / 2.0) * hopf_x_hi;
@@ -1236,18 +1231,18 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t140 = t138 + t139;
   const double t141 = (t140 * t140);
   const double t142 = (t133 * t133);
-  const double t143 = hopf_alpha * (-t141 - t142 + 1);
+  const double t143 = hopf_alpha * (1 - t141 - t142);
   const double t144 = -t136;
   const double t145 = t135 + t144;
-  const double t146 = t133 * t143 - t138 + t145;
+  const double t146 = t145 - t138 + t133 * t143;
   const double t147 = (1.0 / t131);
   const double t148 = t146 * t147;
   const double t149 = -t96;
-  const double t150 = (1 - t125) * (t149 + 1) * (t95 + 1);
+  const double t150 = (1 + t149) * (1 + t95) * (1 - t125);
   const double t151 = hopf_P0 * t100 * t150;
   const double t152 = (1.0 / 2.0) * vdp_w_lo;
   const double t153 = (1.0 / 2.0) * vdp_w_hi;
-  const double t154 = -t152 + t153;
+  const double t154 = t153 - t152;
   const double t155 = (1.0 / t154);
   const double t156 = (1.0 / 2.0) * vdp_x_lo;
   const double t157 = -t156;
@@ -1258,13 +1253,13 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t162 = t160 + t161;
   const double t163 = 1 - (t162 * t162);
   const double t164 = t152 + t153;
-  const double t165 = t154 * vb + t164;
+  const double t165 = t164 + t154 * vb;
   const double t166 = t165 * vdp_eps;
   const double t167 = -t158;
   const double t168 = t157 + t167;
-  const double t169 = -t160 + t163 * t166 + t168;
+  const double t169 = t168 - t160 + t163 * t166;
   const double t170 = t155 * t169;
-  const double t171 = cpg * (t149 + 3.0 / 2.0) * (t95 + 2);
+  const double t171 = cpg * (2 + t95) * (3.0 / 2.0 + t149);
   const double t172 = t100 * t171 * vdp_P0;
   const double t173 = t102 * t98 + t123 * t128 + t148 * t151 + t170 * t172;
   const double t174 = (1.0 / t106);
@@ -1297,7 +1292,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t201 = (1.0 / t196);
   const double t202 = (t199 * t199);
   const double t203 = (1.0 / 4.0) * t202;
-  const double t204 = -t201 * t203 + t21;
+  const double t204 = t21 - t201 * t203;
   const double t205 = sqrt(t204);
   const double t206 = t191 * t205 - t198 * t200;
   const double t207 = pow(t196, -5.0 / 2.0);
@@ -1318,7 +1313,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t222 = t191 * t221;
   const double t223 = pow(t196, -3.0 / 2.0);
   const double t224 = t200 * t223;
-  const double t225 = -t195 * t197 + t195 * t224 - t197 * t200 + t220 * t222;
+  const double t225 = t195 * t224 + t220 * t222 - t195 * t197 - t197 * t200;
   const double t226 = t11 * xa;
   const double t227 = t210 * t223;
   const double t228 = t226 * t227;
@@ -1336,48 +1331,48 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t240 = t210 * xa;
   const double t241 = t239 * t240 * t56;
   const double t242 = t238 - t241;
-  const double t243 = -t199 * t234 * t236 + t222 * t242 + t231 * t232 - t232 * t233;
+  const double t243 = t222 * t242 + t231 * t232 - t232 * t233 - t199 * t234 * t236;
   const double t244 = t194 * t243;
   const double t245 = t230 * t244;
   const double t246 = t210 * t232;
   const double t247 = t199 * t207;
   const double t248 = t209 * t221;
-  const double t249 = -t217 + t219;
+  const double t249 = t219 - t217;
   const double t250 = t191 / pow(t204, 3.0 / 2.0);
   const double t251 = t242 * t250;
   const double t252 = t202 / (t196 * t196 * t196);
   const double t253 = t194 * t246;
   const double t254 =
-      t197 * ((3.0 / 8.0) * stride * t195 * t240 * t247 - t195 * t228 + t197 * t246 -
-              t199 * t227 * t235 - t220 * t232 * t248 +
-              t222 * (-stride * t200 * t212 * t215 + t201 * t253 + t252 * t253) + t249 * t251);
+      t197 * (t197 * t246 + t222 * (t201 * t253 + t252 * t253 - stride * t200 * t212 * t215) +
+              t249 * t251 - t195 * t228 - t199 * t227 * t235 - t220 * t232 * t248 +
+              (3.0 / 8.0) * stride * t195 * t240 * t247);
   const double t255 = 2 * t254;
   const double t256 = t112 * va;
   const double t257 = t115 - t256;
   const double t258 = t107 * exp(-t108 * (t257 * t257));
   const double t259 = ss_fk + t258;
   const double t260 = tanh(t119 * t257);
-  const double t261 = -t106 * xa + t122 + t259 * t260;
-  const double t262 = t83 * va + t84;
+  const double t261 = t122 + t259 * t260 - t106 * xa;
+  const double t262 = t84 + t83 * va;
   const double t263 = (t262 * t262);
   const double t264 = ray_eps * (1 - t263);
-  const double t265 = t262 * t264 - t91 * xa + t93;
+  const double t265 = t93 + t262 * t264 - t91 * xa;
   const double t266 = t265 * t97;
-  const double t267 = t131 * va + t132;
+  const double t267 = t132 + t131 * va;
   const double t268 = t137 * xa;
   const double t269 = t139 + t268;
   const double t270 = (t269 * t269);
   const double t271 = (t267 * t267);
-  const double t272 = hopf_alpha * (-t270 - t271 + 1);
-  const double t273 = t145 + t267 * t272 - t268;
+  const double t272 = hopf_alpha * (1 - t270 - t271);
+  const double t273 = t145 - t268 + t267 * t272;
   const double t274 = t159 * xa;
   const double t275 = t161 + t274;
   const double t276 = 1 - (t275 * t275);
-  const double t277 = t154 * va + t164;
+  const double t277 = t164 + t154 * va;
   const double t278 = t277 * vdp_eps;
   const double t279 = t168 - t274 + t276 * t278;
   const double t280 = t155 * t279;
-  const double t281 = t102 * t266 + t128 * t261 + t147 * t151 * t273 + t172 * t280;
+  const double t281 = t102 * t266 + t128 * t261 + t172 * t280 + t147 * t151 * t273;
   const double t282 = t174 * (t175 + t256);
   const double t283 = t267 + t269 * t272;
   const double t284 = t182 * t277;
@@ -1407,22 +1402,23 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t308 = t300 * t51;
   const double t309 = t14 * t294;
   const double t310 =
-      t39 * (-t12 * t58 * t69 - t17 * t289 * t302 * t72 + t24 * t45 + t288 * t301 - t294 * t46 -
-             t296 * t36 + t297 * t46 - t299 * t301 + t305 * t44 +
-             t38 * (t10 * t29 - t10 * t32 + t288 * t307 - t288 * t308 - t299 * t307 + t299 * t308 +
-                    t303 * t305 - t309 * t31 - t309 * t74) -
-             t47 + t50 + t58 * t70 * (-t54 + t57));
-  const double t311 = t291 + t292 - t293 * t294 + t293 * t297 - t298 + t310;
-  const double t312 = (t184 * t184) * t2;
+      t39 * (t50 - t47 + t24 * t45 + t288 * t301 + t297 * t46 + t305 * t44 +
+             t38 * (t10 * t29 + t288 * t307 + t299 * t308 + t303 * t305 - t10 * t32 - t288 * t308 -
+                    t299 * t307 - t309 * t31 - t309 * t74) -
+             t294 * t46 - t296 * t36 - t299 * t301 + t58 * t70 * (t57 - t54) - t12 * t58 * t69 -
+             t17 * t289 * t302 * t72);
+  const double t311 = t291 + t292 + t310 - t298 + t293 * t297 - t293 * t294;
+  const double t312 = t2 * (t184 * t184);
   const double t313 = 3 * t18 * t67;
   const double t314 = t40 * t61;
   const double t315 = (t17 * t17 * t17);
   const double t316 = (3.0 / 2.0) * t23;
-  const double t317 = t39 * (-t315 * t316 * t66 + t315 * t60 + t316 * t44 + t34 * t71 +
-                             t38 * (2 * t18 * t303 - t18 * t31 - t18 * t74 + t29 - t32) - 3 * t46);
-  const double t318 = -t293 + t313 - t314 + t317;
+  const double t317 =
+      t39 * (-3 * t46 + t315 * t60 + t316 * t44 + t34 * t71 +
+             t38 * (t29 - t32 - t18 * t31 - t18 * t74 + 2 * t18 * t303) - t315 * t316 * t66);
+  const double t318 = t313 + t317 - t293 - t314;
   const double t319 = (1.0 / 4.0) * (H * H);
-  const double t320 = (t173 * t173) * t319;
+  const double t320 = t319 * (t173 * t173);
   const double t321 = (1.0 / t189);
   const double t322 = t187 * t321;
   const double t323 = t192 * t322;
@@ -1443,34 +1439,34 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t338 = t192 * t330;
   const double t339 = t199 * t215;
   const double t340 =
-      t197 * (-t194 * t247 * t302 * t323 + t198 * t328 - t198 * t330 - t205 * t327 + t211 * t224 +
-              t222 * (-t201 * t338 + t210 * t216 - t210 * t218 - t252 * t338 + t322 * t335 * t339 -
-                      t322 * t336 + t322 * t337 + t332 * t336 - t332 * t337) -
-              t226 * t242 * t248 - t231 + t233 - t234 * t332 * t333 + t251 * (-t238 + t241) +
-              t333 * t334 + t334 * t335);
-  const double t341 = t324 + t325 * t328 - t325 * t330 + t329 - t331 + t340;
+      t197 * (t233 - t231 + t198 * t328 + t211 * t224 +
+              t222 * (t210 * t216 + t322 * t337 + t332 * t336 - t201 * t338 - t210 * t218 -
+                      t252 * t338 - t322 * t336 - t332 * t337 + t322 * t335 * t339) +
+              t251 * (t241 - t238) + t333 * t334 + t334 * t335 - t198 * t330 - t205 * t327 -
+              t226 * t242 * t248 - t234 * t332 * t333 - t194 * t247 * t302 * t323);
+  const double t341 = t324 + t329 + t340 - t331 + t325 * t328 - t325 * t330;
   const double t342 = t2 * (t285 * t285);
   const double t343 = t194 * t225 * t230;
   const double t344 = 3 * t195 * t208;
   const double t345 = (3.0 / 2.0) * t199;
   const double t346 = (t194 * t194 * t194);
-  const double t347 = t197 * (-3 * t198 - t207 * t345 * t346 + t220 * t249 * t250 +
-                              t222 * (-t195 * t201 - t195 * t252 + 2 * t195 * t339 + t216 - t218) +
-                              t230 * t346 + t234 * t345);
-  const double t348 = -t325 - t343 + t344 + t347;
-  const double t349 = (t281 * t281) * t319;
+  const double t347 =
+      t197 * (-3 * t198 + t222 * (t216 - t218 - t195 * t201 - t195 * t252 + 2 * t195 * t339) +
+              t230 * t346 + t234 * t345 + t220 * t249 * t250 - t207 * t345 * t346);
+  const double t348 = t344 + t347 - t325 - t343;
+  const double t349 = t319 * (t281 * t281);
   const double t350 = t39 * t59;
-  const double t351 = t298 * t49 + t350;
+  const double t351 = t350 + t298 * t49;
   const double t352 = (1.0 / (T * T));
-  const double t353 = (ss_P0 * ss_P0) * t352;
+  const double t353 = t352 * (ss_P0 * ss_P0);
   const double t354 = t126 * t174 * t353;
-  const double t355 = (ray_P0 * ray_P0) * t352;
+  const double t355 = t352 * (ray_P0 * ray_P0);
   const double t356 = t177 * t355;
   const double t357 = t352 * (vdp_P0 * vdp_P0);
   const double t358 = t171 * t182 * t357;
   const double t359 = hopf_alpha * (hopf_w_hi - hopf_w_lo);
   const double t360 = t133 * t140;
-  const double t361 = (hopf_P0 * hopf_P0) * t352;
+  const double t361 = t352 * (hopf_P0 * hopf_P0);
   const double t362 = t180 * t361;
   const double t363 = hopf_alpha * (hopf_x_hi - hopf_x_lo);
   const double t364 = t361 / (t137 * t137);
@@ -1480,7 +1476,7 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
        t150 * (t148 * t362 * (t131 - t359 * t360) + t179 * t364 * (t137 * t143 - t141 * t363)) +
        t169 * t358 + t356 * t98);
   const double t366 = t197 * t243;
-  const double t367 = t232 * t331 + t366;
+  const double t367 = t366 + t232 * t331;
   const double t368 = t267 * t269;
   const double t369 = t147 * t362;
   const double t370 =
@@ -1489,9 +1485,9 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
        t261 * t354 + t266 * t356 + t279 * t358);
   const double t371 = t17 * t293;
   const double t372 = t39 * t40;
-  const double t373 = -t371 + t372;
+  const double t373 = t372 - t371;
   const double t374 = t124 * t353 * (t103 + t121);
-  const double t375 = t108 * (-ss_w_hi + ss_w_lo);
+  const double t375 = t108 * (ss_w_lo - ss_w_hi);
   const double t376 = t119 * (t109 + t114);
   const double t377 = t353 / (t112 * t112);
   const double t378 = t356 * t99 * (t88 + t92);
@@ -1505,21 +1501,21 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t386 = t357 * vdp_eps;
   const double t387 =
       t15 *
-      (t126 * (t123 * t377 * (-t116 * t117 * t120 * t375 + t118 * t376 * (1 - (t120 * t120))) +
-               t176 * t374) +
-       t150 * (t146 * t382 * (t131 * t143 - t142 * t359) + t179 * t369 * (-t360 * t363 + t381)) +
-       t171 * (t163 * t170 * t386 + t183 * t385 * (-t162 * t166 * t383 + t384)) +
-       t97 * (t378 * t85 + t380 * t94 * (-t379 * t86 + t83 * t87)));
+      (t126 * (t176 * t374 +
+               t123 * t377 * (t118 * t376 * (1 - (t120 * t120)) - t116 * t117 * t120 * t375)) +
+       t150 * (t146 * t382 * (t131 * t143 - t142 * t359) + t179 * t369 * (t381 - t360 * t363)) +
+       t171 * (t163 * t170 * t386 + t183 * t385 * (t384 - t162 * t166 * t383)) +
+       t97 * (t378 * t85 + t380 * t94 * (t83 * t87 - t379 * t86)));
   const double t388 = t194 * t325;
   const double t389 = t197 * t225;
-  const double t390 = -t388 + t389;
+  const double t390 = t389 - t388;
   const double t391 =
       t15 *
-      (t126 * (t261 * t377 * (-t257 * t258 * t260 * t375 + t259 * t376 * (1 - (t260 * t260))) +
-               t282 * t374) +
-       t150 * (t273 * t382 * (t131 * t272 - t271 * t359) + t283 * t369 * (-t363 * t368 + t381)) +
-       t171 * (t276 * t280 * t386 + t284 * t385 * (-t275 * t278 * t383 + t384)) +
-       t97 * (t262 * t378 + t265 * t380 * (-t263 * t379 + t264 * t83)));
+      (t126 * (t282 * t374 +
+               t261 * t377 * (t259 * t376 * (1 - (t260 * t260)) - t257 * t258 * t260 * t375)) +
+       t150 * (t273 * t382 * (t131 * t272 - t271 * t359) + t283 * t369 * (t381 - t363 * t368)) +
+       t171 * (t276 * t280 * t386 + t284 * t385 * (t384 - t275 * t278 * t383)) +
+       t97 * (t262 * t378 + t265 * t380 * (t264 * t83 - t263 * t379)));
   const double t392 = a_2 / l_2;
   const double t393 = t293 * t392;
   const double t394 = t298 * t392;
@@ -1530,24 +1526,24 @@ int tripod_contact_reaction_forces(const double* restrict z, const double* restr
   const double t399 = ((t16 + t398 >= t193 + t398) ? (1) : (0));
   const double t400 = 1 - t399;
   const double t401 =
-      g * t397 +
+      g * t397 + t397 * (t387 * t400 + t391 * t399) +
       3 * m_2 *
-          (-t186 * (t392 * t42 - t392 * t62 - t392 * t79 + t392 * t80) -
-           t286 * (-t214 * t392 + t229 * t392 - t245 * t392 + t255 * t392) +
-           t312 * (t291 * t392 + t292 * t392 - t294 * t393 + t297 * t393 + t310 * t392 - t394) +
-           t320 * (t313 * t392 - t314 * t392 + t317 * t392 - t393) +
-           t342 * (t324 * t392 + t328 * t395 + t329 * t392 - t330 * t395 + t340 * t392 - t396) +
-           t349 * (-t343 * t392 + t344 * t392 + t347 * t392 - t395) -
-           t365 * (t350 * t392 + t394 * t49) - t370 * (t232 * t396 + t366 * t392) +
-           t387 * (-t371 * t392 + t372 * t392) + t391 * (-t388 * t392 + t389 * t392)) +
+          (t312 * (-t394 + t291 * t392 + t292 * t392 + t297 * t393 + t310 * t392 - t294 * t393) +
+           t320 * (-t393 + t313 * t392 + t317 * t392 - t314 * t392) +
+           t342 * (-t396 + t324 * t392 + t328 * t395 + t329 * t392 + t340 * t392 - t330 * t395) +
+           t349 * (-t395 + t344 * t392 + t347 * t392 - t343 * t392) +
+           t387 * (t372 * t392 - t371 * t392) + t391 * (t389 * t392 - t388 * t392) -
+           t186 * (t392 * t42 + t392 * t80 - t392 * t62 - t392 * t79) -
+           t286 * (t229 * t392 + t255 * t392 - t214 * t392 - t245 * t392) -
+           t365 * (t350 * t392 + t394 * t49) - t370 * (t232 * t396 + t366 * t392)) +
       3 * m_3 *
-          (-t186 * (t42 - t62 - t78 * (t41 * t63 - t44 * t59 - t52 * t64 * t68 + t76) - t79 + t80) -
-           t286 * (-t214 + t229 - t245 + t255 -
-                   t78 * (-t213 * t64 + t223 * t225 * t246 - t223 * t244 + t254)) +
-           t312 * (-t311 * t77 + t311) + t320 * (-t318 * t77 + t318) + t342 * (-t341 * t77 + t341) +
-           t349 * (-t348 * t77 + t348) - t365 * (-t351 * t77 + t351) - t370 * (-t367 * t77 + t367) +
-           t387 * (t373 - t77 * (t373 + 1)) + t391 * (t390 - t77 * (t390 + 1))) +
-      t397 * (t387 * t400 + t391 * t399);
+          (t312 * (t311 - t311 * t77) + t320 * (t318 - t318 * t77) + t342 * (t341 - t341 * t77) +
+           t349 * (t348 - t348 * t77) + t387 * (t373 - t77 * (1 + t373)) +
+           t391 * (t390 - t77 * (1 + t390)) -
+           t186 * (t42 + t80 - t62 - t79 - t78 * (t76 + t41 * t63 - t44 * t59 - t52 * t64 * t68)) -
+           t286 * (t229 + t255 - t214 - t245 -
+                   t78 * (t254 - t213 * t64 - t223 * t244 + t223 * t225 * t246)) -
+           t365 * (t351 - t351 * t77) - t370 * (t367 - t367 * t77));
   const double t402 = t399 * t401;
   const double t403 = t400 * t401;
   R[0] = (1.0 / 2.0) * t402;

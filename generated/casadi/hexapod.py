@@ -164,8 +164,8 @@ def _build_rotation_matrix() -> Function:
     t8 = t2 * t6
     t9 = t1 * t3
     R = ca.vertcat(
-        ca.horzcat(t0 * t1, -t4 + t5 * t7, t5 * t9 + t8),
-        ca.horzcat(t0 * t2, t5 * t8 + t9, t4 * t5 - t7),
+        ca.horzcat(t0 * t1, -t4 + t5 * t7, t8 + t5 * t9),
+        ca.horzcat(t0 * t2, t9 + t5 * t8, -t7 + t4 * t5),
         ca.horzcat(-t5, t0 * t6, t0 * t3),
     )
     guards = ()
@@ -239,8 +239,8 @@ def _build_kinematics() -> Function:
     t13 = nu_r * t7
     t14 = 1.0 / t1
     eta_dot = ca.vertcat(
-        nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2,
-        nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4,
+        nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2,
+        nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4,
         -nu_u * t6 + nu_v * t1 * t3 + nu_w * t1 * t7,
         nu_p + t11 * t12 + t11 * t13,
         nu_q * t7 - nu_r * t3,
@@ -302,34 +302,34 @@ def _build_leg_forces() -> Function:
     t0 = ca.cos(phi_1)
     t1 = tau_phi_1 / l_1
     t2 = ca.sin(phi_1)
-    t3 = k_1 * (-l0_1 + l_1)
+    t3 = k_1 * (l_1 - l0_1)
     t4 = ca.cos(phi_2)
     t5 = tau_phi_2 / l_2
     t6 = ca.sin(phi_2)
-    t7 = k_2 * (-l0_2 + l_2)
+    t7 = k_2 * (l_2 - l0_2)
     t8 = ca.cos(phi_3)
     t9 = tau_phi_3 / l_3
     t10 = ca.sin(phi_3)
-    t11 = k_3 * (-l0_3 + l_3)
+    t11 = k_3 * (l_3 - l0_3)
     t12 = ca.cos(phi_4)
     t13 = tau_phi_4 / l_4
     t14 = ca.sin(phi_4)
-    t15 = k_4 * (-l0_4 + l_4)
+    t15 = k_4 * (l_4 - l0_4)
     t16 = ca.cos(phi_5)
     t17 = tau_phi_5 / l_5
     t18 = ca.sin(phi_5)
-    t19 = k_5 * (-l0_5 + l_5)
+    t19 = k_5 * (l_5 - l0_5)
     t20 = ca.cos(phi_6)
     t21 = tau_phi_6 / l_6
     t22 = ca.sin(phi_6)
-    t23 = k_6 * (-l0_6 + l_6)
+    t23 = k_6 * (l_6 - l0_6)
     F = ca.vertcat(
-        ca.horzcat(-t0 * t1 + t2 * t3, 0, t0 * t3 + t1 * t2),
-        ca.horzcat(-t4 * t5 + t6 * t7, 0, t4 * t7 + t5 * t6),
+        ca.horzcat(t2 * t3 - t0 * t1, 0, t0 * t3 + t1 * t2),
+        ca.horzcat(t6 * t7 - t4 * t5, 0, t4 * t7 + t5 * t6),
         ca.horzcat(t10 * t11 - t8 * t9, 0, t10 * t9 + t11 * t8),
-        ca.horzcat(-t12 * t13 + t14 * t15, 0, t12 * t15 + t13 * t14),
-        ca.horzcat(-t16 * t17 + t18 * t19, 0, t16 * t19 + t17 * t18),
-        ca.horzcat(-t20 * t21 + t22 * t23, 0, t20 * t23 + t21 * t22),
+        ca.horzcat(t14 * t15 - t12 * t13, 0, t12 * t15 + t13 * t14),
+        ca.horzcat(t18 * t19 - t16 * t17, 0, t16 * t19 + t17 * t18),
+        ca.horzcat(t22 * t23 - t20 * t21, 0, t20 * t23 + t21 * t22),
     )
     guards = (
         (abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"),
@@ -398,38 +398,38 @@ def _build_leg_wrench() -> Function:
     t0 = ca.cos(phi_5)
     t1 = tau_phi_5 / l_5
     t2 = ca.sin(phi_5)
-    t3 = k_5 * (-l0_5 + l_5)
-    t4 = -t0 * t1 + t2 * t3
+    t3 = k_5 * (l_5 - l0_5)
+    t4 = t2 * t3 - t0 * t1
     t5 = s_5 * t4
     t6 = ca.cos(phi_6)
     t7 = tau_phi_6 / l_6
     t8 = ca.sin(phi_6)
-    t9 = k_6 * (-l0_6 + l_6)
-    t10 = -t6 * t7 + t8 * t9
+    t9 = k_6 * (l_6 - l0_6)
+    t10 = t8 * t9 - t6 * t7
     t11 = s_6 * t10
     t12 = ca.cos(phi_4)
     t13 = tau_phi_4 / l_4
     t14 = ca.sin(phi_4)
-    t15 = k_4 * (-l0_4 + l_4)
-    t16 = -t12 * t13 + t14 * t15
+    t15 = k_4 * (l_4 - l0_4)
+    t16 = t14 * t15 - t12 * t13
     t17 = s_4 * t16
     t18 = ca.cos(phi_3)
     t19 = tau_phi_3 / l_3
     t20 = ca.sin(phi_3)
-    t21 = k_3 * (-l0_3 + l_3)
-    t22 = -t18 * t19 + t20 * t21
+    t21 = k_3 * (l_3 - l0_3)
+    t22 = t20 * t21 - t18 * t19
     t23 = s_3 * t22
     t24 = ca.cos(phi_2)
     t25 = tau_phi_2 / l_2
     t26 = ca.sin(phi_2)
-    t27 = k_2 * (-l0_2 + l_2)
-    t28 = -t24 * t25 + t26 * t27
+    t27 = k_2 * (l_2 - l0_2)
+    t28 = t26 * t27 - t24 * t25
     t29 = s_2 * t28
     t30 = ca.cos(phi_1)
     t31 = tau_phi_1 / l_1
     t32 = ca.sin(phi_1)
-    t33 = k_1 * (-l0_1 + l_1)
-    t34 = -t30 * t31 + t32 * t33
+    t33 = k_1 * (l_1 - l0_1)
+    t34 = t32 * t33 - t30 * t31
     t35 = s_1 * t34
     t36 = t6 * t9 + t7 * t8
     t37 = s_6 * t36
@@ -448,14 +448,14 @@ def _build_leg_wrench() -> Function:
         t11 + t17 + t23 + t29 + t35 + t5,
         0,
         t37 + t39 + t41 + t43 + t45 + t47,
-        -d_beta * t37 + d_beta * t39 - d_beta * t43 + d_beta * t47 + d_gamma * t41 - d_gamma * t45,
-        s_1 * (l_1 * t30 * t34 - t46 * (d_alpha + l_1 * t32))
-        + s_2 * (l_2 * t24 * t28 - t42 * (d_alpha + l_2 * t26))
+        d_beta * t39 + d_beta * t47 + d_gamma * t41 - d_beta * t37 - d_beta * t43 - d_gamma * t45,
+        s_1 * (-t46 * (d_alpha + l_1 * t32) + l_1 * t30 * t34)
+        + s_2 * (-t42 * (d_alpha + l_2 * t26) + l_2 * t24 * t28)
         + s_3 * (l_3 * t18 * t22 - l_3 * t20 * t40)
         + s_4 * (l_4 * t12 * t16 - l_4 * t14 * t44)
-        + s_5 * (l_5 * t0 * t4 - t38 * (l_5 * t2 + t48))
-        + s_6 * (l_6 * t10 * t6 - t36 * (l_6 * t8 + t48)),
-        d_beta * t11 + d_beta * t29 - d_beta * t35 - d_beta * t5 + d_gamma * t17 - d_gamma * t23,
+        + s_5 * (-t38 * (t48 + l_5 * t2) + l_5 * t0 * t4)
+        + s_6 * (-t36 * (t48 + l_6 * t8) + l_6 * t10 * t6),
+        d_beta * t11 + d_beta * t29 + d_gamma * t17 - d_beta * t35 - d_beta * t5 - d_gamma * t23,
     )
     guards = (
         (abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"),
@@ -628,12 +628,12 @@ def _build_body_dynamics() -> Function:
     t3 = nu_p * nu_r
     t4 = nu_p * nu_q
     nu_dot = ca.vertcat(
-        F_x * t0 - g * ca.sin(pitch) - nu_q * nu_w + nu_r * nu_v,
-        F_y * t0 + nu_p * nu_w - nu_r * nu_u + t1 * ca.sin(roll),
-        F_z * t0 - nu_p * nu_v + nu_q * nu_u + t1 * ca.cos(roll),
-        (I_y * t2 - I_z * t2 + tau_x) / I_x,
-        (-I_x * t3 + I_z * t3 + tau_y) / I_y,
-        (I_x * t4 - I_y * t4 + tau_z) / I_z,
+        F_x * t0 + nu_r * nu_v - g * ca.sin(pitch) - nu_q * nu_w,
+        F_y * t0 + nu_p * nu_w + t1 * ca.sin(roll) - nu_r * nu_u,
+        F_z * t0 + nu_q * nu_u + t1 * ca.cos(roll) - nu_p * nu_v,
+        (tau_x + I_y * t2 - I_z * t2) / I_x,
+        (tau_y + I_z * t3 - I_x * t3) / I_y,
+        (tau_z + I_x * t4 - I_y * t4) / I_z,
     )
     guards = (
         (m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)"),
@@ -810,7 +810,7 @@ def _build_rhs() -> Function:
     t10 = t0 * t3
     t11 = t1 * t3
     t12 = t1 * t7
-    t13 = -nu_u * t6 + nu_v * t11 + nu_w * t12
+    t13 = nu_v * t11 + nu_w * t12 - nu_u * t6
     t14 = ca.tan(pitch)
     t15 = nu_q * t3
     t16 = nu_r * t7
@@ -823,7 +823,7 @@ def _build_rhs() -> Function:
     t23 = d_gamma * t11
     t24 = t22 + t23
     t25 = ca.sin(phi_4)
-    t26 = -t1 * t21 * t7 + t25 * t6
+    t26 = t25 * t6 - t1 * t21 * t7
     t27 = -t26
     t28 = t27 * tau_phi_4 / t24
     t29 = 1.0 / t27
@@ -837,10 +837,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_4 * t33 * (t30 + t31 * t7)
+            t17 * (t12 * t34 + t11 * t21 * t33)
+            + t18 * (-t34 * t35 + t24 * t32 * (t31 + t30 * t7))
             - t13 * t29
-            + t17 * (t11 * t21 * t33 + t12 * t34)
-            + t18 * (t24 * t32 * (t30 * t7 + t31) - t34 * t35)
+            + phi_dot_4 * t33 * (t30 + t31 * t7)
         )
         - k_4 * (-l0_4 + t24 * t29),
     )
@@ -851,7 +851,7 @@ def _build_rhs() -> Function:
     t41 = ca.cos(phi_3)
     t42 = -eta_z - t23
     t43 = ca.sin(phi_3)
-    t44 = -t1 * t41 * t7 + t43 * t6
+    t44 = t43 * t6 - t1 * t41 * t7
     t45 = -t44
     t46 = t45 * tau_phi_3 / t42
     t47 = 1.0 / t45
@@ -864,10 +864,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_3 * t51 * (t48 + t49 * t7)
+            t17 * (-t12 * t52 + t1 * t3 * t41 * t42 * t50)
+            + t18 * (t35 * t52 + t51 * (t49 + t48 * t7))
             - t13 * t47
-            + t17 * (t1 * t3 * t41 * t42 * t50 - t12 * t52)
-            + t18 * (t35 * t52 + t51 * (t48 * t7 + t49))
+            + phi_dot_3 * t51 * (t48 + t49 * t7)
         )
         - k_3 * (-l0_3 + t42 * t47),
     )
@@ -880,7 +880,7 @@ def _build_rhs() -> Function:
     t60 = d_beta * t11
     t61 = t22 + t59 + t60
     t62 = ca.sin(phi_2)
-    t63 = -t1 * t58 * t7 + t6 * t62
+    t63 = t6 * t62 - t1 * t58 * t7
     t64 = -t63
     t65 = t64 * tau_phi_2 / t61
     t66 = 1.0 / t64
@@ -895,10 +895,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_2 * t69 * (t67 + t68 * t7)
+            t17 * (t66 * t70 + t11 * t58 * t69)
+            + t18 * (t66 * t73 + t69 * (t68 + t67 * t7))
             - t13 * t66
-            + t17 * (t11 * t58 * t69 + t66 * t70)
-            + t18 * (t66 * t73 + t69 * (t67 * t7 + t68))
+            + phi_dot_2 * t69 * (t67 + t68 * t7)
         )
         - k_2 * (-l0_2 + t61 * t66),
     )
@@ -910,7 +910,7 @@ def _build_rhs() -> Function:
     t80 = eta_z + t60
     t81 = t59 - t80
     t82 = ca.sin(phi_1)
-    t83 = -t1 * t7 * t79 + t6 * t82
+    t83 = t6 * t82 - t1 * t7 * t79
     t84 = -t83
     t85 = t84 * tau_phi_1 / t81
     t86 = 1.0 / t84
@@ -923,10 +923,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_1 * t90 * (t7 * t88 + t87)
+            t17 * (-t70 * t86 + t1 * t3 * t79 * t81 * t89)
+            + t18 * (t86 * t91 + t90 * (t88 + t7 * t87))
             - t13 * t86
-            + t17 * (t1 * t3 * t79 * t81 * t89 - t70 * t86)
-            + t18 * (t86 * t91 + t90 * (t7 * t87 + t88))
+            + phi_dot_1 * t90 * (t87 + t7 * t88)
         )
         - k_1 * (-l0_1 + t81 * t86),
     )
@@ -935,9 +935,9 @@ def _build_rhs() -> Function:
     t95 = t81 * t86
     t96 = ca.logic_and(ca.logic_and((l0_1 > t95), (t95 > 0)), (t83 < 0))
     t97 = ca.cos(phi_6)
-    t98 = -eta_z - t59 + t60
+    t98 = t60 - eta_z - t59
     t99 = ca.sin(phi_6)
-    t100 = -t1 * t7 * t97 + t6 * t99
+    t100 = t6 * t99 - t1 * t7 * t97
     t101 = -t100
     t102 = t101 * tau_phi_6 / t98
     t103 = 1.0 / t101
@@ -948,10 +948,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_6 * t106 * (t104 + t105 * t7)
+            t17 * (t103 * t70 + t106 * t11 * t97)
+            + t18 * (t106 * (t105 + t104 * t7) - t103 * t91)
             - t103 * t13
-            + t17 * (t103 * t70 + t106 * t11 * t97)
-            + t18 * (-t103 * t91 + t106 * (t104 * t7 + t105))
+            + phi_dot_6 * t106 * (t104 + t105 * t7)
         )
         - k_6 * (-l0_6 + t103 * t98),
     )
@@ -962,7 +962,7 @@ def _build_rhs() -> Function:
     t112 = ca.cos(phi_5)
     t113 = -t59 - t80
     t114 = ca.sin(phi_5)
-    t115 = -t1 * t112 * t7 + t114 * t6
+    t115 = t114 * t6 - t1 * t112 * t7
     t116 = -t115
     t117 = t116 * tau_phi_5 / t113
     t118 = 1.0 / t116
@@ -974,10 +974,10 @@ def _build_rhs() -> Function:
         0,
         -c_leg
         * (
-            phi_dot_5 * t122 * (t119 + t120 * t7)
+            t17 * (-t118 * t70 + t1 * t112 * t113 * t121 * t3)
+            + t18 * (t122 * (t120 + t119 * t7) - t118 * t73)
             - t118 * t13
-            + t17 * (t1 * t112 * t113 * t121 * t3 - t118 * t70)
-            + t18 * (-t118 * t73 + t122 * (t119 * t7 + t120))
+            + phi_dot_5 * t122 * (t119 + t120 * t7)
         )
         - k_5 * (-l0_5 + t113 * t118),
     )
@@ -985,31 +985,29 @@ def _build_rhs() -> Function:
     t125 = s_5 * t124
     t126 = t113 * t118
     t127 = ca.logic_and(ca.logic_and((l0_5 > t126), (t126 > 0)), (t115 < 0))
-    t128 = -t21 * t36 + t25 * t28
+    t128 = t25 * t28 - t21 * t36
     t129 = s_4 * t128
-    t130 = -t41 * t53 + t43 * t46
+    t130 = t43 * t46 - t41 * t53
     t131 = s_3 * t130
-    t132 = -t58 * t74 + t62 * t65
+    t132 = t62 * t65 - t58 * t74
     t133 = s_2 * t132
-    t134 = -t79 * t92 + t82 * t85
+    t134 = t82 * t85 - t79 * t92
     t135 = s_1 * t134
     t136 = t102 * t99 - t107 * t97
     t137 = s_6 * t136
-    t138 = -t112 * t123 + t114 * t117
+    t138 = t114 * t117 - t112 * t123
     t139 = s_5 * t138
     t140 = nu_q * nu_r
     t141 = nu_p * nu_r
     t142 = nu_p * nu_q
     x_dot = ca.vertcat(
-        nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2,
-        nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4,
+        nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2,
+        nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4,
         t13,
         t17,
         t18,
         t15 * t19 + t16 * t19,
-        -g * t6
-        - nu_q * nu_w
-        + nu_r * nu_v
+        nu_r * nu_v
         + t20
         * (
             ca.if_else(t111, t109, 0)
@@ -1018,10 +1016,11 @@ def _build_rhs() -> Function:
             + ca.if_else(t57, t55, 0)
             + ca.if_else(t78, t76, 0)
             + ca.if_else(t96, t94, 0)
-        ),
+        )
+        - g * t6
+        - nu_q * nu_w,
         g * t11 + nu_p * nu_w - nu_r * nu_u,
         g * t12
-        - nu_p * nu_v
         + nu_q * nu_u
         + t20
         * (
@@ -1031,30 +1030,31 @@ def _build_rhs() -> Function:
             + ca.if_else(t96, t135, 0)
             + ca.if_else(t111, t137, 0)
             + ca.if_else(t127, t139, 0)
-        ),
+        )
+        - nu_p * nu_v,
         (
             I_y * t140
             - I_z * t140
-            + ca.if_else(t78, -d_beta * t133, 0)
             + ca.if_else(t96, d_beta * t135, 0)
-            + ca.if_else(t111, -d_beta * t137, 0)
             + ca.if_else(t127, d_beta * t139, 0)
-            + ca.if_else(t40, -d_gamma * t129, 0)
             + ca.if_else(t57, d_gamma * t131, 0)
+            + ca.if_else(t78, -d_beta * t133, 0)
+            + ca.if_else(t111, -d_beta * t137, 0)
+            + ca.if_else(t40, -d_gamma * t129, 0)
         )
         / I_x,
         (
-            -I_x * t141
-            + I_z * t141
+            I_z * t141
+            - I_x * t141
             + ca.if_else(t96, s_1 * (-t134 * (d_alpha + t82 * t95) + t79 * t81 * t86 * t93), 0)
             + ca.if_else(t78, s_2 * (-t132 * (d_alpha + t62 * t77) + t58 * t61 * t66 * t75), 0)
             + ca.if_else(t57, s_3 * (-t130 * t43 * t56 + t41 * t42 * t47 * t54), 0)
             + ca.if_else(t40, s_4 * (-t128 * t25 * t39 + t21 * t24 * t29 * t37), 0)
             + ca.if_else(
-                t127, s_5 * (t112 * t113 * t118 * t124 - t138 * (-d_alpha + t113 * t114 * t118)), 0
+                t127, s_5 * (-t138 * (-d_alpha + t113 * t114 * t118) + t112 * t113 * t118 * t124), 0
             )
             + ca.if_else(
-                t111, s_6 * (t103 * t108 * t97 * t98 - t136 * (-d_alpha + t103 * t98 * t99)), 0
+                t111, s_6 * (-t136 * (-d_alpha + t103 * t98 * t99) + t103 * t108 * t97 * t98), 0
             )
         )
         / I_y,
@@ -1062,10 +1062,10 @@ def _build_rhs() -> Function:
             I_x * t142
             - I_y * t142
             + ca.if_else(t111, d_beta * t109, 0)
-            + ca.if_else(t127, -d_beta * t125, 0)
             + ca.if_else(t78, d_beta * t76, 0)
-            + ca.if_else(t96, -d_beta * t94, 0)
             + ca.if_else(t40, d_gamma * t38, 0)
+            + ca.if_else(t127, -d_beta * t125, 0)
+            + ca.if_else(t96, -d_beta * t94, 0)
             + ca.if_else(t57, -d_gamma * t55, 0)
         )
         / I_z,

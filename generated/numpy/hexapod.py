@@ -187,10 +187,10 @@ def _rotation_matrix(eta, R):
         t9 = t1 * t3
         R[..., 0, 0] = t0 * t1
         R[..., 0, 1] = -t4 + t5 * t7
-        R[..., 0, 2] = t5 * t9 + t8
+        R[..., 0, 2] = t8 + t5 * t9
         R[..., 1, 0] = t0 * t2
-        R[..., 1, 1] = t5 * t8 + t9
-        R[..., 1, 2] = t4 * t5 - t7
+        R[..., 1, 1] = t9 + t5 * t8
+        R[..., 1, 2] = -t7 + t4 * t5
         R[..., 2, 0] = -t5
         R[..., 2, 1] = t0 * t6
         R[..., 2, 2] = t0 * t3
@@ -324,8 +324,8 @@ def _kinematics(eta, nu, eta_dot):
         t12 = nu_q * t3
         t13 = nu_r * t7
         t14 = 1.0 / t1
-        eta_dot[..., 0] = nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2
-        eta_dot[..., 1] = nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4
+        eta_dot[..., 0] = nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2
+        eta_dot[..., 1] = nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4
         eta_dot[..., 2] = -nu_u * t6 + nu_v * t1 * t3 + nu_w * t1 * t7
         eta_dot[..., 3] = nu_p + t11 * t12 + t11 * t13
         eta_dot[..., 4] = nu_q * t7 - nu_r * t3
@@ -441,43 +441,43 @@ def _leg_forces(phi, l, tau_phi, p, F):
         t0 = np.cos(phi_1)
         t1 = tau_phi_1 / l_1
         t2 = np.sin(phi_1)
-        t3 = k_1 * (-l0_1 + l_1)
+        t3 = k_1 * (l_1 - l0_1)
         t4 = np.cos(phi_2)
         t5 = tau_phi_2 / l_2
         t6 = np.sin(phi_2)
-        t7 = k_2 * (-l0_2 + l_2)
+        t7 = k_2 * (l_2 - l0_2)
         t8 = np.cos(phi_3)
         t9 = tau_phi_3 / l_3
         t10 = np.sin(phi_3)
-        t11 = k_3 * (-l0_3 + l_3)
+        t11 = k_3 * (l_3 - l0_3)
         t12 = np.cos(phi_4)
         t13 = tau_phi_4 / l_4
         t14 = np.sin(phi_4)
-        t15 = k_4 * (-l0_4 + l_4)
+        t15 = k_4 * (l_4 - l0_4)
         t16 = np.cos(phi_5)
         t17 = tau_phi_5 / l_5
         t18 = np.sin(phi_5)
-        t19 = k_5 * (-l0_5 + l_5)
+        t19 = k_5 * (l_5 - l0_5)
         t20 = np.cos(phi_6)
         t21 = tau_phi_6 / l_6
         t22 = np.sin(phi_6)
-        t23 = k_6 * (-l0_6 + l_6)
-        F[..., 0, 0] = -t0 * t1 + t2 * t3
+        t23 = k_6 * (l_6 - l0_6)
+        F[..., 0, 0] = t2 * t3 - t0 * t1
         F[..., 0, 1] = 0
         F[..., 0, 2] = t0 * t3 + t1 * t2
-        F[..., 1, 0] = -t4 * t5 + t6 * t7
+        F[..., 1, 0] = t6 * t7 - t4 * t5
         F[..., 1, 1] = 0
         F[..., 1, 2] = t4 * t7 + t5 * t6
         F[..., 2, 0] = t10 * t11 - t8 * t9
         F[..., 2, 1] = 0
         F[..., 2, 2] = t10 * t9 + t11 * t8
-        F[..., 3, 0] = -t12 * t13 + t14 * t15
+        F[..., 3, 0] = t14 * t15 - t12 * t13
         F[..., 3, 1] = 0
         F[..., 3, 2] = t12 * t15 + t13 * t14
-        F[..., 4, 0] = -t16 * t17 + t18 * t19
+        F[..., 4, 0] = t18 * t19 - t16 * t17
         F[..., 4, 1] = 0
         F[..., 4, 2] = t16 * t19 + t17 * t18
-        F[..., 5, 0] = -t20 * t21 + t22 * t23
+        F[..., 5, 0] = t22 * t23 - t20 * t21
         F[..., 5, 1] = 0
         F[..., 5, 2] = t20 * t23 + t21 * t22
 
@@ -605,38 +605,38 @@ def _leg_wrench(phi, l, tau_phi, stance, p, tau_A):
         t0 = np.cos(phi_5)
         t1 = tau_phi_5 / l_5
         t2 = np.sin(phi_5)
-        t3 = k_5 * (-l0_5 + l_5)
-        t4 = -t0 * t1 + t2 * t3
+        t3 = k_5 * (l_5 - l0_5)
+        t4 = t2 * t3 - t0 * t1
         t5 = s_5 * t4
         t6 = np.cos(phi_6)
         t7 = tau_phi_6 / l_6
         t8 = np.sin(phi_6)
-        t9 = k_6 * (-l0_6 + l_6)
-        t10 = -t6 * t7 + t8 * t9
+        t9 = k_6 * (l_6 - l0_6)
+        t10 = t8 * t9 - t6 * t7
         t11 = s_6 * t10
         t12 = np.cos(phi_4)
         t13 = tau_phi_4 / l_4
         t14 = np.sin(phi_4)
-        t15 = k_4 * (-l0_4 + l_4)
-        t16 = -t12 * t13 + t14 * t15
+        t15 = k_4 * (l_4 - l0_4)
+        t16 = t14 * t15 - t12 * t13
         t17 = s_4 * t16
         t18 = np.cos(phi_3)
         t19 = tau_phi_3 / l_3
         t20 = np.sin(phi_3)
-        t21 = k_3 * (-l0_3 + l_3)
-        t22 = -t18 * t19 + t20 * t21
+        t21 = k_3 * (l_3 - l0_3)
+        t22 = t20 * t21 - t18 * t19
         t23 = s_3 * t22
         t24 = np.cos(phi_2)
         t25 = tau_phi_2 / l_2
         t26 = np.sin(phi_2)
-        t27 = k_2 * (-l0_2 + l_2)
-        t28 = -t24 * t25 + t26 * t27
+        t27 = k_2 * (l_2 - l0_2)
+        t28 = t26 * t27 - t24 * t25
         t29 = s_2 * t28
         t30 = np.cos(phi_1)
         t31 = tau_phi_1 / l_1
         t32 = np.sin(phi_1)
-        t33 = k_1 * (-l0_1 + l_1)
-        t34 = -t30 * t31 + t32 * t33
+        t33 = k_1 * (l_1 - l0_1)
+        t34 = t32 * t33 - t30 * t31
         t35 = s_1 * t34
         t36 = t6 * t9 + t7 * t8
         t37 = s_6 * t36
@@ -655,23 +655,23 @@ def _leg_wrench(phi, l, tau_phi, stance, p, tau_A):
         tau_A[..., 1] = 0
         tau_A[..., 2] = t37 + t39 + t41 + t43 + t45 + t47
         tau_A[..., 3] = (
-            -d_beta * t37
-            + d_beta * t39
-            - d_beta * t43
+            d_beta * t39
             + d_beta * t47
             + d_gamma * t41
+            - d_beta * t37
+            - d_beta * t43
             - d_gamma * t45
         )
         tau_A[..., 4] = (
-            s_1 * (l_1 * t30 * t34 - t46 * (d_alpha + l_1 * t32))
-            + s_2 * (l_2 * t24 * t28 - t42 * (d_alpha + l_2 * t26))
+            s_1 * (-t46 * (d_alpha + l_1 * t32) + l_1 * t30 * t34)
+            + s_2 * (-t42 * (d_alpha + l_2 * t26) + l_2 * t24 * t28)
             + s_3 * (l_3 * t18 * t22 - l_3 * t20 * t40)
             + s_4 * (l_4 * t12 * t16 - l_4 * t14 * t44)
-            + s_5 * (l_5 * t0 * t4 - t38 * (l_5 * t2 + t48))
-            + s_6 * (l_6 * t10 * t6 - t36 * (l_6 * t8 + t48))
+            + s_5 * (-t38 * (t48 + l_5 * t2) + l_5 * t0 * t4)
+            + s_6 * (-t36 * (t48 + l_6 * t8) + l_6 * t10 * t6)
         )
         tau_A[..., 5] = (
-            d_beta * t11 + d_beta * t29 - d_beta * t35 - d_beta * t5 + d_gamma * t17 - d_gamma * t23
+            d_beta * t11 + d_beta * t29 + d_gamma * t17 - d_beta * t35 - d_beta * t5 - d_gamma * t23
         )
 
 
@@ -1017,12 +1017,12 @@ def _body_dynamics(eta, nu, tau_A, p, nu_dot):
         t2 = nu_q * nu_r
         t3 = nu_p * nu_r
         t4 = nu_p * nu_q
-        nu_dot[..., 0] = F_x * t0 - g * np.sin(pitch) - nu_q * nu_w + nu_r * nu_v
-        nu_dot[..., 1] = F_y * t0 + nu_p * nu_w - nu_r * nu_u + t1 * np.sin(roll)
-        nu_dot[..., 2] = F_z * t0 - nu_p * nu_v + nu_q * nu_u + t1 * np.cos(roll)
-        nu_dot[..., 3] = (I_y * t2 - I_z * t2 + tau_x) / I_x
-        nu_dot[..., 4] = (-I_x * t3 + I_z * t3 + tau_y) / I_y
-        nu_dot[..., 5] = (I_x * t4 - I_y * t4 + tau_z) / I_z
+        nu_dot[..., 0] = F_x * t0 + nu_r * nu_v - g * np.sin(pitch) - nu_q * nu_w
+        nu_dot[..., 1] = F_y * t0 + nu_p * nu_w + t1 * np.sin(roll) - nu_r * nu_u
+        nu_dot[..., 2] = F_z * t0 + nu_q * nu_u + t1 * np.cos(roll) - nu_p * nu_v
+        nu_dot[..., 3] = (tau_x + I_y * t2 - I_z * t2) / I_x
+        nu_dot[..., 4] = (tau_y + I_z * t3 - I_x * t3) / I_y
+        nu_dot[..., 5] = (tau_z + I_x * t4 - I_y * t4) / I_z
 
 
 def leg_lengths(eta, phi, p):
@@ -1279,7 +1279,7 @@ def _rhs(x, u, p, x_dot):
         t10 = t0 * t3
         t11 = t1 * t3
         t12 = t1 * t7
-        t13 = -nu_u * t6 + nu_v * t11 + nu_w * t12
+        t13 = nu_v * t11 + nu_w * t12 - nu_u * t6
         t14 = np.tan(pitch)
         t15 = nu_q * t3
         t16 = nu_r * t7
@@ -1292,7 +1292,7 @@ def _rhs(x, u, p, x_dot):
         t23 = d_gamma * t11
         t24 = t22 + t23
         t25 = np.sin(phi_4)
-        t26 = -t1 * t21 * t7 + t25 * t6
+        t26 = t25 * t6 - t1 * t21 * t7
         t27 = -t26
         t28 = t27 * tau_phi_4 / t24
         t29 = 1.0 / t27
@@ -1306,10 +1306,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_4 * t33 * (t30 + t31 * t7)
+                t17 * (t12 * t34 + t11 * t21 * t33)
+                + t18 * (-t34 * t35 + t24 * t32 * (t31 + t30 * t7))
                 - t13 * t29
-                + t17 * (t11 * t21 * t33 + t12 * t34)
-                + t18 * (t24 * t32 * (t30 * t7 + t31) - t34 * t35)
+                + phi_dot_4 * t33 * (t30 + t31 * t7)
             )
             - k_4 * (-l0_4 + t24 * t29),
         )
@@ -1322,7 +1322,7 @@ def _rhs(x, u, p, x_dot):
         t41 = np.cos(phi_3)
         t42 = -eta_z - t23
         t43 = np.sin(phi_3)
-        t44 = -t1 * t41 * t7 + t43 * t6
+        t44 = t43 * t6 - t1 * t41 * t7
         t45 = -t44
         t46 = t45 * tau_phi_3 / t42
         t47 = 1.0 / t45
@@ -1335,10 +1335,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_3 * t51 * (t48 + t49 * t7)
+                t17 * (-t12 * t52 + t1 * t3 * t41 * t42 * t50)
+                + t18 * (t35 * t52 + t51 * (t49 + t48 * t7))
                 - t13 * t47
-                + t17 * (t1 * t3 * t41 * t42 * t50 - t12 * t52)
-                + t18 * (t35 * t52 + t51 * (t48 * t7 + t49))
+                + phi_dot_3 * t51 * (t48 + t49 * t7)
             )
             - k_3 * (-l0_3 + t42 * t47),
         )
@@ -1353,7 +1353,7 @@ def _rhs(x, u, p, x_dot):
         t60 = d_beta * t11
         t61 = t22 + t59 + t60
         t62 = np.sin(phi_2)
-        t63 = -t1 * t58 * t7 + t6 * t62
+        t63 = t6 * t62 - t1 * t58 * t7
         t64 = -t63
         t65 = t64 * tau_phi_2 / t61
         t66 = 1.0 / t64
@@ -1368,10 +1368,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_2 * t69 * (t67 + t68 * t7)
+                t17 * (t66 * t70 + t11 * t58 * t69)
+                + t18 * (t66 * t73 + t69 * (t68 + t67 * t7))
                 - t13 * t66
-                + t17 * (t11 * t58 * t69 + t66 * t70)
-                + t18 * (t66 * t73 + t69 * (t67 * t7 + t68))
+                + phi_dot_2 * t69 * (t67 + t68 * t7)
             )
             - k_2 * (-l0_2 + t61 * t66),
         )
@@ -1385,7 +1385,7 @@ def _rhs(x, u, p, x_dot):
         t80 = eta_z + t60
         t81 = t59 - t80
         t82 = np.sin(phi_1)
-        t83 = -t1 * t7 * t79 + t6 * t82
+        t83 = t6 * t82 - t1 * t7 * t79
         t84 = -t83
         t85 = t84 * tau_phi_1 / t81
         t86 = 1.0 / t84
@@ -1398,10 +1398,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_1 * t90 * (t7 * t88 + t87)
+                t17 * (-t70 * t86 + t1 * t3 * t79 * t81 * t89)
+                + t18 * (t86 * t91 + t90 * (t88 + t7 * t87))
                 - t13 * t86
-                + t17 * (t1 * t3 * t79 * t81 * t89 - t70 * t86)
-                + t18 * (t86 * t91 + t90 * (t7 * t87 + t88))
+                + phi_dot_1 * t90 * (t87 + t7 * t88)
             )
             - k_1 * (-l0_1 + t81 * t86),
         )
@@ -1412,9 +1412,9 @@ def _rhs(x, u, p, x_dot):
             np.logical_and(np.greater(l0_1, t95), np.greater(t95, 0)), np.less(t83, 0)
         )
         t97 = np.cos(phi_6)
-        t98 = -eta_z - t59 + t60
+        t98 = t60 - eta_z - t59
         t99 = np.sin(phi_6)
-        t100 = -t1 * t7 * t97 + t6 * t99
+        t100 = t6 * t99 - t1 * t7 * t97
         t101 = -t100
         t102 = t101 * tau_phi_6 / t98
         t103 = 1.0 / t101
@@ -1425,10 +1425,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_6 * t106 * (t104 + t105 * t7)
+                t17 * (t103 * t70 + t106 * t11 * t97)
+                + t18 * (t106 * (t105 + t104 * t7) - t103 * t91)
                 - t103 * t13
-                + t17 * (t103 * t70 + t106 * t11 * t97)
-                + t18 * (-t103 * t91 + t106 * (t104 * t7 + t105))
+                + phi_dot_6 * t106 * (t104 + t105 * t7)
             )
             - k_6 * (-l0_6 + t103 * t98),
         )
@@ -1441,7 +1441,7 @@ def _rhs(x, u, p, x_dot):
         t112 = np.cos(phi_5)
         t113 = -t59 - t80
         t114 = np.sin(phi_5)
-        t115 = -t1 * t112 * t7 + t114 * t6
+        t115 = t114 * t6 - t1 * t112 * t7
         t116 = -t115
         t117 = t116 * tau_phi_5 / t113
         t118 = 1.0 / t116
@@ -1453,10 +1453,10 @@ def _rhs(x, u, p, x_dot):
             0,
             -c_leg
             * (
-                phi_dot_5 * t122 * (t119 + t120 * t7)
+                t17 * (-t118 * t70 + t1 * t112 * t113 * t121 * t3)
+                + t18 * (t122 * (t120 + t119 * t7) - t118 * t73)
                 - t118 * t13
-                + t17 * (t1 * t112 * t113 * t121 * t3 - t118 * t70)
-                + t18 * (-t118 * t73 + t122 * (t119 * t7 + t120))
+                + phi_dot_5 * t122 * (t119 + t120 * t7)
             )
             - k_5 * (-l0_5 + t113 * t118),
         )
@@ -1466,31 +1466,29 @@ def _rhs(x, u, p, x_dot):
         t127 = np.logical_and(
             np.logical_and(np.greater(l0_5, t126), np.greater(t126, 0)), np.less(t115, 0)
         )
-        t128 = -t21 * t36 + t25 * t28
+        t128 = t25 * t28 - t21 * t36
         t129 = s_4 * t128
-        t130 = -t41 * t53 + t43 * t46
+        t130 = t43 * t46 - t41 * t53
         t131 = s_3 * t130
-        t132 = -t58 * t74 + t62 * t65
+        t132 = t62 * t65 - t58 * t74
         t133 = s_2 * t132
-        t134 = -t79 * t92 + t82 * t85
+        t134 = t82 * t85 - t79 * t92
         t135 = s_1 * t134
         t136 = t102 * t99 - t107 * t97
         t137 = s_6 * t136
-        t138 = -t112 * t123 + t114 * t117
+        t138 = t114 * t117 - t112 * t123
         t139 = s_5 * t138
         t140 = nu_q * nu_r
         t141 = nu_p * nu_r
         t142 = nu_p * nu_q
-        x_dot[..., 0] = nu_v * (t10 * t6 - t9) + nu_w * (t5 + t6 * t8) + t0 * t2
-        x_dot[..., 1] = nu_v * (t5 * t6 + t8) + nu_w * (-t10 + t6 * t9) + t2 * t4
+        x_dot[..., 0] = nu_v * (-t9 + t10 * t6) + nu_w * (t5 + t6 * t8) + t0 * t2
+        x_dot[..., 1] = nu_v * (t8 + t5 * t6) + nu_w * (-t10 + t6 * t9) + t2 * t4
         x_dot[..., 2] = t13
         x_dot[..., 3] = t17
         x_dot[..., 4] = t18
         x_dot[..., 5] = t15 * t19 + t16 * t19
         x_dot[..., 6] = (
-            -g * t6
-            - nu_q * nu_w
-            + nu_r * nu_v
+            nu_r * nu_v
             + t20
             * (
                 np.where(t111, t109, 0)
@@ -1500,11 +1498,12 @@ def _rhs(x, u, p, x_dot):
                 + np.where(t78, t76, 0)
                 + np.where(t96, t94, 0)
             )
+            - g * t6
+            - nu_q * nu_w
         )
         x_dot[..., 7] = g * t11 + nu_p * nu_w - nu_r * nu_u
         x_dot[..., 8] = (
             g * t12
-            - nu_p * nu_v
             + nu_q * nu_u
             + t20
             * (
@@ -1515,39 +1514,40 @@ def _rhs(x, u, p, x_dot):
                 + np.where(t111, t137, 0)
                 + np.where(t127, t139, 0)
             )
+            - nu_p * nu_v
         )
         x_dot[..., 9] = (
             I_y * t140
             - I_z * t140
-            + np.where(t78, -d_beta * t133, 0)
             + np.where(t96, d_beta * t135, 0)
-            + np.where(t111, -d_beta * t137, 0)
             + np.where(t127, d_beta * t139, 0)
-            + np.where(t40, -d_gamma * t129, 0)
             + np.where(t57, d_gamma * t131, 0)
+            + np.where(t78, -d_beta * t133, 0)
+            + np.where(t111, -d_beta * t137, 0)
+            + np.where(t40, -d_gamma * t129, 0)
         ) / I_x
         x_dot[..., 10] = (
-            -I_x * t141
-            + I_z * t141
+            I_z * t141
+            - I_x * t141
             + np.where(t96, s_1 * (-t134 * (d_alpha + t82 * t95) + t79 * t81 * t86 * t93), 0)
             + np.where(t78, s_2 * (-t132 * (d_alpha + t62 * t77) + t58 * t61 * t66 * t75), 0)
             + np.where(t57, s_3 * (-t130 * t43 * t56 + t41 * t42 * t47 * t54), 0)
             + np.where(t40, s_4 * (-t128 * t25 * t39 + t21 * t24 * t29 * t37), 0)
             + np.where(
-                t127, s_5 * (t112 * t113 * t118 * t124 - t138 * (-d_alpha + t113 * t114 * t118)), 0
+                t127, s_5 * (-t138 * (-d_alpha + t113 * t114 * t118) + t112 * t113 * t118 * t124), 0
             )
             + np.where(
-                t111, s_6 * (t103 * t108 * t97 * t98 - t136 * (-d_alpha + t103 * t98 * t99)), 0
+                t111, s_6 * (-t136 * (-d_alpha + t103 * t98 * t99) + t103 * t108 * t97 * t98), 0
             )
         ) / I_y
         x_dot[..., 11] = (
             I_x * t142
             - I_y * t142
             + np.where(t111, d_beta * t109, 0)
-            + np.where(t127, -d_beta * t125, 0)
             + np.where(t78, d_beta * t76, 0)
-            + np.where(t96, -d_beta * t94, 0)
             + np.where(t40, d_gamma * t38, 0)
+            + np.where(t127, -d_beta * t125, 0)
+            + np.where(t96, -d_beta * t94, 0)
             + np.where(t57, -d_gamma * t55, 0)
         ) / I_z
 

@@ -220,10 +220,10 @@ def _cpg_hopf_rhs(x, p, x_dot):
         t5 = (1 / 2) * hopf_w_lo
         t6 = t4 - t5
         t7 = t4 + t5 + t6 * va
-        t8 = -(t3 * t3) - (t7 * t7) + 1
+        t8 = 1 - (t3 * t3) - (t7 * t7)
         t9 = hopf_P0 / T
-        x_dot[..., 0] = t9 * (hopf_alpha * t3 * t8 + t7) / t2
-        x_dot[..., 1] = t9 * (hopf_alpha * t7 * t8 - t3) / t6
+        x_dot[..., 0] = t9 * (t7 + hopf_alpha * t3 * t8) / t2
+        x_dot[..., 1] = t9 * (-t3 + hopf_alpha * t7 * t8) / t6
 
 
 def cpg_van_der_pol_rhs(x, p):
@@ -289,7 +289,7 @@ def _cpg_van_der_pol_rhs(x, p, x_dot):
         t7 = vdp_P0 / T
         t8 = t4 + t5 + t6 * xa
         x_dot[..., 0] = t3 * t7 / t6
-        x_dot[..., 1] = t7 * (t3 * vdp_eps * (1 - (t8 * t8)) - t8) / t2
+        x_dot[..., 1] = t7 * (-t8 + t3 * vdp_eps * (1 - (t8 * t8))) / t2
 
 
 def cpg_rayleigh_rhs(x, p):
@@ -354,7 +354,7 @@ def _cpg_rayleigh_rhs(x, p, x_dot):
         t6 = t4 - t5
         t7 = ray_P0 / T
         x_dot[..., 0] = t3 * t7 / t6
-        x_dot[..., 1] = t7 * (ray_eps * t3 * (1 - (t3 * t3)) - t4 - t5 - t6 * xa) / t2
+        x_dot[..., 1] = t7 * (-t4 - t5 - t6 * xa + ray_eps * t3 * (1 - (t3 * t3))) / t2
 
 
 def cpg_stick_slip_rhs(x, p):
@@ -434,9 +434,9 @@ def _cpg_stick_slip_rhs(x, p, x_dot):
             * (
                 -t0
                 - t1
-                - t2 * xa
-                + (ss_fk + (-ss_fk + ss_fs) * np.exp(-(t8 * t8) / (ss_vs * ss_vs)))
+                + (ss_fk + (ss_fs - ss_fk) * np.exp(-(t8 * t8) / (ss_vs * ss_vs)))
                 * np.tanh(t8 / ss_eps)
+                - t2 * xa
             )
             / t5
         )
@@ -511,15 +511,15 @@ def _leg_angles(z, p, phi, foot):
     g0 = -l_1
     g1 = (1 / 16) * (stride * stride)
     g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g1 * (xa * xa) + g2)
-    g4 = g0 + np.sqrt(g1 * (xb * xb) + g2)
+    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
     g5 = g4 * g4
     g6 = (1 / 2) * H
-    g7 = (-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0)
+    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
     g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((-l_2 + l_3) * (-l_2 + l_3))
+    g9 = -((l_3 - l_2) * (l_3 - l_2))
     g10 = g3 * g3
-    g11 = (-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0)
+    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
     _rt.check_guard(
         np.minimum(
             np.minimum(
@@ -540,12 +540,12 @@ def _leg_angles(z, p, phi, foot):
         "masses, link lengths, g, T and h_0 must be positive",
     )
     _rt.check_guard(
-        -1000000000000.0
+        1
+        - 1000000000000.0
         * (cpg * cpg)
-        * ((cpg - 3) * (cpg - 3))
-        * ((cpg - 2) * (cpg - 2))
-        * ((cpg - 1) * (cpg - 1))
-        + 1,
+        * ((-1 + cpg) * (-1 + cpg))
+        * ((-3 + cpg) * (-3 + cpg))
+        * ((-2 + cpg) * (-2 + cpg)),
         0.0,
         "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
     )
@@ -553,9 +553,9 @@ def _leg_angles(z, p, phi, foot):
         np.minimum(
             np.minimum(
                 np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                -g10 - g11 + g8,
+                g8 - g10 - g11,
             ),
-            -g5 - g7 + g8,
+            g8 - g5 - g7,
         ),
         0.0,
         "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
@@ -566,7 +566,7 @@ def _leg_angles(z, p, phi, foot):
         t2 = -l_1
         t3 = (1 / 16) * (stride * stride)
         t4 = D_0 * D_0
-        t5 = t2 + np.sqrt(t3 * (xa * xa) + t4)
+        t5 = t2 + np.sqrt(t4 + t3 * (xa * xa))
         t6 = t5 * t5
         t7 = (1 / 2) * H
         t8 = h_0 - t7 * (1 - va)
@@ -574,21 +574,21 @@ def _leg_angles(z, p, phi, foot):
         t10 = t6 + t9
         t11 = l_3 * l_3
         t12 = l_2 * l_2
-        t13 = -t11 + t12
+        t13 = t12 - t11
         t14 = (1 / 2) / l_2
         t15 = t11 + t12
         t16 = t14 / l_3
         t17 = -t0 * xb
-        t18 = t2 + np.sqrt(t3 * (xb * xb) + t4)
+        t18 = t2 + np.sqrt(t4 + t3 * (xb * xb))
         t19 = t18 * t18
         t20 = h_0 - t7 * (1 - vb)
         t21 = t20 * t20
         t22 = t19 + t21
         phi[..., 0, 0] = np.arctan2(t1, D_0)
-        phi[..., 0, 1] = np.arccos(t14 * (t10 + t13) / np.sqrt(t10)) - np.arctan2(t8, t5)
+        phi[..., 0, 1] = -np.arctan2(t8, t5) + np.arccos(t14 * (t10 + t13) / np.sqrt(t10))
         phi[..., 0, 2] = np.pi - np.arccos(t16 * (t15 - t6 - t9))
         phi[..., 1, 0] = np.arctan2(t17, D_0)
-        phi[..., 1, 1] = np.arccos(t14 * (t13 + t22) / np.sqrt(t22)) - np.arctan2(t20, t18)
+        phi[..., 1, 1] = -np.arctan2(t20, t18) + np.arccos(t14 * (t13 + t22) / np.sqrt(t22))
         phi[..., 1, 2] = np.pi - np.arccos(t16 * (t15 - t19 - t21))
         foot[..., 0, 0] = t1
         foot[..., 0, 1] = t8
@@ -669,15 +669,15 @@ def _support_heights(z, p, h, y_C, support_A):
     g0 = -l_1
     g1 = (1 / 16) * (stride * stride)
     g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g1 * (xa * xa) + g2)
-    g4 = g0 + np.sqrt(g1 * (xb * xb) + g2)
+    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
     g5 = g4 * g4
     g6 = (1 / 2) * H
-    g7 = (-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0)
+    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
     g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((-l_2 + l_3) * (-l_2 + l_3))
+    g9 = -((l_3 - l_2) * (l_3 - l_2))
     g10 = g3 * g3
-    g11 = (-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0)
+    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
     _rt.check_guard(
         np.minimum(
             np.minimum(
@@ -698,12 +698,12 @@ def _support_heights(z, p, h, y_C, support_A):
         "masses, link lengths, g, T and h_0 must be positive",
     )
     _rt.check_guard(
-        -1000000000000.0
+        1
+        - 1000000000000.0
         * (cpg * cpg)
-        * ((cpg - 3) * (cpg - 3))
-        * ((cpg - 2) * (cpg - 2))
-        * ((cpg - 1) * (cpg - 1))
-        + 1,
+        * ((-1 + cpg) * (-1 + cpg))
+        * ((-3 + cpg) * (-3 + cpg))
+        * ((-2 + cpg) * (-2 + cpg)),
         0.0,
         "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
     )
@@ -711,9 +711,9 @@ def _support_heights(z, p, h, y_C, support_A):
         np.minimum(
             np.minimum(
                 np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                -g10 - g11 + g8,
+                g8 - g10 - g11,
             ),
-            -g5 - g7 + g8,
+            g8 - g5 - g7,
         ),
         0.0,
         "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
@@ -836,15 +836,15 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
     g0 = -l_1
     g1 = (1 / 16) * (stride * stride)
     g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g1 * (xa * xa) + g2)
-    g4 = g0 + np.sqrt(g1 * (xb * xb) + g2)
+    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
     g5 = g4 * g4
     g6 = (1 / 2) * H
-    g7 = (-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0)
+    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
     g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((-l_2 + l_3) * (-l_2 + l_3))
+    g9 = -((l_3 - l_2) * (l_3 - l_2))
     g10 = g3 * g3
-    g11 = (-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0)
+    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
     _rt.check_guard(
         np.minimum(
             np.minimum(
@@ -865,12 +865,12 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         "masses, link lengths, g, T and h_0 must be positive",
     )
     _rt.check_guard(
-        -1000000000000.0
+        1
+        - 1000000000000.0
         * (cpg * cpg)
-        * ((cpg - 3) * (cpg - 3))
-        * ((cpg - 2) * (cpg - 2))
-        * ((cpg - 1) * (cpg - 1))
-        + 1,
+        * ((-1 + cpg) * (-1 + cpg))
+        * ((-3 + cpg) * (-3 + cpg))
+        * ((-2 + cpg) * (-2 + cpg)),
         0.0,
         "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
     )
@@ -878,9 +878,9 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         np.minimum(
             np.minimum(
                 np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                -g10 - g11 + g8,
+                g8 - g10 - g11,
             ),
-            -g5 - g7 + g8,
+            g8 - g5 - g7,
         ),
         0.0,
         "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
@@ -909,7 +909,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t20 = t18 + t19
         t21 = 1.0 / np.sqrt(t20)
         t22 = l_2 * l_2
-        t23 = -(l_3 * l_3) + t22
+        t23 = t22 - (l_3 * l_3)
         t24 = t20 + t23
         t25 = (1 / 2) * t24
         t26 = t21 * t25
@@ -953,28 +953,28 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t64 = -t63
         t65 = (1 / 2) * ss_x_hi
         t66 = t64 + t65
-        t67 = -ss_fk + ss_fs
+        t67 = ss_fs - ss_fk
         t68 = 1.0 / (ss_vs * ss_vs)
         t69 = t58 * va
         t70 = -t57
-        t71 = t56 + t70 + 1
-        t72 = -t69 + t71
+        t71 = 1 + t56 + t70
+        t72 = t71 - t69
         t73 = t67 * np.exp(-t68 * (t72 * t72))
         t74 = ss_fk + t73
         t75 = 1.0 / ss_eps
         t76 = np.tanh(t72 * t75)
         t77 = -t65
         t78 = t64 + t77
-        t79 = -t66 * xa + t74 * t76 + t78
+        t79 = t78 + t74 * t76 - t66 * xa
         t80 = (1 / 2) * cpg
         t81 = (1 / 3) * cpg
-        t82 = t81 * (cpg - 2) * (t80 - 1 / 2)
+        t82 = t81 * (-2 + cpg) * (-1 / 2 + t80)
         t83 = t79 * t82
         t84 = (1 / 2) * ray_w_lo
         t85 = (1 / 2) * ray_w_hi
-        t86 = -t84 + t85
+        t86 = t85 - t84
         t87 = t84 + t85
-        t88 = t86 * va + t87
+        t88 = t87 + t86 * va
         t89 = t88 * t88
         t90 = ray_eps * (1 - t89)
         t91 = (1 / 2) * ray_x_lo
@@ -983,17 +983,17 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t94 = t92 + t93
         t95 = -t93
         t96 = t92 + t95
-        t97 = t88 * t90 - t94 * xa + t96
+        t97 = t96 + t88 * t90 - t94 * xa
         t98 = 1.0 / t86
         t99 = -cpg
-        t100 = t80 * (cpg - 1) * (t99 + 3)
+        t100 = t80 * (-1 + cpg) * (3 + t99)
         t101 = ray_P0 * t100 * t60
         t102 = t101 * t98
         t103 = (1 / 2) * hopf_w_lo
         t104 = (1 / 2) * hopf_w_hi
-        t105 = -t103 + t104
+        t105 = t104 - t103
         t106 = t103 + t104
-        t107 = t105 * va + t106
+        t107 = t106 + t105 * va
         t108 = (1 / 2) * hopf_x_lo
         t109 = -t108
         t110 = (1 / 2) * hopf_x_hi
@@ -1003,18 +1003,18 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t114 = t112 + t113
         t115 = t114 * t114
         t116 = t107 * t107
-        t117 = hopf_alpha * (-t115 - t116 + 1)
+        t117 = hopf_alpha * (1 - t115 - t116)
         t118 = -t110
         t119 = t109 + t118
-        t120 = t107 * t117 - t112 + t119
+        t120 = t119 - t112 + t107 * t117
         t121 = 1.0 / t105
         t122 = -t80
-        t123 = (1 - t81) * (t122 + 1) * (t99 + 1)
+        t123 = (1 + t122) * (1 + t99) * (1 - t81)
         t124 = hopf_P0 * t123 * t60
         t125 = t121 * t124
         t126 = (1 / 2) * vdp_w_lo
         t127 = (1 / 2) * vdp_w_hi
-        t128 = -t126 + t127
+        t128 = t127 - t126
         t129 = 1.0 / t128
         t130 = (1 / 2) * vdp_x_lo
         t131 = -t130
@@ -1025,42 +1025,42 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t136 = t134 + t135
         t137 = 1 - (t136 * t136)
         t138 = t126 + t127
-        t139 = t128 * va + t138
+        t139 = t138 + t128 * va
         t140 = t139 * vdp_eps
         t141 = -t132
         t142 = t131 + t141
-        t143 = -t134 + t137 * t140 + t142
-        t144 = cpg * (t122 + 3 / 2) * (t99 + 2)
+        t143 = t142 - t134 + t137 * t140
+        t144 = cpg * (2 + t99) * (3 / 2 + t122)
         t145 = t60 * vdp_P0
         t146 = t144 * t145
-        t147 = t102 * t97 + t120 * t125 + t129 * t143 * t146 + t62 * t83
+        t147 = t102 * t97 + t120 * t125 + t62 * t83 + t129 * t143 * t146
         t148 = t0 * t147
-        t149 = t86 * vb + t87
+        t149 = t87 + t86 * vb
         t150 = t149 * t149
         t151 = ray_eps * (1 - t150)
-        t152 = t149 * t151 - t94 * xb + t96
+        t152 = t96 + t149 * t151 - t94 * xb
         t153 = t58 * vb
-        t154 = -t153 + t71
-        t155 = t67 * np.exp(-(t154 * t154) * t68)
+        t154 = t71 - t153
+        t155 = t67 * np.exp(-t68 * (t154 * t154))
         t156 = ss_fk + t155
         t157 = np.tanh(t154 * t75)
-        t158 = t156 * t157 - t66 * xb + t78
+        t158 = t78 + t156 * t157 - t66 * xb
         t159 = t158 * t82
-        t160 = t105 * vb + t106
+        t160 = t106 + t105 * vb
         t161 = t111 * xb
         t162 = t113 + t161
         t163 = t162 * t162
         t164 = t160 * t160
-        t165 = hopf_alpha * (-t163 - t164 + 1)
-        t166 = t119 + t160 * t165 - t161
+        t165 = hopf_alpha * (1 - t163 - t164)
+        t166 = t119 - t161 + t160 * t165
         t167 = t133 * xb
         t168 = t135 + t167
         t169 = 1 - (t168 * t168)
-        t170 = t128 * vb + t138
+        t170 = t138 + t128 * vb
         t171 = t170 * vdp_eps
         t172 = t142 - t167 + t169 * t171
         t173 = t144 * t172
-        t174 = t102 * t152 + t125 * t166 + t129 * t145 * t173 + t159 * t62
+        t174 = t102 * t152 + t125 * t166 + t159 * t62 + t129 * t145 * t173
         t175 = t0 * t7
         t176 = t148 * t5 + t174 * t175
         t177 = (1 / 4) * stride
@@ -1088,7 +1088,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t199 = t194 - t198
         t200 = 1.0 / t31
         t201 = t17 * t200
-        t202 = t178 * t186 - t178 * t187 - t188 * t190 * t24 * xa + t199 * t201
+        t202 = t178 * t186 + t199 * t201 - t178 * t187 - t188 * t190 * t24 * xa
         t203 = t202 * t21
         t204 = t178 * t184 + t203 * t34
         t205 = 1.0 / t66
@@ -1111,13 +1111,13 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t222 = t2 * t221
         t223 = t220 - t222
         t224 = t179 * t19
-        t225 = -t19 * t21 + t201 * t223 + t224 * t25 - t26
+        t225 = -t26 + t201 * t223 + t224 * t25 - t19 * t21
         t226 = t21 * t225
-        t227 = -t218 * t34 + t226 * t34
-        t228 = t178 * t183 + t203
-        t229 = -t228 * t35 + t228
-        t230 = -t218 + t226
-        t231 = t230 - t35 * (t230 + 1)
+        t227 = t226 * t34 - t218 * t34
+        t228 = t203 + t178 * t183
+        t229 = t228 - t228 * t35
+        t230 = t226 - t218
+        t231 = t230 - t35 * (1 + t230)
         t232 = t177 * xb
         t233 = t43 ** (-3 / 2)
         t234 = t233 * t53
@@ -1140,13 +1140,13 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t251 = t247 - t250
         t252 = 1.0 / t52
         t253 = t252 * t40
-        t254 = -t188 * t240 * t45 * xb + t232 * t242 - t232 * t243 + t251 * t253
+        t254 = t232 * t242 + t251 * t253 - t232 * t243 - t188 * t240 * t45 * xb
         t255 = t254 * t44
         t256 = t232 * t238 + t255 * t34
         t257 = t205 * (t153 + t206)
         t258 = t160 + t162 * t165
         t259 = t170 * t214
-        t260 = t124 * t212 * t258 + t146 * t259 + t149 * t210 + t208 * t257
+        t260 = t146 * t259 + t149 * t210 + t208 * t257 + t124 * t212 * t258
         t261 = t177 * t260
         t262 = t234 * t6
         t263 = t233 * t42
@@ -1155,20 +1155,20 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t266 = t46 * t48
         t267 = t266 * t6
         t268 = t265 - t267
-        t269 = t253 * t268 + t263 * t46 - t42 * t44 - t47
+        t269 = -t47 + t253 * t268 + t263 * t46 - t42 * t44
         t270 = t269 * t44
-        t271 = t0 * (-t262 * t34 + t270 * t34)
-        t272 = t232 * t237 + t255
-        t273 = -t272 * t35 + t272
-        t274 = -t262 + t270
-        t275 = t0 * (t274 - t35 * (t274 + 1))
+        t271 = t0 * (t270 * t34 - t262 * t34)
+        t272 = t255 + t232 * t237
+        t273 = t272 - t272 * t35
+        t274 = t270 - t262
+        t275 = t0 * (t274 - t35 * (1 + t274))
         t276 = 1.0 / (T * T)
-        t277 = (ss_P0 * ss_P0) * t276
+        t277 = t276 * (ss_P0 * ss_P0)
         t278 = t277 * t59 * (t63 + t77)
-        t279 = t68 * (-ss_w_hi + ss_w_lo)
+        t279 = t68 * (ss_w_lo - ss_w_hi)
         t280 = t75 * (t55 + t70)
         t281 = t277 / (t58 * t58)
-        t282 = (ray_P0 * ray_P0) * t276
+        t282 = t276 * (ray_P0 * ray_P0)
         t283 = t209 * t282
         t284 = t283 * t98 * (t91 + t95)
         t285 = ray_eps * (ray_w_hi - ray_w_lo)
@@ -1176,7 +1176,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t287 = hopf_alpha * (hopf_x_hi - hopf_x_lo)
         t288 = t107 * t114
         t289 = t108 + t118
-        t290 = (hopf_P0 * hopf_P0) * t276
+        t290 = t276 * (hopf_P0 * hopf_P0)
         t291 = t121 * t290
         t292 = hopf_alpha * (hopf_w_hi - hopf_w_lo)
         t293 = t290 / (t105 * t105)
@@ -1186,27 +1186,24 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t297 = t129 * t276 * t296
         t298 = t297 * vdp_eps
         t299 = t0 * (
-            t100 * (t284 * t88 + t286 * t97 * (-t285 * t89 + t86 * t90))
+            t100 * (t284 * t88 + t286 * t97 * (t86 * t90 - t285 * t89))
             + t123
-            * (t120 * t293 * (t105 * t117 - t116 * t292) + t213 * t291 * (-t287 * t288 + t289))
-            + t144 * (t137 * t143 * t298 + t215 * t297 * (-t136 * t140 * t294 + t295))
+            * (t120 * t293 * (t105 * t117 - t116 * t292) + t213 * t291 * (t289 - t287 * t288))
+            + t144 * (t137 * t143 * t298 + t215 * t297 * (t295 - t136 * t140 * t294))
             + t82
-            * (
-                t207 * t278
-                + t281 * t79 * (-t279 * t72 * t73 * t76 + t280 * t74 * (1 - (t76 * t76)))
-            )
+            * (t207 * t278 + t281 * t79 * (t280 * t74 * (1 - (t76 * t76)) - t279 * t72 * t73 * t76))
         )
         t300 = t160 * t162
         t301 = t212 * t291
         t302 = (
-            t100 * (t149 * t284 + t152 * t286 * (-t150 * t285 + t151 * t86))
+            t100 * (t149 * t284 + t152 * t286 * (t151 * t86 - t150 * t285))
             + t123
-            * (t166 * t293 * (t105 * t165 - t164 * t292) + t258 * t301 * (-t287 * t300 + t289))
-            + t144 * (t169 * t172 * t298 + t259 * t297 * (-t168 * t171 * t294 + t295))
+            * (t166 * t293 * (t105 * t165 - t164 * t292) + t258 * t301 * (t289 - t287 * t300))
+            + t144 * (t169 * t172 * t298 + t259 * t297 * (t295 - t168 * t171 * t294))
             + t82
             * (
-                t158 * t281 * (-t154 * t155 * t157 * t279 + t156 * t280 * (1 - (t157 * t157)))
-                + t257 * t278
+                t257 * t278
+                + t158 * t281 * (t156 * t280 * (1 - (t157 * t157)) - t154 * t155 * t157 * t279)
             )
         )
         t303 = t175 * t302 + t299 * t5
@@ -1245,56 +1242,56 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t336 = t18 * t319
         t337 = t195 * t24
         t338 = t21 * (
-            t185 * t318
-            - t185 * t319
+            t187
             - t186
-            + t187
+            + t185 * t318
             + t189 * t328
             + t190 * t25
-            - t199 * t312 * t329
-            - t2 * t309 * t324 * t325
             + t201
             * (
                 t182 * t219
-                - t182 * t221
                 + t191 * t323
+                + t308 * t333
+                + t328 * t337
+                - t182 * t221
                 - t191 * t326
                 - t27 * t336
-                + t308 * t333
                 - t322 * t333
-                + t328 * t337
                 - t335 * t336
             )
+            + t320 * t326
+            + t331 * (t198 - t194)
+            - t185 * t319
             - t31 * t317
             - t320 * t323
-            + t320 * t326
-            + t331 * (-t194 + t198)
+            - t199 * t312 * t329
+            - t2 * t309 * t324 * t325
         )
         t339 = t12 * (t216 * t216)
         t340 = 3 * t19 * t305
         t341 = 2 * t189 * t225
-        t342 = -t220 + t222
+        t342 = t222 - t220
         t343 = (3 / 2) * t24
         t344 = t2 * t2 * t2
         t345 = t21 * (
-            2 * t179 * t344
-            - 3 * t185
+            -3 * t185
             + t189 * t343
-            + t201 * (-t19 * t27 - t19 * t335 + 2 * t19 * t337 + t219 - t221)
+            + t201 * (t219 - t221 - t19 * t27 - t19 * t335 + 2 * t19 * t337)
+            + 2 * t179 * t344
             + t223 * t330 * t342
             - t304 * t343 * t344
         )
         t346 = (1 / 4) * (H * H)
-        t347 = (t147 * t147) * t346
+        t347 = t346 * (t147 * t147)
         t348 = t100 * t283
         t349 = t214 * t276 * t296
         t350 = t205 * t277
         t351 = t290 / (t111 * t111)
         t352 = t177 * (
             t123 * (t120 * t301 * (t105 - t288 * t292) + t211 * t351 * (t111 * t117 - t115 * t287))
-            + t143 * t144 * t349
             + t348 * t97
             + t350 * t83
+            + t143 * t144 * t349
         )
         t353 = (3 / 2) * stride
         t354 = t192 * t2
@@ -1308,21 +1305,21 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t362 = t178 * t182
         t363 = stride * t354
         t364 = t21 * (
-            -t178 * t223 * t329
+            t201 * (t2 * t27 * t362 + t29 * t334 * t363 - t195 * t25 * t363)
+            + t21 * t362
+            + t331 * t342
+            - t224 * t313
+            - t178 * t223 * t329
             - t179 * t193 * t24
             + t19 * t192 * t325 * t361
-            + t201 * (-t195 * t25 * t363 + t2 * t27 * t362 + t29 * t334 * t363)
-            + t21 * t362
-            - t224 * t313
-            + t331 * t342
         )
         t365 = 2 * t364
         t366 = H * t188
         t367 = t147 * t216 * t366
         t368 = (3 / 4) * stride
         t369 = 2 * t35
-        t370 = t180 * t318 - t180 * t319 - t183 + t310 + t314 + t338
-        t371 = -t180 + t340 - t341 + t345
+        t370 = t310 + t314 + t338 - t183 + t180 * t318 - t180 * t319
+        t371 = t340 + t345 - t180 - t341
         t372 = t43 ** (-5 / 2)
         t373 = t372 * t53
         t374 = t245 * t6
@@ -1338,18 +1335,18 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t384 = t232 * t236
         t385 = t235 * t252
         t386 = t40 / t51 ** (3 / 2)
-        t387 = t386 * (-t265 + t267)
+        t387 = t386 * (t267 - t265)
         t388 = t372 * t45
         t389 = t49 / (t43 * t43 * t43)
         t390 = t384 * t6
         t391 = t44 * (
-            -t232 * t268 * t385
+            t251 * t387
+            + t253 * (t389 * t390 + t390 * t48 - stride * t248 * t374 * t46)
+            + t384 * t44
+            - t263 * t379
+            - t232 * t268 * t385
             - t233 * t246 * t45
             + t245 * t361 * t388 * t42
-            + t251 * t387
-            + t253 * (-stride * t248 * t374 * t46 + t389 * t390 + t390 * t48)
-            - t263 * t379
-            + t384 * t44
         )
         t392 = 2 * t391
         t393 = t174 * t260 * t366
@@ -1372,30 +1369,30 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t410 = t249 * t332
         t411 = t403 * t41
         t412 = t44 * (
-            t239 * t409
+            t243
+            - t242
+            + t239 * t409
             + t240 * t46
             + t241 * t401
-            - t241 * t403
-            - t242
-            + t243
-            - t251 * t378 * t385
-            + t251 * t386 * (-t247 + t250)
             + t253
             * (
                 t236 * t264
-                - t236 * t266
                 + t244 * t406
+                + t395 * t410
+                + t408 * t409
+                - t236 * t266
                 - t244 * t407
                 - t389 * t411
-                + t395 * t410
                 - t405 * t410
-                + t408 * t409
                 - t411 * t48
             )
-            - t324 * t388 * t396 * t6
+            + t404 * t407
+            - t241 * t403
             - t400 * t52
             - t404 * t406
-            + t404 * t407
+            + t251 * t386 * (t250 - t247)
+            - t251 * t378 * t385
+            - t324 * t388 * t396 * t6
         )
         t413 = t12 * (t260 * t260)
         t414 = 3 * t373 * t42
@@ -1403,78 +1400,71 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         t416 = t6 * t6 * t6
         t417 = (3 / 2) * t45
         t418 = t44 * (
-            t239 * t417
-            - 3 * t241
-            + t253 * (t264 - t266 - t389 * t42 + 2 * t408 * t42 - t42 * t48)
+            -3 * t241
+            + t239 * t417
+            + t253 * (t264 - t266 - t389 * t42 - t42 * t48 + 2 * t408 * t42)
             + t268 * t387
-            - t372 * t416 * t417
             + t381 * t416
+            - t372 * t416 * t417
         )
-        t419 = (t174 * t174) * t346
+        t419 = t346 * (t174 * t174)
         t420 = t177 * (
             t123 * (t166 * t301 * (t105 - t292 * t300) + t258 * t351 * (t111 * t165 - t163 * t287))
             + t152 * t348
             + t159 * t350
             + t173 * t349
         )
-        t421 = t234 * t401 - t234 * t403 - t237 + t397 + t402 + t412
-        t422 = -t234 + t414 - t415 + t418
+        t421 = t397 + t402 + t412 - t237 + t234 * t401 - t234 * t403
+        t422 = t414 + t418 - t234 - t415
         y[..., 0] = t8
         y[..., 1] = t8
-        y[..., 2] = t33 * t34 + t8
-        y[..., 3] = t33 - t35 * (t2 + t33) + t8
+        y[..., 2] = t8 + t33 * t34
+        y[..., 3] = t33 + t8 - t35 * (t2 + t33)
         y[..., 4] = t8
-        y[..., 5] = t34 * t54 + t8
-        y[..., 6] = -t35 * (t54 + t6) + t54 + t8
+        y[..., 5] = t8 + t34 * t54
+        y[..., 6] = t54 + t8 - t35 * (t54 + t6)
         y_dot[..., 0] = t176
         y_dot[..., 1] = t176
-        y_dot[..., 2] = t148 * t227 + t176 - t204 * t217
-        y_dot[..., 3] = t148 * t231 + t176 - t217 * t229
+        y_dot[..., 2] = t176 + t148 * t227 - t204 * t217
+        y_dot[..., 3] = t176 + t148 * t231 - t217 * t229
         y_dot[..., 4] = t176
-        y_dot[..., 5] = t174 * t271 + t176 - t256 * t261
-        y_dot[..., 6] = t174 * t275 + t176 - t261 * t273
+        y_dot[..., 5] = t176 + t174 * t271 - t256 * t261
+        y_dot[..., 6] = t176 + t174 * t275 - t261 * t273
         y_ddot[..., 0] = t303
         y_ddot[..., 1] = t303
         y_ddot[..., 2] = (
-            -t204 * t352
+            t303
             + t227 * t299
-            + t303
-            + t339 * (-t184 + t310 * t34 + t314 * t34 + t315 * t318 - t315 * t319 + t338 * t34)
-            + t347 * (-t315 + t34 * t340 - t34 * t341 + t34 * t345)
-            - t367 * (-t34 * t356 + t34 * t358 - t34 * t360 + t34 * t365)
+            + t339 * (-t184 + t310 * t34 + t314 * t34 + t315 * t318 + t338 * t34 - t315 * t319)
+            + t347 * (-t315 + t34 * t340 + t34 * t345 - t34 * t341)
+            - t204 * t352
+            - t367 * (t34 * t358 + t34 * t365 - t34 * t356 - t34 * t360)
         )
         y_ddot[..., 3] = (
-            -t229 * t352
+            t303
             + t231 * t299
-            + t303
-            + t339 * (-t35 * t370 + t370)
-            + t347 * (-t35 * t371 + t371)
-            - t367
-            * (-t356 + t358 - t360 + t365 - t369 * (-t355 * t368 + t357 * t362 - t359 + t364))
+            + t339 * (t370 - t35 * t370)
+            + t347 * (t371 - t35 * t371)
+            - t229 * t352
+            - t367 * (t358 + t365 - t356 - t360 - t369 * (t364 - t359 + t357 * t362 - t355 * t368))
         )
         y_ddot[..., 4] = t303
         y_ddot[..., 5] = (
-            -t256 * t420
+            t303
             + t271 * t302
-            + t303
-            - t393 * (-t34 * t376 + t34 * t380 - t34 * t383 + t34 * t392)
             + t413 * (-t238 + t34 * t397 + t34 * t402 + t34 * t412 + t398 * t401 - t398 * t403)
-            + t419 * (t34 * t414 - t34 * t415 + t34 * t418 - t398)
+            + t419 * (-t398 + t34 * t414 + t34 * t418 - t34 * t415)
+            - t256 * t420
+            - t393 * (t34 * t380 + t34 * t392 - t34 * t376 - t34 * t383)
         )
         y_ddot[..., 6] = (
-            -t273 * t420
+            t303
             + t275 * t302
-            + t303
+            + t413 * (t421 - t35 * t421)
+            + t419 * (t422 - t35 * t422)
+            - t273 * t420
             - t393
-            * (
-                -t369 * (-t239 * t254 - t368 * t375 + t377 * t384 + t391)
-                - t376
-                + t380
-                - t383
-                + t392
-            )
-            + t413 * (-t35 * t421 + t421)
-            + t419 * (-t35 * t422 + t422)
+            * (t380 + t392 - t376 - t383 - t369 * (t391 + t377 * t384 - t239 * t254 - t368 * t375))
         )
 
 
@@ -1582,15 +1572,15 @@ def _reaction_forces(z, p, R, R_total, J):
     g0 = -l_1
     g1 = (1 / 16) * (stride * stride)
     g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g1 * (xa * xa) + g2)
-    g4 = g0 + np.sqrt(g1 * (xb * xb) + g2)
+    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
     g5 = g4 * g4
     g6 = (1 / 2) * H
-    g7 = (-g6 * (1 - vb) + h_0) * (-g6 * (1 - vb) + h_0)
+    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
     g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((-l_2 + l_3) * (-l_2 + l_3))
+    g9 = -((l_3 - l_2) * (l_3 - l_2))
     g10 = g3 * g3
-    g11 = (-g6 * (1 - va) + h_0) * (-g6 * (1 - va) + h_0)
+    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
     _rt.check_guard(
         np.minimum(
             np.minimum(
@@ -1611,12 +1601,12 @@ def _reaction_forces(z, p, R, R_total, J):
         "masses, link lengths, g, T and h_0 must be positive",
     )
     _rt.check_guard(
-        -1000000000000.0
+        1
+        - 1000000000000.0
         * (cpg * cpg)
-        * ((cpg - 3) * (cpg - 3))
-        * ((cpg - 2) * (cpg - 2))
-        * ((cpg - 1) * (cpg - 1))
-        + 1,
+        * ((-1 + cpg) * (-1 + cpg))
+        * ((-3 + cpg) * (-3 + cpg))
+        * ((-2 + cpg) * (-2 + cpg)),
         0.0,
         "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
     )
@@ -1624,9 +1614,9 @@ def _reaction_forces(z, p, R, R_total, J):
         np.minimum(
             np.minimum(
                 np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                -g10 - g11 + g8,
+                g8 - g10 - g11,
             ),
-            -g5 - g7 + g8,
+            g8 - g5 - g7,
         ),
         0.0,
         "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
@@ -1654,7 +1644,7 @@ def _reaction_forces(z, p, R, R_total, J):
         t19 = t14 + t18
         t20 = t19 ** (-3 / 2)
         t21 = l_2 * l_2
-        t22 = -(l_3 * l_3) + t21
+        t22 = t21 - (l_3 * l_3)
         t23 = t19 + t22
         t24 = (1 / 2) * t23
         t25 = t18 * t20
@@ -1672,7 +1662,7 @@ def _reaction_forces(z, p, R, R_total, J):
         t37 = 1.0 / t36
         t38 = t37 * t9
         t39 = 1.0 / np.sqrt(t19)
-        t40 = -t18 * t39 + t24 * t25 - t24 * t39 + t34 * t38
+        t40 = t24 * t25 + t34 * t38 - t18 * t39 - t24 * t39
         t41 = t20 * t40
         t42 = t13 * t41
         t43 = (1 / 8) * stride
@@ -1691,31 +1681,31 @@ def _reaction_forces(z, p, R, R_total, J):
         t56 = (1 / 16) * stride
         t57 = t52 * t55 * t56
         t58 = t54 - t57
-        t59 = -t23 * t43 * t45 * xb + t38 * t58 + t47 * t49 - t49 * t50
+        t59 = t38 * t58 + t47 * t49 - t49 * t50 - t23 * t43 * t45 * xb
         t60 = 2 * t20
         t61 = t17 * t60
         t62 = t59 * t61
         t63 = t10 * t49
         t64 = (3 / 4) * stride
-        t65 = -t24 * t46 + t36 * t9
+        t65 = t36 * t9 - t24 * t46
         t66 = t19 ** (-5 / 2)
         t67 = t65 * t66
         t68 = t17 * t67
         t69 = t37 * t7
         t70 = t9 / t35 ** (3 / 2)
-        t71 = t70 * (-t30 + t33)
+        t71 = t70 * (t33 - t30)
         t72 = t23 * t66
         t73 = stride * t52
         t74 = t27 / (t19 * t19 * t19)
         t75 = t17 * t63
         t76 = t39 * (
-            -t13 * t25
-            + (3 / 8) * t18 * t72 * t73
-            - t20 * t23 * t53
-            - t34 * t49 * t69
-            + t38 * (-t17 * t24 * t26 * t73 + t31 * t75 + t74 * t75)
+            t38 * (t31 * t75 + t74 * t75 - t17 * t24 * t26 * t73)
             + t39 * t63
             + t58 * t71
+            - t13 * t25
+            - t20 * t23 * t53
+            - t34 * t49 * t69
+            + (3 / 8) * t18 * t72 * t73
         )
         t77 = a_3 / l_3
         t78 = 2 * t77
@@ -1723,9 +1713,9 @@ def _reaction_forces(z, p, R, R_total, J):
         t80 = 2 * t76
         t81 = (1 / 2) * ray_w_lo
         t82 = (1 / 2) * ray_w_hi
-        t83 = -t81 + t82
+        t83 = t82 - t81
         t84 = t81 + t82
-        t85 = t83 * vb + t84
+        t85 = t84 + t83 * vb
         t86 = t85 * t85
         t87 = ray_eps * (1 - t86)
         t88 = (1 / 2) * ray_x_lo
@@ -1734,10 +1724,10 @@ def _reaction_forces(z, p, R, R_total, J):
         t91 = t89 + t90
         t92 = -t90
         t93 = t89 + t92
-        t94 = t85 * t87 - t91 * xb + t93
+        t94 = t93 + t85 * t87 - t91 * xb
         t95 = -cpg
         t96 = (1 / 2) * cpg
-        t97 = t96 * (cpg - 1) * (t95 + 3)
+        t97 = t96 * (-1 + cpg) * (3 + t95)
         t98 = t94 * t97
         t99 = 1.0 / t83
         t100 = 1.0 / T
@@ -1747,7 +1737,7 @@ def _reaction_forces(z, p, R, R_total, J):
         t104 = -t103
         t105 = (1 / 2) * ss_x_hi
         t106 = t104 + t105
-        t107 = -ss_fk + ss_fs
+        t107 = ss_fs - ss_fk
         t108 = 1.0 / (ss_vs * ss_vs)
         t109 = (1 / 2) * ss_w_lo
         t110 = -t109
@@ -1755,25 +1745,25 @@ def _reaction_forces(z, p, R, R_total, J):
         t112 = t110 + t111
         t113 = t112 * vb
         t114 = -t111
-        t115 = t110 + t114 + 1
-        t116 = -t113 + t115
+        t115 = 1 + t110 + t114
+        t116 = t115 - t113
         t117 = t107 * np.exp(-t108 * (t116 * t116))
         t118 = ss_fk + t117
         t119 = 1.0 / ss_eps
         t120 = np.tanh(t116 * t119)
         t121 = -t105
         t122 = t104 + t121
-        t123 = -t106 * xb + t118 * t120 + t122
+        t123 = t122 + t118 * t120 - t106 * xb
         t124 = 1.0 / t112
         t125 = (1 / 3) * cpg
-        t126 = t125 * (cpg - 2) * (t96 - 1 / 2)
+        t126 = t125 * (-2 + cpg) * (-1 / 2 + t96)
         t127 = ss_P0 * t100 * t126
         t128 = t124 * t127
         t129 = (1 / 2) * hopf_w_lo
         t130 = (1 / 2) * hopf_w_hi
-        t131 = -t129 + t130
+        t131 = t130 - t129
         t132 = t129 + t130
-        t133 = t131 * vb + t132
+        t133 = t132 + t131 * vb
         t134 = (1 / 2) * hopf_x_lo
         t135 = -t134
         t136 = (1 / 2) * hopf_x_hi
@@ -1783,18 +1773,18 @@ def _reaction_forces(z, p, R, R_total, J):
         t140 = t138 + t139
         t141 = t140 * t140
         t142 = t133 * t133
-        t143 = hopf_alpha * (-t141 - t142 + 1)
+        t143 = hopf_alpha * (1 - t141 - t142)
         t144 = -t136
         t145 = t135 + t144
-        t146 = t133 * t143 - t138 + t145
+        t146 = t145 - t138 + t133 * t143
         t147 = 1.0 / t131
         t148 = t146 * t147
         t149 = -t96
-        t150 = (1 - t125) * (t149 + 1) * (t95 + 1)
+        t150 = (1 + t149) * (1 + t95) * (1 - t125)
         t151 = hopf_P0 * t100 * t150
         t152 = (1 / 2) * vdp_w_lo
         t153 = (1 / 2) * vdp_w_hi
-        t154 = -t152 + t153
+        t154 = t153 - t152
         t155 = 1.0 / t154
         t156 = (1 / 2) * vdp_x_lo
         t157 = -t156
@@ -1805,13 +1795,13 @@ def _reaction_forces(z, p, R, R_total, J):
         t162 = t160 + t161
         t163 = 1 - (t162 * t162)
         t164 = t152 + t153
-        t165 = t154 * vb + t164
+        t165 = t164 + t154 * vb
         t166 = t165 * vdp_eps
         t167 = -t158
         t168 = t157 + t167
-        t169 = -t160 + t163 * t166 + t168
+        t169 = t168 - t160 + t163 * t166
         t170 = t155 * t169
-        t171 = cpg * (t149 + 3 / 2) * (t95 + 2)
+        t171 = cpg * (2 + t95) * (3 / 2 + t149)
         t172 = t100 * t171 * vdp_P0
         t173 = t102 * t98 + t123 * t128 + t148 * t151 + t170 * t172
         t174 = 1.0 / t106
@@ -1844,7 +1834,7 @@ def _reaction_forces(z, p, R, R_total, J):
         t201 = 1.0 / t196
         t202 = t199 * t199
         t203 = (1 / 4) * t202
-        t204 = -t201 * t203 + t21
+        t204 = t21 - t201 * t203
         t205 = np.sqrt(t204)
         t206 = t191 * t205 - t198 * t200
         t207 = t196 ** (-5 / 2)
@@ -1865,7 +1855,7 @@ def _reaction_forces(z, p, R, R_total, J):
         t222 = t191 * t221
         t223 = t196 ** (-3 / 2)
         t224 = t200 * t223
-        t225 = -t195 * t197 + t195 * t224 - t197 * t200 + t220 * t222
+        t225 = t195 * t224 + t220 * t222 - t195 * t197 - t197 * t200
         t226 = t11 * xa
         t227 = t210 * t223
         t228 = t226 * t227
@@ -1883,25 +1873,25 @@ def _reaction_forces(z, p, R, R_total, J):
         t240 = t210 * xa
         t241 = t239 * t240 * t56
         t242 = t238 - t241
-        t243 = -t199 * t234 * t236 + t222 * t242 + t231 * t232 - t232 * t233
+        t243 = t222 * t242 + t231 * t232 - t232 * t233 - t199 * t234 * t236
         t244 = t194 * t243
         t245 = t230 * t244
         t246 = t210 * t232
         t247 = t199 * t207
         t248 = t209 * t221
-        t249 = -t217 + t219
+        t249 = t219 - t217
         t250 = t191 / t204 ** (3 / 2)
         t251 = t242 * t250
         t252 = t202 / (t196 * t196 * t196)
         t253 = t194 * t246
         t254 = t197 * (
-            (3 / 8) * stride * t195 * t240 * t247
+            t197 * t246
+            + t222 * (t201 * t253 + t252 * t253 - stride * t200 * t212 * t215)
+            + t249 * t251
             - t195 * t228
-            + t197 * t246
             - t199 * t227 * t235
             - t220 * t232 * t248
-            + t222 * (-stride * t200 * t212 * t215 + t201 * t253 + t252 * t253)
-            + t249 * t251
+            + (3 / 8) * stride * t195 * t240 * t247
         )
         t255 = 2 * t254
         t256 = t112 * va
@@ -1909,27 +1899,27 @@ def _reaction_forces(z, p, R, R_total, J):
         t258 = t107 * np.exp(-t108 * (t257 * t257))
         t259 = ss_fk + t258
         t260 = np.tanh(t119 * t257)
-        t261 = -t106 * xa + t122 + t259 * t260
-        t262 = t83 * va + t84
+        t261 = t122 + t259 * t260 - t106 * xa
+        t262 = t84 + t83 * va
         t263 = t262 * t262
         t264 = ray_eps * (1 - t263)
-        t265 = t262 * t264 - t91 * xa + t93
+        t265 = t93 + t262 * t264 - t91 * xa
         t266 = t265 * t97
-        t267 = t131 * va + t132
+        t267 = t132 + t131 * va
         t268 = t137 * xa
         t269 = t139 + t268
         t270 = t269 * t269
         t271 = t267 * t267
-        t272 = hopf_alpha * (-t270 - t271 + 1)
-        t273 = t145 + t267 * t272 - t268
+        t272 = hopf_alpha * (1 - t270 - t271)
+        t273 = t145 - t268 + t267 * t272
         t274 = t159 * xa
         t275 = t161 + t274
         t276 = 1 - (t275 * t275)
-        t277 = t154 * va + t164
+        t277 = t164 + t154 * va
         t278 = t277 * vdp_eps
         t279 = t168 - t274 + t276 * t278
         t280 = t155 * t279
-        t281 = t102 * t266 + t128 * t261 + t147 * t151 * t273 + t172 * t280
+        t281 = t102 * t266 + t128 * t261 + t172 * t280 + t147 * t151 * t273
         t282 = t174 * (t175 + t256)
         t283 = t267 + t269 * t272
         t284 = t182 * t277
@@ -1959,48 +1949,48 @@ def _reaction_forces(z, p, R, R_total, J):
         t308 = t300 * t51
         t309 = t14 * t294
         t310 = t39 * (
-            -t12 * t58 * t69
-            - t17 * t289 * t302 * t72
+            t50
+            - t47
             + t24 * t45
             + t288 * t301
-            - t294 * t46
-            - t296 * t36
             + t297 * t46
-            - t299 * t301
             + t305 * t44
             + t38
             * (
                 t10 * t29
-                - t10 * t32
                 + t288 * t307
-                - t288 * t308
-                - t299 * t307
                 + t299 * t308
                 + t303 * t305
+                - t10 * t32
+                - t288 * t308
+                - t299 * t307
                 - t309 * t31
                 - t309 * t74
             )
-            - t47
-            + t50
-            + t58 * t70 * (-t54 + t57)
+            - t294 * t46
+            - t296 * t36
+            - t299 * t301
+            + t58 * t70 * (t57 - t54)
+            - t12 * t58 * t69
+            - t17 * t289 * t302 * t72
         )
-        t311 = t291 + t292 - t293 * t294 + t293 * t297 - t298 + t310
-        t312 = (t184 * t184) * t2
+        t311 = t291 + t292 + t310 - t298 + t293 * t297 - t293 * t294
+        t312 = t2 * (t184 * t184)
         t313 = 3 * t18 * t67
         t314 = t40 * t61
         t315 = t17 * t17 * t17
         t316 = (3 / 2) * t23
         t317 = t39 * (
-            -t315 * t316 * t66
+            -3 * t46
             + t315 * t60
             + t316 * t44
             + t34 * t71
-            + t38 * (2 * t18 * t303 - t18 * t31 - t18 * t74 + t29 - t32)
-            - 3 * t46
+            + t38 * (t29 - t32 - t18 * t31 - t18 * t74 + 2 * t18 * t303)
+            - t315 * t316 * t66
         )
-        t318 = -t293 + t313 - t314 + t317
+        t318 = t313 + t317 - t293 - t314
         t319 = (1 / 4) * (H * H)
-        t320 = (t173 * t173) * t319
+        t320 = t319 * (t173 * t173)
         t321 = 1.0 / t189
         t322 = t187 * t321
         t323 = t192 * t322
@@ -2021,32 +2011,32 @@ def _reaction_forces(z, p, R, R_total, J):
         t338 = t192 * t330
         t339 = t199 * t215
         t340 = t197 * (
-            -t194 * t247 * t302 * t323
+            t233
+            - t231
             + t198 * t328
-            - t198 * t330
-            - t205 * t327
             + t211 * t224
             + t222
             * (
-                -t201 * t338
-                + t210 * t216
-                - t210 * t218
-                - t252 * t338
-                + t322 * t335 * t339
-                - t322 * t336
+                t210 * t216
                 + t322 * t337
                 + t332 * t336
+                - t201 * t338
+                - t210 * t218
+                - t252 * t338
+                - t322 * t336
                 - t332 * t337
+                + t322 * t335 * t339
             )
-            - t226 * t242 * t248
-            - t231
-            + t233
-            - t234 * t332 * t333
-            + t251 * (-t238 + t241)
+            + t251 * (t241 - t238)
             + t333 * t334
             + t334 * t335
+            - t198 * t330
+            - t205 * t327
+            - t226 * t242 * t248
+            - t234 * t332 * t333
+            - t194 * t247 * t302 * t323
         )
-        t341 = t324 + t325 * t328 - t325 * t330 + t329 - t331 + t340
+        t341 = t324 + t329 + t340 - t331 + t325 * t328 - t325 * t330
         t342 = t2 * (t285 * t285)
         t343 = t194 * t225 * t230
         t344 = 3 * t195 * t208
@@ -2054,26 +2044,26 @@ def _reaction_forces(z, p, R, R_total, J):
         t346 = t194 * t194 * t194
         t347 = t197 * (
             -3 * t198
-            - t207 * t345 * t346
-            + t220 * t249 * t250
-            + t222 * (-t195 * t201 - t195 * t252 + 2 * t195 * t339 + t216 - t218)
+            + t222 * (t216 - t218 - t195 * t201 - t195 * t252 + 2 * t195 * t339)
             + t230 * t346
             + t234 * t345
+            + t220 * t249 * t250
+            - t207 * t345 * t346
         )
-        t348 = -t325 - t343 + t344 + t347
-        t349 = (t281 * t281) * t319
+        t348 = t344 + t347 - t325 - t343
+        t349 = t319 * (t281 * t281)
         t350 = t39 * t59
-        t351 = t298 * t49 + t350
+        t351 = t350 + t298 * t49
         t352 = 1.0 / (T * T)
-        t353 = (ss_P0 * ss_P0) * t352
+        t353 = t352 * (ss_P0 * ss_P0)
         t354 = t126 * t174 * t353
-        t355 = (ray_P0 * ray_P0) * t352
+        t355 = t352 * (ray_P0 * ray_P0)
         t356 = t177 * t355
         t357 = t352 * (vdp_P0 * vdp_P0)
         t358 = t171 * t182 * t357
         t359 = hopf_alpha * (hopf_w_hi - hopf_w_lo)
         t360 = t133 * t140
-        t361 = (hopf_P0 * hopf_P0) * t352
+        t361 = t352 * (hopf_P0 * hopf_P0)
         t362 = t180 * t361
         t363 = hopf_alpha * (hopf_x_hi - hopf_x_lo)
         t364 = t361 / (t137 * t137)
@@ -2085,7 +2075,7 @@ def _reaction_forces(z, p, R, R_total, J):
             + t356 * t98
         )
         t366 = t197 * t243
-        t367 = t232 * t331 + t366
+        t367 = t366 + t232 * t331
         t368 = t267 * t269
         t369 = t147 * t362
         t370 = t48 * (
@@ -2096,9 +2086,9 @@ def _reaction_forces(z, p, R, R_total, J):
         )
         t371 = t17 * t293
         t372 = t39 * t40
-        t373 = -t371 + t372
+        t373 = t372 - t371
         t374 = t124 * t353 * (t103 + t121)
-        t375 = t108 * (-ss_w_hi + ss_w_lo)
+        t375 = t108 * (ss_w_lo - ss_w_hi)
         t376 = t119 * (t109 + t114)
         t377 = t353 / (t112 * t112)
         t378 = t356 * t99 * (t88 + t92)
@@ -2113,27 +2103,27 @@ def _reaction_forces(z, p, R, R_total, J):
         t387 = t15 * (
             t126
             * (
-                t123 * t377 * (-t116 * t117 * t120 * t375 + t118 * t376 * (1 - (t120 * t120)))
-                + t176 * t374
+                t176 * t374
+                + t123 * t377 * (t118 * t376 * (1 - (t120 * t120)) - t116 * t117 * t120 * t375)
             )
             + t150
-            * (t146 * t382 * (t131 * t143 - t142 * t359) + t179 * t369 * (-t360 * t363 + t381))
-            + t171 * (t163 * t170 * t386 + t183 * t385 * (-t162 * t166 * t383 + t384))
-            + t97 * (t378 * t85 + t380 * t94 * (-t379 * t86 + t83 * t87))
+            * (t146 * t382 * (t131 * t143 - t142 * t359) + t179 * t369 * (t381 - t360 * t363))
+            + t171 * (t163 * t170 * t386 + t183 * t385 * (t384 - t162 * t166 * t383))
+            + t97 * (t378 * t85 + t380 * t94 * (t83 * t87 - t379 * t86))
         )
         t388 = t194 * t325
         t389 = t197 * t225
-        t390 = -t388 + t389
+        t390 = t389 - t388
         t391 = t15 * (
             t126
             * (
-                t261 * t377 * (-t257 * t258 * t260 * t375 + t259 * t376 * (1 - (t260 * t260)))
-                + t282 * t374
+                t282 * t374
+                + t261 * t377 * (t259 * t376 * (1 - (t260 * t260)) - t257 * t258 * t260 * t375)
             )
             + t150
-            * (t273 * t382 * (t131 * t272 - t271 * t359) + t283 * t369 * (-t363 * t368 + t381))
-            + t171 * (t276 * t280 * t386 + t284 * t385 * (-t275 * t278 * t383 + t384))
-            + t97 * (t262 * t378 + t265 * t380 * (-t263 * t379 + t264 * t83))
+            * (t273 * t382 * (t131 * t272 - t271 * t359) + t283 * t369 * (t381 - t363 * t368))
+            + t171 * (t276 * t280 * t386 + t284 * t385 * (t384 - t275 * t278 * t383))
+            + t97 * (t262 * t378 + t265 * t380 * (t264 * t83 - t263 * t379))
         )
         t392 = a_2 / l_2
         t393 = t293 * t392
@@ -2146,45 +2136,44 @@ def _reaction_forces(z, p, R, R_total, J):
         t400 = 1 - t399
         t401 = (
             g * t397
+            + t397 * (t387 * t400 + t391 * t399)
             + 3
             * m_2
             * (
-                -t186 * (t392 * t42 - t392 * t62 - t392 * t79 + t392 * t80)
-                - t286 * (-t214 * t392 + t229 * t392 - t245 * t392 + t255 * t392)
-                + t312
-                * (t291 * t392 + t292 * t392 - t294 * t393 + t297 * t393 + t310 * t392 - t394)
-                + t320 * (t313 * t392 - t314 * t392 + t317 * t392 - t393)
+                t312 * (-t394 + t291 * t392 + t292 * t392 + t297 * t393 + t310 * t392 - t294 * t393)
+                + t320 * (-t393 + t313 * t392 + t317 * t392 - t314 * t392)
                 + t342
-                * (t324 * t392 + t328 * t395 + t329 * t392 - t330 * t395 + t340 * t392 - t396)
-                + t349 * (-t343 * t392 + t344 * t392 + t347 * t392 - t395)
+                * (-t396 + t324 * t392 + t328 * t395 + t329 * t392 + t340 * t392 - t330 * t395)
+                + t349 * (-t395 + t344 * t392 + t347 * t392 - t343 * t392)
+                + t387 * (t372 * t392 - t371 * t392)
+                + t391 * (t389 * t392 - t388 * t392)
+                - t186 * (t392 * t42 + t392 * t80 - t392 * t62 - t392 * t79)
+                - t286 * (t229 * t392 + t255 * t392 - t214 * t392 - t245 * t392)
                 - t365 * (t350 * t392 + t394 * t49)
                 - t370 * (t232 * t396 + t366 * t392)
-                + t387 * (-t371 * t392 + t372 * t392)
-                + t391 * (-t388 * t392 + t389 * t392)
             )
             + 3
             * m_3
             * (
-                -t186
-                * (t42 - t62 - t78 * (t41 * t63 - t44 * t59 - t52 * t64 * t68 + t76) - t79 + t80)
+                t312 * (t311 - t311 * t77)
+                + t320 * (t318 - t318 * t77)
+                + t342 * (t341 - t341 * t77)
+                + t349 * (t348 - t348 * t77)
+                + t387 * (t373 - t77 * (1 + t373))
+                + t391 * (t390 - t77 * (1 + t390))
+                - t186
+                * (t42 + t80 - t62 - t79 - t78 * (t76 + t41 * t63 - t44 * t59 - t52 * t64 * t68))
                 - t286
                 * (
-                    -t214
-                    + t229
-                    - t245
+                    t229
                     + t255
-                    - t78 * (-t213 * t64 + t223 * t225 * t246 - t223 * t244 + t254)
+                    - t214
+                    - t245
+                    - t78 * (t254 - t213 * t64 - t223 * t244 + t223 * t225 * t246)
                 )
-                + t312 * (-t311 * t77 + t311)
-                + t320 * (-t318 * t77 + t318)
-                + t342 * (-t341 * t77 + t341)
-                + t349 * (-t348 * t77 + t348)
-                - t365 * (-t351 * t77 + t351)
-                - t370 * (-t367 * t77 + t367)
-                + t387 * (t373 - t77 * (t373 + 1))
-                + t391 * (t390 - t77 * (t390 + 1))
+                - t365 * (t351 - t351 * t77)
+                - t370 * (t367 - t367 * t77)
             )
-            + t397 * (t387 * t400 + t391 * t399)
         )
         t402 = t399 * t401
         t403 = t400 * t401

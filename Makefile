@@ -23,7 +23,8 @@ build: setup             ## compile (or fetch from the cache) every C backend mo
 test: setup              ## every test (finite differences, backends, physics, C, regeneration)
 	$(PY) -m pytest
 
-bench: setup             ## speed figures, printed (never asserted)
+bench: build             ## side-by-side figures vs Pinocchio, lambdify, CasADi: out/bench.{json,md}
+	$(PY) tests/bench/run.py --out out
 	$(PY) -m pytest tests/bench --benchmark-enable -s --benchmark-columns=min,median,mean,rounds
 
 accuracy: setup          ## max error of every function vs 50-digit mpmath, in units of eps

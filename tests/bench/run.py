@@ -1,0 +1,1190 @@
+"""The benchmark behind ``make bench``: legdyn's generated code against an anchor, in one run.
+
+    python tests/bench/run.py [--quick] [--out out]
+
+writes ``<out>/bench.json`` (a list of rows ``{"case", "legdyn", "anchor", "anchor_value",
+"ratio", "unit", "ops", "bound", ...}``, ratio = legdyn / anchor_value, both measured in this
+run), ``<out>/bench.md`` (the same as a table, with the machine) and ``<out>/bench_raw.json``
+(every repeat, the harness's own output, the build). Figures are reported, never asserted; the
+exit status is 1 only when something could not be measured or the two sides of a comparison
+disagreed (then the C timing is not run at all).
+
+Cases:
+
+- C, one binary (tests/bench/cbuild.py): the generated portable C99 quadruped mass matrix,
+  inverse dynamics and batch vs Pinocchio's crba / rnea (header-only, C++), all -O3
+  -march=native, interleaved repeats, medians; first checked state by state (M and tau agree to
+  1e-9 relative or nothing is timed). Beside it the "limit": 16 sin/cos pairs plus 484 stores.
+- Python: one call of the C hexapod body dynamics through its wrapper vs the bare cffi call;
+  the quadruped mass matrix on 1e5 states (one batched call) vs 1e5 calls of ``pin.crba``.
+- NumPy backend on 1e5 states vs ``sympy.lambdify`` of the same expressions (hexapod rhs).
+- CasADi: the generated Function vs a plain SX Function of the same graph; the compiled path.
+- ``python -m derive`` cold (``--no-cache``) and no-op (cached), into a temporary folder.
+- Peak memory of a 1e6-state mass-matrix batch (NumPy and C), in a capped subprocess.
+- Operation counts, from the generated headers.
+
+``--quick`` (the smoke test): tiny repeat counts and sizes, no cold derive, no memory rows, and
+the Pinocchio side of the C harness only if its object is already cached (it takes about 90 s
+to compile, over the 60 s a quick run may spend; a full run caches it): then M is checked
+against ``pin.crba`` from Python instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import math
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import timeit
+import traceback
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent
+ROOT = BENCH.parents[1]
+for _p in (str(BENCH), str(ROOT)):
+    if _p not in sys.path:
+        sys.path.insert(0, _p)
+
+import cbuild  # noqa: E402
+import numpy as np  # noqa: E402
+
+PY = sys.executable
+TOLERANCE = 1e-9
+
+# The rows every run writes, in this order (more may follow).
+CASES = (
+    "quadruped_mass_matrix_c",
+    "quadruped_mass_matrix_c_optimized",
+    "quadruped_mass_matrix_c_batch",
+    "hexapod_body_dynamics_python_call",
+    "quadruped_mass_matrix_python_batch",
+    "numpy_batch_vs_lambdify",
+    "casadi_vs_sx",
+    "casadi_compiled_vs_sx",
+    "derive_cold",
+    "derive_noop",
+    "numpy_batch_peak_memory",
+)
+
+# Hexapod state of tests/bench/test_bench_hexapod.py.
+ETA = np.array([0.1, 0.2, -0.15, 0.05, -0.03, 0.4])
+NU = np.array([0.3, 0.01, 0.0, 0.02, -0.01, 0.1])
+TAU = np.array([1.0, 0.0, -60.0, 0.1, 0.2, 0.3])
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# rows
+
+
+def make_row(
+    case: str,
+    legdyn: float | None,
+    anchor: str,
+    anchor_value: float | None,
+    unit: str,
+    *,
+    ops: int | None = None,
+    bound: float | None = None,
+    bound_on: str | None = None,
+    note: str = "",
+    **extra,
+) -> dict:
+    """One row; ratio = legdyn / anchor_value; met = (legdyn or ratio, as bound_on) <= bound."""
+    ratio = None
+    if legdyn is not None and anchor_value not in (None, 0) and _finite(anchor_value):
+        ratio = legdyn / anchor_value
+    met = None
+    if bound is not None:
+        value = legdyn if bound_on == "legdyn" else ratio
+        met = None if value is None else bool(value <= bound)
+    row = {
+        "case": case,
+        "legdyn": legdyn,
+        "anchor": anchor,
+        "anchor_value": anchor_value,
+        "ratio": ratio,
+        "unit": unit,
+        "ops": ops,
+        "bound": bound,
+        "bound_on": bound_on,
+        "met": met,
+        "note": " ".join(note.split()),
+    }
+    row.update(extra)
+    return row
+
+
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def missing_row(case: str, why: str, unit: str = "", **kw) -> dict:
+    return make_row(
+        case, None, kw.pop("anchor", ""), kw.pop("anchor_value", None), unit, note=why, **kw
+    )
+
+
+def parse_ops(header: Path) -> dict[str, int]:
+    """``{function: operations}`` from a generated header (see cbuild.parse_ops)."""
+    return cbuild.parse_ops(header.read_text(encoding="utf-8")) if header.exists() else {}
+
+
+OPS = {
+    **parse_ops(ROOT / "generated" / "c" / "quadruped.h"),
+    **parse_ops(ROOT / "generated" / "c" / "hexapod.h"),
+}
+
+
+def med(xs) -> float:
+    return float(statistics.median(xs))
+
+
+# ---------------------------------------------------------------------------------------------
+# machine
+
+
+def machine_info() -> dict:
+    info: dict = {"platform": platform.platform(), "python": platform.python_version()}
+    try:
+        cpuinfo = Path("/proc/cpuinfo").read_text()
+        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo, re.M)
+        info["cpu"] = names[0].strip() if names else platform.processor()
+        cores = set(
+            re.findall(
+                r"^physical id\s*:\s*(\d+)\s*$.*?^core id\s*:\s*(\d+)\s*$", cpuinfo, re.M | re.S
+            )
+        )
+        info["physical_cores"] = len(cores) or None
+        flags = re.search(r"^flags\s*:\s*(.+)$", cpuinfo, re.M)
+        if flags:
+            simd = [f for f in ("avx2", "fma", "avx512f") if f in flags.group(1).split()]
+            info["simd"] = " ".join(simd)
+    except OSError:
+        info["cpu"] = platform.processor()
+    info["logical_cpus"] = os.cpu_count()
+    try:
+        info["cpus_usable"] = len(os.sched_getaffinity(0))
+    except AttributeError:
+        pass
+    try:
+        mem = re.search(r"MemTotal:\s*(\d+) kB", Path("/proc/meminfo").read_text())
+        info["memory_gb"] = round(int(mem.group(1)) / 1e6, 1) if mem else None
+    except OSError:
+        pass
+    info["cc"] = cbuild.compiler_version(cbuild.CC)
+    info["cxx"] = cbuild.compiler_version(cbuild.CXX)
+    for mod in ("numpy", "casadi", "sympy", "pinocchio", "cffi"):
+        try:
+            info[mod] = __import__(mod).__version__
+        except Exception:  # pragma: no cover - optional
+            info[mod] = None
+    try:
+        info["git"] = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        info["git_dirty"] = bool(dirty)
+    except OSError:
+        pass
+    info["loadavg_start"] = os.getloadavg()
+    info["date"] = time.strftime("%Y-%m-%d %H:%M:%S %Z")
+    return info
+
+
+# ---------------------------------------------------------------------------------------------
+# states shared by the C harness and the Python rows
+
+
+def pin_model():
+    import pinocchio as pin
+
+    from derive.models.quadruped import Q_NAMES, urdf
+
+    model = pin.buildModelFromXML(urdf(), pin.JointModelFreeFlyer())
+    names = list(model.names)[2:]
+    if names != list(Q_NAMES[6:]) or model.nv != len(Q_NAMES):
+        raise RuntimeError(f"Pinocchio joint order {names} is not Q_NAMES {Q_NAMES[6:]}")
+    for j in range(2, model.njoints):
+        if model.idx_vs[j] != j + 4 or model.idx_qs[j] != j + 5:
+            raise RuntimeError("Pinocchio joint indices are not the Q_NAMES order")
+    return model
+
+
+def zyx_to_quat_xyzw(roll, pitch, yaw) -> np.ndarray:
+    """Quaternion (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), vectorised."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.stack(
+        [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ],
+        axis=-1,
+    )
+
+
+def make_states(n: int, seed: int = 20261213) -> dict[str, np.ndarray]:
+    """``n`` quadruped states: q (ours), qp (Pinocchio's), v, a."""
+    rng = np.random.default_rng(seed)
+    q = np.empty((n, 22))
+    q[:, :3] = rng.uniform(-1.0, 1.0, (n, 3))
+    q[:, 3:5] = rng.uniform(-0.6, 0.6, (n, 2))  # roll, pitch away from the Euler singularity
+    q[:, 5] = rng.uniform(-np.pi, np.pi, n)
+    q[:, 6:] = rng.uniform(-np.pi, np.pi, (n, 16))
+    qp = np.concatenate([q[:, :3], zyx_to_quat_xyzw(q[:, 3], q[:, 4], q[:, 5]), q[:, 6:]], 1)
+    v = rng.uniform(-1.0, 1.0, (n, 22))
+    a = rng.uniform(-1.0, 1.0, (n, 22))
+    return {"q": q, "qp": np.ascontiguousarray(qp), "v": v, "a": a}
+
+
+def _check_quaternions(states) -> None:
+    import pinocchio as pin
+
+    for k in range(min(5, len(states["q"]))):
+        r, pch, y = states["q"][k, 3:6]
+        ref = pin.Quaternion(pin.rpy.rpyToMatrix(r, pch, y)).coeffs()
+        got = states["qp"][k, 3:7]
+        if min(np.abs(ref - got).max(), np.abs(ref + got).max()) > 1e-12:
+            raise RuntimeError(f"ZYX -> quaternion disagrees with pin.rpy: {got} vs {ref}")
+
+
+def python_check(model, states, n: int = 64) -> dict:
+    """Max relative difference of our C M (and tau) vs pin.crba (rnea) from Python."""
+    import pinocchio as pin
+
+    from generated.c import quadruped as qc
+    from generated.numpy import quadruped as qn
+
+    p = qn.default_params()
+    data = model.createData()
+    dm = dt = sm = st = 0.0
+    for k in range(min(n, len(states["q"]))):
+        M = np.array(pin.crba(model, data, states["qp"][k]))
+        M = np.triu(M) + np.triu(M, 1).T
+        mine = qc.mass_matrix(states["q"][k], p)
+        dm, sm = max(dm, np.abs(mine - M).max()), max(sm, np.abs(M).max())
+        tau = np.array(pin.rnea(model, data, states["qp"][k], states["v"][k], states["a"][k]))
+        mine = qc.inverse_dynamics(states["q"][k], states["v"][k], states["a"][k], p)
+        dt, st = max(dt, np.abs(mine - tau).max()), max(st, np.abs(tau).max())
+    return {"M_max_abs": dm, "M_max_rel": dm / sm, "tau_max_abs": dt, "tau_max_rel": dt / st}
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. C: generated C99 vs Pinocchio C++, one binary
+
+
+def write_harness_input(path: Path, states, p) -> None:
+    n = len(states["q"])
+    lines = [f"legdyn-bench-input 1 {n} {len(p)} 22 {states['qp'].shape[1]} 22"]
+    lines.append(" ".join(f"{x:.17g}" for x in p))
+    for k in range(n):
+        row = np.concatenate([states[key][k] for key in ("q", "qp", "v", "a")])
+        lines.append(" ".join(f"{x:.17g}" for x in row))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_pin_model(path: Path, model) -> None:
+    """The joint tree as pinocchio_harness.cpp reads it (after the universe)."""
+    lines = ["pinocchio-model 1", f"njoints {model.njoints - 1}"]
+    for j in range(1, model.njoints):
+        M, Y = model.jointPlacements[j], model.inertias[j]
+        nums = [
+            *np.asarray(M.rotation).ravel(),
+            *np.asarray(M.translation),
+            Y.mass,
+            *np.asarray(Y.lever),
+            *np.asarray(Y.inertia).ravel(),
+        ]
+        lines.append(
+            f"joint {model.names[j]} {model.joints[j].shortname()} {model.parents[j]} "
+            + " ".join(f"{float(x):.17g}" for x in nums)
+        )
+    path.write_text("\n".join(lines) + "\n")
+
+
+def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
+    """Rows of the C harness; second item: whether the M/tau check failed."""
+    from generated.numpy import quadruped as qn
+
+    model = pin_model()
+    n_states = 1000
+    states = make_states(n_states)
+    _check_quaternions(states)
+    p = qn.default_params()
+    inp, mdl = tmp / "harness_input.txt", tmp / "pinocchio_model.txt"
+    write_harness_input(inp, states, p)
+    write_pin_model(mdl, model)
+
+    mode = "if-cached" if args.quick else "always"
+    if os.environ.get("LEGDYN_BENCH_PINOCCHIO") in ("always", "never", "if-cached"):
+        mode = os.environ["LEGDYN_BENCH_PINOCCHIO"]
+    t0 = time.perf_counter()
+    h = cbuild.build(mode, log=log)
+    raw["build"] = {
+        "exe": str(h.exe),
+        "with_pinocchio": h.with_pinocchio,
+        "compile_s": h.compile_s,
+        "wall_s": time.perf_counter() - t0,
+        "flags": h.flags,
+        "note": h.note,
+        "opt_function": h.opt_function,
+    }
+    repeats, target = (3, 2.0) if args.quick else (args.repeats, 25.0)
+    cmd = [str(h.exe), str(inp), *([str(mdl)] if h.with_pinocchio else [])]
+    cmd += ["--repeats", str(repeats), "--target-ms", str(target)]
+    log("c: " + " ".join(cmd))
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    sys.stderr.write(proc.stderr)
+    if proc.returncode not in (0, 3):
+        raise RuntimeError(f"harness exited {proc.returncode}: {proc.stderr[-2000:]}")
+    res = json.loads(proc.stdout)
+    raw["harness"] = res
+    failed = bool(res["check_failed"])
+    OPS.update(h.ops)  # the operation counts of the very sources compiled
+
+    rows: list[dict] = []
+    chk = res["check"]
+    if h.with_pinocchio:
+        m_rel, tau_rel, source = (
+            max(chk["M_ours_vs_crba_local"]["max_rel"], chk["M_ours_vs_crba_world"]["max_rel"]),
+            chk["tau_ours_vs_rnea"]["max_rel"],
+            f"in the harness, {res['states_checked']} states, crba LOCAL and WORLD, rnea",
+        )
+        m_abs = max(chk["M_ours_vs_crba_local"]["max_abs"], chk["M_ours_vs_crba_world"]["max_abs"])
+    else:
+        pc = python_check(model, states)
+        raw["python_check"] = pc
+        m_rel, tau_rel, m_abs = pc["M_max_rel"], pc["tau_max_rel"], pc["M_max_abs"]
+        source = "from Python (pin.crba / pin.rnea vs generated.c), 64 states: " + h.note
+        failed = failed or m_rel > TOLERANCE or tau_rel > TOLERANCE
+    log(f"c: M ours vs Pinocchio crba: max abs diff {m_abs:.3g}, rel {m_rel:.3g} ({source})")
+    rows.append(
+        make_row(
+            "quadruped_mass_matrix_check",
+            m_rel,
+            "Pinocchio crba, same states (symmetrised)",
+            None,
+            "rel",
+            ops=OPS.get("quadruped_mass_matrix"),
+            bound=TOLERANCE,
+            bound_on="legdyn",
+            note=f"max |M_ours - M_crba| / max |M| = {m_rel:.2g} (abs {m_abs:.2g}); "
+            f"tau vs rnea rel {tau_rel:.2g}; {source}",
+            tau_rel=tau_rel,
+            source="harness" if h.with_pinocchio else "python",
+        )
+    )
+    if failed:
+        why = "not timed: M or tau disagree with Pinocchio beyond 1e-9 relative (see the check row)"
+        for case in (
+            "quadruped_mass_matrix_c",
+            "quadruped_mass_matrix_c_optimized",
+            "quadruped_mass_matrix_c_batch",
+            "quadruped_rnea_c",
+        ):
+            rows.append(missing_row(case, why, "ns"))
+        return rows, True
+
+    cases = res["cases"]
+
+    def m(name):
+        return cases[name]["median_ns"] if name in cases else None
+
+    comp = f"{h.flags['generated C'].split('  (')[0]} | C++ -O3 -march=native, one binary"
+    rep = f"{res['repeats']} interleaved repeats, medians"
+    if h.with_pinocchio:
+        loc, wor = m("pin_crba_local"), m("pin_crba_world")
+        conv = "WORLD" if wor < loc else "LOCAL"
+        crba = min(loc, wor)
+        anchor = (
+            f"pinocchio::crba ({conv} convention, the faster of LOCAL {loc:.0f} / "
+            f"WORLD {wor:.0f} ns)"
+        )
+        rnea, rnea_anchor = m("pin_rnea"), "pinocchio::rnea"
+    else:
+        crba, anchor, rnea, rnea_anchor = (
+            None,
+            "pinocchio::crba (skipped: " + h.note + ")",
+            None,
+            "pinocchio::rnea (skipped)",
+        )
+    sincos, store = m("limit_sincos16"), m("limit_store484")
+    limit = sincos + store
+    ours = m("c_mass_matrix")
+    paired = None
+    if h.with_pinocchio:
+        best = "pin_crba_world" if conv == "WORLD" else "pin_crba_local"
+        paired = med(
+            a / b for a, b in zip(cases["c_mass_matrix"]["ns"], cases[best]["ns"], strict=True)
+        )
+    rows.append(
+        make_row(
+            "quadruped_mass_matrix_c",
+            ours,
+            anchor,
+            crba,
+            "ns",
+            ops=OPS.get("quadruped_mass_matrix"),
+            note=f"one state per call; limit {limit:.0f} ns (16 sin/cos pairs {sincos:.0f} + "
+            f"484 stores {store:.0f}): ours is {ours / limit:.1f}x the limit; {rep}; {comp}"
+            + (f"; median of per-repeat ratios {paired:.3f}" if paired else ""),
+            limit_ns=limit,
+            limit_sincos_ns=sincos,
+            limit_store_ns=store,
+            ratio_paired=paired,
+        )
+    )
+    rows.append(
+        make_row(
+            "quadruped_mass_matrix_c_limit",
+            limit,
+            anchor,
+            crba,
+            "ns",
+            note=f"16 sin/cos pairs ({sincos:.0f} ns) + 484 stores ({store:.0f} ns), small C loops "
+            "compiled like the generated C: what no generated M(q) can go below",
+        )
+    )
+    if h.opt_function and "c_mass_matrix_opt" in cases:
+        rows.append(
+            make_row(
+                "quadruped_mass_matrix_c_optimized",
+                m("c_mass_matrix_opt"),
+                anchor,
+                crba,
+                "ns",
+                ops=OPS.get(h.opt_function),
+                note=f"{h.opt_function}; {rep}",
+            )
+        )
+    else:
+        rows.append(
+            missing_row(
+                "quadruped_mass_matrix_c_optimized",
+                "not implemented: generated/c has no optimised flavour "
+                "(no quadruped_mass_matrix_{opt,optimized,optimised,fast}*(q, p, M))",
+                "ns",
+                anchor=anchor,
+                anchor_value=crba,
+            )
+        )
+    batch = m("c_mass_matrix_batch")
+    copy = m("pin_crba_batch_copy")
+    rows.append(
+        make_row(
+            "quadruped_mass_matrix_c_batch",
+            batch,
+            anchor,
+            crba,
+            "ns/state",
+            ops=OPS.get("quadruped_mass_matrix"),
+            note=f"quadruped_mass_matrix_batch over {res['batch_states']} states, per state"
+            + (
+                f"; vs crba + full-matrix copy over the same states ({copy:.0f} ns/state): "
+                f"{batch / copy:.3f}"
+                if copy
+                else ""
+            )
+            + f"; {rep}",
+            anchor_crba_copy=copy,
+        )
+    )
+    rows.append(
+        make_row(
+            "quadruped_rnea_c",
+            m("c_inverse_dynamics"),
+            rnea_anchor,
+            rnea,
+            "ns",
+            ops=OPS.get("quadruped_inverse_dynamics"),
+            note=f"quadruped_inverse_dynamics (M vdot + C v - tau_g) vs rnea, same states; {rep}",
+        )
+    )
+    return rows, False
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. Python calls
+
+
+def python_rows(args) -> list[dict]:
+    import pinocchio as pin
+
+    from generated.c import hexapod as hc
+    from generated.c import quadruped as qc
+    from generated.numpy import hexapod as hn
+    from generated.numpy import quadruped as qn
+
+    rows = []
+    # hexapod body dynamics, one call through the wrapper vs the bare cffi call
+    P = hn.default_params()
+    out = np.empty(6)
+    ref = hc.body_dynamics(ETA, NU, TAU, P)
+    ffi, lib = hc._ffi, hc._lib
+    bufs = [ffi.from_buffer("double[]", a) for a in (ETA, NU, TAU, P, out)]
+    if lib.hexapod_body_dynamics(*bufs) != 0 or not np.allclose(out, ref, rtol=0, atol=0):
+        raise RuntimeError("bare cffi hexapod_body_dynamics disagrees with the wrapper")
+    env = {"f": hc.body_dynamics, "e": ETA, "n": NU, "t": TAU, "p": P}
+    wrap = timeit.Timer("f(e, n, t, p)", globals=env)
+    bare = timeit.Timer(
+        "g(a, b, c, d, o)",
+        globals={
+            "g": lib.hexapod_body_dynamics,
+            "a": bufs[0],
+            "b": bufs[1],
+            "c": bufs[2],
+            "d": bufs[3],
+            "o": bufs[4],
+        },
+    )
+    number, repeats = (2000, 3) if args.quick else (20000, 15)
+    tw, tb = [], []
+    for _ in range(repeats):
+        tw.append(1e9 * wrap.timeit(number) / number)
+        tb.append(1e9 * bare.timeit(number) / number)
+    rows.append(
+        make_row(
+            "hexapod_body_dynamics_python_call",
+            med(tw),
+            "bare cffi call of hexapod_body_dynamics (buffers made beforehand)",
+            med(tb),
+            "ns",
+            ops=OPS.get("hexapod_body_dynamics"),
+            bound=500.0,
+            bound_on="legdyn",
+            note=f"generated.c.hexapod.body_dynamics(eta, nu, tau, p), timeit {number} calls x "
+            f"{repeats} interleaved repeats, medians; the wrapper is cffi from Python 3 (-O2, "
+            "generated/c/_build.py flags)",
+        )
+    )
+
+    # quadruped mass matrix: one batched call on n states vs n calls of pin.crba
+    n = 1000 if args.quick else 100_000
+    repeats = 2 if args.quick else 5
+    model = pin_model()
+    data = model.createData()
+    st = make_states(n, seed=7)
+    Q, QP = st["q"], [np.ascontiguousarray(x) for x in st["qp"]]
+    p = qn.default_params()
+    M = qc.mass_matrix(Q[:4], p)
+    for k in range(4):
+        Mp = np.array(pin.crba(model, data, QP[k]))
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        if np.abs(Mp - M[k]).max() > TOLERANCE * np.abs(Mp).max():
+            raise RuntimeError("qc.mass_matrix disagrees with pin.crba")
+    crba = pin.crba
+    to, tp = [], []
+    for _ in range(repeats):
+        gc.collect()
+        gc.disable()
+        t0 = time.perf_counter()
+        M = qc.mass_matrix(Q, p)
+        to.append(1e9 * (time.perf_counter() - t0) / n)
+        del M
+        t0 = time.perf_counter()
+        for x in QP:
+            crba(model, data, x)
+        tp.append(1e9 * (time.perf_counter() - t0) / n)
+        gc.enable()
+    rows.append(
+        make_row(
+            "quadruped_mass_matrix_python_batch",
+            med(to),
+            f"{n} calls of pin.crba from Python (pin {pin.__version__} wheel)",
+            med(tp),
+            "ns/state",
+            ops=OPS.get("quadruped_mass_matrix"),
+            bound=0.10,
+            bound_on="ratio",
+            note=f"generated.c.quadruped.mass_matrix on q of shape ({n}, 22) -> ({n}, 22, 22), one "
+            f"call; {repeats} interleaved repeats, medians",
+        )
+    )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. NumPy backend vs sympy.lambdify
+
+
+def lambdify_rows(args) -> list[dict]:
+    import sympy as sp
+
+    from derive.models import hexapod
+    from generated.numpy import hexapod as hn
+
+    t0 = time.perf_counter()
+    spec = hexapod.build()
+    fn = next(f for f in spec.functions if f.name == "rhs")
+    derive_s = time.perf_counter() - t0
+    syms = [s for inp in fn.inputs for s in inp.symbols]
+    exprs = [e for o in fn.outputs for e in o.exprs]
+    n = 1000 if args.quick else 100_000
+    repeats = 2 if args.quick else 5
+    rng = np.random.default_rng(3)
+    x = np.concatenate(
+        [ETA + rng.uniform(-0.1, 0.1, (n, 6)), NU + rng.uniform(-0.1, 0.1, (n, 6))], axis=1
+    )
+    arrays = {"x": x, "u": rng.uniform(-5.0, 5.0, (n, 24)), "p": hn.default_params()}
+    inputs = [arrays[inp.name] for inp in fn.inputs]
+    batch_inputs = [a for a, inp in zip(inputs, fn.inputs, strict=True) if inp.name != "p"]
+    if [inp.name for inp in fn.inputs] != ["x", "u", "p"]:
+        raise RuntimeError(f"hexapod rhs inputs changed: {[i.name for i in fn.inputs]}")
+    del batch_inputs
+
+    def columns():
+        cols = []
+        for a, inp in zip(inputs, fn.inputs, strict=True):
+            cols += list(a) if a.ndim == 1 else list(a.reshape(n, -1).T)
+            assert len(inp.symbols) == (a.size if a.ndim == 1 else a.shape[1])
+        return cols
+
+    cols = columns()
+
+    def run_lambdified(f):
+        out = f(*cols)
+        return np.stack(np.broadcast_arrays(*[np.asarray(o, dtype=float) for o in out]), -1)
+
+    ours = hn.rhs(*inputs)
+    rows = []
+    variants = [("numpy_batch_vs_lambdify", False)]
+    if not args.quick:
+        variants.append(("numpy_batch_vs_lambdify_cse", True))
+    for case, cse in variants:
+        t0 = time.perf_counter()
+        f = sp.lambdify(syms, exprs, modules="numpy", cse=cse)
+        build_s = time.perf_counter() - t0
+        ref = run_lambdified(f)
+        scale = np.abs(ref).max()
+        err = np.abs(ours - ref).max() / scale
+        if not err < 1e-9:
+            raise RuntimeError(f"hexapod rhs: NumPy backend vs lambdify differ by {err:.3g}")
+        tl, tr = [], []
+        for _ in range(repeats):
+            gc.collect()
+            t0 = time.perf_counter()
+            hn.rhs(*inputs)
+            tl.append(1e9 * (time.perf_counter() - t0) / n)
+            t0 = time.perf_counter()
+            run_lambdified(f)
+            tr.append(1e9 * (time.perf_counter() - t0) / n)
+        ops_raw = int(sum(sp.count_ops(e) for e in exprs)) if not cse else None
+        rows.append(
+            make_row(
+                case,
+                med(tl),
+                f"sympy.lambdify(numpy{', cse=True' if cse else ''}) of the same expressions, "
+                "outputs stacked",
+                med(tr),
+                "ns/state",
+                ops=OPS.get("hexapod_rhs"),
+                bound=0.33 if not cse else None,
+                bound_on="ratio" if not cse else None,
+                note=f"hexapod rhs on {n} states (x {n}x12, u {n}x24, shared p); {repeats} "
+                f"interleaved repeats, medians; outputs agree to {err:.1g} rel; lambdify took "
+                f"{build_s:.1f} s, the derivation {derive_s:.1f} s"
+                + (f"; {ops_raw} ops before CSE" if ops_raw else ""),
+            )
+        )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. CasADi
+
+
+def find_casadi_compiled(qca):
+    """A compiled (external / JIT) flavour of qca.mass_matrix, if the backend offers one:
+    ``(callable, how)`` or ``(None, what was looked for)``."""
+    from generated.casadi import _function as cf
+
+    f = qca.mass_matrix
+    tries = [
+        ("generated.casadi.quadruped.compiled('mass_matrix')", lambda: qca.compiled("mass_matrix")),
+        ("generated.casadi.quadruped.mass_matrix_compiled", lambda: qca.mass_matrix_compiled),
+        ("generated.casadi.quadruped.mass_matrix.compiled()", lambda: f.compiled()),
+        ("generated.casadi.quadruped.mass_matrix.external()", lambda: f.external()),
+        ("generated.casadi._function.compiled(mass_matrix)", lambda: cf.compiled(f)),
+        ("generated.casadi._function.external(mass_matrix)", lambda: cf.external(f)),
+        ("generated.casadi._function.compile(mass_matrix)", lambda: cf.compile(f)),
+    ]
+    looked = []
+    for how, get in tries:
+        try:
+            g = get()
+        except (AttributeError, TypeError, NotImplementedError):
+            looked.append(how)
+            continue
+        if callable(g):
+            return g, how
+        looked.append(how)
+    src = (ROOT / "generated" / "casadi" / "_function.py").read_text(encoding="utf-8")
+    hint = [w for w in ("external", "compiled", "jit", "codegen") if w in src]
+    return None, (
+        "not implemented: no compiled path in generated/casadi (looked for "
+        + ", ".join(looked)
+        + (f"; _function.py mentions {hint}" if hint else "")
+        + ")"
+    )
+
+
+def casadi_rows(args) -> list[dict]:
+    import casadi as ca
+
+    from generated.casadi import quadruped as qca
+    from generated.numpy import quadruped as qn
+
+    f = qca.mass_matrix
+    g = ca.Function("mass_matrix_sx", f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out())
+    st = make_states(8, seed=11)
+    q, p = st["q"][0].copy(), qn.default_params()
+    ref = np.array(g(q, p))
+    if np.abs(np.array(f(q, p)) - ref).max() > 0:
+        raise RuntimeError("generated casadi mass_matrix and its SX re-creation differ")
+    number, repeats = (100, 3) if args.quick else (2000, 15)
+    tf, tg = [], []
+    env = {"f": f, "g": g, "q": q, "p": p}
+    Tf, Tg = timeit.Timer("f(q, p)", globals=env), timeit.Timer("g(q, p)", globals=env)
+    compiled, how = find_casadi_compiled(qca)
+    Tc, tc = None, []
+    if compiled is not None:
+        got = np.array(compiled(q, p))
+        if np.abs(got.reshape(ref.shape) - ref).max() > TOLERANCE * np.abs(ref).max():
+            compiled, how = None, f"{how}: output differs from the SX function; not timed"
+        else:
+            Tc = timeit.Timer("c(q, p)", globals={"c": compiled, "q": q, "p": p})
+    for _ in range(repeats):
+        tf.append(1e9 * Tf.timeit(number) / number)
+        tg.append(1e9 * Tg.timeit(number) / number)
+        if Tc is not None:
+            tc.append(1e9 * Tc.timeit(number) / number)
+    anchor = "casadi.Function of the same SX graph (f.sx_in(), f.call(f.sx_in())), numeric call"
+    common = (
+        f"one numeric call (q, p as NumPy arrays); timeit {number} x {repeats} interleaved, medians"
+    )
+    rows = [
+        make_row(
+            "casadi_vs_sx",
+            med(tf),
+            anchor,
+            med(tg),
+            "ns",
+            ops=OPS.get("quadruped_mass_matrix"),
+            bound=1.0,
+            bound_on="ratio",
+            note="generated.casadi.quadruped.mass_matrix (its numeric-input checks and guards "
+            f"included); {common}",
+        )
+    ]
+    if Tc is not None:
+        rows.append(
+            make_row(
+                "casadi_compiled_vs_sx",
+                med(tc),
+                anchor,
+                med(tg),
+                "ns",
+                ops=OPS.get("quadruped_mass_matrix"),
+                bound=1.0,
+                bound_on="ratio",
+                note=f"{how}; {common}",
+            )
+        )
+    else:
+        rows.append(
+            missing_row(
+                "casadi_compiled_vs_sx",
+                how,
+                "ns",
+                anchor=anchor,
+                anchor_value=med(tg),
+                ops=OPS.get("quadruped_mass_matrix"),
+            )
+        )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. derive
+
+
+def _derive_cache_warm() -> bool:
+    """Whether ``python -m derive`` would copy every model from its cache (no derivation)."""
+    code = (
+        "from derive.__main__ import CACHE, cache_key; from derive.models import MODELS;"
+        "print(all((CACHE / m / cache_key(m) / '.complete').exists() for m in MODELS))"
+    )
+    out = subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    return out.stdout.strip() == "True"
+
+
+def _derive(out: Path, *flags: str) -> tuple[float, str]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [PY, "-m", "derive", "--out", str(out), *flags], cwd=ROOT, capture_output=True, text=True
+    )
+    dt = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"python -m derive {' '.join(flags)} failed: {proc.stderr[-2000:]}")
+    return dt, proc.stdout
+
+
+def derive_rows(args, tmp: Path) -> list[dict]:
+    out = tmp / "derived" / "generated"
+    cold_kw = {"bound": 30.0, "bound_on": "legdyn", "anchor": "bound (30 s)", "anchor_value": 30.0}
+    noop_kw = {"bound": 2.0, "bound_on": "legdyn", "anchor": "bound (2 s)", "anchor_value": 2.0}
+    rows = []
+    cold = None
+    if args.quick:
+        rows.append(missing_row("derive_cold", "skipped in --quick", "s", **cold_kw))
+    else:
+        log("derive: cold (--no-cache), all models ...")
+        try:
+            cold, text = _derive(out, "--no-cache")
+        except RuntimeError as e:
+            rows.append(missing_row("derive_cold", f"FAILED: {e}", "s", error=True, **cold_kw))
+            rows.append(
+                missing_row("derive_noop", "not run: the cold derive failed", "s", **noop_kw)
+            )
+            return rows
+        n_files = re.search(r"wrote (\d+) files", text)
+        rows.append(
+            make_row(
+                "derive_cold",
+                cold,
+                cold_kw["anchor"],
+                30.0,
+                "s",
+                bound=30.0,
+                bound_on="legdyn",
+                note="python -m derive --no-cache --out <tmp>, all models, wall time"
+                + (f", {n_files.group(1)} files" if n_files else ""),
+            )
+        )
+    warm = _derive_cache_warm()
+    prime_note = ""
+    if not warm and args.quick:
+        why = (
+            "skipped in --quick: the derive cache is not warm for the current sources "
+            "(a no-op run would derive)"
+        )
+        rows.append(missing_row("derive_noop", why, "s", **noop_kw))
+        return rows
+    prime = None
+    try:
+        if not warm:
+            log("derive: priming the derive cache (the cold run writes none) ...")
+            prime, _ = _derive(out)
+            prime_note = (
+                f"; the cache was cold: a priming run (cached derive, all misses) took "
+                f"{prime:.1f} s"
+            )
+        noop, text = _derive(out)
+    except RuntimeError as e:
+        rows.append(missing_row("derive_noop", f"FAILED: {e}", "s", error=True, **noop_kw))
+        return rows
+    hits = len(re.findall(r": cached", text))
+    rows.append(
+        make_row(
+            "derive_noop",
+            noop,
+            "derive_cold (same run)" if cold else noop_kw["anchor"],
+            cold if cold else 2.0,
+            "s",
+            bound=2.0,
+            bound_on="legdyn",
+            note=f"python -m derive --out <same tmp> with the cache, wall time; {hits} models "
+            f"from the cache{prime_note}",
+            priming_s=prime,
+        )
+    )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# 6. memory
+
+
+def memory_rows(args) -> list[dict]:
+    n = 1_000_000
+    out_bytes = n * 22 * 22 * 8
+    bound_mb = (out_bytes + 64 * 2**20) / 2**20
+    rows = []
+    for backend, case in (("numpy", "numpy_batch_peak_memory"), ("c", "c_batch_peak_memory")):
+        log(f"memory: {backend} mass_matrix on {n} states (RLIMIT_AS {args.mem_cap_gb} GB) ...")
+        proc = subprocess.run(
+            [PY, str(BENCH / "memprobe.py"), backend, str(n), "--cap-gb", str(args.mem_cap_gb)],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        )
+        try:
+            res = json.loads(proc.stdout.strip().splitlines()[-1])
+        except (IndexError, json.JSONDecodeError):
+            rows.append(
+                missing_row(
+                    case,
+                    f"probe crashed (exit {proc.returncode}): {proc.stderr[-500:]}",
+                    "MB",
+                    bound=bound_mb,
+                    bound_on="legdyn",
+                )
+            )
+            continue
+        delta_mb = res["delta_bytes"] / 2**20
+        note = (
+            "fresh process: peak resident set during the call ("
+            + ("VmHWM, reset first" if res.get("peak_reset") else "ru_maxrss")
+            + f") minus the resident set before it (imports, the {n}x22 input: "
+            f"{res['baseline_bytes'] / 2**20:.0f} MB); bound = output + 64 MB; "
+            f"{res['seconds']:.1f} s"
+        )
+        if not res["ok"]:
+            note = (
+                f"FAILED: {res['error'] or 'bad output'} under RLIMIT_AS {args.mem_cap_gb} GB: "
+                f"the figure is the peak reached before failing (a lower bound); " + note
+            )
+        rows.append(
+            make_row(
+                case,
+                delta_mb,
+                f"output size ({n} x 484 doubles)",
+                out_bytes / 2**20,
+                "MB",
+                ops=OPS.get("quadruped_mass_matrix"),
+                bound=bound_mb,
+                bound_on="legdyn",
+                note=note,
+                failed=not res["ok"],
+            )
+        )
+        if not res["ok"]:
+            rows[-1]["met"] = False
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. operation counts
+
+
+def ops_rows() -> list[dict]:
+    rows = []
+    for fn, case, bound in (
+        ("quadruped_mass_matrix", "quadruped_mass_matrix_ops", 1000),
+        ("quadruped_inverse_dynamics", "quadruped_inverse_dynamics_ops", None),
+    ):
+        ops = OPS.get(fn)
+        rows.append(
+            make_row(
+                case,
+                float(ops) if ops is not None else None,
+                "bound" if bound else "",
+                float(bound) if bound else None,
+                "ops",
+                ops=ops,
+                bound=float(bound) if bound else None,
+                bound_on="legdyn" if bound else None,
+                note=f"{fn}: operations stated in generated/c/quadruped.h",
+            )
+        )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# output
+
+
+def _fmt(x, unit: str = "") -> str:
+    if x is None:
+        return "—"
+    if isinstance(x, bool):
+        return "yes" if x else "**no**"
+    if isinstance(x, int):
+        return str(x)
+    if unit == "rel" or (x != 0 and abs(x) < 1e-3):
+        return f"{x:.2g}"
+    if abs(x) >= 100:
+        return f"{x:,.0f}"
+    return f"{x:.3g}"
+
+
+def write_markdown(path: Path, rows: list[dict], info: dict, raw: dict, args) -> str:
+    b = raw.get("build", {})
+    lines = [
+        "# legdyn benchmark" + (" (--quick)" if args.quick else ""),
+        "",
+        f"`python tests/bench/run.py{' --quick' if args.quick else ''} --out {args.out}` "
+        f"on {info.get('date')}, git {info.get('git')}"
+        f"{' (dirty)' if info.get('git_dirty') else ''}.",
+        "ratio = legdyn / anchor, both measured in this run; `met` compares the bounded "
+        "quantity (`bound_on`) with `bound`. Timings are medians of interleaved repeats on a "
+        "shared machine.",
+        "",
+        "| machine | |",
+        "| --- | --- |",
+        f"| CPU | {info.get('cpu')} ({info.get('simd', '')}) |",
+        f"| cores | {info.get('logical_cpus')} logical, {info.get('cpus_usable')} usable, "
+        f"{info.get('physical_cores')} physical |",
+        f"| memory | {info.get('memory_gb')} GB |",
+        f"| load average | {', '.join(f'{x:.2f}' for x in info.get('loadavg_start', ()))} at the "
+        f"start, {', '.join(f'{x:.2f}' for x in info.get('loadavg_end', ()))} at the end |",
+        f"| C compiler | {info.get('cc')} |",
+        f"| C++ compiler | {info.get('cxx')} |",
+    ]
+    for what, flags in b.get("flags", {}).items():
+        lines.append(f"| flags: {what} | `{flags}` |")
+    if b:
+        comp = ", ".join(
+            f"{k} {v:.1f} s" if v else f"{k} cached" for k, v in b.get("compile_s", {}).items()
+        )
+        lines.append(f"| harness build | {comp} (wall {b.get('wall_s', 0):.1f} s) |")
+        if b.get("note"):
+            lines.append(f"| harness note | {b['note']} |")
+    lines.append(
+        f"| Python | {info.get('python')}; numpy {info.get('numpy')}, casadi "
+        f"{info.get('casadi')}, sympy {info.get('sympy')}, pin {info.get('pinocchio')}, "
+        f"cffi {info.get('cffi')} |"
+    )
+    lines += [
+        "",
+        "| case | legdyn | anchor | anchor value | ratio | unit | ops | bound | met | note |",
+        "| --- | ---: | --- | ---: | ---: | --- | ---: | ---: | --- | --- |",
+    ]
+    for r in rows:
+        bound = _fmt(r["bound"], r["unit"])
+        if r["bound"] is not None:
+            bound += f" ({'ratio' if r['bound_on'] == 'ratio' else r['unit']})"
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    f"`{r['case']}`",
+                    _fmt(r["legdyn"], r["unit"]),
+                    r["anchor"].replace("|", "/"),
+                    _fmt(r["anchor_value"], r["unit"]),
+                    _fmt(r["ratio"]) if r["ratio"] is None or r["unit"] != "rel" else "—",
+                    r["unit"],
+                    _fmt(r["ops"]),
+                    bound,
+                    _fmt(r["met"]) if r["met"] is not None else "—",
+                    r.get("note", "").replace("|", "/"),
+                ]
+            )
+            + " |"
+        )
+    text = "\n".join(lines) + "\n"
+    path.write_text(text, encoding="utf-8")
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python tests/bench/run.py", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("--quick", action="store_true", help="smoke-test sizes (see the docstring)")
+    parser.add_argument("--out", type=Path, default=ROOT / "out", help="folder for bench.json/.md")
+    parser.add_argument("--repeats", type=int, default=25, help="C harness repeats (>= 15)")
+    parser.add_argument(
+        "--mem-cap-gb", type=float, default=12.0, help="RLIMIT_AS of the memory probes"
+    )
+    parser.add_argument(
+        "--only",
+        nargs="*",
+        choices=["c", "python", "lambdify", "casadi", "derive", "memory", "ops"],
+        help="run only these sections (rows of the others are written as not measured)",
+    )
+    args = parser.parse_args(argv)
+    if not args.quick and args.repeats < 15:
+        parser.error("--repeats must be >= 15 (or use --quick)")
+    args.out.mkdir(parents=True, exist_ok=True)
+    info = machine_info()
+    raw: dict = {"machine": info, "quick": args.quick}
+    rows: list[dict] = []
+    problems: list[str] = []
+    tmp = Path(tempfile.mkdtemp(prefix="legdyn-bench-"))
+    sections = [
+        ("c", lambda: c_rows(args, tmp, raw)),
+        ("python", lambda: python_rows(args)),
+        ("lambdify", lambda: lambdify_rows(args)),
+        ("casadi", lambda: casadi_rows(args)),
+        ("derive", lambda: derive_rows(args, tmp)),
+        ("memory", lambda: memory_rows(args) if not args.quick else []),
+        ("ops", ops_rows),
+    ]
+    t_start = time.perf_counter()
+    try:
+        for name, run in sections:
+            if args.only and name not in args.only:
+                continue
+            t0 = time.perf_counter()
+            log(f"== {name}")
+            try:
+                got = run()
+            except Exception as e:
+                traceback.print_exc()
+                problems.append(f"{name}: {type(e).__name__}: {e}")
+                rows.append(
+                    missing_row(
+                        f"{name}_error", f"section failed: {type(e).__name__}: {e}", error=True
+                    )
+                )
+                continue
+            if name == "c":
+                got, failed = got
+                if failed:
+                    problems.append("c: M/tau check against Pinocchio failed")
+            problems += [f"{r['case']}: {r['note']}" for r in got if r.get("error")]
+            rows += got
+            raw.setdefault("section_s", {})[name] = time.perf_counter() - t0
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    if args.quick:
+        names = {r["case"] for r in rows}
+        if "numpy_batch_peak_memory" not in names and (not args.only or "memory" in args.only):
+            rows.append(missing_row("numpy_batch_peak_memory", "skipped in --quick", "MB"))
+    # every named case present, in order, then the extra rows
+    present = {r["case"]: r for r in rows}
+    for case in CASES:
+        if case not in present:
+            rows.append(missing_row(case, "not measured in this run"))
+    order = {c: i for i, c in enumerate(CASES)}
+    rows.sort(key=lambda r: order.get(r["case"], len(CASES)))
+    info["loadavg_end"] = os.getloadavg()
+    raw["total_s"] = time.perf_counter() - t_start
+    raw["problems"] = problems
+    (args.out / "bench.json").write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
+    (args.out / "bench_raw.json").write_text(json.dumps(raw, indent=1, default=str) + "\n")
+    text = write_markdown(args.out / "bench.md", rows, info, raw, args)
+    print(text)
+    log(
+        f"bench: wrote {args.out / 'bench.json'}, bench.md, bench_raw.json "
+        f"in {raw['total_s']:.0f} s"
+    )
+    for p in problems:
+        log(f"bench: PROBLEM: {p}")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

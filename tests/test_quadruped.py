@@ -792,3 +792,33 @@ def test_propelling_singular_J_d_raises():
     for mod in (qn, qc):
         with pytest.raises(ValueError, match=r"J_d is singular.*th_knee_j"):
             mod.propelling_T(np.zeros(5), P0)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "c", "casadi"])
+def test_q_and_v_names_are_exposed_and_match_the_urdf(backend):
+    """Q_NAMES/V_NAMES in every backend: 22 names each, joints as the URDF's, in order."""
+    from derive.models.quadruped import urdf
+
+    mod = importlib.import_module(f"generated.{backend}.quadruped")
+    assert len(mod.Q_NAMES) == len(mod.V_NAMES) == 22
+    assert mod.Q_NAMES[:6] == ("x", "y", "z", "roll", "pitch", "yaw")
+    assert mod.V_NAMES[:6] == ("u", "v", "w", "p", "q", "r")
+    joints = [j.get("name") for j in ET.fromstring(urdf()).iter("joint")]
+    assert list(mod.Q_NAMES[6:]) == joints
+    assert list(mod.V_NAMES[6:]) == [f"{j}_dot" for j in joints]
+
+
+def test_derive_urdf_verb(capsys):
+    """`python -m derive urdf quadruped --param m_p=3` prints the URDF with that mass;
+    an unknown or non-numeric parameter, or a model without URDF, exits 2 with a message."""
+    from derive.__main__ import main
+
+    assert main(["urdf", "quadruped", "--param", "m_p=3"]) == 0
+    root = ET.fromstring(capsys.readouterr().out)
+    platform = next(lk for lk in root.iter("link") if lk.get("name") == "platform")
+    assert platform.find("inertial/mass").get("value") == "3.0"
+    for bad in (["quadruped", "--param", "zz=1"], ["quadruped", "--param", "m_p=x"], ["hexapod"]):
+        with pytest.raises(SystemExit) as err:
+            main(["urdf", *bad])
+        assert err.value.code == 2
+        assert "urdf: error" in capsys.readouterr().err

@@ -80,6 +80,8 @@ class CFunction:
 @dataclass(frozen=True)
 class CModule:
     stamp: str
+    q_names: tuple[str, ...]
+    v_names: tuple[str, ...]
     model: str
     guard: str
     title: str
@@ -168,6 +170,8 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
     fns = tuple(function_spec(model.name, fn) for fn in lowered)
     return CModule(
         stamp=STAMP,
+        q_names=model.q_names,
+        v_names=model.v_names,
         model=model.name,
         guard=f"LEGDYN_{model.name.upper()}_H",
         title=model.title,

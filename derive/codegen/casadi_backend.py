@@ -51,6 +51,8 @@ class CaFunction:
 @dataclass(frozen=True)
 class CaModule:
     stamp: str
+    q_names: tuple[str, ...]
+    v_names: tuple[str, ...]
     model: str
     title: str
     frames: str
@@ -103,6 +105,8 @@ def function_spec(fn: Lowered) -> CaFunction:
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CaModule:
     return CaModule(
         stamp=STAMP,
+        q_names=model.q_names,
+        v_names=model.v_names,
         model=model.name,
         title=model.title,
         frames=model.frames,

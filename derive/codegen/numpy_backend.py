@@ -68,6 +68,8 @@ class PyFunction:
 @dataclass(frozen=True)
 class PyModule:
     stamp: str
+    q_names: tuple[str, ...]
+    v_names: tuple[str, ...]
     model: str
     title: str
     frames: str
@@ -141,6 +143,8 @@ def function_spec(fn: Lowered) -> PyFunction:
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> PyModule:
     return PyModule(
         stamp=STAMP,
+        q_names=model.q_names,
+        v_names=model.v_names,
         model=model.name,
         title=model.title,
         frames=model.frames,

@@ -276,6 +276,7 @@ class ModelSpec:
     equations: tuple[Equation, ...] = ()
     notes: tuple[str, ...] = ()
     q_names: tuple[str, ...] = field(default=())
+    v_names: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         check_name(self.name, "model")

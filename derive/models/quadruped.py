@@ -1317,6 +1317,7 @@ def build() -> ModelSpec:
         )
         + propelling_functions(),
         q_names=Q_NAMES,
+        v_names=V_NAMES,
         notes=(
             "Whole robot: q order (Q_NAMES) = "
             + ", ".join(Q_NAMES)

@@ -56,6 +56,54 @@ PARAM_NAMES = (
     "f",  # [N m s/rad] viscous friction coefficient f of every joint (eq 23, 37)
     "g",  # [m/s^2] gravitational acceleration
 )
+Q_NAMES = (
+    "x",
+    "y",
+    "z",
+    "roll",
+    "pitch",
+    "yaw",
+    "fl_hip_x",
+    "fl_hip_y",
+    "fl_knee",
+    "fl_hoof",
+    "fr_hip_x",
+    "fr_hip_y",
+    "fr_knee",
+    "fr_hoof",
+    "hl_hip_x",
+    "hl_hip_y",
+    "hl_knee",
+    "hl_hoof",
+    "hr_hip_x",
+    "hr_hip_y",
+    "hr_knee",
+    "hr_hoof",
+)  # generalised coordinates q, in order
+V_NAMES = (
+    "u",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "fl_hip_x_dot",
+    "fl_hip_y_dot",
+    "fl_knee_dot",
+    "fl_hoof_dot",
+    "fr_hip_x_dot",
+    "fr_hip_y_dot",
+    "fr_knee_dot",
+    "fr_hoof_dot",
+    "hl_hip_x_dot",
+    "hl_hip_y_dot",
+    "hl_knee_dot",
+    "hl_hoof_dot",
+    "hr_hip_x_dot",
+    "hr_hip_y_dot",
+    "hr_knee_dot",
+    "hr_hoof_dot",
+)  # generalised velocities v, in order
 _DEFAULTS = (
     0.5,  # m_1: assumed (seed 002 gives no numbers): small quadruped of uniform solids; uniform cylinder r 0.04 m, 0.08 m along x, 0.5 kg
     0.0004,  # I_1x: uniform cylinder r 0.04 m, 0.08 m along x, 0.5 kg

@@ -45,7 +45,7 @@ def random_point(fn: FunctionSpec, ref, rng: np.random.Generator) -> list[np.nda
     ]
 
 
-def _with_locals(fn: FunctionSpec):
+def _locals_first(fn: FunctionSpec):
     """lambdify's ``cse`` hook: the spec's named intermediates first, evaluated in order."""
 
     def cse(exprs):
@@ -70,7 +70,7 @@ def measure(
             symbols,
             [list(o.exprs) for o in fn.outputs],
             modules="mpmath",
-            cse=_with_locals(fn) if fn.locals else True,
+            cse=_locals_first(fn) if fn.locals else True,
         )
         worst, worst_out, used = 0.0, "", 0
         for _ in range(points):

@@ -35,6 +35,24 @@ def rng():
     return np.random.default_rng(20261213)
 
 
+def rot_x(a):
+    """Elementary rotation about x by ``a`` (NumPy), for independent kinematics in tests."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def rot_y(a):
+    """Elementary rotation about y by ``a`` (NumPy)."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def rot_z(a):
+    """Elementary rotation about z by ``a`` (NumPy)."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
 def call(module, fn: str, *args):
     """Call a generated function of any backend; outputs as float arrays of the documented
     shapes (a CasADi call returns DM matrices, reshaped here; it is never batched)."""

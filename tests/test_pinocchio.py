@@ -31,7 +31,7 @@ from functools import cache
 
 import numpy as np
 import pytest
-from conftest import backend, call
+from conftest import backend, call, rot_x, rot_y, rot_z
 from scipy.spatial.transform import Rotation
 
 from derive.models.quadruped import LEGS, Q_NAMES, urdf
@@ -196,20 +196,8 @@ def test_rotation_convention():
     """Pinocchio's quaternion of our Euler angles is Rz(yaw) Ry(pitch) Rx(roll), which is also
     the R of the generated kinematics (q̇[:3] = R v[:3])."""
 
-    def rx(a):
-        c, s = np.cos(a), np.sin(a)
-        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-    def ry(a):
-        c, s = np.cos(a), np.sin(a)
-        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-    def rz(a):
-        c, s = np.cos(a), np.sin(a)
-        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
     for q, _, _ in _states():
-        want = rz(q[5]) @ ry(q[4]) @ rx(q[3])
+        want = rot_z(q[5]) @ rot_y(q[4]) @ rot_x(q[3])
         np.testing.assert_allclose(_rotation(q), want, atol=1e-14)
         x, y, z, w = _pin_q(q)[3:7]
         np.testing.assert_allclose(pin.Quaternion(w, x, y, z).matrix(), want, atol=1e-14)

@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import rot_x, rot_y, rot_z
 from scipy.optimize import fsolve
 
 from generated.numpy import quadruped as qn
@@ -37,23 +38,13 @@ def _vee(S):
 
 
 # --- an independent forward kinematics of the leg (eq 29, typed from the geometry) ----------
-def _rx(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-
-def _ry(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
 def _leg_fk(theta, p=P0):
     """Rotations and mass centres of S_1, S_2, S_3, from rotation matrices (numpy only)."""
     t2, t3, t4 = theta
     d2, d3, l12 = p[PI["d_2"]], p[PI["d_3"]], p[PI["l_12"]]
-    R1 = _rx(t2)
-    R2 = R1 @ _ry(t3)
-    R3 = R2 @ _ry(t4)
+    R1 = rot_x(t2)
+    R2 = R1 @ rot_y(t3)
+    R3 = R2 @ rot_y(t4)
     G1 = np.zeros(3)
     G2 = R2 @ [0, 0, d2]
     G3 = R2 @ [0, 0, l12] + R3 @ [0, 0, d3]
@@ -355,11 +346,6 @@ ROBOT = (
 )
 
 
-def _rz(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
 def _expm_skew(w):
     """exp(S(w)) by Rodrigues' formula."""
     a = np.linalg.norm(w)
@@ -383,10 +369,10 @@ def _robot_fk(pb, Rb, joints, p=P0):
     for k, (sx, sy) in enumerate(LEGS.values()):
         q0, q1, q2, q3 = joints[4 * k : 4 * k + 4]
         o = pb + Rb @ [sx * a, sy * b, 0]
-        R1 = Rb @ _rx(q0)
-        R2 = R1 @ _ry(q1)
-        R3 = R2 @ _ry(q2)
-        R4 = R3 @ _ry(q3)
+        R1 = Rb @ rot_x(q0)
+        R2 = R1 @ rot_y(q1)
+        R3 = R2 @ rot_y(q2)
+        R4 = R3 @ rot_y(q3)
         knee = o + R2 @ [0, 0, -l12]
         ankle = knee + R3 @ [0, 0, -l23]
         out += [
@@ -400,7 +386,7 @@ def _robot_fk(pb, Rb, joints, p=P0):
 
 def _robot_motion(q, v, s):
     """Configuration at time s along a motion with constant body twist and joint rates."""
-    Rb = _rz(q[5]) @ _ry(q[4]) @ _rx(q[3])
+    Rb = rot_z(q[5]) @ rot_y(q[4]) @ rot_x(q[3])
     w = v[3:6]
     # constant body twist: R(s) = R exp(S(w) s); position by the midpoint rule is exact to O(s³)
     R_s = Rb @ _expm_skew(w * s)
@@ -457,10 +443,10 @@ def test_robot_kinematics_against_motion():
     """q̇ = blkdiag(R, T(Θ), 1) v: differences of ZYX R along q̇ equal R S(ω); ẋ = R [u, v, w]."""
     for q, v, _ in _robot_states():
         qd = qn.kinematics(q, v)
-        Rb = _rz(q[5]) @ _ry(q[4]) @ _rx(q[3])
+        Rb = rot_z(q[5]) @ rot_y(q[4]) @ rot_x(q[3])
 
         def rot(x):
-            return _rz(x[5]) @ _ry(x[4]) @ _rx(x[3])
+            return rot_z(x[5]) @ rot_y(x[4]) @ rot_x(x[3])
 
         dR = (rot(q + H * qd) - rot(q - H * qd)) / (2 * H)
         np.testing.assert_allclose(Rb.T @ dR, _skew(v[3:6]), atol=FD_TOL)
@@ -498,12 +484,12 @@ def test_robot_energy_and_momentum():
 
         def energy(x, p=p):
             q, v = x[:22], x[22:]
-            Rb = _rz(q[5]) @ _ry(q[4]) @ _rx(q[3])
+            Rb = rot_z(q[5]) @ rot_y(q[4]) @ rot_x(q[3])
             return 0.5 * v @ qc.mass_matrix(q, p) @ v + _robot_potential(q[:3], Rb, q[6:], p)
 
         def momentum(x, p=p):
             q, v = x[:22], x[22:]
-            return _rz(q[5]) @ _ry(q[4]) @ _rx(q[3]) @ (qc.mass_matrix(q, p) @ v)[:3]
+            return rot_z(q[5]) @ rot_y(q[4]) @ rot_x(q[3]) @ (qc.mass_matrix(q, p) @ v)[:3]
 
         q0, v0, _ = _robot_states(1)[0]
         x0 = np.concatenate([q0, v0])
@@ -585,11 +571,11 @@ def test_robot_backends_agree(backend):
 
 # --- hoof orientation (eq 32) and balancing (eq 33-34) ---------------------------------------
 def _hoof_centre(th, p=P0):
-    return _ry(th) @ [p[PI["d_4x"]], 0, p[PI["d_4z"]]]
+    return rot_y(th) @ [p[PI["d_4x"]], 0, p[PI["d_4z"]]]
 
 
 def _balance_centre(th, p=P0):
-    return _rx(th) @ [0, p[PI["a_s"]], p[PI["b_s"]]]
+    return rot_x(th) @ [0, p[PI["a_s"]], p[PI["b_s"]]]
 
 
 @pytest.mark.parametrize(
@@ -632,7 +618,7 @@ def _urdf_bodies(text, pb, Rb, joints, names):
     for j in root.findall("joint"):
         parent, child = j.find("parent").get("link"), j.find("child").get("link")
         axis = [float(x) for x in j.find("axis").get("xyz").split()]
-        rot = _rx if axis == [1.0, 0.0, 0.0] else _ry
+        rot = rot_x if axis == [1.0, 0.0, 0.0] else rot_y
         assert axis in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
         xyz = np.array([float(x) for x in j.find("origin").get("xyz").split()])
         R_p, o_p = frames[parent]
@@ -680,11 +666,11 @@ def test_urdf_is_the_generated_robot():
 def _prop_fk(theta, p=P0):
     """Rotations and mass centres of lower_i, upper_i, platform, upper_j, lower_j, and f(θ)."""
     l12, l23, d2, d3, s = (p[PI[n]] for n in ("l_12", "l_23", "d_2", "d_3", "s_prop"))
-    R1 = _ry(theta[0])
-    R2 = R1 @ _ry(theta[1])
-    R3 = R2 @ _ry(theta[2])
-    R4 = R3 @ _ry(theta[3])
-    R5 = R4 @ _ry(theta[4])
+    R1 = rot_y(theta[0])
+    R2 = R1 @ rot_y(theta[1])
+    R3 = R2 @ rot_y(theta[2])
+    R4 = R3 @ rot_y(theta[3])
+    R5 = R4 @ rot_y(theta[4])
     knee_i = R1 @ [0, 0, -l23]
     hip_i = knee_i + R2 @ [0, 0, -l12]
     hip_j = hip_i + R3 @ [-s, 0, 0]

@@ -98,23 +98,35 @@ def _cse(exprs: list[sp.Expr], prefix: str) -> tuple[list[tuple[sp.Symbol, sp.Ex
     return best
 
 
-def _tree_size(exprs: list[sp.Expr]) -> int:
-    """Nodes of the expression trees (shared sub-expressions counted each time they occur)."""
-    memo: dict[sp.Basic, int] = {}
+def _fold(exprs: list[sp.Expr], combine, opaque=lambda e: False) -> dict:
+    """Post-order over the DAG of ``exprs``, each distinct node once (never the tree):
+    ``value[e] = combine(e, [value[a] for a in e.args])``, or ``combine(e, None)`` for a node
+    that is ``opaque`` (its arguments are not visited)."""
+    value: dict = {}
     for root in exprs:
         stack = [root]
         while stack:
             e = stack[-1]
-            if e in memo:
+            if e in value:
                 stack.pop()
                 continue
-            todo = [a for a in e.args if a not in memo]
+            if opaque(e):
+                value[e] = combine(e, None)
+                stack.pop()
+                continue
+            todo = [a for a in e.args if a not in value]
             if todo:
                 stack.extend(todo)
                 continue
-            memo[e] = 1 + sum(memo[a] for a in e.args)
+            value[e] = combine(e, [value[a] for a in e.args])
             stack.pop()
-    return sum(memo[e] for e in exprs)
+    return value
+
+
+def _tree_size(exprs: list[sp.Expr]) -> int:
+    """Nodes of the expression trees (shared sub-expressions counted each time they occur)."""
+    size = _fold(exprs, lambda e, kids: 1 + sum(kids))
+    return sum(size[e] for e in exprs)
 
 
 def _symengine_cse(exprs: list[sp.Expr], prefix: str) -> tuple[list, list]:
@@ -152,24 +164,11 @@ def _to_symengine(exprs: list[sp.Expr]) -> list:
     DAG of a symbolic solve (the propelling chain's forward dynamics: minutes); this walk is
     linear in the DAG. Nodes without a direct constructor are converted by SymEngine itself.
     """
-    done: dict[sp.Basic, object] = {}
-    stack = list(exprs)
-    while stack:
-        e = stack[-1]
-        if e in done:
-            stack.pop()
-            continue
-        make = _SE_FUNCS.get(e.func)
-        if make is None or not e.args:
-            done[e] = se.sympify(e)
-            stack.pop()
-            continue
-        todo = [a for a in e.args if a not in done]
-        if todo:
-            stack.extend(todo)
-            continue
-        done[e] = make(*(done[a] for a in e.args))
-        stack.pop()
+
+    def convert(e, kids):
+        return se.sympify(e) if kids is None else _SE_FUNCS[e.func](*kids)
+
+    done = _fold(exprs, convert, lambda e: e.func not in _SE_FUNCS or not e.args)
     return [done[e] for e in exprs]
 
 

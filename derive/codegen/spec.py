@@ -196,7 +196,12 @@ class FunctionSpec:
         for g in self.guards:
             if g.arg not in inputs:
                 raise ValueError(f"function {self.name}: guard names unknown input {g.arg}")
-        known = {s for a in self.inputs for s in a.symbols}
+        given = {s for a in self.inputs for s in a.symbols}
+        for g in self.guards:
+            free = dag_free_symbols([g.expr]) - given
+            if free:
+                raise ValueError(f"function {self.name}: a guard may read inputs only: {free}")
+        known = set(given)
         for sym, e in self.locals:
             check_name(sym.name, f"{self.name}: local")
             if sym in known:
@@ -206,10 +211,6 @@ class FunctionSpec:
                 names = sorted(str(s) for s in free)
                 raise ValueError(f"function {self.name}: local {sym.name} uses {names}")
             known.add(sym)
-        for g in self.guards:
-            free = dag_free_symbols([g.expr]) - {s for a in self.inputs for s in a.symbols}
-            if free:
-                raise ValueError(f"function {self.name}: a guard may read inputs only: {free}")
         for o in self.outputs:
             free = dag_free_symbols(o.exprs) - known
             if free:

@@ -280,7 +280,7 @@ def _cross_force(t: sp.Matrix, f: sp.Matrix) -> sp.Matrix:
 
 def ldl_solve(
     A: sp.Matrix, b: sp.Matrix, order: Sequence[int], loc: Locals, name: str = "fd"
-) -> tuple[sp.Matrix, list[sp.Expr]]:
+) -> sp.Matrix:
     """Solve ``A x = b`` (A symmetric positive definite) by LDLᵀ with named pivots and factors.
 
     ``order`` is the elimination order: leaves of a tree first (the joints, then the base)
@@ -288,7 +288,7 @@ def ldl_solve(
     ``L_ij``, ``D_j`` and solve step is a local, so the code is O(n³) at worst, never the
     closed form.
 
-    Returns ``x`` and the pivots ``D`` (all positive when A is).
+    Returns ``x``, in the rows' original order.
     """
     n = A.shape[0]
     P = list(order)
@@ -317,7 +317,7 @@ def ldl_solve(
     out = [sp.S.Zero] * n
     for k, p in enumerate(P):
         out[p] = x[k]
-    return sp.Matrix(out), D
+    return sp.Matrix(out)
 
 
 __all__ = ["BodyInertia", "Link", "Locals", "crba", "ldl_solve", "rnea"]

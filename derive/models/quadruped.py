@@ -41,11 +41,9 @@ from derive.mechanics.complement import (
     friction_force,
     generalised_inertia,
     gravity_force,
-    inertia_force,
     kinetic_energy,
     solve_small,
     twist_rate_matrix,
-    velocity_force,
 )
 from derive.mechanics.spatial import BodyInertia, Link, Locals, crba, ldl_solve, rnea
 
@@ -622,38 +620,32 @@ def robot_gravity_in_base() -> sp.Matrix:
     return rotation_zyx(*BASE_Q[3:]).T * sp.Matrix(WORLD_GRAVITY)
 
 
-def robot_mass_matrix_crba() -> tuple[sp.Matrix, tuple]:
-    """M(q) by the composite-rigid-body recursion, and its named intermediates.
+def robot_mass_matrix_crba(loc: Locals) -> sp.Matrix:
+    """M(q) by the composite-rigid-body recursion, its intermediates named in ``loc``.
 
     The same matrix as Tᵀ M T (eq 20; ``tests/test_quadruped.py`` proves it), in about a
     third of the operations: leg blocks of different legs are structurally zero and each
     composite inertia is formed once.
     """
-    loc = Locals("w_")
-    M = crba(robot_base(), robot_links(), loc)
-    return M, tuple(loc.items)
+    return crba(robot_base(), robot_links(), loc)
 
 
-def robot_rnea(accelerations) -> tuple[sp.Matrix, tuple, Locals]:
-    """τ = M v̇ + C v - τᵍ by the recursive Newton–Euler algorithm, with its intermediates."""
-    loc = Locals("w_")
-    tau = rnea(robot_base(), robot_links(), NU, accelerations, robot_gravity_in_base(), loc)
-    return tau, tuple(loc.items), loc
+def robot_rnea(accelerations, loc: Locals) -> sp.Matrix:
+    """τ = M v̇ + C v - τᵍ by the recursive Newton–Euler algorithm, intermediates in ``loc``."""
+    return rnea(robot_base(), robot_links(), NU, accelerations, robot_gravity_in_base(), loc)
 
 
-def robot_forward_dynamics() -> tuple[sp.Matrix, tuple]:
+def robot_forward_dynamics(loc: Locals) -> sp.Matrix:
     """v̇ = M⁻¹ (τ - b(q, v)), ``b`` = RNEA at v̇ = 0 (= C v - τᵍ), M by CRBA, LDLᵀ solved.
 
     The elimination takes the joints leaf to root, then the base: branch-induced sparsity
     (Featherstone's LTL), so each leg's block is factored on its own.
     """
-    bias, _, loc = robot_rnea([0] * len(V_ALL))
-    M = crba(robot_base(), robot_links(), loc)
-    rhs = sp.Matrix(TAU_ALL) - bias
+    bias = robot_rnea([0] * len(V_ALL), loc)
+    M = robot_mass_matrix_crba(loc)
     n = len(V_ALL)
     order = [6 + j for j in reversed(range(n - 6))] + list(range(6))
-    vdot, _ = ldl_solve(M, rhs, order, loc)
-    return vdot, tuple(loc.items)
+    return ldl_solve(M, sp.Matrix(TAU_ALL) - bias, order, loc)
 
 
 @cache
@@ -689,13 +681,6 @@ def robot_kinematics() -> sp.Matrix:
         euler_rate_matrix(roll, pitch, yaw) * nu[3:, :],
         sp.Matrix(JOINT_RATES),
     )
-
-
-def robot_inverse_dynamics_expr() -> sp.Matrix:
-    """τ = M v̇ + C v - τᵍ (eq 19 without τᶠ: ``M v̇ + C v = τ + τᵍ``), body by body."""
-    mech = robot()
-    forces = inertia_force(mech, NU_DOT + JOINT_ACCS) + velocity_force(mech, robot_twist_rates())
-    return forces - robot_gravity()
 
 
 # --- the paper's printed forms, typed in for comparison only ---------------------------------
@@ -1167,9 +1152,10 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
         "pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular",
     )
     n = len(V_ALL)
-    M, m_locals = robot_mass_matrix_crba()
-    tau_id, id_locals, _ = robot_rnea(NU_DOT + JOINT_ACCS)
-    vdot_fd, fd_locals = robot_forward_dynamics()
+    m_loc, id_loc, fd_loc = Locals("w_"), Locals("w_"), Locals("w_")
+    M = robot_mass_matrix_crba(m_loc)
+    tau_id = robot_rnea(NU_DOT + JOINT_ACCS, id_loc)
+    vdot_fd = robot_forward_dynamics(fd_loc)
     tau = Input.vector("tau", TAU_ALL, "N, N m", "generalised force: base wrench, joint torques")
     positive = tuple(
         Guard(prm.symbol, 0.0, "p", f"{prm.name} (p[{k}]) must be > 0 (M(q) is then SPD)", True)
@@ -1184,7 +1170,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             "eq 20",
             (q, p),
             (Output.of("M", M, "kg, kg m, kg m^2", "M(q), symmetric", (n, n)),),
-            locals=m_locals,
+            locals=tuple(m_loc.items),
         ),
         FunctionSpec(
             "coriolis",
@@ -1214,7 +1200,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             "eq 19-24",
             (q, v, vdot, p),
             (Output.of("tau", tau_id, "N, N m", "τ"),),
-            locals=id_locals,
+            locals=tuple(id_loc.items),
         ),
         FunctionSpec(
             "forward_dynamics",
@@ -1224,7 +1210,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             (q, v, tau, p),
             (Output.of("vdot", vdot_fd, "m/s^2, rad/s^2", "v̇"),),
             positive,
-            locals=fd_locals,
+            locals=tuple(fd_loc.items),
         ),
         FunctionSpec(
             "kinematics",
@@ -1238,11 +1224,13 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
 
 
 # --- URDF export (the same robot for Pinocchio, MuJoCo, Drake) ------------------------------
+URDF_AXES = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
 URDF_LIMIT = '<limit lower="-3.14159" upper="3.14159" effort="100" velocity="30"/>'
 
 
 def urdf(**overrides: float) -> str:
-    """The floating-base robot as URDF text: the platform is the root link, joints as Q_NAMES.
+    """The floating-base robot as URDF text: the platform is the root link, then the links of
+    :func:`robot_chain` (the tree the generated functions are derived from), joints as Q_NAMES.
 
     Parameters are the defaults with ``overrides`` by name (unknown names raise ``KeyError``).
     Joint limits are not part of the model (±π, 100 N m, 30 rad/s are placeholders).
@@ -1253,6 +1241,10 @@ def urdf(**overrides: float) -> str:
             raise KeyError(f"unknown parameter {key!r}")
         values[key] = float(value)
     v = values
+    subs = {P[name]: value for name, value in v.items()}
+
+    def at(xyz) -> tuple[float, ...]:
+        return tuple(float(sp.sympify(c).xreplace(subs)) for c in xyz)
 
     def num(x: float) -> str:
         return repr(float(x))
@@ -1277,24 +1269,9 @@ def urdf(**overrides: float) -> str:
 
     out = ['<?xml version="1.0"?>\n', f'<robot name="{NAME}">\n']
     out.append(link("platform", "p", (0.0, 0.0, 0.0)))
-    for leg in LEGS:
-        sx, sy = HIP_SIGNS[leg]
-        chain = (
-            ("hip_x", "platform", "hip", "1", (sx * v["a_hip"], sy * v["b_hip"], 0.0), "1 0 0"),
-            ("hip_y", "hip", "upper", "2", (0.0, 0.0, 0.0), "0 1 0"),
-            ("knee", "upper", "lower", "3", (0.0, 0.0, -v["l_12"]), "0 1 0"),
-            ("hoof", "lower", "hoof", "4", (0.0, 0.0, -v["l_23"]), "0 1 0"),
-        )
-        coms = {
-            "1": (0.0, 0.0, 0.0),
-            "2": (0.0, 0.0, -v["d_2"]),
-            "3": (0.0, 0.0, -v["d_3"]),
-            "4": (v["d_4x"], 0.0, -v["d_4z"]),
-        }
-        for jname, parent, child, tag, xyz, axis in chain:
-            parent_link = parent if parent == "platform" else f"{leg}_{parent}"
-            out.append(link(f"{leg}_{child}", tag, coms[tag]))
-            out.append(joint(f"{leg}_{jname}", parent_link, f"{leg}_{child}", xyz, axis))
+    for name, parent, axis, k, offset, tag, com in robot_chain():
+        out.append(link(name, tag, at(com)))
+        out.append(joint(JOINT_NAMES[k], parent, name, at(offset), URDF_AXES[axis]))
     out.append("</robot>\n")
     return "".join(out)
 

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 BACKENDS = ("numpy", "c", "casadi")
+# DESIGN.md's promise for every generated C source: C99, warning-free under these flags.
+STRICT_CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
 
 
 def backend(name: str, model: str = "hexapod"):

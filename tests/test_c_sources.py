@@ -7,10 +7,11 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from conftest import STRICT_CFLAGS
 
 ROOT = Path(__file__).resolve().parents[1]
 GEN = ROOT / "generated" / "c"
-STRICT = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
+STRICT = list(STRICT_CFLAGS)
 CC = shutil.which("gcc") or shutil.which("cc")
 
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")

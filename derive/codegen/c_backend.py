@@ -6,7 +6,10 @@ Status codes of every C function: 0 success; ``k`` (1-based) input ``k`` holds N
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+
+import sympy as sp
 
 from derive.codegen.common import STAMP, ParamRow, docstring, functions_literal, param_rows
 from derive.codegen.cse import Lowered
@@ -23,6 +26,7 @@ PACKAGE_TEMPLATES = (
     ("c/__init__.py.jinja", "c/__init__.py"),
     ("c/_build.py.jinja", "c/_build.py"),
     ("c/__main__.py.jinja", "c/__main__.py"),
+    ("c/fastcall.c.jinja", "c/_fastcall/fastcall.c"),  # the fast lane (see c/_build.py.jinja)
 )
 C_FILES = ("c/{model}.h", "c/{model}.c")
 
@@ -54,11 +58,54 @@ class CGuard:
 
 
 @dataclass(frozen=True)
+class CTrig:
+    """The sines and cosines of input angles, computed together by ``legdyn_sincos``.
+
+    ``angles`` are the angle locals in table order; ``reads`` the ``(local, table, index)``
+    entries the function reads, e.g. ``("sin_fl_knee", "sn_", 3)``.
+    """
+
+    angles: tuple[str, ...]
+    size: int
+    init: str
+    reads: tuple[tuple[str, str, int], ...]
+
+
+@dataclass(frozen=True)
+class CGather:
+    """One input's entries in the lane kernel's ``x``: ``(slot, flat index)`` pairs."""
+
+    name: str
+    size: int
+    entries: tuple[tuple[int, int], ...]
+
+
+@dataclass(frozen=True)
+class CLanes:
+    """A function's program on ``LEGDYN_LANES`` states at once (the optimised ``_batch``).
+
+    ``x`` holds the read input entries (``gather``), ``y`` every output entry in order
+    (``scatter``: ``(output, offset in y, size)``); ``temps`` and ``assigns`` are the
+    one-state code, with numbers broadcast to vectors.
+    """
+
+    n_x: int
+    n_y: int
+    gather: tuple[CGather, ...]
+    unpack: tuple[tuple[str, int], ...]
+    temps: tuple[tuple[str, str], ...]
+    assigns: tuple[tuple[int, str], ...]
+    scatter: tuple[tuple[str, int, int], ...]
+
+
+@dataclass(frozen=True)
 class CFunction:
     name: str
     symbol: str
     prototype: str
     batch_prototype: str
+    soa_prototype: str
+    soa_call: str
     cdef: str
     summary: str
     equations: str
@@ -68,7 +115,9 @@ class CFunction:
     outputs: tuple[COutput, ...]
     guard_temps: tuple[tuple[str, str], ...]
     guards: tuple[CGuard, ...]
+    trig: CTrig | None
     temps: tuple[tuple[str, str], ...]
+    lanes: CLanes | None
     signature: str
     returns: str
     batch_args: str
@@ -90,25 +139,125 @@ class CModule:
     n_params: int
     functions_literal: str
     functions: tuple[CFunction, ...]
+    uses_sincos: bool
+    uses_simd: bool
     total_ops: int
     guard_base: int
     cdef: str
 
 
-def _prototype(symbol: str, fn: Lowered, batch: bool, restrict: bool) -> str:
+def _prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
+    """``int <symbol>(...)``; ``batch`` "" (one state), "_batch" (AoS) or "_batch_soa"."""
     q = " *restrict " if restrict else " *"
     args = ["size_t n"] if batch else []
     for a in fn.inputs:
         args.append(f"const double{q}{a.name}")
         if batch:
-            args.append(f"size_t {a.name}_stride")
+            args.append(f"size_t {a.name}_{'ld' if batch == '_batch_soa' else 'stride'}")
     args += [f"double{q}{o.name}" for o in fn.outputs]
-    return f"int {symbol}{'_batch' if batch else ''}({', '.join(args)})"
+    return f"int {symbol}{batch}({', '.join(args)})"
+
+
+# Larger programs keep the scalar batch loop: a lane copy of the quadruped's Coriolis matrix
+# (7,637 ops) alone would add more compile time than every other function's together.
+LANES_MAX_OPS = 2500
+_CALL = re.compile(r"[A-Za-z_]\w*\s*\(")
+
+
+def _vector(code: str) -> str:
+    """Code of one value as a vector: a bare number is broadcast, anything else already is."""
+    return f"LEGDYN_BROADCAST({code})" if re.fullmatch(r"[-+0-9.eE() ]+", code) else code
+
+
+def lanes_spec(fn: Lowered, temps, outputs: tuple[COutput, ...], trig) -> CLanes | None:
+    """The lane program of ``fn`` if its body is plain arithmetic (after the trig table).
+
+    Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than
+    ``LANES_MAX_OPS`` operations keep the scalar loop.
+    """
+    codes = [c for _, c in temps] + [c for o in outputs for _, c in o.assigns]
+    if fn.op_count > LANES_MAX_OPS:
+        return None
+    if fn.guards or fn.guard_temps or any(_CALL.search(c) or "?" in c for c in codes):
+        return None
+    gather, unpack, slot = [], [], 0
+    for a in fn.inputs:
+        entries = []
+        for local, idx in a.unpack:
+            entries.append((slot, idx))
+            unpack.append((local, slot))
+            slot += 1
+        gather.append(CGather(a.name, a.size, tuple(entries)))
+    if slot == 0:  # constant outputs: nothing to vectorise
+        return None
+    assigns, scatter, offset = [], [], 0
+    for o in outputs:
+        assigns += [(offset + k, _vector(c)) for k, c in o.assigns]
+        scatter.append((o.name, offset, o.size))
+        offset += o.size
+    return CLanes(
+        n_x=slot,
+        n_y=offset,
+        gather=tuple(gather),
+        unpack=tuple(unpack),
+        temps=tuple((n, _vector(c)) for n, c in temps),
+        assigns=tuple(assigns),
+        scatter=tuple(scatter),
+    )
+
+
+def _program(fn: Lowered) -> list[sp.Expr]:
+    """Every expression of a lowered function, in program order."""
+    return [
+        *(e for _, e in fn.guard_temps),
+        *(g.expr for g in fn.guards),
+        *(e for _, e in fn.temps),
+        *(sp.sympify(e) for o in fn.outputs for e in o.exprs),
+    ]
+
+
+def trig_table(fn: Lowered) -> tuple[CTrig | None, dict[sp.Expr, sp.Symbol]]:
+    """The sin/cos of input angles that ``fn`` reads, and their replacement by table locals.
+
+    Every ``sin(a)`` and ``cos(a)`` whose argument is an input entry ``a`` (the joint angles,
+    the Euler angles) is computed once, all together, by ``legdyn_sincos`` (libm in the
+    portable build, a vectorised kernel under ``LEGDYN_OPTIMIZED``; see the C template).
+    Angles appear in input order, so the table is the same for any PYTHONHASHSEED.
+    """
+    names = [n for a in fn.inputs for n, _ in a.unpack]
+    found: set[sp.Expr] = set()
+    for e in _program(fn):
+        found |= {
+            t
+            for t in e.atoms(sp.sin, sp.cos)
+            if isinstance(t.args[0], sp.Symbol) and t.args[0].name in names
+        }
+    symbols = {t.args[0].name: t.args[0] for t in found}
+    angles = tuple(n for n in names if n in symbols)
+    if not angles:
+        return None, {}
+    taken = names + [str(s) for s, _ in fn.temps + fn.guard_temps]
+    mapping: dict[sp.Expr, sp.Symbol] = {}
+    reads = []
+    for k, n in enumerate(angles):
+        for f, table in ((sp.sin, "sn_"), (sp.cos, "cs_")):
+            if f(symbols[n]) in found:
+                local = f"{f.__name__}_{n}"
+                if local in taken:
+                    raise ValueError(f"{fn.name}: the trig local {local} is already a name")
+                mapping[f(symbols[n])] = sp.Symbol(local)
+                reads.append((local, table, k))
+    return CTrig(angles, len(angles), ", ".join(angles), tuple(reads)), mapping
 
 
 def function_spec(model: str, fn: Lowered) -> CFunction:
     pr = CPrinter()
     symbol = f"{model}_{fn.name}"
+    trig, table = trig_table(fn)
+
+    def code(e) -> str:
+        return pr.doprint(sp.sympify(e).xreplace(table) if table else e)
+
     inputs = tuple(
         CInput(
             a.name,
@@ -121,13 +270,14 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         for k, a in enumerate(fn.inputs)
     )
     outputs = tuple(
-        COutput(o.name, o.shape, o.size, tuple((k, pr.doprint(e)) for k, e in enumerate(o.exprs)))
+        COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
         for o in fn.outputs
     )
     guards = tuple(
-        CGuard(pr.doprint(g.expr), repr(g.threshold), GUARD_BASE + j, g.message)
+        CGuard(code(g.expr), repr(g.threshold), GUARD_BASE + j, g.message)
         for j, g in enumerate(fn.guards)
     )
+    temps = tuple((str(s), code(e)) for s, e in fn.temps)
     messages = {a.status: f"{a.name}: contains NaN or inf" for a in inputs}
     messages.update({g.status: g.message for g in guards})
     batch_args = ", ".join(
@@ -142,21 +292,24 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
     return CFunction(
         name=fn.name,
         symbol=symbol,
-        prototype=_prototype(symbol, fn, batch=False, restrict=True),
-        batch_prototype=_prototype(symbol, fn, batch=True, restrict=True),
-        cdef=_prototype(symbol, fn, False, False)
-        + ";\n"
-        + _prototype(symbol, fn, True, False)
-        + ";",
+        prototype=_prototype(symbol, fn, "", restrict=True),
+        batch_prototype=_prototype(symbol, fn, "_batch", restrict=True),
+        soa_prototype=_prototype(symbol, fn, "_batch_soa", restrict=True),
+        soa_call=", ".join([*(f"{a.name}_s" for a in inputs), *(f"{o.name}_s" for o in outputs)]),
+        cdef="\n".join(
+            _prototype(symbol, fn, b, False) + ";" for b in ("", "_batch", "_batch_soa")
+        ),
         summary=fn.summary,
         equations=fn.equations,
         doc=docstring(fn),
         op_count=fn.op_count,
         inputs=inputs,
         outputs=outputs,
-        guard_temps=tuple((str(s), pr.doprint(e)) for s, e in fn.guard_temps),
+        guard_temps=tuple((str(s), code(e)) for s, e in fn.guard_temps),
         guards=guards,
-        temps=tuple((str(s), pr.doprint(e)) for s, e in fn.temps),
+        trig=trig,
+        temps=temps,
+        lanes=lanes_spec(fn, temps, outputs, trig),
         signature=", ".join(a.name for a in fn.inputs),
         returns=", ".join(o.name for o in fn.outputs),
         batch_args=batch_args,
@@ -180,6 +333,8 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         n_params=len(model.params),
         functions_literal=functions_literal(lowered),
         functions=fns,
+        uses_sincos=any(f.trig is not None for f in fns),
+        uses_simd=any(f.trig is not None or f.lanes is not None for f in fns),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
         cdef="\n".join(f.cdef for f in fns),

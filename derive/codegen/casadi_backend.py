@@ -1,4 +1,6 @@
-"""CasADi backend: ``generated/casadi/<model>.py`` builds SX ``casadi.Function`` objects."""
+"""CasADi backend: ``generated/casadi/<model>.py`` builds SX ``casadi.Function`` objects;
+``_function.py`` checks their numeric calls and compiles them (``_build.py``: CasADi's C code
+generation, built and loaded as ``casadi.external``)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ TEMPLATES = (("casadi/model.py.jinja", "casadi/{model}.py"),)
 PACKAGE_TEMPLATES = (
     ("casadi/__init__.py.jinja", "casadi/__init__.py"),
     ("casadi/_function.py.jinja", "casadi/_function.py"),
+    ("casadi/_build.py.jinja", "casadi/_build.py"),
 )
 
 

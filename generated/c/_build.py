@@ -6,6 +6,12 @@ The cache lives in ``$LEGDYN_CACHE`` or ``$XDG_CACHE_HOME/legdyn`` (default ``~/
 one extension module per source hash. A build happens in a private temporary folder and the
 result is moved into place with an atomic rename, so concurrent first imports all succeed and
 a changed source (a new hash) is rebuilt.
+
+The fast lane (``_fastcall/fastcall.c``, a small CPython extension using NumPy's C API, one for
+all models, cached the same way) calls a generated C function on one state straight from
+Python; everything else goes through cffi. If it cannot be built (no NumPy headers, no
+compiler) or ``LEGDYN_FASTCALL=0``, every call goes through cffi: ``fastcall_status()`` says
+which, and why.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import os
 import sys
 import sysconfig
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -136,3 +143,101 @@ def check(status: int, messages: dict[int, str]) -> None:
     """Raise ``ValueError`` for a non-zero status of a generated C function."""
     if status != 0:
         raise ValueError(messages.get(status, f"C function returned status {status}"))
+
+
+FASTCALL_SOURCE = HERE / "_fastcall" / "fastcall.c"
+_fast_lock = threading.Lock()
+_fast_state: dict[str, object] = {}
+
+
+def _fastcall_build(name: str, target: Path, source: Path) -> None:
+    from setuptools import Distribution, Extension
+
+    ext = Extension(
+        name,
+        sources=[str(source)],
+        include_dirs=[np.get_include()],
+        define_macros=[("LEGDYN_FASTCALL_NAME", name)],
+        extra_compile_args=[*CFLAGS, *EXTRA_FLAGS],
+        extra_link_args=list(EXTRA_FLAGS),
+    )
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".build-fastcall-") as tmp:
+        dist = Distribution({"name": name, "ext_modules": [ext]})
+        cmd = dist.get_command_obj("build_ext")
+        cmd.build_lib = cmd.build_temp = tmp
+        cmd.force = True
+        cmd.ensure_finalized()
+        cmd.run()
+        os.replace(cmd.get_ext_fullpath(name), target)
+
+
+def _fastcall_load(source: Path):
+    """``(module, "")`` of the compiled fast lane, or ``(None, reason)``."""
+    if os.environ.get("LEGDYN_FASTCALL", "1") == "0":
+        return None, "disabled by LEGDYN_FASTCALL=0"
+    headers = (
+        Path(sysconfig.get_paths()["include"]) / "Python.h",
+        Path(np.get_include()) / "numpy" / "arrayobject.h",
+    )
+    missing = [str(h) for h in headers if not h.exists()]
+    if missing:
+        return None, f"headers not found: {', '.join(missing)}"
+    h = hashlib.sha256()
+    for part in (
+        source.read_bytes(),
+        " ".join(CFLAGS + EXTRA_FLAGS).encode(),
+        sysconfig.get_platform().encode(),
+        sys.implementation.cache_tag.encode(),
+        np.__version__.encode(),
+    ):
+        h.update(part)
+        h.update(b"\0")
+    name = f"_legdyn_fastcall_{h.hexdigest()[:16]}"
+    target = cache_dir() / f"{name}{_EXT}"
+    try:
+        if not target.exists():
+            _fastcall_build(name, target, source)
+        return _import(name, target), ""
+    except Exception as e:  # noqa: BLE001 - the fast lane is optional: cffi serves every call
+        return None, f"could not build or load {source.name} ({type(e).__name__}: {e})"
+
+
+def fastcall_status() -> tuple[bool, str]:
+    """``(active, reason)``: whether single-state calls take the fast lane, and if not, why.
+
+    Built (or loaded from the cache) once a process, at the first call.
+    """
+    with _fast_lock:
+        if not _fast_state:
+            module, reason = _fastcall_load(FASTCALL_SOURCE)
+            _fast_state.update(module=module, reason=reason)
+        return _fast_state["module"] is not None, str(_fast_state["reason"])
+
+
+def fast(ffi, lib, symbol: str, fallback, function: dict):
+    """``fallback`` (the wrapper's Python function of C function ``symbol``) behind the fast lane.
+
+    ``function`` is its ``FUNCTIONS`` entry (the exact input and output shapes of one state).
+    The result is a callable that runs ``symbol`` directly on exact single-state float64
+    arrays and calls ``fallback`` for anything else; it keeps ``fallback``'s ``__name__``,
+    ``__doc__``, ``__module__`` and ``__qualname__``, and ``__wrapped__`` is ``fallback`` (so
+    ``inspect.signature`` works). Without the fast lane (see ``fastcall_status``), or for more
+    inputs or outputs than it supports, ``fallback`` itself is returned.
+    """
+    import functools
+
+    if not fastcall_status()[0]:
+        return fallback
+    module = _fast_state["module"]
+    inputs = tuple(tuple(shape) for _, shape in function["inputs"])
+    outputs = tuple(tuple(shape) for _, shape in function["outputs"])
+    if (
+        len(inputs) > module.MAX_INPUTS
+        or len(outputs) > module.MAX_OUTPUTS
+        or any(len(s) > module.MAX_NDIM for s in inputs + outputs)
+    ):
+        return fallback
+    address = int(ffi.cast("uintptr_t", ffi.addressof(lib, symbol)))
+    call = module.FastCall(address, inputs, outputs, fallback, lib)
+    return functools.update_wrapper(call, fallback)

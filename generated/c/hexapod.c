@@ -16,6 +16,138 @@ static int all_finite(const double* x, size_t n) {
   return 1;
 }
 
+#if defined(LEGDYN_OPTIMIZED) && (defined(__GNUC__) || defined(__clang__)) && \
+    !defined(__FAST_MATH__)
+#define LEGDYN_SIMD 1
+#endif
+#ifdef LEGDYN_SIMD
+/*
+ * The optimised flavour (-DLEGDYN_OPTIMIZED with GCC or Clang; not with -ffast-math, whose
+ * reassociation would undo the two-sums below). GCC vector extensions, LEGDYN_LANES doubles
+ * a vector (8 with AVX-512, else 4; the compiler splits a vector wider than the machine's):
+ *
+ * - legdyn_sincos_v: sin and cos of a vector of angles. Argument reduction by
+ *   k = nearest(x 2/pi) with pi/2 in four parts (fdlibm's pio2_1, pio2_2, pio2_3 of 33 bits,
+ *   whose products with k are exact for |k| < 2^20, and pio2_3t) and exact two-sums, so
+ *   r = x - k pi/2 is carried as a double-double; then fdlibm's minimax kernels (k_sin.c,
+ *   k_cos.c: |error| < 1 ulp on [-pi/4, pi/4]) and the quadrant's swap and signs. Within
+ *   2 ulp of libm for |x| <= LEGDYN_SINCOS_RANGE (tests/test_c_optimized.py); a vector with
+ *   any angle beyond it goes to libm lane by lane.
+ * - <function>_lanes: a function's straight-line program on LEGDYN_LANES states at once, the
+ *   same code as the one-state function with vectors for doubles; the _batch and _batch_soa
+ *   entry points gather states into lanes and scatter the results.
+ */
+#ifndef LEGDYN_LANES
+#ifdef __AVX512F__
+#define LEGDYN_LANES 8
+#else
+#define LEGDYN_LANES 4
+#endif
+#endif
+#define LEGDYN_SINCOS_RANGE 1.0e6
+typedef double legdyn_vd __attribute__((vector_size(8 * LEGDYN_LANES)));
+typedef long long legdyn_vi __attribute__((vector_size(8 * LEGDYN_LANES)));
+#define LEGDYN_BROADCAST(c) ((legdyn_vd){0.0} + (c))
+
+/* mask ? a : b, lane by lane */
+#define LEGDYN_SELECT(mask, a, b) \
+  ((legdyn_vd)(((legdyn_vi)(a) & (mask)) | ((legdyn_vi)(b) & ~(mask))))
+/* s + e = a + b exactly (Knuth's two-sum, any magnitudes) */
+#define LEGDYN_TWO_SUM(a, b, s, e)           \
+  do {                                       \
+    (s) = (a) + (b);                         \
+    const legdyn_vd bb_ = (s) - (a);         \
+    (e) = ((a) - ((s) - bb_)) + ((b) - bb_); \
+  } while (0)
+
+/* sin and cos of x (vectors by pointer: no ABI dependence on the target's vector width) */
+static void legdyn_sincos_kernel(const legdyn_vd* restrict xp, legdyn_vd* restrict sp,
+                                 legdyn_vd* restrict cp) {
+  const legdyn_vd x = *xp;
+  const legdyn_vd shifted = x * 6.36619772367581382433e-01 + 0x1.8p52;
+  const legdyn_vd k = shifted - 0x1.8p52;
+  const legdyn_vi quadrant = (legdyn_vi)shifted & 3;
+  const legdyn_vd t1 = x - k * 1.57079632673412561417e+00;
+  const legdyn_vd w2 = -(k * 6.07710050630396597660e-11);
+  const legdyn_vd w3 = -(k * 2.02226624871116645580e-21);
+  legdyn_vd t2, e2, t3, e3;
+  LEGDYN_TWO_SUM(t1, w2, t2, e2);
+  LEGDYN_TWO_SUM(t2, w3, t3, e3);
+  const legdyn_vd tail = (e2 + e3) - k * 8.47842766036889956997e-32;
+  const legdyn_vd r = t3 + tail;
+  const legdyn_vd y = tail - (r - t3);
+  /* fdlibm __kernel_sin(r, y, 1) and __kernel_cos(r, y) */
+  const legdyn_vd z = r * r;
+  const legdyn_vd w = z * z;
+  const legdyn_vd v = z * r;
+  const legdyn_vd rs = 8.33333333332248946124e-03 +
+                       z * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06) +
+                       z * w * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10);
+  const legdyn_vd sr = r - ((z * (0.5 * y - v * rs) - y) - v * -1.66666666666666324348e-01);
+  const legdyn_vd rc = z * (4.16666666666666019037e-02 +
+                            z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05)) +
+                       w * w *
+                           (-2.75573143513906633035e-07 +
+                            z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+  const legdyn_vd hz = 0.5 * z;
+  const legdyn_vd one_hz = 1.0 - hz;
+  const legdyn_vd cr = one_hz + (((1.0 - one_hz) - hz) + (z * rc - r * y));
+  /* quadrant n: sin = (s, c, -s, -c)[n], cos = (c, -s, -c, s)[n] */
+  const legdyn_vi swap = (quadrant & 1) != 0;
+  const legdyn_vi sign_s = (quadrant & 2) << 62;
+  const legdyn_vi sign_c = ((quadrant + 1) & 2) << 62;
+  *sp = (legdyn_vd)((legdyn_vi)LEGDYN_SELECT(swap, cr, sr) ^ sign_s);
+  *cp = (legdyn_vd)((legdyn_vi)LEGDYN_SELECT(swap, sr, cr) ^ sign_c);
+}
+
+/* sin and cos of each lane of x[0..n-1] */
+static void legdyn_sincos_v(size_t n, const legdyn_vd* restrict x, legdyn_vd* restrict sn,
+                            legdyn_vd* restrict cs) {
+  for (size_t i = 0; i < n; ++i) {
+    int in_range = 1;
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      in_range &= fabs(x[i][j]) <= LEGDYN_SINCOS_RANGE;
+    }
+    if (in_range) {
+      legdyn_sincos_kernel(&x[i], &sn[i], &cs[i]);
+    } else {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        sn[i][j] = sin(x[i][j]);
+        cs[i][j] = cos(x[i][j]);
+      }
+    }
+  }
+}
+
+/* sin and cos of a[0..n-1], LEGDYN_LANES angles at a time */
+static void legdyn_sincos(size_t n, const double* restrict a, double* restrict sn,
+                          double* restrict cs) {
+  for (size_t i = 0; i < n; i += LEGDYN_LANES) {
+    const size_t m = n - i < LEGDYN_LANES ? n - i : LEGDYN_LANES;
+    legdyn_vd x = {0.0}, s, c;
+    for (size_t j = 0; j < m; ++j) {
+      x[j] = a[i + j];
+    }
+    legdyn_sincos_v(1, &x, &s, &c);
+    for (size_t j = 0; j < m; ++j) {
+      sn[i + j] = s[j];
+      cs[i + j] = c[j];
+    }
+  }
+}
+#endif /* LEGDYN_SIMD */
+#ifndef LEGDYN_SIMD
+
+/* sin and cos of a[0..n-1] (the portable flavour: libm) */
+static void legdyn_sincos(size_t n, const double* restrict a, double* restrict sn,
+                          double* restrict cs) {
+  for (size_t i = 0; i < n; ++i) {
+    sn[i] = sin(a[i]);
+    cs[i] = cos(a[i]);
+  }
+}
+#endif
+
 /* Body-to-world rotation R_B^G(Θ), ZYX. Seed eq 4; 23 operations. */
 int hexapod_rotation_matrix(const double* restrict eta, double* restrict R) {
   if (!all_finite(eta, 6)) {
@@ -24,13 +156,24 @@ int hexapod_rotation_matrix(const double* restrict eta, double* restrict R) {
   const double roll = eta[3];
   const double pitch = eta[4];
   const double yaw = eta[5];
-  const double t0 = cos(pitch);
-  const double t1 = cos(yaw);
-  const double t2 = sin(yaw);
-  const double t3 = cos(roll);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {roll, pitch, yaw};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_yaw = sn_[2];
+  const double cos_yaw = cs_[2];
+  const double t0 = cos_pitch;
+  const double t1 = cos_yaw;
+  const double t2 = sin_yaw;
+  const double t3 = cos_roll;
   const double t4 = t2 * t3;
-  const double t5 = sin(pitch);
-  const double t6 = sin(roll);
+  const double t5 = sin_pitch;
+  const double t6 = sin_roll;
   const double t7 = t1 * t6;
   const double t8 = t2 * t6;
   const double t9 = t1 * t3;
@@ -46,12 +189,126 @@ int hexapod_rotation_matrix(const double* restrict eta, double* restrict R) {
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* hexapod_rotation_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void hexapod_rotation_matrix_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd roll = x[0];
+  const legdyn_vd pitch = x[1];
+  const legdyn_vd yaw = x[2];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {roll, pitch, yaw};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_roll = sn_[0];
+  const legdyn_vd cos_roll = cs_[0];
+  const legdyn_vd sin_pitch = sn_[1];
+  const legdyn_vd cos_pitch = cs_[1];
+  const legdyn_vd sin_yaw = sn_[2];
+  const legdyn_vd cos_yaw = cs_[2];
+  const legdyn_vd t0 = cos_pitch;
+  const legdyn_vd t1 = cos_yaw;
+  const legdyn_vd t2 = sin_yaw;
+  const legdyn_vd t3 = cos_roll;
+  const legdyn_vd t4 = t2 * t3;
+  const legdyn_vd t5 = sin_pitch;
+  const legdyn_vd t6 = sin_roll;
+  const legdyn_vd t7 = t1 * t6;
+  const legdyn_vd t8 = t2 * t6;
+  const legdyn_vd t9 = t1 * t3;
+  y[0] = t0 * t1;
+  y[1] = -t4 + t5 * t7;
+  y[2] = t8 + t5 * t9;
+  y[3] = t0 * t2;
+  y[4] = t9 + t5 * t8;
+  y[5] = -t7 + t4 * t5;
+  y[6] = -t5;
+  y[7] = t0 * t6;
+  y[8] = t0 * t3;
+}
+#endif
+
 int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                   double* restrict R) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(eta + j * eta_stride, 6);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* eta_j = eta + (s + j) * eta_stride;
+      x[0][j] = eta_j[3];
+      x[1][j] = eta_j[4];
+      x[2][j] = eta_j[5];
+    }
+    hexapod_rotation_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 9; ++k) {
+        R[(s + j) * 9 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = hexapod_rotation_matrix(eta + s * eta_stride, R + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_rotation_matrix_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                      double* restrict R) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(eta[eta_ld ? k * eta_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = eta[eta_ld ? 3 * eta_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = eta[eta_ld ? 4 * eta_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = eta[eta_ld ? 5 * eta_ld + s + j : 5];
+    }
+    hexapod_rotation_matrix_lanes(x, y);
+    for (size_t k = 0; k < 9; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        R[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double R_s[9];
+    const int status = hexapod_rotation_matrix(eta_s, R_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      R[k * n + s] = R_s[k];
     }
   }
   return 0;
@@ -64,13 +321,21 @@ int hexapod_euler_rate_matrix(const double* restrict eta, double* restrict T) {
   }
   const double roll = eta[3];
   const double pitch = eta[4];
-  if (!(fabs(cos(pitch)) > 1e-09)) {
+  double sn_[2], cs_[2];
+  {
+    const double a_[2] = {roll, pitch};
+    legdyn_sincos(2, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double cos_pitch = cs_[1];
+  if (!(fabs(cos_pitch) > 1e-09)) {
     return 100;
   }
-  const double t0 = sin(roll);
+  const double t0 = sin_roll;
   const double t1 = tan(pitch);
-  const double t2 = cos(roll);
-  const double t3 = (1.0 / cos(pitch));
+  const double t2 = cos_roll;
+  const double t3 = (1.0 / cos_pitch);
   T[0] = 1;
   T[1] = t0 * t1;
   T[2] = t1 * t2;
@@ -85,10 +350,31 @@ int hexapod_euler_rate_matrix(const double* restrict eta, double* restrict T) {
 
 int hexapod_euler_rate_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                     double* restrict T) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = hexapod_euler_rate_matrix(eta + s * eta_stride, T + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_euler_rate_matrix_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                        double* restrict T) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double T_s[9];
+    const int status = hexapod_euler_rate_matrix(eta_s, T_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      T[k * n + s] = T_s[k];
     }
   }
   return 0;
@@ -112,17 +398,28 @@ int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
   const double nu_p = nu[3];
   const double nu_q = nu[4];
   const double nu_r = nu[5];
-  if (!(fabs(cos(pitch)) > 1e-09)) {
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {roll, pitch, yaw};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_yaw = sn_[2];
+  const double cos_yaw = cs_[2];
+  if (!(fabs(cos_pitch) > 1e-09)) {
     return 100;
   }
-  const double t0 = cos(yaw);
-  const double t1 = cos(pitch);
+  const double t0 = cos_yaw;
+  const double t1 = cos_pitch;
   const double t2 = nu_u * t1;
-  const double t3 = sin(roll);
-  const double t4 = sin(yaw);
+  const double t3 = sin_roll;
+  const double t4 = sin_yaw;
   const double t5 = t3 * t4;
-  const double t6 = sin(pitch);
-  const double t7 = cos(roll);
+  const double t6 = sin_pitch;
+  const double t7 = cos_roll;
   const double t8 = t0 * t7;
   const double t9 = t4 * t7;
   const double t10 = t0 * t3;
@@ -142,11 +439,37 @@ int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
 int hexapod_kinematics_batch(size_t n, const double* restrict eta, size_t eta_stride,
                              const double* restrict nu, size_t nu_stride,
                              double* restrict eta_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         hexapod_kinematics(eta + s * eta_stride, nu + s * nu_stride, eta_dot + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_kinematics_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                 const double* restrict nu, size_t nu_ld,
+                                 double* restrict eta_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double nu_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      nu_s[k] = nu[nu_ld ? k * nu_ld + s : k];
+    }
+    double eta_dot_s[6];
+    const int status = hexapod_kinematics(eta_s, nu_s, eta_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      eta_dot[k * n + s] = eta_dot_s[k];
     }
   }
   return 0;
@@ -198,6 +521,23 @@ int hexapod_leg_forces(const double* restrict phi, const double* restrict l,
   const double l0_4 = p[14];
   const double l0_5 = p[15];
   const double l0_6 = p[16];
+  double sn_[6], cs_[6];
+  {
+    const double a_[6] = {phi_1, phi_2, phi_3, phi_4, phi_5, phi_6};
+    legdyn_sincos(6, a_, sn_, cs_);
+  }
+  const double sin_phi_1 = sn_[0];
+  const double cos_phi_1 = cs_[0];
+  const double sin_phi_2 = sn_[1];
+  const double cos_phi_2 = cs_[1];
+  const double sin_phi_3 = sn_[2];
+  const double cos_phi_3 = cs_[2];
+  const double sin_phi_4 = sn_[3];
+  const double cos_phi_4 = cs_[3];
+  const double sin_phi_5 = sn_[4];
+  const double cos_phi_5 = cs_[4];
+  const double sin_phi_6 = sn_[5];
+  const double cos_phi_6 = cs_[5];
   if (!(fabs(l_1) > 1e-09)) {
     return 100;
   }
@@ -216,29 +556,29 @@ int hexapod_leg_forces(const double* restrict phi, const double* restrict l,
   if (!(fabs(l_6) > 1e-09)) {
     return 105;
   }
-  const double t0 = cos(phi_1);
+  const double t0 = cos_phi_1;
   const double t1 = tau_phi_1 / l_1;
-  const double t2 = sin(phi_1);
+  const double t2 = sin_phi_1;
   const double t3 = k_1 * (l_1 - l0_1);
-  const double t4 = cos(phi_2);
+  const double t4 = cos_phi_2;
   const double t5 = tau_phi_2 / l_2;
-  const double t6 = sin(phi_2);
+  const double t6 = sin_phi_2;
   const double t7 = k_2 * (l_2 - l0_2);
-  const double t8 = cos(phi_3);
+  const double t8 = cos_phi_3;
   const double t9 = tau_phi_3 / l_3;
-  const double t10 = sin(phi_3);
+  const double t10 = sin_phi_3;
   const double t11 = k_3 * (l_3 - l0_3);
-  const double t12 = cos(phi_4);
+  const double t12 = cos_phi_4;
   const double t13 = tau_phi_4 / l_4;
-  const double t14 = sin(phi_4);
+  const double t14 = sin_phi_4;
   const double t15 = k_4 * (l_4 - l0_4);
-  const double t16 = cos(phi_5);
+  const double t16 = cos_phi_5;
   const double t17 = tau_phi_5 / l_5;
-  const double t18 = sin(phi_5);
+  const double t18 = sin_phi_5;
   const double t19 = k_5 * (l_5 - l0_5);
-  const double t20 = cos(phi_6);
+  const double t20 = cos_phi_6;
   const double t21 = tau_phi_6 / l_6;
-  const double t22 = sin(phi_6);
+  const double t22 = sin_phi_6;
   const double t23 = k_6 * (l_6 - l0_6);
   F[0] = t2 * t3 - t0 * t1;
   F[1] = 0;
@@ -265,12 +605,47 @@ int hexapod_leg_forces_batch(size_t n, const double* restrict phi, size_t phi_st
                              const double* restrict l, size_t l_stride,
                              const double* restrict tau_phi, size_t tau_phi_stride,
                              const double* restrict p, size_t p_stride, double* restrict F) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         hexapod_leg_forces(phi + s * phi_stride, l + s * l_stride, tau_phi + s * tau_phi_stride,
                            p + s * p_stride, F + s * 18);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_leg_forces_batch_soa(size_t n, const double* restrict phi, size_t phi_ld,
+                                 const double* restrict l, size_t l_ld,
+                                 const double* restrict tau_phi, size_t tau_phi_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict F) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double phi_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      phi_s[k] = phi[phi_ld ? k * phi_ld + s : k];
+    }
+    double l_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      l_s[k] = l[l_ld ? k * l_ld + s : k];
+    }
+    double tau_phi_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      tau_phi_s[k] = tau_phi[tau_phi_ld ? k * tau_phi_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double F_s[18];
+    const int status = hexapod_leg_forces(phi_s, l_s, tau_phi_s, p_s, F_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      F[k * n + s] = F_s[k];
     }
   }
   return 0;
@@ -335,6 +710,23 @@ int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
   const double d_alpha = p[17];
   const double d_beta = p[18];
   const double d_gamma = p[19];
+  double sn_[6], cs_[6];
+  {
+    const double a_[6] = {phi_1, phi_2, phi_3, phi_4, phi_5, phi_6};
+    legdyn_sincos(6, a_, sn_, cs_);
+  }
+  const double sin_phi_1 = sn_[0];
+  const double cos_phi_1 = cs_[0];
+  const double sin_phi_2 = sn_[1];
+  const double cos_phi_2 = cs_[1];
+  const double sin_phi_3 = sn_[2];
+  const double cos_phi_3 = cs_[2];
+  const double sin_phi_4 = sn_[3];
+  const double cos_phi_4 = cs_[3];
+  const double sin_phi_5 = sn_[4];
+  const double cos_phi_5 = cs_[4];
+  const double sin_phi_6 = sn_[5];
+  const double cos_phi_6 = cs_[5];
   if (!(fabs(l_1) > 1e-09)) {
     return 100;
   }
@@ -353,39 +745,39 @@ int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
   if (!(fabs(l_6) > 1e-09)) {
     return 105;
   }
-  const double t0 = cos(phi_5);
+  const double t0 = cos_phi_5;
   const double t1 = tau_phi_5 / l_5;
-  const double t2 = sin(phi_5);
+  const double t2 = sin_phi_5;
   const double t3 = k_5 * (l_5 - l0_5);
   const double t4 = t2 * t3 - t0 * t1;
   const double t5 = s_5 * t4;
-  const double t6 = cos(phi_6);
+  const double t6 = cos_phi_6;
   const double t7 = tau_phi_6 / l_6;
-  const double t8 = sin(phi_6);
+  const double t8 = sin_phi_6;
   const double t9 = k_6 * (l_6 - l0_6);
   const double t10 = t8 * t9 - t6 * t7;
   const double t11 = s_6 * t10;
-  const double t12 = cos(phi_4);
+  const double t12 = cos_phi_4;
   const double t13 = tau_phi_4 / l_4;
-  const double t14 = sin(phi_4);
+  const double t14 = sin_phi_4;
   const double t15 = k_4 * (l_4 - l0_4);
   const double t16 = t14 * t15 - t12 * t13;
   const double t17 = s_4 * t16;
-  const double t18 = cos(phi_3);
+  const double t18 = cos_phi_3;
   const double t19 = tau_phi_3 / l_3;
-  const double t20 = sin(phi_3);
+  const double t20 = sin_phi_3;
   const double t21 = k_3 * (l_3 - l0_3);
   const double t22 = t20 * t21 - t18 * t19;
   const double t23 = s_3 * t22;
-  const double t24 = cos(phi_2);
+  const double t24 = cos_phi_2;
   const double t25 = tau_phi_2 / l_2;
-  const double t26 = sin(phi_2);
+  const double t26 = sin_phi_2;
   const double t27 = k_2 * (l_2 - l0_2);
   const double t28 = t26 * t27 - t24 * t25;
   const double t29 = s_2 * t28;
-  const double t30 = cos(phi_1);
+  const double t30 = cos_phi_1;
   const double t31 = tau_phi_1 / l_1;
-  const double t32 = sin(phi_1);
+  const double t32 = sin_phi_1;
   const double t33 = k_1 * (l_1 - l0_1);
   const double t34 = t32 * t33 - t30 * t31;
   const double t35 = s_1 * t34;
@@ -422,12 +814,52 @@ int hexapod_leg_wrench_batch(size_t n, const double* restrict phi, size_t phi_st
                              const double* restrict tau_phi, size_t tau_phi_stride,
                              const double* restrict stance, size_t stance_stride,
                              const double* restrict p, size_t p_stride, double* restrict tau_A) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         hexapod_leg_wrench(phi + s * phi_stride, l + s * l_stride, tau_phi + s * tau_phi_stride,
                            stance + s * stance_stride, p + s * p_stride, tau_A + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_leg_wrench_batch_soa(size_t n, const double* restrict phi, size_t phi_ld,
+                                 const double* restrict l, size_t l_ld,
+                                 const double* restrict tau_phi, size_t tau_phi_ld,
+                                 const double* restrict stance, size_t stance_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict tau_A) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double phi_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      phi_s[k] = phi[phi_ld ? k * phi_ld + s : k];
+    }
+    double l_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      l_s[k] = l[l_ld ? k * l_ld + s : k];
+    }
+    double tau_phi_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      tau_phi_s[k] = tau_phi[tau_phi_ld ? k * tau_phi_ld + s : k];
+    }
+    double stance_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      stance_s[k] = stance[stance_ld ? k * stance_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_A_s[6];
+    const int status = hexapod_leg_wrench(phi_s, l_s, tau_phi_s, stance_s, p_s, tau_A_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      tau_A[k * n + s] = tau_A_s[k];
     }
   }
   return 0;
@@ -452,10 +884,31 @@ int hexapod_tripod_stance(const double* restrict phase, double* restrict stance)
 
 int hexapod_tripod_stance_batch(size_t n, const double* restrict phase, size_t phase_stride,
                                 double* restrict stance) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = hexapod_tripod_stance(phase + s * phase_stride, stance + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_tripod_stance_batch_soa(size_t n, const double* restrict phase, size_t phase_ld,
+                                    double* restrict stance) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double phase_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      phase_s[k] = phase[phase_ld ? k * phase_ld + s : k];
+    }
+    double stance_s[6];
+    const int status = hexapod_tripod_stance(phase_s, stance_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      stance[k * n + s] = stance_s[k];
     }
   }
   return 0;
@@ -509,12 +962,137 @@ int hexapod_mass_matrix(const double* restrict p, double* restrict M) {
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* hexapod_mass_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void hexapod_mass_matrix_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd m = x[0];
+  const legdyn_vd I_x = x[1];
+  const legdyn_vd I_y = x[2];
+  const legdyn_vd I_z = x[3];
+  y[0] = m;
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+  y[6] = LEGDYN_BROADCAST(0);
+  y[7] = m;
+  y[8] = LEGDYN_BROADCAST(0);
+  y[9] = LEGDYN_BROADCAST(0);
+  y[10] = LEGDYN_BROADCAST(0);
+  y[11] = LEGDYN_BROADCAST(0);
+  y[12] = LEGDYN_BROADCAST(0);
+  y[13] = LEGDYN_BROADCAST(0);
+  y[14] = m;
+  y[15] = LEGDYN_BROADCAST(0);
+  y[16] = LEGDYN_BROADCAST(0);
+  y[17] = LEGDYN_BROADCAST(0);
+  y[18] = LEGDYN_BROADCAST(0);
+  y[19] = LEGDYN_BROADCAST(0);
+  y[20] = LEGDYN_BROADCAST(0);
+  y[21] = I_x;
+  y[22] = LEGDYN_BROADCAST(0);
+  y[23] = LEGDYN_BROADCAST(0);
+  y[24] = LEGDYN_BROADCAST(0);
+  y[25] = LEGDYN_BROADCAST(0);
+  y[26] = LEGDYN_BROADCAST(0);
+  y[27] = LEGDYN_BROADCAST(0);
+  y[28] = I_y;
+  y[29] = LEGDYN_BROADCAST(0);
+  y[30] = LEGDYN_BROADCAST(0);
+  y[31] = LEGDYN_BROADCAST(0);
+  y[32] = LEGDYN_BROADCAST(0);
+  y[33] = LEGDYN_BROADCAST(0);
+  y[34] = LEGDYN_BROADCAST(0);
+  y[35] = I_z;
+}
+#endif
+
 int hexapod_mass_matrix_batch(size_t n, const double* restrict p, size_t p_stride,
                               double* restrict M) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(p + j * p_stride, 21);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[36];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* p_j = p + (s + j) * p_stride;
+      x[0][j] = p_j[0];
+      x[1][j] = p_j[1];
+      x[2][j] = p_j[2];
+      x[3][j] = p_j[3];
+    }
+    hexapod_mass_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 36; ++k) {
+        M[(s + j) * 36 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = hexapod_mass_matrix(p + s * p_stride, M + s * 36);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_mass_matrix_batch_soa(size_t n, const double* restrict p, size_t p_ld,
+                                  double* restrict M) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 21; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[36];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 2 * p_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 3 * p_ld + s + j : 3];
+    }
+    hexapod_mass_matrix_lanes(x, y);
+    for (size_t k = 0; k < 36; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        M[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double M_s[36];
+    const int status = hexapod_mass_matrix(p_s, M_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      M[k * n + s] = M_s[k];
     }
   }
   return 0;
@@ -587,12 +1165,187 @@ int hexapod_coriolis_matrix(const double* restrict nu, const double* restrict p,
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* hexapod_coriolis_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void hexapod_coriolis_matrix_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd nu_u = x[0];
+  const legdyn_vd nu_v = x[1];
+  const legdyn_vd nu_w = x[2];
+  const legdyn_vd nu_p = x[3];
+  const legdyn_vd nu_q = x[4];
+  const legdyn_vd nu_r = x[5];
+  const legdyn_vd m = x[6];
+  const legdyn_vd I_x = x[7];
+  const legdyn_vd I_y = x[8];
+  const legdyn_vd I_z = x[9];
+  const legdyn_vd t0 = m * nu_w;
+  const legdyn_vd t1 = m * nu_v;
+  const legdyn_vd t2 = -t1;
+  const legdyn_vd t3 = -t0;
+  const legdyn_vd t4 = m * nu_u;
+  const legdyn_vd t5 = -t4;
+  const legdyn_vd t6 = I_z * nu_r;
+  const legdyn_vd t7 = I_y * nu_q;
+  const legdyn_vd t8 = I_x * nu_p;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = t0;
+  y[5] = t2;
+  y[6] = LEGDYN_BROADCAST(0);
+  y[7] = LEGDYN_BROADCAST(0);
+  y[8] = LEGDYN_BROADCAST(0);
+  y[9] = t3;
+  y[10] = LEGDYN_BROADCAST(0);
+  y[11] = t4;
+  y[12] = LEGDYN_BROADCAST(0);
+  y[13] = LEGDYN_BROADCAST(0);
+  y[14] = LEGDYN_BROADCAST(0);
+  y[15] = t1;
+  y[16] = t5;
+  y[17] = LEGDYN_BROADCAST(0);
+  y[18] = LEGDYN_BROADCAST(0);
+  y[19] = t0;
+  y[20] = t2;
+  y[21] = LEGDYN_BROADCAST(0);
+  y[22] = t6;
+  y[23] = -t7;
+  y[24] = t3;
+  y[25] = LEGDYN_BROADCAST(0);
+  y[26] = t4;
+  y[27] = -t6;
+  y[28] = LEGDYN_BROADCAST(0);
+  y[29] = t8;
+  y[30] = t1;
+  y[31] = t5;
+  y[32] = LEGDYN_BROADCAST(0);
+  y[33] = t7;
+  y[34] = -t8;
+  y[35] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int hexapod_coriolis_matrix_batch(size_t n, const double* restrict nu, size_t nu_stride,
                                   const double* restrict p, size_t p_stride, double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(nu + j * nu_stride, 6);
+      finite &= all_finite(p + j * p_stride, 21);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[10], y[36];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* nu_j = nu + (s + j) * nu_stride;
+      x[0][j] = nu_j[0];
+      x[1][j] = nu_j[1];
+      x[2][j] = nu_j[2];
+      x[3][j] = nu_j[3];
+      x[4][j] = nu_j[4];
+      x[5][j] = nu_j[5];
+      const double* p_j = p + (s + j) * p_stride;
+      x[6][j] = p_j[0];
+      x[7][j] = p_j[1];
+      x[8][j] = p_j[2];
+      x[9][j] = p_j[3];
+    }
+    hexapod_coriolis_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 36; ++k) {
+        C[(s + j) * 36 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = hexapod_coriolis_matrix(nu + s * nu_stride, p + s * p_stride, C + s * 36);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_coriolis_matrix_batch_soa(size_t n, const double* restrict nu, size_t nu_ld,
+                                      const double* restrict p, size_t p_ld, double* restrict C) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(nu[nu_ld ? k * nu_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 21; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[10], y[36];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = nu[nu_ld ? 0 * nu_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = nu[nu_ld ? 1 * nu_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = nu[nu_ld ? 2 * nu_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = nu[nu_ld ? 3 * nu_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = nu[nu_ld ? 4 * nu_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = nu[nu_ld ? 5 * nu_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 2 * p_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = p[p_ld ? 3 * p_ld + s + j : 3];
+    }
+    hexapod_coriolis_matrix_lanes(x, y);
+    for (size_t k = 0; k < 36; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        C[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double nu_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      nu_s[k] = nu[nu_ld ? k * nu_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[36];
+    const int status = hexapod_coriolis_matrix(nu_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -611,23 +1364,149 @@ int hexapod_gravity_wrench(const double* restrict eta, const double* restrict p,
   const double pitch = eta[4];
   const double m = p[0];
   const double g = p[4];
+  double sn_[2], cs_[2];
+  {
+    const double a_[2] = {roll, pitch};
+    legdyn_sincos(2, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
   const double t0 = g * m;
-  const double t1 = t0 * cos(pitch);
-  w_g[0] = -t0 * sin(pitch);
-  w_g[1] = t1 * sin(roll);
-  w_g[2] = t1 * cos(roll);
+  const double t1 = cos_pitch * t0;
+  w_g[0] = -sin_pitch * t0;
+  w_g[1] = sin_roll * t1;
+  w_g[2] = cos_roll * t1;
   w_g[3] = 0;
   w_g[4] = 0;
   w_g[5] = 0;
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* hexapod_gravity_wrench on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void hexapod_gravity_wrench_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd roll = x[0];
+  const legdyn_vd pitch = x[1];
+  const legdyn_vd m = x[2];
+  const legdyn_vd g = x[3];
+  legdyn_vd sn_[2], cs_[2];
+  {
+    const legdyn_vd a_[2] = {roll, pitch};
+    legdyn_sincos_v(2, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_roll = sn_[0];
+  const legdyn_vd cos_roll = cs_[0];
+  const legdyn_vd sin_pitch = sn_[1];
+  const legdyn_vd cos_pitch = cs_[1];
+  const legdyn_vd t0 = g * m;
+  const legdyn_vd t1 = cos_pitch * t0;
+  y[0] = -sin_pitch * t0;
+  y[1] = sin_roll * t1;
+  y[2] = cos_roll * t1;
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int hexapod_gravity_wrench_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                  const double* restrict p, size_t p_stride, double* restrict w_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(eta + j * eta_stride, 6);
+      finite &= all_finite(p + j * p_stride, 21);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* eta_j = eta + (s + j) * eta_stride;
+      x[0][j] = eta_j[3];
+      x[1][j] = eta_j[4];
+      const double* p_j = p + (s + j) * p_stride;
+      x[2][j] = p_j[0];
+      x[3][j] = p_j[4];
+    }
+    hexapod_gravity_wrench_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 6; ++k) {
+        w_g[(s + j) * 6 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = hexapod_gravity_wrench(eta + s * eta_stride, p + s * p_stride, w_g + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_gravity_wrench_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                     const double* restrict p, size_t p_ld, double* restrict w_g) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(eta[eta_ld ? k * eta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 21; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = eta[eta_ld ? 3 * eta_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = eta[eta_ld ? 4 * eta_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    hexapod_gravity_wrench_lanes(x, y);
+    for (size_t k = 0; k < 6; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        w_g[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double w_g_s[6];
+    const int status = hexapod_gravity_wrench(eta_s, p_s, w_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      w_g[k * n + s] = w_g_s[k];
     }
   }
   return 0;
@@ -668,6 +1547,15 @@ int hexapod_body_dynamics(const double* restrict eta, const double* restrict nu,
   const double I_y = p[2];
   const double I_z = p[3];
   const double g = p[4];
+  double sn_[2], cs_[2];
+  {
+    const double a_[2] = {roll, pitch};
+    legdyn_sincos(2, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
   if (!(m > 0.0)) {
     return 100;
   }
@@ -681,13 +1569,13 @@ int hexapod_body_dynamics(const double* restrict eta, const double* restrict nu,
     return 103;
   }
   const double t0 = (1.0 / m);
-  const double t1 = g * cos(pitch);
+  const double t1 = cos_pitch * g;
   const double t2 = nu_q * nu_r;
   const double t3 = nu_p * nu_r;
   const double t4 = nu_p * nu_q;
-  nu_dot[0] = F_x * t0 + nu_r * nu_v - g * sin(pitch) - nu_q * nu_w;
-  nu_dot[1] = F_y * t0 + nu_p * nu_w + t1 * sin(roll) - nu_r * nu_u;
-  nu_dot[2] = F_z * t0 + nu_q * nu_u + t1 * cos(roll) - nu_p * nu_v;
+  nu_dot[0] = F_x * t0 + nu_r * nu_v - sin_pitch * g - nu_q * nu_w;
+  nu_dot[1] = sin_roll * t1 + F_y * t0 + nu_p * nu_w - nu_r * nu_u;
+  nu_dot[2] = cos_roll * t1 + F_z * t0 + nu_q * nu_u - nu_p * nu_v;
   nu_dot[3] = (tau_x + I_y * t2 - I_z * t2) / I_x;
   nu_dot[4] = (tau_y + I_z * t3 - I_x * t3) / I_y;
   nu_dot[5] = (tau_z + I_x * t4 - I_y * t4) / I_z;
@@ -699,12 +1587,48 @@ int hexapod_body_dynamics_batch(size_t n, const double* restrict eta, size_t eta
                                 const double* restrict tau_A, size_t tau_A_stride,
                                 const double* restrict p, size_t p_stride,
                                 double* restrict nu_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         hexapod_body_dynamics(eta + s * eta_stride, nu + s * nu_stride, tau_A + s * tau_A_stride,
                               p + s * p_stride, nu_dot + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_body_dynamics_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                    const double* restrict nu, size_t nu_ld,
+                                    const double* restrict tau_A, size_t tau_A_ld,
+                                    const double* restrict p, size_t p_ld,
+                                    double* restrict nu_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double nu_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      nu_s[k] = nu[nu_ld ? k * nu_ld + s : k];
+    }
+    double tau_A_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      tau_A_s[k] = tau_A[tau_A_ld ? k * tau_A_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double nu_dot_s[6];
+    const int status = hexapod_body_dynamics(eta_s, nu_s, tau_A_s, p_s, nu_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      nu_dot[k * n + s] = nu_dot_s[k];
     }
   }
   return 0;
@@ -735,58 +1659,109 @@ int hexapod_leg_lengths(const double* restrict eta, const double* restrict phi,
   const double d_alpha = p[17];
   const double d_beta = p[18];
   const double d_gamma = p[19];
-  const double g0 = cos(pitch);
-  const double g1 = sin(pitch);
-  const double g2 = g0 * cos(roll);
+  double sn_[8], cs_[8];
+  {
+    const double a_[8] = {roll, pitch, phi_1, phi_2, phi_3, phi_4, phi_5, phi_6};
+    legdyn_sincos(8, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_phi_1 = sn_[2];
+  const double cos_phi_1 = cs_[2];
+  const double sin_phi_2 = sn_[3];
+  const double cos_phi_2 = cs_[3];
+  const double sin_phi_3 = sn_[4];
+  const double cos_phi_3 = cs_[4];
+  const double sin_phi_4 = sn_[5];
+  const double cos_phi_4 = cs_[5];
+  const double sin_phi_5 = sn_[6];
+  const double cos_phi_5 = cs_[6];
+  const double sin_phi_6 = sn_[7];
+  const double cos_phi_6 = cs_[7];
+  const double g0 = cos_pitch;
+  const double g1 = sin_pitch;
+  const double g2 = cos_roll * g0;
   if (!(fabs(g0) > 1e-09)) {
     return 100;
   }
-  if (!(fabs(g1 * sin(phi_1) - g2 * cos(phi_1)) > 1e-09)) {
+  if (!(fabs(cos_phi_1 * g2 - sin_phi_1 * g1) > 1e-09)) {
     return 101;
   }
-  if (!(fabs(g1 * sin(phi_2) - g2 * cos(phi_2)) > 1e-09)) {
+  if (!(fabs(cos_phi_2 * g2 - sin_phi_2 * g1) > 1e-09)) {
     return 102;
   }
-  if (!(fabs(g1 * sin(phi_3) - g2 * cos(phi_3)) > 1e-09)) {
+  if (!(fabs(cos_phi_3 * g2 - sin_phi_3 * g1) > 1e-09)) {
     return 103;
   }
-  if (!(fabs(g1 * sin(phi_4) - g2 * cos(phi_4)) > 1e-09)) {
+  if (!(fabs(cos_phi_4 * g2 - sin_phi_4 * g1) > 1e-09)) {
     return 104;
   }
-  if (!(fabs(g1 * sin(phi_5) - g2 * cos(phi_5)) > 1e-09)) {
+  if (!(fabs(cos_phi_5 * g2 - sin_phi_5 * g1) > 1e-09)) {
     return 105;
   }
-  if (!(fabs(g1 * sin(phi_6) - g2 * cos(phi_6)) > 1e-09)) {
+  if (!(fabs(cos_phi_6 * g2 - sin_phi_6 * g1) > 1e-09)) {
     return 106;
   }
-  const double t0 = cos(pitch);
-  const double t1 = t0 * cos(roll);
-  const double t2 = sin(pitch);
+  const double t0 = cos_pitch;
+  const double t1 = cos_roll * t0;
+  const double t2 = sin_pitch;
   const double t3 = d_alpha * t2;
   const double t4 = -eta_z;
-  const double t5 = t0 * sin(roll);
+  const double t5 = sin_roll * t0;
   const double t6 = d_beta * t5;
   const double t7 = t4 - t6;
   const double t8 = t4 + t6;
   const double t9 = d_gamma * t5;
   const double t10 = -t3;
-  l[0] = (t3 + t7) / (t1 * cos(phi_1) - t2 * sin(phi_1));
-  l[1] = (t3 + t8) / (t1 * cos(phi_2) - t2 * sin(phi_2));
-  l[2] = (t4 - t9) / (t1 * cos(phi_3) - t2 * sin(phi_3));
-  l[3] = (t4 + t9) / (t1 * cos(phi_4) - t2 * sin(phi_4));
-  l[4] = (t10 + t7) / (t1 * cos(phi_5) - t2 * sin(phi_5));
-  l[5] = (t10 + t8) / (t1 * cos(phi_6) - t2 * sin(phi_6));
+  l[0] = (t3 + t7) / (cos_phi_1 * t1 - sin_phi_1 * t2);
+  l[1] = (t3 + t8) / (cos_phi_2 * t1 - sin_phi_2 * t2);
+  l[2] = (t4 - t9) / (cos_phi_3 * t1 - sin_phi_3 * t2);
+  l[3] = (t4 + t9) / (cos_phi_4 * t1 - sin_phi_4 * t2);
+  l[4] = (t10 + t7) / (cos_phi_5 * t1 - sin_phi_5 * t2);
+  l[5] = (t10 + t8) / (cos_phi_6 * t1 - sin_phi_6 * t2);
   return 0;
 }
 
 int hexapod_leg_lengths_batch(size_t n, const double* restrict eta, size_t eta_stride,
                               const double* restrict phi, size_t phi_stride,
                               const double* restrict p, size_t p_stride, double* restrict l) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = hexapod_leg_lengths(eta + s * eta_stride, phi + s * phi_stride,
                                            p + s * p_stride, l + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_leg_lengths_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                  const double* restrict phi, size_t phi_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict l) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double eta_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      eta_s[k] = eta[eta_ld ? k * eta_ld + s : k];
+    }
+    double phi_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      phi_s[k] = phi[phi_ld ? k * phi_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double l_s[6];
+    const int status = hexapod_leg_lengths(eta_s, phi_s, p_s, l_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      l[k * n + s] = l_s[k];
     }
   }
   return 0;
@@ -860,7 +1835,30 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double d_beta = p[18];
   const double d_gamma = p[19];
   const double c_leg = p[20];
-  if (!(fabs(cos(pitch)) > 1e-09)) {
+  double sn_[9], cs_[9];
+  {
+    const double a_[9] = {roll, pitch, yaw, phi_1, phi_2, phi_3, phi_4, phi_5, phi_6};
+    legdyn_sincos(9, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_yaw = sn_[2];
+  const double cos_yaw = cs_[2];
+  const double sin_phi_1 = sn_[3];
+  const double cos_phi_1 = cs_[3];
+  const double sin_phi_2 = sn_[4];
+  const double cos_phi_2 = cs_[4];
+  const double sin_phi_3 = sn_[5];
+  const double cos_phi_3 = cs_[5];
+  const double sin_phi_4 = sn_[6];
+  const double cos_phi_4 = cs_[6];
+  const double sin_phi_5 = sn_[7];
+  const double cos_phi_5 = cs_[7];
+  const double sin_phi_6 = sn_[8];
+  const double cos_phi_6 = cs_[8];
+  if (!(fabs(cos_pitch) > 1e-09)) {
     return 100;
   }
   if (!(m > 0.0)) {
@@ -875,14 +1873,14 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   if (!(I_z > 0.0)) {
     return 104;
   }
-  const double t0 = cos(yaw);
-  const double t1 = cos(pitch);
+  const double t0 = cos_yaw;
+  const double t1 = cos_pitch;
   const double t2 = nu_u * t1;
-  const double t3 = sin(roll);
-  const double t4 = sin(yaw);
+  const double t3 = sin_roll;
+  const double t4 = sin_yaw;
   const double t5 = t3 * t4;
-  const double t6 = sin(pitch);
-  const double t7 = cos(roll);
+  const double t6 = sin_pitch;
+  const double t7 = cos_roll;
   const double t8 = t0 * t7;
   const double t9 = t4 * t7;
   const double t10 = t0 * t3;
@@ -896,11 +1894,11 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t18 = nu_q * t7 - nu_r * t3;
   const double t19 = (1.0 / t1);
   const double t20 = (1.0 / m);
-  const double t21 = cos(phi_4);
+  const double t21 = cos_phi_4;
   const double t22 = -eta_z;
   const double t23 = d_gamma * t11;
   const double t24 = t22 + t23;
-  const double t25 = sin(phi_4);
+  const double t25 = sin_phi_4;
   const double t26 = t25 * t6 - t1 * t21 * t7;
   const double t27 = -t26;
   const double t28 = t27 * tau_phi_4 / t24;
@@ -919,9 +1917,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t38 = s_4 * t37;
   const double t39 = t24 * t29;
   const double t40 = l0_4 > t39 && t39 > 0 && t26 < 0;
-  const double t41 = cos(phi_3);
+  const double t41 = cos_phi_3;
   const double t42 = -eta_z - t23;
-  const double t43 = sin(phi_3);
+  const double t43 = sin_phi_3;
   const double t44 = t43 * t6 - t1 * t41 * t7;
   const double t45 = -t44;
   const double t46 = t45 * tau_phi_3 / t42;
@@ -939,11 +1937,11 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t55 = s_3 * t54;
   const double t56 = t42 * t47;
   const double t57 = l0_3 > t56 && t56 > 0 && t44 < 0;
-  const double t58 = cos(phi_2);
+  const double t58 = cos_phi_2;
   const double t59 = d_alpha * t6;
   const double t60 = d_beta * t11;
   const double t61 = t22 + t59 + t60;
-  const double t62 = sin(phi_2);
+  const double t62 = sin_phi_2;
   const double t63 = t6 * t62 - t1 * t58 * t7;
   const double t64 = -t63;
   const double t65 = t64 * tau_phi_2 / t61;
@@ -963,10 +1961,10 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t76 = s_2 * t75;
   const double t77 = t61 * t66;
   const double t78 = l0_2 > t77 && t77 > 0 && t63 < 0;
-  const double t79 = cos(phi_1);
+  const double t79 = cos_phi_1;
   const double t80 = eta_z + t60;
   const double t81 = t59 - t80;
-  const double t82 = sin(phi_1);
+  const double t82 = sin_phi_1;
   const double t83 = t6 * t82 - t1 * t7 * t79;
   const double t84 = -t83;
   const double t85 = t84 * tau_phi_1 / t81;
@@ -984,9 +1982,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t94 = s_1 * t93;
   const double t95 = t81 * t86;
   const double t96 = l0_1 > t95 && t95 > 0 && t83 < 0;
-  const double t97 = cos(phi_6);
+  const double t97 = cos_phi_6;
   const double t98 = t60 - eta_z - t59;
-  const double t99 = sin(phi_6);
+  const double t99 = sin_phi_6;
   const double t100 = t6 * t99 - t1 * t7 * t97;
   const double t101 = -t100;
   const double t102 = t101 * tau_phi_6 / t98;
@@ -1002,9 +2000,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
   const double t109 = s_6 * t108;
   const double t110 = t103 * t98;
   const double t111 = l0_6 > t110 && t110 > 0 && t100 < 0;
-  const double t112 = cos(phi_5);
+  const double t112 = cos_phi_5;
   const double t113 = -t59 - t80;
-  const double t114 = sin(phi_5);
+  const double t114 = sin_phi_5;
   const double t115 = t114 * t6 - t1 * t112 * t7;
   const double t116 = -t115;
   const double t117 = t116 * tau_phi_5 / t113;
@@ -1077,11 +2075,41 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
 int hexapod_rhs_batch(size_t n, const double* restrict x, size_t x_stride, const double* restrict u,
                       size_t u_stride, const double* restrict p, size_t p_stride,
                       double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         hexapod_rhs(x + s * x_stride, u + s * u_stride, p + s * p_stride, x_dot + s * 12);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld, const double* restrict u,
+                          size_t u_ld, const double* restrict p, size_t p_ld,
+                          double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[12];
+    for (size_t k = 0; k < 12; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double u_s[24];
+    for (size_t k = 0; k < 24; ++k) {
+      u_s[k] = u[u_ld ? k * u_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[12];
+    const int status = hexapod_rhs(x_s, u_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 12; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -1109,6 +2137,13 @@ int hexapod_planar_dynamics(const double* restrict x, const double* restrict u,
   const double I_x = p[1];
   const double I_y = p[2];
   const double I_z = p[3];
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {yaw};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_yaw = sn_[0];
+  const double cos_yaw = cs_[0];
   if (!(m > 0.0)) {
     return 100;
   }
@@ -1121,8 +2156,8 @@ int hexapod_planar_dynamics(const double* restrict x, const double* restrict u,
   if (!(I_z > 0.0)) {
     return 103;
   }
-  const double t0 = cos(yaw);
-  const double t1 = sin(yaw);
+  const double t0 = cos_yaw;
+  const double t1 = sin_yaw;
   x_dot[0] = nu_u * t0 - nu_v * t1;
   x_dot[1] = nu_u * t1 + nu_v * t0;
   x_dot[2] = nu_r;
@@ -1136,11 +2171,42 @@ int hexapod_planar_dynamics_batch(size_t n, const double* restrict x, size_t x_s
                                   const double* restrict u, size_t u_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = hexapod_planar_dynamics(x + s * x_stride, u + s * u_stride, p + s * p_stride,
                                                x_dot + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_planar_dynamics_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                      const double* restrict u, size_t u_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[6];
+    for (size_t k = 0; k < 6; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double u_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      u_s[k] = u[u_ld ? k * u_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[6];
+    const int status = hexapod_planar_dynamics(x_s, u_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -1167,6 +2233,13 @@ int hexapod_unicycle(const double* restrict x, const double* restrict u, const d
   const double I_x = p[1];
   const double I_y = p[2];
   const double I_z = p[3];
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {yaw};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_yaw = sn_[0];
+  const double cos_yaw = cs_[0];
   if (!(m > 0.0)) {
     return 100;
   }
@@ -1179,8 +2252,8 @@ int hexapod_unicycle(const double* restrict x, const double* restrict u, const d
   if (!(I_z > 0.0)) {
     return 103;
   }
-  x_dot[0] = nu_u * cos(yaw);
-  x_dot[1] = nu_u * sin(yaw);
+  x_dot[0] = cos_yaw * nu_u;
+  x_dot[1] = sin_yaw * nu_u;
   x_dot[2] = nu_r;
   x_dot[3] = F_x / m;
   x_dot[4] = tau_z / I_z;
@@ -1191,11 +2264,45 @@ int hexapod_unicycle(const double* restrict x, const double* restrict u, const d
 int hexapod_unicycle_batch(size_t n, const double* restrict x, size_t x_stride,
                            const double* restrict u, size_t u_stride, const double* restrict p,
                            size_t p_stride, double* restrict x_dot, double* restrict F_y) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = hexapod_unicycle(x + s * x_stride, u + s * u_stride, p + s * p_stride,
                                         x_dot + s * 5, F_y + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int hexapod_unicycle_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                               const double* restrict u, size_t u_ld, const double* restrict p,
+                               size_t p_ld, double* restrict x_dot, double* restrict F_y) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double u_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      u_s[k] = u[u_ld ? k * u_ld + s : k];
+    }
+    double p_s[21];
+    for (size_t k = 0; k < 21; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[5];
+    double F_y_s[1];
+    const int status = hexapod_unicycle(x_s, u_s, p_s, x_dot_s, F_y_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 5; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      F_y[k * n + s] = F_y_s[k];
     }
   }
   return 0;

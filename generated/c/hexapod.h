@@ -14,6 +14,15 @@
  * Arrays are row-major doubles; no allocation, no globals, re-entrant.
  * The _batch variants evaluate n states; input i of state s is at in + s * in_stride
  * (a stride of 0 shares one array, e.g. the parameters), outputs are packed.
+ * The _batch_soa variants take structure-of-arrays: entry k of state s of input a at
+ * a[k * a_ld + s] (a_ld = 0 shares one array, entry k at a[k]), of output o at o[k * n + s].
+ * A batch stops at the first state whose status is not 0 and returns that status; the
+ * states before it are written.
+ *
+ * Build flavours: portable C99 with libm by default. -DLEGDYN_OPTIMIZED (GCC or Clang) computes
+ * the sines and cosines of the input angles in vector extensions (within 2 ulp of libm, see
+ * the .c file) and runs the _batch functions of plain arithmetic several states at a time.
+ * Both flavours give the same numbers to rounding.
  */
 #ifndef LEGDYN_HEXAPOD_H
 #define LEGDYN_HEXAPOD_H
@@ -55,6 +64,8 @@
 int hexapod_rotation_matrix(const double* restrict eta, double* restrict R);
 int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                   double* restrict R);
+int hexapod_rotation_matrix_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                      double* restrict R);
 
 /* Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].
  * Equations: seed eq 4. Operations: 10.
@@ -65,6 +76,8 @@ int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t e
 int hexapod_euler_rate_matrix(const double* restrict eta, double* restrict T);
 int hexapod_euler_rate_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                     double* restrict T);
+int hexapod_euler_rate_matrix_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                        double* restrict T);
 
 /* Pose rate η̇ = J(Θ) ν.
  * Equations: seed eq 3-4. Operations: 50.
@@ -77,6 +90,8 @@ int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
                        double* restrict eta_dot);
 int hexapod_kinematics_batch(size_t n, const double* restrict eta, size_t eta_stride,
                              const double* restrict nu, size_t nu_stride, double* restrict eta_dot);
+int hexapod_kinematics_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                 const double* restrict nu, size_t nu_ld, double* restrict eta_dot);
 
 /* Force of each leg on the body in B (rows: legs 1-6).
  * Equations: seed eq 5. Operations: 66.
@@ -99,6 +114,10 @@ int hexapod_leg_forces_batch(size_t n, const double* restrict phi, size_t phi_st
                              const double* restrict l, size_t l_stride,
                              const double* restrict tau_phi, size_t tau_phi_stride,
                              const double* restrict p, size_t p_stride, double* restrict F);
+int hexapod_leg_forces_batch_soa(size_t n, const double* restrict phi, size_t phi_ld,
+                                 const double* restrict l, size_t l_ld,
+                                 const double* restrict tau_phi, size_t tau_phi_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict F);
 
 /* Actuation wrench of the legs in stance, about the CG.
  * Equations: seed eq 5-9 (eq 7 with the hip-motor reaction). Operations: 156.
@@ -123,6 +142,11 @@ int hexapod_leg_wrench_batch(size_t n, const double* restrict phi, size_t phi_st
                              const double* restrict tau_phi, size_t tau_phi_stride,
                              const double* restrict stance, size_t stance_stride,
                              const double* restrict p, size_t p_stride, double* restrict tau_A);
+int hexapod_leg_wrench_batch_soa(size_t n, const double* restrict phi, size_t phi_ld,
+                                 const double* restrict l, size_t l_ld,
+                                 const double* restrict tau_phi, size_t tau_phi_ld,
+                                 const double* restrict stance, size_t stance_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict tau_A);
 
 /* Stance mask of the alternating tripod at a gait phase.
  * Equations: seed eq 9. Operations: 5.
@@ -132,6 +156,8 @@ int hexapod_leg_wrench_batch(size_t n, const double* restrict phi, size_t phi_st
 int hexapod_tripod_stance(const double* restrict phase, double* restrict stance);
 int hexapod_tripod_stance_batch(size_t n, const double* restrict phase, size_t phase_stride,
                                 double* restrict stance);
+int hexapod_tripod_stance_batch_soa(size_t n, const double* restrict phase, size_t phase_ld,
+                                    double* restrict stance);
 
 /* Rigid-body inertia matrix M_RB.
  * Equations: seed eq 11. Operations: 0.
@@ -141,6 +167,8 @@ int hexapod_tripod_stance_batch(size_t n, const double* restrict phase, size_t p
 int hexapod_mass_matrix(const double* restrict p, double* restrict M);
 int hexapod_mass_matrix_batch(size_t n, const double* restrict p, size_t p_stride,
                               double* restrict M);
+int hexapod_mass_matrix_batch_soa(size_t n, const double* restrict p, size_t p_ld,
+                                  double* restrict M);
 
 /* Coriolis-centripetal matrix C_RB(ν).
  * Equations: seed eq 12. Operations: 12.
@@ -152,6 +180,8 @@ int hexapod_coriolis_matrix(const double* restrict nu, const double* restrict p,
                             double* restrict C);
 int hexapod_coriolis_matrix_batch(size_t n, const double* restrict nu, size_t nu_stride,
                                   const double* restrict p, size_t p_stride, double* restrict C);
+int hexapod_coriolis_matrix_batch_soa(size_t n, const double* restrict nu, size_t nu_ld,
+                                      const double* restrict p, size_t p_ld, double* restrict C);
 
 /* Gravity wrench on the body in B (= -g(η) of eq 13).
  * Equations: seed eq 13. Operations: 10.
@@ -163,6 +193,8 @@ int hexapod_gravity_wrench(const double* restrict eta, const double* restrict p,
                            double* restrict w_g);
 int hexapod_gravity_wrench_batch(size_t n, const double* restrict eta, size_t eta_stride,
                                  const double* restrict p, size_t p_stride, double* restrict w_g);
+int hexapod_gravity_wrench_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                     const double* restrict p, size_t p_ld, double* restrict w_g);
 
 /* Body acceleration ν̇ from the actuation wrench.
  * Equations: seed eq 10-14 (14d with I_z). Operations: 45.
@@ -183,6 +215,10 @@ int hexapod_body_dynamics_batch(size_t n, const double* restrict eta, size_t eta
                                 const double* restrict nu, size_t nu_stride,
                                 const double* restrict tau_A, size_t tau_A_stride,
                                 const double* restrict p, size_t p_stride, double* restrict nu_dot);
+int hexapod_body_dynamics_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                    const double* restrict nu, size_t nu_ld,
+                                    const double* restrict tau_A, size_t tau_A_ld,
+                                    const double* restrict p, size_t p_ld, double* restrict nu_dot);
 
 /* Length of each leg whose foot is on the ground z_G = 0.
  * Equations: seed geometry for eq 5 (not in seed 000). Operations: 55.
@@ -203,6 +239,9 @@ int hexapod_leg_lengths(const double* restrict eta, const double* restrict phi,
 int hexapod_leg_lengths_batch(size_t n, const double* restrict eta, size_t eta_stride,
                               const double* restrict phi, size_t phi_stride,
                               const double* restrict p, size_t p_stride, double* restrict l);
+int hexapod_leg_lengths_batch_soa(size_t n, const double* restrict eta, size_t eta_ld,
+                                  const double* restrict phi, size_t phi_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict l);
 
 /* 12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.
  * Equations: seed eq 3-14 + unilateral spring-damper contact. Operations: 567.
@@ -221,6 +260,9 @@ int hexapod_rhs(const double* restrict x, const double* restrict u, const double
 int hexapod_rhs_batch(size_t n, const double* restrict x, size_t x_stride, const double* restrict u,
                       size_t u_stride, const double* restrict p, size_t p_stride,
                       double* restrict x_dot);
+int hexapod_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld, const double* restrict u,
+                          size_t u_ld, const double* restrict p, size_t p_ld,
+                          double* restrict x_dot);
 
 /* 3-DOF planar model, x = [x, y, ψ, u, v, r].
  * Equations: seed eq 15-16. Operations: 15.
@@ -239,6 +281,10 @@ int hexapod_planar_dynamics_batch(size_t n, const double* restrict x, size_t x_s
                                   const double* restrict u, size_t u_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict x_dot);
+int hexapod_planar_dynamics_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                      const double* restrict u, size_t u_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict x_dot);
 
 /* Unicycle with dynamic extension, x = [x, y, ψ, u, r].
  * Equations: seed eq 17. Operations: 8.
@@ -257,5 +303,8 @@ int hexapod_unicycle(const double* restrict x, const double* restrict u, const d
 int hexapod_unicycle_batch(size_t n, const double* restrict x, size_t x_stride,
                            const double* restrict u, size_t u_stride, const double* restrict p,
                            size_t p_stride, double* restrict x_dot, double* restrict F_y);
+int hexapod_unicycle_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                               const double* restrict u, size_t u_ld, const double* restrict p,
+                               size_t p_ld, double* restrict x_dot, double* restrict F_y);
 
 #endif /* LEGDYN_HEXAPOD_H */

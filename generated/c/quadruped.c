@@ -16,6 +16,138 @@ static int all_finite(const double* x, size_t n) {
   return 1;
 }
 
+#if defined(LEGDYN_OPTIMIZED) && (defined(__GNUC__) || defined(__clang__)) && \
+    !defined(__FAST_MATH__)
+#define LEGDYN_SIMD 1
+#endif
+#ifdef LEGDYN_SIMD
+/*
+ * The optimised flavour (-DLEGDYN_OPTIMIZED with GCC or Clang; not with -ffast-math, whose
+ * reassociation would undo the two-sums below). GCC vector extensions, LEGDYN_LANES doubles
+ * a vector (8 with AVX-512, else 4; the compiler splits a vector wider than the machine's):
+ *
+ * - legdyn_sincos_v: sin and cos of a vector of angles. Argument reduction by
+ *   k = nearest(x 2/pi) with pi/2 in four parts (fdlibm's pio2_1, pio2_2, pio2_3 of 33 bits,
+ *   whose products with k are exact for |k| < 2^20, and pio2_3t) and exact two-sums, so
+ *   r = x - k pi/2 is carried as a double-double; then fdlibm's minimax kernels (k_sin.c,
+ *   k_cos.c: |error| < 1 ulp on [-pi/4, pi/4]) and the quadrant's swap and signs. Within
+ *   2 ulp of libm for |x| <= LEGDYN_SINCOS_RANGE (tests/test_c_optimized.py); a vector with
+ *   any angle beyond it goes to libm lane by lane.
+ * - <function>_lanes: a function's straight-line program on LEGDYN_LANES states at once, the
+ *   same code as the one-state function with vectors for doubles; the _batch and _batch_soa
+ *   entry points gather states into lanes and scatter the results.
+ */
+#ifndef LEGDYN_LANES
+#ifdef __AVX512F__
+#define LEGDYN_LANES 8
+#else
+#define LEGDYN_LANES 4
+#endif
+#endif
+#define LEGDYN_SINCOS_RANGE 1.0e6
+typedef double legdyn_vd __attribute__((vector_size(8 * LEGDYN_LANES)));
+typedef long long legdyn_vi __attribute__((vector_size(8 * LEGDYN_LANES)));
+#define LEGDYN_BROADCAST(c) ((legdyn_vd){0.0} + (c))
+
+/* mask ? a : b, lane by lane */
+#define LEGDYN_SELECT(mask, a, b) \
+  ((legdyn_vd)(((legdyn_vi)(a) & (mask)) | ((legdyn_vi)(b) & ~(mask))))
+/* s + e = a + b exactly (Knuth's two-sum, any magnitudes) */
+#define LEGDYN_TWO_SUM(a, b, s, e)           \
+  do {                                       \
+    (s) = (a) + (b);                         \
+    const legdyn_vd bb_ = (s) - (a);         \
+    (e) = ((a) - ((s) - bb_)) + ((b) - bb_); \
+  } while (0)
+
+/* sin and cos of x (vectors by pointer: no ABI dependence on the target's vector width) */
+static void legdyn_sincos_kernel(const legdyn_vd* restrict xp, legdyn_vd* restrict sp,
+                                 legdyn_vd* restrict cp) {
+  const legdyn_vd x = *xp;
+  const legdyn_vd shifted = x * 6.36619772367581382433e-01 + 0x1.8p52;
+  const legdyn_vd k = shifted - 0x1.8p52;
+  const legdyn_vi quadrant = (legdyn_vi)shifted & 3;
+  const legdyn_vd t1 = x - k * 1.57079632673412561417e+00;
+  const legdyn_vd w2 = -(k * 6.07710050630396597660e-11);
+  const legdyn_vd w3 = -(k * 2.02226624871116645580e-21);
+  legdyn_vd t2, e2, t3, e3;
+  LEGDYN_TWO_SUM(t1, w2, t2, e2);
+  LEGDYN_TWO_SUM(t2, w3, t3, e3);
+  const legdyn_vd tail = (e2 + e3) - k * 8.47842766036889956997e-32;
+  const legdyn_vd r = t3 + tail;
+  const legdyn_vd y = tail - (r - t3);
+  /* fdlibm __kernel_sin(r, y, 1) and __kernel_cos(r, y) */
+  const legdyn_vd z = r * r;
+  const legdyn_vd w = z * z;
+  const legdyn_vd v = z * r;
+  const legdyn_vd rs = 8.33333333332248946124e-03 +
+                       z * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06) +
+                       z * w * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10);
+  const legdyn_vd sr = r - ((z * (0.5 * y - v * rs) - y) - v * -1.66666666666666324348e-01);
+  const legdyn_vd rc = z * (4.16666666666666019037e-02 +
+                            z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05)) +
+                       w * w *
+                           (-2.75573143513906633035e-07 +
+                            z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+  const legdyn_vd hz = 0.5 * z;
+  const legdyn_vd one_hz = 1.0 - hz;
+  const legdyn_vd cr = one_hz + (((1.0 - one_hz) - hz) + (z * rc - r * y));
+  /* quadrant n: sin = (s, c, -s, -c)[n], cos = (c, -s, -c, s)[n] */
+  const legdyn_vi swap = (quadrant & 1) != 0;
+  const legdyn_vi sign_s = (quadrant & 2) << 62;
+  const legdyn_vi sign_c = ((quadrant + 1) & 2) << 62;
+  *sp = (legdyn_vd)((legdyn_vi)LEGDYN_SELECT(swap, cr, sr) ^ sign_s);
+  *cp = (legdyn_vd)((legdyn_vi)LEGDYN_SELECT(swap, sr, cr) ^ sign_c);
+}
+
+/* sin and cos of each lane of x[0..n-1] */
+static void legdyn_sincos_v(size_t n, const legdyn_vd* restrict x, legdyn_vd* restrict sn,
+                            legdyn_vd* restrict cs) {
+  for (size_t i = 0; i < n; ++i) {
+    int in_range = 1;
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      in_range &= fabs(x[i][j]) <= LEGDYN_SINCOS_RANGE;
+    }
+    if (in_range) {
+      legdyn_sincos_kernel(&x[i], &sn[i], &cs[i]);
+    } else {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        sn[i][j] = sin(x[i][j]);
+        cs[i][j] = cos(x[i][j]);
+      }
+    }
+  }
+}
+
+/* sin and cos of a[0..n-1], LEGDYN_LANES angles at a time */
+static void legdyn_sincos(size_t n, const double* restrict a, double* restrict sn,
+                          double* restrict cs) {
+  for (size_t i = 0; i < n; i += LEGDYN_LANES) {
+    const size_t m = n - i < LEGDYN_LANES ? n - i : LEGDYN_LANES;
+    legdyn_vd x = {0.0}, s, c;
+    for (size_t j = 0; j < m; ++j) {
+      x[j] = a[i + j];
+    }
+    legdyn_sincos_v(1, &x, &s, &c);
+    for (size_t j = 0; j < m; ++j) {
+      sn[i + j] = s[j];
+      cs[i + j] = c[j];
+    }
+  }
+}
+#endif /* LEGDYN_SIMD */
+#ifndef LEGDYN_SIMD
+
+/* sin and cos of a[0..n-1] (the portable flavour: libm) */
+static void legdyn_sincos(size_t n, const double* restrict a, double* restrict sn,
+                          double* restrict cs) {
+  for (size_t i = 0; i < n; ++i) {
+    sn[i] = sin(a[i]);
+    cs[i] = cos(a[i]);
+  }
+}
+#endif
+
 /* Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion
  * (equal to eq 20's Tᵀ M T). Seed eq 20; 918 operations. */
 int quadruped_mass_matrix(const double* restrict q, const double* restrict p, double* restrict M) {
@@ -69,6 +201,45 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double I_pz = p[25];
   const double a_hip = p[26];
   const double b_hip = p[27];
+  double sn_[16], cs_[16];
+  {
+    const double a_[16] = {fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,  fr_hip_x, fr_hip_y,
+                           fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y, hl_knee,  hl_hoof,
+                           hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos(16, a_, sn_, cs_);
+  }
+  const double sin_fl_hip_x = sn_[0];
+  const double cos_fl_hip_x = cs_[0];
+  const double sin_fl_hip_y = sn_[1];
+  const double cos_fl_hip_y = cs_[1];
+  const double sin_fl_knee = sn_[2];
+  const double cos_fl_knee = cs_[2];
+  const double sin_fl_hoof = sn_[3];
+  const double cos_fl_hoof = cs_[3];
+  const double sin_fr_hip_x = sn_[4];
+  const double cos_fr_hip_x = cs_[4];
+  const double sin_fr_hip_y = sn_[5];
+  const double cos_fr_hip_y = cs_[5];
+  const double sin_fr_knee = sn_[6];
+  const double cos_fr_knee = cs_[6];
+  const double sin_fr_hoof = sn_[7];
+  const double cos_fr_hoof = cs_[7];
+  const double sin_hl_hip_x = sn_[8];
+  const double cos_hl_hip_x = cs_[8];
+  const double sin_hl_hip_y = sn_[9];
+  const double cos_hl_hip_y = cs_[9];
+  const double sin_hl_knee = sn_[10];
+  const double cos_hl_knee = cs_[10];
+  const double sin_hl_hoof = sn_[11];
+  const double cos_hl_hoof = cs_[11];
+  const double sin_hr_hip_x = sn_[12];
+  const double cos_hr_hip_x = cs_[12];
+  const double sin_hr_hip_y = sn_[13];
+  const double cos_hr_hip_y = cs_[13];
+  const double sin_hr_knee = sn_[14];
+  const double cos_hr_knee = cs_[14];
+  const double sin_hr_hoof = sn_[15];
+  const double cos_hr_hoof = cs_[15];
   const double t0 = (d_4z * d_4z);
   const double t1 = I_4x + m_4 * t0;
   const double w_Ic_hr_hoof_I00 = t1;
@@ -83,8 +254,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hr_hoof_h_0 = t2;
   const double t7 = -d_4z * m_4;
   const double w_Ic_hr_hoof_h_2 = t7;
-  const double t8 = sin(hr_hoof);
-  const double t9 = cos(hr_hoof);
+  const double t8 = sin_hr_hoof;
+  const double t9 = cos_hr_hoof;
   const double t10 = t9 * w_Ic_hr_hoof_h_2 - t8 * w_Ic_hr_hoof_h_0;
   const double t11 = l_23 * t10;
   const double t12 = -2 * t11;
@@ -106,8 +277,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hr_lower_h_0 = t21;
   const double t23 = -d_3 * m_3 - l_23 * m_4;
   const double w_Ic_hr_lower_h_2 = t10 + t23;
-  const double t24 = sin(hr_knee);
-  const double t25 = cos(hr_knee);
+  const double t24 = sin_hr_knee;
+  const double t25 = cos_hr_knee;
   const double t26 = t25 * w_Ic_hr_lower_h_2 - t24 * w_Ic_hr_lower_h_0;
   const double t27 = l_12 * t26;
   const double t28 = -2 * t27;
@@ -130,8 +301,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hr_upper_h_0 = t38;
   const double t40 = -d_2 * m_2 - l_12 * t33;
   const double w_Ic_hr_upper_h_2 = t26 + t40;
-  const double t41 = sin(hr_hip_y);
-  const double t42 = cos(hr_hip_y);
+  const double t41 = sin_hr_hip_y;
+  const double t42 = cos_hr_hip_y;
   const double t43 = t42 * w_Ic_hr_upper_I02;
   const double t44 = t43 + t41 * w_Ic_hr_upper_I22;
   const double t45 = t41 * w_Ic_hr_upper_I02;
@@ -152,8 +323,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_hl_hoof_I22 = t6;
   const double w_Ic_hl_hoof_h_0 = t2;
   const double w_Ic_hl_hoof_h_2 = t7;
-  const double t50 = sin(hl_hoof);
-  const double t51 = cos(hl_hoof);
+  const double t50 = sin_hl_hoof;
+  const double t51 = cos_hl_hoof;
   const double t52 = t51 * w_Ic_hl_hoof_h_2 - t50 * w_Ic_hl_hoof_h_0;
   const double t53 = l_23 * t52;
   const double t54 = -2 * t53;
@@ -171,8 +342,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_3z + t51 * (-t57 + t51 * w_Ic_hl_hoof_I22) - t50 * (t55 - t50 * w_Ic_hl_hoof_I00);
   const double w_Ic_hl_lower_h_0 = t61;
   const double w_Ic_hl_lower_h_2 = t23 + t52;
-  const double t62 = sin(hl_knee);
-  const double t63 = cos(hl_knee);
+  const double t62 = sin_hl_knee;
+  const double t63 = cos_hl_knee;
   const double t64 = t63 * w_Ic_hl_lower_h_2 - t62 * w_Ic_hl_lower_h_0;
   const double t65 = l_12 * t64;
   const double t66 = -2 * t65;
@@ -190,8 +361,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_2z + t63 * (-t69 + t63 * w_Ic_hl_lower_I22) - t62 * (t67 - t62 * w_Ic_hl_lower_I00);
   const double w_Ic_hl_upper_h_0 = t73;
   const double w_Ic_hl_upper_h_2 = t40 + t64;
-  const double t74 = sin(hl_hip_y);
-  const double t75 = cos(hl_hip_y);
+  const double t74 = sin_hl_hip_y;
+  const double t75 = cos_hl_hip_y;
   const double t76 = t75 * w_Ic_hl_upper_I02;
   const double t77 = t76 + t74 * w_Ic_hl_upper_I22;
   const double t78 = t74 * w_Ic_hl_upper_I02;
@@ -212,8 +383,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_fr_hoof_I22 = t6;
   const double w_Ic_fr_hoof_h_0 = t2;
   const double w_Ic_fr_hoof_h_2 = t7;
-  const double t83 = sin(fr_hoof);
-  const double t84 = cos(fr_hoof);
+  const double t83 = sin_fr_hoof;
+  const double t84 = cos_fr_hoof;
   const double t85 = t84 * w_Ic_fr_hoof_h_2 - t83 * w_Ic_fr_hoof_h_0;
   const double t86 = l_23 * t85;
   const double t87 = -2 * t86;
@@ -231,9 +402,9 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_3z + t84 * (-t90 + t84 * w_Ic_fr_hoof_I22) - t83 * (t88 - t83 * w_Ic_fr_hoof_I00);
   const double w_Ic_fr_lower_h_0 = t94;
   const double w_Ic_fr_lower_h_2 = t23 + t85;
-  const double t95 = sin(fr_knee);
+  const double t95 = sin_fr_knee;
   const double t100 = t95 * w_Ic_fr_lower_I02;
-  const double t96 = cos(fr_knee);
+  const double t96 = cos_fr_knee;
   const double t101 = t100 + t96 * w_Ic_fr_lower_I00;
   const double t102 = t96 * w_Ic_fr_lower_I02;
   const double t103 = t102 + t95 * w_Ic_fr_lower_I22;
@@ -250,8 +421,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_2z + t96 * (-t100 + t96 * w_Ic_fr_lower_I22) - t95 * (t102 - t95 * w_Ic_fr_lower_I00);
   const double w_Ic_fr_upper_h_0 = t106;
   const double w_Ic_fr_upper_h_2 = t40 + t97;
-  const double t107 = sin(fr_hip_y);
-  const double t108 = cos(fr_hip_y);
+  const double t107 = sin_fr_hip_y;
+  const double t108 = cos_fr_hip_y;
   const double t109 = t108 * w_Ic_fr_upper_I02;
   const double t110 = t109 + t107 * w_Ic_fr_upper_I22;
   const double t111 = t107 * w_Ic_fr_upper_I02;
@@ -272,8 +443,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_fl_hoof_I22 = t6;
   const double w_Ic_fl_hoof_h_0 = t2;
   const double w_Ic_fl_hoof_h_2 = t7;
-  const double t116 = sin(fl_hoof);
-  const double t117 = cos(fl_hoof);
+  const double t116 = sin_fl_hoof;
+  const double t117 = cos_fl_hoof;
   const double t118 = t117 * w_Ic_fl_hoof_h_2 - t116 * w_Ic_fl_hoof_h_0;
   const double t119 = l_23 * t118;
   const double t120 = -2 * t119;
@@ -291,8 +462,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_3z + t117 * (-t121 + t117 * w_Ic_fl_hoof_I22) - t116 * (t123 - t116 * w_Ic_fl_hoof_I00);
   const double w_Ic_fl_lower_h_0 = t127;
   const double w_Ic_fl_lower_h_2 = t118 + t23;
-  const double t128 = sin(fl_knee);
-  const double t129 = cos(fl_knee);
+  const double t128 = sin_fl_knee;
+  const double t129 = cos_fl_knee;
   const double t130 = t129 * w_Ic_fl_lower_h_2 - t128 * w_Ic_fl_lower_h_0;
   const double t131 = l_12 * t130;
   const double t132 = -2 * t131;
@@ -310,8 +481,8 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
       I_2z + t129 * (-t133 + t129 * w_Ic_fl_lower_I22) - t128 * (t135 - t128 * w_Ic_fl_lower_I00);
   const double w_Ic_fl_upper_h_0 = t139;
   const double w_Ic_fl_upper_h_2 = t130 + t40;
-  const double t140 = sin(fl_hip_y);
-  const double t141 = cos(fl_hip_y);
+  const double t140 = sin_fl_hip_y;
+  const double t141 = cos_fl_hip_y;
   const double t142 = t141 * w_Ic_fl_upper_I02;
   const double t143 = t142 + t140 * w_Ic_fl_upper_I22;
   const double t144 = t140 * w_Ic_fl_upper_I02;
@@ -328,16 +499,16 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_fl_hip_h_2 = t148;
   const double t149 = (b_hip * b_hip);
   const double t150 = 4 * m_1 + 4 * m_2 + 4 * t33;
-  const double t151 = sin(hr_hip_x);
+  const double t151 = sin_hr_hip_x;
   const double t152 = t151 * w_Ic_hr_hip_h_2;
   const double t153 = b_hip * t152;
-  const double t154 = sin(fr_hip_x);
+  const double t154 = sin_fr_hip_x;
   const double t155 = t154 * w_Ic_fr_hip_h_2;
   const double t156 = b_hip * t155;
-  const double t157 = sin(fl_hip_x);
+  const double t157 = sin_fl_hip_x;
   const double t158 = t157 * w_Ic_fl_hip_h_2;
   const double t159 = b_hip * t158;
-  const double t160 = sin(hl_hip_x);
+  const double t160 = sin_hl_hip_x;
   const double t161 = t160 * w_Ic_hl_hip_h_2;
   const double t162 = b_hip * t161;
   const double t163 = -2 * t159 - 2 * t162 + 2 * t153 + 2 * t156;
@@ -350,16 +521,16 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   const double w_Ic_base_I01 = t164 + t165 + t166 + t167 + b_hip * w_Ic_fr_hip_h_0 +
                                b_hip * w_Ic_hr_hip_h_0 - b_hip * w_Ic_fl_hip_h_0 -
                                b_hip * w_Ic_hl_hip_h_0;
-  const double t168 = cos(fl_hip_x);
+  const double t168 = cos_fl_hip_x;
   const double t169 = t168 * w_Ic_fl_hip_h_2;
   const double t170 = t168 * w_Ic_fl_hip_I02 - a_hip * t169;
-  const double t171 = cos(fr_hip_x);
+  const double t171 = cos_fr_hip_x;
   const double t172 = t171 * w_Ic_fr_hip_h_2;
   const double t173 = t171 * w_Ic_fr_hip_I02 - a_hip * t172;
-  const double t174 = cos(hl_hip_x);
+  const double t174 = cos_hl_hip_x;
   const double t175 = t174 * w_Ic_hl_hip_h_2;
   const double t176 = a_hip * t175 + t174 * w_Ic_hl_hip_I02;
-  const double t177 = cos(hr_hip_x);
+  const double t177 = cos_hr_hip_x;
   const double t178 = t177 * w_Ic_hr_hip_h_2;
   const double t179 = a_hip * t178 + t177 * w_Ic_hr_hip_I02;
   const double w_Ic_base_I02 = t170 + t173 + t176 + t179;
@@ -1063,12 +1234,1342 @@ int quadruped_mass_matrix(const double* restrict q, const double* restrict p, do
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_mass_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_mass_matrix_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd fl_hip_x = x[0];
+  const legdyn_vd fl_hip_y = x[1];
+  const legdyn_vd fl_knee = x[2];
+  const legdyn_vd fl_hoof = x[3];
+  const legdyn_vd fr_hip_x = x[4];
+  const legdyn_vd fr_hip_y = x[5];
+  const legdyn_vd fr_knee = x[6];
+  const legdyn_vd fr_hoof = x[7];
+  const legdyn_vd hl_hip_x = x[8];
+  const legdyn_vd hl_hip_y = x[9];
+  const legdyn_vd hl_knee = x[10];
+  const legdyn_vd hl_hoof = x[11];
+  const legdyn_vd hr_hip_x = x[12];
+  const legdyn_vd hr_hip_y = x[13];
+  const legdyn_vd hr_knee = x[14];
+  const legdyn_vd hr_hoof = x[15];
+  const legdyn_vd m_1 = x[16];
+  const legdyn_vd I_1x = x[17];
+  const legdyn_vd I_1y = x[18];
+  const legdyn_vd I_1z = x[19];
+  const legdyn_vd m_2 = x[20];
+  const legdyn_vd I_2x = x[21];
+  const legdyn_vd I_2y = x[22];
+  const legdyn_vd I_2z = x[23];
+  const legdyn_vd d_2 = x[24];
+  const legdyn_vd l_12 = x[25];
+  const legdyn_vd m_3 = x[26];
+  const legdyn_vd I_3x = x[27];
+  const legdyn_vd I_3y = x[28];
+  const legdyn_vd I_3z = x[29];
+  const legdyn_vd d_3 = x[30];
+  const legdyn_vd l_23 = x[31];
+  const legdyn_vd m_4 = x[32];
+  const legdyn_vd I_4x = x[33];
+  const legdyn_vd I_4y = x[34];
+  const legdyn_vd I_4z = x[35];
+  const legdyn_vd d_4x = x[36];
+  const legdyn_vd d_4z = x[37];
+  const legdyn_vd m_p = x[38];
+  const legdyn_vd I_px = x[39];
+  const legdyn_vd I_py = x[40];
+  const legdyn_vd I_pz = x[41];
+  const legdyn_vd a_hip = x[42];
+  const legdyn_vd b_hip = x[43];
+  legdyn_vd sn_[16], cs_[16];
+  {
+    const legdyn_vd a_[16] = {fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,  fr_hip_x, fr_hip_y,
+                              fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y, hl_knee,  hl_hoof,
+                              hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos_v(16, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_fl_hip_x = sn_[0];
+  const legdyn_vd cos_fl_hip_x = cs_[0];
+  const legdyn_vd sin_fl_hip_y = sn_[1];
+  const legdyn_vd cos_fl_hip_y = cs_[1];
+  const legdyn_vd sin_fl_knee = sn_[2];
+  const legdyn_vd cos_fl_knee = cs_[2];
+  const legdyn_vd sin_fl_hoof = sn_[3];
+  const legdyn_vd cos_fl_hoof = cs_[3];
+  const legdyn_vd sin_fr_hip_x = sn_[4];
+  const legdyn_vd cos_fr_hip_x = cs_[4];
+  const legdyn_vd sin_fr_hip_y = sn_[5];
+  const legdyn_vd cos_fr_hip_y = cs_[5];
+  const legdyn_vd sin_fr_knee = sn_[6];
+  const legdyn_vd cos_fr_knee = cs_[6];
+  const legdyn_vd sin_fr_hoof = sn_[7];
+  const legdyn_vd cos_fr_hoof = cs_[7];
+  const legdyn_vd sin_hl_hip_x = sn_[8];
+  const legdyn_vd cos_hl_hip_x = cs_[8];
+  const legdyn_vd sin_hl_hip_y = sn_[9];
+  const legdyn_vd cos_hl_hip_y = cs_[9];
+  const legdyn_vd sin_hl_knee = sn_[10];
+  const legdyn_vd cos_hl_knee = cs_[10];
+  const legdyn_vd sin_hl_hoof = sn_[11];
+  const legdyn_vd cos_hl_hoof = cs_[11];
+  const legdyn_vd sin_hr_hip_x = sn_[12];
+  const legdyn_vd cos_hr_hip_x = cs_[12];
+  const legdyn_vd sin_hr_hip_y = sn_[13];
+  const legdyn_vd cos_hr_hip_y = cs_[13];
+  const legdyn_vd sin_hr_knee = sn_[14];
+  const legdyn_vd cos_hr_knee = cs_[14];
+  const legdyn_vd sin_hr_hoof = sn_[15];
+  const legdyn_vd cos_hr_hoof = cs_[15];
+  const legdyn_vd t0 = (d_4z * d_4z);
+  const legdyn_vd t1 = I_4x + m_4 * t0;
+  const legdyn_vd w_Ic_hr_hoof_I00 = t1;
+  const legdyn_vd t2 = d_4x * m_4;
+  const legdyn_vd t3 = d_4z * t2;
+  const legdyn_vd w_Ic_hr_hoof_I02 = t3;
+  const legdyn_vd t4 = (d_4x * d_4x);
+  const legdyn_vd t5 = I_4y + m_4 * (t0 + t4);
+  const legdyn_vd w_Ic_hr_hoof_I11 = t5;
+  const legdyn_vd t6 = I_4z + m_4 * t4;
+  const legdyn_vd w_Ic_hr_hoof_I22 = t6;
+  const legdyn_vd w_Ic_hr_hoof_h_0 = t2;
+  const legdyn_vd t7 = -d_4z * m_4;
+  const legdyn_vd w_Ic_hr_hoof_h_2 = t7;
+  const legdyn_vd t8 = sin_hr_hoof;
+  const legdyn_vd t9 = cos_hr_hoof;
+  const legdyn_vd t10 = t9 * w_Ic_hr_hoof_h_2 - t8 * w_Ic_hr_hoof_h_0;
+  const legdyn_vd t11 = l_23 * t10;
+  const legdyn_vd t12 = -2 * t11;
+  const legdyn_vd t13 = t9 * w_Ic_hr_hoof_I02;
+  const legdyn_vd t14 = t13 + t8 * w_Ic_hr_hoof_I22;
+  const legdyn_vd t15 = t8 * w_Ic_hr_hoof_I02;
+  const legdyn_vd t16 = t15 + t9 * w_Ic_hr_hoof_I00;
+  const legdyn_vd t17 = m_3 * (d_3 * d_3) + m_4 * (l_23 * l_23);
+  const legdyn_vd t18 = I_3x + t17;
+  const legdyn_vd w_Ic_hr_lower_I00 = t12 + t18 + t14 * t8 + t16 * t9;
+  const legdyn_vd t19 = t8 * w_Ic_hr_hoof_h_2;
+  const legdyn_vd t20 = t9 * w_Ic_hr_hoof_h_0;
+  const legdyn_vd t21 = t19 + t20;
+  const legdyn_vd w_Ic_hr_lower_I02 = l_23 * t21 + t14 * t9 - t16 * t8;
+  const legdyn_vd t22 = I_3y + t17;
+  const legdyn_vd w_Ic_hr_lower_I11 = t12 + t22 + w_Ic_hr_hoof_I11;
+  const legdyn_vd w_Ic_hr_lower_I22 =
+      I_3z + t9 * (-t15 + t9 * w_Ic_hr_hoof_I22) - t8 * (t13 - t8 * w_Ic_hr_hoof_I00);
+  const legdyn_vd w_Ic_hr_lower_h_0 = t21;
+  const legdyn_vd t23 = -d_3 * m_3 - l_23 * m_4;
+  const legdyn_vd w_Ic_hr_lower_h_2 = t10 + t23;
+  const legdyn_vd t24 = sin_hr_knee;
+  const legdyn_vd t25 = cos_hr_knee;
+  const legdyn_vd t26 = t25 * w_Ic_hr_lower_h_2 - t24 * w_Ic_hr_lower_h_0;
+  const legdyn_vd t27 = l_12 * t26;
+  const legdyn_vd t28 = -2 * t27;
+  const legdyn_vd t29 = t25 * w_Ic_hr_lower_I02;
+  const legdyn_vd t30 = t29 + t24 * w_Ic_hr_lower_I22;
+  const legdyn_vd t31 = t24 * w_Ic_hr_lower_I02;
+  const legdyn_vd t32 = t31 + t25 * w_Ic_hr_lower_I00;
+  const legdyn_vd t33 = m_3 + m_4;
+  const legdyn_vd t34 = m_2 * (d_2 * d_2) + t33 * (l_12 * l_12);
+  const legdyn_vd t35 = I_2x + t34;
+  const legdyn_vd w_Ic_hr_upper_I00 = t28 + t35 + t24 * t30 + t25 * t32;
+  const legdyn_vd t36 = t24 * w_Ic_hr_lower_h_2;
+  const legdyn_vd t37 = t25 * w_Ic_hr_lower_h_0;
+  const legdyn_vd t38 = t36 + t37;
+  const legdyn_vd w_Ic_hr_upper_I02 = l_12 * t38 + t25 * t30 - t24 * t32;
+  const legdyn_vd t39 = I_2y + t34;
+  const legdyn_vd w_Ic_hr_upper_I11 = t28 + t39 + w_Ic_hr_lower_I11;
+  const legdyn_vd w_Ic_hr_upper_I22 =
+      I_2z + t25 * (-t31 + t25 * w_Ic_hr_lower_I22) - t24 * (t29 - t24 * w_Ic_hr_lower_I00);
+  const legdyn_vd w_Ic_hr_upper_h_0 = t38;
+  const legdyn_vd t40 = -d_2 * m_2 - l_12 * t33;
+  const legdyn_vd w_Ic_hr_upper_h_2 = t26 + t40;
+  const legdyn_vd t41 = sin_hr_hip_y;
+  const legdyn_vd t42 = cos_hr_hip_y;
+  const legdyn_vd t43 = t42 * w_Ic_hr_upper_I02;
+  const legdyn_vd t44 = t43 + t41 * w_Ic_hr_upper_I22;
+  const legdyn_vd t45 = t41 * w_Ic_hr_upper_I02;
+  const legdyn_vd t46 = t45 + t42 * w_Ic_hr_upper_I00;
+  const legdyn_vd w_Ic_hr_hip_I00 = I_1x + t41 * t44 + t42 * t46;
+  const legdyn_vd w_Ic_hr_hip_I02 = t42 * t44 - t41 * t46;
+  const legdyn_vd w_Ic_hr_hip_I11 = I_1y + w_Ic_hr_upper_I11;
+  const legdyn_vd w_Ic_hr_hip_I22 =
+      I_1z + t42 * (-t45 + t42 * w_Ic_hr_upper_I22) - t41 * (t43 - t41 * w_Ic_hr_upper_I00);
+  const legdyn_vd t47 = t41 * w_Ic_hr_upper_h_2;
+  const legdyn_vd t48 = t42 * w_Ic_hr_upper_h_0;
+  const legdyn_vd w_Ic_hr_hip_h_0 = t47 + t48;
+  const legdyn_vd t49 = t42 * w_Ic_hr_upper_h_2 - t41 * w_Ic_hr_upper_h_0;
+  const legdyn_vd w_Ic_hr_hip_h_2 = t49;
+  const legdyn_vd w_Ic_hl_hoof_I00 = t1;
+  const legdyn_vd w_Ic_hl_hoof_I02 = t3;
+  const legdyn_vd w_Ic_hl_hoof_I11 = t5;
+  const legdyn_vd w_Ic_hl_hoof_I22 = t6;
+  const legdyn_vd w_Ic_hl_hoof_h_0 = t2;
+  const legdyn_vd w_Ic_hl_hoof_h_2 = t7;
+  const legdyn_vd t50 = sin_hl_hoof;
+  const legdyn_vd t51 = cos_hl_hoof;
+  const legdyn_vd t52 = t51 * w_Ic_hl_hoof_h_2 - t50 * w_Ic_hl_hoof_h_0;
+  const legdyn_vd t53 = l_23 * t52;
+  const legdyn_vd t54 = -2 * t53;
+  const legdyn_vd t55 = t51 * w_Ic_hl_hoof_I02;
+  const legdyn_vd t56 = t55 + t50 * w_Ic_hl_hoof_I22;
+  const legdyn_vd t57 = t50 * w_Ic_hl_hoof_I02;
+  const legdyn_vd t58 = t57 + t51 * w_Ic_hl_hoof_I00;
+  const legdyn_vd w_Ic_hl_lower_I00 = t18 + t54 + t50 * t56 + t51 * t58;
+  const legdyn_vd t59 = t50 * w_Ic_hl_hoof_h_2;
+  const legdyn_vd t60 = t51 * w_Ic_hl_hoof_h_0;
+  const legdyn_vd t61 = t59 + t60;
+  const legdyn_vd w_Ic_hl_lower_I02 = l_23 * t61 + t51 * t56 - t50 * t58;
+  const legdyn_vd w_Ic_hl_lower_I11 = t22 + t54 + w_Ic_hl_hoof_I11;
+  const legdyn_vd w_Ic_hl_lower_I22 =
+      I_3z + t51 * (-t57 + t51 * w_Ic_hl_hoof_I22) - t50 * (t55 - t50 * w_Ic_hl_hoof_I00);
+  const legdyn_vd w_Ic_hl_lower_h_0 = t61;
+  const legdyn_vd w_Ic_hl_lower_h_2 = t23 + t52;
+  const legdyn_vd t62 = sin_hl_knee;
+  const legdyn_vd t63 = cos_hl_knee;
+  const legdyn_vd t64 = t63 * w_Ic_hl_lower_h_2 - t62 * w_Ic_hl_lower_h_0;
+  const legdyn_vd t65 = l_12 * t64;
+  const legdyn_vd t66 = -2 * t65;
+  const legdyn_vd t67 = t63 * w_Ic_hl_lower_I02;
+  const legdyn_vd t68 = t67 + t62 * w_Ic_hl_lower_I22;
+  const legdyn_vd t69 = t62 * w_Ic_hl_lower_I02;
+  const legdyn_vd t70 = t69 + t63 * w_Ic_hl_lower_I00;
+  const legdyn_vd w_Ic_hl_upper_I00 = t35 + t66 + t62 * t68 + t63 * t70;
+  const legdyn_vd t71 = t62 * w_Ic_hl_lower_h_2;
+  const legdyn_vd t72 = t63 * w_Ic_hl_lower_h_0;
+  const legdyn_vd t73 = t71 + t72;
+  const legdyn_vd w_Ic_hl_upper_I02 = l_12 * t73 + t63 * t68 - t62 * t70;
+  const legdyn_vd w_Ic_hl_upper_I11 = t39 + t66 + w_Ic_hl_lower_I11;
+  const legdyn_vd w_Ic_hl_upper_I22 =
+      I_2z + t63 * (-t69 + t63 * w_Ic_hl_lower_I22) - t62 * (t67 - t62 * w_Ic_hl_lower_I00);
+  const legdyn_vd w_Ic_hl_upper_h_0 = t73;
+  const legdyn_vd w_Ic_hl_upper_h_2 = t40 + t64;
+  const legdyn_vd t74 = sin_hl_hip_y;
+  const legdyn_vd t75 = cos_hl_hip_y;
+  const legdyn_vd t76 = t75 * w_Ic_hl_upper_I02;
+  const legdyn_vd t77 = t76 + t74 * w_Ic_hl_upper_I22;
+  const legdyn_vd t78 = t74 * w_Ic_hl_upper_I02;
+  const legdyn_vd t79 = t78 + t75 * w_Ic_hl_upper_I00;
+  const legdyn_vd w_Ic_hl_hip_I00 = I_1x + t74 * t77 + t75 * t79;
+  const legdyn_vd w_Ic_hl_hip_I02 = t75 * t77 - t74 * t79;
+  const legdyn_vd w_Ic_hl_hip_I11 = I_1y + w_Ic_hl_upper_I11;
+  const legdyn_vd w_Ic_hl_hip_I22 =
+      I_1z + t75 * (-t78 + t75 * w_Ic_hl_upper_I22) - t74 * (t76 - t74 * w_Ic_hl_upper_I00);
+  const legdyn_vd t80 = t74 * w_Ic_hl_upper_h_2;
+  const legdyn_vd t81 = t75 * w_Ic_hl_upper_h_0;
+  const legdyn_vd w_Ic_hl_hip_h_0 = t80 + t81;
+  const legdyn_vd t82 = t75 * w_Ic_hl_upper_h_2 - t74 * w_Ic_hl_upper_h_0;
+  const legdyn_vd w_Ic_hl_hip_h_2 = t82;
+  const legdyn_vd w_Ic_fr_hoof_I00 = t1;
+  const legdyn_vd w_Ic_fr_hoof_I02 = t3;
+  const legdyn_vd w_Ic_fr_hoof_I11 = t5;
+  const legdyn_vd w_Ic_fr_hoof_I22 = t6;
+  const legdyn_vd w_Ic_fr_hoof_h_0 = t2;
+  const legdyn_vd w_Ic_fr_hoof_h_2 = t7;
+  const legdyn_vd t83 = sin_fr_hoof;
+  const legdyn_vd t84 = cos_fr_hoof;
+  const legdyn_vd t85 = t84 * w_Ic_fr_hoof_h_2 - t83 * w_Ic_fr_hoof_h_0;
+  const legdyn_vd t86 = l_23 * t85;
+  const legdyn_vd t87 = -2 * t86;
+  const legdyn_vd t88 = t84 * w_Ic_fr_hoof_I02;
+  const legdyn_vd t89 = t88 + t83 * w_Ic_fr_hoof_I22;
+  const legdyn_vd t90 = t83 * w_Ic_fr_hoof_I02;
+  const legdyn_vd t91 = t90 + t84 * w_Ic_fr_hoof_I00;
+  const legdyn_vd w_Ic_fr_lower_I00 = t18 + t87 + t83 * t89 + t84 * t91;
+  const legdyn_vd t92 = t83 * w_Ic_fr_hoof_h_2;
+  const legdyn_vd t93 = t84 * w_Ic_fr_hoof_h_0;
+  const legdyn_vd t94 = t92 + t93;
+  const legdyn_vd w_Ic_fr_lower_I02 = l_23 * t94 + t84 * t89 - t83 * t91;
+  const legdyn_vd w_Ic_fr_lower_I11 = t22 + t87 + w_Ic_fr_hoof_I11;
+  const legdyn_vd w_Ic_fr_lower_I22 =
+      I_3z + t84 * (-t90 + t84 * w_Ic_fr_hoof_I22) - t83 * (t88 - t83 * w_Ic_fr_hoof_I00);
+  const legdyn_vd w_Ic_fr_lower_h_0 = t94;
+  const legdyn_vd w_Ic_fr_lower_h_2 = t23 + t85;
+  const legdyn_vd t95 = sin_fr_knee;
+  const legdyn_vd t100 = t95 * w_Ic_fr_lower_I02;
+  const legdyn_vd t96 = cos_fr_knee;
+  const legdyn_vd t101 = t100 + t96 * w_Ic_fr_lower_I00;
+  const legdyn_vd t102 = t96 * w_Ic_fr_lower_I02;
+  const legdyn_vd t103 = t102 + t95 * w_Ic_fr_lower_I22;
+  const legdyn_vd t97 = t96 * w_Ic_fr_lower_h_2 - t95 * w_Ic_fr_lower_h_0;
+  const legdyn_vd t98 = l_12 * t97;
+  const legdyn_vd t99 = -2 * t98;
+  const legdyn_vd w_Ic_fr_upper_I00 = t35 + t99 + t101 * t96 + t103 * t95;
+  const legdyn_vd t104 = t95 * w_Ic_fr_lower_h_2;
+  const legdyn_vd t105 = t96 * w_Ic_fr_lower_h_0;
+  const legdyn_vd t106 = t104 + t105;
+  const legdyn_vd w_Ic_fr_upper_I02 = l_12 * t106 + t103 * t96 - t101 * t95;
+  const legdyn_vd w_Ic_fr_upper_I11 = t39 + t99 + w_Ic_fr_lower_I11;
+  const legdyn_vd w_Ic_fr_upper_I22 =
+      I_2z + t96 * (-t100 + t96 * w_Ic_fr_lower_I22) - t95 * (t102 - t95 * w_Ic_fr_lower_I00);
+  const legdyn_vd w_Ic_fr_upper_h_0 = t106;
+  const legdyn_vd w_Ic_fr_upper_h_2 = t40 + t97;
+  const legdyn_vd t107 = sin_fr_hip_y;
+  const legdyn_vd t108 = cos_fr_hip_y;
+  const legdyn_vd t109 = t108 * w_Ic_fr_upper_I02;
+  const legdyn_vd t110 = t109 + t107 * w_Ic_fr_upper_I22;
+  const legdyn_vd t111 = t107 * w_Ic_fr_upper_I02;
+  const legdyn_vd t112 = t111 + t108 * w_Ic_fr_upper_I00;
+  const legdyn_vd w_Ic_fr_hip_I00 = I_1x + t107 * t110 + t108 * t112;
+  const legdyn_vd w_Ic_fr_hip_I02 = t108 * t110 - t107 * t112;
+  const legdyn_vd w_Ic_fr_hip_I11 = I_1y + w_Ic_fr_upper_I11;
+  const legdyn_vd w_Ic_fr_hip_I22 =
+      I_1z + t108 * (-t111 + t108 * w_Ic_fr_upper_I22) - t107 * (t109 - t107 * w_Ic_fr_upper_I00);
+  const legdyn_vd t113 = t107 * w_Ic_fr_upper_h_2;
+  const legdyn_vd t114 = t108 * w_Ic_fr_upper_h_0;
+  const legdyn_vd w_Ic_fr_hip_h_0 = t113 + t114;
+  const legdyn_vd t115 = t108 * w_Ic_fr_upper_h_2 - t107 * w_Ic_fr_upper_h_0;
+  const legdyn_vd w_Ic_fr_hip_h_2 = t115;
+  const legdyn_vd w_Ic_fl_hoof_I00 = t1;
+  const legdyn_vd w_Ic_fl_hoof_I02 = t3;
+  const legdyn_vd w_Ic_fl_hoof_I11 = t5;
+  const legdyn_vd w_Ic_fl_hoof_I22 = t6;
+  const legdyn_vd w_Ic_fl_hoof_h_0 = t2;
+  const legdyn_vd w_Ic_fl_hoof_h_2 = t7;
+  const legdyn_vd t116 = sin_fl_hoof;
+  const legdyn_vd t117 = cos_fl_hoof;
+  const legdyn_vd t118 = t117 * w_Ic_fl_hoof_h_2 - t116 * w_Ic_fl_hoof_h_0;
+  const legdyn_vd t119 = l_23 * t118;
+  const legdyn_vd t120 = -2 * t119;
+  const legdyn_vd t121 = t116 * w_Ic_fl_hoof_I02;
+  const legdyn_vd t122 = t121 + t117 * w_Ic_fl_hoof_I00;
+  const legdyn_vd t123 = t117 * w_Ic_fl_hoof_I02;
+  const legdyn_vd t124 = t123 + t116 * w_Ic_fl_hoof_I22;
+  const legdyn_vd w_Ic_fl_lower_I00 = t120 + t18 + t116 * t124 + t117 * t122;
+  const legdyn_vd t125 = t116 * w_Ic_fl_hoof_h_2;
+  const legdyn_vd t126 = t117 * w_Ic_fl_hoof_h_0;
+  const legdyn_vd t127 = t125 + t126;
+  const legdyn_vd w_Ic_fl_lower_I02 = l_23 * t127 + t117 * t124 - t116 * t122;
+  const legdyn_vd w_Ic_fl_lower_I11 = t120 + t22 + w_Ic_fl_hoof_I11;
+  const legdyn_vd w_Ic_fl_lower_I22 =
+      I_3z + t117 * (-t121 + t117 * w_Ic_fl_hoof_I22) - t116 * (t123 - t116 * w_Ic_fl_hoof_I00);
+  const legdyn_vd w_Ic_fl_lower_h_0 = t127;
+  const legdyn_vd w_Ic_fl_lower_h_2 = t118 + t23;
+  const legdyn_vd t128 = sin_fl_knee;
+  const legdyn_vd t129 = cos_fl_knee;
+  const legdyn_vd t130 = t129 * w_Ic_fl_lower_h_2 - t128 * w_Ic_fl_lower_h_0;
+  const legdyn_vd t131 = l_12 * t130;
+  const legdyn_vd t132 = -2 * t131;
+  const legdyn_vd t133 = t128 * w_Ic_fl_lower_I02;
+  const legdyn_vd t134 = t133 + t129 * w_Ic_fl_lower_I00;
+  const legdyn_vd t135 = t129 * w_Ic_fl_lower_I02;
+  const legdyn_vd t136 = t135 + t128 * w_Ic_fl_lower_I22;
+  const legdyn_vd w_Ic_fl_upper_I00 = t132 + t35 + t128 * t136 + t129 * t134;
+  const legdyn_vd t137 = t128 * w_Ic_fl_lower_h_2;
+  const legdyn_vd t138 = t129 * w_Ic_fl_lower_h_0;
+  const legdyn_vd t139 = t137 + t138;
+  const legdyn_vd w_Ic_fl_upper_I02 = l_12 * t139 + t129 * t136 - t128 * t134;
+  const legdyn_vd w_Ic_fl_upper_I11 = t132 + t39 + w_Ic_fl_lower_I11;
+  const legdyn_vd w_Ic_fl_upper_I22 =
+      I_2z + t129 * (-t133 + t129 * w_Ic_fl_lower_I22) - t128 * (t135 - t128 * w_Ic_fl_lower_I00);
+  const legdyn_vd w_Ic_fl_upper_h_0 = t139;
+  const legdyn_vd w_Ic_fl_upper_h_2 = t130 + t40;
+  const legdyn_vd t140 = sin_fl_hip_y;
+  const legdyn_vd t141 = cos_fl_hip_y;
+  const legdyn_vd t142 = t141 * w_Ic_fl_upper_I02;
+  const legdyn_vd t143 = t142 + t140 * w_Ic_fl_upper_I22;
+  const legdyn_vd t144 = t140 * w_Ic_fl_upper_I02;
+  const legdyn_vd t145 = t144 + t141 * w_Ic_fl_upper_I00;
+  const legdyn_vd w_Ic_fl_hip_I00 = I_1x + t140 * t143 + t141 * t145;
+  const legdyn_vd w_Ic_fl_hip_I02 = t141 * t143 - t140 * t145;
+  const legdyn_vd w_Ic_fl_hip_I11 = I_1y + w_Ic_fl_upper_I11;
+  const legdyn_vd w_Ic_fl_hip_I22 =
+      I_1z + t141 * (-t144 + t141 * w_Ic_fl_upper_I22) - t140 * (t142 - t140 * w_Ic_fl_upper_I00);
+  const legdyn_vd t146 = t140 * w_Ic_fl_upper_h_2;
+  const legdyn_vd t147 = t141 * w_Ic_fl_upper_h_0;
+  const legdyn_vd w_Ic_fl_hip_h_0 = t146 + t147;
+  const legdyn_vd t148 = t141 * w_Ic_fl_upper_h_2 - t140 * w_Ic_fl_upper_h_0;
+  const legdyn_vd w_Ic_fl_hip_h_2 = t148;
+  const legdyn_vd t149 = (b_hip * b_hip);
+  const legdyn_vd t150 = 4 * m_1 + 4 * m_2 + 4 * t33;
+  const legdyn_vd t151 = sin_hr_hip_x;
+  const legdyn_vd t152 = t151 * w_Ic_hr_hip_h_2;
+  const legdyn_vd t153 = b_hip * t152;
+  const legdyn_vd t154 = sin_fr_hip_x;
+  const legdyn_vd t155 = t154 * w_Ic_fr_hip_h_2;
+  const legdyn_vd t156 = b_hip * t155;
+  const legdyn_vd t157 = sin_fl_hip_x;
+  const legdyn_vd t158 = t157 * w_Ic_fl_hip_h_2;
+  const legdyn_vd t159 = b_hip * t158;
+  const legdyn_vd t160 = sin_hl_hip_x;
+  const legdyn_vd t161 = t160 * w_Ic_hl_hip_h_2;
+  const legdyn_vd t162 = b_hip * t161;
+  const legdyn_vd t163 = -2 * t159 - 2 * t162 + 2 * t153 + 2 * t156;
+  const legdyn_vd w_Ic_base_I00 = I_px + t163 + w_Ic_fl_hip_I00 + w_Ic_fr_hip_I00 +
+                                  w_Ic_hl_hip_I00 + w_Ic_hr_hip_I00 + t149 * t150;
+  const legdyn_vd t164 = a_hip * t158 - t157 * w_Ic_fl_hip_I02;
+  const legdyn_vd t165 = a_hip * t155 - t154 * w_Ic_fr_hip_I02;
+  const legdyn_vd t166 = -a_hip * t161 - t160 * w_Ic_hl_hip_I02;
+  const legdyn_vd t167 = -a_hip * t152 - t151 * w_Ic_hr_hip_I02;
+  const legdyn_vd w_Ic_base_I01 = t164 + t165 + t166 + t167 + b_hip * w_Ic_fr_hip_h_0 +
+                                  b_hip * w_Ic_hr_hip_h_0 - b_hip * w_Ic_fl_hip_h_0 -
+                                  b_hip * w_Ic_hl_hip_h_0;
+  const legdyn_vd t168 = cos_fl_hip_x;
+  const legdyn_vd t169 = t168 * w_Ic_fl_hip_h_2;
+  const legdyn_vd t170 = t168 * w_Ic_fl_hip_I02 - a_hip * t169;
+  const legdyn_vd t171 = cos_fr_hip_x;
+  const legdyn_vd t172 = t171 * w_Ic_fr_hip_h_2;
+  const legdyn_vd t173 = t171 * w_Ic_fr_hip_I02 - a_hip * t172;
+  const legdyn_vd t174 = cos_hl_hip_x;
+  const legdyn_vd t175 = t174 * w_Ic_hl_hip_h_2;
+  const legdyn_vd t176 = a_hip * t175 + t174 * w_Ic_hl_hip_I02;
+  const legdyn_vd t177 = cos_hr_hip_x;
+  const legdyn_vd t178 = t177 * w_Ic_hr_hip_h_2;
+  const legdyn_vd t179 = a_hip * t178 + t177 * w_Ic_hr_hip_I02;
+  const legdyn_vd w_Ic_base_I02 = t170 + t173 + t176 + t179;
+  const legdyn_vd t180 = (t171 * t171);
+  const legdyn_vd t181 = (t157 * t157);
+  const legdyn_vd t182 = (t154 * t154);
+  const legdyn_vd t183 = (t174 * t174);
+  const legdyn_vd t184 = (t160 * t160);
+  const legdyn_vd t185 = (a_hip * a_hip);
+  const legdyn_vd t186 = (t177 * t177);
+  const legdyn_vd t187 = (t151 * t151);
+  const legdyn_vd t188 = (t168 * t168);
+  const legdyn_vd t189 = 2 * a_hip;
+  const legdyn_vd t190 = t189 * w_Ic_fl_hip_h_0 + t189 * w_Ic_fr_hip_h_0 - t189 * w_Ic_hl_hip_h_0 -
+                         t189 * w_Ic_hr_hip_h_0;
+  const legdyn_vd w_Ic_base_I11 =
+      I_py + t190 + t150 * t185 + t180 * w_Ic_fr_hip_I11 + t181 * w_Ic_fl_hip_I22 +
+      t182 * w_Ic_fr_hip_I22 + t183 * w_Ic_hl_hip_I11 + t184 * w_Ic_hl_hip_I22 +
+      t186 * w_Ic_hr_hip_I11 + t187 * w_Ic_hr_hip_I22 + t188 * w_Ic_fl_hip_I11;
+  const legdyn_vd t191 = t151 * t177;
+  const legdyn_vd t192 = t160 * t174;
+  const legdyn_vd t193 = t154 * t171;
+  const legdyn_vd t194 = t157 * t168;
+  const legdyn_vd w_Ic_base_I12 = b_hip * t172 + b_hip * t178 + t191 * w_Ic_hr_hip_I11 +
+                                  t192 * w_Ic_hl_hip_I11 + t193 * w_Ic_fr_hip_I11 +
+                                  t194 * w_Ic_fl_hip_I11 - b_hip * t169 - b_hip * t175 -
+                                  t191 * w_Ic_hr_hip_I22 - t192 * w_Ic_hl_hip_I22 -
+                                  t193 * w_Ic_fr_hip_I22 - t194 * w_Ic_fl_hip_I22;
+  const legdyn_vd w_Ic_base_I22 =
+      I_pz + t163 + t190 + t150 * (t149 + t185) + t180 * w_Ic_fr_hip_I22 + t181 * w_Ic_fl_hip_I11 +
+      t182 * w_Ic_fr_hip_I11 + t183 * w_Ic_hl_hip_I22 + t184 * w_Ic_hl_hip_I11 +
+      t186 * w_Ic_hr_hip_I22 + t187 * w_Ic_hr_hip_I11 + t188 * w_Ic_fl_hip_I22;
+  const legdyn_vd w_Ic_base_h_0 =
+      w_Ic_fl_hip_h_0 + w_Ic_fr_hip_h_0 + w_Ic_hl_hip_h_0 + w_Ic_hr_hip_h_0;
+  const legdyn_vd t195 = -t152;
+  const legdyn_vd t196 = -t161;
+  const legdyn_vd t197 = -t155;
+  const legdyn_vd t198 = -t158;
+  const legdyn_vd w_Ic_base_h_1 = t195 + t196 + t197 + t198;
+  const legdyn_vd w_Ic_base_h_2 = t169 + t172 + t175 + t178;
+  const legdyn_vd w_F_fl_upper_at_fl_hip_0 = t148;
+  const legdyn_vd w_F_fl_upper_at_fl_hip_2 = -t146 - t147;
+  const legdyn_vd w_F_fl_lower_at_fl_upper_0 = t130;
+  const legdyn_vd w_F_fl_lower_at_fl_upper_2 = -t137 - t138;
+  const legdyn_vd w_F_fl_lower_at_fl_upper_4 = w_Ic_fl_lower_I11 - t131;
+  const legdyn_vd w_F_fl_lower_at_fl_hip_0 =
+      t140 * w_F_fl_lower_at_fl_upper_2 + t141 * w_F_fl_lower_at_fl_upper_0;
+  const legdyn_vd w_F_fl_lower_at_fl_hip_2 =
+      t141 * w_F_fl_lower_at_fl_upper_2 - t140 * w_F_fl_lower_at_fl_upper_0;
+  const legdyn_vd w_F_fl_hoof_at_fl_lower_0 = t118;
+  const legdyn_vd w_F_fl_hoof_at_fl_lower_2 = -t125 - t126;
+  const legdyn_vd w_F_fl_hoof_at_fl_lower_4 = w_Ic_fl_hoof_I11 - t119;
+  const legdyn_vd t199 = t128 * w_F_fl_hoof_at_fl_lower_2 + t129 * w_F_fl_hoof_at_fl_lower_0;
+  const legdyn_vd w_F_fl_hoof_at_fl_upper_0 = t199;
+  const legdyn_vd w_F_fl_hoof_at_fl_upper_2 =
+      t129 * w_F_fl_hoof_at_fl_lower_2 - t128 * w_F_fl_hoof_at_fl_lower_0;
+  const legdyn_vd w_F_fl_hoof_at_fl_upper_4 = w_F_fl_hoof_at_fl_lower_4 - l_12 * t199;
+  const legdyn_vd w_F_fl_hoof_at_fl_hip_0 =
+      t140 * w_F_fl_hoof_at_fl_upper_2 + t141 * w_F_fl_hoof_at_fl_upper_0;
+  const legdyn_vd w_F_fl_hoof_at_fl_hip_2 =
+      t141 * w_F_fl_hoof_at_fl_upper_2 - t140 * w_F_fl_hoof_at_fl_upper_0;
+  const legdyn_vd w_F_fr_upper_at_fr_hip_0 = t115;
+  const legdyn_vd w_F_fr_upper_at_fr_hip_2 = -t113 - t114;
+  const legdyn_vd w_F_fr_lower_at_fr_upper_0 = t97;
+  const legdyn_vd w_F_fr_lower_at_fr_upper_2 = -t104 - t105;
+  const legdyn_vd w_F_fr_lower_at_fr_upper_4 = w_Ic_fr_lower_I11 - t98;
+  const legdyn_vd w_F_fr_lower_at_fr_hip_0 =
+      t107 * w_F_fr_lower_at_fr_upper_2 + t108 * w_F_fr_lower_at_fr_upper_0;
+  const legdyn_vd w_F_fr_lower_at_fr_hip_2 =
+      t108 * w_F_fr_lower_at_fr_upper_2 - t107 * w_F_fr_lower_at_fr_upper_0;
+  const legdyn_vd w_F_fr_hoof_at_fr_lower_0 = t85;
+  const legdyn_vd w_F_fr_hoof_at_fr_lower_2 = -t92 - t93;
+  const legdyn_vd w_F_fr_hoof_at_fr_lower_4 = w_Ic_fr_hoof_I11 - t86;
+  const legdyn_vd t200 = t95 * w_F_fr_hoof_at_fr_lower_2 + t96 * w_F_fr_hoof_at_fr_lower_0;
+  const legdyn_vd w_F_fr_hoof_at_fr_upper_0 = t200;
+  const legdyn_vd w_F_fr_hoof_at_fr_upper_2 =
+      t96 * w_F_fr_hoof_at_fr_lower_2 - t95 * w_F_fr_hoof_at_fr_lower_0;
+  const legdyn_vd w_F_fr_hoof_at_fr_upper_4 = w_F_fr_hoof_at_fr_lower_4 - l_12 * t200;
+  const legdyn_vd w_F_fr_hoof_at_fr_hip_0 =
+      t107 * w_F_fr_hoof_at_fr_upper_2 + t108 * w_F_fr_hoof_at_fr_upper_0;
+  const legdyn_vd w_F_fr_hoof_at_fr_hip_2 =
+      t108 * w_F_fr_hoof_at_fr_upper_2 - t107 * w_F_fr_hoof_at_fr_upper_0;
+  const legdyn_vd w_F_hl_upper_at_hl_hip_0 = t82;
+  const legdyn_vd w_F_hl_upper_at_hl_hip_2 = -t80 - t81;
+  const legdyn_vd w_F_hl_lower_at_hl_upper_0 = t64;
+  const legdyn_vd w_F_hl_lower_at_hl_upper_2 = -t71 - t72;
+  const legdyn_vd w_F_hl_lower_at_hl_upper_4 = w_Ic_hl_lower_I11 - t65;
+  const legdyn_vd w_F_hl_lower_at_hl_hip_0 =
+      t74 * w_F_hl_lower_at_hl_upper_2 + t75 * w_F_hl_lower_at_hl_upper_0;
+  const legdyn_vd w_F_hl_lower_at_hl_hip_2 =
+      t75 * w_F_hl_lower_at_hl_upper_2 - t74 * w_F_hl_lower_at_hl_upper_0;
+  const legdyn_vd w_F_hl_hoof_at_hl_lower_0 = t52;
+  const legdyn_vd w_F_hl_hoof_at_hl_lower_2 = -t59 - t60;
+  const legdyn_vd w_F_hl_hoof_at_hl_lower_4 = w_Ic_hl_hoof_I11 - t53;
+  const legdyn_vd t201 = t62 * w_F_hl_hoof_at_hl_lower_2 + t63 * w_F_hl_hoof_at_hl_lower_0;
+  const legdyn_vd w_F_hl_hoof_at_hl_upper_0 = t201;
+  const legdyn_vd w_F_hl_hoof_at_hl_upper_2 =
+      t63 * w_F_hl_hoof_at_hl_lower_2 - t62 * w_F_hl_hoof_at_hl_lower_0;
+  const legdyn_vd w_F_hl_hoof_at_hl_upper_4 = w_F_hl_hoof_at_hl_lower_4 - l_12 * t201;
+  const legdyn_vd w_F_hl_hoof_at_hl_hip_0 =
+      t74 * w_F_hl_hoof_at_hl_upper_2 + t75 * w_F_hl_hoof_at_hl_upper_0;
+  const legdyn_vd w_F_hl_hoof_at_hl_hip_2 =
+      t75 * w_F_hl_hoof_at_hl_upper_2 - t74 * w_F_hl_hoof_at_hl_upper_0;
+  const legdyn_vd w_F_hr_upper_at_hr_hip_0 = t49;
+  const legdyn_vd w_F_hr_upper_at_hr_hip_2 = -t47 - t48;
+  const legdyn_vd w_F_hr_lower_at_hr_upper_0 = t26;
+  const legdyn_vd w_F_hr_lower_at_hr_upper_2 = -t36 - t37;
+  const legdyn_vd w_F_hr_lower_at_hr_upper_4 = w_Ic_hr_lower_I11 - t27;
+  const legdyn_vd w_F_hr_lower_at_hr_hip_0 =
+      t41 * w_F_hr_lower_at_hr_upper_2 + t42 * w_F_hr_lower_at_hr_upper_0;
+  const legdyn_vd w_F_hr_lower_at_hr_hip_2 =
+      t42 * w_F_hr_lower_at_hr_upper_2 - t41 * w_F_hr_lower_at_hr_upper_0;
+  const legdyn_vd w_F_hr_hoof_at_hr_lower_0 = t10;
+  const legdyn_vd w_F_hr_hoof_at_hr_lower_2 = -t19 - t20;
+  const legdyn_vd w_F_hr_hoof_at_hr_lower_4 = w_Ic_hr_hoof_I11 - t11;
+  const legdyn_vd t202 = t24 * w_F_hr_hoof_at_hr_lower_2 + t25 * w_F_hr_hoof_at_hr_lower_0;
+  const legdyn_vd w_F_hr_hoof_at_hr_upper_0 = t202;
+  const legdyn_vd w_F_hr_hoof_at_hr_upper_2 =
+      t25 * w_F_hr_hoof_at_hr_lower_2 - t24 * w_F_hr_hoof_at_hr_lower_0;
+  const legdyn_vd w_F_hr_hoof_at_hr_upper_4 = w_F_hr_hoof_at_hr_lower_4 - l_12 * t202;
+  const legdyn_vd w_F_hr_hoof_at_hr_hip_0 =
+      t41 * w_F_hr_hoof_at_hr_upper_2 + t42 * w_F_hr_hoof_at_hr_upper_0;
+  const legdyn_vd w_F_hr_hoof_at_hr_hip_2 =
+      t42 * w_F_hr_hoof_at_hr_upper_2 - t41 * w_F_hr_hoof_at_hr_upper_0;
+  const legdyn_vd t203 = m_p + 4 * m_1 + 4 * m_2 + 4 * m_3 + 4 * m_4;
+  const legdyn_vd t204 = -w_Ic_base_h_1;
+  const legdyn_vd t205 = -w_Ic_base_h_2;
+  const legdyn_vd t206 = -t169;
+  const legdyn_vd t207 = t157 * w_F_fl_upper_at_fl_hip_2;
+  const legdyn_vd t208 = -t207;
+  const legdyn_vd t209 = t157 * w_F_fl_lower_at_fl_hip_2;
+  const legdyn_vd t210 = -t209;
+  const legdyn_vd t211 = t157 * w_F_fl_hoof_at_fl_hip_2;
+  const legdyn_vd t212 = -t211;
+  const legdyn_vd t213 = -t172;
+  const legdyn_vd t214 = t154 * w_F_fr_upper_at_fr_hip_2;
+  const legdyn_vd t215 = -t214;
+  const legdyn_vd t216 = t154 * w_F_fr_lower_at_fr_hip_2;
+  const legdyn_vd t217 = -t216;
+  const legdyn_vd t218 = t154 * w_F_fr_hoof_at_fr_hip_2;
+  const legdyn_vd t219 = -t218;
+  const legdyn_vd t220 = -t175;
+  const legdyn_vd t221 = t160 * w_F_hl_upper_at_hl_hip_2;
+  const legdyn_vd t222 = -t221;
+  const legdyn_vd t223 = t160 * w_F_hl_lower_at_hl_hip_2;
+  const legdyn_vd t224 = -t223;
+  const legdyn_vd t225 = t160 * w_F_hl_hoof_at_hl_hip_2;
+  const legdyn_vd t226 = -t225;
+  const legdyn_vd t227 = -t178;
+  const legdyn_vd t228 = t151 * w_F_hr_upper_at_hr_hip_2;
+  const legdyn_vd t229 = -t228;
+  const legdyn_vd t230 = t151 * w_F_hr_lower_at_hr_hip_2;
+  const legdyn_vd t231 = -t230;
+  const legdyn_vd t232 = t151 * w_F_hr_hoof_at_hr_hip_2;
+  const legdyn_vd t233 = -t232;
+  const legdyn_vd t234 = -w_Ic_base_h_0;
+  const legdyn_vd t235 = t168 * w_F_fl_upper_at_fl_hip_2;
+  const legdyn_vd t236 = t168 * w_F_fl_lower_at_fl_hip_2;
+  const legdyn_vd t237 = t168 * w_F_fl_hoof_at_fl_hip_2;
+  const legdyn_vd t238 = t171 * w_F_fr_upper_at_fr_hip_2;
+  const legdyn_vd t239 = t171 * w_F_fr_lower_at_fr_hip_2;
+  const legdyn_vd t240 = t171 * w_F_fr_hoof_at_fr_hip_2;
+  const legdyn_vd t241 = t174 * w_F_hl_upper_at_hl_hip_2;
+  const legdyn_vd t242 = t174 * w_F_hl_lower_at_hl_hip_2;
+  const legdyn_vd t243 = t174 * w_F_hl_hoof_at_hl_hip_2;
+  const legdyn_vd t244 = t177 * w_F_hr_upper_at_hr_hip_2;
+  const legdyn_vd t245 = t177 * w_F_hr_lower_at_hr_hip_2;
+  const legdyn_vd t246 = t177 * w_F_hr_hoof_at_hr_hip_2;
+  const legdyn_vd t247 = w_Ic_fl_hip_I00 - t159;
+  const legdyn_vd t248 = b_hip * t235;
+  const legdyn_vd t249 = b_hip * t236;
+  const legdyn_vd t250 = b_hip * t237;
+  const legdyn_vd t251 = t156 + w_Ic_fr_hip_I00;
+  const legdyn_vd t252 = -b_hip * t238;
+  const legdyn_vd t253 = -b_hip * t239;
+  const legdyn_vd t254 = -b_hip * t240;
+  const legdyn_vd t255 = w_Ic_hl_hip_I00 - t162;
+  const legdyn_vd t256 = b_hip * t241;
+  const legdyn_vd t257 = b_hip * t242;
+  const legdyn_vd t258 = b_hip * t243;
+  const legdyn_vd t259 = t153 + w_Ic_hr_hip_I00;
+  const legdyn_vd t260 = -b_hip * t244;
+  const legdyn_vd t261 = -b_hip * t245;
+  const legdyn_vd t262 = -b_hip * t246;
+  const legdyn_vd t263 = t168 * w_Ic_fl_upper_I11 - a_hip * t235;
+  const legdyn_vd t264 = t168 * w_F_fl_lower_at_fl_upper_4 - a_hip * t236;
+  const legdyn_vd t265 = t168 * w_F_fl_hoof_at_fl_upper_4 - a_hip * t237;
+  const legdyn_vd t266 = t171 * w_Ic_fr_upper_I11 - a_hip * t238;
+  const legdyn_vd t267 = t171 * w_F_fr_lower_at_fr_upper_4 - a_hip * t239;
+  const legdyn_vd t268 = t171 * w_F_fr_hoof_at_fr_upper_4 - a_hip * t240;
+  const legdyn_vd t269 = a_hip * t241 + t174 * w_Ic_hl_upper_I11;
+  const legdyn_vd t270 = a_hip * t242 + t174 * w_F_hl_lower_at_hl_upper_4;
+  const legdyn_vd t271 = a_hip * t243 + t174 * w_F_hl_hoof_at_hl_upper_4;
+  const legdyn_vd t272 = a_hip * t244 + t177 * w_Ic_hr_upper_I11;
+  const legdyn_vd t273 = a_hip * t245 + t177 * w_F_hr_lower_at_hr_upper_4;
+  const legdyn_vd t274 = a_hip * t246 + t177 * w_F_hr_hoof_at_hr_upper_4;
+  const legdyn_vd t275 = t157 * w_Ic_fl_upper_I11 - a_hip * t207 - b_hip * w_F_fl_upper_at_fl_hip_0;
+  const legdyn_vd t276 =
+      t157 * w_F_fl_lower_at_fl_upper_4 - a_hip * t209 - b_hip * w_F_fl_lower_at_fl_hip_0;
+  const legdyn_vd t277 =
+      t157 * w_F_fl_hoof_at_fl_upper_4 - a_hip * t211 - b_hip * w_F_fl_hoof_at_fl_hip_0;
+  const legdyn_vd t278 = b_hip * w_F_fr_upper_at_fr_hip_0 + t154 * w_Ic_fr_upper_I11 - a_hip * t214;
+  const legdyn_vd t279 =
+      b_hip * w_F_fr_lower_at_fr_hip_0 + t154 * w_F_fr_lower_at_fr_upper_4 - a_hip * t216;
+  const legdyn_vd t280 =
+      b_hip * w_F_fr_hoof_at_fr_hip_0 + t154 * w_F_fr_hoof_at_fr_upper_4 - a_hip * t218;
+  const legdyn_vd t281 = a_hip * t221 + t160 * w_Ic_hl_upper_I11 - b_hip * w_F_hl_upper_at_hl_hip_0;
+  const legdyn_vd t282 =
+      a_hip * t223 + t160 * w_F_hl_lower_at_hl_upper_4 - b_hip * w_F_hl_lower_at_hl_hip_0;
+  const legdyn_vd t283 =
+      a_hip * t225 + t160 * w_F_hl_hoof_at_hl_upper_4 - b_hip * w_F_hl_hoof_at_hl_hip_0;
+  const legdyn_vd t284 = a_hip * t228 + b_hip * w_F_hr_upper_at_hr_hip_0 + t151 * w_Ic_hr_upper_I11;
+  const legdyn_vd t285 =
+      a_hip * t230 + b_hip * w_F_hr_lower_at_hr_hip_0 + t151 * w_F_hr_lower_at_hr_upper_4;
+  const legdyn_vd t286 =
+      a_hip * t232 + b_hip * w_F_hr_hoof_at_hr_hip_0 + t151 * w_F_hr_hoof_at_hr_upper_4;
+  y[0] = t203;
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = w_Ic_base_h_2;
+  y[5] = t204;
+  y[6] = LEGDYN_BROADCAST(0);
+  y[7] = w_F_fl_upper_at_fl_hip_0;
+  y[8] = w_F_fl_lower_at_fl_hip_0;
+  y[9] = w_F_fl_hoof_at_fl_hip_0;
+  y[10] = LEGDYN_BROADCAST(0);
+  y[11] = w_F_fr_upper_at_fr_hip_0;
+  y[12] = w_F_fr_lower_at_fr_hip_0;
+  y[13] = w_F_fr_hoof_at_fr_hip_0;
+  y[14] = LEGDYN_BROADCAST(0);
+  y[15] = w_F_hl_upper_at_hl_hip_0;
+  y[16] = w_F_hl_lower_at_hl_hip_0;
+  y[17] = w_F_hl_hoof_at_hl_hip_0;
+  y[18] = LEGDYN_BROADCAST(0);
+  y[19] = w_F_hr_upper_at_hr_hip_0;
+  y[20] = w_F_hr_lower_at_hr_hip_0;
+  y[21] = w_F_hr_hoof_at_hr_hip_0;
+  y[22] = LEGDYN_BROADCAST(0);
+  y[23] = t203;
+  y[24] = LEGDYN_BROADCAST(0);
+  y[25] = t205;
+  y[26] = LEGDYN_BROADCAST(0);
+  y[27] = w_Ic_base_h_0;
+  y[28] = t206;
+  y[29] = t208;
+  y[30] = t210;
+  y[31] = t212;
+  y[32] = t213;
+  y[33] = t215;
+  y[34] = t217;
+  y[35] = t219;
+  y[36] = t220;
+  y[37] = t222;
+  y[38] = t224;
+  y[39] = t226;
+  y[40] = t227;
+  y[41] = t229;
+  y[42] = t231;
+  y[43] = t233;
+  y[44] = LEGDYN_BROADCAST(0);
+  y[45] = LEGDYN_BROADCAST(0);
+  y[46] = t203;
+  y[47] = w_Ic_base_h_1;
+  y[48] = t234;
+  y[49] = LEGDYN_BROADCAST(0);
+  y[50] = t198;
+  y[51] = t235;
+  y[52] = t236;
+  y[53] = t237;
+  y[54] = t197;
+  y[55] = t238;
+  y[56] = t239;
+  y[57] = t240;
+  y[58] = t196;
+  y[59] = t241;
+  y[60] = t242;
+  y[61] = t243;
+  y[62] = t195;
+  y[63] = t244;
+  y[64] = t245;
+  y[65] = t246;
+  y[66] = LEGDYN_BROADCAST(0);
+  y[67] = t205;
+  y[68] = w_Ic_base_h_1;
+  y[69] = w_Ic_base_I00;
+  y[70] = w_Ic_base_I01;
+  y[71] = w_Ic_base_I02;
+  y[72] = t247;
+  y[73] = t248;
+  y[74] = t249;
+  y[75] = t250;
+  y[76] = t251;
+  y[77] = t252;
+  y[78] = t253;
+  y[79] = t254;
+  y[80] = t255;
+  y[81] = t256;
+  y[82] = t257;
+  y[83] = t258;
+  y[84] = t259;
+  y[85] = t260;
+  y[86] = t261;
+  y[87] = t262;
+  y[88] = w_Ic_base_h_2;
+  y[89] = LEGDYN_BROADCAST(0);
+  y[90] = t234;
+  y[91] = w_Ic_base_I01;
+  y[92] = w_Ic_base_I11;
+  y[93] = w_Ic_base_I12;
+  y[94] = t164;
+  y[95] = t263;
+  y[96] = t264;
+  y[97] = t265;
+  y[98] = t165;
+  y[99] = t266;
+  y[100] = t267;
+  y[101] = t268;
+  y[102] = t166;
+  y[103] = t269;
+  y[104] = t270;
+  y[105] = t271;
+  y[106] = t167;
+  y[107] = t272;
+  y[108] = t273;
+  y[109] = t274;
+  y[110] = t204;
+  y[111] = w_Ic_base_h_0;
+  y[112] = LEGDYN_BROADCAST(0);
+  y[113] = w_Ic_base_I02;
+  y[114] = w_Ic_base_I12;
+  y[115] = w_Ic_base_I22;
+  y[116] = t170;
+  y[117] = t275;
+  y[118] = t276;
+  y[119] = t277;
+  y[120] = t173;
+  y[121] = t278;
+  y[122] = t279;
+  y[123] = t280;
+  y[124] = t176;
+  y[125] = t281;
+  y[126] = t282;
+  y[127] = t283;
+  y[128] = t179;
+  y[129] = t284;
+  y[130] = t285;
+  y[131] = t286;
+  y[132] = LEGDYN_BROADCAST(0);
+  y[133] = t206;
+  y[134] = t198;
+  y[135] = t247;
+  y[136] = t164;
+  y[137] = t170;
+  y[138] = w_Ic_fl_hip_I00;
+  y[139] = LEGDYN_BROADCAST(0);
+  y[140] = LEGDYN_BROADCAST(0);
+  y[141] = LEGDYN_BROADCAST(0);
+  y[142] = LEGDYN_BROADCAST(0);
+  y[143] = LEGDYN_BROADCAST(0);
+  y[144] = LEGDYN_BROADCAST(0);
+  y[145] = LEGDYN_BROADCAST(0);
+  y[146] = LEGDYN_BROADCAST(0);
+  y[147] = LEGDYN_BROADCAST(0);
+  y[148] = LEGDYN_BROADCAST(0);
+  y[149] = LEGDYN_BROADCAST(0);
+  y[150] = LEGDYN_BROADCAST(0);
+  y[151] = LEGDYN_BROADCAST(0);
+  y[152] = LEGDYN_BROADCAST(0);
+  y[153] = LEGDYN_BROADCAST(0);
+  y[154] = w_F_fl_upper_at_fl_hip_0;
+  y[155] = t208;
+  y[156] = t235;
+  y[157] = t248;
+  y[158] = t263;
+  y[159] = t275;
+  y[160] = LEGDYN_BROADCAST(0);
+  y[161] = w_Ic_fl_upper_I11;
+  y[162] = w_F_fl_lower_at_fl_upper_4;
+  y[163] = w_F_fl_hoof_at_fl_upper_4;
+  y[164] = LEGDYN_BROADCAST(0);
+  y[165] = LEGDYN_BROADCAST(0);
+  y[166] = LEGDYN_BROADCAST(0);
+  y[167] = LEGDYN_BROADCAST(0);
+  y[168] = LEGDYN_BROADCAST(0);
+  y[169] = LEGDYN_BROADCAST(0);
+  y[170] = LEGDYN_BROADCAST(0);
+  y[171] = LEGDYN_BROADCAST(0);
+  y[172] = LEGDYN_BROADCAST(0);
+  y[173] = LEGDYN_BROADCAST(0);
+  y[174] = LEGDYN_BROADCAST(0);
+  y[175] = LEGDYN_BROADCAST(0);
+  y[176] = w_F_fl_lower_at_fl_hip_0;
+  y[177] = t210;
+  y[178] = t236;
+  y[179] = t249;
+  y[180] = t264;
+  y[181] = t276;
+  y[182] = LEGDYN_BROADCAST(0);
+  y[183] = w_F_fl_lower_at_fl_upper_4;
+  y[184] = w_Ic_fl_lower_I11;
+  y[185] = w_F_fl_hoof_at_fl_lower_4;
+  y[186] = LEGDYN_BROADCAST(0);
+  y[187] = LEGDYN_BROADCAST(0);
+  y[188] = LEGDYN_BROADCAST(0);
+  y[189] = LEGDYN_BROADCAST(0);
+  y[190] = LEGDYN_BROADCAST(0);
+  y[191] = LEGDYN_BROADCAST(0);
+  y[192] = LEGDYN_BROADCAST(0);
+  y[193] = LEGDYN_BROADCAST(0);
+  y[194] = LEGDYN_BROADCAST(0);
+  y[195] = LEGDYN_BROADCAST(0);
+  y[196] = LEGDYN_BROADCAST(0);
+  y[197] = LEGDYN_BROADCAST(0);
+  y[198] = w_F_fl_hoof_at_fl_hip_0;
+  y[199] = t212;
+  y[200] = t237;
+  y[201] = t250;
+  y[202] = t265;
+  y[203] = t277;
+  y[204] = LEGDYN_BROADCAST(0);
+  y[205] = w_F_fl_hoof_at_fl_upper_4;
+  y[206] = w_F_fl_hoof_at_fl_lower_4;
+  y[207] = w_Ic_fl_hoof_I11;
+  y[208] = LEGDYN_BROADCAST(0);
+  y[209] = LEGDYN_BROADCAST(0);
+  y[210] = LEGDYN_BROADCAST(0);
+  y[211] = LEGDYN_BROADCAST(0);
+  y[212] = LEGDYN_BROADCAST(0);
+  y[213] = LEGDYN_BROADCAST(0);
+  y[214] = LEGDYN_BROADCAST(0);
+  y[215] = LEGDYN_BROADCAST(0);
+  y[216] = LEGDYN_BROADCAST(0);
+  y[217] = LEGDYN_BROADCAST(0);
+  y[218] = LEGDYN_BROADCAST(0);
+  y[219] = LEGDYN_BROADCAST(0);
+  y[220] = LEGDYN_BROADCAST(0);
+  y[221] = t213;
+  y[222] = t197;
+  y[223] = t251;
+  y[224] = t165;
+  y[225] = t173;
+  y[226] = LEGDYN_BROADCAST(0);
+  y[227] = LEGDYN_BROADCAST(0);
+  y[228] = LEGDYN_BROADCAST(0);
+  y[229] = LEGDYN_BROADCAST(0);
+  y[230] = w_Ic_fr_hip_I00;
+  y[231] = LEGDYN_BROADCAST(0);
+  y[232] = LEGDYN_BROADCAST(0);
+  y[233] = LEGDYN_BROADCAST(0);
+  y[234] = LEGDYN_BROADCAST(0);
+  y[235] = LEGDYN_BROADCAST(0);
+  y[236] = LEGDYN_BROADCAST(0);
+  y[237] = LEGDYN_BROADCAST(0);
+  y[238] = LEGDYN_BROADCAST(0);
+  y[239] = LEGDYN_BROADCAST(0);
+  y[240] = LEGDYN_BROADCAST(0);
+  y[241] = LEGDYN_BROADCAST(0);
+  y[242] = w_F_fr_upper_at_fr_hip_0;
+  y[243] = t215;
+  y[244] = t238;
+  y[245] = t252;
+  y[246] = t266;
+  y[247] = t278;
+  y[248] = LEGDYN_BROADCAST(0);
+  y[249] = LEGDYN_BROADCAST(0);
+  y[250] = LEGDYN_BROADCAST(0);
+  y[251] = LEGDYN_BROADCAST(0);
+  y[252] = LEGDYN_BROADCAST(0);
+  y[253] = w_Ic_fr_upper_I11;
+  y[254] = w_F_fr_lower_at_fr_upper_4;
+  y[255] = w_F_fr_hoof_at_fr_upper_4;
+  y[256] = LEGDYN_BROADCAST(0);
+  y[257] = LEGDYN_BROADCAST(0);
+  y[258] = LEGDYN_BROADCAST(0);
+  y[259] = LEGDYN_BROADCAST(0);
+  y[260] = LEGDYN_BROADCAST(0);
+  y[261] = LEGDYN_BROADCAST(0);
+  y[262] = LEGDYN_BROADCAST(0);
+  y[263] = LEGDYN_BROADCAST(0);
+  y[264] = w_F_fr_lower_at_fr_hip_0;
+  y[265] = t217;
+  y[266] = t239;
+  y[267] = t253;
+  y[268] = t267;
+  y[269] = t279;
+  y[270] = LEGDYN_BROADCAST(0);
+  y[271] = LEGDYN_BROADCAST(0);
+  y[272] = LEGDYN_BROADCAST(0);
+  y[273] = LEGDYN_BROADCAST(0);
+  y[274] = LEGDYN_BROADCAST(0);
+  y[275] = w_F_fr_lower_at_fr_upper_4;
+  y[276] = w_Ic_fr_lower_I11;
+  y[277] = w_F_fr_hoof_at_fr_lower_4;
+  y[278] = LEGDYN_BROADCAST(0);
+  y[279] = LEGDYN_BROADCAST(0);
+  y[280] = LEGDYN_BROADCAST(0);
+  y[281] = LEGDYN_BROADCAST(0);
+  y[282] = LEGDYN_BROADCAST(0);
+  y[283] = LEGDYN_BROADCAST(0);
+  y[284] = LEGDYN_BROADCAST(0);
+  y[285] = LEGDYN_BROADCAST(0);
+  y[286] = w_F_fr_hoof_at_fr_hip_0;
+  y[287] = t219;
+  y[288] = t240;
+  y[289] = t254;
+  y[290] = t268;
+  y[291] = t280;
+  y[292] = LEGDYN_BROADCAST(0);
+  y[293] = LEGDYN_BROADCAST(0);
+  y[294] = LEGDYN_BROADCAST(0);
+  y[295] = LEGDYN_BROADCAST(0);
+  y[296] = LEGDYN_BROADCAST(0);
+  y[297] = w_F_fr_hoof_at_fr_upper_4;
+  y[298] = w_F_fr_hoof_at_fr_lower_4;
+  y[299] = w_Ic_fr_hoof_I11;
+  y[300] = LEGDYN_BROADCAST(0);
+  y[301] = LEGDYN_BROADCAST(0);
+  y[302] = LEGDYN_BROADCAST(0);
+  y[303] = LEGDYN_BROADCAST(0);
+  y[304] = LEGDYN_BROADCAST(0);
+  y[305] = LEGDYN_BROADCAST(0);
+  y[306] = LEGDYN_BROADCAST(0);
+  y[307] = LEGDYN_BROADCAST(0);
+  y[308] = LEGDYN_BROADCAST(0);
+  y[309] = t220;
+  y[310] = t196;
+  y[311] = t255;
+  y[312] = t166;
+  y[313] = t176;
+  y[314] = LEGDYN_BROADCAST(0);
+  y[315] = LEGDYN_BROADCAST(0);
+  y[316] = LEGDYN_BROADCAST(0);
+  y[317] = LEGDYN_BROADCAST(0);
+  y[318] = LEGDYN_BROADCAST(0);
+  y[319] = LEGDYN_BROADCAST(0);
+  y[320] = LEGDYN_BROADCAST(0);
+  y[321] = LEGDYN_BROADCAST(0);
+  y[322] = w_Ic_hl_hip_I00;
+  y[323] = LEGDYN_BROADCAST(0);
+  y[324] = LEGDYN_BROADCAST(0);
+  y[325] = LEGDYN_BROADCAST(0);
+  y[326] = LEGDYN_BROADCAST(0);
+  y[327] = LEGDYN_BROADCAST(0);
+  y[328] = LEGDYN_BROADCAST(0);
+  y[329] = LEGDYN_BROADCAST(0);
+  y[330] = w_F_hl_upper_at_hl_hip_0;
+  y[331] = t222;
+  y[332] = t241;
+  y[333] = t256;
+  y[334] = t269;
+  y[335] = t281;
+  y[336] = LEGDYN_BROADCAST(0);
+  y[337] = LEGDYN_BROADCAST(0);
+  y[338] = LEGDYN_BROADCAST(0);
+  y[339] = LEGDYN_BROADCAST(0);
+  y[340] = LEGDYN_BROADCAST(0);
+  y[341] = LEGDYN_BROADCAST(0);
+  y[342] = LEGDYN_BROADCAST(0);
+  y[343] = LEGDYN_BROADCAST(0);
+  y[344] = LEGDYN_BROADCAST(0);
+  y[345] = w_Ic_hl_upper_I11;
+  y[346] = w_F_hl_lower_at_hl_upper_4;
+  y[347] = w_F_hl_hoof_at_hl_upper_4;
+  y[348] = LEGDYN_BROADCAST(0);
+  y[349] = LEGDYN_BROADCAST(0);
+  y[350] = LEGDYN_BROADCAST(0);
+  y[351] = LEGDYN_BROADCAST(0);
+  y[352] = w_F_hl_lower_at_hl_hip_0;
+  y[353] = t224;
+  y[354] = t242;
+  y[355] = t257;
+  y[356] = t270;
+  y[357] = t282;
+  y[358] = LEGDYN_BROADCAST(0);
+  y[359] = LEGDYN_BROADCAST(0);
+  y[360] = LEGDYN_BROADCAST(0);
+  y[361] = LEGDYN_BROADCAST(0);
+  y[362] = LEGDYN_BROADCAST(0);
+  y[363] = LEGDYN_BROADCAST(0);
+  y[364] = LEGDYN_BROADCAST(0);
+  y[365] = LEGDYN_BROADCAST(0);
+  y[366] = LEGDYN_BROADCAST(0);
+  y[367] = w_F_hl_lower_at_hl_upper_4;
+  y[368] = w_Ic_hl_lower_I11;
+  y[369] = w_F_hl_hoof_at_hl_lower_4;
+  y[370] = LEGDYN_BROADCAST(0);
+  y[371] = LEGDYN_BROADCAST(0);
+  y[372] = LEGDYN_BROADCAST(0);
+  y[373] = LEGDYN_BROADCAST(0);
+  y[374] = w_F_hl_hoof_at_hl_hip_0;
+  y[375] = t226;
+  y[376] = t243;
+  y[377] = t258;
+  y[378] = t271;
+  y[379] = t283;
+  y[380] = LEGDYN_BROADCAST(0);
+  y[381] = LEGDYN_BROADCAST(0);
+  y[382] = LEGDYN_BROADCAST(0);
+  y[383] = LEGDYN_BROADCAST(0);
+  y[384] = LEGDYN_BROADCAST(0);
+  y[385] = LEGDYN_BROADCAST(0);
+  y[386] = LEGDYN_BROADCAST(0);
+  y[387] = LEGDYN_BROADCAST(0);
+  y[388] = LEGDYN_BROADCAST(0);
+  y[389] = w_F_hl_hoof_at_hl_upper_4;
+  y[390] = w_F_hl_hoof_at_hl_lower_4;
+  y[391] = w_Ic_hl_hoof_I11;
+  y[392] = LEGDYN_BROADCAST(0);
+  y[393] = LEGDYN_BROADCAST(0);
+  y[394] = LEGDYN_BROADCAST(0);
+  y[395] = LEGDYN_BROADCAST(0);
+  y[396] = LEGDYN_BROADCAST(0);
+  y[397] = t227;
+  y[398] = t195;
+  y[399] = t259;
+  y[400] = t167;
+  y[401] = t179;
+  y[402] = LEGDYN_BROADCAST(0);
+  y[403] = LEGDYN_BROADCAST(0);
+  y[404] = LEGDYN_BROADCAST(0);
+  y[405] = LEGDYN_BROADCAST(0);
+  y[406] = LEGDYN_BROADCAST(0);
+  y[407] = LEGDYN_BROADCAST(0);
+  y[408] = LEGDYN_BROADCAST(0);
+  y[409] = LEGDYN_BROADCAST(0);
+  y[410] = LEGDYN_BROADCAST(0);
+  y[411] = LEGDYN_BROADCAST(0);
+  y[412] = LEGDYN_BROADCAST(0);
+  y[413] = LEGDYN_BROADCAST(0);
+  y[414] = w_Ic_hr_hip_I00;
+  y[415] = LEGDYN_BROADCAST(0);
+  y[416] = LEGDYN_BROADCAST(0);
+  y[417] = LEGDYN_BROADCAST(0);
+  y[418] = w_F_hr_upper_at_hr_hip_0;
+  y[419] = t229;
+  y[420] = t244;
+  y[421] = t260;
+  y[422] = t272;
+  y[423] = t284;
+  y[424] = LEGDYN_BROADCAST(0);
+  y[425] = LEGDYN_BROADCAST(0);
+  y[426] = LEGDYN_BROADCAST(0);
+  y[427] = LEGDYN_BROADCAST(0);
+  y[428] = LEGDYN_BROADCAST(0);
+  y[429] = LEGDYN_BROADCAST(0);
+  y[430] = LEGDYN_BROADCAST(0);
+  y[431] = LEGDYN_BROADCAST(0);
+  y[432] = LEGDYN_BROADCAST(0);
+  y[433] = LEGDYN_BROADCAST(0);
+  y[434] = LEGDYN_BROADCAST(0);
+  y[435] = LEGDYN_BROADCAST(0);
+  y[436] = LEGDYN_BROADCAST(0);
+  y[437] = w_Ic_hr_upper_I11;
+  y[438] = w_F_hr_lower_at_hr_upper_4;
+  y[439] = w_F_hr_hoof_at_hr_upper_4;
+  y[440] = w_F_hr_lower_at_hr_hip_0;
+  y[441] = t231;
+  y[442] = t245;
+  y[443] = t261;
+  y[444] = t273;
+  y[445] = t285;
+  y[446] = LEGDYN_BROADCAST(0);
+  y[447] = LEGDYN_BROADCAST(0);
+  y[448] = LEGDYN_BROADCAST(0);
+  y[449] = LEGDYN_BROADCAST(0);
+  y[450] = LEGDYN_BROADCAST(0);
+  y[451] = LEGDYN_BROADCAST(0);
+  y[452] = LEGDYN_BROADCAST(0);
+  y[453] = LEGDYN_BROADCAST(0);
+  y[454] = LEGDYN_BROADCAST(0);
+  y[455] = LEGDYN_BROADCAST(0);
+  y[456] = LEGDYN_BROADCAST(0);
+  y[457] = LEGDYN_BROADCAST(0);
+  y[458] = LEGDYN_BROADCAST(0);
+  y[459] = w_F_hr_lower_at_hr_upper_4;
+  y[460] = w_Ic_hr_lower_I11;
+  y[461] = w_F_hr_hoof_at_hr_lower_4;
+  y[462] = w_F_hr_hoof_at_hr_hip_0;
+  y[463] = t233;
+  y[464] = t246;
+  y[465] = t262;
+  y[466] = t274;
+  y[467] = t286;
+  y[468] = LEGDYN_BROADCAST(0);
+  y[469] = LEGDYN_BROADCAST(0);
+  y[470] = LEGDYN_BROADCAST(0);
+  y[471] = LEGDYN_BROADCAST(0);
+  y[472] = LEGDYN_BROADCAST(0);
+  y[473] = LEGDYN_BROADCAST(0);
+  y[474] = LEGDYN_BROADCAST(0);
+  y[475] = LEGDYN_BROADCAST(0);
+  y[476] = LEGDYN_BROADCAST(0);
+  y[477] = LEGDYN_BROADCAST(0);
+  y[478] = LEGDYN_BROADCAST(0);
+  y[479] = LEGDYN_BROADCAST(0);
+  y[480] = LEGDYN_BROADCAST(0);
+  y[481] = w_F_hr_hoof_at_hr_upper_4;
+  y[482] = w_F_hr_hoof_at_hr_lower_4;
+  y[483] = w_Ic_hr_hoof_I11;
+}
+#endif
+
 int quadruped_mass_matrix_batch(size_t n, const double* restrict q, size_t q_stride,
                                 const double* restrict p, size_t p_stride, double* restrict M) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(q + j * q_stride, 22);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[44], y[484];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* q_j = q + (s + j) * q_stride;
+      x[0][j] = q_j[6];
+      x[1][j] = q_j[7];
+      x[2][j] = q_j[8];
+      x[3][j] = q_j[9];
+      x[4][j] = q_j[10];
+      x[5][j] = q_j[11];
+      x[6][j] = q_j[12];
+      x[7][j] = q_j[13];
+      x[8][j] = q_j[14];
+      x[9][j] = q_j[15];
+      x[10][j] = q_j[16];
+      x[11][j] = q_j[17];
+      x[12][j] = q_j[18];
+      x[13][j] = q_j[19];
+      x[14][j] = q_j[20];
+      x[15][j] = q_j[21];
+      const double* p_j = p + (s + j) * p_stride;
+      x[16][j] = p_j[0];
+      x[17][j] = p_j[1];
+      x[18][j] = p_j[2];
+      x[19][j] = p_j[3];
+      x[20][j] = p_j[4];
+      x[21][j] = p_j[5];
+      x[22][j] = p_j[6];
+      x[23][j] = p_j[7];
+      x[24][j] = p_j[8];
+      x[25][j] = p_j[9];
+      x[26][j] = p_j[10];
+      x[27][j] = p_j[11];
+      x[28][j] = p_j[12];
+      x[29][j] = p_j[13];
+      x[30][j] = p_j[14];
+      x[31][j] = p_j[15];
+      x[32][j] = p_j[16];
+      x[33][j] = p_j[17];
+      x[34][j] = p_j[18];
+      x[35][j] = p_j[19];
+      x[36][j] = p_j[20];
+      x[37][j] = p_j[21];
+      x[38][j] = p_j[22];
+      x[39][j] = p_j[23];
+      x[40][j] = p_j[24];
+      x[41][j] = p_j[25];
+      x[42][j] = p_j[26];
+      x[43][j] = p_j[27];
+    }
+    quadruped_mass_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 484; ++k) {
+        M[(s + j) * 484 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_mass_matrix(q + s * q_stride, p + s * p_stride, M + s * 484);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_mass_matrix_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                    const double* restrict p, size_t p_ld, double* restrict M) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(q[q_ld ? k * q_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[44], y[484];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = q[q_ld ? 6 * q_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = q[q_ld ? 7 * q_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = q[q_ld ? 8 * q_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = q[q_ld ? 9 * q_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = q[q_ld ? 10 * q_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = q[q_ld ? 11 * q_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = q[q_ld ? 12 * q_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = q[q_ld ? 13 * q_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = q[q_ld ? 14 * q_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = q[q_ld ? 15 * q_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = q[q_ld ? 16 * q_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = q[q_ld ? 17 * q_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = q[q_ld ? 18 * q_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = q[q_ld ? 19 * q_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = q[q_ld ? 20 * q_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = q[q_ld ? 21 * q_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[17][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[18][j] = p[p_ld ? 2 * p_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[19][j] = p[p_ld ? 3 * p_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[20][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[21][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[22][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[23][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[24][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[25][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[26][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[27][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[28][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[29][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[30][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[31][j] = p[p_ld ? 15 * p_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[32][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[33][j] = p[p_ld ? 17 * p_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[34][j] = p[p_ld ? 18 * p_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[35][j] = p[p_ld ? 19 * p_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[36][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[37][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[38][j] = p[p_ld ? 22 * p_ld + s + j : 22];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[39][j] = p[p_ld ? 23 * p_ld + s + j : 23];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[40][j] = p[p_ld ? 24 * p_ld + s + j : 24];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[41][j] = p[p_ld ? 25 * p_ld + s + j : 25];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[42][j] = p[p_ld ? 26 * p_ld + s + j : 26];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[43][j] = p[p_ld ? 27 * p_ld + s + j : 27];
+    }
+    quadruped_mass_matrix_lanes(x, y);
+    for (size_t k = 0; k < 484; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        M[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double M_s[484];
+    const int status = quadruped_mass_matrix(q_s, p_s, M_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 484; ++k) {
+      M[k * n + s] = M_s[k];
     }
   }
   return 0;
@@ -1150,6 +2651,45 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double I_pz = p[25];
   const double a_hip = p[26];
   const double b_hip = p[27];
+  double sn_[16], cs_[16];
+  {
+    const double a_[16] = {fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,  fr_hip_x, fr_hip_y,
+                           fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y, hl_knee,  hl_hoof,
+                           hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos(16, a_, sn_, cs_);
+  }
+  const double sin_fl_hip_x = sn_[0];
+  const double cos_fl_hip_x = cs_[0];
+  const double sin_fl_hip_y = sn_[1];
+  const double cos_fl_hip_y = cs_[1];
+  const double sin_fl_knee = sn_[2];
+  const double cos_fl_knee = cs_[2];
+  const double sin_fl_hoof = sn_[3];
+  const double cos_fl_hoof = cs_[3];
+  const double sin_fr_hip_x = sn_[4];
+  const double cos_fr_hip_x = cs_[4];
+  const double sin_fr_hip_y = sn_[5];
+  const double cos_fr_hip_y = cs_[5];
+  const double sin_fr_knee = sn_[6];
+  const double cos_fr_knee = cs_[6];
+  const double sin_fr_hoof = sn_[7];
+  const double cos_fr_hoof = cs_[7];
+  const double sin_hl_hip_x = sn_[8];
+  const double cos_hl_hip_x = cs_[8];
+  const double sin_hl_hip_y = sn_[9];
+  const double cos_hl_hip_y = cs_[9];
+  const double sin_hl_knee = sn_[10];
+  const double cos_hl_knee = cs_[10];
+  const double sin_hl_hoof = sn_[11];
+  const double cos_hl_hoof = cs_[11];
+  const double sin_hr_hip_x = sn_[12];
+  const double cos_hr_hip_x = cs_[12];
+  const double sin_hr_hip_y = sn_[13];
+  const double cos_hr_hip_y = cs_[13];
+  const double sin_hr_knee = sn_[14];
+  const double cos_hr_knee = cs_[14];
+  const double sin_hr_hoof = sn_[15];
+  const double cos_hr_hoof = cs_[15];
   const double t0 = 4 * m_4;
   const double t1 = nu_r * t0;
   const double t2 = 4 * m_3;
@@ -1164,25 +2704,25 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t11 = nu_q * t4;
   const double t12 = nu_q * t6;
   const double t13 = m_p * nu_q;
-  const double t14 = cos(fr_hip_x);
-  const double t15 = cos(fr_hip_y);
+  const double t14 = cos_fr_hip_x;
+  const double t15 = cos_fr_hip_y;
   const double t16 = l_12 * t15;
   const double t17 = t14 * t16;
-  const double t18 = sin(fr_knee);
-  const double t19 = sin(fr_hip_y);
+  const double t18 = sin_fr_knee;
+  const double t19 = sin_fr_hip_y;
   const double t20 = t18 * t19;
   const double t21 = t14 * t20;
-  const double t22 = cos(fr_knee);
+  const double t22 = cos_fr_knee;
   const double t23 = t15 * t22;
   const double t24 = t14 * t23;
   const double t25 = t24 - t21;
-  const double t26 = sin(fr_hoof);
+  const double t26 = sin_fr_hoof;
   const double t27 = t19 * t22;
   const double t28 = t14 * t27;
   const double t29 = t15 * t18;
   const double t30 = t14 * t29;
   const double t31 = -t28 - t30;
-  const double t32 = cos(fr_hoof);
+  const double t32 = cos_fr_hoof;
   const double t33 = t31 * t32;
   const double t34 = t33 - t25 * t26;
   const double t35 = d_4x * t34;
@@ -1195,7 +2735,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t42 = nu_r * t41;
   const double t43 = -t42;
   const double t44 = -b_hip;
-  const double t45 = sin(fr_hip_x);
+  const double t45 = sin_fr_hip_x;
   const double t46 = t16 * t45;
   const double t47 = t23 * t45;
   const double t48 = t20 * t45;
@@ -1214,25 +2754,25 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t61 = t44 + t60;
   const double t62 = nu_q * t61;
   const double t63 = m_4 * (t43 + t62);
-  const double t64 = cos(hl_hip_x);
-  const double t65 = cos(hl_hip_y);
+  const double t64 = cos_hl_hip_x;
+  const double t65 = cos_hl_hip_y;
   const double t66 = l_12 * t65;
   const double t67 = t64 * t66;
-  const double t68 = sin(hl_knee);
-  const double t69 = sin(hl_hip_y);
+  const double t68 = sin_hl_knee;
+  const double t69 = sin_hl_hip_y;
   const double t70 = t68 * t69;
   const double t71 = t64 * t70;
-  const double t72 = cos(hl_knee);
+  const double t72 = cos_hl_knee;
   const double t73 = t65 * t72;
   const double t74 = t64 * t73;
   const double t75 = t74 - t71;
-  const double t76 = sin(hl_hoof);
+  const double t76 = sin_hl_hoof;
   const double t77 = t69 * t72;
   const double t78 = t64 * t77;
   const double t79 = t65 * t68;
   const double t80 = t64 * t79;
   const double t81 = -t78 - t80;
-  const double t82 = cos(hl_hoof);
+  const double t82 = cos_hl_hoof;
   const double t83 = t81 * t82;
   const double t84 = t83 - t75 * t76;
   const double t85 = d_4x * t84;
@@ -1244,7 +2784,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t91 = t67 + t86 + t90 - t85;
   const double t92 = nu_r * t91;
   const double t93 = -t92;
-  const double t94 = sin(hl_hip_x);
+  const double t94 = sin_hl_hip_x;
   const double t95 = t66 * t94;
   const double t96 = t73 * t94;
   const double t97 = t70 * t94;
@@ -1263,25 +2803,25 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t110 = b_hip + t109;
   const double t111 = nu_q * t110;
   const double t112 = m_4 * (t111 + t93);
-  const double t113 = cos(fl_hip_x);
-  const double t114 = cos(fl_hip_y);
+  const double t113 = cos_fl_hip_x;
+  const double t114 = cos_fl_hip_y;
   const double t115 = l_12 * t114;
   const double t116 = t113 * t115;
-  const double t117 = sin(fl_knee);
-  const double t118 = sin(fl_hip_y);
+  const double t117 = sin_fl_knee;
+  const double t118 = sin_fl_hip_y;
   const double t119 = t117 * t118;
   const double t120 = t113 * t119;
-  const double t121 = cos(fl_knee);
+  const double t121 = cos_fl_knee;
   const double t122 = t114 * t121;
   const double t123 = t113 * t122;
   const double t124 = t123 - t120;
-  const double t125 = sin(fl_hoof);
+  const double t125 = sin_fl_hoof;
   const double t126 = t118 * t121;
   const double t127 = t113 * t126;
   const double t128 = t114 * t117;
   const double t129 = t113 * t128;
   const double t130 = -t127 - t129;
-  const double t131 = cos(fl_hoof);
+  const double t131 = cos_fl_hoof;
   const double t132 = t130 * t131;
   const double t133 = t132 - t124 * t125;
   const double t134 = d_4x * t133;
@@ -1293,7 +2833,7 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t140 = t116 + t135 + t139 - t134;
   const double t141 = nu_r * t140;
   const double t142 = -t141;
-  const double t143 = sin(fl_hip_x);
+  const double t143 = sin_fl_hip_x;
   const double t144 = t115 * t143;
   const double t145 = t122 * t143;
   const double t146 = t119 * t143;
@@ -1330,34 +2870,34 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
   const double t177 = b_hip + t176;
   const double t178 = nu_q * t177;
   const double t179 = m_3 * (t174 + t178);
-  const double t180 = cos(hr_hip_x);
+  const double t180 = cos_hr_hip_x;
   const double t181 = nu_r * t180;
-  const double t182 = cos(hr_hip_y);
+  const double t182 = cos_hr_hip_y;
   const double t183 = d_2 * t182;
   const double t184 = t181 * t183;
   const double t185 = -t184;
-  const double t186 = sin(hr_hip_x);
+  const double t186 = sin_hr_hip_x;
   const double t187 = t183 * t186;
   const double t188 = t187 + t44;
   const double t189 = nu_q * t188;
   const double t190 = m_2 * (t185 + t189);
   const double t191 = l_12 * t182;
   const double t192 = t180 * t191;
-  const double t193 = sin(hr_knee);
-  const double t194 = sin(hr_hip_y);
+  const double t193 = sin_hr_knee;
+  const double t194 = sin_hr_hip_y;
   const double t195 = t193 * t194;
   const double t196 = t180 * t195;
-  const double t197 = cos(hr_knee);
+  const double t197 = cos_hr_knee;
   const double t198 = t182 * t197;
   const double t199 = t180 * t198;
   const double t200 = t199 - t196;
-  const double t201 = sin(hr_hoof);
+  const double t201 = sin_hr_hoof;
   const double t202 = t194 * t197;
   const double t203 = t180 * t202;
   const double t204 = t182 * t193;
   const double t205 = t180 * t204;
   const double t206 = -t203 - t205;
-  const double t207 = cos(hr_hoof);
+  const double t207 = cos_hr_hoof;
   const double t208 = t206 * t207;
   const double t209 = t208 - t200 * t201;
   const double t210 = d_4x * t209;
@@ -3867,11 +5407,41 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
 int quadruped_coriolis_batch(size_t n, const double* restrict q, size_t q_stride,
                              const double* restrict v, size_t v_stride, const double* restrict p,
                              size_t p_stride, double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_coriolis(q + s * q_stride, v + s * v_stride, p + s * p_stride, C + s * 484);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_coriolis_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                 const double* restrict v, size_t v_ld, const double* restrict p,
+                                 size_t p_ld, double* restrict C) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double v_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      v_s[k] = v[v_ld ? k * v_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[484];
+    const int status = quadruped_coriolis(q_s, v_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 484; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -3918,113 +5488,156 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double a_hip = p[26];
   const double b_hip = p[27];
   const double g = p[34];
-  const double t0 = sin(pitch);
+  double sn_[18], cs_[18];
+  {
+    const double a_[18] = {roll,     pitch,    fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,
+                           fr_hip_x, fr_hip_y, fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y,
+                           hl_knee,  hl_hoof,  hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos(18, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_fl_hip_x = sn_[2];
+  const double cos_fl_hip_x = cs_[2];
+  const double sin_fl_hip_y = sn_[3];
+  const double cos_fl_hip_y = cs_[3];
+  const double sin_fl_knee = sn_[4];
+  const double cos_fl_knee = cs_[4];
+  const double sin_fl_hoof = sn_[5];
+  const double cos_fl_hoof = cs_[5];
+  const double sin_fr_hip_x = sn_[6];
+  const double cos_fr_hip_x = cs_[6];
+  const double sin_fr_hip_y = sn_[7];
+  const double cos_fr_hip_y = cs_[7];
+  const double sin_fr_knee = sn_[8];
+  const double cos_fr_knee = cs_[8];
+  const double sin_fr_hoof = sn_[9];
+  const double cos_fr_hoof = cs_[9];
+  const double sin_hl_hip_x = sn_[10];
+  const double cos_hl_hip_x = cs_[10];
+  const double sin_hl_hip_y = sn_[11];
+  const double cos_hl_hip_y = cs_[11];
+  const double sin_hl_knee = sn_[12];
+  const double cos_hl_knee = cs_[12];
+  const double sin_hl_hoof = sn_[13];
+  const double cos_hl_hoof = cs_[13];
+  const double sin_hr_hip_x = sn_[14];
+  const double cos_hr_hip_x = cs_[14];
+  const double sin_hr_hip_y = sn_[15];
+  const double cos_hr_hip_y = cs_[15];
+  const double sin_hr_knee = sn_[16];
+  const double cos_hr_knee = cs_[16];
+  const double sin_hr_hoof = sn_[17];
+  const double cos_hr_hoof = cs_[17];
+  const double t0 = sin_pitch;
   const double t1 = g * t0;
   const double t2 = m_3 * t1;
   const double t3 = m_2 * t1;
   const double t4 = 4 * m_1;
   const double t5 = m_4 * t1;
   const double t6 = g * m_p;
-  const double t7 = sin(roll);
-  const double t8 = cos(pitch);
+  const double t7 = sin_roll;
+  const double t8 = cos_pitch;
   const double t9 = g * t8;
   const double t10 = t7 * t9;
   const double t11 = m_4 * t10;
   const double t12 = m_2 * t10;
   const double t13 = m_3 * t10;
   const double t14 = t6 * t8;
-  const double t15 = cos(roll);
+  const double t15 = cos_roll;
   const double t16 = t15 * t9;
   const double t17 = m_3 * t16;
   const double t18 = m_2 * t16;
   const double t19 = m_4 * t16;
   const double t20 = -b_hip;
-  const double t21 = sin(hr_hip_x);
-  const double t22 = cos(hr_hip_y);
+  const double t21 = sin_hr_hip_x;
+  const double t22 = cos_hr_hip_y;
   const double t23 = l_12 * t22;
   const double t24 = t21 * t23;
-  const double t25 = cos(hr_knee);
+  const double t25 = cos_hr_knee;
   const double t26 = t22 * t25;
-  const double t27 = sin(hr_knee);
-  const double t28 = sin(hr_hip_y);
+  const double t27 = sin_hr_knee;
+  const double t28 = sin_hr_hip_y;
   const double t29 = t27 * t28;
   const double t30 = t21 * t29 - t21 * t26;
   const double t31 = l_23 * t30;
-  const double t32 = cos(hr_hoof);
+  const double t32 = cos_hr_hoof;
   const double t33 = t25 * t28;
   const double t34 = t22 * t27;
   const double t35 = t21 * t33 + t21 * t34;
-  const double t36 = sin(hr_hoof);
+  const double t36 = sin_hr_hoof;
   const double t37 = d_4z * (t30 * t32 + t35 * t36);
   const double t38 = d_4x * (t32 * t35 - t30 * t36);
   const double t39 = t38 - t37;
   const double t40 = t24 + t39 - t31;
-  const double t41 = sin(fr_hip_x);
-  const double t42 = cos(fr_hip_y);
+  const double t41 = sin_fr_hip_x;
+  const double t42 = cos_fr_hip_y;
   const double t43 = l_12 * t42;
   const double t44 = t41 * t43;
-  const double t45 = cos(fr_knee);
+  const double t45 = cos_fr_knee;
   const double t46 = t42 * t45;
-  const double t47 = sin(fr_knee);
-  const double t48 = sin(fr_hip_y);
+  const double t47 = sin_fr_knee;
+  const double t48 = sin_fr_hip_y;
   const double t49 = t47 * t48;
   const double t50 = t41 * t49 - t41 * t46;
   const double t51 = l_23 * t50;
-  const double t52 = cos(fr_hoof);
+  const double t52 = cos_fr_hoof;
   const double t53 = t45 * t48;
   const double t54 = t42 * t47;
   const double t55 = t41 * t53 + t41 * t54;
-  const double t56 = sin(fr_hoof);
+  const double t56 = sin_fr_hoof;
   const double t57 = d_4z * (t50 * t52 + t55 * t56);
   const double t58 = d_4x * (t52 * t55 - t50 * t56);
   const double t59 = t58 - t57;
   const double t60 = t44 + t59 - t51;
   const double t61 = d_3 * t30;
   const double t62 = t24 - t61;
-  const double t63 = sin(hl_hip_x);
-  const double t64 = cos(hl_hip_y);
+  const double t63 = sin_hl_hip_x;
+  const double t64 = cos_hl_hip_y;
   const double t65 = d_2 * t64;
   const double t66 = t63 * t65;
   const double t67 = d_2 * t42;
   const double t68 = t41 * t67;
-  const double t69 = sin(fl_hip_x);
-  const double t70 = cos(fl_hip_y);
+  const double t69 = sin_fl_hip_x;
+  const double t70 = cos_fl_hip_y;
   const double t71 = d_2 * t70;
   const double t72 = t69 * t71;
   const double t73 = l_12 * t64;
   const double t74 = t63 * t73;
-  const double t75 = cos(hl_knee);
+  const double t75 = cos_hl_knee;
   const double t76 = t64 * t75;
-  const double t77 = sin(hl_knee);
-  const double t78 = sin(hl_hip_y);
+  const double t77 = sin_hl_knee;
+  const double t78 = sin_hl_hip_y;
   const double t79 = t77 * t78;
   const double t80 = t63 * t79 - t63 * t76;
   const double t81 = d_3 * t80;
   const double t82 = t74 - t81;
   const double t83 = l_12 * t70;
   const double t84 = t69 * t83;
-  const double t85 = cos(fl_knee);
+  const double t85 = cos_fl_knee;
   const double t86 = t70 * t85;
-  const double t87 = sin(fl_knee);
-  const double t88 = sin(fl_hip_y);
+  const double t87 = sin_fl_knee;
+  const double t88 = sin_fl_hip_y;
   const double t89 = t87 * t88;
   const double t90 = t69 * t89 - t69 * t86;
   const double t91 = l_23 * t90;
-  const double t92 = cos(fl_hoof);
+  const double t92 = cos_fl_hoof;
   const double t93 = t85 * t88;
   const double t94 = t70 * t87;
   const double t95 = t69 * t93 + t69 * t94;
-  const double t96 = sin(fl_hoof);
+  const double t96 = sin_fl_hoof;
   const double t97 = d_4z * (t90 * t92 + t95 * t96);
   const double t98 = d_4x * (t92 * t95 - t90 * t96);
   const double t99 = t98 - t97;
   const double t100 = t84 + t99 - t91;
   const double t101 = l_23 * t80;
-  const double t102 = cos(hl_hoof);
+  const double t102 = cos_hl_hoof;
   const double t103 = t75 * t78;
   const double t104 = t64 * t77;
   const double t105 = t103 * t63 + t104 * t63;
-  const double t106 = sin(hl_hoof);
+  const double t106 = sin_hl_hoof;
   const double t107 = d_4z * (t102 * t80 + t105 * t106);
   const double t108 = d_4x * (t102 * t105 - t106 * t80);
   const double t109 = t108 - t107;
@@ -4035,7 +5648,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t114 = t84 - t113;
   const double t115 = d_3 * t50;
   const double t116 = t44 - t115;
-  const double t117 = cos(fr_hip_x);
+  const double t117 = cos_fr_hip_x;
   const double t118 = t117 * t67;
   const double t119 = t117 * t43;
   const double t120 = t117 * t46 - t117 * t49;
@@ -4045,7 +5658,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t124 = d_4z * (t120 * t52 + t121 * t56);
   const double t125 = d_3 * t120;
   const double t126 = -t11 * (t119 + t123 + t124 - t122) - t118 * t12 - t13 * (t119 + t125);
-  const double t127 = cos(fl_hip_x);
+  const double t127 = cos_fl_hip_x;
   const double t128 = t127 * t71;
   const double t129 = t127 * t83;
   const double t130 = t127 * t86 - t127 * t89;
@@ -4055,7 +5668,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t134 = d_4z * (t130 * t92 + t131 * t96);
   const double t135 = d_3 * t130;
   const double t136 = -t11 * (t129 + t133 + t134 - t132) - t12 * t128 - t13 * (t129 + t135);
-  const double t137 = cos(hr_hip_x);
+  const double t137 = cos_hr_hip_x;
   const double t138 = t111 * t137;
   const double t139 = t137 * t23;
   const double t140 = t137 * t26 - t137 * t29;
@@ -4065,7 +5678,7 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   const double t144 = d_4z * (t140 * t32 + t141 * t36);
   const double t145 = d_3 * t140;
   const double t146 = -t11 * (t139 + t143 + t144 - t142) - t12 * t138 - t13 * (t139 + t145);
-  const double t147 = cos(hl_hip_x);
+  const double t147 = cos_hl_hip_x;
   const double t148 = t147 * t73;
   const double t149 = t147 * t76 - t147 * t79;
   const double t150 = -t103 * t147 - t104 * t147;
@@ -4238,12 +5851,611 @@ int quadruped_gravity(const double* restrict q, const double* restrict p, double
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_gravity on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_gravity_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd roll = x[0];
+  const legdyn_vd pitch = x[1];
+  const legdyn_vd fl_hip_x = x[2];
+  const legdyn_vd fl_hip_y = x[3];
+  const legdyn_vd fl_knee = x[4];
+  const legdyn_vd fl_hoof = x[5];
+  const legdyn_vd fr_hip_x = x[6];
+  const legdyn_vd fr_hip_y = x[7];
+  const legdyn_vd fr_knee = x[8];
+  const legdyn_vd fr_hoof = x[9];
+  const legdyn_vd hl_hip_x = x[10];
+  const legdyn_vd hl_hip_y = x[11];
+  const legdyn_vd hl_knee = x[12];
+  const legdyn_vd hl_hoof = x[13];
+  const legdyn_vd hr_hip_x = x[14];
+  const legdyn_vd hr_hip_y = x[15];
+  const legdyn_vd hr_knee = x[16];
+  const legdyn_vd hr_hoof = x[17];
+  const legdyn_vd m_1 = x[18];
+  const legdyn_vd m_2 = x[19];
+  const legdyn_vd d_2 = x[20];
+  const legdyn_vd l_12 = x[21];
+  const legdyn_vd m_3 = x[22];
+  const legdyn_vd d_3 = x[23];
+  const legdyn_vd l_23 = x[24];
+  const legdyn_vd m_4 = x[25];
+  const legdyn_vd d_4x = x[26];
+  const legdyn_vd d_4z = x[27];
+  const legdyn_vd m_p = x[28];
+  const legdyn_vd a_hip = x[29];
+  const legdyn_vd b_hip = x[30];
+  const legdyn_vd g = x[31];
+  legdyn_vd sn_[18], cs_[18];
+  {
+    const legdyn_vd a_[18] = {roll,     pitch,    fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,
+                              fr_hip_x, fr_hip_y, fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y,
+                              hl_knee,  hl_hoof,  hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos_v(18, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_roll = sn_[0];
+  const legdyn_vd cos_roll = cs_[0];
+  const legdyn_vd sin_pitch = sn_[1];
+  const legdyn_vd cos_pitch = cs_[1];
+  const legdyn_vd sin_fl_hip_x = sn_[2];
+  const legdyn_vd cos_fl_hip_x = cs_[2];
+  const legdyn_vd sin_fl_hip_y = sn_[3];
+  const legdyn_vd cos_fl_hip_y = cs_[3];
+  const legdyn_vd sin_fl_knee = sn_[4];
+  const legdyn_vd cos_fl_knee = cs_[4];
+  const legdyn_vd sin_fl_hoof = sn_[5];
+  const legdyn_vd cos_fl_hoof = cs_[5];
+  const legdyn_vd sin_fr_hip_x = sn_[6];
+  const legdyn_vd cos_fr_hip_x = cs_[6];
+  const legdyn_vd sin_fr_hip_y = sn_[7];
+  const legdyn_vd cos_fr_hip_y = cs_[7];
+  const legdyn_vd sin_fr_knee = sn_[8];
+  const legdyn_vd cos_fr_knee = cs_[8];
+  const legdyn_vd sin_fr_hoof = sn_[9];
+  const legdyn_vd cos_fr_hoof = cs_[9];
+  const legdyn_vd sin_hl_hip_x = sn_[10];
+  const legdyn_vd cos_hl_hip_x = cs_[10];
+  const legdyn_vd sin_hl_hip_y = sn_[11];
+  const legdyn_vd cos_hl_hip_y = cs_[11];
+  const legdyn_vd sin_hl_knee = sn_[12];
+  const legdyn_vd cos_hl_knee = cs_[12];
+  const legdyn_vd sin_hl_hoof = sn_[13];
+  const legdyn_vd cos_hl_hoof = cs_[13];
+  const legdyn_vd sin_hr_hip_x = sn_[14];
+  const legdyn_vd cos_hr_hip_x = cs_[14];
+  const legdyn_vd sin_hr_hip_y = sn_[15];
+  const legdyn_vd cos_hr_hip_y = cs_[15];
+  const legdyn_vd sin_hr_knee = sn_[16];
+  const legdyn_vd cos_hr_knee = cs_[16];
+  const legdyn_vd sin_hr_hoof = sn_[17];
+  const legdyn_vd cos_hr_hoof = cs_[17];
+  const legdyn_vd t0 = sin_pitch;
+  const legdyn_vd t1 = g * t0;
+  const legdyn_vd t2 = m_3 * t1;
+  const legdyn_vd t3 = m_2 * t1;
+  const legdyn_vd t4 = 4 * m_1;
+  const legdyn_vd t5 = m_4 * t1;
+  const legdyn_vd t6 = g * m_p;
+  const legdyn_vd t7 = sin_roll;
+  const legdyn_vd t8 = cos_pitch;
+  const legdyn_vd t9 = g * t8;
+  const legdyn_vd t10 = t7 * t9;
+  const legdyn_vd t11 = m_4 * t10;
+  const legdyn_vd t12 = m_2 * t10;
+  const legdyn_vd t13 = m_3 * t10;
+  const legdyn_vd t14 = t6 * t8;
+  const legdyn_vd t15 = cos_roll;
+  const legdyn_vd t16 = t15 * t9;
+  const legdyn_vd t17 = m_3 * t16;
+  const legdyn_vd t18 = m_2 * t16;
+  const legdyn_vd t19 = m_4 * t16;
+  const legdyn_vd t20 = -b_hip;
+  const legdyn_vd t21 = sin_hr_hip_x;
+  const legdyn_vd t22 = cos_hr_hip_y;
+  const legdyn_vd t23 = l_12 * t22;
+  const legdyn_vd t24 = t21 * t23;
+  const legdyn_vd t25 = cos_hr_knee;
+  const legdyn_vd t26 = t22 * t25;
+  const legdyn_vd t27 = sin_hr_knee;
+  const legdyn_vd t28 = sin_hr_hip_y;
+  const legdyn_vd t29 = t27 * t28;
+  const legdyn_vd t30 = t21 * t29 - t21 * t26;
+  const legdyn_vd t31 = l_23 * t30;
+  const legdyn_vd t32 = cos_hr_hoof;
+  const legdyn_vd t33 = t25 * t28;
+  const legdyn_vd t34 = t22 * t27;
+  const legdyn_vd t35 = t21 * t33 + t21 * t34;
+  const legdyn_vd t36 = sin_hr_hoof;
+  const legdyn_vd t37 = d_4z * (t30 * t32 + t35 * t36);
+  const legdyn_vd t38 = d_4x * (t32 * t35 - t30 * t36);
+  const legdyn_vd t39 = t38 - t37;
+  const legdyn_vd t40 = t24 + t39 - t31;
+  const legdyn_vd t41 = sin_fr_hip_x;
+  const legdyn_vd t42 = cos_fr_hip_y;
+  const legdyn_vd t43 = l_12 * t42;
+  const legdyn_vd t44 = t41 * t43;
+  const legdyn_vd t45 = cos_fr_knee;
+  const legdyn_vd t46 = t42 * t45;
+  const legdyn_vd t47 = sin_fr_knee;
+  const legdyn_vd t48 = sin_fr_hip_y;
+  const legdyn_vd t49 = t47 * t48;
+  const legdyn_vd t50 = t41 * t49 - t41 * t46;
+  const legdyn_vd t51 = l_23 * t50;
+  const legdyn_vd t52 = cos_fr_hoof;
+  const legdyn_vd t53 = t45 * t48;
+  const legdyn_vd t54 = t42 * t47;
+  const legdyn_vd t55 = t41 * t53 + t41 * t54;
+  const legdyn_vd t56 = sin_fr_hoof;
+  const legdyn_vd t57 = d_4z * (t50 * t52 + t55 * t56);
+  const legdyn_vd t58 = d_4x * (t52 * t55 - t50 * t56);
+  const legdyn_vd t59 = t58 - t57;
+  const legdyn_vd t60 = t44 + t59 - t51;
+  const legdyn_vd t61 = d_3 * t30;
+  const legdyn_vd t62 = t24 - t61;
+  const legdyn_vd t63 = sin_hl_hip_x;
+  const legdyn_vd t64 = cos_hl_hip_y;
+  const legdyn_vd t65 = d_2 * t64;
+  const legdyn_vd t66 = t63 * t65;
+  const legdyn_vd t67 = d_2 * t42;
+  const legdyn_vd t68 = t41 * t67;
+  const legdyn_vd t69 = sin_fl_hip_x;
+  const legdyn_vd t70 = cos_fl_hip_y;
+  const legdyn_vd t71 = d_2 * t70;
+  const legdyn_vd t72 = t69 * t71;
+  const legdyn_vd t73 = l_12 * t64;
+  const legdyn_vd t74 = t63 * t73;
+  const legdyn_vd t75 = cos_hl_knee;
+  const legdyn_vd t76 = t64 * t75;
+  const legdyn_vd t77 = sin_hl_knee;
+  const legdyn_vd t78 = sin_hl_hip_y;
+  const legdyn_vd t79 = t77 * t78;
+  const legdyn_vd t80 = t63 * t79 - t63 * t76;
+  const legdyn_vd t81 = d_3 * t80;
+  const legdyn_vd t82 = t74 - t81;
+  const legdyn_vd t83 = l_12 * t70;
+  const legdyn_vd t84 = t69 * t83;
+  const legdyn_vd t85 = cos_fl_knee;
+  const legdyn_vd t86 = t70 * t85;
+  const legdyn_vd t87 = sin_fl_knee;
+  const legdyn_vd t88 = sin_fl_hip_y;
+  const legdyn_vd t89 = t87 * t88;
+  const legdyn_vd t90 = t69 * t89 - t69 * t86;
+  const legdyn_vd t91 = l_23 * t90;
+  const legdyn_vd t92 = cos_fl_hoof;
+  const legdyn_vd t93 = t85 * t88;
+  const legdyn_vd t94 = t70 * t87;
+  const legdyn_vd t95 = t69 * t93 + t69 * t94;
+  const legdyn_vd t96 = sin_fl_hoof;
+  const legdyn_vd t97 = d_4z * (t90 * t92 + t95 * t96);
+  const legdyn_vd t98 = d_4x * (t92 * t95 - t90 * t96);
+  const legdyn_vd t99 = t98 - t97;
+  const legdyn_vd t100 = t84 + t99 - t91;
+  const legdyn_vd t101 = l_23 * t80;
+  const legdyn_vd t102 = cos_hl_hoof;
+  const legdyn_vd t103 = t75 * t78;
+  const legdyn_vd t104 = t64 * t77;
+  const legdyn_vd t105 = t103 * t63 + t104 * t63;
+  const legdyn_vd t106 = sin_hl_hoof;
+  const legdyn_vd t107 = d_4z * (t102 * t80 + t105 * t106);
+  const legdyn_vd t108 = d_4x * (t102 * t105 - t106 * t80);
+  const legdyn_vd t109 = t108 - t107;
+  const legdyn_vd t110 = t109 + t74 - t101;
+  const legdyn_vd t111 = d_2 * t22;
+  const legdyn_vd t112 = t111 * t21;
+  const legdyn_vd t113 = d_3 * t90;
+  const legdyn_vd t114 = t84 - t113;
+  const legdyn_vd t115 = d_3 * t50;
+  const legdyn_vd t116 = t44 - t115;
+  const legdyn_vd t117 = cos_fr_hip_x;
+  const legdyn_vd t118 = t117 * t67;
+  const legdyn_vd t119 = t117 * t43;
+  const legdyn_vd t120 = t117 * t46 - t117 * t49;
+  const legdyn_vd t121 = -t117 * t53 - t117 * t54;
+  const legdyn_vd t122 = d_4x * (t121 * t52 - t120 * t56);
+  const legdyn_vd t123 = l_23 * t120;
+  const legdyn_vd t124 = d_4z * (t120 * t52 + t121 * t56);
+  const legdyn_vd t125 = d_3 * t120;
+  const legdyn_vd t126 = -t11 * (t119 + t123 + t124 - t122) - t118 * t12 - t13 * (t119 + t125);
+  const legdyn_vd t127 = cos_fl_hip_x;
+  const legdyn_vd t128 = t127 * t71;
+  const legdyn_vd t129 = t127 * t83;
+  const legdyn_vd t130 = t127 * t86 - t127 * t89;
+  const legdyn_vd t131 = -t127 * t93 - t127 * t94;
+  const legdyn_vd t132 = d_4x * (t131 * t92 - t130 * t96);
+  const legdyn_vd t133 = l_23 * t130;
+  const legdyn_vd t134 = d_4z * (t130 * t92 + t131 * t96);
+  const legdyn_vd t135 = d_3 * t130;
+  const legdyn_vd t136 = -t11 * (t129 + t133 + t134 - t132) - t12 * t128 - t13 * (t129 + t135);
+  const legdyn_vd t137 = cos_hr_hip_x;
+  const legdyn_vd t138 = t111 * t137;
+  const legdyn_vd t139 = t137 * t23;
+  const legdyn_vd t140 = t137 * t26 - t137 * t29;
+  const legdyn_vd t141 = -t137 * t33 - t137 * t34;
+  const legdyn_vd t142 = d_4x * (t141 * t32 - t140 * t36);
+  const legdyn_vd t143 = l_23 * t140;
+  const legdyn_vd t144 = d_4z * (t140 * t32 + t141 * t36);
+  const legdyn_vd t145 = d_3 * t140;
+  const legdyn_vd t146 = -t11 * (t139 + t143 + t144 - t142) - t12 * t138 - t13 * (t139 + t145);
+  const legdyn_vd t147 = cos_hl_hip_x;
+  const legdyn_vd t148 = t147 * t73;
+  const legdyn_vd t149 = t147 * t76 - t147 * t79;
+  const legdyn_vd t150 = -t103 * t147 - t104 * t147;
+  const legdyn_vd t151 = d_4x * (t102 * t150 - t106 * t149);
+  const legdyn_vd t152 = l_23 * t149;
+  const legdyn_vd t153 = d_4z * (t102 * t149 + t106 * t150);
+  const legdyn_vd t154 = t147 * t65;
+  const legdyn_vd t155 = d_3 * t149;
+  const legdyn_vd t156 = -t11 * (t148 + t152 + t153 - t151) - t12 * t154 - t13 * (t148 + t155);
+  const legdyn_vd t157 = t93 + t94;
+  const legdyn_vd t158 = t86 - t89;
+  const legdyn_vd t159 = d_4x * (t158 * t92 - t157 * t96);
+  const legdyn_vd t160 = l_23 * t157;
+  const legdyn_vd t161 = d_4z * (t157 * t92 + t158 * t96);
+  const legdyn_vd t162 = -a_hip;
+  const legdyn_vd t163 = l_12 * t88;
+  const legdyn_vd t164 = t162 + t163;
+  const legdyn_vd t165 = t53 + t54;
+  const legdyn_vd t166 = d_3 * t165;
+  const legdyn_vd t167 = l_12 * t48;
+  const legdyn_vd t168 = t162 + t167;
+  const legdyn_vd t169 = d_3 * t157;
+  const legdyn_vd t170 = -t119;
+  const legdyn_vd t171 = l_23 * t165;
+  const legdyn_vd t172 = t46 - t49;
+  const legdyn_vd t173 = d_4x * (t172 * t52 - t165 * t56);
+  const legdyn_vd t174 = d_4z * (t165 * t52 + t172 * t56);
+  const legdyn_vd t175 = t122 - t124;
+  const legdyn_vd t176 = d_2 * t48;
+  const legdyn_vd t177 = t33 + t34;
+  const legdyn_vd t178 = t26 - t29;
+  const legdyn_vd t179 = d_4x * (t178 * t32 - t177 * t36);
+  const legdyn_vd t180 = l_23 * t177;
+  const legdyn_vd t181 = d_4z * (t177 * t32 + t178 * t36);
+  const legdyn_vd t182 = l_12 * t28;
+  const legdyn_vd t183 = a_hip + t182;
+  const legdyn_vd t184 = -t148;
+  const legdyn_vd t185 = -t139;
+  const legdyn_vd t186 = d_3 * t177;
+  const legdyn_vd t187 = d_2 * t78;
+  const legdyn_vd t188 = -t129;
+  const legdyn_vd t189 = t132 - t134;
+  const legdyn_vd t190 = t151 - t153;
+  const legdyn_vd t191 = t142 - t144;
+  const legdyn_vd t192 = d_2 * t28;
+  const legdyn_vd t193 = d_2 * t88;
+  const legdyn_vd t194 = t103 + t104;
+  const legdyn_vd t195 = l_23 * t194;
+  const legdyn_vd t196 = t76 - t79;
+  const legdyn_vd t197 = d_4x * (t102 * t196 - t106 * t194);
+  const legdyn_vd t198 = d_4z * (t102 * t194 + t106 * t196);
+  const legdyn_vd t199 = l_12 * t78;
+  const legdyn_vd t200 = a_hip + t199;
+  const legdyn_vd t201 = d_3 * t194;
+  const legdyn_vd t202 = t179 - t181;
+  const legdyn_vd t203 = t162 - t182;
+  const legdyn_vd t204 = t197 - t198;
+  const legdyn_vd t205 = t162 - t199;
+  const legdyn_vd t206 = t159 - t161;
+  const legdyn_vd t207 = a_hip - t163;
+  const legdyn_vd t208 = a_hip - t167;
+  const legdyn_vd t209 = b_hip - t44;
+  const legdyn_vd t210 = t20 - t84;
+  const legdyn_vd t211 = b_hip - t24;
+  const legdyn_vd t212 = t20 - t74;
+  const legdyn_vd t213 = t173 - t174;
+  const legdyn_vd t214 = t127 * t163;
+  const legdyn_vd t215 = t127 * t206;
+  const legdyn_vd t216 = -t215 + t127 * t160;
+  const legdyn_vd t217 = -t163 * t69;
+  const legdyn_vd t218 = t169 * t69;
+  const legdyn_vd t219 = t127 * t169;
+  const legdyn_vd t220 = t206 * t69;
+  const legdyn_vd t221 = t220 - t160 * t69;
+  const legdyn_vd t222 = (t69 * t69);
+  const legdyn_vd t223 = (t127 * t127);
+  const legdyn_vd t224 = -t222 * t83 - t223 * t83;
+  const legdyn_vd t225 = t127 * t189 - t69 * t99;
+  const legdyn_vd t226 = t225 + t69 * t91 - t127 * t133;
+  const legdyn_vd t227 = t113 * t69 - t127 * t135;
+  const legdyn_vd t228 = t117 * t167;
+  const legdyn_vd t229 = t117 * t213;
+  const legdyn_vd t230 = -t229 + t117 * t171;
+  const legdyn_vd t231 = -t167 * t41;
+  const legdyn_vd t232 = t213 * t41;
+  const legdyn_vd t233 = t232 - t171 * t41;
+  const legdyn_vd t234 = t117 * t166;
+  const legdyn_vd t235 = t166 * t41;
+  const legdyn_vd t236 = t117 * t175 - t41 * t59;
+  const legdyn_vd t237 = t236 + t41 * t51 - t117 * t123;
+  const legdyn_vd t238 = (t41 * t41);
+  const legdyn_vd t239 = (t117 * t117);
+  const legdyn_vd t240 = -t238 * t43 - t239 * t43;
+  const legdyn_vd t241 = t115 * t41 - t117 * t125;
+  const legdyn_vd t242 = t147 * t199;
+  const legdyn_vd t243 = t147 * t204;
+  const legdyn_vd t244 = -t243 + t147 * t195;
+  const legdyn_vd t245 = -t199 * t63;
+  const legdyn_vd t246 = t201 * t63;
+  const legdyn_vd t247 = (t63 * t63);
+  const legdyn_vd t248 = (t147 * t147);
+  const legdyn_vd t249 = -t247 * t73 - t248 * t73;
+  const legdyn_vd t250 = t147 * t190 - t109 * t63;
+  const legdyn_vd t251 = t250 + t101 * t63 - t147 * t152;
+  const legdyn_vd t252 = t204 * t63;
+  const legdyn_vd t253 = t252 - t195 * t63;
+  const legdyn_vd t254 = t147 * t201;
+  const legdyn_vd t255 = t63 * t81 - t147 * t155;
+  const legdyn_vd t256 = -t182 * t21;
+  const legdyn_vd t257 = t202 * t21;
+  const legdyn_vd t258 = t257 - t180 * t21;
+  const legdyn_vd t259 = t137 * t182;
+  const legdyn_vd t260 = t137 * t186;
+  const legdyn_vd t261 = t186 * t21;
+  const legdyn_vd t262 = (t21 * t21);
+  const legdyn_vd t263 = (t137 * t137);
+  const legdyn_vd t264 = -t23 * t262 - t23 * t263;
+  const legdyn_vd t265 = t137 * t191 - t21 * t39;
+  const legdyn_vd t266 = t265 + t21 * t31 - t137 * t143;
+  const legdyn_vd t267 = t137 * t202;
+  const legdyn_vd t268 = -t267 + t137 * t180;
+  const legdyn_vd t269 = t21 * t61 - t137 * t145;
+  y[0] = 4 * t2 + 4 * t3 + 4 * t5 + t0 * t6 + t1 * t4;
+  y[1] = -4 * t11 - 4 * t12 - 4 * t13 - t10 * t4 - t14 * t7;
+  y[2] = -4 * t17 - 4 * t18 - 4 * t19 - t14 * t15 - t16 * t4;
+  y[3] = t126 + t136 + t146 + t156 - t17 * (b_hip + t114) - t17 * (b_hip + t82) -
+         t17 * (t116 + t20) - t17 * (t20 + t62) - t18 * (b_hip + t66) - t18 * (b_hip + t72) -
+         t18 * (t112 + t20) - t18 * (t20 + t68) - t19 * (b_hip + t100) - t19 * (b_hip + t110) -
+         t19 * (t20 + t40) - t19 * (t20 + t60);
+  y[4] = t2 * (t170 - t125) + t2 * (t184 - t155) + t2 * (t185 - t145) + t2 * (t188 - t135) +
+         t5 * (t170 + t175 - t123) + t5 * (t184 + t190 - t152) + t5 * (t185 + t191 - t143) +
+         t5 * (t188 + t189 - t133) - t118 * t3 - t128 * t3 - t138 * t3 - t154 * t3 -
+         t17 * (t164 + t169) - t17 * (t166 + t168) - t17 * (t183 + t186) - t17 * (t200 + t201) -
+         t18 * (a_hip + t187) - t18 * (a_hip + t192) - t18 * (t162 + t176) - t18 * (t162 + t193) -
+         t19 * (t160 + t161 + t164 - t159) - t19 * (t168 + t171 + t174 - t173) -
+         t19 * (t180 + t181 + t183 - t179) - t19 * (t195 + t198 + t200 - t197);
+  y[5] = t2 * (t113 + t210) + t2 * (t115 + t209) + t2 * (t211 + t61) + t2 * (t212 + t81) +
+         t3 * (b_hip - t112) + t3 * (b_hip - t68) + t3 * (t20 - t66) + t3 * (t20 - t72) +
+         t5 * (t101 + t107 + t212 - t108) + t5 * (t209 + t51 + t57 - t58) +
+         t5 * (t210 + t91 + t97 - t98) + t5 * (t211 + t31 + t37 - t38) -
+         t11 * (t202 + t203 - t180) - t11 * (t204 + t205 - t195) - t11 * (t206 + t207 - t160) -
+         t11 * (t208 + t213 - t171) - t12 * (a_hip - t176) - t12 * (a_hip - t193) -
+         t12 * (t162 - t187) - t12 * (t162 - t192) - t13 * (t203 - t186) - t13 * (t205 - t201) -
+         t13 * (t207 - t169) - t13 * (t208 - t166);
+  y[6] = t136 - t100 * t19 - t114 * t17 - t18 * t72;
+  y[7] = t2 * (t224 + t227) + t3 * (-t222 * t71 - t223 * t71) + t5 * (t224 + t226) -
+         t11 * (t217 + t221) - t13 * (t217 - t218) - t17 * (t214 + t219) - t19 * (t214 + t216) +
+         t12 * t193 * t69 - t127 * t18 * t193;
+  y[8] = t13 * t218 + t2 * t227 + t226 * t5 - t11 * t221 - t17 * t219 - t19 * t216;
+  y[9] = t19 * t215 + t225 * t5 - t11 * t220;
+  y[10] = t126 - t116 * t17 - t18 * t68 - t19 * t60;
+  y[11] = t2 * (t240 + t241) + t3 * (-t238 * t67 - t239 * t67) + t5 * (t237 + t240) -
+          t11 * (t231 + t233) - t13 * (t231 - t235) - t17 * (t228 + t234) - t19 * (t228 + t230) +
+          t12 * t176 * t41 - t117 * t176 * t18;
+  y[12] = t13 * t235 + t2 * t241 + t237 * t5 - t11 * t233 - t17 * t234 - t19 * t230;
+  y[13] = t19 * t229 + t236 * t5 - t11 * t232;
+  y[14] = t156 - t110 * t19 - t17 * t82 - t18 * t66;
+  y[15] = t2 * (t249 + t255) + t3 * (-t247 * t65 - t248 * t65) + t5 * (t249 + t251) -
+          t11 * (t245 + t253) - t13 * (t245 - t246) - t17 * (t242 + t254) - t19 * (t242 + t244) +
+          t12 * t187 * t63 - t147 * t18 * t187;
+  y[16] = t13 * t246 + t2 * t255 + t251 * t5 - t11 * t253 - t17 * t254 - t19 * t244;
+  y[17] = t19 * t243 + t250 * t5 - t11 * t252;
+  y[18] = t146 - t112 * t18 - t17 * t62 - t19 * t40;
+  y[19] = t2 * (t264 + t269) + t3 * (-t111 * t262 - t111 * t263) + t5 * (t264 + t266) -
+          t11 * (t256 + t258) - t13 * (t256 - t261) - t17 * (t259 + t260) - t19 * (t259 + t268) +
+          t12 * t192 * t21 - t137 * t18 * t192;
+  y[20] = t13 * t261 + t2 * t269 + t266 * t5 - t11 * t258 - t17 * t260 - t19 * t268;
+  y[21] = t19 * t267 + t265 * t5 - t11 * t257;
+}
+#endif
+
 int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
                             const double* restrict p, size_t p_stride, double* restrict tau_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(q + j * q_stride, 22);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[32], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* q_j = q + (s + j) * q_stride;
+      x[0][j] = q_j[3];
+      x[1][j] = q_j[4];
+      x[2][j] = q_j[6];
+      x[3][j] = q_j[7];
+      x[4][j] = q_j[8];
+      x[5][j] = q_j[9];
+      x[6][j] = q_j[10];
+      x[7][j] = q_j[11];
+      x[8][j] = q_j[12];
+      x[9][j] = q_j[13];
+      x[10][j] = q_j[14];
+      x[11][j] = q_j[15];
+      x[12][j] = q_j[16];
+      x[13][j] = q_j[17];
+      x[14][j] = q_j[18];
+      x[15][j] = q_j[19];
+      x[16][j] = q_j[20];
+      x[17][j] = q_j[21];
+      const double* p_j = p + (s + j) * p_stride;
+      x[18][j] = p_j[0];
+      x[19][j] = p_j[4];
+      x[20][j] = p_j[8];
+      x[21][j] = p_j[9];
+      x[22][j] = p_j[10];
+      x[23][j] = p_j[14];
+      x[24][j] = p_j[15];
+      x[25][j] = p_j[16];
+      x[26][j] = p_j[20];
+      x[27][j] = p_j[21];
+      x[28][j] = p_j[22];
+      x[29][j] = p_j[26];
+      x[30][j] = p_j[27];
+      x[31][j] = p_j[34];
+    }
+    quadruped_gravity_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 22; ++k) {
+        tau_g[(s + j) * 22 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_gravity(q + s * q_stride, p + s * p_stride, tau_g + s * 22);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_gravity_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                const double* restrict p, size_t p_ld, double* restrict tau_g) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(q[q_ld ? k * q_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[32], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = q[q_ld ? 3 * q_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = q[q_ld ? 4 * q_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = q[q_ld ? 6 * q_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = q[q_ld ? 7 * q_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = q[q_ld ? 8 * q_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = q[q_ld ? 9 * q_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = q[q_ld ? 10 * q_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = q[q_ld ? 11 * q_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = q[q_ld ? 12 * q_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = q[q_ld ? 13 * q_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = q[q_ld ? 14 * q_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = q[q_ld ? 15 * q_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = q[q_ld ? 16 * q_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = q[q_ld ? 17 * q_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = q[q_ld ? 18 * q_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = q[q_ld ? 19 * q_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = q[q_ld ? 20 * q_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[17][j] = q[q_ld ? 21 * q_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[18][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[19][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[20][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[21][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[22][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[23][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[24][j] = p[p_ld ? 15 * p_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[25][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[26][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[27][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[28][j] = p[p_ld ? 22 * p_ld + s + j : 22];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[29][j] = p[p_ld ? 26 * p_ld + s + j : 26];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[30][j] = p[p_ld ? 27 * p_ld + s + j : 27];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[31][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_gravity_lanes(x, y);
+    for (size_t k = 0; k < 22; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_g[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_g_s[22];
+    const int status = quadruped_gravity(q_s, p_s, tau_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      tau_g[k * n + s] = tau_g_s[k];
     }
   }
   return 0;
@@ -4299,12 +6511,199 @@ int quadruped_friction(const double* restrict v, const double* restrict p, doubl
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_friction on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_friction_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd fl_hip_x_dot = x[0];
+  const legdyn_vd fl_hip_y_dot = x[1];
+  const legdyn_vd fl_knee_dot = x[2];
+  const legdyn_vd fl_hoof_dot = x[3];
+  const legdyn_vd fr_hip_x_dot = x[4];
+  const legdyn_vd fr_hip_y_dot = x[5];
+  const legdyn_vd fr_knee_dot = x[6];
+  const legdyn_vd fr_hoof_dot = x[7];
+  const legdyn_vd hl_hip_x_dot = x[8];
+  const legdyn_vd hl_hip_y_dot = x[9];
+  const legdyn_vd hl_knee_dot = x[10];
+  const legdyn_vd hl_hoof_dot = x[11];
+  const legdyn_vd hr_hip_x_dot = x[12];
+  const legdyn_vd hr_hip_y_dot = x[13];
+  const legdyn_vd hr_knee_dot = x[14];
+  const legdyn_vd hr_hoof_dot = x[15];
+  const legdyn_vd f = x[16];
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+  y[6] = -f * fl_hip_x_dot;
+  y[7] = -f * fl_hip_y_dot;
+  y[8] = -f * fl_knee_dot;
+  y[9] = -f * fl_hoof_dot;
+  y[10] = -f * fr_hip_x_dot;
+  y[11] = -f * fr_hip_y_dot;
+  y[12] = -f * fr_knee_dot;
+  y[13] = -f * fr_hoof_dot;
+  y[14] = -f * hl_hip_x_dot;
+  y[15] = -f * hl_hip_y_dot;
+  y[16] = -f * hl_knee_dot;
+  y[17] = -f * hl_hoof_dot;
+  y[18] = -f * hr_hip_x_dot;
+  y[19] = -f * hr_hip_y_dot;
+  y[20] = -f * hr_knee_dot;
+  y[21] = -f * hr_hoof_dot;
+}
+#endif
+
 int quadruped_friction_batch(size_t n, const double* restrict v, size_t v_stride,
                              const double* restrict p, size_t p_stride, double* restrict tau_f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(v + j * v_stride, 22);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[17], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* v_j = v + (s + j) * v_stride;
+      x[0][j] = v_j[6];
+      x[1][j] = v_j[7];
+      x[2][j] = v_j[8];
+      x[3][j] = v_j[9];
+      x[4][j] = v_j[10];
+      x[5][j] = v_j[11];
+      x[6][j] = v_j[12];
+      x[7][j] = v_j[13];
+      x[8][j] = v_j[14];
+      x[9][j] = v_j[15];
+      x[10][j] = v_j[16];
+      x[11][j] = v_j[17];
+      x[12][j] = v_j[18];
+      x[13][j] = v_j[19];
+      x[14][j] = v_j[20];
+      x[15][j] = v_j[21];
+      const double* p_j = p + (s + j) * p_stride;
+      x[16][j] = p_j[33];
+    }
+    quadruped_friction_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 22; ++k) {
+        tau_f[(s + j) * 22 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_friction(v + s * v_stride, p + s * p_stride, tau_f + s * 22);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_friction_batch_soa(size_t n, const double* restrict v, size_t v_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict tau_f) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(v[v_ld ? k * v_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[17], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = v[v_ld ? 6 * v_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = v[v_ld ? 7 * v_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = v[v_ld ? 8 * v_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = v[v_ld ? 9 * v_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = v[v_ld ? 10 * v_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = v[v_ld ? 11 * v_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = v[v_ld ? 12 * v_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = v[v_ld ? 13 * v_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = v[v_ld ? 14 * v_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = v[v_ld ? 15 * v_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = v[v_ld ? 16 * v_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = v[v_ld ? 17 * v_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = v[v_ld ? 18 * v_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = v[v_ld ? 19 * v_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = v[v_ld ? 20 * v_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = v[v_ld ? 21 * v_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    quadruped_friction_lanes(x, y);
+    for (size_t k = 0; k < 22; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_f[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double v_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      v_s[k] = v[v_ld ? k * v_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_f_s[22];
+    const int status = quadruped_friction(v_s, p_s, tau_f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      tau_f[k * n + s] = tau_f_s[k];
     }
   }
   return 0;
@@ -4418,16 +6817,59 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double a_hip = p[26];
   const double b_hip = p[27];
   const double g = p[34];
+  double sn_[18], cs_[18];
+  {
+    const double a_[18] = {roll,     pitch,    fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,
+                           fr_hip_x, fr_hip_y, fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y,
+                           hl_knee,  hl_hoof,  hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos(18, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_fl_hip_x = sn_[2];
+  const double cos_fl_hip_x = cs_[2];
+  const double sin_fl_hip_y = sn_[3];
+  const double cos_fl_hip_y = cs_[3];
+  const double sin_fl_knee = sn_[4];
+  const double cos_fl_knee = cs_[4];
+  const double sin_fl_hoof = sn_[5];
+  const double cos_fl_hoof = cs_[5];
+  const double sin_fr_hip_x = sn_[6];
+  const double cos_fr_hip_x = cs_[6];
+  const double sin_fr_hip_y = sn_[7];
+  const double cos_fr_hip_y = cs_[7];
+  const double sin_fr_knee = sn_[8];
+  const double cos_fr_knee = cs_[8];
+  const double sin_fr_hoof = sn_[9];
+  const double cos_fr_hoof = cs_[9];
+  const double sin_hl_hip_x = sn_[10];
+  const double cos_hl_hip_x = cs_[10];
+  const double sin_hl_hip_y = sn_[11];
+  const double cos_hl_hip_y = cs_[11];
+  const double sin_hl_knee = sn_[12];
+  const double cos_hl_knee = cs_[12];
+  const double sin_hl_hoof = sn_[13];
+  const double cos_hl_hoof = cs_[13];
+  const double sin_hr_hip_x = sn_[14];
+  const double cos_hr_hip_x = cs_[14];
+  const double sin_hr_hip_y = sn_[15];
+  const double cos_hr_hip_y = cs_[15];
+  const double sin_hr_knee = sn_[16];
+  const double cos_hr_knee = cs_[16];
+  const double sin_hr_hoof = sn_[17];
+  const double cos_hr_hoof = cs_[17];
   const double t0 = b_hip * nu_r;
   const double t1 = nu_u - t0;
   const double w_v_fl_hip_0 = t1;
-  const double t10 = cos(fl_hip_x);
+  const double t10 = cos_fl_hip_x;
   const double t2 = a_hip * nu_q;
   const double t3 = -t2;
   const double t4 = b_hip * nu_p;
   const double t5 = nu_w + t4;
   const double t6 = t3 + t5;
-  const double t7 = sin(fl_hip_x);
+  const double t7 = sin_fl_hip_x;
   const double t8 = a_hip * nu_r;
   const double t9 = nu_v + t8;
   const double w_v_fl_hip_1 = t10 * t9 + t6 * t7;
@@ -4436,18 +6878,18 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fl_hip_4 = nu_q * t10 + nu_r * t7;
   const double w_v_fl_hip_5 = nu_r * t10 - nu_q * t7;
   const double t11 = b_hip * nu_r_dot;
-  const double t12 = nu_u_dot - g * sin(pitch);
+  const double t12 = nu_u_dot - sin_pitch * g;
   const double t13 = t12 - t11;
   const double w_a_fl_hip_0 = t13;
   const double t14 = a_hip * nu_q_dot;
   const double t15 = -t14;
   const double t16 = b_hip * nu_p_dot;
-  const double t17 = g * cos(pitch);
-  const double t18 = nu_w_dot + t17 * cos(roll);
+  const double t17 = cos_pitch * g;
+  const double t18 = nu_w_dot + cos_roll * t17;
   const double t19 = t16 + t18;
   const double t20 = t15 + t19;
   const double t21 = a_hip * nu_r_dot;
-  const double t22 = nu_v_dot + t17 * sin(roll);
+  const double t22 = nu_v_dot + sin_roll * t17;
   const double t23 = t21 + t22;
   const double w_a_fl_hip_1 = fl_hip_x_dot * w_v_fl_hip_2 + t10 * t23 + t20 * t7;
   const double w_a_fl_hip_2 = t10 * t20 - fl_hip_x_dot * w_v_fl_hip_1 - t23 * t7;
@@ -4460,8 +6902,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fl_hip_3 = I_1x * w_v_fl_hip_3;
   const double w_p_fl_hip_4 = I_1y * w_v_fl_hip_4;
   const double w_p_fl_hip_5 = I_1z * w_v_fl_hip_5;
-  const double t24 = sin(fl_hip_y);
-  const double t25 = cos(fl_hip_y);
+  const double t24 = sin_fl_hip_y;
+  const double t25 = cos_fl_hip_y;
   const double w_v_fl_upper_0 = t25 * w_v_fl_hip_0 - t24 * w_v_fl_hip_2;
   const double w_v_fl_upper_2 = t24 * w_v_fl_hip_0 + t25 * w_v_fl_hip_2;
   const double w_v_fl_upper_3 = t25 * w_v_fl_hip_3 - t24 * w_v_fl_hip_5;
@@ -4488,9 +6930,9 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t31 = I_2y + t29;
   const double w_p_fl_upper_4 = t31 * w_v_fl_upper_4 - d_2 * t27;
   const double w_p_fl_upper_5 = I_2z * w_v_fl_upper_5;
-  const double t32 = sin(fl_knee);
+  const double t32 = sin_fl_knee;
   const double t33 = w_v_fl_upper_0 - l_12 * w_v_fl_upper_4;
-  const double t34 = cos(fl_knee);
+  const double t34 = cos_fl_knee;
   const double w_v_fl_lower_0 = t33 * t34 - t32 * w_v_fl_upper_2;
   const double w_v_fl_lower_1 = w_v_fl_hip_1 + l_12 * w_v_fl_upper_3;
   const double w_v_fl_lower_2 = t32 * t33 + t34 * w_v_fl_upper_2;
@@ -4518,9 +6960,9 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double t41 = I_3y + t39;
   const double w_p_fl_lower_4 = t41 * w_v_fl_lower_4 - d_3 * t37;
   const double w_p_fl_lower_5 = I_3z * w_v_fl_lower_5;
-  const double t42 = sin(fl_hoof);
+  const double t42 = sin_fl_hoof;
   const double t43 = w_v_fl_lower_0 - l_23 * w_v_fl_lower_4;
-  const double t44 = cos(fl_hoof);
+  const double t44 = cos_fl_hoof;
   const double w_v_fl_hoof_0 = t43 * t44 - t42 * w_v_fl_lower_2;
   const double w_v_fl_hoof_1 = w_v_fl_lower_1 + l_23 * w_v_fl_lower_3;
   const double w_v_fl_hoof_2 = t42 * t43 + t44 * w_v_fl_lower_2;
@@ -4558,8 +7000,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fr_hip_0 = t58;
   const double t59 = nu_w - t4;
   const double t60 = t3 + t59;
-  const double t61 = sin(fr_hip_x);
-  const double t62 = cos(fr_hip_x);
+  const double t61 = sin_fr_hip_x;
+  const double t62 = cos_fr_hip_x;
   const double w_v_fr_hip_1 = t60 * t61 + t62 * t9;
   const double w_v_fr_hip_2 = t60 * t62 - t61 * t9;
   const double w_v_fr_hip_3 = fr_hip_x_dot + nu_p;
@@ -4580,8 +7022,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hip_3 = I_1x * w_v_fr_hip_3;
   const double w_p_fr_hip_4 = I_1y * w_v_fr_hip_4;
   const double w_p_fr_hip_5 = I_1z * w_v_fr_hip_5;
-  const double t66 = sin(fr_hip_y);
-  const double t67 = cos(fr_hip_y);
+  const double t66 = sin_fr_hip_y;
+  const double t67 = cos_fr_hip_y;
   const double w_v_fr_upper_0 = t67 * w_v_fr_hip_0 - t66 * w_v_fr_hip_2;
   const double w_v_fr_upper_2 = t66 * w_v_fr_hip_0 + t67 * w_v_fr_hip_2;
   const double w_v_fr_upper_3 = t67 * w_v_fr_hip_3 - t66 * w_v_fr_hip_5;
@@ -4604,8 +7046,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_upper_3 = d_2 * t69 + t30 * w_v_fr_upper_3;
   const double w_p_fr_upper_4 = t31 * w_v_fr_upper_4 - d_2 * t68;
   const double w_p_fr_upper_5 = I_2z * w_v_fr_upper_5;
-  const double t70 = sin(fr_knee);
-  const double t71 = cos(fr_knee);
+  const double t70 = sin_fr_knee;
+  const double t71 = cos_fr_knee;
   const double t72 = w_v_fr_upper_0 - l_12 * w_v_fr_upper_4;
   const double w_v_fr_lower_0 = t71 * t72 - t70 * w_v_fr_upper_2;
   const double w_v_fr_lower_1 = w_v_fr_hip_1 + l_12 * w_v_fr_upper_3;
@@ -4630,8 +7072,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_lower_3 = d_3 * t75 + t40 * w_v_fr_lower_3;
   const double w_p_fr_lower_4 = t41 * w_v_fr_lower_4 - d_3 * t74;
   const double w_p_fr_lower_5 = I_3z * w_v_fr_lower_5;
-  const double t76 = sin(fr_hoof);
-  const double t77 = cos(fr_hoof);
+  const double t76 = sin_fr_hoof;
+  const double t77 = cos_fr_hoof;
   const double t78 = w_v_fr_lower_0 - l_23 * w_v_fr_lower_4;
   const double w_v_fr_hoof_0 = t77 * t78 - t76 * w_v_fr_lower_2;
   const double w_v_fr_hoof_1 = w_v_fr_lower_1 + l_23 * w_v_fr_lower_3;
@@ -4660,9 +7102,9 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hoof_5 = d_4x * t82 + t56 * w_v_fr_hoof_3 + t57 * w_v_fr_hoof_5;
   const double w_v_hl_hip_0 = t1;
   const double t84 = t2 + t5;
-  const double t85 = sin(hl_hip_x);
+  const double t85 = sin_hl_hip_x;
   const double t86 = nu_v - t8;
-  const double t87 = cos(hl_hip_x);
+  const double t87 = cos_hl_hip_x;
   const double w_v_hl_hip_1 = t84 * t85 + t86 * t87;
   const double w_v_hl_hip_2 = t84 * t87 - t85 * t86;
   const double w_v_hl_hip_3 = hl_hip_x_dot + nu_p;
@@ -4682,8 +7124,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hip_3 = I_1x * w_v_hl_hip_3;
   const double w_p_hl_hip_4 = I_1y * w_v_hl_hip_4;
   const double w_p_hl_hip_5 = I_1z * w_v_hl_hip_5;
-  const double t90 = sin(hl_hip_y);
-  const double t91 = cos(hl_hip_y);
+  const double t90 = sin_hl_hip_y;
+  const double t91 = cos_hl_hip_y;
   const double w_v_hl_upper_0 = t91 * w_v_hl_hip_0 - t90 * w_v_hl_hip_2;
   const double w_v_hl_upper_2 = t90 * w_v_hl_hip_0 + t91 * w_v_hl_hip_2;
   const double w_v_hl_upper_3 = t91 * w_v_hl_hip_3 - t90 * w_v_hl_hip_5;
@@ -4706,8 +7148,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_upper_3 = d_2 * t93 + t30 * w_v_hl_upper_3;
   const double w_p_hl_upper_4 = t31 * w_v_hl_upper_4 - d_2 * t92;
   const double w_p_hl_upper_5 = I_2z * w_v_hl_upper_5;
-  const double t94 = sin(hl_knee);
-  const double t95 = cos(hl_knee);
+  const double t94 = sin_hl_knee;
+  const double t95 = cos_hl_knee;
   const double t96 = w_v_hl_upper_0 - l_12 * w_v_hl_upper_4;
   const double w_v_hl_lower_0 = t95 * t96 - t94 * w_v_hl_upper_2;
   const double w_v_hl_lower_1 = w_v_hl_hip_1 + l_12 * w_v_hl_upper_3;
@@ -4732,9 +7174,9 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_lower_3 = d_3 * t99 + t40 * w_v_hl_lower_3;
   const double w_p_hl_lower_4 = t41 * w_v_hl_lower_4 - d_3 * t98;
   const double w_p_hl_lower_5 = I_3z * w_v_hl_lower_5;
-  const double t100 = sin(hl_hoof);
+  const double t100 = sin_hl_hoof;
   const double t101 = w_v_hl_lower_0 - l_23 * w_v_hl_lower_4;
-  const double t102 = cos(hl_hoof);
+  const double t102 = cos_hl_hoof;
   const double w_v_hl_hoof_0 = t101 * t102 - t100 * w_v_hl_lower_2;
   const double w_v_hl_hoof_1 = w_v_hl_lower_1 + l_23 * w_v_hl_lower_3;
   const double w_v_hl_hoof_2 = t100 * t101 + t102 * w_v_hl_lower_2;
@@ -4762,8 +7204,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hoof_5 = d_4x * t106 + t56 * w_v_hl_hoof_3 + t57 * w_v_hl_hoof_5;
   const double w_v_hr_hip_0 = t58;
   const double t108 = t2 + t59;
-  const double t109 = sin(hr_hip_x);
-  const double t110 = cos(hr_hip_x);
+  const double t109 = sin_hr_hip_x;
+  const double t110 = cos_hr_hip_x;
   const double w_v_hr_hip_1 = t108 * t109 + t110 * t86;
   const double w_v_hr_hip_2 = t108 * t110 - t109 * t86;
   const double w_v_hr_hip_3 = hr_hip_x_dot + nu_p;
@@ -4782,8 +7224,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_hip_3 = I_1x * w_v_hr_hip_3;
   const double w_p_hr_hip_4 = I_1y * w_v_hr_hip_4;
   const double w_p_hr_hip_5 = I_1z * w_v_hr_hip_5;
-  const double t112 = sin(hr_hip_y);
-  const double t113 = cos(hr_hip_y);
+  const double t112 = sin_hr_hip_y;
+  const double t113 = cos_hr_hip_y;
   const double w_v_hr_upper_0 = t113 * w_v_hr_hip_0 - t112 * w_v_hr_hip_2;
   const double w_v_hr_upper_2 = t112 * w_v_hr_hip_0 + t113 * w_v_hr_hip_2;
   const double w_v_hr_upper_3 = t113 * w_v_hr_hip_3 - t112 * w_v_hr_hip_5;
@@ -4806,9 +7248,9 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_upper_3 = d_2 * t115 + t30 * w_v_hr_upper_3;
   const double w_p_hr_upper_4 = t31 * w_v_hr_upper_4 - d_2 * t114;
   const double w_p_hr_upper_5 = I_2z * w_v_hr_upper_5;
-  const double t116 = sin(hr_knee);
+  const double t116 = sin_hr_knee;
   const double t117 = w_v_hr_upper_0 - l_12 * w_v_hr_upper_4;
-  const double t118 = cos(hr_knee);
+  const double t118 = cos_hr_knee;
   const double w_v_hr_lower_0 = t117 * t118 - t116 * w_v_hr_upper_2;
   const double w_v_hr_lower_1 = w_v_hr_hip_1 + l_12 * w_v_hr_upper_3;
   const double w_v_hr_lower_2 = t116 * t117 + t118 * w_v_hr_upper_2;
@@ -4832,8 +7274,8 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_lower_3 = d_3 * t121 + t40 * w_v_hr_lower_3;
   const double w_p_hr_lower_4 = t41 * w_v_hr_lower_4 - d_3 * t120;
   const double w_p_hr_lower_5 = I_3z * w_v_hr_lower_5;
-  const double t122 = sin(hr_hoof);
-  const double t123 = cos(hr_hoof);
+  const double t122 = sin_hr_hoof;
+  const double t123 = cos_hr_hoof;
   const double t124 = w_v_hr_lower_0 - l_23 * w_v_hr_lower_4;
   const double w_v_hr_hoof_0 = t123 * t124 - t122 * w_v_hr_lower_2;
   const double w_v_hr_hoof_1 = w_v_hr_lower_1 + l_23 * w_v_hr_lower_3;
@@ -5228,16 +7670,1438 @@ int quadruped_inverse_dynamics(const double* restrict q, const double* restrict 
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_inverse_dynamics on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_inverse_dynamics_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd roll = x[0];
+  const legdyn_vd pitch = x[1];
+  const legdyn_vd fl_hip_x = x[2];
+  const legdyn_vd fl_hip_y = x[3];
+  const legdyn_vd fl_knee = x[4];
+  const legdyn_vd fl_hoof = x[5];
+  const legdyn_vd fr_hip_x = x[6];
+  const legdyn_vd fr_hip_y = x[7];
+  const legdyn_vd fr_knee = x[8];
+  const legdyn_vd fr_hoof = x[9];
+  const legdyn_vd hl_hip_x = x[10];
+  const legdyn_vd hl_hip_y = x[11];
+  const legdyn_vd hl_knee = x[12];
+  const legdyn_vd hl_hoof = x[13];
+  const legdyn_vd hr_hip_x = x[14];
+  const legdyn_vd hr_hip_y = x[15];
+  const legdyn_vd hr_knee = x[16];
+  const legdyn_vd hr_hoof = x[17];
+  const legdyn_vd nu_u = x[18];
+  const legdyn_vd nu_v = x[19];
+  const legdyn_vd nu_w = x[20];
+  const legdyn_vd nu_p = x[21];
+  const legdyn_vd nu_q = x[22];
+  const legdyn_vd nu_r = x[23];
+  const legdyn_vd fl_hip_x_dot = x[24];
+  const legdyn_vd fl_hip_y_dot = x[25];
+  const legdyn_vd fl_knee_dot = x[26];
+  const legdyn_vd fl_hoof_dot = x[27];
+  const legdyn_vd fr_hip_x_dot = x[28];
+  const legdyn_vd fr_hip_y_dot = x[29];
+  const legdyn_vd fr_knee_dot = x[30];
+  const legdyn_vd fr_hoof_dot = x[31];
+  const legdyn_vd hl_hip_x_dot = x[32];
+  const legdyn_vd hl_hip_y_dot = x[33];
+  const legdyn_vd hl_knee_dot = x[34];
+  const legdyn_vd hl_hoof_dot = x[35];
+  const legdyn_vd hr_hip_x_dot = x[36];
+  const legdyn_vd hr_hip_y_dot = x[37];
+  const legdyn_vd hr_knee_dot = x[38];
+  const legdyn_vd hr_hoof_dot = x[39];
+  const legdyn_vd nu_u_dot = x[40];
+  const legdyn_vd nu_v_dot = x[41];
+  const legdyn_vd nu_w_dot = x[42];
+  const legdyn_vd nu_p_dot = x[43];
+  const legdyn_vd nu_q_dot = x[44];
+  const legdyn_vd nu_r_dot = x[45];
+  const legdyn_vd fl_hip_x_ddot = x[46];
+  const legdyn_vd fl_hip_y_ddot = x[47];
+  const legdyn_vd fl_knee_ddot = x[48];
+  const legdyn_vd fl_hoof_ddot = x[49];
+  const legdyn_vd fr_hip_x_ddot = x[50];
+  const legdyn_vd fr_hip_y_ddot = x[51];
+  const legdyn_vd fr_knee_ddot = x[52];
+  const legdyn_vd fr_hoof_ddot = x[53];
+  const legdyn_vd hl_hip_x_ddot = x[54];
+  const legdyn_vd hl_hip_y_ddot = x[55];
+  const legdyn_vd hl_knee_ddot = x[56];
+  const legdyn_vd hl_hoof_ddot = x[57];
+  const legdyn_vd hr_hip_x_ddot = x[58];
+  const legdyn_vd hr_hip_y_ddot = x[59];
+  const legdyn_vd hr_knee_ddot = x[60];
+  const legdyn_vd hr_hoof_ddot = x[61];
+  const legdyn_vd m_1 = x[62];
+  const legdyn_vd I_1x = x[63];
+  const legdyn_vd I_1y = x[64];
+  const legdyn_vd I_1z = x[65];
+  const legdyn_vd m_2 = x[66];
+  const legdyn_vd I_2x = x[67];
+  const legdyn_vd I_2y = x[68];
+  const legdyn_vd I_2z = x[69];
+  const legdyn_vd d_2 = x[70];
+  const legdyn_vd l_12 = x[71];
+  const legdyn_vd m_3 = x[72];
+  const legdyn_vd I_3x = x[73];
+  const legdyn_vd I_3y = x[74];
+  const legdyn_vd I_3z = x[75];
+  const legdyn_vd d_3 = x[76];
+  const legdyn_vd l_23 = x[77];
+  const legdyn_vd m_4 = x[78];
+  const legdyn_vd I_4x = x[79];
+  const legdyn_vd I_4y = x[80];
+  const legdyn_vd I_4z = x[81];
+  const legdyn_vd d_4x = x[82];
+  const legdyn_vd d_4z = x[83];
+  const legdyn_vd m_p = x[84];
+  const legdyn_vd I_px = x[85];
+  const legdyn_vd I_py = x[86];
+  const legdyn_vd I_pz = x[87];
+  const legdyn_vd a_hip = x[88];
+  const legdyn_vd b_hip = x[89];
+  const legdyn_vd g = x[90];
+  legdyn_vd sn_[18], cs_[18];
+  {
+    const legdyn_vd a_[18] = {roll,     pitch,    fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,
+                              fr_hip_x, fr_hip_y, fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y,
+                              hl_knee,  hl_hoof,  hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos_v(18, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_roll = sn_[0];
+  const legdyn_vd cos_roll = cs_[0];
+  const legdyn_vd sin_pitch = sn_[1];
+  const legdyn_vd cos_pitch = cs_[1];
+  const legdyn_vd sin_fl_hip_x = sn_[2];
+  const legdyn_vd cos_fl_hip_x = cs_[2];
+  const legdyn_vd sin_fl_hip_y = sn_[3];
+  const legdyn_vd cos_fl_hip_y = cs_[3];
+  const legdyn_vd sin_fl_knee = sn_[4];
+  const legdyn_vd cos_fl_knee = cs_[4];
+  const legdyn_vd sin_fl_hoof = sn_[5];
+  const legdyn_vd cos_fl_hoof = cs_[5];
+  const legdyn_vd sin_fr_hip_x = sn_[6];
+  const legdyn_vd cos_fr_hip_x = cs_[6];
+  const legdyn_vd sin_fr_hip_y = sn_[7];
+  const legdyn_vd cos_fr_hip_y = cs_[7];
+  const legdyn_vd sin_fr_knee = sn_[8];
+  const legdyn_vd cos_fr_knee = cs_[8];
+  const legdyn_vd sin_fr_hoof = sn_[9];
+  const legdyn_vd cos_fr_hoof = cs_[9];
+  const legdyn_vd sin_hl_hip_x = sn_[10];
+  const legdyn_vd cos_hl_hip_x = cs_[10];
+  const legdyn_vd sin_hl_hip_y = sn_[11];
+  const legdyn_vd cos_hl_hip_y = cs_[11];
+  const legdyn_vd sin_hl_knee = sn_[12];
+  const legdyn_vd cos_hl_knee = cs_[12];
+  const legdyn_vd sin_hl_hoof = sn_[13];
+  const legdyn_vd cos_hl_hoof = cs_[13];
+  const legdyn_vd sin_hr_hip_x = sn_[14];
+  const legdyn_vd cos_hr_hip_x = cs_[14];
+  const legdyn_vd sin_hr_hip_y = sn_[15];
+  const legdyn_vd cos_hr_hip_y = cs_[15];
+  const legdyn_vd sin_hr_knee = sn_[16];
+  const legdyn_vd cos_hr_knee = cs_[16];
+  const legdyn_vd sin_hr_hoof = sn_[17];
+  const legdyn_vd cos_hr_hoof = cs_[17];
+  const legdyn_vd t0 = b_hip * nu_r;
+  const legdyn_vd t1 = nu_u - t0;
+  const legdyn_vd w_v_fl_hip_0 = t1;
+  const legdyn_vd t10 = cos_fl_hip_x;
+  const legdyn_vd t2 = a_hip * nu_q;
+  const legdyn_vd t3 = -t2;
+  const legdyn_vd t4 = b_hip * nu_p;
+  const legdyn_vd t5 = nu_w + t4;
+  const legdyn_vd t6 = t3 + t5;
+  const legdyn_vd t7 = sin_fl_hip_x;
+  const legdyn_vd t8 = a_hip * nu_r;
+  const legdyn_vd t9 = nu_v + t8;
+  const legdyn_vd w_v_fl_hip_1 = t10 * t9 + t6 * t7;
+  const legdyn_vd w_v_fl_hip_2 = t10 * t6 - t7 * t9;
+  const legdyn_vd w_v_fl_hip_3 = fl_hip_x_dot + nu_p;
+  const legdyn_vd w_v_fl_hip_4 = nu_q * t10 + nu_r * t7;
+  const legdyn_vd w_v_fl_hip_5 = nu_r * t10 - nu_q * t7;
+  const legdyn_vd t11 = b_hip * nu_r_dot;
+  const legdyn_vd t12 = nu_u_dot - sin_pitch * g;
+  const legdyn_vd t13 = t12 - t11;
+  const legdyn_vd w_a_fl_hip_0 = t13;
+  const legdyn_vd t14 = a_hip * nu_q_dot;
+  const legdyn_vd t15 = -t14;
+  const legdyn_vd t16 = b_hip * nu_p_dot;
+  const legdyn_vd t17 = cos_pitch * g;
+  const legdyn_vd t18 = nu_w_dot + cos_roll * t17;
+  const legdyn_vd t19 = t16 + t18;
+  const legdyn_vd t20 = t15 + t19;
+  const legdyn_vd t21 = a_hip * nu_r_dot;
+  const legdyn_vd t22 = nu_v_dot + sin_roll * t17;
+  const legdyn_vd t23 = t21 + t22;
+  const legdyn_vd w_a_fl_hip_1 = fl_hip_x_dot * w_v_fl_hip_2 + t10 * t23 + t20 * t7;
+  const legdyn_vd w_a_fl_hip_2 = t10 * t20 - fl_hip_x_dot * w_v_fl_hip_1 - t23 * t7;
+  const legdyn_vd w_a_fl_hip_3 = fl_hip_x_ddot + nu_p_dot;
+  const legdyn_vd w_a_fl_hip_4 = fl_hip_x_dot * w_v_fl_hip_5 + nu_q_dot * t10 + nu_r_dot * t7;
+  const legdyn_vd w_a_fl_hip_5 = nu_r_dot * t10 - fl_hip_x_dot * w_v_fl_hip_4 - nu_q_dot * t7;
+  const legdyn_vd w_p_fl_hip_0 = m_1 * w_v_fl_hip_0;
+  const legdyn_vd w_p_fl_hip_1 = m_1 * w_v_fl_hip_1;
+  const legdyn_vd w_p_fl_hip_2 = m_1 * w_v_fl_hip_2;
+  const legdyn_vd w_p_fl_hip_3 = I_1x * w_v_fl_hip_3;
+  const legdyn_vd w_p_fl_hip_4 = I_1y * w_v_fl_hip_4;
+  const legdyn_vd w_p_fl_hip_5 = I_1z * w_v_fl_hip_5;
+  const legdyn_vd t24 = sin_fl_hip_y;
+  const legdyn_vd t25 = cos_fl_hip_y;
+  const legdyn_vd w_v_fl_upper_0 = t25 * w_v_fl_hip_0 - t24 * w_v_fl_hip_2;
+  const legdyn_vd w_v_fl_upper_2 = t24 * w_v_fl_hip_0 + t25 * w_v_fl_hip_2;
+  const legdyn_vd w_v_fl_upper_3 = t25 * w_v_fl_hip_3 - t24 * w_v_fl_hip_5;
+  const legdyn_vd w_v_fl_upper_4 = fl_hip_y_dot + w_v_fl_hip_4;
+  const legdyn_vd w_v_fl_upper_5 = t24 * w_v_fl_hip_3 + t25 * w_v_fl_hip_5;
+  const legdyn_vd w_a_fl_upper_0 =
+      t25 * w_a_fl_hip_0 - fl_hip_y_dot * w_v_fl_upper_2 - t24 * w_a_fl_hip_2;
+  const legdyn_vd w_a_fl_upper_2 =
+      fl_hip_y_dot * w_v_fl_upper_0 + t24 * w_a_fl_hip_0 + t25 * w_a_fl_hip_2;
+  const legdyn_vd w_a_fl_upper_3 =
+      t25 * w_a_fl_hip_3 - fl_hip_y_dot * w_v_fl_upper_5 - t24 * w_a_fl_hip_5;
+  const legdyn_vd w_a_fl_upper_4 = fl_hip_y_ddot + w_a_fl_hip_4;
+  const legdyn_vd w_a_fl_upper_5 =
+      fl_hip_y_dot * w_v_fl_upper_3 + t24 * w_a_fl_hip_3 + t25 * w_a_fl_hip_5;
+  const legdyn_vd t26 = d_2 * m_2;
+  const legdyn_vd t27 = m_2 * w_v_fl_upper_0;
+  const legdyn_vd w_p_fl_upper_0 = t27 - t26 * w_v_fl_upper_4;
+  const legdyn_vd t28 = m_2 * w_v_fl_hip_1;
+  const legdyn_vd w_p_fl_upper_1 = t28 + t26 * w_v_fl_upper_3;
+  const legdyn_vd w_p_fl_upper_2 = m_2 * w_v_fl_upper_2;
+  const legdyn_vd t29 = m_2 * (d_2 * d_2);
+  const legdyn_vd t30 = I_2x + t29;
+  const legdyn_vd w_p_fl_upper_3 = d_2 * t28 + t30 * w_v_fl_upper_3;
+  const legdyn_vd t31 = I_2y + t29;
+  const legdyn_vd w_p_fl_upper_4 = t31 * w_v_fl_upper_4 - d_2 * t27;
+  const legdyn_vd w_p_fl_upper_5 = I_2z * w_v_fl_upper_5;
+  const legdyn_vd t32 = sin_fl_knee;
+  const legdyn_vd t33 = w_v_fl_upper_0 - l_12 * w_v_fl_upper_4;
+  const legdyn_vd t34 = cos_fl_knee;
+  const legdyn_vd w_v_fl_lower_0 = t33 * t34 - t32 * w_v_fl_upper_2;
+  const legdyn_vd w_v_fl_lower_1 = w_v_fl_hip_1 + l_12 * w_v_fl_upper_3;
+  const legdyn_vd w_v_fl_lower_2 = t32 * t33 + t34 * w_v_fl_upper_2;
+  const legdyn_vd w_v_fl_lower_3 = t34 * w_v_fl_upper_3 - t32 * w_v_fl_upper_5;
+  const legdyn_vd w_v_fl_lower_4 = fl_knee_dot + w_v_fl_upper_4;
+  const legdyn_vd w_v_fl_lower_5 = t32 * w_v_fl_upper_3 + t34 * w_v_fl_upper_5;
+  const legdyn_vd t35 = w_a_fl_upper_0 - l_12 * w_a_fl_upper_4;
+  const legdyn_vd w_a_fl_lower_0 = t34 * t35 - fl_knee_dot * w_v_fl_lower_2 - t32 * w_a_fl_upper_2;
+  const legdyn_vd w_a_fl_lower_1 = w_a_fl_hip_1 + l_12 * w_a_fl_upper_3;
+  const legdyn_vd w_a_fl_lower_2 = fl_knee_dot * w_v_fl_lower_0 + t32 * t35 + t34 * w_a_fl_upper_2;
+  const legdyn_vd w_a_fl_lower_3 =
+      t34 * w_a_fl_upper_3 - fl_knee_dot * w_v_fl_lower_5 - t32 * w_a_fl_upper_5;
+  const legdyn_vd w_a_fl_lower_4 = fl_knee_ddot + w_a_fl_upper_4;
+  const legdyn_vd w_a_fl_lower_5 =
+      fl_knee_dot * w_v_fl_lower_3 + t32 * w_a_fl_upper_3 + t34 * w_a_fl_upper_5;
+  const legdyn_vd t36 = d_3 * m_3;
+  const legdyn_vd t37 = m_3 * w_v_fl_lower_0;
+  const legdyn_vd w_p_fl_lower_0 = t37 - t36 * w_v_fl_lower_4;
+  const legdyn_vd t38 = m_3 * w_v_fl_lower_1;
+  const legdyn_vd w_p_fl_lower_1 = t38 + t36 * w_v_fl_lower_3;
+  const legdyn_vd w_p_fl_lower_2 = m_3 * w_v_fl_lower_2;
+  const legdyn_vd t39 = m_3 * (d_3 * d_3);
+  const legdyn_vd t40 = I_3x + t39;
+  const legdyn_vd w_p_fl_lower_3 = d_3 * t38 + t40 * w_v_fl_lower_3;
+  const legdyn_vd t41 = I_3y + t39;
+  const legdyn_vd w_p_fl_lower_4 = t41 * w_v_fl_lower_4 - d_3 * t37;
+  const legdyn_vd w_p_fl_lower_5 = I_3z * w_v_fl_lower_5;
+  const legdyn_vd t42 = sin_fl_hoof;
+  const legdyn_vd t43 = w_v_fl_lower_0 - l_23 * w_v_fl_lower_4;
+  const legdyn_vd t44 = cos_fl_hoof;
+  const legdyn_vd w_v_fl_hoof_0 = t43 * t44 - t42 * w_v_fl_lower_2;
+  const legdyn_vd w_v_fl_hoof_1 = w_v_fl_lower_1 + l_23 * w_v_fl_lower_3;
+  const legdyn_vd w_v_fl_hoof_2 = t42 * t43 + t44 * w_v_fl_lower_2;
+  const legdyn_vd w_v_fl_hoof_3 = t44 * w_v_fl_lower_3 - t42 * w_v_fl_lower_5;
+  const legdyn_vd w_v_fl_hoof_4 = fl_hoof_dot + w_v_fl_lower_4;
+  const legdyn_vd w_v_fl_hoof_5 = t42 * w_v_fl_lower_3 + t44 * w_v_fl_lower_5;
+  const legdyn_vd t45 = w_a_fl_lower_0 - l_23 * w_a_fl_lower_4;
+  const legdyn_vd w_a_fl_hoof_0 = t44 * t45 - fl_hoof_dot * w_v_fl_hoof_2 - t42 * w_a_fl_lower_2;
+  const legdyn_vd w_a_fl_hoof_1 = w_a_fl_lower_1 + l_23 * w_a_fl_lower_3;
+  const legdyn_vd w_a_fl_hoof_2 = fl_hoof_dot * w_v_fl_hoof_0 + t42 * t45 + t44 * w_a_fl_lower_2;
+  const legdyn_vd w_a_fl_hoof_3 =
+      t44 * w_a_fl_lower_3 - fl_hoof_dot * w_v_fl_hoof_5 - t42 * w_a_fl_lower_5;
+  const legdyn_vd w_a_fl_hoof_4 = fl_hoof_ddot + w_a_fl_lower_4;
+  const legdyn_vd w_a_fl_hoof_5 =
+      fl_hoof_dot * w_v_fl_hoof_3 + t42 * w_a_fl_lower_3 + t44 * w_a_fl_lower_5;
+  const legdyn_vd t46 = d_4z * m_4;
+  const legdyn_vd t47 = m_4 * w_v_fl_hoof_0;
+  const legdyn_vd w_p_fl_hoof_0 = t47 - t46 * w_v_fl_hoof_4;
+  const legdyn_vd t48 = d_4x * m_4;
+  const legdyn_vd t49 = t48 * w_v_fl_hoof_5;
+  const legdyn_vd t50 = m_4 * w_v_fl_hoof_1;
+  const legdyn_vd w_p_fl_hoof_1 = t49 + t50 + t46 * w_v_fl_hoof_3;
+  const legdyn_vd t51 = m_4 * w_v_fl_hoof_2;
+  const legdyn_vd w_p_fl_hoof_2 = t51 - t48 * w_v_fl_hoof_4;
+  const legdyn_vd t52 = (d_4z * d_4z);
+  const legdyn_vd t53 = I_4x + m_4 * t52;
+  const legdyn_vd w_p_fl_hoof_3 = d_4z * t49 + d_4z * t50 + t53 * w_v_fl_hoof_3;
+  const legdyn_vd t54 = (d_4x * d_4x);
+  const legdyn_vd t55 = I_4y + m_4 * (t52 + t54);
+  const legdyn_vd w_p_fl_hoof_4 = t55 * w_v_fl_hoof_4 - d_4x * t51 - d_4z * t47;
+  const legdyn_vd t56 = d_4z * t48;
+  const legdyn_vd t57 = I_4z + m_4 * t54;
+  const legdyn_vd w_p_fl_hoof_5 = d_4x * t50 + t56 * w_v_fl_hoof_3 + t57 * w_v_fl_hoof_5;
+  const legdyn_vd t58 = nu_u + t0;
+  const legdyn_vd w_v_fr_hip_0 = t58;
+  const legdyn_vd t59 = nu_w - t4;
+  const legdyn_vd t60 = t3 + t59;
+  const legdyn_vd t61 = sin_fr_hip_x;
+  const legdyn_vd t62 = cos_fr_hip_x;
+  const legdyn_vd w_v_fr_hip_1 = t60 * t61 + t62 * t9;
+  const legdyn_vd w_v_fr_hip_2 = t60 * t62 - t61 * t9;
+  const legdyn_vd w_v_fr_hip_3 = fr_hip_x_dot + nu_p;
+  const legdyn_vd w_v_fr_hip_4 = nu_q * t62 + nu_r * t61;
+  const legdyn_vd w_v_fr_hip_5 = nu_r * t62 - nu_q * t61;
+  const legdyn_vd t63 = t11 + t12;
+  const legdyn_vd w_a_fr_hip_0 = t63;
+  const legdyn_vd t64 = t18 - t16;
+  const legdyn_vd t65 = t15 + t64;
+  const legdyn_vd w_a_fr_hip_1 = fr_hip_x_dot * w_v_fr_hip_2 + t23 * t62 + t61 * t65;
+  const legdyn_vd w_a_fr_hip_2 = t62 * t65 - fr_hip_x_dot * w_v_fr_hip_1 - t23 * t61;
+  const legdyn_vd w_a_fr_hip_3 = fr_hip_x_ddot + nu_p_dot;
+  const legdyn_vd w_a_fr_hip_4 = fr_hip_x_dot * w_v_fr_hip_5 + nu_q_dot * t62 + nu_r_dot * t61;
+  const legdyn_vd w_a_fr_hip_5 = nu_r_dot * t62 - fr_hip_x_dot * w_v_fr_hip_4 - nu_q_dot * t61;
+  const legdyn_vd w_p_fr_hip_0 = m_1 * w_v_fr_hip_0;
+  const legdyn_vd w_p_fr_hip_1 = m_1 * w_v_fr_hip_1;
+  const legdyn_vd w_p_fr_hip_2 = m_1 * w_v_fr_hip_2;
+  const legdyn_vd w_p_fr_hip_3 = I_1x * w_v_fr_hip_3;
+  const legdyn_vd w_p_fr_hip_4 = I_1y * w_v_fr_hip_4;
+  const legdyn_vd w_p_fr_hip_5 = I_1z * w_v_fr_hip_5;
+  const legdyn_vd t66 = sin_fr_hip_y;
+  const legdyn_vd t67 = cos_fr_hip_y;
+  const legdyn_vd w_v_fr_upper_0 = t67 * w_v_fr_hip_0 - t66 * w_v_fr_hip_2;
+  const legdyn_vd w_v_fr_upper_2 = t66 * w_v_fr_hip_0 + t67 * w_v_fr_hip_2;
+  const legdyn_vd w_v_fr_upper_3 = t67 * w_v_fr_hip_3 - t66 * w_v_fr_hip_5;
+  const legdyn_vd w_v_fr_upper_4 = fr_hip_y_dot + w_v_fr_hip_4;
+  const legdyn_vd w_v_fr_upper_5 = t66 * w_v_fr_hip_3 + t67 * w_v_fr_hip_5;
+  const legdyn_vd w_a_fr_upper_0 =
+      t67 * w_a_fr_hip_0 - fr_hip_y_dot * w_v_fr_upper_2 - t66 * w_a_fr_hip_2;
+  const legdyn_vd w_a_fr_upper_2 =
+      fr_hip_y_dot * w_v_fr_upper_0 + t66 * w_a_fr_hip_0 + t67 * w_a_fr_hip_2;
+  const legdyn_vd w_a_fr_upper_3 =
+      t67 * w_a_fr_hip_3 - fr_hip_y_dot * w_v_fr_upper_5 - t66 * w_a_fr_hip_5;
+  const legdyn_vd w_a_fr_upper_4 = fr_hip_y_ddot + w_a_fr_hip_4;
+  const legdyn_vd w_a_fr_upper_5 =
+      fr_hip_y_dot * w_v_fr_upper_3 + t66 * w_a_fr_hip_3 + t67 * w_a_fr_hip_5;
+  const legdyn_vd t68 = m_2 * w_v_fr_upper_0;
+  const legdyn_vd w_p_fr_upper_0 = t68 - t26 * w_v_fr_upper_4;
+  const legdyn_vd t69 = m_2 * w_v_fr_hip_1;
+  const legdyn_vd w_p_fr_upper_1 = t69 + t26 * w_v_fr_upper_3;
+  const legdyn_vd w_p_fr_upper_2 = m_2 * w_v_fr_upper_2;
+  const legdyn_vd w_p_fr_upper_3 = d_2 * t69 + t30 * w_v_fr_upper_3;
+  const legdyn_vd w_p_fr_upper_4 = t31 * w_v_fr_upper_4 - d_2 * t68;
+  const legdyn_vd w_p_fr_upper_5 = I_2z * w_v_fr_upper_5;
+  const legdyn_vd t70 = sin_fr_knee;
+  const legdyn_vd t71 = cos_fr_knee;
+  const legdyn_vd t72 = w_v_fr_upper_0 - l_12 * w_v_fr_upper_4;
+  const legdyn_vd w_v_fr_lower_0 = t71 * t72 - t70 * w_v_fr_upper_2;
+  const legdyn_vd w_v_fr_lower_1 = w_v_fr_hip_1 + l_12 * w_v_fr_upper_3;
+  const legdyn_vd w_v_fr_lower_2 = t70 * t72 + t71 * w_v_fr_upper_2;
+  const legdyn_vd w_v_fr_lower_3 = t71 * w_v_fr_upper_3 - t70 * w_v_fr_upper_5;
+  const legdyn_vd w_v_fr_lower_4 = fr_knee_dot + w_v_fr_upper_4;
+  const legdyn_vd w_v_fr_lower_5 = t70 * w_v_fr_upper_3 + t71 * w_v_fr_upper_5;
+  const legdyn_vd t73 = w_a_fr_upper_0 - l_12 * w_a_fr_upper_4;
+  const legdyn_vd w_a_fr_lower_0 = t71 * t73 - fr_knee_dot * w_v_fr_lower_2 - t70 * w_a_fr_upper_2;
+  const legdyn_vd w_a_fr_lower_1 = w_a_fr_hip_1 + l_12 * w_a_fr_upper_3;
+  const legdyn_vd w_a_fr_lower_2 = fr_knee_dot * w_v_fr_lower_0 + t70 * t73 + t71 * w_a_fr_upper_2;
+  const legdyn_vd w_a_fr_lower_3 =
+      t71 * w_a_fr_upper_3 - fr_knee_dot * w_v_fr_lower_5 - t70 * w_a_fr_upper_5;
+  const legdyn_vd w_a_fr_lower_4 = fr_knee_ddot + w_a_fr_upper_4;
+  const legdyn_vd w_a_fr_lower_5 =
+      fr_knee_dot * w_v_fr_lower_3 + t70 * w_a_fr_upper_3 + t71 * w_a_fr_upper_5;
+  const legdyn_vd t74 = m_3 * w_v_fr_lower_0;
+  const legdyn_vd w_p_fr_lower_0 = t74 - t36 * w_v_fr_lower_4;
+  const legdyn_vd t75 = m_3 * w_v_fr_lower_1;
+  const legdyn_vd w_p_fr_lower_1 = t75 + t36 * w_v_fr_lower_3;
+  const legdyn_vd w_p_fr_lower_2 = m_3 * w_v_fr_lower_2;
+  const legdyn_vd w_p_fr_lower_3 = d_3 * t75 + t40 * w_v_fr_lower_3;
+  const legdyn_vd w_p_fr_lower_4 = t41 * w_v_fr_lower_4 - d_3 * t74;
+  const legdyn_vd w_p_fr_lower_5 = I_3z * w_v_fr_lower_5;
+  const legdyn_vd t76 = sin_fr_hoof;
+  const legdyn_vd t77 = cos_fr_hoof;
+  const legdyn_vd t78 = w_v_fr_lower_0 - l_23 * w_v_fr_lower_4;
+  const legdyn_vd w_v_fr_hoof_0 = t77 * t78 - t76 * w_v_fr_lower_2;
+  const legdyn_vd w_v_fr_hoof_1 = w_v_fr_lower_1 + l_23 * w_v_fr_lower_3;
+  const legdyn_vd w_v_fr_hoof_2 = t76 * t78 + t77 * w_v_fr_lower_2;
+  const legdyn_vd w_v_fr_hoof_3 = t77 * w_v_fr_lower_3 - t76 * w_v_fr_lower_5;
+  const legdyn_vd w_v_fr_hoof_4 = fr_hoof_dot + w_v_fr_lower_4;
+  const legdyn_vd w_v_fr_hoof_5 = t76 * w_v_fr_lower_3 + t77 * w_v_fr_lower_5;
+  const legdyn_vd t79 = w_a_fr_lower_0 - l_23 * w_a_fr_lower_4;
+  const legdyn_vd w_a_fr_hoof_0 = t77 * t79 - fr_hoof_dot * w_v_fr_hoof_2 - t76 * w_a_fr_lower_2;
+  const legdyn_vd w_a_fr_hoof_1 = w_a_fr_lower_1 + l_23 * w_a_fr_lower_3;
+  const legdyn_vd w_a_fr_hoof_2 = fr_hoof_dot * w_v_fr_hoof_0 + t76 * t79 + t77 * w_a_fr_lower_2;
+  const legdyn_vd w_a_fr_hoof_3 =
+      t77 * w_a_fr_lower_3 - fr_hoof_dot * w_v_fr_hoof_5 - t76 * w_a_fr_lower_5;
+  const legdyn_vd w_a_fr_hoof_4 = fr_hoof_ddot + w_a_fr_lower_4;
+  const legdyn_vd w_a_fr_hoof_5 =
+      fr_hoof_dot * w_v_fr_hoof_3 + t76 * w_a_fr_lower_3 + t77 * w_a_fr_lower_5;
+  const legdyn_vd t80 = m_4 * w_v_fr_hoof_0;
+  const legdyn_vd w_p_fr_hoof_0 = t80 - t46 * w_v_fr_hoof_4;
+  const legdyn_vd t81 = t48 * w_v_fr_hoof_5;
+  const legdyn_vd t82 = m_4 * w_v_fr_hoof_1;
+  const legdyn_vd w_p_fr_hoof_1 = t81 + t82 + t46 * w_v_fr_hoof_3;
+  const legdyn_vd t83 = m_4 * w_v_fr_hoof_2;
+  const legdyn_vd w_p_fr_hoof_2 = t83 - t48 * w_v_fr_hoof_4;
+  const legdyn_vd w_p_fr_hoof_3 = d_4z * t81 + d_4z * t82 + t53 * w_v_fr_hoof_3;
+  const legdyn_vd w_p_fr_hoof_4 = t55 * w_v_fr_hoof_4 - d_4x * t83 - d_4z * t80;
+  const legdyn_vd w_p_fr_hoof_5 = d_4x * t82 + t56 * w_v_fr_hoof_3 + t57 * w_v_fr_hoof_5;
+  const legdyn_vd w_v_hl_hip_0 = t1;
+  const legdyn_vd t84 = t2 + t5;
+  const legdyn_vd t85 = sin_hl_hip_x;
+  const legdyn_vd t86 = nu_v - t8;
+  const legdyn_vd t87 = cos_hl_hip_x;
+  const legdyn_vd w_v_hl_hip_1 = t84 * t85 + t86 * t87;
+  const legdyn_vd w_v_hl_hip_2 = t84 * t87 - t85 * t86;
+  const legdyn_vd w_v_hl_hip_3 = hl_hip_x_dot + nu_p;
+  const legdyn_vd w_v_hl_hip_4 = nu_q * t87 + nu_r * t85;
+  const legdyn_vd w_v_hl_hip_5 = nu_r * t87 - nu_q * t85;
+  const legdyn_vd w_a_hl_hip_0 = t13;
+  const legdyn_vd t88 = t14 + t19;
+  const legdyn_vd t89 = t22 - t21;
+  const legdyn_vd w_a_hl_hip_1 = hl_hip_x_dot * w_v_hl_hip_2 + t85 * t88 + t87 * t89;
+  const legdyn_vd w_a_hl_hip_2 = t87 * t88 - hl_hip_x_dot * w_v_hl_hip_1 - t85 * t89;
+  const legdyn_vd w_a_hl_hip_3 = hl_hip_x_ddot + nu_p_dot;
+  const legdyn_vd w_a_hl_hip_4 = hl_hip_x_dot * w_v_hl_hip_5 + nu_q_dot * t87 + nu_r_dot * t85;
+  const legdyn_vd w_a_hl_hip_5 = nu_r_dot * t87 - hl_hip_x_dot * w_v_hl_hip_4 - nu_q_dot * t85;
+  const legdyn_vd w_p_hl_hip_0 = m_1 * w_v_hl_hip_0;
+  const legdyn_vd w_p_hl_hip_1 = m_1 * w_v_hl_hip_1;
+  const legdyn_vd w_p_hl_hip_2 = m_1 * w_v_hl_hip_2;
+  const legdyn_vd w_p_hl_hip_3 = I_1x * w_v_hl_hip_3;
+  const legdyn_vd w_p_hl_hip_4 = I_1y * w_v_hl_hip_4;
+  const legdyn_vd w_p_hl_hip_5 = I_1z * w_v_hl_hip_5;
+  const legdyn_vd t90 = sin_hl_hip_y;
+  const legdyn_vd t91 = cos_hl_hip_y;
+  const legdyn_vd w_v_hl_upper_0 = t91 * w_v_hl_hip_0 - t90 * w_v_hl_hip_2;
+  const legdyn_vd w_v_hl_upper_2 = t90 * w_v_hl_hip_0 + t91 * w_v_hl_hip_2;
+  const legdyn_vd w_v_hl_upper_3 = t91 * w_v_hl_hip_3 - t90 * w_v_hl_hip_5;
+  const legdyn_vd w_v_hl_upper_4 = hl_hip_y_dot + w_v_hl_hip_4;
+  const legdyn_vd w_v_hl_upper_5 = t90 * w_v_hl_hip_3 + t91 * w_v_hl_hip_5;
+  const legdyn_vd w_a_hl_upper_0 =
+      t91 * w_a_hl_hip_0 - hl_hip_y_dot * w_v_hl_upper_2 - t90 * w_a_hl_hip_2;
+  const legdyn_vd w_a_hl_upper_2 =
+      hl_hip_y_dot * w_v_hl_upper_0 + t90 * w_a_hl_hip_0 + t91 * w_a_hl_hip_2;
+  const legdyn_vd w_a_hl_upper_3 =
+      t91 * w_a_hl_hip_3 - hl_hip_y_dot * w_v_hl_upper_5 - t90 * w_a_hl_hip_5;
+  const legdyn_vd w_a_hl_upper_4 = hl_hip_y_ddot + w_a_hl_hip_4;
+  const legdyn_vd w_a_hl_upper_5 =
+      hl_hip_y_dot * w_v_hl_upper_3 + t90 * w_a_hl_hip_3 + t91 * w_a_hl_hip_5;
+  const legdyn_vd t92 = m_2 * w_v_hl_upper_0;
+  const legdyn_vd w_p_hl_upper_0 = t92 - t26 * w_v_hl_upper_4;
+  const legdyn_vd t93 = m_2 * w_v_hl_hip_1;
+  const legdyn_vd w_p_hl_upper_1 = t93 + t26 * w_v_hl_upper_3;
+  const legdyn_vd w_p_hl_upper_2 = m_2 * w_v_hl_upper_2;
+  const legdyn_vd w_p_hl_upper_3 = d_2 * t93 + t30 * w_v_hl_upper_3;
+  const legdyn_vd w_p_hl_upper_4 = t31 * w_v_hl_upper_4 - d_2 * t92;
+  const legdyn_vd w_p_hl_upper_5 = I_2z * w_v_hl_upper_5;
+  const legdyn_vd t94 = sin_hl_knee;
+  const legdyn_vd t95 = cos_hl_knee;
+  const legdyn_vd t96 = w_v_hl_upper_0 - l_12 * w_v_hl_upper_4;
+  const legdyn_vd w_v_hl_lower_0 = t95 * t96 - t94 * w_v_hl_upper_2;
+  const legdyn_vd w_v_hl_lower_1 = w_v_hl_hip_1 + l_12 * w_v_hl_upper_3;
+  const legdyn_vd w_v_hl_lower_2 = t94 * t96 + t95 * w_v_hl_upper_2;
+  const legdyn_vd w_v_hl_lower_3 = t95 * w_v_hl_upper_3 - t94 * w_v_hl_upper_5;
+  const legdyn_vd w_v_hl_lower_4 = hl_knee_dot + w_v_hl_upper_4;
+  const legdyn_vd w_v_hl_lower_5 = t94 * w_v_hl_upper_3 + t95 * w_v_hl_upper_5;
+  const legdyn_vd t97 = w_a_hl_upper_0 - l_12 * w_a_hl_upper_4;
+  const legdyn_vd w_a_hl_lower_0 = t95 * t97 - hl_knee_dot * w_v_hl_lower_2 - t94 * w_a_hl_upper_2;
+  const legdyn_vd w_a_hl_lower_1 = w_a_hl_hip_1 + l_12 * w_a_hl_upper_3;
+  const legdyn_vd w_a_hl_lower_2 = hl_knee_dot * w_v_hl_lower_0 + t94 * t97 + t95 * w_a_hl_upper_2;
+  const legdyn_vd w_a_hl_lower_3 =
+      t95 * w_a_hl_upper_3 - hl_knee_dot * w_v_hl_lower_5 - t94 * w_a_hl_upper_5;
+  const legdyn_vd w_a_hl_lower_4 = hl_knee_ddot + w_a_hl_upper_4;
+  const legdyn_vd w_a_hl_lower_5 =
+      hl_knee_dot * w_v_hl_lower_3 + t94 * w_a_hl_upper_3 + t95 * w_a_hl_upper_5;
+  const legdyn_vd t98 = m_3 * w_v_hl_lower_0;
+  const legdyn_vd w_p_hl_lower_0 = t98 - t36 * w_v_hl_lower_4;
+  const legdyn_vd t99 = m_3 * w_v_hl_lower_1;
+  const legdyn_vd w_p_hl_lower_1 = t99 + t36 * w_v_hl_lower_3;
+  const legdyn_vd w_p_hl_lower_2 = m_3 * w_v_hl_lower_2;
+  const legdyn_vd w_p_hl_lower_3 = d_3 * t99 + t40 * w_v_hl_lower_3;
+  const legdyn_vd w_p_hl_lower_4 = t41 * w_v_hl_lower_4 - d_3 * t98;
+  const legdyn_vd w_p_hl_lower_5 = I_3z * w_v_hl_lower_5;
+  const legdyn_vd t100 = sin_hl_hoof;
+  const legdyn_vd t101 = w_v_hl_lower_0 - l_23 * w_v_hl_lower_4;
+  const legdyn_vd t102 = cos_hl_hoof;
+  const legdyn_vd w_v_hl_hoof_0 = t101 * t102 - t100 * w_v_hl_lower_2;
+  const legdyn_vd w_v_hl_hoof_1 = w_v_hl_lower_1 + l_23 * w_v_hl_lower_3;
+  const legdyn_vd w_v_hl_hoof_2 = t100 * t101 + t102 * w_v_hl_lower_2;
+  const legdyn_vd w_v_hl_hoof_3 = t102 * w_v_hl_lower_3 - t100 * w_v_hl_lower_5;
+  const legdyn_vd w_v_hl_hoof_4 = hl_hoof_dot + w_v_hl_lower_4;
+  const legdyn_vd w_v_hl_hoof_5 = t100 * w_v_hl_lower_3 + t102 * w_v_hl_lower_5;
+  const legdyn_vd t103 = w_a_hl_lower_0 - l_23 * w_a_hl_lower_4;
+  const legdyn_vd w_a_hl_hoof_0 = t102 * t103 - hl_hoof_dot * w_v_hl_hoof_2 - t100 * w_a_hl_lower_2;
+  const legdyn_vd w_a_hl_hoof_1 = w_a_hl_lower_1 + l_23 * w_a_hl_lower_3;
+  const legdyn_vd w_a_hl_hoof_2 = hl_hoof_dot * w_v_hl_hoof_0 + t100 * t103 + t102 * w_a_hl_lower_2;
+  const legdyn_vd w_a_hl_hoof_3 =
+      t102 * w_a_hl_lower_3 - hl_hoof_dot * w_v_hl_hoof_5 - t100 * w_a_hl_lower_5;
+  const legdyn_vd w_a_hl_hoof_4 = hl_hoof_ddot + w_a_hl_lower_4;
+  const legdyn_vd w_a_hl_hoof_5 =
+      hl_hoof_dot * w_v_hl_hoof_3 + t100 * w_a_hl_lower_3 + t102 * w_a_hl_lower_5;
+  const legdyn_vd t104 = m_4 * w_v_hl_hoof_0;
+  const legdyn_vd w_p_hl_hoof_0 = t104 - t46 * w_v_hl_hoof_4;
+  const legdyn_vd t105 = t48 * w_v_hl_hoof_5;
+  const legdyn_vd t106 = m_4 * w_v_hl_hoof_1;
+  const legdyn_vd w_p_hl_hoof_1 = t105 + t106 + t46 * w_v_hl_hoof_3;
+  const legdyn_vd t107 = m_4 * w_v_hl_hoof_2;
+  const legdyn_vd w_p_hl_hoof_2 = t107 - t48 * w_v_hl_hoof_4;
+  const legdyn_vd w_p_hl_hoof_3 = d_4z * t105 + d_4z * t106 + t53 * w_v_hl_hoof_3;
+  const legdyn_vd w_p_hl_hoof_4 = t55 * w_v_hl_hoof_4 - d_4x * t107 - d_4z * t104;
+  const legdyn_vd w_p_hl_hoof_5 = d_4x * t106 + t56 * w_v_hl_hoof_3 + t57 * w_v_hl_hoof_5;
+  const legdyn_vd w_v_hr_hip_0 = t58;
+  const legdyn_vd t108 = t2 + t59;
+  const legdyn_vd t109 = sin_hr_hip_x;
+  const legdyn_vd t110 = cos_hr_hip_x;
+  const legdyn_vd w_v_hr_hip_1 = t108 * t109 + t110 * t86;
+  const legdyn_vd w_v_hr_hip_2 = t108 * t110 - t109 * t86;
+  const legdyn_vd w_v_hr_hip_3 = hr_hip_x_dot + nu_p;
+  const legdyn_vd w_v_hr_hip_4 = nu_q * t110 + nu_r * t109;
+  const legdyn_vd w_v_hr_hip_5 = nu_r * t110 - nu_q * t109;
+  const legdyn_vd w_a_hr_hip_0 = t63;
+  const legdyn_vd t111 = t14 + t64;
+  const legdyn_vd w_a_hr_hip_1 = hr_hip_x_dot * w_v_hr_hip_2 + t109 * t111 + t110 * t89;
+  const legdyn_vd w_a_hr_hip_2 = t110 * t111 - hr_hip_x_dot * w_v_hr_hip_1 - t109 * t89;
+  const legdyn_vd w_a_hr_hip_3 = hr_hip_x_ddot + nu_p_dot;
+  const legdyn_vd w_a_hr_hip_4 = hr_hip_x_dot * w_v_hr_hip_5 + nu_q_dot * t110 + nu_r_dot * t109;
+  const legdyn_vd w_a_hr_hip_5 = nu_r_dot * t110 - hr_hip_x_dot * w_v_hr_hip_4 - nu_q_dot * t109;
+  const legdyn_vd w_p_hr_hip_0 = m_1 * w_v_hr_hip_0;
+  const legdyn_vd w_p_hr_hip_1 = m_1 * w_v_hr_hip_1;
+  const legdyn_vd w_p_hr_hip_2 = m_1 * w_v_hr_hip_2;
+  const legdyn_vd w_p_hr_hip_3 = I_1x * w_v_hr_hip_3;
+  const legdyn_vd w_p_hr_hip_4 = I_1y * w_v_hr_hip_4;
+  const legdyn_vd w_p_hr_hip_5 = I_1z * w_v_hr_hip_5;
+  const legdyn_vd t112 = sin_hr_hip_y;
+  const legdyn_vd t113 = cos_hr_hip_y;
+  const legdyn_vd w_v_hr_upper_0 = t113 * w_v_hr_hip_0 - t112 * w_v_hr_hip_2;
+  const legdyn_vd w_v_hr_upper_2 = t112 * w_v_hr_hip_0 + t113 * w_v_hr_hip_2;
+  const legdyn_vd w_v_hr_upper_3 = t113 * w_v_hr_hip_3 - t112 * w_v_hr_hip_5;
+  const legdyn_vd w_v_hr_upper_4 = hr_hip_y_dot + w_v_hr_hip_4;
+  const legdyn_vd w_v_hr_upper_5 = t112 * w_v_hr_hip_3 + t113 * w_v_hr_hip_5;
+  const legdyn_vd w_a_hr_upper_0 =
+      t113 * w_a_hr_hip_0 - hr_hip_y_dot * w_v_hr_upper_2 - t112 * w_a_hr_hip_2;
+  const legdyn_vd w_a_hr_upper_2 =
+      hr_hip_y_dot * w_v_hr_upper_0 + t112 * w_a_hr_hip_0 + t113 * w_a_hr_hip_2;
+  const legdyn_vd w_a_hr_upper_3 =
+      t113 * w_a_hr_hip_3 - hr_hip_y_dot * w_v_hr_upper_5 - t112 * w_a_hr_hip_5;
+  const legdyn_vd w_a_hr_upper_4 = hr_hip_y_ddot + w_a_hr_hip_4;
+  const legdyn_vd w_a_hr_upper_5 =
+      hr_hip_y_dot * w_v_hr_upper_3 + t112 * w_a_hr_hip_3 + t113 * w_a_hr_hip_5;
+  const legdyn_vd t114 = m_2 * w_v_hr_upper_0;
+  const legdyn_vd w_p_hr_upper_0 = t114 - t26 * w_v_hr_upper_4;
+  const legdyn_vd t115 = m_2 * w_v_hr_hip_1;
+  const legdyn_vd w_p_hr_upper_1 = t115 + t26 * w_v_hr_upper_3;
+  const legdyn_vd w_p_hr_upper_2 = m_2 * w_v_hr_upper_2;
+  const legdyn_vd w_p_hr_upper_3 = d_2 * t115 + t30 * w_v_hr_upper_3;
+  const legdyn_vd w_p_hr_upper_4 = t31 * w_v_hr_upper_4 - d_2 * t114;
+  const legdyn_vd w_p_hr_upper_5 = I_2z * w_v_hr_upper_5;
+  const legdyn_vd t116 = sin_hr_knee;
+  const legdyn_vd t117 = w_v_hr_upper_0 - l_12 * w_v_hr_upper_4;
+  const legdyn_vd t118 = cos_hr_knee;
+  const legdyn_vd w_v_hr_lower_0 = t117 * t118 - t116 * w_v_hr_upper_2;
+  const legdyn_vd w_v_hr_lower_1 = w_v_hr_hip_1 + l_12 * w_v_hr_upper_3;
+  const legdyn_vd w_v_hr_lower_2 = t116 * t117 + t118 * w_v_hr_upper_2;
+  const legdyn_vd w_v_hr_lower_3 = t118 * w_v_hr_upper_3 - t116 * w_v_hr_upper_5;
+  const legdyn_vd w_v_hr_lower_4 = hr_knee_dot + w_v_hr_upper_4;
+  const legdyn_vd w_v_hr_lower_5 = t116 * w_v_hr_upper_3 + t118 * w_v_hr_upper_5;
+  const legdyn_vd t119 = w_a_hr_upper_0 - l_12 * w_a_hr_upper_4;
+  const legdyn_vd w_a_hr_lower_0 =
+      t118 * t119 - hr_knee_dot * w_v_hr_lower_2 - t116 * w_a_hr_upper_2;
+  const legdyn_vd w_a_hr_lower_1 = w_a_hr_hip_1 + l_12 * w_a_hr_upper_3;
+  const legdyn_vd w_a_hr_lower_2 =
+      hr_knee_dot * w_v_hr_lower_0 + t116 * t119 + t118 * w_a_hr_upper_2;
+  const legdyn_vd w_a_hr_lower_3 =
+      t118 * w_a_hr_upper_3 - hr_knee_dot * w_v_hr_lower_5 - t116 * w_a_hr_upper_5;
+  const legdyn_vd w_a_hr_lower_4 = hr_knee_ddot + w_a_hr_upper_4;
+  const legdyn_vd w_a_hr_lower_5 =
+      hr_knee_dot * w_v_hr_lower_3 + t116 * w_a_hr_upper_3 + t118 * w_a_hr_upper_5;
+  const legdyn_vd t120 = m_3 * w_v_hr_lower_0;
+  const legdyn_vd w_p_hr_lower_0 = t120 - t36 * w_v_hr_lower_4;
+  const legdyn_vd t121 = m_3 * w_v_hr_lower_1;
+  const legdyn_vd w_p_hr_lower_1 = t121 + t36 * w_v_hr_lower_3;
+  const legdyn_vd w_p_hr_lower_2 = m_3 * w_v_hr_lower_2;
+  const legdyn_vd w_p_hr_lower_3 = d_3 * t121 + t40 * w_v_hr_lower_3;
+  const legdyn_vd w_p_hr_lower_4 = t41 * w_v_hr_lower_4 - d_3 * t120;
+  const legdyn_vd w_p_hr_lower_5 = I_3z * w_v_hr_lower_5;
+  const legdyn_vd t122 = sin_hr_hoof;
+  const legdyn_vd t123 = cos_hr_hoof;
+  const legdyn_vd t124 = w_v_hr_lower_0 - l_23 * w_v_hr_lower_4;
+  const legdyn_vd w_v_hr_hoof_0 = t123 * t124 - t122 * w_v_hr_lower_2;
+  const legdyn_vd w_v_hr_hoof_1 = w_v_hr_lower_1 + l_23 * w_v_hr_lower_3;
+  const legdyn_vd w_v_hr_hoof_2 = t122 * t124 + t123 * w_v_hr_lower_2;
+  const legdyn_vd w_v_hr_hoof_3 = t123 * w_v_hr_lower_3 - t122 * w_v_hr_lower_5;
+  const legdyn_vd w_v_hr_hoof_4 = hr_hoof_dot + w_v_hr_lower_4;
+  const legdyn_vd w_v_hr_hoof_5 = t122 * w_v_hr_lower_3 + t123 * w_v_hr_lower_5;
+  const legdyn_vd t125 = w_a_hr_lower_0 - l_23 * w_a_hr_lower_4;
+  const legdyn_vd w_a_hr_hoof_0 = t123 * t125 - hr_hoof_dot * w_v_hr_hoof_2 - t122 * w_a_hr_lower_2;
+  const legdyn_vd w_a_hr_hoof_1 = w_a_hr_lower_1 + l_23 * w_a_hr_lower_3;
+  const legdyn_vd w_a_hr_hoof_2 = hr_hoof_dot * w_v_hr_hoof_0 + t122 * t125 + t123 * w_a_hr_lower_2;
+  const legdyn_vd w_a_hr_hoof_3 =
+      t123 * w_a_hr_lower_3 - hr_hoof_dot * w_v_hr_hoof_5 - t122 * w_a_hr_lower_5;
+  const legdyn_vd w_a_hr_hoof_4 = hr_hoof_ddot + w_a_hr_lower_4;
+  const legdyn_vd w_a_hr_hoof_5 =
+      hr_hoof_dot * w_v_hr_hoof_3 + t122 * w_a_hr_lower_3 + t123 * w_a_hr_lower_5;
+  const legdyn_vd t126 = m_4 * w_v_hr_hoof_0;
+  const legdyn_vd w_p_hr_hoof_0 = t126 - t46 * w_v_hr_hoof_4;
+  const legdyn_vd t127 = t48 * w_v_hr_hoof_5;
+  const legdyn_vd t128 = m_4 * w_v_hr_hoof_1;
+  const legdyn_vd w_p_hr_hoof_1 = t127 + t128 + t46 * w_v_hr_hoof_3;
+  const legdyn_vd t129 = m_4 * w_v_hr_hoof_2;
+  const legdyn_vd w_p_hr_hoof_2 = t129 - t48 * w_v_hr_hoof_4;
+  const legdyn_vd w_p_hr_hoof_3 = d_4z * t127 + d_4z * t128 + t53 * w_v_hr_hoof_3;
+  const legdyn_vd w_p_hr_hoof_4 = t55 * w_v_hr_hoof_4 - d_4x * t129 - d_4z * t126;
+  const legdyn_vd w_p_hr_hoof_5 = d_4x * t128 + t56 * w_v_hr_hoof_3 + t57 * w_v_hr_hoof_5;
+  const legdyn_vd t130 = m_4 * w_a_hr_hoof_0;
+  const legdyn_vd w_f_hr_hoof_0 =
+      t130 + w_p_hr_hoof_2 * w_v_hr_hoof_4 - t46 * w_a_hr_hoof_4 - w_p_hr_hoof_1 * w_v_hr_hoof_5;
+  const legdyn_vd t131 = t48 * w_a_hr_hoof_5;
+  const legdyn_vd t132 = m_4 * w_a_hr_hoof_1;
+  const legdyn_vd w_f_hr_hoof_1 = t131 + t132 + t46 * w_a_hr_hoof_3 +
+                                  w_p_hr_hoof_0 * w_v_hr_hoof_5 - w_p_hr_hoof_2 * w_v_hr_hoof_3;
+  const legdyn_vd t133 = m_4 * w_a_hr_hoof_2;
+  const legdyn_vd w_f_hr_hoof_2 =
+      t133 + w_p_hr_hoof_1 * w_v_hr_hoof_3 - t48 * w_a_hr_hoof_4 - w_p_hr_hoof_0 * w_v_hr_hoof_4;
+  const legdyn_vd w_f_hr_hoof_3 = d_4z * t131 + d_4z * t132 + t53 * w_a_hr_hoof_3 +
+                                  w_p_hr_hoof_2 * w_v_hr_hoof_1 + w_p_hr_hoof_5 * w_v_hr_hoof_4 -
+                                  w_p_hr_hoof_1 * w_v_hr_hoof_2 - w_p_hr_hoof_4 * w_v_hr_hoof_5;
+  const legdyn_vd w_f_hr_hoof_4 = t55 * w_a_hr_hoof_4 + w_p_hr_hoof_0 * w_v_hr_hoof_2 +
+                                  w_p_hr_hoof_3 * w_v_hr_hoof_5 - d_4x * t133 - d_4z * t130 -
+                                  w_p_hr_hoof_2 * w_v_hr_hoof_0 - w_p_hr_hoof_5 * w_v_hr_hoof_3;
+  const legdyn_vd w_f_hr_hoof_5 = d_4x * t132 + t56 * w_a_hr_hoof_3 + t57 * w_a_hr_hoof_5 +
+                                  w_p_hr_hoof_1 * w_v_hr_hoof_0 + w_p_hr_hoof_4 * w_v_hr_hoof_3 -
+                                  w_p_hr_hoof_0 * w_v_hr_hoof_1 - w_p_hr_hoof_3 * w_v_hr_hoof_4;
+  const legdyn_vd t134 = m_3 * w_a_hr_lower_0;
+  const legdyn_vd t135 = t122 * w_f_hr_hoof_2 + t123 * w_f_hr_hoof_0;
+  const legdyn_vd w_f_hr_lower_0 = t134 + t135 + w_p_hr_lower_2 * w_v_hr_lower_4 -
+                                   t36 * w_a_hr_lower_4 - w_p_hr_lower_1 * w_v_hr_lower_5;
+  const legdyn_vd t136 = m_3 * w_a_hr_lower_1;
+  const legdyn_vd w_f_hr_lower_1 = t136 + w_f_hr_hoof_1 + t36 * w_a_hr_lower_3 +
+                                   w_p_hr_lower_0 * w_v_hr_lower_5 -
+                                   w_p_hr_lower_2 * w_v_hr_lower_3;
+  const legdyn_vd w_f_hr_lower_2 = m_3 * w_a_hr_lower_2 + t123 * w_f_hr_hoof_2 +
+                                   w_p_hr_lower_1 * w_v_hr_lower_3 - t122 * w_f_hr_hoof_0 -
+                                   w_p_hr_lower_0 * w_v_hr_lower_4;
+  const legdyn_vd w_f_hr_lower_3 =
+      d_3 * t136 + l_23 * w_f_hr_hoof_1 + t122 * w_f_hr_hoof_5 + t123 * w_f_hr_hoof_3 +
+      t40 * w_a_hr_lower_3 + w_p_hr_lower_2 * w_v_hr_lower_1 + w_p_hr_lower_5 * w_v_hr_lower_4 -
+      w_p_hr_lower_1 * w_v_hr_lower_2 - w_p_hr_lower_4 * w_v_hr_lower_5;
+  const legdyn_vd w_f_hr_lower_4 =
+      w_f_hr_hoof_4 + t41 * w_a_hr_lower_4 + w_p_hr_lower_0 * w_v_hr_lower_2 +
+      w_p_hr_lower_3 * w_v_hr_lower_5 - d_3 * t134 - l_23 * t135 - w_p_hr_lower_2 * w_v_hr_lower_0 -
+      w_p_hr_lower_5 * w_v_hr_lower_3;
+  const legdyn_vd w_f_hr_lower_5 =
+      I_3z * w_a_hr_lower_5 + t123 * w_f_hr_hoof_5 + w_p_hr_lower_1 * w_v_hr_lower_0 +
+      w_p_hr_lower_4 * w_v_hr_lower_3 - t122 * w_f_hr_hoof_3 - w_p_hr_lower_0 * w_v_hr_lower_1 -
+      w_p_hr_lower_3 * w_v_hr_lower_4;
+  const legdyn_vd t137 = m_2 * w_a_hr_upper_0;
+  const legdyn_vd t138 = t116 * w_f_hr_lower_2 + t118 * w_f_hr_lower_0;
+  const legdyn_vd w_f_hr_upper_0 = t137 + t138 + w_p_hr_upper_2 * w_v_hr_upper_4 -
+                                   t26 * w_a_hr_upper_4 - w_p_hr_upper_1 * w_v_hr_upper_5;
+  const legdyn_vd t139 = m_2 * w_a_hr_hip_1;
+  const legdyn_vd w_f_hr_upper_1 = t139 + w_f_hr_lower_1 + t26 * w_a_hr_upper_3 +
+                                   w_p_hr_upper_0 * w_v_hr_upper_5 -
+                                   w_p_hr_upper_2 * w_v_hr_upper_3;
+  const legdyn_vd w_f_hr_upper_2 = m_2 * w_a_hr_upper_2 + t118 * w_f_hr_lower_2 +
+                                   w_p_hr_upper_1 * w_v_hr_upper_3 - t116 * w_f_hr_lower_0 -
+                                   w_p_hr_upper_0 * w_v_hr_upper_4;
+  const legdyn_vd w_f_hr_upper_3 =
+      d_2 * t139 + l_12 * w_f_hr_lower_1 + t116 * w_f_hr_lower_5 + t118 * w_f_hr_lower_3 +
+      t30 * w_a_hr_upper_3 + w_p_hr_upper_2 * w_v_hr_hip_1 + w_p_hr_upper_5 * w_v_hr_upper_4 -
+      w_p_hr_upper_1 * w_v_hr_upper_2 - w_p_hr_upper_4 * w_v_hr_upper_5;
+  const legdyn_vd w_f_hr_upper_4 =
+      w_f_hr_lower_4 + t31 * w_a_hr_upper_4 + w_p_hr_upper_0 * w_v_hr_upper_2 +
+      w_p_hr_upper_3 * w_v_hr_upper_5 - d_2 * t137 - l_12 * t138 - w_p_hr_upper_2 * w_v_hr_upper_0 -
+      w_p_hr_upper_5 * w_v_hr_upper_3;
+  const legdyn_vd w_f_hr_upper_5 = I_2z * w_a_hr_upper_5 + t118 * w_f_hr_lower_5 +
+                                   w_p_hr_upper_1 * w_v_hr_upper_0 +
+                                   w_p_hr_upper_4 * w_v_hr_upper_3 - t116 * w_f_hr_lower_3 -
+                                   w_p_hr_upper_0 * w_v_hr_hip_1 - w_p_hr_upper_3 * w_v_hr_upper_4;
+  const legdyn_vd w_f_hr_hip_0 = m_1 * w_a_hr_hip_0 + t112 * w_f_hr_upper_2 +
+                                 t113 * w_f_hr_upper_0 + w_p_hr_hip_2 * w_v_hr_hip_4 -
+                                 w_p_hr_hip_1 * w_v_hr_hip_5;
+  const legdyn_vd w_f_hr_hip_1 = w_f_hr_upper_1 + m_1 * w_a_hr_hip_1 + w_p_hr_hip_0 * w_v_hr_hip_5 -
+                                 w_p_hr_hip_2 * w_v_hr_hip_3;
+  const legdyn_vd w_f_hr_hip_2 = m_1 * w_a_hr_hip_2 + t113 * w_f_hr_upper_2 +
+                                 w_p_hr_hip_1 * w_v_hr_hip_3 - t112 * w_f_hr_upper_0 -
+                                 w_p_hr_hip_0 * w_v_hr_hip_4;
+  const legdyn_vd w_f_hr_hip_3 = I_1x * w_a_hr_hip_3 + t112 * w_f_hr_upper_5 +
+                                 t113 * w_f_hr_upper_3 + w_p_hr_hip_2 * w_v_hr_hip_1 +
+                                 w_p_hr_hip_5 * w_v_hr_hip_4 - w_p_hr_hip_1 * w_v_hr_hip_2 -
+                                 w_p_hr_hip_4 * w_v_hr_hip_5;
+  const legdyn_vd w_f_hr_hip_4 = w_f_hr_upper_4 + I_1y * w_a_hr_hip_4 +
+                                 w_p_hr_hip_0 * w_v_hr_hip_2 + w_p_hr_hip_3 * w_v_hr_hip_5 -
+                                 w_p_hr_hip_2 * w_v_hr_hip_0 - w_p_hr_hip_5 * w_v_hr_hip_3;
+  const legdyn_vd w_f_hr_hip_5 = I_1z * w_a_hr_hip_5 + t113 * w_f_hr_upper_5 +
+                                 w_p_hr_hip_1 * w_v_hr_hip_0 + w_p_hr_hip_4 * w_v_hr_hip_3 -
+                                 t112 * w_f_hr_upper_3 - w_p_hr_hip_0 * w_v_hr_hip_1 -
+                                 w_p_hr_hip_3 * w_v_hr_hip_4;
+  const legdyn_vd t140 = m_4 * w_a_hl_hoof_0;
+  const legdyn_vd w_f_hl_hoof_0 =
+      t140 + w_p_hl_hoof_2 * w_v_hl_hoof_4 - t46 * w_a_hl_hoof_4 - w_p_hl_hoof_1 * w_v_hl_hoof_5;
+  const legdyn_vd t141 = t48 * w_a_hl_hoof_5;
+  const legdyn_vd t142 = m_4 * w_a_hl_hoof_1;
+  const legdyn_vd w_f_hl_hoof_1 = t141 + t142 + t46 * w_a_hl_hoof_3 +
+                                  w_p_hl_hoof_0 * w_v_hl_hoof_5 - w_p_hl_hoof_2 * w_v_hl_hoof_3;
+  const legdyn_vd t143 = m_4 * w_a_hl_hoof_2;
+  const legdyn_vd w_f_hl_hoof_2 =
+      t143 + w_p_hl_hoof_1 * w_v_hl_hoof_3 - t48 * w_a_hl_hoof_4 - w_p_hl_hoof_0 * w_v_hl_hoof_4;
+  const legdyn_vd w_f_hl_hoof_3 = d_4z * t141 + d_4z * t142 + t53 * w_a_hl_hoof_3 +
+                                  w_p_hl_hoof_2 * w_v_hl_hoof_1 + w_p_hl_hoof_5 * w_v_hl_hoof_4 -
+                                  w_p_hl_hoof_1 * w_v_hl_hoof_2 - w_p_hl_hoof_4 * w_v_hl_hoof_5;
+  const legdyn_vd w_f_hl_hoof_4 = t55 * w_a_hl_hoof_4 + w_p_hl_hoof_0 * w_v_hl_hoof_2 +
+                                  w_p_hl_hoof_3 * w_v_hl_hoof_5 - d_4x * t143 - d_4z * t140 -
+                                  w_p_hl_hoof_2 * w_v_hl_hoof_0 - w_p_hl_hoof_5 * w_v_hl_hoof_3;
+  const legdyn_vd w_f_hl_hoof_5 = d_4x * t142 + t56 * w_a_hl_hoof_3 + t57 * w_a_hl_hoof_5 +
+                                  w_p_hl_hoof_1 * w_v_hl_hoof_0 + w_p_hl_hoof_4 * w_v_hl_hoof_3 -
+                                  w_p_hl_hoof_0 * w_v_hl_hoof_1 - w_p_hl_hoof_3 * w_v_hl_hoof_4;
+  const legdyn_vd t144 = m_3 * w_a_hl_lower_0;
+  const legdyn_vd t145 = t100 * w_f_hl_hoof_2 + t102 * w_f_hl_hoof_0;
+  const legdyn_vd w_f_hl_lower_0 = t144 + t145 + w_p_hl_lower_2 * w_v_hl_lower_4 -
+                                   t36 * w_a_hl_lower_4 - w_p_hl_lower_1 * w_v_hl_lower_5;
+  const legdyn_vd t146 = m_3 * w_a_hl_lower_1;
+  const legdyn_vd w_f_hl_lower_1 = t146 + w_f_hl_hoof_1 + t36 * w_a_hl_lower_3 +
+                                   w_p_hl_lower_0 * w_v_hl_lower_5 -
+                                   w_p_hl_lower_2 * w_v_hl_lower_3;
+  const legdyn_vd w_f_hl_lower_2 = m_3 * w_a_hl_lower_2 + t102 * w_f_hl_hoof_2 +
+                                   w_p_hl_lower_1 * w_v_hl_lower_3 - t100 * w_f_hl_hoof_0 -
+                                   w_p_hl_lower_0 * w_v_hl_lower_4;
+  const legdyn_vd w_f_hl_lower_3 =
+      d_3 * t146 + l_23 * w_f_hl_hoof_1 + t100 * w_f_hl_hoof_5 + t102 * w_f_hl_hoof_3 +
+      t40 * w_a_hl_lower_3 + w_p_hl_lower_2 * w_v_hl_lower_1 + w_p_hl_lower_5 * w_v_hl_lower_4 -
+      w_p_hl_lower_1 * w_v_hl_lower_2 - w_p_hl_lower_4 * w_v_hl_lower_5;
+  const legdyn_vd w_f_hl_lower_4 =
+      w_f_hl_hoof_4 + t41 * w_a_hl_lower_4 + w_p_hl_lower_0 * w_v_hl_lower_2 +
+      w_p_hl_lower_3 * w_v_hl_lower_5 - d_3 * t144 - l_23 * t145 - w_p_hl_lower_2 * w_v_hl_lower_0 -
+      w_p_hl_lower_5 * w_v_hl_lower_3;
+  const legdyn_vd w_f_hl_lower_5 =
+      I_3z * w_a_hl_lower_5 + t102 * w_f_hl_hoof_5 + w_p_hl_lower_1 * w_v_hl_lower_0 +
+      w_p_hl_lower_4 * w_v_hl_lower_3 - t100 * w_f_hl_hoof_3 - w_p_hl_lower_0 * w_v_hl_lower_1 -
+      w_p_hl_lower_3 * w_v_hl_lower_4;
+  const legdyn_vd t147 = m_2 * w_a_hl_upper_0;
+  const legdyn_vd t148 = t94 * w_f_hl_lower_2 + t95 * w_f_hl_lower_0;
+  const legdyn_vd w_f_hl_upper_0 = t147 + t148 + w_p_hl_upper_2 * w_v_hl_upper_4 -
+                                   t26 * w_a_hl_upper_4 - w_p_hl_upper_1 * w_v_hl_upper_5;
+  const legdyn_vd t149 = m_2 * w_a_hl_hip_1;
+  const legdyn_vd w_f_hl_upper_1 = t149 + w_f_hl_lower_1 + t26 * w_a_hl_upper_3 +
+                                   w_p_hl_upper_0 * w_v_hl_upper_5 -
+                                   w_p_hl_upper_2 * w_v_hl_upper_3;
+  const legdyn_vd w_f_hl_upper_2 = m_2 * w_a_hl_upper_2 + t95 * w_f_hl_lower_2 +
+                                   w_p_hl_upper_1 * w_v_hl_upper_3 - t94 * w_f_hl_lower_0 -
+                                   w_p_hl_upper_0 * w_v_hl_upper_4;
+  const legdyn_vd w_f_hl_upper_3 =
+      d_2 * t149 + l_12 * w_f_hl_lower_1 + t30 * w_a_hl_upper_3 + t94 * w_f_hl_lower_5 +
+      t95 * w_f_hl_lower_3 + w_p_hl_upper_2 * w_v_hl_hip_1 + w_p_hl_upper_5 * w_v_hl_upper_4 -
+      w_p_hl_upper_1 * w_v_hl_upper_2 - w_p_hl_upper_4 * w_v_hl_upper_5;
+  const legdyn_vd w_f_hl_upper_4 =
+      w_f_hl_lower_4 + t31 * w_a_hl_upper_4 + w_p_hl_upper_0 * w_v_hl_upper_2 +
+      w_p_hl_upper_3 * w_v_hl_upper_5 - d_2 * t147 - l_12 * t148 - w_p_hl_upper_2 * w_v_hl_upper_0 -
+      w_p_hl_upper_5 * w_v_hl_upper_3;
+  const legdyn_vd w_f_hl_upper_5 = I_2z * w_a_hl_upper_5 + t95 * w_f_hl_lower_5 +
+                                   w_p_hl_upper_1 * w_v_hl_upper_0 +
+                                   w_p_hl_upper_4 * w_v_hl_upper_3 - t94 * w_f_hl_lower_3 -
+                                   w_p_hl_upper_0 * w_v_hl_hip_1 - w_p_hl_upper_3 * w_v_hl_upper_4;
+  const legdyn_vd w_f_hl_hip_0 = m_1 * w_a_hl_hip_0 + t90 * w_f_hl_upper_2 + t91 * w_f_hl_upper_0 +
+                                 w_p_hl_hip_2 * w_v_hl_hip_4 - w_p_hl_hip_1 * w_v_hl_hip_5;
+  const legdyn_vd w_f_hl_hip_1 = w_f_hl_upper_1 + m_1 * w_a_hl_hip_1 + w_p_hl_hip_0 * w_v_hl_hip_5 -
+                                 w_p_hl_hip_2 * w_v_hl_hip_3;
+  const legdyn_vd w_f_hl_hip_2 = m_1 * w_a_hl_hip_2 + t91 * w_f_hl_upper_2 +
+                                 w_p_hl_hip_1 * w_v_hl_hip_3 - t90 * w_f_hl_upper_0 -
+                                 w_p_hl_hip_0 * w_v_hl_hip_4;
+  const legdyn_vd w_f_hl_hip_3 = I_1x * w_a_hl_hip_3 + t90 * w_f_hl_upper_5 + t91 * w_f_hl_upper_3 +
+                                 w_p_hl_hip_2 * w_v_hl_hip_1 + w_p_hl_hip_5 * w_v_hl_hip_4 -
+                                 w_p_hl_hip_1 * w_v_hl_hip_2 - w_p_hl_hip_4 * w_v_hl_hip_5;
+  const legdyn_vd w_f_hl_hip_4 = w_f_hl_upper_4 + I_1y * w_a_hl_hip_4 +
+                                 w_p_hl_hip_0 * w_v_hl_hip_2 + w_p_hl_hip_3 * w_v_hl_hip_5 -
+                                 w_p_hl_hip_2 * w_v_hl_hip_0 - w_p_hl_hip_5 * w_v_hl_hip_3;
+  const legdyn_vd w_f_hl_hip_5 = I_1z * w_a_hl_hip_5 + t91 * w_f_hl_upper_5 +
+                                 w_p_hl_hip_1 * w_v_hl_hip_0 + w_p_hl_hip_4 * w_v_hl_hip_3 -
+                                 t90 * w_f_hl_upper_3 - w_p_hl_hip_0 * w_v_hl_hip_1 -
+                                 w_p_hl_hip_3 * w_v_hl_hip_4;
+  const legdyn_vd t150 = m_4 * w_a_fr_hoof_0;
+  const legdyn_vd w_f_fr_hoof_0 =
+      t150 + w_p_fr_hoof_2 * w_v_fr_hoof_4 - t46 * w_a_fr_hoof_4 - w_p_fr_hoof_1 * w_v_fr_hoof_5;
+  const legdyn_vd t151 = t48 * w_a_fr_hoof_5;
+  const legdyn_vd t152 = m_4 * w_a_fr_hoof_1;
+  const legdyn_vd w_f_fr_hoof_1 = t151 + t152 + t46 * w_a_fr_hoof_3 +
+                                  w_p_fr_hoof_0 * w_v_fr_hoof_5 - w_p_fr_hoof_2 * w_v_fr_hoof_3;
+  const legdyn_vd t153 = m_4 * w_a_fr_hoof_2;
+  const legdyn_vd w_f_fr_hoof_2 =
+      t153 + w_p_fr_hoof_1 * w_v_fr_hoof_3 - t48 * w_a_fr_hoof_4 - w_p_fr_hoof_0 * w_v_fr_hoof_4;
+  const legdyn_vd w_f_fr_hoof_3 = d_4z * t151 + d_4z * t152 + t53 * w_a_fr_hoof_3 +
+                                  w_p_fr_hoof_2 * w_v_fr_hoof_1 + w_p_fr_hoof_5 * w_v_fr_hoof_4 -
+                                  w_p_fr_hoof_1 * w_v_fr_hoof_2 - w_p_fr_hoof_4 * w_v_fr_hoof_5;
+  const legdyn_vd w_f_fr_hoof_4 = t55 * w_a_fr_hoof_4 + w_p_fr_hoof_0 * w_v_fr_hoof_2 +
+                                  w_p_fr_hoof_3 * w_v_fr_hoof_5 - d_4x * t153 - d_4z * t150 -
+                                  w_p_fr_hoof_2 * w_v_fr_hoof_0 - w_p_fr_hoof_5 * w_v_fr_hoof_3;
+  const legdyn_vd w_f_fr_hoof_5 = d_4x * t152 + t56 * w_a_fr_hoof_3 + t57 * w_a_fr_hoof_5 +
+                                  w_p_fr_hoof_1 * w_v_fr_hoof_0 + w_p_fr_hoof_4 * w_v_fr_hoof_3 -
+                                  w_p_fr_hoof_0 * w_v_fr_hoof_1 - w_p_fr_hoof_3 * w_v_fr_hoof_4;
+  const legdyn_vd t154 = m_3 * w_a_fr_lower_0;
+  const legdyn_vd t155 = t76 * w_f_fr_hoof_2 + t77 * w_f_fr_hoof_0;
+  const legdyn_vd w_f_fr_lower_0 = t154 + t155 + w_p_fr_lower_2 * w_v_fr_lower_4 -
+                                   t36 * w_a_fr_lower_4 - w_p_fr_lower_1 * w_v_fr_lower_5;
+  const legdyn_vd t156 = m_3 * w_a_fr_lower_1;
+  const legdyn_vd w_f_fr_lower_1 = t156 + w_f_fr_hoof_1 + t36 * w_a_fr_lower_3 +
+                                   w_p_fr_lower_0 * w_v_fr_lower_5 -
+                                   w_p_fr_lower_2 * w_v_fr_lower_3;
+  const legdyn_vd w_f_fr_lower_2 = m_3 * w_a_fr_lower_2 + t77 * w_f_fr_hoof_2 +
+                                   w_p_fr_lower_1 * w_v_fr_lower_3 - t76 * w_f_fr_hoof_0 -
+                                   w_p_fr_lower_0 * w_v_fr_lower_4;
+  const legdyn_vd w_f_fr_lower_3 =
+      d_3 * t156 + l_23 * w_f_fr_hoof_1 + t40 * w_a_fr_lower_3 + t76 * w_f_fr_hoof_5 +
+      t77 * w_f_fr_hoof_3 + w_p_fr_lower_2 * w_v_fr_lower_1 + w_p_fr_lower_5 * w_v_fr_lower_4 -
+      w_p_fr_lower_1 * w_v_fr_lower_2 - w_p_fr_lower_4 * w_v_fr_lower_5;
+  const legdyn_vd w_f_fr_lower_4 =
+      w_f_fr_hoof_4 + t41 * w_a_fr_lower_4 + w_p_fr_lower_0 * w_v_fr_lower_2 +
+      w_p_fr_lower_3 * w_v_fr_lower_5 - d_3 * t154 - l_23 * t155 - w_p_fr_lower_2 * w_v_fr_lower_0 -
+      w_p_fr_lower_5 * w_v_fr_lower_3;
+  const legdyn_vd w_f_fr_lower_5 =
+      I_3z * w_a_fr_lower_5 + t77 * w_f_fr_hoof_5 + w_p_fr_lower_1 * w_v_fr_lower_0 +
+      w_p_fr_lower_4 * w_v_fr_lower_3 - t76 * w_f_fr_hoof_3 - w_p_fr_lower_0 * w_v_fr_lower_1 -
+      w_p_fr_lower_3 * w_v_fr_lower_4;
+  const legdyn_vd t157 = m_2 * w_a_fr_upper_0;
+  const legdyn_vd t158 = t70 * w_f_fr_lower_2 + t71 * w_f_fr_lower_0;
+  const legdyn_vd w_f_fr_upper_0 = t157 + t158 + w_p_fr_upper_2 * w_v_fr_upper_4 -
+                                   t26 * w_a_fr_upper_4 - w_p_fr_upper_1 * w_v_fr_upper_5;
+  const legdyn_vd t159 = m_2 * w_a_fr_hip_1;
+  const legdyn_vd w_f_fr_upper_1 = t159 + w_f_fr_lower_1 + t26 * w_a_fr_upper_3 +
+                                   w_p_fr_upper_0 * w_v_fr_upper_5 -
+                                   w_p_fr_upper_2 * w_v_fr_upper_3;
+  const legdyn_vd w_f_fr_upper_2 = m_2 * w_a_fr_upper_2 + t71 * w_f_fr_lower_2 +
+                                   w_p_fr_upper_1 * w_v_fr_upper_3 - t70 * w_f_fr_lower_0 -
+                                   w_p_fr_upper_0 * w_v_fr_upper_4;
+  const legdyn_vd w_f_fr_upper_3 =
+      d_2 * t159 + l_12 * w_f_fr_lower_1 + t30 * w_a_fr_upper_3 + t70 * w_f_fr_lower_5 +
+      t71 * w_f_fr_lower_3 + w_p_fr_upper_2 * w_v_fr_hip_1 + w_p_fr_upper_5 * w_v_fr_upper_4 -
+      w_p_fr_upper_1 * w_v_fr_upper_2 - w_p_fr_upper_4 * w_v_fr_upper_5;
+  const legdyn_vd w_f_fr_upper_4 =
+      w_f_fr_lower_4 + t31 * w_a_fr_upper_4 + w_p_fr_upper_0 * w_v_fr_upper_2 +
+      w_p_fr_upper_3 * w_v_fr_upper_5 - d_2 * t157 - l_12 * t158 - w_p_fr_upper_2 * w_v_fr_upper_0 -
+      w_p_fr_upper_5 * w_v_fr_upper_3;
+  const legdyn_vd w_f_fr_upper_5 = I_2z * w_a_fr_upper_5 + t71 * w_f_fr_lower_5 +
+                                   w_p_fr_upper_1 * w_v_fr_upper_0 +
+                                   w_p_fr_upper_4 * w_v_fr_upper_3 - t70 * w_f_fr_lower_3 -
+                                   w_p_fr_upper_0 * w_v_fr_hip_1 - w_p_fr_upper_3 * w_v_fr_upper_4;
+  const legdyn_vd w_f_fr_hip_0 = m_1 * w_a_fr_hip_0 + t66 * w_f_fr_upper_2 + t67 * w_f_fr_upper_0 +
+                                 w_p_fr_hip_2 * w_v_fr_hip_4 - w_p_fr_hip_1 * w_v_fr_hip_5;
+  const legdyn_vd w_f_fr_hip_1 = w_f_fr_upper_1 + m_1 * w_a_fr_hip_1 + w_p_fr_hip_0 * w_v_fr_hip_5 -
+                                 w_p_fr_hip_2 * w_v_fr_hip_3;
+  const legdyn_vd w_f_fr_hip_2 = m_1 * w_a_fr_hip_2 + t67 * w_f_fr_upper_2 +
+                                 w_p_fr_hip_1 * w_v_fr_hip_3 - t66 * w_f_fr_upper_0 -
+                                 w_p_fr_hip_0 * w_v_fr_hip_4;
+  const legdyn_vd w_f_fr_hip_3 = I_1x * w_a_fr_hip_3 + t66 * w_f_fr_upper_5 + t67 * w_f_fr_upper_3 +
+                                 w_p_fr_hip_2 * w_v_fr_hip_1 + w_p_fr_hip_5 * w_v_fr_hip_4 -
+                                 w_p_fr_hip_1 * w_v_fr_hip_2 - w_p_fr_hip_4 * w_v_fr_hip_5;
+  const legdyn_vd w_f_fr_hip_4 = w_f_fr_upper_4 + I_1y * w_a_fr_hip_4 +
+                                 w_p_fr_hip_0 * w_v_fr_hip_2 + w_p_fr_hip_3 * w_v_fr_hip_5 -
+                                 w_p_fr_hip_2 * w_v_fr_hip_0 - w_p_fr_hip_5 * w_v_fr_hip_3;
+  const legdyn_vd w_f_fr_hip_5 = I_1z * w_a_fr_hip_5 + t67 * w_f_fr_upper_5 +
+                                 w_p_fr_hip_1 * w_v_fr_hip_0 + w_p_fr_hip_4 * w_v_fr_hip_3 -
+                                 t66 * w_f_fr_upper_3 - w_p_fr_hip_0 * w_v_fr_hip_1 -
+                                 w_p_fr_hip_3 * w_v_fr_hip_4;
+  const legdyn_vd t160 = m_4 * w_a_fl_hoof_0;
+  const legdyn_vd w_f_fl_hoof_0 =
+      t160 + w_p_fl_hoof_2 * w_v_fl_hoof_4 - t46 * w_a_fl_hoof_4 - w_p_fl_hoof_1 * w_v_fl_hoof_5;
+  const legdyn_vd t161 = t48 * w_a_fl_hoof_5;
+  const legdyn_vd t162 = m_4 * w_a_fl_hoof_1;
+  const legdyn_vd w_f_fl_hoof_1 = t161 + t162 + t46 * w_a_fl_hoof_3 +
+                                  w_p_fl_hoof_0 * w_v_fl_hoof_5 - w_p_fl_hoof_2 * w_v_fl_hoof_3;
+  const legdyn_vd t163 = m_4 * w_a_fl_hoof_2;
+  const legdyn_vd w_f_fl_hoof_2 =
+      t163 + w_p_fl_hoof_1 * w_v_fl_hoof_3 - t48 * w_a_fl_hoof_4 - w_p_fl_hoof_0 * w_v_fl_hoof_4;
+  const legdyn_vd w_f_fl_hoof_3 = d_4z * t161 + d_4z * t162 + t53 * w_a_fl_hoof_3 +
+                                  w_p_fl_hoof_2 * w_v_fl_hoof_1 + w_p_fl_hoof_5 * w_v_fl_hoof_4 -
+                                  w_p_fl_hoof_1 * w_v_fl_hoof_2 - w_p_fl_hoof_4 * w_v_fl_hoof_5;
+  const legdyn_vd w_f_fl_hoof_4 = t55 * w_a_fl_hoof_4 + w_p_fl_hoof_0 * w_v_fl_hoof_2 +
+                                  w_p_fl_hoof_3 * w_v_fl_hoof_5 - d_4x * t163 - d_4z * t160 -
+                                  w_p_fl_hoof_2 * w_v_fl_hoof_0 - w_p_fl_hoof_5 * w_v_fl_hoof_3;
+  const legdyn_vd w_f_fl_hoof_5 = d_4x * t162 + t56 * w_a_fl_hoof_3 + t57 * w_a_fl_hoof_5 +
+                                  w_p_fl_hoof_1 * w_v_fl_hoof_0 + w_p_fl_hoof_4 * w_v_fl_hoof_3 -
+                                  w_p_fl_hoof_0 * w_v_fl_hoof_1 - w_p_fl_hoof_3 * w_v_fl_hoof_4;
+  const legdyn_vd t164 = m_3 * w_a_fl_lower_0;
+  const legdyn_vd t165 = t42 * w_f_fl_hoof_2 + t44 * w_f_fl_hoof_0;
+  const legdyn_vd w_f_fl_lower_0 = t164 + t165 + w_p_fl_lower_2 * w_v_fl_lower_4 -
+                                   t36 * w_a_fl_lower_4 - w_p_fl_lower_1 * w_v_fl_lower_5;
+  const legdyn_vd t166 = m_3 * w_a_fl_lower_1;
+  const legdyn_vd w_f_fl_lower_1 = t166 + w_f_fl_hoof_1 + t36 * w_a_fl_lower_3 +
+                                   w_p_fl_lower_0 * w_v_fl_lower_5 -
+                                   w_p_fl_lower_2 * w_v_fl_lower_3;
+  const legdyn_vd w_f_fl_lower_2 = m_3 * w_a_fl_lower_2 + t44 * w_f_fl_hoof_2 +
+                                   w_p_fl_lower_1 * w_v_fl_lower_3 - t42 * w_f_fl_hoof_0 -
+                                   w_p_fl_lower_0 * w_v_fl_lower_4;
+  const legdyn_vd w_f_fl_lower_3 =
+      d_3 * t166 + l_23 * w_f_fl_hoof_1 + t40 * w_a_fl_lower_3 + t42 * w_f_fl_hoof_5 +
+      t44 * w_f_fl_hoof_3 + w_p_fl_lower_2 * w_v_fl_lower_1 + w_p_fl_lower_5 * w_v_fl_lower_4 -
+      w_p_fl_lower_1 * w_v_fl_lower_2 - w_p_fl_lower_4 * w_v_fl_lower_5;
+  const legdyn_vd w_f_fl_lower_4 =
+      w_f_fl_hoof_4 + t41 * w_a_fl_lower_4 + w_p_fl_lower_0 * w_v_fl_lower_2 +
+      w_p_fl_lower_3 * w_v_fl_lower_5 - d_3 * t164 - l_23 * t165 - w_p_fl_lower_2 * w_v_fl_lower_0 -
+      w_p_fl_lower_5 * w_v_fl_lower_3;
+  const legdyn_vd w_f_fl_lower_5 =
+      I_3z * w_a_fl_lower_5 + t44 * w_f_fl_hoof_5 + w_p_fl_lower_1 * w_v_fl_lower_0 +
+      w_p_fl_lower_4 * w_v_fl_lower_3 - t42 * w_f_fl_hoof_3 - w_p_fl_lower_0 * w_v_fl_lower_1 -
+      w_p_fl_lower_3 * w_v_fl_lower_4;
+  const legdyn_vd t167 = m_2 * w_a_fl_upper_0;
+  const legdyn_vd t168 = t32 * w_f_fl_lower_2 + t34 * w_f_fl_lower_0;
+  const legdyn_vd w_f_fl_upper_0 = t167 + t168 + w_p_fl_upper_2 * w_v_fl_upper_4 -
+                                   t26 * w_a_fl_upper_4 - w_p_fl_upper_1 * w_v_fl_upper_5;
+  const legdyn_vd t169 = m_2 * w_a_fl_hip_1;
+  const legdyn_vd w_f_fl_upper_1 = t169 + w_f_fl_lower_1 + t26 * w_a_fl_upper_3 +
+                                   w_p_fl_upper_0 * w_v_fl_upper_5 -
+                                   w_p_fl_upper_2 * w_v_fl_upper_3;
+  const legdyn_vd w_f_fl_upper_2 = m_2 * w_a_fl_upper_2 + t34 * w_f_fl_lower_2 +
+                                   w_p_fl_upper_1 * w_v_fl_upper_3 - t32 * w_f_fl_lower_0 -
+                                   w_p_fl_upper_0 * w_v_fl_upper_4;
+  const legdyn_vd w_f_fl_upper_3 =
+      d_2 * t169 + l_12 * w_f_fl_lower_1 + t30 * w_a_fl_upper_3 + t32 * w_f_fl_lower_5 +
+      t34 * w_f_fl_lower_3 + w_p_fl_upper_2 * w_v_fl_hip_1 + w_p_fl_upper_5 * w_v_fl_upper_4 -
+      w_p_fl_upper_1 * w_v_fl_upper_2 - w_p_fl_upper_4 * w_v_fl_upper_5;
+  const legdyn_vd w_f_fl_upper_4 =
+      w_f_fl_lower_4 + t31 * w_a_fl_upper_4 + w_p_fl_upper_0 * w_v_fl_upper_2 +
+      w_p_fl_upper_3 * w_v_fl_upper_5 - d_2 * t167 - l_12 * t168 - w_p_fl_upper_2 * w_v_fl_upper_0 -
+      w_p_fl_upper_5 * w_v_fl_upper_3;
+  const legdyn_vd w_f_fl_upper_5 = I_2z * w_a_fl_upper_5 + t34 * w_f_fl_lower_5 +
+                                   w_p_fl_upper_1 * w_v_fl_upper_0 +
+                                   w_p_fl_upper_4 * w_v_fl_upper_3 - t32 * w_f_fl_lower_3 -
+                                   w_p_fl_upper_0 * w_v_fl_hip_1 - w_p_fl_upper_3 * w_v_fl_upper_4;
+  const legdyn_vd w_f_fl_hip_0 = m_1 * w_a_fl_hip_0 + t24 * w_f_fl_upper_2 + t25 * w_f_fl_upper_0 +
+                                 w_p_fl_hip_2 * w_v_fl_hip_4 - w_p_fl_hip_1 * w_v_fl_hip_5;
+  const legdyn_vd w_f_fl_hip_1 = w_f_fl_upper_1 + m_1 * w_a_fl_hip_1 + w_p_fl_hip_0 * w_v_fl_hip_5 -
+                                 w_p_fl_hip_2 * w_v_fl_hip_3;
+  const legdyn_vd w_f_fl_hip_2 = m_1 * w_a_fl_hip_2 + t25 * w_f_fl_upper_2 +
+                                 w_p_fl_hip_1 * w_v_fl_hip_3 - t24 * w_f_fl_upper_0 -
+                                 w_p_fl_hip_0 * w_v_fl_hip_4;
+  const legdyn_vd w_f_fl_hip_3 = I_1x * w_a_fl_hip_3 + t24 * w_f_fl_upper_5 + t25 * w_f_fl_upper_3 +
+                                 w_p_fl_hip_2 * w_v_fl_hip_1 + w_p_fl_hip_5 * w_v_fl_hip_4 -
+                                 w_p_fl_hip_1 * w_v_fl_hip_2 - w_p_fl_hip_4 * w_v_fl_hip_5;
+  const legdyn_vd w_f_fl_hip_4 = w_f_fl_upper_4 + I_1y * w_a_fl_hip_4 +
+                                 w_p_fl_hip_0 * w_v_fl_hip_2 + w_p_fl_hip_3 * w_v_fl_hip_5 -
+                                 w_p_fl_hip_2 * w_v_fl_hip_0 - w_p_fl_hip_5 * w_v_fl_hip_3;
+  const legdyn_vd w_f_fl_hip_5 = I_1z * w_a_fl_hip_5 + t25 * w_f_fl_upper_5 +
+                                 w_p_fl_hip_1 * w_v_fl_hip_0 + w_p_fl_hip_4 * w_v_fl_hip_3 -
+                                 t24 * w_f_fl_upper_3 - w_p_fl_hip_0 * w_v_fl_hip_1 -
+                                 w_p_fl_hip_3 * w_v_fl_hip_4;
+  const legdyn_vd t170 = m_p * nu_r;
+  const legdyn_vd t171 = m_p * nu_q;
+  const legdyn_vd t172 = m_p * nu_p;
+  const legdyn_vd t173 = t10 * w_f_fl_hip_1 - t7 * w_f_fl_hip_2;
+  const legdyn_vd t174 = t87 * w_f_hl_hip_1 - t85 * w_f_hl_hip_2;
+  const legdyn_vd t175 = t110 * w_f_hr_hip_1 - t109 * w_f_hr_hip_2;
+  const legdyn_vd t176 = t62 * w_f_fr_hip_1 - t61 * w_f_fr_hip_2;
+  const legdyn_vd t177 = t85 * w_f_hl_hip_1 + t87 * w_f_hl_hip_2;
+  const legdyn_vd t178 = t109 * w_f_hr_hip_1 + t110 * w_f_hr_hip_2;
+  const legdyn_vd t179 = t61 * w_f_fr_hip_1 + t62 * w_f_fr_hip_2;
+  const legdyn_vd t180 = t10 * w_f_fl_hip_2 + t7 * w_f_fl_hip_1;
+  const legdyn_vd t181 = I_py * nu_q;
+  const legdyn_vd t182 = I_pz * nu_r;
+  const legdyn_vd t183 = I_px * nu_p;
+  y[0] = w_f_fl_hip_0 + w_f_fr_hip_0 + w_f_hl_hip_0 + w_f_hr_hip_0 + m_p * t12 + nu_w * t171 -
+         nu_v * t170;
+  y[1] = t173 + t174 + t175 + t176 + m_p * t22 + nu_u * t170 - nu_w * t172;
+  y[2] = t177 + t178 + t179 + t180 + m_p * t18 + nu_v * t172 - nu_u * t171;
+  y[3] = w_f_fl_hip_3 + w_f_fr_hip_3 + w_f_hl_hip_3 + w_f_hr_hip_3 + I_px * nu_p_dot +
+         b_hip * t177 + b_hip * t180 + nu_q * t182 - b_hip * t178 - b_hip * t179 - nu_r * t181;
+  y[4] = I_py * nu_q_dot + a_hip * t177 + a_hip * t178 + nu_r * t183 + t10 * w_f_fl_hip_4 +
+         t110 * w_f_hr_hip_4 + t62 * w_f_fr_hip_4 + t87 * w_f_hl_hip_4 - a_hip * t179 -
+         a_hip * t180 - nu_p * t182 - t109 * w_f_hr_hip_5 - t61 * w_f_fr_hip_5 - t7 * w_f_fl_hip_5 -
+         t85 * w_f_hl_hip_5;
+  y[5] = I_pz * nu_r_dot + a_hip * t173 + a_hip * t176 + b_hip * w_f_fr_hip_0 +
+         b_hip * w_f_hr_hip_0 + nu_p * t181 + t10 * w_f_fl_hip_5 + t109 * w_f_hr_hip_4 +
+         t110 * w_f_hr_hip_5 + t61 * w_f_fr_hip_4 + t62 * w_f_fr_hip_5 + t7 * w_f_fl_hip_4 +
+         t85 * w_f_hl_hip_4 + t87 * w_f_hl_hip_5 - a_hip * t174 - a_hip * t175 -
+         b_hip * w_f_fl_hip_0 - b_hip * w_f_hl_hip_0 - nu_q * t183;
+  y[6] = w_f_fl_hip_3;
+  y[7] = w_f_fl_upper_4;
+  y[8] = w_f_fl_lower_4;
+  y[9] = w_f_fl_hoof_4;
+  y[10] = w_f_fr_hip_3;
+  y[11] = w_f_fr_upper_4;
+  y[12] = w_f_fr_lower_4;
+  y[13] = w_f_fr_hoof_4;
+  y[14] = w_f_hl_hip_3;
+  y[15] = w_f_hl_upper_4;
+  y[16] = w_f_hl_lower_4;
+  y[17] = w_f_hl_hoof_4;
+  y[18] = w_f_hr_hip_3;
+  y[19] = w_f_hr_upper_4;
+  y[20] = w_f_hr_lower_4;
+  y[21] = w_f_hr_hoof_4;
+}
+#endif
+
 int quadruped_inverse_dynamics_batch(size_t n, const double* restrict q, size_t q_stride,
                                      const double* restrict v, size_t v_stride,
                                      const double* restrict vdot, size_t vdot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(q + j * q_stride, 22);
+      finite &= all_finite(v + j * v_stride, 22);
+      finite &= all_finite(vdot + j * vdot_stride, 22);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[91], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* q_j = q + (s + j) * q_stride;
+      x[0][j] = q_j[3];
+      x[1][j] = q_j[4];
+      x[2][j] = q_j[6];
+      x[3][j] = q_j[7];
+      x[4][j] = q_j[8];
+      x[5][j] = q_j[9];
+      x[6][j] = q_j[10];
+      x[7][j] = q_j[11];
+      x[8][j] = q_j[12];
+      x[9][j] = q_j[13];
+      x[10][j] = q_j[14];
+      x[11][j] = q_j[15];
+      x[12][j] = q_j[16];
+      x[13][j] = q_j[17];
+      x[14][j] = q_j[18];
+      x[15][j] = q_j[19];
+      x[16][j] = q_j[20];
+      x[17][j] = q_j[21];
+      const double* v_j = v + (s + j) * v_stride;
+      x[18][j] = v_j[0];
+      x[19][j] = v_j[1];
+      x[20][j] = v_j[2];
+      x[21][j] = v_j[3];
+      x[22][j] = v_j[4];
+      x[23][j] = v_j[5];
+      x[24][j] = v_j[6];
+      x[25][j] = v_j[7];
+      x[26][j] = v_j[8];
+      x[27][j] = v_j[9];
+      x[28][j] = v_j[10];
+      x[29][j] = v_j[11];
+      x[30][j] = v_j[12];
+      x[31][j] = v_j[13];
+      x[32][j] = v_j[14];
+      x[33][j] = v_j[15];
+      x[34][j] = v_j[16];
+      x[35][j] = v_j[17];
+      x[36][j] = v_j[18];
+      x[37][j] = v_j[19];
+      x[38][j] = v_j[20];
+      x[39][j] = v_j[21];
+      const double* vdot_j = vdot + (s + j) * vdot_stride;
+      x[40][j] = vdot_j[0];
+      x[41][j] = vdot_j[1];
+      x[42][j] = vdot_j[2];
+      x[43][j] = vdot_j[3];
+      x[44][j] = vdot_j[4];
+      x[45][j] = vdot_j[5];
+      x[46][j] = vdot_j[6];
+      x[47][j] = vdot_j[7];
+      x[48][j] = vdot_j[8];
+      x[49][j] = vdot_j[9];
+      x[50][j] = vdot_j[10];
+      x[51][j] = vdot_j[11];
+      x[52][j] = vdot_j[12];
+      x[53][j] = vdot_j[13];
+      x[54][j] = vdot_j[14];
+      x[55][j] = vdot_j[15];
+      x[56][j] = vdot_j[16];
+      x[57][j] = vdot_j[17];
+      x[58][j] = vdot_j[18];
+      x[59][j] = vdot_j[19];
+      x[60][j] = vdot_j[20];
+      x[61][j] = vdot_j[21];
+      const double* p_j = p + (s + j) * p_stride;
+      x[62][j] = p_j[0];
+      x[63][j] = p_j[1];
+      x[64][j] = p_j[2];
+      x[65][j] = p_j[3];
+      x[66][j] = p_j[4];
+      x[67][j] = p_j[5];
+      x[68][j] = p_j[6];
+      x[69][j] = p_j[7];
+      x[70][j] = p_j[8];
+      x[71][j] = p_j[9];
+      x[72][j] = p_j[10];
+      x[73][j] = p_j[11];
+      x[74][j] = p_j[12];
+      x[75][j] = p_j[13];
+      x[76][j] = p_j[14];
+      x[77][j] = p_j[15];
+      x[78][j] = p_j[16];
+      x[79][j] = p_j[17];
+      x[80][j] = p_j[18];
+      x[81][j] = p_j[19];
+      x[82][j] = p_j[20];
+      x[83][j] = p_j[21];
+      x[84][j] = p_j[22];
+      x[85][j] = p_j[23];
+      x[86][j] = p_j[24];
+      x[87][j] = p_j[25];
+      x[88][j] = p_j[26];
+      x[89][j] = p_j[27];
+      x[90][j] = p_j[34];
+    }
+    quadruped_inverse_dynamics_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 22; ++k) {
+        tau[(s + j) * 22 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_inverse_dynamics(
         q + s * q_stride, v + s * v_stride, vdot + s * vdot_stride, p + s * p_stride, tau + s * 22);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_inverse_dynamics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                         const double* restrict v, size_t v_ld,
+                                         const double* restrict vdot, size_t vdot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(q[q_ld ? k * q_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(v[v_ld ? k * v_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(vdot[vdot_ld ? k * vdot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[91], y[22];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = q[q_ld ? 3 * q_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = q[q_ld ? 4 * q_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = q[q_ld ? 6 * q_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = q[q_ld ? 7 * q_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = q[q_ld ? 8 * q_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = q[q_ld ? 9 * q_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = q[q_ld ? 10 * q_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = q[q_ld ? 11 * q_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = q[q_ld ? 12 * q_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = q[q_ld ? 13 * q_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = q[q_ld ? 14 * q_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = q[q_ld ? 15 * q_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = q[q_ld ? 16 * q_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = q[q_ld ? 17 * q_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = q[q_ld ? 18 * q_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = q[q_ld ? 19 * q_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = q[q_ld ? 20 * q_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[17][j] = q[q_ld ? 21 * q_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[18][j] = v[v_ld ? 0 * v_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[19][j] = v[v_ld ? 1 * v_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[20][j] = v[v_ld ? 2 * v_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[21][j] = v[v_ld ? 3 * v_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[22][j] = v[v_ld ? 4 * v_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[23][j] = v[v_ld ? 5 * v_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[24][j] = v[v_ld ? 6 * v_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[25][j] = v[v_ld ? 7 * v_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[26][j] = v[v_ld ? 8 * v_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[27][j] = v[v_ld ? 9 * v_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[28][j] = v[v_ld ? 10 * v_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[29][j] = v[v_ld ? 11 * v_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[30][j] = v[v_ld ? 12 * v_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[31][j] = v[v_ld ? 13 * v_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[32][j] = v[v_ld ? 14 * v_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[33][j] = v[v_ld ? 15 * v_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[34][j] = v[v_ld ? 16 * v_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[35][j] = v[v_ld ? 17 * v_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[36][j] = v[v_ld ? 18 * v_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[37][j] = v[v_ld ? 19 * v_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[38][j] = v[v_ld ? 20 * v_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[39][j] = v[v_ld ? 21 * v_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[40][j] = vdot[vdot_ld ? 0 * vdot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[41][j] = vdot[vdot_ld ? 1 * vdot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[42][j] = vdot[vdot_ld ? 2 * vdot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[43][j] = vdot[vdot_ld ? 3 * vdot_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[44][j] = vdot[vdot_ld ? 4 * vdot_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[45][j] = vdot[vdot_ld ? 5 * vdot_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[46][j] = vdot[vdot_ld ? 6 * vdot_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[47][j] = vdot[vdot_ld ? 7 * vdot_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[48][j] = vdot[vdot_ld ? 8 * vdot_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[49][j] = vdot[vdot_ld ? 9 * vdot_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[50][j] = vdot[vdot_ld ? 10 * vdot_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[51][j] = vdot[vdot_ld ? 11 * vdot_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[52][j] = vdot[vdot_ld ? 12 * vdot_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[53][j] = vdot[vdot_ld ? 13 * vdot_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[54][j] = vdot[vdot_ld ? 14 * vdot_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[55][j] = vdot[vdot_ld ? 15 * vdot_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[56][j] = vdot[vdot_ld ? 16 * vdot_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[57][j] = vdot[vdot_ld ? 17 * vdot_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[58][j] = vdot[vdot_ld ? 18 * vdot_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[59][j] = vdot[vdot_ld ? 19 * vdot_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[60][j] = vdot[vdot_ld ? 20 * vdot_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[61][j] = vdot[vdot_ld ? 21 * vdot_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[62][j] = p[p_ld ? 0 * p_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[63][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[64][j] = p[p_ld ? 2 * p_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[65][j] = p[p_ld ? 3 * p_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[66][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[67][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[68][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[69][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[70][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[71][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[72][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[73][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[74][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[75][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[76][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[77][j] = p[p_ld ? 15 * p_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[78][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[79][j] = p[p_ld ? 17 * p_ld + s + j : 17];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[80][j] = p[p_ld ? 18 * p_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[81][j] = p[p_ld ? 19 * p_ld + s + j : 19];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[82][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[83][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[84][j] = p[p_ld ? 22 * p_ld + s + j : 22];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[85][j] = p[p_ld ? 23 * p_ld + s + j : 23];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[86][j] = p[p_ld ? 24 * p_ld + s + j : 24];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[87][j] = p[p_ld ? 25 * p_ld + s + j : 25];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[88][j] = p[p_ld ? 26 * p_ld + s + j : 26];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[89][j] = p[p_ld ? 27 * p_ld + s + j : 27];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[90][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_inverse_dynamics_lanes(x, y);
+    for (size_t k = 0; k < 22; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double v_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      v_s[k] = v[v_ld ? k * v_ld + s : k];
+    }
+    double vdot_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      vdot_s[k] = vdot[vdot_ld ? k * vdot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_s[22];
+    const int status = quadruped_inverse_dynamics(q_s, v_s, vdot_s, p_s, tau_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      tau[k * n + s] = tau_s[k];
     }
   }
   return 0;
@@ -5351,6 +9215,49 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double a_hip = p[26];
   const double b_hip = p[27];
   const double g = p[34];
+  double sn_[18], cs_[18];
+  {
+    const double a_[18] = {roll,     pitch,    fl_hip_x, fl_hip_y, fl_knee,  fl_hoof,
+                           fr_hip_x, fr_hip_y, fr_knee,  fr_hoof,  hl_hip_x, hl_hip_y,
+                           hl_knee,  hl_hoof,  hr_hip_x, hr_hip_y, hr_knee,  hr_hoof};
+    legdyn_sincos(18, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_fl_hip_x = sn_[2];
+  const double cos_fl_hip_x = cs_[2];
+  const double sin_fl_hip_y = sn_[3];
+  const double cos_fl_hip_y = cs_[3];
+  const double sin_fl_knee = sn_[4];
+  const double cos_fl_knee = cs_[4];
+  const double sin_fl_hoof = sn_[5];
+  const double cos_fl_hoof = cs_[5];
+  const double sin_fr_hip_x = sn_[6];
+  const double cos_fr_hip_x = cs_[6];
+  const double sin_fr_hip_y = sn_[7];
+  const double cos_fr_hip_y = cs_[7];
+  const double sin_fr_knee = sn_[8];
+  const double cos_fr_knee = cs_[8];
+  const double sin_fr_hoof = sn_[9];
+  const double cos_fr_hoof = cs_[9];
+  const double sin_hl_hip_x = sn_[10];
+  const double cos_hl_hip_x = cs_[10];
+  const double sin_hl_hip_y = sn_[11];
+  const double cos_hl_hip_y = cs_[11];
+  const double sin_hl_knee = sn_[12];
+  const double cos_hl_knee = cs_[12];
+  const double sin_hl_hoof = sn_[13];
+  const double cos_hl_hoof = cs_[13];
+  const double sin_hr_hip_x = sn_[14];
+  const double cos_hr_hip_x = cs_[14];
+  const double sin_hr_hip_y = sn_[15];
+  const double cos_hr_hip_y = cs_[15];
+  const double sin_hr_knee = sn_[16];
+  const double cos_hr_knee = cs_[16];
+  const double sin_hr_hoof = sn_[17];
+  const double cos_hr_hoof = cs_[17];
   if (!(m_1 > 0.0)) {
     return 100;
   }
@@ -5414,13 +9321,13 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t0 = b_hip * nu_r;
   const double t1 = nu_u - t0;
   const double w_v_fl_hip_0 = t1;
-  const double t10 = cos(fl_hip_x);
+  const double t10 = cos_fl_hip_x;
   const double t2 = a_hip * nu_q;
   const double t3 = -t2;
   const double t4 = b_hip * nu_p;
   const double t5 = nu_w + t4;
   const double t6 = t3 + t5;
-  const double t7 = sin(fl_hip_x);
+  const double t7 = sin_fl_hip_x;
   const double t8 = a_hip * nu_r;
   const double t9 = nu_v + t8;
   const double w_v_fl_hip_1 = t10 * t9 + t6 * t7;
@@ -5428,12 +9335,12 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fl_hip_3 = fl_hip_x_dot + nu_p;
   const double w_v_fl_hip_4 = nu_q * t10 + nu_r * t7;
   const double w_v_fl_hip_5 = nu_r * t10 - nu_q * t7;
-  const double t11 = g * sin(pitch);
+  const double t11 = sin_pitch * g;
   const double t12 = -t11;
   const double w_a_fl_hip_0 = t12;
-  const double t13 = g * cos(pitch);
-  const double t14 = t13 * cos(roll);
-  const double t15 = t13 * sin(roll);
+  const double t13 = cos_pitch * g;
+  const double t14 = cos_roll * t13;
+  const double t15 = sin_roll * t13;
   const double w_a_fl_hip_1 = fl_hip_x_dot * w_v_fl_hip_2 + t10 * t15 + t14 * t7;
   const double w_a_fl_hip_2 = t10 * t14 - fl_hip_x_dot * w_v_fl_hip_1 - t15 * t7;
   const double w_a_fl_hip_4 = fl_hip_x_dot * w_v_fl_hip_5;
@@ -5444,8 +9351,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fl_hip_3 = I_1x * w_v_fl_hip_3;
   const double w_p_fl_hip_4 = I_1y * w_v_fl_hip_4;
   const double w_p_fl_hip_5 = I_1z * w_v_fl_hip_5;
-  const double t16 = sin(fl_hip_y);
-  const double t17 = cos(fl_hip_y);
+  const double t16 = sin_fl_hip_y;
+  const double t17 = cos_fl_hip_y;
   const double w_v_fl_upper_0 = t17 * w_v_fl_hip_0 - t16 * w_v_fl_hip_2;
   const double w_v_fl_upper_2 = t16 * w_v_fl_hip_0 + t17 * w_v_fl_hip_2;
   const double w_v_fl_upper_3 = t17 * w_v_fl_hip_3 - t16 * w_v_fl_hip_5;
@@ -5469,9 +9376,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t23 = I_2y + t21;
   const double w_p_fl_upper_4 = t23 * w_v_fl_upper_4 - d_2 * t19;
   const double w_p_fl_upper_5 = I_2z * w_v_fl_upper_5;
-  const double t24 = sin(fl_knee);
+  const double t24 = sin_fl_knee;
   const double t25 = w_v_fl_upper_0 - l_12 * w_v_fl_upper_4;
-  const double t26 = cos(fl_knee);
+  const double t26 = cos_fl_knee;
   const double w_v_fl_lower_0 = t25 * t26 - t24 * w_v_fl_upper_2;
   const double w_v_fl_lower_1 = w_v_fl_hip_1 + l_12 * w_v_fl_upper_3;
   const double w_v_fl_lower_2 = t24 * t25 + t26 * w_v_fl_upper_2;
@@ -5498,9 +9405,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double t33 = I_3y + t31;
   const double w_p_fl_lower_4 = t33 * w_v_fl_lower_4 - d_3 * t29;
   const double w_p_fl_lower_5 = I_3z * w_v_fl_lower_5;
-  const double t34 = sin(fl_hoof);
+  const double t34 = sin_fl_hoof;
   const double t35 = w_v_fl_lower_0 - l_23 * w_v_fl_lower_4;
-  const double t36 = cos(fl_hoof);
+  const double t36 = cos_fl_hoof;
   const double w_v_fl_hoof_0 = t35 * t36 - t34 * w_v_fl_lower_2;
   const double w_v_fl_hoof_1 = w_v_fl_lower_1 + l_23 * w_v_fl_lower_3;
   const double w_v_fl_hoof_2 = t34 * t35 + t36 * w_v_fl_lower_2;
@@ -5534,8 +9441,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_v_fr_hip_0 = t47;
   const double t48 = nu_w - t4;
   const double t49 = t3 + t48;
-  const double t50 = sin(fr_hip_x);
-  const double t51 = cos(fr_hip_x);
+  const double t50 = sin_fr_hip_x;
+  const double t51 = cos_fr_hip_x;
   const double w_v_fr_hip_1 = t49 * t50 + t51 * t9;
   const double w_v_fr_hip_2 = t49 * t51 - t50 * t9;
   const double w_v_fr_hip_3 = fr_hip_x_dot + nu_p;
@@ -5552,8 +9459,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hip_3 = I_1x * w_v_fr_hip_3;
   const double w_p_fr_hip_4 = I_1y * w_v_fr_hip_4;
   const double w_p_fr_hip_5 = I_1z * w_v_fr_hip_5;
-  const double t52 = sin(fr_hip_y);
-  const double t53 = cos(fr_hip_y);
+  const double t52 = sin_fr_hip_y;
+  const double t53 = cos_fr_hip_y;
   const double w_v_fr_upper_0 = t53 * w_v_fr_hip_0 - t52 * w_v_fr_hip_2;
   const double w_v_fr_upper_2 = t52 * w_v_fr_hip_0 + t53 * w_v_fr_hip_2;
   const double w_v_fr_upper_3 = t53 * w_v_fr_hip_3 - t52 * w_v_fr_hip_5;
@@ -5572,8 +9479,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_upper_3 = d_2 * t54 + t22 * w_v_fr_upper_3;
   const double w_p_fr_upper_4 = t23 * w_v_fr_upper_4 - t18 * w_v_fr_upper_0;
   const double w_p_fr_upper_5 = I_2z * w_v_fr_upper_5;
-  const double t55 = sin(fr_knee);
-  const double t56 = cos(fr_knee);
+  const double t55 = sin_fr_knee;
+  const double t56 = cos_fr_knee;
   const double t57 = w_v_fr_upper_0 - l_12 * w_v_fr_upper_4;
   const double w_v_fr_lower_0 = t56 * t57 - t55 * w_v_fr_upper_2;
   const double w_v_fr_lower_1 = w_v_fr_hip_1 + l_12 * w_v_fr_upper_3;
@@ -5595,8 +9502,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_lower_3 = t28 * w_v_fr_lower_1 + t32 * w_v_fr_lower_3;
   const double w_p_fr_lower_4 = t33 * w_v_fr_lower_4 - t28 * w_v_fr_lower_0;
   const double w_p_fr_lower_5 = I_3z * w_v_fr_lower_5;
-  const double t59 = sin(fr_hoof);
-  const double t60 = cos(fr_hoof);
+  const double t59 = sin_fr_hoof;
+  const double t60 = cos_fr_hoof;
   const double t61 = w_v_fr_lower_0 - l_23 * w_v_fr_lower_4;
   const double w_v_fr_hoof_0 = t60 * t61 - t59 * w_v_fr_lower_2;
   const double w_v_fr_hoof_1 = w_v_fr_lower_1 + l_23 * w_v_fr_lower_3;
@@ -5621,9 +9528,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_fr_hoof_5 = t39 * w_v_fr_hoof_1 + t45 * w_v_fr_hoof_3 + t46 * w_v_fr_hoof_5;
   const double w_v_hl_hip_0 = t1;
   const double t64 = t2 + t5;
-  const double t65 = sin(hl_hip_x);
+  const double t65 = sin_hl_hip_x;
   const double t66 = nu_v - t8;
-  const double t67 = cos(hl_hip_x);
+  const double t67 = cos_hl_hip_x;
   const double w_v_hl_hip_1 = t64 * t65 + t66 * t67;
   const double w_v_hl_hip_2 = t64 * t67 - t65 * t66;
   const double w_v_hl_hip_3 = hl_hip_x_dot + nu_p;
@@ -5640,8 +9547,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hip_3 = I_1x * w_v_hl_hip_3;
   const double w_p_hl_hip_4 = I_1y * w_v_hl_hip_4;
   const double w_p_hl_hip_5 = I_1z * w_v_hl_hip_5;
-  const double t68 = sin(hl_hip_y);
-  const double t69 = cos(hl_hip_y);
+  const double t68 = sin_hl_hip_y;
+  const double t69 = cos_hl_hip_y;
   const double w_v_hl_upper_0 = t69 * w_v_hl_hip_0 - t68 * w_v_hl_hip_2;
   const double w_v_hl_upper_2 = t68 * w_v_hl_hip_0 + t69 * w_v_hl_hip_2;
   const double w_v_hl_upper_3 = t69 * w_v_hl_hip_3 - t68 * w_v_hl_hip_5;
@@ -5659,8 +9566,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_upper_3 = t18 * w_v_hl_hip_1 + t22 * w_v_hl_upper_3;
   const double w_p_hl_upper_4 = t23 * w_v_hl_upper_4 - t18 * w_v_hl_upper_0;
   const double w_p_hl_upper_5 = I_2z * w_v_hl_upper_5;
-  const double t70 = sin(hl_knee);
-  const double t71 = cos(hl_knee);
+  const double t70 = sin_hl_knee;
+  const double t71 = cos_hl_knee;
   const double t72 = w_v_hl_upper_0 - l_12 * w_v_hl_upper_4;
   const double w_v_hl_lower_0 = t71 * t72 - t70 * w_v_hl_upper_2;
   const double w_v_hl_lower_1 = w_v_hl_hip_1 + l_12 * w_v_hl_upper_3;
@@ -5682,9 +9589,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_lower_3 = t28 * w_v_hl_lower_1 + t32 * w_v_hl_lower_3;
   const double w_p_hl_lower_4 = t33 * w_v_hl_lower_4 - t28 * w_v_hl_lower_0;
   const double w_p_hl_lower_5 = I_3z * w_v_hl_lower_5;
-  const double t74 = sin(hl_hoof);
+  const double t74 = sin_hl_hoof;
   const double t75 = w_v_hl_lower_0 - l_23 * w_v_hl_lower_4;
-  const double t76 = cos(hl_hoof);
+  const double t76 = cos_hl_hoof;
   const double w_v_hl_hoof_0 = t75 * t76 - t74 * w_v_hl_lower_2;
   const double w_v_hl_hoof_1 = w_v_hl_lower_1 + l_23 * w_v_hl_lower_3;
   const double w_v_hl_hoof_2 = t74 * t75 + t76 * w_v_hl_lower_2;
@@ -5708,8 +9615,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hl_hoof_5 = d_4x * t78 + t45 * w_v_hl_hoof_3 + t46 * w_v_hl_hoof_5;
   const double w_v_hr_hip_0 = t47;
   const double t79 = t2 + t48;
-  const double t80 = sin(hr_hip_x);
-  const double t81 = cos(hr_hip_x);
+  const double t80 = sin_hr_hip_x;
+  const double t81 = cos_hr_hip_x;
   const double w_v_hr_hip_1 = t66 * t81 + t79 * t80;
   const double w_v_hr_hip_2 = t79 * t81 - t66 * t80;
   const double w_v_hr_hip_3 = hr_hip_x_dot + nu_p;
@@ -5726,8 +9633,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_hip_3 = I_1x * w_v_hr_hip_3;
   const double w_p_hr_hip_4 = I_1y * w_v_hr_hip_4;
   const double w_p_hr_hip_5 = I_1z * w_v_hr_hip_5;
-  const double t82 = sin(hr_hip_y);
-  const double t83 = cos(hr_hip_y);
+  const double t82 = sin_hr_hip_y;
+  const double t83 = cos_hr_hip_y;
   const double w_v_hr_upper_0 = t83 * w_v_hr_hip_0 - t82 * w_v_hr_hip_2;
   const double w_v_hr_upper_2 = t82 * w_v_hr_hip_0 + t83 * w_v_hr_hip_2;
   const double w_v_hr_upper_3 = t83 * w_v_hr_hip_3 - t82 * w_v_hr_hip_5;
@@ -5746,9 +9653,9 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_upper_3 = t18 * w_v_hr_hip_1 + t22 * w_v_hr_upper_3;
   const double w_p_hr_upper_4 = t23 * w_v_hr_upper_4 - d_2 * t84;
   const double w_p_hr_upper_5 = I_2z * w_v_hr_upper_5;
-  const double t85 = sin(hr_knee);
+  const double t85 = sin_hr_knee;
   const double t86 = w_v_hr_upper_0 - l_12 * w_v_hr_upper_4;
-  const double t87 = cos(hr_knee);
+  const double t87 = cos_hr_knee;
   const double w_v_hr_lower_0 = t86 * t87 - t85 * w_v_hr_upper_2;
   const double w_v_hr_lower_1 = w_v_hr_hip_1 + l_12 * w_v_hr_upper_3;
   const double w_v_hr_lower_2 = t85 * t86 + t87 * w_v_hr_upper_2;
@@ -5771,8 +9678,8 @@ int quadruped_forward_dynamics(const double* restrict q, const double* restrict 
   const double w_p_hr_lower_3 = d_3 * t90 + t32 * w_v_hr_lower_3;
   const double w_p_hr_lower_4 = t33 * w_v_hr_lower_4 - d_3 * t89;
   const double w_p_hr_lower_5 = I_3z * w_v_hr_lower_5;
-  const double t91 = sin(hr_hoof);
-  const double t92 = cos(hr_hoof);
+  const double t91 = sin_hr_hoof;
+  const double t92 = cos_hr_hoof;
   const double t93 = w_v_hr_lower_0 - l_23 * w_v_hr_lower_4;
   const double w_v_hr_hoof_0 = t92 * t93 - t91 * w_v_hr_lower_2;
   const double w_v_hr_hoof_1 = w_v_hr_lower_1 + l_23 * w_v_hr_lower_3;
@@ -7089,11 +10996,47 @@ int quadruped_forward_dynamics_batch(size_t n, const double* restrict q, size_t 
                                      const double* restrict tau, size_t tau_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict vdot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_forward_dynamics(
         q + s * q_stride, v + s * v_stride, tau + s * tau_stride, p + s * p_stride, vdot + s * 22);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                         const double* restrict v, size_t v_ld,
+                                         const double* restrict tau, size_t tau_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict vdot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double v_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      v_s[k] = v[v_ld ? k * v_ld + s : k];
+    }
+    double tau_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      tau_s[k] = tau[tau_ld ? k * tau_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double vdot_s[22];
+    const int status = quadruped_forward_dynamics(q_s, v_s, tau_s, p_s, vdot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      vdot[k * n + s] = vdot_s[k];
     }
   }
   return 0;
@@ -7133,17 +11076,28 @@ int quadruped_kinematics(const double* restrict q, const double* restrict v,
   const double hr_hip_y_dot = v[19];
   const double hr_knee_dot = v[20];
   const double hr_hoof_dot = v[21];
-  if (!(fabs(cos(pitch)) > 1e-09)) {
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {roll, pitch, yaw};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_roll = sn_[0];
+  const double cos_roll = cs_[0];
+  const double sin_pitch = sn_[1];
+  const double cos_pitch = cs_[1];
+  const double sin_yaw = sn_[2];
+  const double cos_yaw = cs_[2];
+  if (!(fabs(cos_pitch) > 1e-09)) {
     return 100;
   }
-  const double t0 = cos(yaw);
-  const double t1 = cos(pitch);
+  const double t0 = cos_yaw;
+  const double t1 = cos_pitch;
   const double t2 = nu_u * t1;
-  const double t3 = sin(roll);
-  const double t4 = sin(yaw);
+  const double t3 = sin_roll;
+  const double t4 = sin_yaw;
   const double t5 = t3 * t4;
-  const double t6 = sin(pitch);
-  const double t7 = cos(roll);
+  const double t6 = sin_pitch;
+  const double t7 = cos_roll;
   const double t8 = t0 * t7;
   const double t9 = t4 * t7;
   const double t10 = t0 * t3;
@@ -7178,10 +11132,35 @@ int quadruped_kinematics(const double* restrict q, const double* restrict v,
 
 int quadruped_kinematics_batch(size_t n, const double* restrict q, size_t q_stride,
                                const double* restrict v, size_t v_stride, double* restrict q_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_kinematics(q + s * q_stride, v + s * v_stride, q_dot + s * 22);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_kinematics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                   const double* restrict v, size_t v_ld, double* restrict q_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double q_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      q_s[k] = q[q_ld ? k * q_ld + s : k];
+    }
+    double v_s[22];
+    for (size_t k = 0; k < 22; ++k) {
+      v_s[k] = v[v_ld ? k * v_ld + s : k];
+    }
+    double q_dot_s[22];
+    const int status = quadruped_kinematics(q_s, v_s, q_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 22; ++k) {
+      q_dot[k * n + s] = q_dot_s[k];
     }
   }
   return 0;
@@ -7202,19 +11181,30 @@ int quadruped_advance_T(const double* restrict theta, const double* restrict p,
   const double d_2 = p[8];
   const double l_12 = p[9];
   const double d_3 = p[14];
-  const double t0 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_2;
   const double t1 = (t0 * t0);
-  const double t2 = cos(th_3);
+  const double t2 = cos_th_3;
   const double t3 = d_2 * t2;
-  const double t4 = cos(th_2);
+  const double t4 = cos_th_2;
   const double t5 = (t4 * t4);
-  const double t6 = sin(th_3);
+  const double t6 = sin_th_3;
   const double t7 = d_2 * t0;
   const double t8 = t4 * t6;
   const double t9 = l_12 * t2;
-  const double t10 = cos(th_4);
+  const double t10 = cos_th_4;
   const double t11 = t10 * t2;
-  const double t12 = sin(th_4);
+  const double t12 = sin_th_4;
   const double t13 = d_3 * (-t0 * t11 + t0 * t12 * t6);
   const double t14 = d_3 * (t11 * t4 - t12 * t8);
   const double t15 = t14 * t4 - t0 * t13;
@@ -7279,12 +11269,207 @@ int quadruped_advance_T(const double* restrict theta, const double* restrict p,
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_T on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_T_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd d_2 = x[3];
+  const legdyn_vd l_12 = x[4];
+  const legdyn_vd d_3 = x[5];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_2;
+  const legdyn_vd t1 = (t0 * t0);
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = d_2 * t2;
+  const legdyn_vd t4 = cos_th_2;
+  const legdyn_vd t5 = (t4 * t4);
+  const legdyn_vd t6 = sin_th_3;
+  const legdyn_vd t7 = d_2 * t0;
+  const legdyn_vd t8 = t4 * t6;
+  const legdyn_vd t9 = l_12 * t2;
+  const legdyn_vd t10 = cos_th_4;
+  const legdyn_vd t11 = t10 * t2;
+  const legdyn_vd t12 = sin_th_4;
+  const legdyn_vd t13 = d_3 * (-t0 * t11 + t0 * t12 * t6);
+  const legdyn_vd t14 = d_3 * (t11 * t4 - t12 * t8);
+  const legdyn_vd t15 = t14 * t4 - t0 * t13;
+  const legdyn_vd t16 = l_12 * t0;
+  const legdyn_vd t17 = d_3 * (t10 * t6 + t12 * t2);
+  const legdyn_vd t18 = t0 * t17;
+  const legdyn_vd t19 = -t17 * t4;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+  y[6] = LEGDYN_BROADCAST(0);
+  y[7] = LEGDYN_BROADCAST(0);
+  y[8] = LEGDYN_BROADCAST(0);
+  y[9] = LEGDYN_BROADCAST(1);
+  y[10] = LEGDYN_BROADCAST(0);
+  y[11] = LEGDYN_BROADCAST(0);
+  y[12] = LEGDYN_BROADCAST(0);
+  y[13] = LEGDYN_BROADCAST(0);
+  y[14] = LEGDYN_BROADCAST(0);
+  y[15] = LEGDYN_BROADCAST(0);
+  y[16] = LEGDYN_BROADCAST(0);
+  y[17] = LEGDYN_BROADCAST(0);
+  y[18] = LEGDYN_BROADCAST(0);
+  y[19] = t1 * t3 + t3 * t5;
+  y[20] = LEGDYN_BROADCAST(0);
+  y[21] = -t3 * t4;
+  y[22] = t6 * t7;
+  y[23] = LEGDYN_BROADCAST(0);
+  y[24] = -t2 * t7;
+  y[25] = -d_2 * t8;
+  y[26] = LEGDYN_BROADCAST(0);
+  y[27] = LEGDYN_BROADCAST(1);
+  y[28] = LEGDYN_BROADCAST(0);
+  y[29] = LEGDYN_BROADCAST(0);
+  y[30] = LEGDYN_BROADCAST(0);
+  y[31] = t4;
+  y[32] = LEGDYN_BROADCAST(0);
+  y[33] = LEGDYN_BROADCAST(0);
+  y[34] = t0;
+  y[35] = LEGDYN_BROADCAST(0);
+  y[36] = LEGDYN_BROADCAST(0);
+  y[37] = t15 + t1 * t9 + t5 * t9;
+  y[38] = t15;
+  y[39] = -t14 - t4 * t9;
+  y[40] = t18 + t16 * t6;
+  y[41] = t18;
+  y[42] = t13 - t16 * t2;
+  y[43] = t19 - l_12 * t8;
+  y[44] = t19;
+  y[45] = LEGDYN_BROADCAST(1);
+  y[46] = LEGDYN_BROADCAST(0);
+  y[47] = LEGDYN_BROADCAST(0);
+  y[48] = LEGDYN_BROADCAST(0);
+  y[49] = t4;
+  y[50] = t4;
+  y[51] = LEGDYN_BROADCAST(0);
+  y[52] = t0;
+  y[53] = t0;
+}
+#endif
+
 int quadruped_advance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                               const double* restrict p, size_t p_stride, double* restrict T) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[6], y[54];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[8];
+      x[4][j] = p_j[9];
+      x[5][j] = p_j[14];
+    }
+    quadruped_advance_T_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 54; ++k) {
+        T[(s + j) * 54 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_T(theta + s * theta_stride, p + s * p_stride, T + s * 54);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict T) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[6], y[54];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_T_lanes(x, y);
+    for (size_t k = 0; k < 54; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        T[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double T_s[54];
+    const int status = quadruped_advance_T(theta_s, p_s, T_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 54; ++k) {
+      T[k * n + s] = T_s[k];
     }
   }
   return 0;
@@ -7311,13 +11496,24 @@ int quadruped_advance_T_dot(const double* restrict theta, const double* restrict
   const double d_2 = p[8];
   const double l_12 = p[9];
   const double d_3 = p[14];
-  const double t0 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_2;
   const double t1 = (t0 * t0);
-  const double t2 = sin(th_3);
+  const double t2 = sin_th_3;
   const double t3 = d_2 * t2;
-  const double t4 = cos(th_2);
+  const double t4 = cos_th_2;
   const double t5 = (t4 * t4);
-  const double t6 = cos(th_3);
+  const double t6 = cos_th_3;
   const double t7 = t0 * t6;
   const double t8 = d_2 * thd_3;
   const double t9 = t4 * thd_2;
@@ -7326,9 +11522,9 @@ int quadruped_advance_T_dot(const double* restrict theta, const double* restrict
   const double t12 = d_2 * t6;
   const double t13 = -t11 * thd_3;
   const double t14 = t9 * thd_3;
-  const double t15 = cos(th_4);
+  const double t15 = cos_th_4;
   const double t16 = t15 * t2;
-  const double t17 = sin(th_4);
+  const double t17 = sin_th_4;
   const double t18 = t17 * t6;
   const double t19 = d_3 * (t0 * t16 + t0 * t18);
   const double t20 = d_3 * (-t16 * t4 - t18 * t4);
@@ -7378,16 +11574,229 @@ int quadruped_advance_T_dot(const double* restrict theta, const double* restrict
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_T_dot on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_T_dot_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd thd_2 = x[3];
+  const legdyn_vd thd_3 = x[4];
+  const legdyn_vd thd_4 = x[5];
+  const legdyn_vd d_2 = x[6];
+  const legdyn_vd l_12 = x[7];
+  const legdyn_vd d_3 = x[8];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_2;
+  const legdyn_vd t1 = (t0 * t0);
+  const legdyn_vd t2 = sin_th_3;
+  const legdyn_vd t3 = d_2 * t2;
+  const legdyn_vd t4 = cos_th_2;
+  const legdyn_vd t5 = (t4 * t4);
+  const legdyn_vd t6 = cos_th_3;
+  const legdyn_vd t7 = t0 * t6;
+  const legdyn_vd t8 = d_2 * thd_3;
+  const legdyn_vd t9 = t4 * thd_2;
+  const legdyn_vd t10 = t3 * thd_3;
+  const legdyn_vd t11 = t0 * thd_2;
+  const legdyn_vd t12 = d_2 * t6;
+  const legdyn_vd t13 = -t11 * thd_3;
+  const legdyn_vd t14 = t9 * thd_3;
+  const legdyn_vd t15 = cos_th_4;
+  const legdyn_vd t16 = t15 * t2;
+  const legdyn_vd t17 = sin_th_4;
+  const legdyn_vd t18 = t17 * t6;
+  const legdyn_vd t19 = d_3 * (t0 * t16 + t0 * t18);
+  const legdyn_vd t20 = d_3 * (-t16 * t4 - t18 * t4);
+  const legdyn_vd t21 = t20 * t4 - t0 * t19;
+  const legdyn_vd t22 = t15 * t6;
+  const legdyn_vd t23 = t22 * t4;
+  const legdyn_vd t24 = t17 * t2;
+  const legdyn_vd t25 = t24 * t4;
+  const legdyn_vd t26 = d_3 * (t25 - t23);
+  const legdyn_vd t27 = t21 * thd_4 + thd_2 * (-t0 * t26 - d_3 * t0 * (t23 - t25));
+  const legdyn_vd t28 = l_12 * t2;
+  const legdyn_vd t29 = d_3 * (t22 - t24);
+  const legdyn_vd t30 = t0 * t29;
+  const legdyn_vd t31 = t30 * thd_4;
+  const legdyn_vd t32 = d_3 * (t16 + t18);
+  const legdyn_vd t33 = l_12 * t7;
+  const legdyn_vd t34 = l_12 * t4;
+  const legdyn_vd t35 = t2 * t34;
+  const legdyn_vd t36 = t29 * t4;
+  const legdyn_vd t37 = -t36 * thd_4;
+  const legdyn_vd t38 = t0 * t32;
+  const legdyn_vd t39 = -t34 * t6;
+  const legdyn_vd t40 = t0 * t28;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+  y[6] = (thd_3 * thd_3) * (-t1 * t3 - t3 * t5);
+  y[7] = thd_2 * (t10 * t4 + t11 * t12) + thd_3 * (t3 * t9 + t7 * t8);
+  y[8] = thd_2 * (t0 * t10 - t12 * t9) + thd_3 * (t11 * t3 - t4 * t6 * t8);
+  y[9] = LEGDYN_BROADCAST(0);
+  y[10] = t13;
+  y[11] = t14;
+  y[12] = thd_3 * (t27 + thd_3 * (t21 - t1 * t28 - t28 * t5)) + thd_4 * (t27 + t21 * thd_3);
+  y[13] =
+      thd_2 * (thd_2 * (t33 - d_3 * (t0 * t24 - t0 * t22)) + thd_3 * (t35 - t20) - t20 * thd_4) +
+      thd_3 * (t31 + thd_2 * (t35 + t32 * t4) + thd_3 * (t30 + t33)) +
+      thd_4 * (t31 + t30 * thd_3 + t32 * t9);
+  y[14] = thd_2 * (t19 * thd_4 + thd_2 * (t26 + t39) + thd_3 * (t19 + t40)) +
+          thd_3 * (t37 + thd_2 * (t38 + t40) + thd_3 * (t39 - t36)) +
+          thd_4 * (t37 + t38 * thd_2 - t36 * thd_3);
+  y[15] = LEGDYN_BROADCAST(0);
+  y[16] = t13 - t11 * thd_4;
+  y[17] = t14 + t9 * thd_4;
+}
+#endif
+
 int quadruped_advance_T_dot_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict Tdot_qd) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[18];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[3][j] = theta_dot_j[0];
+      x[4][j] = theta_dot_j[1];
+      x[5][j] = theta_dot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[6][j] = p_j[8];
+      x[7][j] = p_j[9];
+      x[8][j] = p_j[14];
+    }
+    quadruped_advance_T_dot_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 18; ++k) {
+        Tdot_qd[(s + j) * 18 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_advance_T_dot(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                 p + s * p_stride, Tdot_qd + s * 18);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict Tdot_qd) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[18];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_T_dot_lanes(x, y);
+    for (size_t k = 0; k < 18; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        Tdot_qd[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double Tdot_qd_s[18];
+    const int status = quadruped_advance_T_dot(theta_s, theta_dot_s, p_s, Tdot_qd_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      Tdot_qd[k * n + s] = Tdot_qd_s[k];
     }
   }
   return 0;
@@ -7414,20 +11823,31 @@ int quadruped_advance_twists(const double* restrict theta, const double* restric
   const double d_2 = p[8];
   const double l_12 = p[9];
   const double d_3 = p[14];
-  const double t0 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_2;
   const double t1 = (t0 * t0);
-  const double t2 = cos(th_3);
+  const double t2 = cos_th_3;
   const double t3 = d_2 * t2;
-  const double t4 = cos(th_2);
+  const double t4 = cos_th_2;
   const double t5 = (t4 * t4);
   const double t6 = t3 * thd_2;
   const double t7 = t0 * thd_3;
-  const double t8 = sin(th_3);
+  const double t8 = sin_th_3;
   const double t9 = d_2 * t8;
   const double t10 = t4 * thd_3;
-  const double t11 = cos(th_4);
+  const double t11 = cos_th_4;
   const double t12 = t11 * t2;
-  const double t13 = sin(th_4);
+  const double t13 = sin_th_4;
   const double t14 = d_3 * (-t0 * t12 + t0 * t13 * t8);
   const double t15 = t4 * t8;
   const double t16 = d_3 * (t12 * t4 - t13 * t15);
@@ -7458,14 +11878,203 @@ int quadruped_advance_twists(const double* restrict theta, const double* restric
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_twists on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_twists_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd thd_2 = x[3];
+  const legdyn_vd thd_3 = x[4];
+  const legdyn_vd thd_4 = x[5];
+  const legdyn_vd d_2 = x[6];
+  const legdyn_vd l_12 = x[7];
+  const legdyn_vd d_3 = x[8];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_2;
+  const legdyn_vd t1 = (t0 * t0);
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = d_2 * t2;
+  const legdyn_vd t4 = cos_th_2;
+  const legdyn_vd t5 = (t4 * t4);
+  const legdyn_vd t6 = t3 * thd_2;
+  const legdyn_vd t7 = t0 * thd_3;
+  const legdyn_vd t8 = sin_th_3;
+  const legdyn_vd t9 = d_2 * t8;
+  const legdyn_vd t10 = t4 * thd_3;
+  const legdyn_vd t11 = cos_th_4;
+  const legdyn_vd t12 = t11 * t2;
+  const legdyn_vd t13 = sin_th_4;
+  const legdyn_vd t14 = d_3 * (-t0 * t12 + t0 * t13 * t8);
+  const legdyn_vd t15 = t4 * t8;
+  const legdyn_vd t16 = d_3 * (t12 * t4 - t13 * t15);
+  const legdyn_vd t17 = t16 * t4 - t0 * t14;
+  const legdyn_vd t18 = l_12 * t2;
+  const legdyn_vd t19 = t0 * thd_4;
+  const legdyn_vd t20 = d_3 * (t11 * t8 + t13 * t2);
+  const legdyn_vd t21 = l_12 * t0;
+  const legdyn_vd t22 = t4 * thd_4;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = thd_2;
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+  y[6] = thd_3 * (t1 * t3 + t3 * t5);
+  y[7] = t7 * t9 - t4 * t6;
+  y[8] = -t0 * t6 - t10 * t9;
+  y[9] = thd_2;
+  y[10] = t10;
+  y[11] = t7;
+  y[12] = t17 * thd_4 + thd_3 * (t17 + t1 * t18 + t18 * t5);
+  y[13] = t19 * t20 + thd_2 * (-t16 - t18 * t4) + thd_3 * (t0 * t20 + t21 * t8);
+  y[14] = thd_2 * (t14 - t2 * t21) + thd_3 * (-l_12 * t15 - t20 * t4) - t20 * t22;
+  y[15] = thd_2;
+  y[16] = t10 + t22;
+  y[17] = t19 + t7;
+}
+#endif
+
 int quadruped_advance_twists_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                    const double* restrict theta_dot, size_t theta_dot_stride,
                                    const double* restrict p, size_t p_stride, double* restrict t) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[18];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[3][j] = theta_dot_j[0];
+      x[4][j] = theta_dot_j[1];
+      x[5][j] = theta_dot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[6][j] = p_j[8];
+      x[7][j] = p_j[9];
+      x[8][j] = p_j[14];
+    }
+    quadruped_advance_twists_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 18; ++k) {
+        t[(s + j) * 18 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_twists(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, t + s * 18);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_twists_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                       const double* restrict theta_dot, size_t theta_dot_ld,
+                                       const double* restrict p, size_t p_ld, double* restrict t) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[18];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_twists_lanes(x, y);
+    for (size_t k = 0; k < 18; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        t[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double t_s[18];
+    const int status = quadruped_advance_twists(theta_s, theta_dot_s, p_s, t_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      t[k * n + s] = t_s[k];
     }
   }
   return 0;
@@ -7486,13 +12095,24 @@ int quadruped_advance_centres(const double* restrict theta, const double* restri
   const double d_2 = p[8];
   const double l_12 = p[9];
   const double d_3 = p[14];
-  const double t0 = sin(th_3);
-  const double t1 = sin(th_2);
-  const double t2 = cos(th_3);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_3;
+  const double t1 = sin_th_2;
+  const double t2 = cos_th_3;
   const double t3 = d_2 * t2;
-  const double t4 = cos(th_2);
-  const double t5 = cos(th_4);
-  const double t6 = sin(th_4);
+  const double t4 = cos_th_2;
+  const double t5 = cos_th_4;
+  const double t6 = sin_th_4;
   const double t7 = l_12 * t2;
   const double t8 = t2 * t5;
   const double t9 = t0 * t6;
@@ -7508,13 +12128,153 @@ int quadruped_advance_centres(const double* restrict theta, const double* restri
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_centres on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_centres_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd d_2 = x[3];
+  const legdyn_vd l_12 = x[4];
+  const legdyn_vd d_3 = x[5];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_3;
+  const legdyn_vd t1 = sin_th_2;
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = d_2 * t2;
+  const legdyn_vd t4 = cos_th_2;
+  const legdyn_vd t5 = cos_th_4;
+  const legdyn_vd t6 = sin_th_4;
+  const legdyn_vd t7 = l_12 * t2;
+  const legdyn_vd t8 = t2 * t5;
+  const legdyn_vd t9 = t0 * t6;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = d_2 * t0;
+  y[4] = -t1 * t3;
+  y[5] = t3 * t4;
+  y[6] = d_3 * (t0 * t5 + t2 * t6) + l_12 * t0;
+  y[7] = d_3 * (t1 * t9 - t1 * t8) - t1 * t7;
+  y[8] = d_3 * (t4 * t8 - t4 * t9) + t4 * t7;
+}
+#endif
+
 int quadruped_advance_centres_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride, double* restrict G) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[6], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[8];
+      x[4][j] = p_j[9];
+      x[5][j] = p_j[14];
+    }
+    quadruped_advance_centres_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 9; ++k) {
+        G[(s + j) * 9 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_advance_centres(theta + s * theta_stride, p + s * p_stride, G + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_centres_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld, double* restrict G) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[6], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_centres_lanes(x, y);
+    for (size_t k = 0; k < 9; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        G[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double G_s[9];
+    const int status = quadruped_advance_centres(theta_s, p_s, G_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      G[k * n + s] = G_s[k];
     }
   }
   return 0;
@@ -7529,15 +12289,26 @@ int quadruped_advance_rotations(const double* restrict theta, double* restrict R
   const double th_2 = theta[0];
   const double th_3 = theta[1];
   const double th_4 = theta[2];
-  const double t0 = cos(th_2);
-  const double t1 = sin(th_2);
-  const double t2 = cos(th_3);
-  const double t3 = sin(th_3);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = cos_th_2;
+  const double t1 = sin_th_2;
+  const double t2 = cos_th_3;
+  const double t3 = sin_th_3;
   const double t4 = t1 * t2;
   const double t5 = t0 * t3;
-  const double t6 = sin(th_4);
+  const double t6 = sin_th_4;
   const double t7 = t3 * t6;
-  const double t8 = cos(th_4);
+  const double t8 = cos_th_4;
   const double t9 = t2 * t8;
   const double t10 = t3 * t8;
   const double t11 = t2 * t6;
@@ -7571,12 +12342,146 @@ int quadruped_advance_rotations(const double* restrict theta, double* restrict R
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_rotations on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_rotations_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = cos_th_2;
+  const legdyn_vd t1 = sin_th_2;
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = sin_th_3;
+  const legdyn_vd t4 = t1 * t2;
+  const legdyn_vd t5 = t0 * t3;
+  const legdyn_vd t6 = sin_th_4;
+  const legdyn_vd t7 = t3 * t6;
+  const legdyn_vd t8 = cos_th_4;
+  const legdyn_vd t9 = t2 * t8;
+  const legdyn_vd t10 = t3 * t8;
+  const legdyn_vd t11 = t2 * t6;
+  y[0] = LEGDYN_BROADCAST(1);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = LEGDYN_BROADCAST(0);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = t0;
+  y[5] = -t1;
+  y[6] = LEGDYN_BROADCAST(0);
+  y[7] = t1;
+  y[8] = t0;
+  y[9] = t2;
+  y[10] = LEGDYN_BROADCAST(0);
+  y[11] = t3;
+  y[12] = t1 * t3;
+  y[13] = t0;
+  y[14] = -t4;
+  y[15] = -t5;
+  y[16] = t1;
+  y[17] = t0 * t2;
+  y[18] = t9 - t7;
+  y[19] = LEGDYN_BROADCAST(0);
+  y[20] = t10 + t11;
+  y[21] = t1 * t10 + t1 * t11;
+  y[22] = t0;
+  y[23] = t1 * t7 - t4 * t8;
+  y[24] = -t0 * t10 - t0 * t11;
+  y[25] = t1;
+  y[26] = t0 * t9 - t5 * t6;
+}
+#endif
+
 int quadruped_advance_rotations_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                       double* restrict R) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[27];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+    }
+    quadruped_advance_rotations_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 27; ++k) {
+        R[(s + j) * 27 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_rotations(theta + s * theta_stride, R + s * 27);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_rotations_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                          double* restrict R) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[27];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    quadruped_advance_rotations_lanes(x, y);
+    for (size_t k = 0; k < 27; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        R[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double R_s[27];
+    const int status = quadruped_advance_rotations(theta_s, R_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 27; ++k) {
+      R[k * n + s] = R_s[k];
     }
   }
   return 0;
@@ -7606,19 +12511,30 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   const double I_3y = p[12];
   const double I_3z = p[13];
   const double d_3 = p[14];
-  const double t0 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_2;
   const double t1 = (t0 * t0);
-  const double t2 = cos(th_3);
+  const double t2 = cos_th_3;
   const double t3 = (t2 * t2);
   const double t4 = m_2 * (d_2 * d_2);
   const double t5 = t3 * t4;
-  const double t6 = cos(th_2);
+  const double t6 = cos_th_2;
   const double t7 = (t6 * t6);
   const double t8 = l_12 * t2;
-  const double t9 = cos(th_4);
+  const double t9 = cos_th_4;
   const double t10 = t2 * t9;
-  const double t11 = sin(th_4);
-  const double t12 = sin(th_3);
+  const double t11 = sin_th_4;
+  const double t12 = sin_th_3;
   const double t13 = t11 * t12;
   const double t14 = t0 * t13 - t0 * t10;
   const double t15 = d_3 * t14;
@@ -7680,14 +12596,254 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_mass_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_mass_matrix_lanes(const legdyn_vd* restrict x,
+                                                legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd I_1x = x[3];
+  const legdyn_vd m_2 = x[4];
+  const legdyn_vd I_2x = x[5];
+  const legdyn_vd I_2y = x[6];
+  const legdyn_vd I_2z = x[7];
+  const legdyn_vd d_2 = x[8];
+  const legdyn_vd l_12 = x[9];
+  const legdyn_vd m_3 = x[10];
+  const legdyn_vd I_3x = x[11];
+  const legdyn_vd I_3y = x[12];
+  const legdyn_vd I_3z = x[13];
+  const legdyn_vd d_3 = x[14];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_2;
+  const legdyn_vd t1 = (t0 * t0);
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = (t2 * t2);
+  const legdyn_vd t4 = m_2 * (d_2 * d_2);
+  const legdyn_vd t5 = t3 * t4;
+  const legdyn_vd t6 = cos_th_2;
+  const legdyn_vd t7 = (t6 * t6);
+  const legdyn_vd t8 = l_12 * t2;
+  const legdyn_vd t9 = cos_th_4;
+  const legdyn_vd t10 = t2 * t9;
+  const legdyn_vd t11 = sin_th_4;
+  const legdyn_vd t12 = sin_th_3;
+  const legdyn_vd t13 = t11 * t12;
+  const legdyn_vd t14 = t0 * t13 - t0 * t10;
+  const legdyn_vd t15 = d_3 * t14;
+  const legdyn_vd t16 = t15 - t0 * t8;
+  const legdyn_vd t17 = t12 * t9;
+  const legdyn_vd t18 = t11 * t2;
+  const legdyn_vd t19 = t17 + t18;
+  const legdyn_vd t20 = (t19 * t19);
+  const legdyn_vd t21 = t10 - t13;
+  const legdyn_vd t22 = (t12 * t12);
+  const legdyn_vd t23 = t10 * t6 - t13 * t6;
+  const legdyn_vd t24 = d_3 * t23;
+  const legdyn_vd t25 = -t24 - t6 * t8;
+  const legdyn_vd t26 = l_12 * t12;
+  const legdyn_vd t27 = d_3 * t19;
+  const legdyn_vd t28 = t0 * t27;
+  const legdyn_vd t29 = t28 + t0 * t26;
+  const legdyn_vd t30 = m_3 * t25;
+  const legdyn_vd t31 = t27 * t6;
+  const legdyn_vd t32 = -t31 - t26 * t6;
+  const legdyn_vd t33 = m_3 * t16;
+  const legdyn_vd t34 = t12 * t2;
+  const legdyn_vd t35 = t34 * t6;
+  const legdyn_vd t36 = t0 * t34;
+  const legdyn_vd t37 = I_3z * t23;
+  const legdyn_vd t38 = -t17 * t6 - t18 * t6;
+  const legdyn_vd t39 = I_3x * t38;
+  const legdyn_vd t40 = t0 * t17 + t0 * t18;
+  const legdyn_vd t41 = t0 * (t19 * t37 + t21 * t39) + t6 * (I_3x * t21 * t40 + I_3z * t14 * t19);
+  const legdyn_vd t42 =
+      t41 + t0 * (I_2z * t35 - I_2x * t35) + t29 * t30 + t32 * t33 + t6 * (I_2x * t36 - I_2z * t36);
+  const legdyn_vd t43 = t41 + t28 * t30 - t31 * t33;
+  const legdyn_vd t44 = t22 * t4;
+  const legdyn_vd t45 = t0 * t6;
+  const legdyn_vd t46 = I_2z * t3;
+  const legdyn_vd t47 = I_2x * t22;
+  const legdyn_vd t48 = I_2y * t45 - t45 * t46 - t45 * t47;
+  const legdyn_vd t49 = t24 * t6 - t0 * t15;
+  const legdyn_vd t50 = t49 + t1 * t8 + t7 * t8;
+  const legdyn_vd t51 = d_2 * t2;
+  const legdyn_vd t52 = I_3y * t45 + t14 * t37 + t39 * t40;
+  const legdyn_vd t53 =
+      t0 * (t0 * (I_3x * (t38 * t38) + I_3y * t1 + I_3z * (t23 * t23)) + t52 * t6) +
+      t6 * (t0 * t52 + t6 * (I_3x * (t40 * t40) + I_3y * t7 + I_3z * (t14 * t14)));
+  const legdyn_vd t54 = t53 + m_3 * t28 * t29 + m_3 * t49 * t50 - m_3 * t31 * t32;
+  const legdyn_vd t55 = m_3 * t20 * (d_3 * d_3);
+  y[0] = I_1x + I_2x * t3 + I_2z * t22 + I_3x * (t21 * t21) + I_3z * t20 + m_3 * (t16 * t16) +
+         m_3 * (t25 * t25) + t1 * t5 + t5 * t7;
+  y[1] = t42;
+  y[2] = t43;
+  y[3] = t42;
+  y[4] = t53 + m_2 * ((t1 * t51 + t51 * t7) * (t1 * t51 + t51 * t7)) + m_3 * (t29 * t29) +
+         m_3 * (t32 * t32) + m_3 * (t50 * t50) +
+         t0 * (t0 * (I_2y * t1 + t46 * t7 + t47 * t7) + t48 * t6) + t1 * t44 + t44 * t7 +
+         t6 * (t0 * t48 + t6 * (I_2y * t7 + t1 * t46 + t1 * t47));
+  y[5] = t54;
+  y[6] = t43;
+  y[7] = t54;
+  y[8] = t53 + m_3 * (t49 * t49) + t1 * t55 + t55 * t7;
+}
+#endif
+
 int quadruped_advance_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict inertia) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[15], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[1];
+      x[4][j] = p_j[4];
+      x[5][j] = p_j[5];
+      x[6][j] = p_j[6];
+      x[7][j] = p_j[7];
+      x[8][j] = p_j[8];
+      x[9][j] = p_j[9];
+      x[10][j] = p_j[10];
+      x[11][j] = p_j[11];
+      x[12][j] = p_j[12];
+      x[13][j] = p_j[13];
+      x[14][j] = p_j[14];
+    }
+    quadruped_advance_mass_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 9; ++k) {
+        inertia[(s + j) * 9 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_advance_mass_matrix(theta + s * theta_stride, p + s * p_stride, inertia + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict inertia) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[15], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_mass_matrix_lanes(x, y);
+    for (size_t k = 0; k < 9; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        inertia[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double inertia_s[9];
+    const int status = quadruped_advance_mass_matrix(theta_s, p_s, inertia_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      inertia[k * n + s] = inertia_s[k];
     }
   }
   return 0;
@@ -7723,13 +12879,24 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double I_3y = p[12];
   const double I_3z = p[13];
   const double d_3 = p[14];
-  const double t0 = cos(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = cos_th_2;
   const double t1 = t0 * thd_2;
-  const double t2 = cos(th_3);
+  const double t2 = cos_th_3;
   const double t3 = d_2 * t2;
-  const double t4 = sin(th_2);
+  const double t4 = sin_th_2;
   const double t5 = t4 * thd_3;
-  const double t6 = sin(th_3);
+  const double t6 = sin_th_3;
   const double t7 = d_2 * t6;
   const double t8 = m_2 * (t5 * t7 - t1 * t3);
   const double t9 = t3 * t4;
@@ -7742,9 +12909,9 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   const double t16 = I_2x * t15 - I_2z * t15;
   const double t17 = t0 * t14;
   const double t18 = I_2z * t17 - I_2x * t17;
-  const double t19 = cos(th_4);
+  const double t19 = cos_th_4;
   const double t20 = t19 * t6;
-  const double t21 = sin(th_4);
+  const double t21 = sin_th_4;
   const double t22 = t2 * t21;
   const double t23 = -t0 * t20 - t0 * t22;
   const double t24 = d_3 * t23;
@@ -7846,15 +13013,324 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_coriolis on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_coriolis_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd thd_2 = x[3];
+  const legdyn_vd thd_3 = x[4];
+  const legdyn_vd thd_4 = x[5];
+  const legdyn_vd m_2 = x[6];
+  const legdyn_vd I_2x = x[7];
+  const legdyn_vd I_2y = x[8];
+  const legdyn_vd I_2z = x[9];
+  const legdyn_vd d_2 = x[10];
+  const legdyn_vd l_12 = x[11];
+  const legdyn_vd m_3 = x[12];
+  const legdyn_vd I_3x = x[13];
+  const legdyn_vd I_3y = x[14];
+  const legdyn_vd I_3z = x[15];
+  const legdyn_vd d_3 = x[16];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = cos_th_2;
+  const legdyn_vd t1 = t0 * thd_2;
+  const legdyn_vd t2 = cos_th_3;
+  const legdyn_vd t3 = d_2 * t2;
+  const legdyn_vd t4 = sin_th_2;
+  const legdyn_vd t5 = t4 * thd_3;
+  const legdyn_vd t6 = sin_th_3;
+  const legdyn_vd t7 = d_2 * t6;
+  const legdyn_vd t8 = m_2 * (t5 * t7 - t1 * t3);
+  const legdyn_vd t9 = t3 * t4;
+  const legdyn_vd t10 = t0 * t3;
+  const legdyn_vd t11 = t0 * thd_3;
+  const legdyn_vd t12 = t4 * thd_2;
+  const legdyn_vd t13 = m_2 * (t11 * t7 + t12 * t3);
+  const legdyn_vd t14 = t2 * t6;
+  const legdyn_vd t15 = t14 * t4;
+  const legdyn_vd t16 = I_2x * t15 - I_2z * t15;
+  const legdyn_vd t17 = t0 * t14;
+  const legdyn_vd t18 = I_2z * t17 - I_2x * t17;
+  const legdyn_vd t19 = cos_th_4;
+  const legdyn_vd t20 = t19 * t6;
+  const legdyn_vd t21 = sin_th_4;
+  const legdyn_vd t22 = t2 * t21;
+  const legdyn_vd t23 = -t0 * t20 - t0 * t22;
+  const legdyn_vd t24 = d_3 * t23;
+  const legdyn_vd t25 = l_12 * t6;
+  const legdyn_vd t26 = t0 * t25;
+  const legdyn_vd t27 = l_12 * t2;
+  const legdyn_vd t28 = t27 * t4;
+  const legdyn_vd t29 = t19 * t2;
+  const legdyn_vd t30 = t21 * t6;
+  const legdyn_vd t31 = t30 * t4 - t29 * t4;
+  const legdyn_vd t32 = d_3 * t31;
+  const legdyn_vd t33 = thd_2 * (t28 - t32) + thd_3 * (t26 - t24) - t24 * thd_4;
+  const legdyn_vd t34 = -t0 * t27;
+  const legdyn_vd t35 = t0 * t30;
+  const legdyn_vd t36 = t0 * t29;
+  const legdyn_vd t37 = t36 - t35;
+  const legdyn_vd t38 = d_3 * t37;
+  const legdyn_vd t39 = t34 - t38;
+  const legdyn_vd t40 = m_3 * t39;
+  const legdyn_vd t41 = t20 * t4 + t22 * t4;
+  const legdyn_vd t42 = d_3 * t41;
+  const legdyn_vd t43 = t25 * t4;
+  const legdyn_vd t44 = d_3 * (t35 - t36);
+  const legdyn_vd t45 = t42 * thd_4 + thd_2 * (t34 + t44) + thd_3 * (t42 + t43);
+  const legdyn_vd t46 = m_3 * (t32 - t28);
+  const legdyn_vd t47 = t4 * thd_4;
+  const legdyn_vd t48 = -t47 - t5;
+  const legdyn_vd t49 = t20 + t22;
+  const legdyn_vd t50 = t29 - t30;
+  const legdyn_vd t51 = I_3x * t41 * t50 + I_3z * t31 * t49;
+  const legdyn_vd t52 = t0 * thd_4;
+  const legdyn_vd t53 = t11 + t52;
+  const legdyn_vd t54 = I_3z * t37;
+  const legdyn_vd t55 = I_3x * t23;
+  const legdyn_vd t56 = t49 * t54 + t50 * t55;
+  const legdyn_vd t57 = t12 * t16;
+  const legdyn_vd t58 = m_2 * (t1 * t7 + t3 * t5);
+  const legdyn_vd t59 = d_3 * t50;
+  const legdyn_vd t60 = t47 * t59;
+  const legdyn_vd t61 = d_3 * t49;
+  const legdyn_vd t62 = t0 * t61;
+  const legdyn_vd t63 = m_3 * (t60 + thd_2 * (t26 + t62) + thd_3 * (t28 + t4 * t59));
+  const legdyn_vd t64 = t1 * t18;
+  const legdyn_vd t65 = -t52 * t59;
+  const legdyn_vd t66 = t4 * t61;
+  const legdyn_vd t67 = t43 + t66;
+  const legdyn_vd t68 = t65 + t67 * thd_2 + thd_3 * (t34 - t0 * t59);
+  const legdyn_vd t69 = m_2 * (t12 * t7 - t11 * t3);
+  const legdyn_vd t70 = (t4 * t4);
+  const legdyn_vd t71 = I_2z * (t2 * t2);
+  const legdyn_vd t72 = I_2x * (t6 * t6);
+  const legdyn_vd t73 = (t0 * t0);
+  const legdyn_vd t74 = I_2y * t73 + t70 * t71 + t70 * t72;
+  const legdyn_vd t75 = t0 * t4;
+  const legdyn_vd t76 = I_2y * t75 - t71 * t75 - t72 * t75;
+  const legdyn_vd t77 = I_2y * t70 + t71 * t73 + t72 * t73;
+  const legdyn_vd t78 = t12 * t51;
+  const legdyn_vd t79 = t1 * t56;
+  const legdyn_vd t80 = I_3x * (t41 * t41) + I_3y * t73 + I_3z * (t31 * t31);
+  const legdyn_vd t81 = I_3y * t75 + t31 * t54 + t41 * t55;
+  const legdyn_vd t82 = I_3x * (t23 * t23) + I_3y * t70 + I_3z * (t37 * t37);
+  const legdyn_vd t83 = t79 - t78 + t0 * (t48 * t80 + t53 * t81) + t4 * (t48 * t81 + t53 * t82);
+  const legdyn_vd t84 = t60 + t5 * t59 + t62 * thd_2;
+  const legdyn_vd t85 = t65 + t66 * thd_2 - t11 * t59;
+  const legdyn_vd t86 = t0 * t7;
+  const legdyn_vd t87 = t4 * t7;
+  const legdyn_vd t88 = m_3 * (-t26 - t62);
+  const legdyn_vd t89 = m_3 * t67;
+  const legdyn_vd t90 = t0 * (t47 + t5) + t4 * (-t11 - t52);
+  const legdyn_vd t91 = t78 - t79 + t90 * (I_3x * (t50 * t50) + I_3z * (t49 * t49));
+  const legdyn_vd t92 = t0 * t76;
+  const legdyn_vd t93 = t4 * t76;
+  const legdyn_vd t94 = t2 * t73;
+  const legdyn_vd t95 = t0 * t38 - t32 * t4;
+  const legdyn_vd t96 = t95 + l_12 * t94 + t27 * t70;
+  const legdyn_vd t97 = t0 * t24 - t4 * t42;
+  const legdyn_vd t98 = t97 * thd_4 + thd_2 * (-t38 * t4 - t4 * t44);
+  const legdyn_vd t99 = m_3 * (t98 + thd_3 * (t97 - t25 * t70 - t25 * t73));
+  const legdyn_vd t100 = t4 * t81;
+  const legdyn_vd t101 = t0 * t81;
+  const legdyn_vd t102 = t0 * (t12 * t80 + t51 * t90 - t101 * thd_2) + t1 * (t101 + t4 * t82) +
+                         t4 * (t100 * thd_2 + t56 * t90 - t1 * t82) - t12 * (t100 + t0 * t80);
+  const legdyn_vd t103 = m_3 * (t98 + t97 * thd_3);
+  const legdyn_vd t104 = m_3 * t62;
+  const legdyn_vd t105 = m_3 * t66;
+  y[0] = t11 * t18 + t33 * t40 + t45 * t46 + t48 * t51 + t53 * t56 - t10 * t13 - t16 * t5 - t8 * t9;
+  y[1] = t64 + t83 - t57 + t0 * (t11 * t76 - t5 * t74) + t39 * t63 + t4 * (t11 * t77 - t5 * t76) +
+         t46 * t68 - t10 * t58 - t69 * t9;
+  y[2] = t83 + t40 * t84 + t46 * t85;
+  y[3] = t57 + t91 - t64 + t13 * t87 + t33 * t89 + t45 * t88 - t8 * t86;
+  y[4] = t102 + t0 * (t12 * t74 - t92 * thd_2) + t1 * (t92 + t4 * t77) +
+         t4 * (t93 * thd_2 - t1 * t77) + t58 * t87 + t63 * t67 + t68 * t88 + t96 * t99 -
+         t12 * (t93 + t0 * t74) - t69 * t86 +
+         m_2 * thd_3 * (d_2 * t94 + t3 * t70) * (-t7 * t70 - t7 * t73);
+  y[5] = t102 + t103 * t96 + t84 * t89 + t85 * t88;
+  y[6] = t91 + t105 * t33 - t104 * t45;
+  y[7] = t102 + t63 * t66 + t95 * t99 - t104 * t68;
+  y[8] = t102 + t103 * t95 + t105 * t84 - t104 * t85;
+}
+#endif
+
 int quadruped_advance_coriolis_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[17], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[3][j] = theta_dot_j[0];
+      x[4][j] = theta_dot_j[1];
+      x[5][j] = theta_dot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[6][j] = p_j[4];
+      x[7][j] = p_j[5];
+      x[8][j] = p_j[6];
+      x[9][j] = p_j[7];
+      x[10][j] = p_j[8];
+      x[11][j] = p_j[9];
+      x[12][j] = p_j[10];
+      x[13][j] = p_j[11];
+      x[14][j] = p_j[12];
+      x[15][j] = p_j[13];
+      x[16][j] = p_j[14];
+    }
+    quadruped_advance_coriolis_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 9; ++k) {
+        C[(s + j) * 9 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_coriolis(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, C + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict C) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[17], y[9];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_coriolis_lanes(x, y);
+    for (size_t k = 0; k < 9; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        C[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[9];
+    const int status = quadruped_advance_coriolis(theta_s, theta_dot_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -7879,15 +13355,26 @@ int quadruped_advance_gravity(const double* restrict theta, const double* restri
   const double m_3 = p[10];
   const double d_3 = p[14];
   const double g = p[34];
-  const double t0 = cos(th_3);
-  const double t1 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = cos_th_3;
+  const double t1 = sin_th_2;
   const double t2 = t0 * t1;
   const double t3 = d_2 * g * m_2;
-  const double t4 = cos(th_4);
-  const double t5 = sin(th_4);
-  const double t6 = sin(th_3);
+  const double t4 = cos_th_4;
+  const double t5 = sin_th_4;
+  const double t6 = sin_th_3;
   const double t7 = g * m_3;
-  const double t8 = cos(th_2);
+  const double t8 = cos_th_2;
   const double t9 = t6 * t8;
   const double t10 = d_3 * t8 * (t0 * t5 + t4 * t6);
   tau_g[0] = t7 * (d_3 * (-t2 * t4 + t1 * t5 * t6) - l_12 * t2) - t2 * t3;
@@ -7896,14 +13383,165 @@ int quadruped_advance_gravity(const double* restrict theta, const double* restri
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_gravity on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_gravity_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd m_2 = x[3];
+  const legdyn_vd d_2 = x[4];
+  const legdyn_vd l_12 = x[5];
+  const legdyn_vd m_3 = x[6];
+  const legdyn_vd d_3 = x[7];
+  const legdyn_vd g = x[8];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = cos_th_3;
+  const legdyn_vd t1 = sin_th_2;
+  const legdyn_vd t2 = t0 * t1;
+  const legdyn_vd t3 = d_2 * g * m_2;
+  const legdyn_vd t4 = cos_th_4;
+  const legdyn_vd t5 = sin_th_4;
+  const legdyn_vd t6 = sin_th_3;
+  const legdyn_vd t7 = g * m_3;
+  const legdyn_vd t8 = cos_th_2;
+  const legdyn_vd t9 = t6 * t8;
+  const legdyn_vd t10 = d_3 * t8 * (t0 * t5 + t4 * t6);
+  y[0] = t7 * (d_3 * (-t2 * t4 + t1 * t5 * t6) - l_12 * t2) - t2 * t3;
+  y[1] = t7 * (-t10 - l_12 * t9) - t3 * t9;
+  y[2] = -t10 * t7;
+}
+#endif
+
 int quadruped_advance_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride,
                                     double* restrict tau_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[4];
+      x[4][j] = p_j[8];
+      x[5][j] = p_j[9];
+      x[6][j] = p_j[10];
+      x[7][j] = p_j[14];
+      x[8][j] = p_j[34];
+    }
+    quadruped_advance_gravity_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 3; ++k) {
+        tau_g[(s + j) * 3 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_advance_gravity(theta + s * theta_stride, p + s * p_stride, tau_g + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld,
+                                        double* restrict tau_g) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_advance_gravity_lanes(x, y);
+    for (size_t k = 0; k < 3; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_g[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_g_s[3];
+    const int status = quadruped_advance_gravity(theta_s, p_s, tau_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau_g[k * n + s] = tau_g_s[k];
     }
   }
   return 0;
@@ -7927,23 +13565,159 @@ int quadruped_advance_friction(const double* restrict theta, const double* restr
   const double thd_3 = theta_dot[1];
   const double thd_4 = theta_dot[2];
   const double f = p[33];
-  const double t0 = f * ((cos(th_2) * cos(th_2)) + (sin(th_2) * sin(th_2)));
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_2};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double t0 = f * ((cos_th_2 * cos_th_2) + (sin_th_2 * sin_th_2));
   tau_f[0] = -f * thd_2;
   tau_f[1] = -t0 * thd_3;
   tau_f[2] = -t0 * thd_4;
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_friction on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_advance_friction_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd thd_2 = x[1];
+  const legdyn_vd thd_3 = x[2];
+  const legdyn_vd thd_4 = x[3];
+  const legdyn_vd f = x[4];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_2};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd t0 = f * ((cos_th_2 * cos_th_2) + (sin_th_2 * sin_th_2));
+  y[0] = -f * thd_2;
+  y[1] = -t0 * thd_3;
+  y[2] = -t0 * thd_4;
+}
+#endif
+
 int quadruped_advance_friction_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau_f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[1][j] = theta_dot_j[0];
+      x[2][j] = theta_dot_j[1];
+      x[3][j] = theta_dot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[4][j] = p_j[33];
+    }
+    quadruped_advance_friction_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 3; ++k) {
+        tau_f[(s + j) * 3 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_advance_friction(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                    p + s * p_stride, tau_f + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau_f) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    quadruped_advance_friction_lanes(x, y);
+    for (size_t k = 0; k < 3; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_f[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_f_s[3];
+    const int status = quadruped_advance_friction(theta_s, theta_dot_s, p_s, tau_f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau_f[k * n + s] = tau_f_s[k];
     }
   }
   return 0;
@@ -7990,20 +13764,31 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   const double d_3 = p[14];
   const double f = p[33];
   const double g = p[34];
-  const double t0 = sin(th_2);
-  const double t1 = sin(th_3);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = sin_th_2;
+  const double t1 = sin_th_3;
   const double t2 = l_12 * t1;
   const double t3 = t0 * t2;
-  const double t4 = cos(th_4);
+  const double t4 = cos_th_4;
   const double t5 = t1 * t4;
-  const double t6 = sin(th_4);
-  const double t7 = cos(th_3);
+  const double t6 = sin_th_4;
+  const double t7 = cos_th_3;
   const double t8 = t6 * t7;
   const double t9 = t5 + t8;
   const double t10 = d_3 * t9;
   const double t11 = t0 * t10;
   const double t12 = t11 + t3;
-  const double t13 = cos(th_2);
+  const double t13 = cos_th_2;
   const double t14 = l_12 * t7;
   const double t15 = -t13 * t14;
   const double t16 = t1 * t6;
@@ -8146,18 +13931,406 @@ int quadruped_advance_inverse_dynamics(const double* restrict theta,
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_inverse_dynamics on LEGDYN_LANES states: x the read input entries, y the
+ * outputs. */
+static void quadruped_advance_inverse_dynamics_lanes(const legdyn_vd* restrict x,
+                                                     legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd thd_2 = x[3];
+  const legdyn_vd thd_3 = x[4];
+  const legdyn_vd thd_4 = x[5];
+  const legdyn_vd thdd_2 = x[6];
+  const legdyn_vd thdd_3 = x[7];
+  const legdyn_vd thdd_4 = x[8];
+  const legdyn_vd I_1x = x[9];
+  const legdyn_vd m_2 = x[10];
+  const legdyn_vd I_2x = x[11];
+  const legdyn_vd I_2y = x[12];
+  const legdyn_vd I_2z = x[13];
+  const legdyn_vd d_2 = x[14];
+  const legdyn_vd l_12 = x[15];
+  const legdyn_vd m_3 = x[16];
+  const legdyn_vd I_3x = x[17];
+  const legdyn_vd I_3y = x[18];
+  const legdyn_vd I_3z = x[19];
+  const legdyn_vd d_3 = x[20];
+  const legdyn_vd f = x[21];
+  const legdyn_vd g = x[22];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = sin_th_2;
+  const legdyn_vd t1 = sin_th_3;
+  const legdyn_vd t2 = l_12 * t1;
+  const legdyn_vd t3 = t0 * t2;
+  const legdyn_vd t4 = cos_th_4;
+  const legdyn_vd t5 = t1 * t4;
+  const legdyn_vd t6 = sin_th_4;
+  const legdyn_vd t7 = cos_th_3;
+  const legdyn_vd t8 = t6 * t7;
+  const legdyn_vd t9 = t5 + t8;
+  const legdyn_vd t10 = d_3 * t9;
+  const legdyn_vd t11 = t0 * t10;
+  const legdyn_vd t12 = t11 + t3;
+  const legdyn_vd t13 = cos_th_2;
+  const legdyn_vd t14 = l_12 * t7;
+  const legdyn_vd t15 = -t13 * t14;
+  const legdyn_vd t16 = t1 * t6;
+  const legdyn_vd t17 = t13 * t16;
+  const legdyn_vd t18 = t4 * t7;
+  const legdyn_vd t19 = t13 * t18;
+  const legdyn_vd t20 = t19 - t17;
+  const legdyn_vd t21 = d_3 * t20;
+  const legdyn_vd t22 = t15 - t21;
+  const legdyn_vd t23 = m_3 * t22;
+  const legdyn_vd t24 = t13 * t2;
+  const legdyn_vd t25 = t10 * t13;
+  const legdyn_vd t26 = -t24 - t25;
+  const legdyn_vd t27 = t0 * t14;
+  const legdyn_vd t28 = t0 * t16 - t0 * t18;
+  const legdyn_vd t29 = d_3 * t28;
+  const legdyn_vd t30 = t29 - t27;
+  const legdyn_vd t31 = m_3 * t30;
+  const legdyn_vd t32 = t1 * t7;
+  const legdyn_vd t33 = I_2x * t32;
+  const legdyn_vd t34 = I_2z * t32;
+  const legdyn_vd t35 = t13 * t34 - t13 * t33;
+  const legdyn_vd t36 = t0 * t33 - t0 * t34;
+  const legdyn_vd t37 = I_3z * t20;
+  const legdyn_vd t38 = -t13 * t5 - t13 * t8;
+  const legdyn_vd t39 = t18 - t16;
+  const legdyn_vd t40 = I_3x * t39;
+  const legdyn_vd t41 = t37 * t9 + t38 * t40;
+  const legdyn_vd t42 = t0 * t5 + t0 * t8;
+  const legdyn_vd t43 = t40 * t42 + I_3z * t28 * t9;
+  const legdyn_vd t44 = t0 * t41 + t13 * t43;
+  const legdyn_vd t45 = t44 + t0 * t35 + t12 * t23 + t13 * t36 + t26 * t31;
+  const legdyn_vd t46 = d_2 * t7;
+  const legdyn_vd t47 = t0 * t46;
+  const legdyn_vd t48 = g * m_2;
+  const legdyn_vd t49 = t44 + t11 * t23 - t25 * t31;
+  const legdyn_vd t50 = (t7 * t7);
+  const legdyn_vd t51 = (t0 * t0);
+  const legdyn_vd t52 = m_2 * (d_2 * d_2);
+  const legdyn_vd t53 = t51 * t52;
+  const legdyn_vd t54 = (t13 * t13);
+  const legdyn_vd t55 = t52 * t54;
+  const legdyn_vd t56 = (t1 * t1);
+  const legdyn_vd t57 = (t9 * t9);
+  const legdyn_vd t58 = I_3x * (t39 * t39) + I_3z * t57;
+  const legdyn_vd t59 = t0 * thd_2;
+  const legdyn_vd t60 = t36 * t59;
+  const legdyn_vd t61 = t0 * thd_3;
+  const legdyn_vd t62 = t13 * thd_2;
+  const legdyn_vd t63 = d_2 * t1;
+  const legdyn_vd t64 = m_2 * (t46 * t61 + t62 * t63);
+  const legdyn_vd t65 = t13 * t46;
+  const legdyn_vd t66 = t0 * thd_4;
+  const legdyn_vd t67 = d_3 * t39;
+  const legdyn_vd t68 = t66 * t67;
+  const legdyn_vd t69 = t68 + thd_2 * (t24 + t25) + thd_3 * (t27 + t0 * t67);
+  const legdyn_vd t70 = t35 * t62;
+  const legdyn_vd t71 = t13 * thd_4;
+  const legdyn_vd t72 = -t67 * t71;
+  const legdyn_vd t73 = t72 + t12 * thd_2 + thd_3 * (t15 - t13 * t67);
+  const legdyn_vd t74 = t13 * thd_3;
+  const legdyn_vd t75 = m_2 * (t59 * t63 - t46 * t74);
+  const legdyn_vd t76 = I_2z * t50;
+  const legdyn_vd t77 = I_2x * t56;
+  const legdyn_vd t78 = I_2y * t54 + t51 * t76 + t51 * t77;
+  const legdyn_vd t79 = t0 * t13;
+  const legdyn_vd t80 = I_2y * t79 - t76 * t79 - t77 * t79;
+  const legdyn_vd t81 = I_2y * t51 + t54 * t76 + t54 * t77;
+  const legdyn_vd t82 = t43 * t59;
+  const legdyn_vd t83 = t41 * t62;
+  const legdyn_vd t84 = -t61 - t66;
+  const legdyn_vd t85 = I_3x * (t42 * t42) + I_3y * t54 + I_3z * (t28 * t28);
+  const legdyn_vd t86 = t71 + t74;
+  const legdyn_vd t87 = I_3y * t79 + t28 * t37 + I_3x * t38 * t42;
+  const legdyn_vd t88 = I_3x * (t38 * t38) + I_3y * t51 + I_3z * (t20 * t20);
+  const legdyn_vd t89 = t83 - t82 + t0 * (t84 * t87 + t86 * t88) + t13 * (t84 * t85 + t86 * t87);
+  const legdyn_vd t90 = t68 + t10 * t62 + t61 * t67;
+  const legdyn_vd t91 = t72 + t10 * t59 - t67 * t74;
+  const legdyn_vd t92 = m_2 * (t61 * t63 - t46 * t62);
+  const legdyn_vd t93 = m_2 * (t46 * t59 + t63 * t74);
+  const legdyn_vd t94 = d_3 * t38;
+  const legdyn_vd t95 = thd_2 * (t27 - t29) + thd_3 * (t24 - t94) - t94 * thd_4;
+  const legdyn_vd t96 = d_3 * t42;
+  const legdyn_vd t97 = d_3 * (t17 - t19);
+  const legdyn_vd t98 = m_3 * (t96 * thd_4 + thd_2 * (t15 + t97) + thd_3 * (t3 + t96));
+  const legdyn_vd t99 = m_3 * t26;
+  const legdyn_vd t100 = f * (t51 + t54);
+  const legdyn_vd t101 = t13 * t80;
+  const legdyn_vd t102 = t101 + t0 * t81;
+  const legdyn_vd t103 = t13 * t21 - t0 * t29;
+  const legdyn_vd t104 = t103 + t14 * t51 + t14 * t54;
+  const legdyn_vd t105 = t0 * t80;
+  const legdyn_vd t106 = t105 + t13 * t78;
+  const legdyn_vd t107 = t46 * t51 + t46 * t54;
+  const legdyn_vd t108 = t13 * t87;
+  const legdyn_vd t109 = t108 + t0 * t88;
+  const legdyn_vd t110 = t0 * t87;
+  const legdyn_vd t111 = t110 + t13 * t85;
+  const legdyn_vd t112 = t0 * t109 + t111 * t13;
+  const legdyn_vd t113 = t13 * t94 - t0 * t96;
+  const legdyn_vd t114 = t113 * thd_4 + thd_2 * (-t0 * t21 - t0 * t97);
+  const legdyn_vd t115 = t114 + t113 * thd_3;
+  const legdyn_vd t116 = m_3 * t104;
+  const legdyn_vd t117 = m_3 * t12;
+  const legdyn_vd t118 = t0 * (-t71 - t74) + t13 * (t61 + t66);
+  const legdyn_vd t119 = t0 * (t110 * thd_2 + t118 * t41 - t62 * t88) + t109 * t62 +
+                         t13 * (t118 * t43 + t59 * t85 - t108 * thd_2) - t111 * t59;
+  const legdyn_vd t120 = t13 * t63;
+  const legdyn_vd t121 = m_3 * t103;
+  const legdyn_vd t122 = t112 + t104 * t121 + t11 * t117 - t25 * t99;
+  const legdyn_vd t123 = t114 + thd_3 * (t113 - t2 * t51 - t2 * t54);
+  const legdyn_vd t124 = t0 * t63;
+  const legdyn_vd t125 = t82 - t83 + t118 * t58;
+  const legdyn_vd t126 = m_3 * t25;
+  const legdyn_vd t127 = m_3 * t57 * (d_3 * d_3);
+  const legdyn_vd t128 = m_3 * t11;
+  y[0] = f * thd_2 + t45 * thdd_3 + t47 * t48 + t49 * thdd_4 +
+         thd_2 * (t23 * t95 + t30 * t98 + t35 * t74 + t41 * t86 + t43 * t84 - t36 * t61 -
+                  t47 * t92 - t65 * t93) +
+         thd_3 * (t70 + t89 - t60 + t0 * (t74 * t81 - t61 * t80) + t13 * (t74 * t80 - t61 * t78) +
+                  t23 * t69 + t31 * t73 - t47 * t75 - t64 * t65) +
+         thd_4 * (t89 + t23 * t90 + t31 * t91) +
+         thdd_2 * (I_1x + t58 + I_2x * t50 + I_2z * t56 + m_3 * (t22 * t22) + m_3 * (t30 * t30) +
+                   t50 * t53 + t50 * t55) -
+         g * t31;
+  y[1] = t100 * thd_3 + t120 * t48 + t122 * thdd_4 + t45 * thdd_2 +
+         thd_2 * (t125 + t60 - t70 + t117 * t95 + t124 * t93 + t26 * t98 - t120 * t92) +
+         thd_3 * (t119 + t0 * (t105 * thd_2 - t62 * t81) + t102 * t62 + t116 * t123 + t117 * t69 +
+                  t124 * t64 + t13 * (t59 * t78 - t101 * thd_2) + t73 * t99 - t106 * t59 -
+                  t120 * t75 + m_2 * t107 * thd_3 * (-t51 * t63 - t54 * t63)) +
+         thd_4 * (t119 + t115 * t116 + t117 * t90 + t91 * t99) +
+         thdd_3 * (t112 + m_2 * (t107 * t107) + m_3 * (t104 * t104) + m_3 * (t12 * t12) +
+                   m_3 * (t26 * t26) + t0 * t102 + t106 * t13 + t53 * t56 + t55 * t56) -
+         g * t99;
+  y[2] = g * t126 + t100 * thd_4 + t122 * thdd_3 + t49 * thdd_2 +
+         thd_2 * (t125 + t128 * t95 - t25 * t98) +
+         thd_3 * (t119 + t121 * t123 + t128 * t69 - t126 * t73) +
+         thd_4 * (t119 + t115 * t121 + t128 * t90 - t126 * t91) +
+         thdd_4 * (t112 + m_3 * (t103 * t103) + t127 * t51 + t127 * t54);
+}
+#endif
+
 int quadruped_advance_inverse_dynamics_batch(size_t n, const double* restrict theta,
                                              size_t theta_stride, const double* restrict theta_dot,
                                              size_t theta_dot_stride,
                                              const double* restrict theta_ddot,
                                              size_t theta_ddot_stride, const double* restrict p,
                                              size_t p_stride, double* restrict tau) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(theta_ddot + j * theta_ddot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[23], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[3][j] = theta_dot_j[0];
+      x[4][j] = theta_dot_j[1];
+      x[5][j] = theta_dot_j[2];
+      const double* theta_ddot_j = theta_ddot + (s + j) * theta_ddot_stride;
+      x[6][j] = theta_ddot_j[0];
+      x[7][j] = theta_ddot_j[1];
+      x[8][j] = theta_ddot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[9][j] = p_j[1];
+      x[10][j] = p_j[4];
+      x[11][j] = p_j[5];
+      x[12][j] = p_j[6];
+      x[13][j] = p_j[7];
+      x[14][j] = p_j[8];
+      x[15][j] = p_j[9];
+      x[16][j] = p_j[10];
+      x[17][j] = p_j[11];
+      x[18][j] = p_j[12];
+      x[19][j] = p_j[13];
+      x[20][j] = p_j[14];
+      x[21][j] = p_j[33];
+      x[22][j] = p_j[34];
+    }
+    quadruped_advance_inverse_dynamics_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 3; ++k) {
+        tau[(s + j) * 3 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_inverse_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride,
         theta_ddot + s * theta_ddot_stride, p + s * p_stride, tau + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld,
+                                                 const double* restrict theta_ddot,
+                                                 size_t theta_ddot_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict tau) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[23], y[3];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = theta_ddot[theta_ddot_ld ? 0 * theta_ddot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = theta_ddot[theta_ddot_ld ? 1 * theta_ddot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = theta_ddot[theta_ddot_ld ? 2 * theta_ddot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[17][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[18][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[19][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[20][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[21][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[22][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_advance_inverse_dynamics_lanes(x, y);
+    for (size_t k = 0; k < 3; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double theta_ddot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_ddot_s[k] = theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_s[3];
+    const int status =
+        quadruped_advance_inverse_dynamics(theta_s, theta_dot_s, theta_ddot_s, p_s, tau_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau[k * n + s] = tau_s[k];
     }
   }
   return 0;
@@ -8203,18 +14376,29 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
   const double d_3 = p[14];
   const double f = p[33];
   const double g = p[34];
-  const double g0 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double g0 = sin_th_2;
   const double g1 = (g0 * g0);
-  const double g2 = sin(th_3);
-  const double g3 = cos(th_4);
+  const double g2 = sin_th_3;
+  const double g3 = cos_th_4;
   const double g4 = g2 * g3;
-  const double g5 = sin(th_4);
-  const double g6 = cos(th_3);
+  const double g5 = sin_th_4;
+  const double g6 = cos_th_3;
   const double g7 = g5 * g6;
   const double g8 = g4 + g7;
   const double g9 = (g8 * g8);
   const double g10 = g9 * m_3 * (d_3 * d_3);
-  const double g11 = cos(th_2);
+  const double g11 = cos_th_2;
   const double g12 = (g11 * g11);
   const double g13 = g3 * g6;
   const double g14 = g2 * g5;
@@ -8278,21 +14462,21 @@ int quadruped_advance_forward_dynamics(const double* restrict theta,
         1e-09)) {
     return 100;
   }
-  const double t0 = cos(th_3);
+  const double t0 = cos_th_3;
   const double t1 = (t0 * t0);
-  const double t2 = sin(th_2);
+  const double t2 = sin_th_2;
   const double t3 = (t2 * t2);
   const double t4 = m_2 * (d_2 * d_2);
   const double t5 = t3 * t4;
-  const double t6 = cos(th_2);
+  const double t6 = cos_th_2;
   const double t7 = (t6 * t6);
   const double t8 = t4 * t7;
   const double t9 = l_12 * t0;
   const double t10 = t2 * t9;
-  const double t11 = cos(th_4);
+  const double t11 = cos_th_4;
   const double t12 = t0 * t11;
-  const double t13 = sin(th_4);
-  const double t14 = sin(th_3);
+  const double t13 = sin_th_4;
+  const double t14 = sin_th_3;
   const double t15 = t13 * t14;
   const double t16 = t15 * t2 - t12 * t2;
   const double t17 = d_3 * t16;
@@ -8447,12 +14631,49 @@ int quadruped_advance_forward_dynamics_batch(size_t n, const double* restrict th
                                              size_t theta_dot_stride, const double* restrict tau,
                                              size_t tau_stride, const double* restrict p,
                                              size_t p_stride, double* restrict theta_ddot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_advance_forward_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, tau + s * tau_stride,
         p + s * p_stride, theta_ddot + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld, const double* restrict tau,
+                                                 size_t tau_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict theta_ddot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double tau_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      tau_s[k] = tau[tau_ld ? k * tau_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double theta_ddot_s[3];
+    const int status =
+        quadruped_advance_forward_dynamics(theta_s, theta_dot_s, tau_s, p_s, theta_ddot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      theta_ddot[k * n + s] = theta_ddot_s[k];
     }
   }
   return 0;
@@ -8489,13 +14710,24 @@ int quadruped_advance_kinetic_energy(const double* restrict theta, const double*
   const double I_3y = p[12];
   const double I_3z = p[13];
   const double d_3 = p[14];
-  const double t0 = cos(th_2);
-  const double t1 = sin(th_2);
+  double sn_[3], cs_[3];
+  {
+    const double a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos(3, a_, sn_, cs_);
+  }
+  const double sin_th_2 = sn_[0];
+  const double cos_th_2 = cs_[0];
+  const double sin_th_3 = sn_[1];
+  const double cos_th_3 = cs_[1];
+  const double sin_th_4 = sn_[2];
+  const double cos_th_4 = cs_[2];
+  const double t0 = cos_th_2;
+  const double t1 = sin_th_2;
   const double t2 = t0 * t1;
-  const double t3 = cos(th_3);
+  const double t3 = cos_th_3;
   const double t4 = (t3 * t3);
   const double t5 = I_2z * t4;
-  const double t6 = sin(th_3);
+  const double t6 = sin_th_3;
   const double t7 = (t6 * t6);
   const double t8 = I_2x * t7;
   const double t9 = I_2y * t2 - t2 * t5 - t2 * t8;
@@ -8508,9 +14740,9 @@ int quadruped_advance_kinetic_energy(const double* restrict theta, const double*
   const double t16 = I_2x * t14;
   const double t17 = t1 * t16 - t1 * t15;
   const double t18 = t10 + t1 * thd_4;
-  const double t19 = sin(th_4);
+  const double t19 = sin_th_4;
   const double t20 = t19 * t6;
-  const double t21 = cos(th_4);
+  const double t21 = cos_th_4;
   const double t22 = t21 * t3;
   const double t23 = t0 * t22 - t0 * t20;
   const double t24 = t21 * t6;
@@ -8563,15 +14795,282 @@ int quadruped_advance_kinetic_energy(const double* restrict theta, const double*
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_advance_kinetic_energy on LEGDYN_LANES states: x the read input entries, y the outputs.
+ */
+static void quadruped_advance_kinetic_energy_lanes(const legdyn_vd* restrict x,
+                                                   legdyn_vd* restrict y) {
+  const legdyn_vd th_2 = x[0];
+  const legdyn_vd th_3 = x[1];
+  const legdyn_vd th_4 = x[2];
+  const legdyn_vd thd_2 = x[3];
+  const legdyn_vd thd_3 = x[4];
+  const legdyn_vd thd_4 = x[5];
+  const legdyn_vd I_1x = x[6];
+  const legdyn_vd m_2 = x[7];
+  const legdyn_vd I_2x = x[8];
+  const legdyn_vd I_2y = x[9];
+  const legdyn_vd I_2z = x[10];
+  const legdyn_vd d_2 = x[11];
+  const legdyn_vd l_12 = x[12];
+  const legdyn_vd m_3 = x[13];
+  const legdyn_vd I_3x = x[14];
+  const legdyn_vd I_3y = x[15];
+  const legdyn_vd I_3z = x[16];
+  const legdyn_vd d_3 = x[17];
+  legdyn_vd sn_[3], cs_[3];
+  {
+    const legdyn_vd a_[3] = {th_2, th_3, th_4};
+    legdyn_sincos_v(3, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_2 = sn_[0];
+  const legdyn_vd cos_th_2 = cs_[0];
+  const legdyn_vd sin_th_3 = sn_[1];
+  const legdyn_vd cos_th_3 = cs_[1];
+  const legdyn_vd sin_th_4 = sn_[2];
+  const legdyn_vd cos_th_4 = cs_[2];
+  const legdyn_vd t0 = cos_th_2;
+  const legdyn_vd t1 = sin_th_2;
+  const legdyn_vd t2 = t0 * t1;
+  const legdyn_vd t3 = cos_th_3;
+  const legdyn_vd t4 = (t3 * t3);
+  const legdyn_vd t5 = I_2z * t4;
+  const legdyn_vd t6 = sin_th_3;
+  const legdyn_vd t7 = (t6 * t6);
+  const legdyn_vd t8 = I_2x * t7;
+  const legdyn_vd t9 = I_2y * t2 - t2 * t5 - t2 * t8;
+  const legdyn_vd t10 = t1 * thd_3;
+  const legdyn_vd t11 = (t1 * t1);
+  const legdyn_vd t12 = (t0 * t0);
+  const legdyn_vd t13 = t0 * thd_3;
+  const legdyn_vd t14 = t3 * t6;
+  const legdyn_vd t15 = I_2z * t14;
+  const legdyn_vd t16 = I_2x * t14;
+  const legdyn_vd t17 = t1 * t16 - t1 * t15;
+  const legdyn_vd t18 = t10 + t1 * thd_4;
+  const legdyn_vd t19 = sin_th_4;
+  const legdyn_vd t20 = t19 * t6;
+  const legdyn_vd t21 = cos_th_4;
+  const legdyn_vd t22 = t21 * t3;
+  const legdyn_vd t23 = t0 * t22 - t0 * t20;
+  const legdyn_vd t24 = t21 * t6;
+  const legdyn_vd t25 = t19 * t3;
+  const legdyn_vd t26 = -t0 * t24 - t0 * t25;
+  const legdyn_vd t27 = t13 + t0 * thd_4;
+  const legdyn_vd t28 = t1 * t20 - t1 * t22;
+  const legdyn_vd t29 = I_3z * t23;
+  const legdyn_vd t30 = t1 * t24 + t1 * t25;
+  const legdyn_vd t31 = I_3y * t2 + t28 * t29 + I_3x * t26 * t30;
+  const legdyn_vd t32 = t24 + t25;
+  const legdyn_vd t33 = t22 - t20;
+  const legdyn_vd t34 = I_3x * t33;
+  const legdyn_vd t35 = t26 * t34 + t29 * t32;
+  const legdyn_vd t36 = t30 * t34 + I_3z * t28 * t32;
+  const legdyn_vd t37 = (1.0 / 2.0) * thd_2;
+  const legdyn_vd t38 = t0 * t15 - t0 * t16;
+  const legdyn_vd t39 = l_12 * t3;
+  const legdyn_vd t40 = t39 * thd_2;
+  const legdyn_vd t41 = l_12 * t6;
+  const legdyn_vd t42 = d_3 * thd_2;
+  const legdyn_vd t43 = d_3 * t18;
+  const legdyn_vd t44 = t39 * thd_3;
+  const legdyn_vd t45 = d_3 * t27;
+  const legdyn_vd t46 = d_2 * t6;
+  const legdyn_vd t47 = d_2 * t3;
+  const legdyn_vd t48 = t47 * thd_2;
+  const legdyn_vd t49 = t47 * thd_3;
+  y[0] =
+      t37 * (t10 * t38 + t13 * t17 + thd_2 * (I_2x * t4 + I_2z * t7)) +
+      t37 * (t18 * t35 + t27 * t36 + thd_2 * (I_3x * (t33 * t33) + I_3z * (t32 * t32))) +
+      (1.0 / 2.0) * I_1x * (thd_2 * thd_2) +
+      (1.0 / 2.0) * m_2 *
+          (((t10 * t46 - t0 * t48) * (t10 * t46 - t0 * t48)) +
+           ((t11 * t49 + t12 * t49) * (t11 * t49 + t12 * t49)) +
+           ((-t1 * t48 - t13 * t46) * (-t1 * t48 - t13 * t46))) +
+      (1.0 / 2.0) * m_3 *
+          (((t10 * t41 + t32 * t43 - t0 * t40 - t23 * t42) *
+            (t10 * t41 + t32 * t43 - t0 * t40 - t23 * t42)) +
+           ((t11 * t44 + t12 * t44 + t23 * t45 - t28 * t43) *
+            (t11 * t44 + t12 * t44 + t23 * t45 - t28 * t43)) +
+           ((t28 * t42 - t1 * t40 - t13 * t41 - t32 * t45) *
+            (t28 * t42 - t1 * t40 - t13 * t41 - t32 * t45))) +
+      (1.0 / 2.0) * t10 * (t10 * (I_2y * t11 + t12 * t5 + t12 * t8) + t13 * t9 + t38 * thd_2) +
+      (1.0 / 2.0) * t13 * (t10 * t9 + t13 * (I_2y * t12 + t11 * t5 + t11 * t8) + t17 * thd_2) +
+      (1.0 / 2.0) * t18 *
+          (t18 * (I_3x * (t26 * t26) + I_3y * t11 + I_3z * (t23 * t23)) + t27 * t31 + t35 * thd_2) +
+      (1.0 / 2.0) * t27 *
+          (t18 * t31 + t27 * (I_3x * (t30 * t30) + I_3y * t12 + I_3z * (t28 * t28)) + t36 * thd_2);
+}
+#endif
+
 int quadruped_advance_kinetic_energy_batch(size_t n, const double* restrict theta,
                                            size_t theta_stride, const double* restrict theta_dot,
                                            size_t theta_dot_stride, const double* restrict p,
                                            size_t p_stride, double* restrict E_k) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 3);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 3);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[18], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[3][j] = theta_dot_j[0];
+      x[4][j] = theta_dot_j[1];
+      x[5][j] = theta_dot_j[2];
+      const double* p_j = p + (s + j) * p_stride;
+      x[6][j] = p_j[1];
+      x[7][j] = p_j[4];
+      x[8][j] = p_j[5];
+      x[9][j] = p_j[6];
+      x[10][j] = p_j[7];
+      x[11][j] = p_j[8];
+      x[12][j] = p_j[9];
+      x[13][j] = p_j[10];
+      x[14][j] = p_j[11];
+      x[15][j] = p_j[12];
+      x[16][j] = p_j[13];
+      x[17][j] = p_j[14];
+    }
+    quadruped_advance_kinetic_energy_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        E_k[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_advance_kinetic_energy(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, E_k + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_advance_kinetic_energy_batch_soa(size_t n, const double* restrict theta,
+                                               size_t theta_ld, const double* restrict theta_dot,
+                                               size_t theta_dot_ld, const double* restrict p,
+                                               size_t p_ld, double* restrict E_k) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[18], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta_dot[theta_dot_ld ? 1 * theta_dot_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = theta_dot[theta_dot_ld ? 2 * theta_dot_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 1 * p_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 4 * p_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 5 * p_ld + s + j : 5];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[9][j] = p[p_ld ? 6 * p_ld + s + j : 6];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[10][j] = p[p_ld ? 7 * p_ld + s + j : 7];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[11][j] = p[p_ld ? 8 * p_ld + s + j : 8];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[12][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[13][j] = p[p_ld ? 10 * p_ld + s + j : 10];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[14][j] = p[p_ld ? 11 * p_ld + s + j : 11];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[15][j] = p[p_ld ? 12 * p_ld + s + j : 12];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[16][j] = p[p_ld ? 13 * p_ld + s + j : 13];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[17][j] = p[p_ld ? 14 * p_ld + s + j : 14];
+    }
+    quadruped_advance_kinetic_energy_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        E_k[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double E_k_s[1];
+    const int status = quadruped_advance_kinetic_energy(theta_s, theta_dot_s, p_s, E_k_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      E_k[k * n + s] = E_k_s[k];
     }
   }
   return 0;
@@ -8588,8 +15087,15 @@ int quadruped_hoof_T(const double* restrict theta, const double* restrict p, dou
   const double th_hoof = theta[0];
   const double d_4x = p[20];
   const double d_4z = p[21];
-  const double t0 = sin(th_hoof);
-  const double t1 = cos(th_hoof);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
+  const double t0 = sin_th_hoof;
+  const double t1 = cos_th_hoof;
   T[0] = d_4z * t1 - d_4x * t0;
   T[1] = 0;
   T[2] = -d_4x * t1 - d_4z * t0;
@@ -8599,12 +15105,122 @@ int quadruped_hoof_T(const double* restrict theta, const double* restrict p, dou
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_T on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_hoof_T_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof = x[0];
+  const legdyn_vd d_4x = x[1];
+  const legdyn_vd d_4z = x[2];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_hoof};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof = sn_[0];
+  const legdyn_vd cos_th_hoof = cs_[0];
+  const legdyn_vd t0 = sin_th_hoof;
+  const legdyn_vd t1 = cos_th_hoof;
+  y[0] = d_4z * t1 - d_4x * t0;
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = -d_4x * t1 - d_4z * t0;
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(1);
+  y[5] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int quadruped_hoof_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                            const double* restrict p, size_t p_stride, double* restrict T) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[20];
+      x[2][j] = p_j[21];
+    }
+    quadruped_hoof_T_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 6; ++k) {
+        T[(s + j) * 6 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_hoof_T(theta + s * theta_stride, p + s * p_stride, T + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                               const double* restrict p, size_t p_ld, double* restrict T) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    quadruped_hoof_T_lanes(x, y);
+    for (size_t k = 0; k < 6; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        T[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double T_s[6];
+    const int status = quadruped_hoof_T(theta_s, p_s, T_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      T[k * n + s] = T_s[k];
     }
   }
   return 0;
@@ -8626,9 +15242,16 @@ int quadruped_hoof_T_dot(const double* restrict theta, const double* restrict th
   const double thd_hoof = theta_dot[0];
   const double d_4x = p[20];
   const double d_4z = p[21];
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
   const double t0 = (thd_hoof * thd_hoof);
-  const double t1 = cos(th_hoof);
-  const double t2 = sin(th_hoof);
+  const double t1 = cos_th_hoof;
+  const double t2 = sin_th_hoof;
   Tdot_qd[0] = t0 * (-d_4x * t1 - d_4z * t2);
   Tdot_qd[1] = 0;
   Tdot_qd[2] = t0 * (d_4x * t2 - d_4z * t1);
@@ -8638,16 +15261,145 @@ int quadruped_hoof_T_dot(const double* restrict theta, const double* restrict th
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_T_dot on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_hoof_T_dot_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof = x[0];
+  const legdyn_vd thd_hoof = x[1];
+  const legdyn_vd d_4x = x[2];
+  const legdyn_vd d_4z = x[3];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_hoof};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof = sn_[0];
+  const legdyn_vd cos_th_hoof = cs_[0];
+  const legdyn_vd t0 = (thd_hoof * thd_hoof);
+  const legdyn_vd t1 = cos_th_hoof;
+  const legdyn_vd t2 = sin_th_hoof;
+  y[0] = t0 * (-d_4x * t1 - d_4z * t2);
+  y[1] = LEGDYN_BROADCAST(0);
+  y[2] = t0 * (d_4x * t2 - d_4z * t1);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int quadruped_hoof_T_dot_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                const double* restrict theta_dot, size_t theta_dot_stride,
                                const double* restrict p, size_t p_stride,
                                double* restrict Tdot_qd) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[1][j] = theta_dot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[2][j] = p_j[20];
+      x[3][j] = p_j[21];
+    }
+    quadruped_hoof_T_dot_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 6; ++k) {
+        Tdot_qd[(s + j) * 6 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_hoof_T_dot(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                              p + s * p_stride, Tdot_qd + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                   const double* restrict theta_dot, size_t theta_dot_ld,
+                                   const double* restrict p, size_t p_ld,
+                                   double* restrict Tdot_qd) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    quadruped_hoof_T_dot_lanes(x, y);
+    for (size_t k = 0; k < 6; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        Tdot_qd[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double Tdot_qd_s[6];
+    const int status = quadruped_hoof_T_dot(theta_s, theta_dot_s, p_s, Tdot_qd_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      Tdot_qd[k * n + s] = Tdot_qd_s[k];
     }
   }
   return 0;
@@ -8667,21 +15419,145 @@ int quadruped_hoof_mass_matrix(const double* restrict theta, const double* restr
   const double I_4y = p[18];
   const double d_4x = p[20];
   const double d_4z = p[21];
-  const double t0 = sin(th_hoof);
-  const double t1 = cos(th_hoof);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
+  const double t0 = sin_th_hoof;
+  const double t1 = cos_th_hoof;
   inertia[0] = I_4y + m_4 * ((d_4z * t1 - d_4x * t0) * (d_4z * t1 - d_4x * t0)) +
                m_4 * ((-d_4x * t1 - d_4z * t0) * (-d_4x * t1 - d_4z * t0));
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_mass_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_hoof_mass_matrix_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof = x[0];
+  const legdyn_vd m_4 = x[1];
+  const legdyn_vd I_4y = x[2];
+  const legdyn_vd d_4x = x[3];
+  const legdyn_vd d_4z = x[4];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_hoof};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof = sn_[0];
+  const legdyn_vd cos_th_hoof = cs_[0];
+  const legdyn_vd t0 = sin_th_hoof;
+  const legdyn_vd t1 = cos_th_hoof;
+  y[0] = I_4y + m_4 * ((d_4z * t1 - d_4x * t0) * (d_4z * t1 - d_4x * t0)) +
+         m_4 * ((-d_4x * t1 - d_4z * t0) * (-d_4x * t1 - d_4z * t0));
+}
+#endif
+
 int quadruped_hoof_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict inertia) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[16];
+      x[2][j] = p_j[18];
+      x[3][j] = p_j[20];
+      x[4][j] = p_j[21];
+    }
+    quadruped_hoof_mass_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        inertia[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_hoof_mass_matrix(theta + s * theta_stride, p + s * p_stride, inertia + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict inertia) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 18 * p_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    quadruped_hoof_mass_matrix_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        inertia[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double inertia_s[1];
+    const int status = quadruped_hoof_mass_matrix(theta_s, p_s, inertia_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      inertia[k * n + s] = inertia_s[k];
     }
   }
   return 0;
@@ -8707,11 +15583,41 @@ int quadruped_hoof_coriolis(const double* restrict theta, const double* restrict
 int quadruped_hoof_coriolis_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride, double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_hoof_coriolis(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, C + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld, double* restrict C) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[1];
+    const int status = quadruped_hoof_coriolis(theta_s, theta_dot_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -8732,18 +15638,139 @@ int quadruped_hoof_gravity(const double* restrict theta, const double* restrict 
   const double d_4x = p[20];
   const double d_4z = p[21];
   const double g = p[34];
-  tau_g[0] = g * m_4 * (-d_4x * cos(th_hoof) - d_4z * sin(th_hoof));
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
+  tau_g[0] = g * m_4 * (-cos_th_hoof * d_4x - sin_th_hoof * d_4z);
   return 0;
 }
+
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_gravity on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_hoof_gravity_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof = x[0];
+  const legdyn_vd m_4 = x[1];
+  const legdyn_vd d_4x = x[2];
+  const legdyn_vd d_4z = x[3];
+  const legdyn_vd g = x[4];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_hoof};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof = sn_[0];
+  const legdyn_vd cos_th_hoof = cs_[0];
+  y[0] = g * m_4 * (-cos_th_hoof * d_4x - sin_th_hoof * d_4z);
+}
+#endif
 
 int quadruped_hoof_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                  const double* restrict p, size_t p_stride,
                                  double* restrict tau_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[16];
+      x[2][j] = p_j[20];
+      x[3][j] = p_j[21];
+      x[4][j] = p_j[34];
+    }
+    quadruped_hoof_gravity_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau_g[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_hoof_gravity(theta + s * theta_stride, p + s * p_stride, tau_g + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                     const double* restrict p, size_t p_ld,
+                                     double* restrict tau_g) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_hoof_gravity_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_g[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_g_s[1];
+    const int status = quadruped_hoof_gravity(theta_s, p_s, tau_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau_g[k * n + s] = tau_g_s[k];
     }
   }
   return 0;
@@ -8767,16 +15794,119 @@ int quadruped_hoof_friction(const double* restrict theta, const double* restrict
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_friction on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_hoof_friction_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd thd_hoof = x[0];
+  const legdyn_vd f = x[1];
+  y[0] = -f * thd_hoof;
+}
+#endif
+
 int quadruped_hoof_friction_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict tau_f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[2], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[0][j] = theta_dot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[33];
+    }
+    quadruped_hoof_friction_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau_f[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_hoof_friction(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                 p + s * p_stride, tau_f + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict tau_f) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[2], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    quadruped_hoof_friction_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_f[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_f_s[1];
+    const int status = quadruped_hoof_friction(theta_s, theta_dot_s, p_s, tau_f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau_f[k * n + s] = tau_f_s[k];
     }
   }
   return 0;
@@ -8808,8 +15938,15 @@ int quadruped_hoof_inverse_dynamics(const double* restrict theta, const double* 
   const double d_4z = p[21];
   const double f = p[33];
   const double g = p[34];
-  const double t0 = cos(th_hoof);
-  const double t1 = sin(th_hoof);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
+  const double t0 = cos_th_hoof;
+  const double t1 = sin_th_hoof;
   const double t2 = -d_4x * t0 - d_4z * t1;
   const double t3 = m_4 * t2;
   const double t4 = d_4x * t1 - d_4z * t0;
@@ -8820,18 +15957,188 @@ int quadruped_hoof_inverse_dynamics(const double* restrict theta, const double* 
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_hoof_inverse_dynamics on LEGDYN_LANES states: x the read input entries, y the outputs.
+ */
+static void quadruped_hoof_inverse_dynamics_lanes(const legdyn_vd* restrict x,
+                                                  legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof = x[0];
+  const legdyn_vd thd_hoof = x[1];
+  const legdyn_vd thdd_hoof_0 = x[2];
+  const legdyn_vd m_4 = x[3];
+  const legdyn_vd I_4y = x[4];
+  const legdyn_vd d_4x = x[5];
+  const legdyn_vd d_4z = x[6];
+  const legdyn_vd f = x[7];
+  const legdyn_vd g = x[8];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_hoof};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof = sn_[0];
+  const legdyn_vd cos_th_hoof = cs_[0];
+  const legdyn_vd t0 = cos_th_hoof;
+  const legdyn_vd t1 = sin_th_hoof;
+  const legdyn_vd t2 = -d_4x * t0 - d_4z * t1;
+  const legdyn_vd t3 = m_4 * t2;
+  const legdyn_vd t4 = d_4x * t1 - d_4z * t0;
+  const legdyn_vd t5 = -t4;
+  const legdyn_vd t6 = t3 * thd_hoof;
+  y[0] = f * thd_hoof + thd_hoof * (t4 * t6 + t5 * t6) +
+         thdd_hoof_0 * (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5)) - g * t3;
+}
+#endif
+
 int quadruped_hoof_inverse_dynamics_batch(size_t n, const double* restrict theta,
                                           size_t theta_stride, const double* restrict theta_dot,
                                           size_t theta_dot_stride,
                                           const double* restrict theta_ddot,
                                           size_t theta_ddot_stride, const double* restrict p,
                                           size_t p_stride, double* restrict tau) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(theta_ddot + j * theta_ddot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[1][j] = theta_dot_j[0];
+      const double* theta_ddot_j = theta_ddot + (s + j) * theta_ddot_stride;
+      x[2][j] = theta_ddot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[16];
+      x[4][j] = p_j[18];
+      x[5][j] = p_j[20];
+      x[6][j] = p_j[21];
+      x[7][j] = p_j[33];
+      x[8][j] = p_j[34];
+    }
+    quadruped_hoof_inverse_dynamics_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_hoof_inverse_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride,
         theta_ddot + s * theta_ddot_stride, p + s * p_stride, tau + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                              size_t theta_ld, const double* restrict theta_dot,
+                                              size_t theta_dot_ld,
+                                              const double* restrict theta_ddot,
+                                              size_t theta_ddot_ld, const double* restrict p,
+                                              size_t p_ld, double* restrict tau) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta_ddot[theta_ddot_ld ? 0 * theta_ddot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 16 * p_ld + s + j : 16];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 18 * p_ld + s + j : 18];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 20 * p_ld + s + j : 20];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 21 * p_ld + s + j : 21];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_hoof_inverse_dynamics_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double theta_ddot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_ddot_s[k] = theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_s[1];
+    const int status =
+        quadruped_hoof_inverse_dynamics(theta_s, theta_dot_s, theta_ddot_s, p_s, tau_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau[k * n + s] = tau_s[k];
     }
   }
   return 0;
@@ -8862,15 +16169,22 @@ int quadruped_hoof_forward_dynamics(const double* restrict theta, const double* 
   const double d_4z = p[21];
   const double f = p[33];
   const double g = p[34];
-  const double g0 = sin(th_hoof);
-  const double g1 = cos(th_hoof);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_hoof};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_hoof = sn_[0];
+  const double cos_th_hoof = cs_[0];
+  const double g0 = sin_th_hoof;
+  const double g1 = cos_th_hoof;
   if (!(I_4y + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0)) +
             m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)) >
         1e-09)) {
     return 100;
   }
-  const double t0 = sin(th_hoof);
-  const double t1 = cos(th_hoof);
+  const double t0 = sin_th_hoof;
+  const double t1 = cos_th_hoof;
   const double t2 = -d_4x * t1 - d_4z * t0;
   const double t3 = d_4x * t0;
   const double t4 = d_4z * t1;
@@ -8887,12 +16201,49 @@ int quadruped_hoof_forward_dynamics_batch(size_t n, const double* restrict theta
                                           size_t theta_dot_stride, const double* restrict tau,
                                           size_t tau_stride, const double* restrict p,
                                           size_t p_stride, double* restrict theta_ddot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_hoof_forward_dynamics(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                         tau + s * tau_stride, p + s * p_stride, theta_ddot + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_hoof_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                              size_t theta_ld, const double* restrict theta_dot,
+                                              size_t theta_dot_ld, const double* restrict tau,
+                                              size_t tau_ld, const double* restrict p, size_t p_ld,
+                                              double* restrict theta_ddot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double tau_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      tau_s[k] = tau[tau_ld ? k * tau_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double theta_ddot_s[1];
+    const int status =
+        quadruped_hoof_forward_dynamics(theta_s, theta_dot_s, tau_s, p_s, theta_ddot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      theta_ddot[k * n + s] = theta_ddot_s[k];
     }
   }
   return 0;
@@ -8910,8 +16261,15 @@ int quadruped_balance_T(const double* restrict theta, const double* restrict p,
   const double th_s = theta[0];
   const double a_s = p[30];
   const double b_s = p[31];
-  const double t0 = sin(th_s);
-  const double t1 = cos(th_s);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
+  const double t0 = sin_th_s;
+  const double t1 = cos_th_s;
   T[0] = 0;
   T[1] = -a_s * t0 - b_s * t1;
   T[2] = a_s * t1 - b_s * t0;
@@ -8921,12 +16279,122 @@ int quadruped_balance_T(const double* restrict theta, const double* restrict p,
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_T on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_balance_T_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_s = x[0];
+  const legdyn_vd a_s = x[1];
+  const legdyn_vd b_s = x[2];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_s};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_s = sn_[0];
+  const legdyn_vd cos_th_s = cs_[0];
+  const legdyn_vd t0 = sin_th_s;
+  const legdyn_vd t1 = cos_th_s;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = -a_s * t0 - b_s * t1;
+  y[2] = a_s * t1 - b_s * t0;
+  y[3] = LEGDYN_BROADCAST(1);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int quadruped_balance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                               const double* restrict p, size_t p_stride, double* restrict T) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[30];
+      x[2][j] = p_j[31];
+    }
+    quadruped_balance_T_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 6; ++k) {
+        T[(s + j) * 6 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_balance_T(theta + s * theta_stride, p + s * p_stride, T + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict T) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[3], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 30 * p_ld + s + j : 30];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 31 * p_ld + s + j : 31];
+    }
+    quadruped_balance_T_lanes(x, y);
+    for (size_t k = 0; k < 6; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        T[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double T_s[6];
+    const int status = quadruped_balance_T(theta_s, p_s, T_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      T[k * n + s] = T_s[k];
     }
   }
   return 0;
@@ -8948,9 +16416,16 @@ int quadruped_balance_T_dot(const double* restrict theta, const double* restrict
   const double thd_s = theta_dot[0];
   const double a_s = p[30];
   const double b_s = p[31];
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
   const double t0 = (thd_s * thd_s);
-  const double t1 = cos(th_s);
-  const double t2 = sin(th_s);
+  const double t1 = cos_th_s;
+  const double t2 = sin_th_s;
   Tdot_qd[0] = 0;
   Tdot_qd[1] = t0 * (b_s * t2 - a_s * t1);
   Tdot_qd[2] = t0 * (-a_s * t2 - b_s * t1);
@@ -8960,16 +16435,145 @@ int quadruped_balance_T_dot(const double* restrict theta, const double* restrict
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_T_dot on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_balance_T_dot_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_s = x[0];
+  const legdyn_vd thd_s = x[1];
+  const legdyn_vd a_s = x[2];
+  const legdyn_vd b_s = x[3];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_s};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_s = sn_[0];
+  const legdyn_vd cos_th_s = cs_[0];
+  const legdyn_vd t0 = (thd_s * thd_s);
+  const legdyn_vd t1 = cos_th_s;
+  const legdyn_vd t2 = sin_th_s;
+  y[0] = LEGDYN_BROADCAST(0);
+  y[1] = t0 * (b_s * t2 - a_s * t1);
+  y[2] = t0 * (-a_s * t2 - b_s * t1);
+  y[3] = LEGDYN_BROADCAST(0);
+  y[4] = LEGDYN_BROADCAST(0);
+  y[5] = LEGDYN_BROADCAST(0);
+}
+#endif
+
 int quadruped_balance_T_dot_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict Tdot_qd) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[1][j] = theta_dot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[2][j] = p_j[30];
+      x[3][j] = p_j[31];
+    }
+    quadruped_balance_T_dot_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 6; ++k) {
+        Tdot_qd[(s + j) * 6 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_balance_T_dot(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                 p + s * p_stride, Tdot_qd + s * 6);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict Tdot_qd) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[4], y[6];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 30 * p_ld + s + j : 30];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 31 * p_ld + s + j : 31];
+    }
+    quadruped_balance_T_dot_lanes(x, y);
+    for (size_t k = 0; k < 6; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        Tdot_qd[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double Tdot_qd_s[6];
+    const int status = quadruped_balance_T_dot(theta_s, theta_dot_s, p_s, Tdot_qd_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      Tdot_qd[k * n + s] = Tdot_qd_s[k];
     }
   }
   return 0;
@@ -8989,21 +16593,146 @@ int quadruped_balance_mass_matrix(const double* restrict theta, const double* re
   const double I_sx = p[29];
   const double a_s = p[30];
   const double b_s = p[31];
-  const double t0 = cos(th_s);
-  const double t1 = sin(th_s);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
+  const double t0 = cos_th_s;
+  const double t1 = sin_th_s;
   inertia[0] = I_sx + m_s * ((a_s * t0 - b_s * t1) * (a_s * t0 - b_s * t1)) +
                m_s * ((-a_s * t1 - b_s * t0) * (-a_s * t1 - b_s * t0));
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_mass_matrix on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_balance_mass_matrix_lanes(const legdyn_vd* restrict x,
+                                                legdyn_vd* restrict y) {
+  const legdyn_vd th_s = x[0];
+  const legdyn_vd m_s = x[1];
+  const legdyn_vd I_sx = x[2];
+  const legdyn_vd a_s = x[3];
+  const legdyn_vd b_s = x[4];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_s};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_s = sn_[0];
+  const legdyn_vd cos_th_s = cs_[0];
+  const legdyn_vd t0 = cos_th_s;
+  const legdyn_vd t1 = sin_th_s;
+  y[0] = I_sx + m_s * ((a_s * t0 - b_s * t1) * (a_s * t0 - b_s * t1)) +
+         m_s * ((-a_s * t1 - b_s * t0) * (-a_s * t1 - b_s * t0));
+}
+#endif
+
 int quadruped_balance_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict inertia) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[28];
+      x[2][j] = p_j[29];
+      x[3][j] = p_j[30];
+      x[4][j] = p_j[31];
+    }
+    quadruped_balance_mass_matrix_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        inertia[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_balance_mass_matrix(theta + s * theta_stride, p + s * p_stride, inertia + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict inertia) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 28 * p_ld + s + j : 28];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 29 * p_ld + s + j : 29];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 30 * p_ld + s + j : 30];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 31 * p_ld + s + j : 31];
+    }
+    quadruped_balance_mass_matrix_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        inertia[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double inertia_s[1];
+    const int status = quadruped_balance_mass_matrix(theta_s, p_s, inertia_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      inertia[k * n + s] = inertia_s[k];
     }
   }
   return 0;
@@ -9029,11 +16758,42 @@ int quadruped_balance_coriolis_batch(size_t n, const double* restrict theta, siz
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_balance_coriolis(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, C + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict C) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[1];
+    const int status = quadruped_balance_coriolis(theta_s, theta_dot_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -9054,18 +16814,139 @@ int quadruped_balance_gravity(const double* restrict theta, const double* restri
   const double a_s = p[30];
   const double b_s = p[31];
   const double g = p[34];
-  tau_g[0] = g * m_s * (a_s * cos(th_s) - b_s * sin(th_s));
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
+  tau_g[0] = g * m_s * (cos_th_s * a_s - sin_th_s * b_s);
   return 0;
 }
+
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_gravity on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_balance_gravity_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_s = x[0];
+  const legdyn_vd m_s = x[1];
+  const legdyn_vd a_s = x[2];
+  const legdyn_vd b_s = x[3];
+  const legdyn_vd g = x[4];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_s};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_s = sn_[0];
+  const legdyn_vd cos_th_s = cs_[0];
+  y[0] = g * m_s * (cos_th_s * a_s - sin_th_s * b_s);
+}
+#endif
 
 int quadruped_balance_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride,
                                     double* restrict tau_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[28];
+      x[2][j] = p_j[30];
+      x[3][j] = p_j[31];
+      x[4][j] = p_j[34];
+    }
+    quadruped_balance_gravity_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau_g[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_balance_gravity(theta + s * theta_stride, p + s * p_stride, tau_g + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld,
+                                        double* restrict tau_g) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[5], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 28 * p_ld + s + j : 28];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = p[p_ld ? 30 * p_ld + s + j : 30];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 31 * p_ld + s + j : 31];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_balance_gravity_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_g[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_g_s[1];
+    const int status = quadruped_balance_gravity(theta_s, p_s, tau_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau_g[k * n + s] = tau_g_s[k];
     }
   }
   return 0;
@@ -9089,16 +16970,119 @@ int quadruped_balance_friction(const double* restrict theta, const double* restr
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_friction on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_balance_friction_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd thd_s = x[0];
+  const legdyn_vd f = x[1];
+  y[0] = -f * thd_s;
+}
+#endif
+
 int quadruped_balance_friction_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau_f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[2], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[0][j] = theta_dot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[1][j] = p_j[33];
+    }
+    quadruped_balance_friction_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau_f[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_balance_friction(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                    p + s * p_stride, tau_f + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau_f) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[2], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    quadruped_balance_friction_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau_f[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_f_s[1];
+    const int status = quadruped_balance_friction(theta_s, theta_dot_s, p_s, tau_f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau_f[k * n + s] = tau_f_s[k];
     }
   }
   return 0;
@@ -9131,8 +17115,15 @@ int quadruped_balance_inverse_dynamics(const double* restrict theta,
   const double b_s = p[31];
   const double f = p[33];
   const double g = p[34];
-  const double t0 = cos(th_s);
-  const double t1 = sin(th_s);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
+  const double t0 = cos_th_s;
+  const double t1 = sin_th_s;
   const double t2 = a_s * t0 - b_s * t1;
   const double t3 = m_s * t2;
   const double t4 = -a_s * t1 - b_s * t0;
@@ -9142,18 +17133,187 @@ int quadruped_balance_inverse_dynamics(const double* restrict theta,
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_balance_inverse_dynamics on LEGDYN_LANES states: x the read input entries, y the
+ * outputs. */
+static void quadruped_balance_inverse_dynamics_lanes(const legdyn_vd* restrict x,
+                                                     legdyn_vd* restrict y) {
+  const legdyn_vd th_s = x[0];
+  const legdyn_vd thd_s = x[1];
+  const legdyn_vd thdd_s_0 = x[2];
+  const legdyn_vd m_s = x[3];
+  const legdyn_vd I_sx = x[4];
+  const legdyn_vd a_s = x[5];
+  const legdyn_vd b_s = x[6];
+  const legdyn_vd f = x[7];
+  const legdyn_vd g = x[8];
+  legdyn_vd sn_[1], cs_[1];
+  {
+    const legdyn_vd a_[1] = {th_s};
+    legdyn_sincos_v(1, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_s = sn_[0];
+  const legdyn_vd cos_th_s = cs_[0];
+  const legdyn_vd t0 = cos_th_s;
+  const legdyn_vd t1 = sin_th_s;
+  const legdyn_vd t2 = a_s * t0 - b_s * t1;
+  const legdyn_vd t3 = m_s * t2;
+  const legdyn_vd t4 = -a_s * t1 - b_s * t0;
+  const legdyn_vd t5 = t4 * thd_s;
+  y[0] = f * thd_s + thd_s * (t3 * t5 - m_s * t2 * t5) +
+         thdd_s_0 * (I_sx + m_s * (t2 * t2) + m_s * (t4 * t4)) - g * t3;
+}
+#endif
+
 int quadruped_balance_inverse_dynamics_batch(size_t n, const double* restrict theta,
                                              size_t theta_stride, const double* restrict theta_dot,
                                              size_t theta_dot_stride,
                                              const double* restrict theta_ddot,
                                              size_t theta_ddot_stride, const double* restrict p,
                                              size_t p_stride, double* restrict tau) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 1);
+      finite &= all_finite(theta_dot + j * theta_dot_stride, 1);
+      finite &= all_finite(theta_ddot + j * theta_ddot_stride, 1);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      const double* theta_dot_j = theta_dot + (s + j) * theta_dot_stride;
+      x[1][j] = theta_dot_j[0];
+      const double* theta_ddot_j = theta_ddot + (s + j) * theta_ddot_stride;
+      x[2][j] = theta_ddot_j[0];
+      const double* p_j = p + (s + j) * p_stride;
+      x[3][j] = p_j[28];
+      x[4][j] = p_j[29];
+      x[5][j] = p_j[30];
+      x[6][j] = p_j[31];
+      x[7][j] = p_j[33];
+      x[8][j] = p_j[34];
+    }
+    quadruped_balance_inverse_dynamics_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 1; ++k) {
+        tau[(s + j) * 1 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status = quadruped_balance_inverse_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride,
         theta_ddot + s * theta_ddot_stride, p + s * p_stride, tau + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld,
+                                                 const double* restrict theta_ddot,
+                                                 size_t theta_ddot_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict tau) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_dot[theta_dot_ld ? k * theta_dot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[9], y[1];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta_dot[theta_dot_ld ? 0 * theta_dot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta_ddot[theta_ddot_ld ? 0 * theta_ddot_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = p[p_ld ? 28 * p_ld + s + j : 28];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = p[p_ld ? 29 * p_ld + s + j : 29];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 30 * p_ld + s + j : 30];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 31 * p_ld + s + j : 31];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 33 * p_ld + s + j : 33];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[8][j] = p[p_ld ? 34 * p_ld + s + j : 34];
+    }
+    quadruped_balance_inverse_dynamics_lanes(x, y);
+    for (size_t k = 0; k < 1; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        tau[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double theta_ddot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_ddot_s[k] = theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_s[1];
+    const int status =
+        quadruped_balance_inverse_dynamics(theta_s, theta_dot_s, theta_ddot_s, p_s, tau_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      tau[k * n + s] = tau_s[k];
     }
   }
   return 0;
@@ -9184,15 +17344,22 @@ int quadruped_balance_forward_dynamics(const double* restrict theta,
   const double b_s = p[31];
   const double f = p[33];
   const double g = p[34];
-  const double g0 = cos(th_s);
-  const double g1 = sin(th_s);
+  double sn_[1], cs_[1];
+  {
+    const double a_[1] = {th_s};
+    legdyn_sincos(1, a_, sn_, cs_);
+  }
+  const double sin_th_s = sn_[0];
+  const double cos_th_s = cs_[0];
+  const double g0 = cos_th_s;
+  const double g1 = sin_th_s;
   if (!(I_sx + m_s * ((a_s * g0 - b_s * g1) * (a_s * g0 - b_s * g1)) +
             m_s * ((-a_s * g1 - b_s * g0) * (-a_s * g1 - b_s * g0)) >
         1e-09)) {
     return 100;
   }
-  const double t0 = cos(th_s);
-  const double t1 = sin(th_s);
+  const double t0 = cos_th_s;
+  const double t1 = sin_th_s;
   const double t2 = a_s * t0 - b_s * t1;
   const double t3 = -a_s * t1 - b_s * t0;
   theta_ddot[0] = (tau_s_0 - f * thd_s + g * m_s * t2) / (I_sx + m_s * (t2 * t2) + m_s * (t3 * t3));
@@ -9204,12 +17371,49 @@ int quadruped_balance_forward_dynamics_batch(size_t n, const double* restrict th
                                              size_t theta_dot_stride, const double* restrict tau,
                                              size_t tau_stride, const double* restrict p,
                                              size_t p_stride, double* restrict theta_ddot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_balance_forward_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, tau + s * tau_stride,
         p + s * p_stride, theta_ddot + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_balance_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld, const double* restrict tau,
+                                                 size_t tau_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict theta_ddot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double tau_s[1];
+    for (size_t k = 0; k < 1; ++k) {
+      tau_s[k] = tau[tau_ld ? k * tau_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double theta_ddot_s[1];
+    const int status =
+        quadruped_balance_forward_dynamics(theta_s, theta_dot_s, tau_s, p_s, theta_ddot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      theta_ddot[k * n + s] = theta_ddot_s[k];
     }
   }
   return 0;
@@ -9235,20 +17439,35 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double d_3 = p[14];
   const double l_23 = p[15];
   const double s_prop = p[32];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -9260,13 +17479,13 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
     return 100;
   }
   const double t0 = d_3 - l_23;
-  const double t1 = cos(th_hoof_i);
-  const double t2 = sin(th_hoof_i);
+  const double t1 = cos_th_hoof_i;
+  const double t2 = sin_th_hoof_i;
   const double t3 = l_23 * t1;
   const double t4 = -t3;
-  const double t5 = sin(th_knee_i);
+  const double t5 = sin_th_knee_i;
   const double t6 = t2 * t5;
-  const double t7 = cos(th_knee_i);
+  const double t7 = cos_th_knee_i;
   const double t8 = t1 * t7;
   const double t9 = t8 - t6;
   const double t10 = d_2 - l_12;
@@ -9276,11 +17495,11 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t14 = t12 + t13;
   const double t15 = -t10 * t14;
   const double t16 = l_23 * t2;
-  const double t17 = sin(th_hip_i);
+  const double t17 = sin_th_hip_i;
   const double t18 = t17 * t9;
   const double t19 = -t18;
   const double t20 = -t12 - t13;
-  const double t21 = cos(th_hip_i);
+  const double t21 = cos_th_hip_i;
   const double t22 = t20 * t21;
   const double t23 = t19 + t22;
   const double t24 = s_prop * t23;
@@ -9298,8 +17517,8 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t36 = (t17 * t17);
   const double t37 = t35 * t36;
   const double t38 = (t2 * t2);
-  const double t39 = sin(th_hip_j);
-  const double t40 = sin(th_knee_j);
+  const double t39 = sin_th_hip_j;
+  const double t40 = sin_th_knee_j;
   const double t41 = l_12 * l_23 * t40;
   const double t42 = t41 * (t39 * t39);
   const double t43 = t38 * t42;
@@ -9307,7 +17526,7 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t45 = t36 * t44;
   const double t46 = (t1 * t1);
   const double t47 = t37 * t46;
-  const double t48 = cos(th_hip_j);
+  const double t48 = cos_th_hip_j;
   const double t49 = t41 * (t48 * t48);
   const double t50 = (t21 * t21);
   const double t51 = t46 * t50;
@@ -9326,7 +17545,7 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
   const double t62 = -t61;
   const double t63 = t62 + t21 * t59;
   const double t64 = t39 * t63 + t48 * t60;
-  const double t65 = cos(th_knee_j);
+  const double t65 = cos_th_knee_j;
   const double t66 =
       l_12 * t20 + s_prop * t63 - l_12 * t64 - l_23 * (t40 * (t48 * t63 - t39 * t60) + t64 * t65);
   const double t67 = t66 - t16;
@@ -9480,11 +17699,36 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
 
 int quadruped_propelling_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                  const double* restrict p, size_t p_stride, double* restrict T) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_propelling_T(theta + s * theta_stride, p + s * p_stride, T + s * 90);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                     const double* restrict p, size_t p_ld, double* restrict T) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double T_s[90];
+    const int status = quadruped_propelling_T(theta_s, p_s, T_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 90; ++k) {
+      T[k * n + s] = T_s[k];
     }
   }
   return 0;
@@ -9515,20 +17759,35 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double d_3 = p[14];
   const double l_23 = p[15];
   const double s_prop = p[32];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -9539,12 +17798,12 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
              (l_12 * l_23)) > 1e-06)) {
     return 100;
   }
-  const double t0 = sin(th_hoof_i);
+  const double t0 = sin_th_hoof_i;
   const double t1 = (thd_hoof_i * thd_hoof_i) * (d_3 - l_23);
-  const double t2 = cos(th_hoof_i);
-  const double t3 = cos(th_knee_i);
+  const double t2 = cos_th_hoof_i;
+  const double t3 = cos_th_knee_i;
   const double t4 = t0 * t3;
-  const double t5 = sin(th_knee_i);
+  const double t5 = sin_th_knee_i;
   const double t6 = t2 * t5;
   const double t7 = -t4 - t6;
   const double t8 = d_2 - l_12;
@@ -9557,11 +17816,11 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t15 = t14 * t8;
   const double t16 = -t15 * thd_knee_i;
   const double t17 = l_23 * t2;
-  const double t18 = sin(th_hip_i);
+  const double t18 = sin_th_hip_i;
   const double t19 = t18 * t7;
   const double t20 = -t19;
   const double t21 = t12 - t13;
-  const double t22 = cos(th_hip_i);
+  const double t22 = cos_th_hip_i;
   const double t23 = t21 * t22;
   const double t24 = t20 + t23;
   const double t25 = s_prop * t24;
@@ -9590,13 +17849,13 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t48 = s_prop * t47;
   const double t49 = t34 * t48;
   const double t50 = t49 + t44 * thd_knee_i;
-  const double t51 = sin(th_hip_j);
+  const double t51 = sin_th_hip_j;
   const double t52 = (t51 * t51);
   const double t53 = l_12 * l_23;
   const double t54 = t53 * (t18 * t18);
   const double t55 = t52 * t54;
   const double t56 = (t0 * t0);
-  const double t57 = sin(th_knee_j);
+  const double t57 = sin_th_knee_j;
   const double t58 = (t5 * t5);
   const double t59 = t57 * t58;
   const double t60 = t56 * t59;
@@ -9605,7 +17864,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t63 = t57 * t62;
   const double t64 = (t2 * t2);
   const double t65 = t59 * t64;
-  const double t66 = cos(th_hip_j);
+  const double t66 = cos_th_hip_j;
   const double t67 = (t66 * t66);
   const double t68 = t53 * (t22 * t22);
   const double t69 = t67 * t68;
@@ -9624,7 +17883,7 @@ int quadruped_propelling_T_dot(const double* restrict theta, const double* restr
   const double t80 = t66 * t79;
   const double t81 = t24 * t51;
   const double t82 = t80 + t81;
-  const double t83 = cos(th_knee_j);
+  const double t83 = cos_th_knee_j;
   const double t84 = t24 * t66;
   const double t85 = t84 - t51 * t79;
   const double t86 = t57 * t85 + t82 * t83;
@@ -9977,12 +18236,43 @@ int quadruped_propelling_T_dot_batch(size_t n, const double* restrict theta, siz
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict Tdot_qd) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_propelling_T_dot(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                    p + s * p_stride, Tdot_qd + s * 30);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict Tdot_qd) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double Tdot_qd_s[30];
+    const int status = quadruped_propelling_T_dot(theta_s, theta_dot_s, p_s, Tdot_qd_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 30; ++k) {
+      Tdot_qd[k * n + s] = Tdot_qd_s[k];
     }
   }
   return 0;
@@ -10014,20 +18304,35 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double m_p = p[22];
   const double I_py = p[24];
   const double s_prop = p[32];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -10038,14 +18343,14 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
              (l_12 * l_23)) > 1e-06)) {
     return 100;
   }
-  const double t0 = sin(th_hoof_i);
+  const double t0 = sin_th_hoof_i;
   const double t1 = (t0 * t0);
   const double t2 = m_3 * ((d_3 - l_23) * (d_3 - l_23));
-  const double t3 = cos(th_hoof_i);
+  const double t3 = cos_th_hoof_i;
   const double t4 = (t3 * t3);
-  const double t5 = cos(th_knee_i);
+  const double t5 = cos_th_knee_i;
   const double t6 = t0 * t5;
-  const double t7 = sin(th_knee_i);
+  const double t7 = sin_th_knee_i;
   const double t8 = t3 * t7;
   const double t9 = t6 + t8;
   const double t10 = d_2 - l_12;
@@ -10055,21 +18360,21 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t14 = l_23 * t3;
   const double t15 = -t14;
   const double t16 = (t7 * t7);
-  const double t17 = sin(th_hip_i);
+  const double t17 = sin_th_hip_i;
   const double t18 = (t17 * t17);
   const double t19 = t16 * t18;
-  const double t20 = sin(th_hip_j);
-  const double t21 = sin(th_knee_j);
+  const double t20 = sin_th_hip_j;
+  const double t21 = sin_th_knee_j;
   const double t22 = l_12 * l_23 * t21;
   const double t23 = t22 * (t20 * t20);
   const double t24 = t1 * t23;
   const double t25 = (t5 * t5);
   const double t26 = t18 * t25;
   const double t27 = t23 * t4;
-  const double t28 = cos(th_hip_j);
+  const double t28 = cos_th_hip_j;
   const double t29 = t22 * (t28 * t28);
   const double t30 = t29 * t4;
-  const double t31 = cos(th_hip_i);
+  const double t31 = cos_th_hip_i;
   const double t32 = (t31 * t31);
   const double t33 = t25 * t32;
   const double t34 = t16 * t32;
@@ -10087,7 +18392,7 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
   const double t44 = -t43;
   const double t45 = t44 + t31 * t41;
   const double t46 = t20 * t45 + t28 * t42;
-  const double t47 = cos(th_knee_j);
+  const double t47 = cos_th_knee_j;
   const double t48 =
       l_12 * t37 + s_prop * t45 - l_12 * t46 - l_23 * (t21 * (t28 * t45 - t20 * t42) + t46 * t47);
   const double t49 = t48 - t12;
@@ -10220,11 +18525,37 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
 int quadruped_propelling_mass_matrix_batch(size_t n, const double* restrict theta,
                                            size_t theta_stride, const double* restrict p,
                                            size_t p_stride, double* restrict inertia) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_propelling_mass_matrix(theta + s * theta_stride, p + s * p_stride,
                                                         inertia + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict theta,
+                                               size_t theta_ld, const double* restrict p,
+                                               size_t p_ld, double* restrict inertia) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double inertia_s[9];
+    const int status = quadruped_propelling_mass_matrix(theta_s, p_s, inertia_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      inertia[k * n + s] = inertia_s[k];
     }
   }
   return 0;
@@ -10261,20 +18592,35 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double l_23 = p[15];
   const double m_p = p[22];
   const double s_prop = p[32];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -10285,21 +18631,21 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
              (l_12 * l_23)) > 1e-06)) {
     return 100;
   }
-  const double t0 = cos(th_hoof_i);
+  const double t0 = cos_th_hoof_i;
   const double t1 = l_23 * t0;
-  const double t2 = sin(th_knee_i);
-  const double t3 = sin(th_hoof_i);
+  const double t2 = sin_th_knee_i;
+  const double t3 = sin_th_hoof_i;
   const double t4 = t2 * t3;
-  const double t5 = cos(th_knee_i);
+  const double t5 = cos_th_knee_i;
   const double t6 = t0 * t5;
   const double t7 = t6 - t4;
-  const double t8 = sin(th_hip_i);
+  const double t8 = sin_th_hip_i;
   const double t9 = t7 * t8;
   const double t10 = -t9;
   const double t11 = t3 * t5;
   const double t12 = t0 * t2;
   const double t13 = -t11 - t12;
-  const double t14 = cos(th_hip_i);
+  const double t14 = cos_th_hip_i;
   const double t15 = t13 * t14;
   const double t16 = t10 + t15;
   const double t17 = s_prop * t16;
@@ -10324,12 +18670,12 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t36 = t34 + t35;
   const double t37 = m_p * (t29 + t36);
   const double t38 = (t8 * t8);
-  const double t39 = sin(th_hip_j);
+  const double t39 = sin_th_hip_j;
   const double t40 = l_12 * l_23;
   const double t41 = t40 * (t39 * t39);
   const double t42 = t38 * t41;
   const double t43 = (t3 * t3);
-  const double t44 = sin(th_knee_j);
+  const double t44 = sin_th_knee_j;
   const double t45 = (t2 * t2);
   const double t46 = t44 * t45;
   const double t47 = t43 * t46;
@@ -10338,7 +18684,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t50 = t43 * t49;
   const double t51 = (t0 * t0);
   const double t52 = t46 * t51;
-  const double t53 = cos(th_hip_j);
+  const double t53 = cos_th_hip_j;
   const double t54 = t40 * (t53 * t53);
   const double t55 = (t14 * t14);
   const double t56 = t49 * t51;
@@ -10364,7 +18710,7 @@ int quadruped_propelling_coriolis(const double* restrict theta, const double* re
   const double t74 = t16 * t53;
   const double t75 = t74 - t73;
   const double t76 = t44 * t75;
-  const double t77 = cos(th_knee_j);
+  const double t77 = cos_th_knee_j;
   const double t78 = t70 * t77;
   const double t79 = t76 + t78;
   const double t80 = t17 + t19;
@@ -10777,11 +19123,42 @@ int quadruped_propelling_coriolis_batch(size_t n, const double* restrict theta, 
                                         const double* restrict theta_dot, size_t theta_dot_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict C) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_propelling_coriolis(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, p + s * p_stride, C + s * 9);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict theta_dot, size_t theta_dot_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict C) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double C_s[9];
+    const int status = quadruped_propelling_coriolis(theta_s, theta_dot_s, p_s, C_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      C[k * n + s] = C_s[k];
     }
   }
   return 0;
@@ -10811,20 +19188,35 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double m_p = p[22];
   const double s_prop = p[32];
   const double g = p[34];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -10835,20 +19227,20 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
              (l_12 * l_23)) > 1e-06)) {
     return 100;
   }
-  const double t0 = sin(th_hoof_i);
+  const double t0 = sin_th_hoof_i;
   const double t1 = g * m_3;
   const double t2 = l_23 * t0;
-  const double t3 = cos(th_knee_i);
+  const double t3 = cos_th_knee_i;
   const double t4 = t0 * t3;
-  const double t5 = sin(th_knee_i);
-  const double t6 = cos(th_hoof_i);
+  const double t5 = sin_th_knee_i;
+  const double t6 = cos_th_hoof_i;
   const double t7 = t5 * t6;
   const double t8 = t4 + t7;
-  const double t9 = sin(th_hip_i);
+  const double t9 = sin_th_hip_i;
   const double t10 = t0 * t5;
   const double t11 = t3 * t6;
   const double t12 = t11 - t10;
-  const double t13 = cos(th_hip_i);
+  const double t13 = cos_th_hip_i;
   const double t14 = t12 * t13;
   const double t15 = t14 - t8 * t9;
   const double t16 = s_prop * t15;
@@ -10860,14 +19252,14 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
   const double t22 = t13 * t21;
   const double t23 = t10 - t11;
   const double t24 = t22 + t23 * t9;
-  const double t25 = cos(th_hip_j);
+  const double t25 = cos_th_hip_j;
   const double t26 = t21 * t9;
   const double t27 = -t26;
   const double t28 = t27 + t13 * t23;
-  const double t29 = sin(th_hip_j);
+  const double t29 = sin_th_hip_j;
   const double t30 = t24 * t25 + t28 * t29;
-  const double t31 = cos(th_knee_j);
-  const double t32 = sin(th_knee_j);
+  const double t31 = cos_th_knee_j;
+  const double t32 = sin_th_knee_j;
   const double t33 =
       l_12 * t21 + s_prop * t28 - l_12 * t30 - l_23 * (t30 * t31 + t32 * (t25 * t28 - t24 * t29));
   const double t34 = t33 - t2;
@@ -10951,11 +19343,37 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
 int quadruped_propelling_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                        const double* restrict p, size_t p_stride,
                                        double* restrict tau_g) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_propelling_gravity(theta + s * theta_stride, p + s * p_stride, tau_g + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                           const double* restrict p, size_t p_ld,
+                                           double* restrict tau_g) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_g_s[3];
+    const int status = quadruped_propelling_gravity(theta_s, p_s, tau_g_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau_g[k * n + s] = tau_g_s[k];
     }
   }
   return 0;
@@ -10985,20 +19403,35 @@ int quadruped_propelling_friction(const double* restrict theta, const double* re
   const double l_23 = p[15];
   const double s_prop = p[32];
   const double f = p[33];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -11009,28 +19442,28 @@ int quadruped_propelling_friction(const double* restrict theta, const double* re
              (l_12 * l_23)) > 1e-06)) {
     return 100;
   }
-  const double t0 = sin(th_hoof_i);
-  const double t1 = cos(th_knee_i);
+  const double t0 = sin_th_hoof_i;
+  const double t1 = cos_th_knee_i;
   const double t2 = t0 * t1;
-  const double t3 = sin(th_knee_i);
-  const double t4 = cos(th_hoof_i);
+  const double t3 = sin_th_knee_i;
+  const double t4 = cos_th_hoof_i;
   const double t5 = t3 * t4;
   const double t6 = -t2 - t5;
-  const double t7 = cos(th_hip_i);
+  const double t7 = cos_th_hip_i;
   const double t8 = t6 * t7;
   const double t9 = t1 * t4;
   const double t10 = t0 * t3;
   const double t11 = t10 - t9;
-  const double t12 = sin(th_hip_i);
+  const double t12 = sin_th_hip_i;
   const double t13 = t8 + t11 * t12;
-  const double t14 = cos(th_hip_j);
+  const double t14 = cos_th_hip_j;
   const double t15 = t12 * t6;
   const double t16 = -t15;
   const double t17 = t16 + t11 * t7;
-  const double t18 = sin(th_hip_j);
+  const double t18 = sin_th_hip_j;
   const double t19 = t13 * t14 + t17 * t18;
-  const double t20 = cos(th_knee_j);
-  const double t21 = sin(th_knee_j);
+  const double t20 = cos_th_knee_j;
+  const double t21 = sin_th_knee_j;
   const double t22 =
       l_12 * t6 + s_prop * t17 - l_12 * t19 - l_23 * (t19 * t20 + t21 * (t14 * t17 - t13 * t18));
   const double t23 = t22 - l_23 * t0;
@@ -11115,12 +19548,43 @@ int quadruped_propelling_friction_batch(size_t n, const double* restrict theta, 
                                         const double* restrict theta_dot, size_t theta_dot_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict tau_f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         quadruped_propelling_friction(theta + s * theta_stride, theta_dot + s * theta_dot_stride,
                                       p + s * p_stride, tau_f + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict theta_dot, size_t theta_dot_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict tau_f) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_f_s[3];
+    const int status = quadruped_propelling_friction(theta_s, theta_dot_s, p_s, tau_f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau_f[k * n + s] = tau_f_s[k];
     }
   }
   return 0;
@@ -11168,20 +19632,35 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double s_prop = p[32];
   const double f = p[33];
   const double g = p[34];
-  const double g0 = (sin(th_hoof_i) * sin(th_hoof_i));
-  const double g1 = (sin(th_hip_i) * sin(th_hip_i));
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = (sin_th_hoof_i * sin_th_hoof_i);
+  const double g1 = (sin_th_hip_i * sin_th_hip_i);
   const double g2 = g0 * g1;
-  const double g3 = (sin(th_hip_j) * sin(th_hip_j));
-  const double g4 = l_12 * l_23 * sin(th_knee_j);
-  const double g5 = g4 * (sin(th_knee_i) * sin(th_knee_i));
+  const double g3 = (sin_th_hip_j * sin_th_hip_j);
+  const double g4 = sin_th_knee_j * l_12 * l_23;
+  const double g5 = g4 * (sin_th_knee_i * sin_th_knee_i);
   const double g6 = g3 * g5;
-  const double g7 = g4 * (cos(th_knee_i) * cos(th_knee_i));
+  const double g7 = g4 * (cos_th_knee_i * cos_th_knee_i);
   const double g8 = g3 * g7;
-  const double g9 = (cos(th_hoof_i) * cos(th_hoof_i));
+  const double g9 = (cos_th_hoof_i * cos_th_hoof_i);
   const double g10 = g1 * g9;
-  const double g11 = (cos(th_hip_j) * cos(th_hip_j));
+  const double g11 = (cos_th_hip_j * cos_th_hip_j);
   const double g12 = g11 * g7;
-  const double g13 = (cos(th_hip_i) * cos(th_hip_i));
+  const double g13 = (cos_th_hip_i * cos_th_hip_i);
   const double g14 = g13 * g9;
   const double g15 = g11 * g5;
   const double g16 = g0 * g13;
@@ -11193,14 +19672,14 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
     return 100;
   }
   const double t0 = d_3 - l_23;
-  const double t1 = sin(th_hoof_i);
+  const double t1 = sin_th_hoof_i;
   const double t2 = (t1 * t1);
   const double t3 = m_3 * (t0 * t0);
-  const double t4 = cos(th_hoof_i);
+  const double t4 = cos_th_hoof_i;
   const double t5 = (t4 * t4);
-  const double t6 = cos(th_knee_i);
+  const double t6 = cos_th_knee_i;
   const double t7 = t1 * t6;
-  const double t8 = sin(th_knee_i);
+  const double t8 = sin_th_knee_i;
   const double t9 = t4 * t8;
   const double t10 = t7 + t9;
   const double t11 = d_2 - l_12;
@@ -11209,12 +19688,12 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t14 = t13 - t12;
   const double t15 = l_23 * t4;
   const double t16 = -t15;
-  const double t17 = sin(th_knee_j);
-  const double t18 = sin(th_hip_i);
+  const double t17 = sin_th_knee_j;
+  const double t18 = sin_th_hip_i;
   const double t19 = (t18 * t18);
   const double t20 = t17 * t19;
   const double t21 = (t8 * t8);
-  const double t22 = sin(th_hip_j);
+  const double t22 = sin_th_hip_j;
   const double t23 = (t22 * t22);
   const double t24 = l_12 * l_23;
   const double t25 = t2 * t24;
@@ -11225,11 +19704,11 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t30 = t24 * t5;
   const double t31 = t23 * t30;
   const double t32 = t21 * t31;
-  const double t33 = cos(th_hip_j);
+  const double t33 = cos_th_hip_j;
   const double t34 = (t33 * t33);
   const double t35 = t30 * t34;
   const double t36 = t28 * t35;
-  const double t37 = cos(th_hip_i);
+  const double t37 = cos_th_hip_i;
   const double t38 = (t37 * t37);
   const double t39 = t17 * t38;
   const double t40 = t21 * t35;
@@ -11255,7 +19734,7 @@ int quadruped_propelling_inverse_dynamics(const double* restrict theta,
   const double t58 = t56 + t57;
   const double t59 = t22 * t58;
   const double t60 = t54 + t59;
-  const double t61 = cos(th_knee_j);
+  const double t61 = cos_th_knee_j;
   const double t62 = t33 * t58;
   const double t63 = t62 - t22 * t53;
   const double t64 = t17 * t63 + t60 * t61;
@@ -11735,12 +20214,48 @@ int quadruped_propelling_inverse_dynamics_batch(
     size_t n, const double* restrict theta, size_t theta_stride, const double* restrict theta_dot,
     size_t theta_dot_stride, const double* restrict theta_ddot, size_t theta_ddot_stride,
     const double* restrict p, size_t p_stride, double* restrict tau) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_propelling_inverse_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride,
         theta_ddot + s * theta_ddot_stride, p + s * p_stride, tau + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_inverse_dynamics_batch_soa(
+    size_t n, const double* restrict theta, size_t theta_ld, const double* restrict theta_dot,
+    size_t theta_dot_ld, const double* restrict theta_ddot, size_t theta_ddot_ld,
+    const double* restrict p, size_t p_ld, double* restrict tau) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double theta_ddot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_ddot_s[k] = theta_ddot[theta_ddot_ld ? k * theta_ddot_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double tau_s[3];
+    const int status =
+        quadruped_propelling_inverse_dynamics(theta_s, theta_dot_s, theta_ddot_s, p_s, tau_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      tau[k * n + s] = tau_s[k];
     }
   }
   return 0;
@@ -11788,31 +20303,46 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double s_prop = p[32];
   const double f = p[33];
   const double g = p[34];
-  const double g0 = sin(th_hoof_i);
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double g0 = sin_th_hoof_i;
   const double g1 = (g0 * g0);
-  const double g2 = sin(th_hip_i);
+  const double g2 = sin_th_hip_i;
   const double g3 = (g2 * g2);
   const double g4 = g1 * g3;
-  const double g5 = sin(th_hip_j);
+  const double g5 = sin_th_hip_j;
   const double g6 = (g5 * g5);
-  const double g7 = sin(th_knee_i);
-  const double g8 = sin(th_knee_j);
+  const double g7 = sin_th_knee_i;
+  const double g8 = sin_th_knee_j;
   const double g9 = g8 * l_12 * l_23;
   const double g10 = g9 * (g7 * g7);
   const double g11 = g10 * g6;
   const double g12 = g11 * g4;
-  const double g13 = cos(th_knee_i);
+  const double g13 = cos_th_knee_i;
   const double g14 = g9 * (g13 * g13);
   const double g15 = g14 * g6;
   const double g16 = g15 * g4;
-  const double g17 = cos(th_hoof_i);
+  const double g17 = cos_th_hoof_i;
   const double g18 = (g17 * g17);
   const double g19 = g18 * g3;
   const double g20 = g11 * g19;
-  const double g21 = cos(th_hip_i);
+  const double g21 = cos_th_hip_i;
   const double g22 = (g21 * g21);
   const double g23 = g18 * g22;
-  const double g24 = cos(th_hip_j);
+  const double g24 = cos_th_hip_j;
   const double g25 = (g24 * g24);
   const double g26 = g14 * g25;
   const double g27 = g23 * g26;
@@ -11861,7 +20391,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double g69 = g5 * g51;
   const double g70 = g24 * g66;
   const double g71 = g69 + g70;
-  const double g72 = cos(th_knee_j);
+  const double g72 = cos_th_knee_j;
   const double g73 = g68 * g8 + g71 * g72;
   const double g74 = g71 * l_12;
   const double g75 = g52 + g54 - g74 - g73 * l_23;
@@ -11989,15 +20519,15 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
         1e-09)) {
     return 101;
   }
-  const double t0 = sin(th_hoof_i);
+  const double t0 = sin_th_hoof_i;
   const double t1 = (t0 * t0);
   const double t2 = d_3 - l_23;
   const double t3 = m_3 * (t2 * t2);
-  const double t4 = cos(th_hoof_i);
+  const double t4 = cos_th_hoof_i;
   const double t5 = (t4 * t4);
-  const double t6 = cos(th_knee_i);
+  const double t6 = cos_th_knee_i;
   const double t7 = t0 * t6;
-  const double t8 = sin(th_knee_i);
+  const double t8 = sin_th_knee_i;
   const double t9 = t4 * t8;
   const double t10 = t7 + t9;
   const double t11 = d_2 - l_12;
@@ -12006,11 +20536,11 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t14 = t13 - t12;
   const double t15 = l_23 * t4;
   const double t16 = -t15;
-  const double t17 = sin(th_knee_j);
+  const double t17 = sin_th_knee_j;
   const double t18 = t1 * t17;
-  const double t19 = sin(th_hip_j);
+  const double t19 = sin_th_hip_j;
   const double t20 = (t19 * t19);
-  const double t21 = sin(th_hip_i);
+  const double t21 = sin_th_hip_i;
   const double t22 = (t21 * t21);
   const double t23 = l_12 * l_23;
   const double t24 = t23 * (t8 * t8);
@@ -12022,11 +20552,11 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t30 = t17 * t5;
   const double t31 = t22 * t30;
   const double t32 = t20 * t24;
-  const double t33 = cos(th_hip_i);
+  const double t33 = cos_th_hip_i;
   const double t34 = (t33 * t33);
   const double t35 = t17 * t34;
   const double t36 = t35 * t5;
-  const double t37 = cos(th_hip_j);
+  const double t37 = cos_th_hip_j;
   const double t38 = (t37 * t37);
   const double t39 = t27 * t38;
   const double t40 = t24 * t38;
@@ -12053,7 +20583,7 @@ int quadruped_propelling_forward_dynamics(const double* restrict theta,
   const double t59 = t57 + t58;
   const double t60 = t19 * t59;
   const double t61 = t55 + t60;
-  const double t62 = cos(th_knee_j);
+  const double t62 = cos_th_knee_j;
   const double t63 = t37 * t59;
   const double t64 = t63 - t19 * t54;
   const double t65 = t17 * t64 + t61 * t62;
@@ -12544,12 +21074,50 @@ int quadruped_propelling_forward_dynamics_batch(size_t n, const double* restrict
                                                 size_t theta_dot_stride, const double* restrict tau,
                                                 size_t tau_stride, const double* restrict p,
                                                 size_t p_stride, double* restrict theta_ddot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = quadruped_propelling_forward_dynamics(
         theta + s * theta_stride, theta_dot + s * theta_dot_stride, tau + s * tau_stride,
         p + s * p_stride, theta_ddot + s * 3);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                    size_t theta_ld,
+                                                    const double* restrict theta_dot,
+                                                    size_t theta_dot_ld, const double* restrict tau,
+                                                    size_t tau_ld, const double* restrict p,
+                                                    size_t p_ld, double* restrict theta_ddot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double theta_dot_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      theta_dot_s[k] = theta_dot[theta_dot_ld ? k * theta_dot_ld + s : k];
+    }
+    double tau_s[3];
+    for (size_t k = 0; k < 3; ++k) {
+      tau_s[k] = tau[tau_ld ? k * tau_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double theta_ddot_s[3];
+    const int status =
+        quadruped_propelling_forward_dynamics(theta_s, theta_dot_s, tau_s, p_s, theta_ddot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 3; ++k) {
+      theta_ddot[k * n + s] = theta_ddot_s[k];
     }
   }
   return 0;
@@ -12572,23 +21140,38 @@ int quadruped_propelling_closure(const double* restrict theta, const double* res
   const double l_12 = p[9];
   const double l_23 = p[15];
   const double s_prop = p[32];
-  const double t0 = sin(th_hoof_i);
-  const double t1 = cos(th_knee_i);
-  const double t2 = sin(th_knee_i);
-  const double t3 = cos(th_hoof_i);
+  double sn_[5], cs_[5];
+  {
+    const double a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos(5, a_, sn_, cs_);
+  }
+  const double sin_th_hoof_i = sn_[0];
+  const double cos_th_hoof_i = cs_[0];
+  const double sin_th_knee_i = sn_[1];
+  const double cos_th_knee_i = cs_[1];
+  const double sin_th_hip_i = sn_[2];
+  const double cos_th_hip_i = cs_[2];
+  const double sin_th_hip_j = sn_[3];
+  const double cos_th_hip_j = cs_[3];
+  const double sin_th_knee_j = sn_[4];
+  const double cos_th_knee_j = cs_[4];
+  const double t0 = sin_th_hoof_i;
+  const double t1 = cos_th_knee_i;
+  const double t2 = sin_th_knee_i;
+  const double t3 = cos_th_hoof_i;
   const double t4 = t0 * t1 + t2 * t3;
-  const double t5 = cos(th_hip_i);
+  const double t5 = cos_th_hip_i;
   const double t6 = t1 * t3 - t0 * t2;
   const double t7 = t5 * t6;
-  const double t8 = sin(th_hip_i);
+  const double t8 = sin_th_hip_i;
   const double t9 = t7 - t4 * t8;
-  const double t10 = cos(th_hip_j);
+  const double t10 = cos_th_hip_j;
   const double t11 = t6 * t8;
   const double t12 = t11 + t4 * t5;
-  const double t13 = sin(th_hip_j);
+  const double t13 = sin_th_hip_j;
   const double t14 = t10 * t12 + t13 * t9;
-  const double t15 = cos(th_knee_j);
-  const double t16 = sin(th_knee_j);
+  const double t15 = cos_th_knee_j;
+  const double t16 = sin_th_knee_j;
   const double t17 = -t4;
   const double t18 = -t11 + t17 * t5;
   const double t19 = t7 + t17 * t8;
@@ -12600,14 +21183,175 @@ int quadruped_propelling_closure(const double* restrict theta, const double* res
   return 0;
 }
 
+#ifdef LEGDYN_SIMD
+
+/* quadruped_propelling_closure on LEGDYN_LANES states: x the read input entries, y the outputs. */
+static void quadruped_propelling_closure_lanes(const legdyn_vd* restrict x, legdyn_vd* restrict y) {
+  const legdyn_vd th_hoof_i = x[0];
+  const legdyn_vd th_knee_i = x[1];
+  const legdyn_vd th_hip_i = x[2];
+  const legdyn_vd th_hip_j = x[3];
+  const legdyn_vd th_knee_j = x[4];
+  const legdyn_vd l_12 = x[5];
+  const legdyn_vd l_23 = x[6];
+  const legdyn_vd s_prop = x[7];
+  legdyn_vd sn_[5], cs_[5];
+  {
+    const legdyn_vd a_[5] = {th_hoof_i, th_knee_i, th_hip_i, th_hip_j, th_knee_j};
+    legdyn_sincos_v(5, a_, sn_, cs_);
+  }
+  const legdyn_vd sin_th_hoof_i = sn_[0];
+  const legdyn_vd cos_th_hoof_i = cs_[0];
+  const legdyn_vd sin_th_knee_i = sn_[1];
+  const legdyn_vd cos_th_knee_i = cs_[1];
+  const legdyn_vd sin_th_hip_i = sn_[2];
+  const legdyn_vd cos_th_hip_i = cs_[2];
+  const legdyn_vd sin_th_hip_j = sn_[3];
+  const legdyn_vd cos_th_hip_j = cs_[3];
+  const legdyn_vd sin_th_knee_j = sn_[4];
+  const legdyn_vd cos_th_knee_j = cs_[4];
+  const legdyn_vd t0 = sin_th_hoof_i;
+  const legdyn_vd t1 = cos_th_knee_i;
+  const legdyn_vd t2 = sin_th_knee_i;
+  const legdyn_vd t3 = cos_th_hoof_i;
+  const legdyn_vd t4 = t0 * t1 + t2 * t3;
+  const legdyn_vd t5 = cos_th_hip_i;
+  const legdyn_vd t6 = t1 * t3 - t0 * t2;
+  const legdyn_vd t7 = t5 * t6;
+  const legdyn_vd t8 = sin_th_hip_i;
+  const legdyn_vd t9 = t7 - t4 * t8;
+  const legdyn_vd t10 = cos_th_hip_j;
+  const legdyn_vd t11 = t6 * t8;
+  const legdyn_vd t12 = t11 + t4 * t5;
+  const legdyn_vd t13 = sin_th_hip_j;
+  const legdyn_vd t14 = t10 * t12 + t13 * t9;
+  const legdyn_vd t15 = cos_th_knee_j;
+  const legdyn_vd t16 = sin_th_knee_j;
+  const legdyn_vd t17 = -t4;
+  const legdyn_vd t18 = -t11 + t17 * t5;
+  const legdyn_vd t19 = t7 + t17 * t8;
+  const legdyn_vd t20 = t10 * t19 + t13 * t18;
+  y[0] = s_prop + l_12 * t14 + l_23 * (t14 * t15 + t16 * (t10 * t9 - t12 * t13)) - l_12 * t4 -
+         l_23 * t0 - s_prop * t9;
+  y[1] = l_12 * t20 + l_23 * (t15 * t20 + t16 * (t10 * t18 - t13 * t19)) - l_12 * t6 - l_23 * t3 -
+         s_prop * t18;
+}
+#endif
+
 int quadruped_propelling_closure_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                        const double* restrict p, size_t p_stride,
                                        double* restrict f) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+      finite &= all_finite(theta + j * theta_stride, 5);
+      finite &= all_finite(p + j * p_stride, 35);
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[8], y[2];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      const double* theta_j = theta + (s + j) * theta_stride;
+      x[0][j] = theta_j[0];
+      x[1][j] = theta_j[1];
+      x[2][j] = theta_j[2];
+      x[3][j] = theta_j[3];
+      x[4][j] = theta_j[4];
+      const double* p_j = p + (s + j) * p_stride;
+      x[5][j] = p_j[9];
+      x[6][j] = p_j[15];
+      x[7][j] = p_j[32];
+    }
+    quadruped_propelling_closure_lanes(x, y);
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      for (size_t k = 0; k < 2; ++k) {
+        f[(s + j) * 2 + k] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
     const int status =
         quadruped_propelling_closure(theta + s * theta_stride, p + s * p_stride, f + s * 2);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int quadruped_propelling_closure_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                           const double* restrict p, size_t p_ld,
+                                           double* restrict f) {
+  size_t s = 0;
+#ifdef LEGDYN_SIMD
+  for (; s + LEGDYN_LANES <= n; s += LEGDYN_LANES) {
+    int finite = 1;
+    for (size_t k = 0; k < 5; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(theta[theta_ld ? k * theta_ld + j : k]) != 0;
+      }
+    }
+    for (size_t k = 0; k < 35; ++k) {
+      for (size_t j = s; j < s + LEGDYN_LANES; ++j) {
+        finite &= isfinite(p[p_ld ? k * p_ld + j : k]) != 0;
+      }
+    }
+    if (!finite) {
+      break; /* the loop below finds the state and returns its status */
+    }
+    legdyn_vd x[8], y[2];
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[0][j] = theta[theta_ld ? 0 * theta_ld + s + j : 0];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[1][j] = theta[theta_ld ? 1 * theta_ld + s + j : 1];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[2][j] = theta[theta_ld ? 2 * theta_ld + s + j : 2];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[3][j] = theta[theta_ld ? 3 * theta_ld + s + j : 3];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[4][j] = theta[theta_ld ? 4 * theta_ld + s + j : 4];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[5][j] = p[p_ld ? 9 * p_ld + s + j : 9];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[6][j] = p[p_ld ? 15 * p_ld + s + j : 15];
+    }
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      x[7][j] = p[p_ld ? 32 * p_ld + s + j : 32];
+    }
+    quadruped_propelling_closure_lanes(x, y);
+    for (size_t k = 0; k < 2; ++k) {
+      for (int j = 0; j < LEGDYN_LANES; ++j) {
+        f[k * n + s + j] = y[0 + k][j];
+      }
+    }
+  }
+#endif
+  for (; s < n; ++s) {
+    double theta_s[5];
+    for (size_t k = 0; k < 5; ++k) {
+      theta_s[k] = theta[theta_ld ? k * theta_ld + s : k];
+    }
+    double p_s[35];
+    for (size_t k = 0; k < 35; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double f_s[2];
+    const int status = quadruped_propelling_closure(theta_s, p_s, f_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      f[k * n + s] = f_s[k];
     }
   }
   return 0;

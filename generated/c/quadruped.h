@@ -17,6 +17,15 @@
  * Arrays are row-major doubles; no allocation, no globals, re-entrant.
  * The _batch variants evaluate n states; input i of state s is at in + s * in_stride
  * (a stride of 0 shares one array, e.g. the parameters), outputs are packed.
+ * The _batch_soa variants take structure-of-arrays: entry k of state s of input a at
+ * a[k * a_ld + s] (a_ld = 0 shares one array, entry k at a[k]), of output o at o[k * n + s].
+ * A batch stops at the first state whose status is not 0 and returns that status; the
+ * states before it are written.
+ *
+ * Build flavours: portable C99 with libm by default. -DLEGDYN_OPTIMIZED (GCC or Clang) computes
+ * the sines and cosines of the input angles in vector extensions (within 2 ulp of libm, see
+ * the .c file) and runs the _batch functions of plain arithmetic several states at a time.
+ * Both flavours give the same numbers to rounding.
  */
 #ifndef LEGDYN_QUADRUPED_H
 #define LEGDYN_QUADRUPED_H
@@ -59,6 +68,8 @@
 int quadruped_mass_matrix(const double* restrict q, const double* restrict p, double* restrict M);
 int quadruped_mass_matrix_batch(size_t n, const double* restrict q, size_t q_stride,
                                 const double* restrict p, size_t p_stride, double* restrict M);
+int quadruped_mass_matrix_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                    const double* restrict p, size_t p_ld, double* restrict M);
 
 /* Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21. Operations: 7637.
@@ -72,6 +83,9 @@ int quadruped_coriolis(const double* restrict q, const double* restrict v, const
 int quadruped_coriolis_batch(size_t n, const double* restrict q, size_t q_stride,
                              const double* restrict v, size_t v_stride, const double* restrict p,
                              size_t p_stride, double* restrict C);
+int quadruped_coriolis_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                 const double* restrict v, size_t v_ld, const double* restrict p,
+                                 size_t p_ld, double* restrict C);
 
 /* Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
  * Equations: seed eq 24. Operations: 904.
@@ -82,6 +96,8 @@ int quadruped_coriolis_batch(size_t n, const double* restrict q, size_t q_stride
 int quadruped_gravity(const double* restrict q, const double* restrict p, double* restrict tau_g);
 int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
                             const double* restrict p, size_t p_stride, double* restrict tau_g);
+int quadruped_gravity_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                const double* restrict p, size_t p_ld, double* restrict tau_g);
 
 /* Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
  * Equations: seed eq 23, 37. Operations: 32.
@@ -92,6 +108,8 @@ int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
 int quadruped_friction(const double* restrict v, const double* restrict p, double* restrict tau_f);
 int quadruped_friction_batch(size_t n, const double* restrict v, size_t v_stride,
                              const double* restrict p, size_t p_stride, double* restrict tau_f);
+int quadruped_friction_batch_soa(size_t n, const double* restrict v, size_t v_ld,
+                                 const double* restrict p, size_t p_ld, double* restrict tau_f);
 
 /* Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler
  * algorithm (equal to eq 19-24's body-by-body form). Equations: seed eq 19-24. Operations: 2147. in
@@ -105,6 +123,11 @@ int quadruped_inverse_dynamics_batch(size_t n, const double* restrict q, size_t 
                                      const double* restrict vdot, size_t vdot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau);
+int quadruped_inverse_dynamics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                         const double* restrict v, size_t v_ld,
+                                         const double* restrict vdot, size_t vdot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau);
 
 /* Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by
  * RNEA at v̇ = 0, an LDLᵀ solve leaf to root. Equations: seed eq 19-24. Operations: 4682. in  q[22]
@@ -141,6 +164,11 @@ int quadruped_forward_dynamics_batch(size_t n, const double* restrict q, size_t 
                                      const double* restrict tau, size_t tau_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict vdot);
+int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                         const double* restrict v, size_t v_ld,
+                                         const double* restrict tau, size_t tau_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict vdot);
 
 /* Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
  * Equations: seed seed 000 eq 3-4. Operations: 50.
@@ -153,6 +181,8 @@ int quadruped_kinematics(const double* restrict q, const double* restrict v,
                          double* restrict q_dot);
 int quadruped_kinematics_batch(size_t n, const double* restrict q, size_t q_stride,
                                const double* restrict v, size_t v_stride, double* restrict q_dot);
+int quadruped_kinematics_batch_soa(size_t n, const double* restrict q, size_t q_ld,
+                                   const double* restrict v, size_t v_ld, double* restrict q_dot);
 
 /* Complement T of the advance sequence: t = T θ̇.
  * Equations: seed eq 11, 28-31 (corrected). Operations: 56.
@@ -163,6 +193,8 @@ int quadruped_kinematics_batch(size_t n, const double* restrict q, size_t q_stri
 int quadruped_advance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_advance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                               const double* restrict p, size_t p_stride, double* restrict T);
+int quadruped_advance_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict T);
 
 /* Ṫ θ̇ of the advance sequence (velocity-product twist rates).
  * Equations: seed eq 18. Operations: 153.
@@ -177,6 +209,10 @@ int quadruped_advance_T_dot_batch(size_t n, const double* restrict theta, size_t
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict Tdot_qd);
+int quadruped_advance_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict Tdot_qd);
 
 /* Twists t = T θ̇ of the three bodies.
  * Equations: seed eq 11, 28. Operations: 77.
@@ -190,6 +226,9 @@ int quadruped_advance_twists(const double* restrict theta, const double* restric
 int quadruped_advance_twists_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                    const double* restrict theta_dot, size_t theta_dot_stride,
                                    const double* restrict p, size_t p_stride, double* restrict t);
+int quadruped_advance_twists_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                       const double* restrict theta_dot, size_t theta_dot_ld,
+                                       const double* restrict p, size_t p_ld, double* restrict t);
 
 /* Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
  * Equations: seed eq 29. Operations: 32.
@@ -201,6 +240,8 @@ int quadruped_advance_centres(const double* restrict theta, const double* restri
                               double* restrict G);
 int quadruped_advance_centres_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride, double* restrict G);
+int quadruped_advance_centres_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld, double* restrict G);
 
 /* Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
  * Equations: seed eq 3 (R_i of M_i), 29. Operations: 32.
@@ -210,6 +251,8 @@ int quadruped_advance_centres_batch(size_t n, const double* restrict theta, size
 int quadruped_advance_rotations(const double* restrict theta, double* restrict R);
 int quadruped_advance_rotations_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                       double* restrict R);
+int quadruped_advance_rotations_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                          double* restrict R);
 
 /* Generalised inertia I = Tᵀ M T of the advance sequence.
  * Equations: seed eq 20. Operations: 208.
@@ -222,6 +265,9 @@ int quadruped_advance_mass_matrix(const double* restrict theta, const double* re
 int quadruped_advance_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict inertia);
+int quadruped_advance_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict inertia);
 
 /* Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21 (R_i of eq 3 corrected). Operations: 375.
@@ -235,6 +281,9 @@ int quadruped_advance_coriolis(const double* restrict theta, const double* restr
 int quadruped_advance_coriolis_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride, double* restrict C);
+int quadruped_advance_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld, double* restrict C);
 
 /* Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 34.
@@ -247,6 +296,9 @@ int quadruped_advance_gravity(const double* restrict theta, const double* restri
 int quadruped_advance_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride,
                                     double* restrict tau_g);
+int quadruped_advance_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld,
+                                        double* restrict tau_g);
 
 /* Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
  * Equations: seed eq 23, 37 (with reactions). Operations: 12.
@@ -261,6 +313,10 @@ int quadruped_advance_friction_batch(size_t n, const double* restrict theta, siz
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau_f);
+int quadruped_advance_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau_f);
 
 /* Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
  * Equations: seed eq 19-24. Operations: 499.
@@ -280,6 +336,12 @@ int quadruped_advance_inverse_dynamics_batch(size_t n, const double* restrict th
                                              const double* restrict theta_ddot,
                                              size_t theta_ddot_stride, const double* restrict p,
                                              size_t p_stride, double* restrict tau);
+int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld,
+                                                 const double* restrict theta_ddot,
+                                                 size_t theta_ddot_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict tau);
 
 /* Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
  * Equations: seed eq 19-24. Operations: 517.
@@ -299,6 +361,11 @@ int quadruped_advance_forward_dynamics_batch(size_t n, const double* restrict th
                                              size_t theta_dot_stride, const double* restrict tau,
                                              size_t tau_stride, const double* restrict p,
                                              size_t p_stride, double* restrict theta_ddot);
+int quadruped_advance_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld, const double* restrict tau,
+                                                 size_t tau_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict theta_ddot);
 
 /* Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
  * Equations: seed nomenclature, eq 20. Operations: 207.
@@ -313,6 +380,10 @@ int quadruped_advance_kinetic_energy_batch(size_t n, const double* restrict thet
                                            size_t theta_stride, const double* restrict theta_dot,
                                            size_t theta_dot_stride, const double* restrict p,
                                            size_t p_stride, double* restrict E_k);
+int quadruped_advance_kinetic_energy_batch_soa(size_t n, const double* restrict theta,
+                                               size_t theta_ld, const double* restrict theta_dot,
+                                               size_t theta_dot_ld, const double* restrict p,
+                                               size_t p_ld, double* restrict E_k);
 
 /* Complement T of the hoof orientation sequence: t = T θ̇.
  * Equations: seed eq 11, 32. Operations: 9.
@@ -323,6 +394,8 @@ int quadruped_advance_kinetic_energy_batch(size_t n, const double* restrict thet
 int quadruped_hoof_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_hoof_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                            const double* restrict p, size_t p_stride, double* restrict T);
+int quadruped_hoof_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                               const double* restrict p, size_t p_ld, double* restrict T);
 
 /* Ṫ θ̇ of the hoof orientation sequence.
  * Equations: seed eq 18. Operations: 12.
@@ -336,6 +409,9 @@ int quadruped_hoof_T_dot(const double* restrict theta, const double* restrict th
 int quadruped_hoof_T_dot_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                const double* restrict theta_dot, size_t theta_dot_stride,
                                const double* restrict p, size_t p_stride, double* restrict Tdot_qd);
+int quadruped_hoof_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                   const double* restrict theta_dot, size_t theta_dot_ld,
+                                   const double* restrict p, size_t p_ld, double* restrict Tdot_qd);
 
 /* Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
  * Equations: seed eq 20. Operations: 15.
@@ -348,6 +424,9 @@ int quadruped_hoof_mass_matrix(const double* restrict theta, const double* restr
 int quadruped_hoof_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict inertia);
+int quadruped_hoof_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict inertia);
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
@@ -361,6 +440,9 @@ int quadruped_hoof_coriolis(const double* restrict theta, const double* restrict
 int quadruped_hoof_coriolis_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride, double* restrict C);
+int quadruped_hoof_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld, double* restrict C);
 
 /* τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 8.
@@ -372,6 +454,8 @@ int quadruped_hoof_gravity(const double* restrict theta, const double* restrict 
                            double* restrict tau_g);
 int quadruped_hoof_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                  const double* restrict p, size_t p_stride, double* restrict tau_g);
+int quadruped_hoof_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                     const double* restrict p, size_t p_ld, double* restrict tau_g);
 
 /* τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
  * Equations: seed eq 23, 37. Operations: 2.
@@ -386,6 +470,10 @@ int quadruped_hoof_friction_batch(size_t n, const double* restrict theta, size_t
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict tau_f);
+int quadruped_hoof_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict tau_f);
 
 /* Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
@@ -404,6 +492,12 @@ int quadruped_hoof_inverse_dynamics_batch(size_t n, const double* restrict theta
                                           const double* restrict theta_ddot,
                                           size_t theta_ddot_stride, const double* restrict p,
                                           size_t p_stride, double* restrict tau);
+int quadruped_hoof_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                              size_t theta_ld, const double* restrict theta_dot,
+                                              size_t theta_dot_ld,
+                                              const double* restrict theta_ddot,
+                                              size_t theta_ddot_ld, const double* restrict p,
+                                              size_t p_ld, double* restrict tau);
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
  * Equations: seed eq 19-24. Operations: 28.
@@ -422,6 +516,11 @@ int quadruped_hoof_forward_dynamics_batch(size_t n, const double* restrict theta
                                           size_t theta_dot_stride, const double* restrict tau,
                                           size_t tau_stride, const double* restrict p,
                                           size_t p_stride, double* restrict theta_ddot);
+int quadruped_hoof_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                              size_t theta_ld, const double* restrict theta_dot,
+                                              size_t theta_dot_ld, const double* restrict tau,
+                                              size_t tau_ld, const double* restrict p, size_t p_ld,
+                                              double* restrict theta_ddot);
 
 /* Complement T of the balancing sequence: t = T θ̇.
  * Equations: seed eq 11, 33-34. Operations: 9.
@@ -432,6 +531,8 @@ int quadruped_hoof_forward_dynamics_batch(size_t n, const double* restrict theta
 int quadruped_balance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_balance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                               const double* restrict p, size_t p_stride, double* restrict T);
+int quadruped_balance_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                  const double* restrict p, size_t p_ld, double* restrict T);
 
 /* Ṫ θ̇ of the balancing sequence.
  * Equations: seed eq 18. Operations: 12.
@@ -446,6 +547,10 @@ int quadruped_balance_T_dot_batch(size_t n, const double* restrict theta, size_t
                                   const double* restrict theta_dot, size_t theta_dot_stride,
                                   const double* restrict p, size_t p_stride,
                                   double* restrict Tdot_qd);
+int quadruped_balance_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                      const double* restrict theta_dot, size_t theta_dot_ld,
+                                      const double* restrict p, size_t p_ld,
+                                      double* restrict Tdot_qd);
 
 /* Generalised inertia I = Tᵀ M T of the balancing sequence.
  * Equations: seed eq 20. Operations: 15.
@@ -458,6 +563,9 @@ int quadruped_balance_mass_matrix(const double* restrict theta, const double* re
 int quadruped_balance_mass_matrix_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict inertia);
+int quadruped_balance_mass_matrix_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict inertia);
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
@@ -471,6 +579,9 @@ int quadruped_balance_coriolis(const double* restrict theta, const double* restr
 int quadruped_balance_coriolis_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride, double* restrict C);
+int quadruped_balance_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld, double* restrict C);
 
 /* τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 7.
@@ -483,6 +594,9 @@ int quadruped_balance_gravity(const double* restrict theta, const double* restri
 int quadruped_balance_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                     const double* restrict p, size_t p_stride,
                                     double* restrict tau_g);
+int quadruped_balance_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                        const double* restrict p, size_t p_ld,
+                                        double* restrict tau_g);
 
 /* τᶠ = Tᵀ Tᶠ of the balancing sequence.
  * Equations: seed eq 23, 37. Operations: 2.
@@ -497,6 +611,10 @@ int quadruped_balance_friction_batch(size_t n, const double* restrict theta, siz
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict tau_f);
+int quadruped_balance_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict tau_f);
 
 /* Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
@@ -516,6 +634,12 @@ int quadruped_balance_inverse_dynamics_batch(size_t n, const double* restrict th
                                              const double* restrict theta_ddot,
                                              size_t theta_ddot_stride, const double* restrict p,
                                              size_t p_stride, double* restrict tau);
+int quadruped_balance_inverse_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld,
+                                                 const double* restrict theta_ddot,
+                                                 size_t theta_ddot_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict tau);
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
  * Equations: seed eq 19-24. Operations: 21.
@@ -534,6 +658,11 @@ int quadruped_balance_forward_dynamics_batch(size_t n, const double* restrict th
                                              size_t theta_dot_stride, const double* restrict tau,
                                              size_t tau_stride, const double* restrict p,
                                              size_t p_stride, double* restrict theta_ddot);
+int quadruped_balance_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                 size_t theta_ld, const double* restrict theta_dot,
+                                                 size_t theta_dot_ld, const double* restrict tau,
+                                                 size_t tau_ld, const double* restrict p,
+                                                 size_t p_ld, double* restrict theta_ddot);
 
 /* Complement T of the propelling sequence (closed chain): t = T θ̇.
  * Equations: seed eq 11-17, 35 (re-derived). Operations: 293.
@@ -547,6 +676,8 @@ int quadruped_propelling_T(const double* restrict theta, const double* restrict 
                            double* restrict T);
 int quadruped_propelling_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                  const double* restrict p, size_t p_stride, double* restrict T);
+int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                     const double* restrict p, size_t p_ld, double* restrict T);
 
 /* Ṫ θ̇ of the propelling sequence (closed chain).
  * Equations: seed eq 18. Operations: 1208.
@@ -563,6 +694,10 @@ int quadruped_propelling_T_dot_batch(size_t n, const double* restrict theta, siz
                                      const double* restrict theta_dot, size_t theta_dot_stride,
                                      const double* restrict p, size_t p_stride,
                                      double* restrict Tdot_qd);
+int quadruped_propelling_T_dot_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                         const double* restrict theta_dot, size_t theta_dot_ld,
+                                         const double* restrict p, size_t p_ld,
+                                         double* restrict Tdot_qd);
 
 /* Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
  * Equations: seed eq 20. Operations: 452.
@@ -577,6 +712,9 @@ int quadruped_propelling_mass_matrix(const double* restrict theta, const double*
 int quadruped_propelling_mass_matrix_batch(size_t n, const double* restrict theta,
                                            size_t theta_stride, const double* restrict p,
                                            size_t p_stride, double* restrict inertia);
+int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict theta,
+                                               size_t theta_ld, const double* restrict p,
+                                               size_t p_ld, double* restrict inertia);
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
  * Equations: seed eq 21. Operations: 1399.
@@ -593,6 +731,10 @@ int quadruped_propelling_coriolis_batch(size_t n, const double* restrict theta, 
                                         const double* restrict theta_dot, size_t theta_dot_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict C);
+int quadruped_propelling_coriolis_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict theta_dot, size_t theta_dot_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict C);
 
 /* τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 267.
@@ -607,6 +749,9 @@ int quadruped_propelling_gravity(const double* restrict theta, const double* res
 int quadruped_propelling_gravity_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                        const double* restrict p, size_t p_stride,
                                        double* restrict tau_g);
+int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                           const double* restrict p, size_t p_ld,
+                                           double* restrict tau_g);
 
 /* τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
  * Equations: seed eq 23, 37. Operations: 235.
@@ -623,6 +768,10 @@ int quadruped_propelling_friction_batch(size_t n, const double* restrict theta, 
                                         const double* restrict theta_dot, size_t theta_dot_stride,
                                         const double* restrict p, size_t p_stride,
                                         double* restrict tau_f);
+int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                            const double* restrict theta_dot, size_t theta_dot_ld,
+                                            const double* restrict p, size_t p_ld,
+                                            double* restrict tau_f);
 
 /* Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 1629.
@@ -642,6 +791,10 @@ int quadruped_propelling_inverse_dynamics_batch(
     size_t n, const double* restrict theta, size_t theta_stride, const double* restrict theta_dot,
     size_t theta_dot_stride, const double* restrict theta_ddot, size_t theta_ddot_stride,
     const double* restrict p, size_t p_stride, double* restrict tau);
+int quadruped_propelling_inverse_dynamics_batch_soa(
+    size_t n, const double* restrict theta, size_t theta_ld, const double* restrict theta_dot,
+    size_t theta_dot_ld, const double* restrict theta_ddot, size_t theta_ddot_ld,
+    const double* restrict p, size_t p_ld, double* restrict tau);
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
  * Equations: seed eq 19-24. Operations: 1655.
@@ -664,6 +817,12 @@ int quadruped_propelling_forward_dynamics_batch(size_t n, const double* restrict
                                                 size_t theta_dot_stride, const double* restrict tau,
                                                 size_t tau_stride, const double* restrict p,
                                                 size_t p_stride, double* restrict theta_ddot);
+int quadruped_propelling_forward_dynamics_batch_soa(size_t n, const double* restrict theta,
+                                                    size_t theta_ld,
+                                                    const double* restrict theta_dot,
+                                                    size_t theta_dot_ld, const double* restrict tau,
+                                                    size_t tau_ld, const double* restrict p,
+                                                    size_t p_ld, double* restrict theta_ddot);
 
 /* Loop closure f(θ) of the propelling chain (zero on the mechanism).
  * Equations: seed eq 12. Operations: 64.
@@ -676,5 +835,8 @@ int quadruped_propelling_closure(const double* restrict theta, const double* res
 int quadruped_propelling_closure_batch(size_t n, const double* restrict theta, size_t theta_stride,
                                        const double* restrict p, size_t p_stride,
                                        double* restrict f);
+int quadruped_propelling_closure_batch_soa(size_t n, const double* restrict theta, size_t theta_ld,
+                                           const double* restrict p, size_t p_ld,
+                                           double* restrict f);
 
 #endif /* LEGDYN_QUADRUPED_H */

@@ -56,11 +56,37 @@ int tripod_contact_cpg_hopf_rhs(const double* restrict x, const double* restrict
 int tripod_contact_cpg_hopf_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                       const double* restrict p, size_t p_stride,
                                       double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         tripod_contact_cpg_hopf_rhs(x + s * x_stride, p + s * p_stride, x_dot + s * 2);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_cpg_hopf_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                          const double* restrict p, size_t p_ld,
+                                          double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[2];
+    const int status = tripod_contact_cpg_hopf_rhs(x_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -105,11 +131,37 @@ int tripod_contact_cpg_van_der_pol_rhs(const double* restrict x, const double* r
 int tripod_contact_cpg_van_der_pol_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                              const double* restrict p, size_t p_stride,
                                              double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         tripod_contact_cpg_van_der_pol_rhs(x + s * x_stride, p + s * p_stride, x_dot + s * 2);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_cpg_van_der_pol_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                                 const double* restrict p, size_t p_ld,
+                                                 double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[2];
+    const int status = tripod_contact_cpg_van_der_pol_rhs(x_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -153,11 +205,37 @@ int tripod_contact_cpg_rayleigh_rhs(const double* restrict x, const double* rest
 int tripod_contact_cpg_rayleigh_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                           const double* restrict p, size_t p_stride,
                                           double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         tripod_contact_cpg_rayleigh_rhs(x + s * x_stride, p + s * p_stride, x_dot + s * 2);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_cpg_rayleigh_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                              const double* restrict p, size_t p_ld,
+                                              double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[2];
+    const int status = tripod_contact_cpg_rayleigh_rhs(x_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -215,11 +293,37 @@ int tripod_contact_cpg_stick_slip_rhs(const double* restrict x, const double* re
 int tripod_contact_cpg_stick_slip_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                             const double* restrict p, size_t p_stride,
                                             double* restrict x_dot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         tripod_contact_cpg_stick_slip_rhs(x + s * x_stride, p + s * p_stride, x_dot + s * 2);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                                const double* restrict p, size_t p_ld,
+                                                double* restrict x_dot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double x_s[2];
+    for (size_t k = 0; k < 2; ++k) {
+      x_s[k] = x[x_ld ? k * x_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double x_dot_s[2];
+    const int status = tripod_contact_cpg_stick_slip_rhs(x_s, p_s, x_dot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      x_dot[k * n + s] = x_dot_s[k];
     }
   }
   return 0;
@@ -318,11 +422,41 @@ int tripod_contact_leg_angles(const double* restrict z, const double* restrict p
 int tripod_contact_leg_angles_batch(size_t n, const double* restrict z, size_t z_stride,
                                     const double* restrict p, size_t p_stride, double* restrict phi,
                                     double* restrict foot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status =
         tripod_contact_leg_angles(z + s * z_stride, p + s * p_stride, phi + s * 6, foot + s * 4);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                        const double* restrict p, size_t p_ld, double* restrict phi,
+                                        double* restrict foot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double z_s[4];
+    for (size_t k = 0; k < 4; ++k) {
+      z_s[k] = z[z_ld ? k * z_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double phi_s[6];
+    double foot_s[4];
+    const int status = tripod_contact_leg_angles(z_s, p_s, phi_s, foot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      phi[k * n + s] = phi_s[k];
+    }
+    for (size_t k = 0; k < 4; ++k) {
+      foot[k * n + s] = foot_s[k];
     }
   }
   return 0;
@@ -401,11 +535,46 @@ int tripod_contact_support_heights_batch(size_t n, const double* restrict z, siz
                                          const double* restrict p, size_t p_stride,
                                          double* restrict h, double* restrict y_C,
                                          double* restrict support_A) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = tripod_contact_support_heights(z + s * z_stride, p + s * p_stride, h + s * 2,
                                                       y_C + s * 1, support_A + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                             const double* restrict p, size_t p_ld,
+                                             double* restrict h, double* restrict y_C,
+                                             double* restrict support_A) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double z_s[4];
+    for (size_t k = 0; k < 4; ++k) {
+      z_s[k] = z[z_ld ? k * z_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double h_s[2];
+    double y_C_s[1];
+    double support_A_s[1];
+    const int status = tripod_contact_support_heights(z_s, p_s, h_s, y_C_s, support_A_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 2; ++k) {
+      h[k * n + s] = h_s[k];
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      y_C[k * n + s] = y_C_s[k];
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      support_A[k * n + s] = support_A_s[k];
     }
   }
   return 0;
@@ -992,11 +1161,46 @@ int tripod_contact_mass_centre_kinematics_batch(size_t n, const double* restrict
                                                 const double* restrict p, size_t p_stride,
                                                 double* restrict y, double* restrict y_dot,
                                                 double* restrict y_ddot) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = tripod_contact_mass_centre_kinematics(
         z + s * z_stride, p + s * p_stride, y + s * 7, y_dot + s * 7, y_ddot + s * 7);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                                    const double* restrict p, size_t p_ld,
+                                                    double* restrict y, double* restrict y_dot,
+                                                    double* restrict y_ddot) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double z_s[4];
+    for (size_t k = 0; k < 4; ++k) {
+      z_s[k] = z[z_ld ? k * z_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double y_s[7];
+    double y_dot_s[7];
+    double y_ddot_s[7];
+    const int status = tripod_contact_mass_centre_kinematics(z_s, p_s, y_s, y_dot_s, y_ddot_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 7; ++k) {
+      y[k * n + s] = y_s[k];
+    }
+    for (size_t k = 0; k < 7; ++k) {
+      y_dot[k * n + s] = y_dot_s[k];
+    }
+    for (size_t k = 0; k < 7; ++k) {
+      y_ddot[k * n + s] = y_ddot_s[k];
     }
   }
   return 0;
@@ -1559,11 +1763,46 @@ int tripod_contact_reaction_forces_batch(size_t n, const double* restrict z, siz
                                          const double* restrict p, size_t p_stride,
                                          double* restrict R, double* restrict R_total,
                                          double* restrict J) {
-  for (size_t s = 0; s < n; ++s) {
+  size_t s = 0;
+  for (; s < n; ++s) {
     const int status = tripod_contact_reaction_forces(z + s * z_stride, p + s * p_stride, R + s * 4,
                                                       R_total + s * 1, J + s * 1);
     if (status != 0) {
       return status;
+    }
+  }
+  return 0;
+}
+
+int tripod_contact_reaction_forces_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                             const double* restrict p, size_t p_ld,
+                                             double* restrict R, double* restrict R_total,
+                                             double* restrict J) {
+  size_t s = 0;
+  for (; s < n; ++s) {
+    double z_s[4];
+    for (size_t k = 0; k < 4; ++k) {
+      z_s[k] = z[z_ld ? k * z_ld + s : k];
+    }
+    double p_s[44];
+    for (size_t k = 0; k < 44; ++k) {
+      p_s[k] = p[p_ld ? k * p_ld + s : k];
+    }
+    double R_s[4];
+    double R_total_s[1];
+    double J_s[1];
+    const int status = tripod_contact_reaction_forces(z_s, p_s, R_s, R_total_s, J_s);
+    if (status != 0) {
+      return status;
+    }
+    for (size_t k = 0; k < 4; ++k) {
+      R[k * n + s] = R_s[k];
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      R_total[k * n + s] = R_total_s[k];
+    }
+    for (size_t k = 0; k < 1; ++k) {
+      J[k * n + s] = J_s[k];
     }
   }
   return 0;

@@ -14,6 +14,15 @@
  * Arrays are row-major doubles; no allocation, no globals, re-entrant.
  * The _batch variants evaluate n states; input i of state s is at in + s * in_stride
  * (a stride of 0 shares one array, e.g. the parameters), outputs are packed.
+ * The _batch_soa variants take structure-of-arrays: entry k of state s of input a at
+ * a[k * a_ld + s] (a_ld = 0 shares one array, entry k at a[k]), of output o at o[k * n + s].
+ * A batch stops at the first state whose status is not 0 and returns that status; the
+ * states before it are written.
+ *
+ * Build flavours: portable C99 with libm by default. -DLEGDYN_OPTIMIZED (GCC or Clang) computes
+ * the sines and cosines of the input angles in vector extensions (within 2 ulp of libm, see
+ * the .c file) and runs the _batch functions of plain arithmetic several states at a time.
+ * Both flavours give the same numbers to rounding.
  */
 #ifndef LEGDYN_TRIPOD_CONTACT_H
 #define LEGDYN_TRIPOD_CONTACT_H
@@ -74,6 +83,9 @@ int tripod_contact_cpg_hopf_rhs(const double* restrict x, const double* restrict
 int tripod_contact_cpg_hopf_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                       const double* restrict p, size_t p_stride,
                                       double* restrict x_dot);
+int tripod_contact_cpg_hopf_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                          const double* restrict p, size_t p_ld,
+                                          double* restrict x_dot);
 
 /* Van der Pol CPG, q'' - ε(1-q²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
@@ -87,6 +99,9 @@ int tripod_contact_cpg_van_der_pol_rhs(const double* restrict x, const double* r
 int tripod_contact_cpg_van_der_pol_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                              const double* restrict p, size_t p_stride,
                                              double* restrict x_dot);
+int tripod_contact_cpg_van_der_pol_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                                 const double* restrict p, size_t p_ld,
+                                                 double* restrict x_dot);
 
 /* Rayleigh CPG, q'' - ε(1-q'²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
@@ -100,6 +115,9 @@ int tripod_contact_cpg_rayleigh_rhs(const double* restrict x, const double* rest
 int tripod_contact_cpg_rayleigh_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                           const double* restrict p, size_t p_stride,
                                           double* restrict x_dot);
+int tripod_contact_cpg_rayleigh_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                              const double* restrict p, size_t p_ld,
+                                              double* restrict x_dot);
 
 /* Stick-slip CPG (mass-spring on a belt, Stribeck friction, tanh-smoothed). Physical-time rhs dz/dt
  * = (P_0/T) f(z). Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md.
@@ -112,6 +130,9 @@ int tripod_contact_cpg_stick_slip_rhs(const double* restrict x, const double* re
 int tripod_contact_cpg_stick_slip_rhs_batch(size_t n, const double* restrict x, size_t x_stride,
                                             const double* restrict p, size_t p_stride,
                                             double* restrict x_dot);
+int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld,
+                                                const double* restrict p, size_t p_ld,
+                                                double* restrict x_dot);
 
 /* Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).
  * Equations: seed assumed mapping + closed-form IK (AUDIT.md); angles of eq 3-4. Operations: 69.
@@ -128,6 +149,9 @@ int tripod_contact_leg_angles(const double* restrict z, const double* restrict p
 int tripod_contact_leg_angles_batch(size_t n, const double* restrict z, size_t z_stride,
                                     const double* restrict p, size_t p_stride, double* restrict phi,
                                     double* restrict foot);
+int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                        const double* restrict p, size_t p_ld, double* restrict phi,
+                                        double* restrict foot);
 
 /* Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.
  * Equations: seed eq 3-5. Operations: 15.
@@ -147,6 +171,10 @@ int tripod_contact_support_heights_batch(size_t n, const double* restrict z, siz
                                          const double* restrict p, size_t p_stride,
                                          double* restrict h, double* restrict y_C,
                                          double* restrict support_A);
+int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                             const double* restrict p, size_t p_ld,
+                                             double* restrict h, double* restrict y_C,
+                                             double* restrict support_A);
 
 /* Heights of body and link mass centres with exact rates and accelerations.
  * Equations: seed eq 5-10, chain rule through the CPG ODE. Operations: 1110.
@@ -166,6 +194,10 @@ int tripod_contact_mass_centre_kinematics_batch(size_t n, const double* restrict
                                                 const double* restrict p, size_t p_stride,
                                                 double* restrict y, double* restrict y_dot,
                                                 double* restrict y_ddot);
+int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                                    const double* restrict p, size_t p_ld,
+                                                    double* restrict y, double* restrict y_dot,
+                                                    double* restrict y_ddot);
 
 /* Vertical ground reactions (regular part) and the support-transfer impulse.
  * Equations: seed eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink. Operations:
@@ -181,5 +213,9 @@ int tripod_contact_reaction_forces_batch(size_t n, const double* restrict z, siz
                                          const double* restrict p, size_t p_stride,
                                          double* restrict R, double* restrict R_total,
                                          double* restrict J);
+int tripod_contact_reaction_forces_batch_soa(size_t n, const double* restrict z, size_t z_ld,
+                                             const double* restrict p, size_t p_ld,
+                                             double* restrict R, double* restrict R_total,
+                                             double* restrict J);
 
 #endif /* LEGDYN_TRIPOD_CONTACT_H */

@@ -23,6 +23,15 @@ void legdyn_limit_store(double x, double* M);           /* 484 stores into M */
 typedef int (*legdyn_mass_matrix_fn)(const double* q, const double* p, double* M);
 extern const legdyn_mass_matrix_fn legdyn_opt_mass_matrix; /* NULL when there is none */
 extern const char* const legdyn_opt_mass_matrix_name;
+/* The optimised flavour's batches (AoS, as quadruped_mass_matrix_batch; SoA: entry k of state
+ * s of q at q[k * q_ld + s], p shared with p_ld = 0, M[k * n + s]) and its sin/cos of q[6..21]
+ * into out[0..15], out[16..31]; NULL when the flavour has none. */
+typedef int (*legdyn_mass_matrix_batch_fn)(size_t n, const double* q, size_t q_stride,
+                                           const double* p, size_t p_stride, double* M);
+typedef void (*legdyn_sincos_fn)(const double* q, double* out);
+extern const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch;
+extern const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch_soa;
+extern const legdyn_sincos_fn legdyn_opt_limit_sincos;
 
 /* pinocchio_harness.cpp */
 const char* pinb_version(void);

@@ -37,6 +37,18 @@ const char* const legdyn_opt_mass_matrix_name = LEGDYN_STR(LEGDYN_OPT_FN);
 const legdyn_mass_matrix_fn legdyn_opt_mass_matrix = NULL;
 const char* const legdyn_opt_mass_matrix_name = "";
 #endif
+#ifdef LEGDYN_OPT_MACRO_FLAVOUR /* quadruped_optimized.c: the generated C under LEGDYN_OPTIMIZED */
+void legdyn_limit_sincos_optimized(const double* q, double* out);
+const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch =
+    quadruped_mass_matrix_batch_optimized;
+const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch_soa =
+    quadruped_mass_matrix_batch_soa_optimized;
+const legdyn_sincos_fn legdyn_opt_limit_sincos = legdyn_limit_sincos_optimized;
+#else
+const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch = NULL;
+const legdyn_mass_matrix_batch_fn legdyn_opt_mass_matrix_batch_soa = NULL;
+const legdyn_sincos_fn legdyn_opt_limit_sincos = NULL;
+#endif
 
 #if QUADRUPED_N_PARAMS < 1
 #error "quadruped.h without parameters?"

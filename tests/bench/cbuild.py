@@ -234,7 +234,39 @@ def build(pinocchio: str = "always", log=print) -> Harness:
         for f in GEN_C.glob("quadruped*"):
             if f.suffix in (".c", ".h"):
                 shutil.copyfile(f, Path(snap) / f.name)
+        macro_flavour(Path(snap))
         return _build(Path(snap), pinocchio, log)
+
+
+def macro_flavour(gen: Path, model: str = "quadruped") -> bool:
+    """Write ``<model>_optimized.{c,h}`` into ``gen`` when ``<model>.c`` has the optimised flavour.
+
+    The flavour is the same source built with ``-DLEGDYN_OPTIMIZED``. To time it beside the
+    portable build in one binary, the .c is included again under that macro with every
+    function renamed ``<model>_<fn>_optimized``, and the .h is copied with the same names.
+    """
+    src = (gen / f"{model}.c").read_text(encoding="utf-8")
+    if "LEGDYN_OPTIMIZED" not in src:
+        return False
+    header = (gen / f"{model}.h").read_text(encoding="utf-8")
+    names = sorted(set(re.findall(rf"\bint\s+({model}_\w+)\s*\(", header)))
+    renamed = re.sub(rf"\b({'|'.join(names)})\b", r"\1_optimized", header)
+    guard = f"LEGDYN_{model.upper()}_H"
+    renamed = renamed.replace(guard, f"{guard}_OPTIMIZED")
+    (gen / f"{model}_optimized.h").write_text(renamed, encoding="utf-8")
+    lines = ["#define LEGDYN_OPTIMIZED 1"]
+    lines += [f"#define {n} {n}_optimized" for n in names]
+    lines += [f'#include "{model}.c"', ""]
+    if "legdyn_sincos(" in src:  # the flavour's own sin/cos of the 16 joint angles, timed apart
+        lines += [
+            "void legdyn_limit_sincos_optimized(const double* q, double* out);",
+            "void legdyn_limit_sincos_optimized(const double* q, double* out) {",
+            "  legdyn_sincos(16, q + 6, out, out + 16);",
+            "}",
+            "",
+        ]
+    (gen / f"{model}_optimized.c").write_text("\n".join(lines), encoding="utf-8")
+    return True
 
 
 def _build(gen: Path, pinocchio: str, log) -> Harness:
@@ -254,6 +286,10 @@ def _build(gen: Path, pinocchio: str, log) -> Harness:
     if opt is not None:
         fn, hdr = opt
         kdefs = [f"-DLEGDYN_OPT_FN={fn}", f'-DLEGDYN_OPT_HEADER="{hdr.name}"']
+        if hdr.name == "quadruped_optimized.h" and "legdyn_sincos(" in (
+            gen / "quadruped.c"
+        ).read_text(encoding="utf-8"):
+            kdefs.append("-DLEGDYN_OPT_MACRO_FLAVOUR")
         opt_src = hdr.with_suffix(".c")
         if hdr.name != "quadruped.h" and opt_src.exists():
             objs.append(

@@ -148,9 +148,26 @@ int main(int argc, char** argv) {
 
   // ---- checks: the same computation on both sides, at every state ----
   std::vector<double> M(NM), M2(NM), tau(NV), tau2(NV), batch(static_cast<size_t>(S) * NM);
-  MaxDiff d_local, d_world, d_tau, d_batch, d_opt;
+  MaxDiff d_local, d_world, d_tau, d_batch, d_opt, d_opt_batch, d_opt_soa;
   int status = 0;
   status |= quadruped_mass_matrix_batch(S, in.q.data(), NQ, p, 0, batch.data());
+  // The optimised batches: AoS as the portable one; SoA from a transposed copy of the states.
+  std::vector<double> opt_batch(batch.size()), soa_q(static_cast<size_t>(S) * NQ),
+      soa_M(batch.size());
+  for (int s = 0; s < S; ++s) {
+    for (int k = 0; k < NQ; ++k) soa_q[static_cast<size_t>(k) * S + s] = in.q[s * NQ + k];
+  }
+  if (legdyn_opt_mass_matrix_batch) {
+    status |= legdyn_opt_mass_matrix_batch(S, in.q.data(), NQ, p, 0, opt_batch.data());
+    status |= legdyn_opt_mass_matrix_batch_soa(S, soa_q.data(), S, p, 0, soa_M.data());
+    std::vector<double> col(NM);
+    for (int s = 0; s < S; ++s) {
+      d_opt_batch.add(&opt_batch[static_cast<size_t>(s) * NM], &batch[static_cast<size_t>(s) * NM],
+                      NM);
+      for (int k = 0; k < NM; ++k) col[k] = soa_M[static_cast<size_t>(k) * S + s];
+      d_opt_soa.add(col.data(), &batch[static_cast<size_t>(s) * NM], NM);
+    }
+  }
   for (int s = 0; s < S; ++s) {
     const double* q = &in.q[s * NQ];
     status |= quadruped_mass_matrix(q, p, M.data());
@@ -175,6 +192,8 @@ int main(int argc, char** argv) {
   bool failed =
       status != 0 || d_batch.rel() > TOLERANCE ||
       (legdyn_opt_mass_matrix && d_opt.rel() > TOLERANCE) ||
+      (legdyn_opt_mass_matrix_batch &&
+       (d_opt_batch.rel() > TOLERANCE || d_opt_soa.rel() > TOLERANCE)) ||
       (pin && (d_local.rel() > TOLERANCE || d_world.rel() > TOLERANCE || d_tau.rel() > TOLERANCE));
   std::fprintf(stderr,
                "harness: M  ours vs crba: max abs diff %.3g (max |M| %.3g, rel %.3g)%s\n"
@@ -197,7 +216,11 @@ int main(int argc, char** argv) {
   print_diff("M_ours_vs_crba_world", d_world, true);
   print_diff("tau_ours_vs_rnea", d_tau, true);
   print_diff("M_batch_vs_single", d_batch, true);
-  print_diff("M_opt_vs_single", d_opt, false);
+  print_diff("M_opt_vs_single", d_opt, legdyn_opt_mass_matrix_batch != nullptr);
+  if (legdyn_opt_mass_matrix_batch) {
+    print_diff("M_opt_batch_vs_batch", d_opt_batch, true);
+    print_diff("M_opt_batch_soa_vs_batch", d_opt_soa, false);
+  }
   std::printf("  },\n  \"check_failed\": %s", failed ? "true" : "false");
   if (failed) {
     std::printf("\n}\n");
@@ -251,6 +274,45 @@ int main(int argc, char** argv) {
                      sink += st;
                      return t1 - t0;
                    }});
+  if (legdyn_opt_mass_matrix_batch) {
+    cases.push_back({"c_mass_matrix_opt_batch", static_cast<double>(S), [&](size_t iters) {
+                       int st = 0;
+                       const double t0 = now_s();
+                       for (size_t i = 0; i < iters; ++i) {
+                         st |= legdyn_opt_mass_matrix_batch(S, in.q.data(), NQ, p, 0,
+                                                            opt_batch.data());
+                         sink += opt_batch[(i * 7919) % opt_batch.size()];
+                       }
+                       const double t1 = now_s();
+                       sink += st;
+                       return t1 - t0;
+                     }});
+    cases.push_back({"c_mass_matrix_opt_batch_soa", static_cast<double>(S), [&](size_t iters) {
+                       int st = 0;
+                       const double t0 = now_s();
+                       for (size_t i = 0; i < iters; ++i) {
+                         st |= legdyn_opt_mass_matrix_batch_soa(S, soa_q.data(), S, p, 0,
+                                                                soa_M.data());
+                         sink += soa_M[(i * 7919) % soa_M.size()];
+                       }
+                       const double t1 = now_s();
+                       sink += st;
+                       return t1 - t0;
+                     }});
+    cases.push_back({"limit_sincos_opt", 1.0, [&](size_t iters) {
+                       double s = 0.0;
+                       size_t k = 0;
+                       const double t0 = now_s();
+                       for (size_t i = 0; i < iters; ++i) {
+                         legdyn_opt_limit_sincos(&in.q[k * NQ], scratch.data());
+                         s += scratch[i % 32];
+                         if (++k == static_cast<size_t>(S)) k = 0;
+                       }
+                       const double t1 = now_s();
+                       sink += s;
+                       return t1 - t0;
+                     }});
+  }
   cases.push_back({"c_inverse_dynamics", 1.0, [&](size_t iters) {
                      double s = 0.0;
                      int st = 0;

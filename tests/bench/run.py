@@ -18,7 +18,11 @@ Cases:
 - Python: one call of the C hexapod body dynamics through its wrapper vs the bare cffi call;
   the quadruped mass matrix on 1e5 states (one batched call) vs 1e5 calls of ``pin.crba``.
 - NumPy backend on 1e5 states vs ``sympy.lambdify`` of the same expressions (hexapod rhs).
-- CasADi: the generated Function vs a plain SX Function of the same graph; the compiled path.
+- CasADi: the generated Function vs a plain SX Function of the same graph, and its compiled
+  form (``mass_matrix.compiled()``, CasADi's C as ``casadi.external``) vs the same; the
+  evaluation alone through ``casadi.FunctionBuffer``; CasADi's C in one C program built -fPIC
+  with vs without -fno-semantic-interposition and without -fPIC. ``--quick`` only loads the
+  compiled libraries from the cache (compiling them takes about 30 s).
 - ``python -m derive`` cold (``--no-cache``) and no-op (cached), into a temporary folder.
 - Peak memory of a 1e6-state mass-matrix batch (NumPy and C), in a capped subprocess.
 - Operation counts, from the generated headers.
@@ -50,7 +54,7 @@ from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
 ROOT = BENCH.parents[1]
-for _p in (str(BENCH), str(ROOT)):
+for _p in (str(BENCH), str(ROOT), str(ROOT / "tests")):
     if _p not in sys.path:
         sys.path.insert(0, _p)
 
@@ -438,6 +442,7 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
         paired = med(
             a / b for a, b in zip(cases["c_mass_matrix"]["ns"], cases[best]["ns"], strict=True)
         )
+    ratio_bound = {"bound_on": "ratio"} if h.with_pinocchio else {}
     rows.append(
         make_row(
             "quadruped_mass_matrix_c",
@@ -446,13 +451,15 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             crba,
             "ns",
             ops=OPS.get("quadruped_mass_matrix"),
-            note=f"one state per call; limit {limit:.0f} ns (16 sin/cos pairs {sincos:.0f} + "
-            f"484 stores {store:.0f}): ours is {ours / limit:.1f}x the limit; {rep}; {comp}"
-            + (f"; median of per-repeat ratios {paired:.3f}" if paired else ""),
+            bound=0.25 if h.with_pinocchio else None,
+            note=f"one state per call, portable C99 (libm); limit {limit:.0f} ns (16 sin/cos pairs "
+            f"{sincos:.0f} + 484 stores {store:.0f}): ours is {ours / limit:.1f}x the limit; "
+            f"{rep}; {comp}" + (f"; median of per-repeat ratios {paired:.3f}" if paired else ""),
             limit_ns=limit,
             limit_sincos_ns=sincos,
             limit_store_ns=store,
             ratio_paired=paired,
+            **ratio_bound,
         )
     )
     rows.append(
@@ -466,16 +473,31 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             "compiled like the generated C: what no generated M(q) can go below",
         )
     )
+    opt_sincos = m("limit_sincos_opt")
     if h.opt_function and "c_mass_matrix_opt" in cases:
+        opt = m("c_mass_matrix_opt")
+        opt_note = f"{h.opt_function}: the generated C built with -DLEGDYN_OPTIMIZED; {rep}"
+        if opt_sincos:
+            opt_limit = opt_sincos + store
+            opt_note = (
+                f"{h.opt_function}: the generated C built with -DLEGDYN_OPTIMIZED (vectorised "
+                f"sin/cos); limit {opt_limit:.0f} ns (its 16 sin/cos pairs {opt_sincos:.0f} + "
+                f"484 stores {store:.0f}): ours is {opt / opt_limit:.1f}x the limit; the rest, "
+                f"{opt - opt_limit:.0f} ns, is the {OPS.get('quadruped_mass_matrix')} scalar "
+                f"ops; {rep}"
+            )
         rows.append(
             make_row(
                 "quadruped_mass_matrix_c_optimized",
-                m("c_mass_matrix_opt"),
+                opt,
                 anchor,
                 crba,
                 "ns",
                 ops=OPS.get(h.opt_function),
-                note=f"{h.opt_function}; {rep}",
+                bound=0.12 if h.with_pinocchio else None,
+                note=opt_note,
+                limit_sincos_ns=opt_sincos,
+                **ratio_bound,
             )
         )
     else:
@@ -489,8 +511,15 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
                 anchor_value=crba,
             )
         )
-    batch = m("c_mass_matrix_batch")
     copy = m("pin_crba_batch_copy")
+    variants = {
+        "portable AoS": m("c_mass_matrix_batch"),
+        "optimised AoS": m("c_mass_matrix_opt_batch"),
+        "optimised SoA": m("c_mass_matrix_opt_batch_soa"),
+    }
+    measured = {k: v for k, v in variants.items() if v is not None}
+    best = min(measured, key=measured.get)
+    batch = measured[best]
     rows.append(
         make_row(
             "quadruped_mass_matrix_c_batch",
@@ -499,7 +528,10 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             crba,
             "ns/state",
             ops=OPS.get("quadruped_mass_matrix"),
-            note=f"quadruped_mass_matrix_batch over {res['batch_states']} states, per state"
+            bound=0.06 if h.with_pinocchio else None,
+            note=f"the best batch layout ({best}) over {res['batch_states']} states, per state; "
+            + ", ".join(f"{k} {v:.0f}" for k, v in measured.items())
+            + " ns/state"
             + (
                 f"; vs crba + full-matrix copy over the same states ({copy:.0f} ns/state): "
                 f"{batch / copy:.3f}"
@@ -508,8 +540,27 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             )
             + f"; {rep}",
             anchor_crba_copy=copy,
+            layout=best,
+            **ratio_bound,
         )
     )
+    for key, case in (
+        ("portable AoS", "quadruped_mass_matrix_c_batch_portable"),
+        ("optimised AoS", "quadruped_mass_matrix_c_batch_aos_optimized"),
+        ("optimised SoA", "quadruped_mass_matrix_c_batch_soa_optimized"),
+    ):
+        if key in measured:
+            rows.append(
+                make_row(
+                    case,
+                    measured[key],
+                    anchor,
+                    crba,
+                    "ns/state",
+                    ops=OPS.get("quadruped_mass_matrix"),
+                    note=f"{key} batch over {res['batch_states']} states, per state; {rep}",
+                )
+            )
     rows.append(
         make_row(
             "quadruped_rnea_c",
@@ -531,6 +582,7 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
 def python_rows(args) -> list[dict]:
     import pinocchio as pin
 
+    from generated.c import _build
     from generated.c import hexapod as hc
     from generated.c import quadruped as qc
     from generated.numpy import hexapod as hn
@@ -574,8 +626,13 @@ def python_rows(args) -> list[dict]:
             bound=500.0,
             bound_on="legdyn",
             note=f"generated.c.hexapod.body_dynamics(eta, nu, tau, p), timeit {number} calls x "
-            f"{repeats} interleaved repeats, medians; the wrapper is cffi from Python 3 (-O2, "
-            "generated/c/_build.py flags)",
+            f"{repeats} interleaved repeats, medians; one state goes "
+            + (
+                "through the fast lane (generated/c/_fastcall, a CPython extension)"
+                if hc.FAST_LANE
+                else "through cffi (fast lane off: " + _build.fastcall_status()[1] + ")"
+            )
+            + ", batches through cffi (-O2, generated/c/_build.py flags)",
         )
     )
 
@@ -714,44 +771,163 @@ def lambdify_rows(args) -> list[dict]:
 # 4. CasADi
 
 
-def find_casadi_compiled(qca):
-    """A compiled (external / JIT) flavour of qca.mass_matrix, if the backend offers one:
-    ``(callable, how)`` or ``(None, what was looked for)``."""
-    from generated.casadi import _function as cf
+def find_casadi_compiled(
+    f, flags=None, quick: bool = False, label: str = "generated.casadi.quadruped.mass_matrix"
+):
+    """``f.compiled(flags)`` and how it was obtained, or ``(None, why not)``. A --quick run only
+    loads it from the cache (compiling the quadruped mass matrix takes about 20 s)."""
+    if not hasattr(f, "compiled"):
+        return None, "not implemented: generated.casadi Function has no compiled()"
+    what = f"{label}.compiled(" + ("" if flags is None else repr(" ".join(flags)))
+    try:
+        c = f.compiled(flags, build=False)
+        return c, f"{what}) (from the cache)"
+    except FileNotFoundError:
+        if quick:
+            return None, f"{what}): not in the cache, not compiled in --quick (a full run does)"
+    t0 = time.perf_counter()
+    try:
+        c = f.compiled(flags)
+    except RuntimeError as e:
+        return None, f"{what}) failed: {e}"
+    return c, f"{what}) (compiled in {time.perf_counter() - t0:.1f} s)"
 
-    f = qca.mass_matrix
-    tries = [
-        ("generated.casadi.quadruped.compiled('mass_matrix')", lambda: qca.compiled("mass_matrix")),
-        ("generated.casadi.quadruped.mass_matrix_compiled", lambda: qca.mass_matrix_compiled),
-        ("generated.casadi.quadruped.mass_matrix.compiled()", lambda: f.compiled()),
-        ("generated.casadi.quadruped.mass_matrix.external()", lambda: f.external()),
-        ("generated.casadi._function.compiled(mass_matrix)", lambda: cf.compiled(f)),
-        ("generated.casadi._function.external(mass_matrix)", lambda: cf.external(f)),
-        ("generated.casadi._function.compile(mass_matrix)", lambda: cf.compile(f)),
-    ]
-    looked = []
-    for how, get in tries:
-        try:
-            g = get()
-        except (AttributeError, TypeError, NotImplementedError):
-            looked.append(how)
-            continue
-        if callable(g):
-            return g, how
-        looked.append(how)
-    src = (ROOT / "generated" / "casadi" / "_function.py").read_text(encoding="utf-8")
-    hint = [w for w in ("external", "compiled", "jit", "codegen") if w in src]
-    return None, (
-        "not implemented: no compiled path in generated/casadi (looked for "
-        + ", ".join(looked)
-        + (f"; _function.py mentions {hint}" if hint else "")
-        + ")"
-    )
+
+def _interleaved_ns(timers: dict, number: int, repeats: int) -> dict[str, float]:
+    """Median ns per call of each ``timeit.Timer``, repeats interleaved."""
+    times: dict[str, list[float]] = {k: [] for k in timers}
+    for _ in range(repeats):
+        for k, t in timers.items():
+            times[k].append(1e9 * t.timeit(number) / number)
+    return {k: med(v) for k, v in times.items()}
+
+
+def _buffer_caller(fn, args, out: np.ndarray):
+    """A FunctionBuffer evaluation of ``fn`` (its inputs and output bound to NumPy arrays):
+    the evaluation alone, without CasADi's per-call argument conversion."""
+    buf, caller = fn.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    buf.set_res(0, memoryview(out))
+    return buf, caller
+
+
+CASADI_DRIVER = r"""
+/* Times the CasADi-generated quadruped mass_matrix of shared libraries (dlopen) and, with
+   -DLEGDYN_STATIC, of the same C linked into this executable: calls repeats lib... ; q (22)
+   and p (35) on stdin; prints "k ns" per repeat and library, then "check k maxdiff". */
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+typedef long long int casadi_int;
+typedef int (*eval_t)(const double **, double **, casadi_int *, double *, int);
+typedef int (*work_t)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+#ifdef LEGDYN_STATIC
+int mass_matrix(const double **, double **, casadi_int *, double *, int);
+int mass_matrix_work(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+#endif
+static double now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return 1e9 * t.tv_sec + t.tv_nsec;
+}
+int main(int argc, char **argv) {
+  long calls = atol(argv[1]);
+  int repeats = atoi(argv[2]), n = argc - 3, k, r, i;
+  double q[22], p[35], *out[8];
+  eval_t ev[8];
+  const double **arg[8];
+  double **res[8], *w[8];
+  casadi_int *iw[8];
+  for (i = 0; i < 22; ++i) if (scanf("%lf", &q[i]) != 1) return 2;
+  for (i = 0; i < 35; ++i) if (scanf("%lf", &p[i]) != 1) return 2;
+  for (k = 0; k < n && k < 8; ++k) {
+    work_t wk = 0;
+    casadi_int na, nr, ni, nw;
+    if (strcmp(argv[3 + k], "static") == 0) {
+#ifdef LEGDYN_STATIC
+      ev[k] = mass_matrix;
+      wk = mass_matrix_work;
+#else
+      return 3;
+#endif
+    } else {
+      void *h = dlopen(argv[3 + k], RTLD_NOW | RTLD_LOCAL);
+      if (!h) { fprintf(stderr, "%s\n", dlerror()); return 4; }
+      ev[k] = (eval_t)dlsym(h, "mass_matrix");
+      wk = (work_t)dlsym(h, "mass_matrix_work");
+      if (!ev[k] || !wk) return 5;
+    }
+    wk(&na, &nr, &ni, &nw);
+    arg[k] = calloc(na > 2 ? na : 2, sizeof(double *));
+    res[k] = calloc(nr > 1 ? nr : 1, sizeof(double *));
+    iw[k] = calloc(ni > 1 ? ni : 1, sizeof(casadi_int));
+    w[k] = calloc(nw > 1 ? nw : 1, sizeof(double));
+    out[k] = calloc(484, sizeof(double));
+    arg[k][0] = q;
+    arg[k][1] = p;
+    res[k][0] = out[k];
+    for (i = 0; i < 1000; ++i) ev[k](arg[k], res[k], iw[k], w[k], 0);
+  }
+  for (r = 0; r < repeats; ++r)
+    for (k = 0; k < n; ++k) {
+      double t0 = now();
+      for (i = 0; i < calls; ++i) ev[k](arg[k], res[k], iw[k], w[k], 0);
+      printf("%d %.3f\n", k, (now() - t0) / calls);
+    }
+  for (k = 0; k < n; ++k) {
+    double d = 0;
+    for (i = 0; i < 484; ++i) d = fmax(d, fabs(out[k][i] - out[0][i]));
+    printf("check %d %.3g\n", k, d);
+  }
+  return 0;
+}
+"""
+
+
+def casadi_c_times(libs: dict[str, str], static_source: Path, q, p, calls: int, repeats: int):
+    """Median ns per call of the CasADi-generated mass_matrix in each library of ``libs``
+    (label -> path, or "static": ``static_source`` linked into the timing program, no -fPIC),
+    and the largest output difference from the first, all timed in one program."""
+    cc = shutil.which(os.environ.get("CC") or "cc") or shutil.which("gcc")
+    if cc is None:
+        raise RuntimeError("no C compiler")
+    with tempfile.TemporaryDirectory(prefix="legdyn-casadi-c-") as tmp:
+        driver, exe = Path(tmp) / "driver.c", Path(tmp) / "driver"
+        driver.write_text(CASADI_DRIVER, encoding="utf-8")
+        cmd = [cc, "-O3", "-fno-pie", "-no-pie", "-DLEGDYN_STATIC", str(driver)]
+        subprocess.run(
+            [*cmd, str(static_source), "-o", str(exe), "-ldl", "-lm"],
+            check=True,
+            capture_output=True,
+        )
+        stdin = " ".join(map(repr, [*map(float, q), *map(float, p)]))
+        out = subprocess.run(
+            [str(exe), str(calls), str(repeats), *libs.values()],
+            input=stdin,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+    per: dict[int, list[float]] = {}
+    diff: dict[int, float] = {}
+    for line in out.splitlines():
+        a, b, *c = line.split()
+        if a == "check":
+            diff[int(b)] = float(c[0])
+        else:
+            per.setdefault(int(a), []).append(float(b))
+    labels = list(libs)
+    return {labels[k]: med(v) for k, v in per.items()}, max(diff.values())
 
 
 def casadi_rows(args) -> list[dict]:
     import casadi as ca
 
+    from generated.casadi import _build
     from generated.casadi import quadruped as qca
     from generated.numpy import quadruped as qn
 
@@ -763,66 +939,230 @@ def casadi_rows(args) -> list[dict]:
     if np.abs(np.array(f(q, p)) - ref).max() > 0:
         raise RuntimeError("generated casadi mass_matrix and its SX re-creation differ")
     number, repeats = (100, 3) if args.quick else (2000, 15)
-    tf, tg = [], []
-    env = {"f": f, "g": g, "q": q, "p": p}
-    Tf, Tg = timeit.Timer("f(q, p)", globals=env), timeit.Timer("g(q, p)", globals=env)
-    compiled, how = find_casadi_compiled(qca)
-    Tc, tc = None, []
+    compiled, how = find_casadi_compiled(f, quick=args.quick)
     if compiled is not None:
         got = np.array(compiled(q, p))
         if np.abs(got.reshape(ref.shape) - ref).max() > TOLERANCE * np.abs(ref).max():
             compiled, how = None, f"{how}: output differs from the SX function; not timed"
-        else:
-            Tc = timeit.Timer("c(q, p)", globals={"c": compiled, "q": q, "p": p})
-    for _ in range(repeats):
-        tf.append(1e9 * Tf.timeit(number) / number)
-        tg.append(1e9 * Tg.timeit(number) / number)
-        if Tc is not None:
-            tc.append(1e9 * Tc.timeit(number) / number)
+    timers = {"f": timeit.Timer("f(q, p)", globals={"f": f, "q": q, "p": p})}
+    timers["g"] = timeit.Timer("g(q, p)", globals={"g": g, "q": q, "p": p})
+    if compiled is not None:
+        timers["c"] = timeit.Timer("c(q, p)", globals={"c": compiled, "q": q, "p": p})
+    ns = _interleaved_ns(timers, number, repeats)
     anchor = "casadi.Function of the same SX graph (f.sx_in(), f.call(f.sx_in())), numeric call"
     common = (
-        f"one numeric call (q, p as NumPy arrays); timeit {number} x {repeats} interleaved, medians"
+        f"one numeric call (q, p as NumPy arrays, a DM out); timeit {number} x {repeats} "
+        "interleaved, medians"
     )
+    ops = OPS.get("quadruped_mass_matrix")
     rows = [
         make_row(
             "casadi_vs_sx",
-            med(tf),
+            ns["f"],
             anchor,
-            med(tg),
+            ns["g"],
             "ns",
-            ops=OPS.get("quadruped_mass_matrix"),
+            ops=ops,
             bound=1.0,
             bound_on="ratio",
             note="generated.casadi.quadruped.mass_matrix (its numeric-input checks and guards "
             f"included); {common}",
         )
     ]
-    if Tc is not None:
+    if compiled is None:
         rows.append(
-            make_row(
-                "casadi_compiled_vs_sx",
-                med(tc),
-                anchor,
-                med(tg),
-                "ns",
-                ops=OPS.get("quadruped_mass_matrix"),
-                bound=1.0,
-                bound_on="ratio",
-                note=f"{how}; {common}",
-            )
+            missing_row("casadi_compiled_vs_sx", how, "ns", anchor=anchor, anchor_value=ns["g"])
         )
-    else:
-        rows.append(
-            missing_row(
-                "casadi_compiled_vs_sx",
-                how,
-                "ns",
-                anchor=anchor,
-                anchor_value=med(tg),
-                ops=OPS.get("quadruped_mass_matrix"),
-            )
+        return rows
+    rows.append(
+        make_row(
+            "casadi_compiled_vs_sx",
+            ns["c"],
+            anchor,
+            ns["g"],
+            "ns",
+            ops=ops,
+            bound=1.0,
+            bound_on="ratio",
+            note=f"{how}, with the same checks; {common}",
         )
+    )
+    rows.append(casadi_eval_row(g, compiled, q, p, number, repeats, ops))
+    rows += casadi_c_rows(f, compiled, q, p, args, _build.CFLAGS, ops)
+    rows += casadi_derivative_rows(args)
+    rows.append(casadi_opti_row(args))
     return rows
+
+
+def _unicycle_plan(m) -> tuple[float, np.ndarray, int]:
+    """tests/unicycle_opti.py's problem on module ``m`` (SX or compiled), solved:
+    ``(solve seconds, solution, iterations)``."""
+    from unicycle_opti import unicycle_plan
+
+    opti, X, U = unicycle_plan(m)
+    t0 = time.perf_counter()
+    sol = opti.solve()
+    dt = time.perf_counter() - t0
+    z = np.concatenate([sol.value(X).ravel(), sol.value(U).ravel()])
+    return dt, z, sol.stats()["iter_count"]
+
+
+def casadi_opti_row(args) -> dict:
+    """One Opti solve (set-up of the derivative functions included) with the flag off and on:
+    ``hexapod.compiled(False)`` vs ``hexapod.compiled(True)``, for a tiny function."""
+    from generated.casadi import hexapod as hc
+
+    case = "casadi_compiled_opti_solve_unicycle"
+    compiled, how = find_casadi_compiled(
+        hc.unicycle, quick=args.quick, label="generated.casadi.hexapod.unicycle"
+    )
+    if compiled is None:
+        return missing_row(case, how, "s")
+    runs: dict[bool, list] = {False: [], True: []}
+    for _ in range(1 if args.quick else 7):
+        for flag in (False, True):
+            runs[flag].append(_unicycle_plan(hc.compiled(flag)))
+    z_sx, z_c = runs[False][0][1], runs[True][0][1]
+    if np.abs(z_c - z_sx).max() > 1e-8 * np.abs(z_sx).max():
+        return missing_row(case, "the two solutions differ", "s")
+    iters = {flag: runs[flag][0][2] for flag in runs}
+    return make_row(
+        case,
+        med([r[0] for r in runs[True]]),
+        "the same solve with hexapod.compiled(False) (SX unicycle)",
+        med([r[0] for r in runs[False]]),
+        "s",
+        note=f"opti.solve() wall time, {len(runs[True])} interleaved solves each, medians; "
+        f"{iters[False]} / {iters[True]} IPOPT iterations, the same solution (1e-8 rel); the "
+        f"unicycle is 21 instructions, so the call overhead of the external derivatives "
+        f"dominates; {how}",
+    )
+
+
+def casadi_derivative_rows(args) -> list[dict]:
+    """What IPOPT evaluates in casadi.Opti: the MX Jacobian of hexapod rhs(x, u, p) w.r.t.
+    (x, u) and the Hessian of sumsqr(rhs), with the SX function and with its compiled form."""
+    import casadi as ca
+
+    from generated.casadi import hexapod as hc
+
+    label = "generated.casadi.hexapod.rhs"
+    compiled, how = find_casadi_compiled(hc.rhs, quick=args.quick, label=label)
+    cases = ("casadi_compiled_opti_jacobian", "casadi_compiled_opti_hessian")
+    if compiled is None:
+        return [missing_row(case, how, "ns") for case in cases]
+    x, u = ca.MX.sym("x", 12), ca.MX.sym("u", 24)
+    xs = np.array([0, 0, -0.15, 0.05, 0.02, 0.1, 0.3, 0.01, 0.02, 0.01, 0.02, 0.03])
+    us = np.random.default_rng(0).uniform(-1, 1, 24)
+    calls, outs, keep = {}, {}, []
+    for key, fn in (("sx", hc.rhs), ("c", ca.Function(compiled))):
+        y, xu = fn(x, u, hc.params()), ca.vertcat(x, u)
+        for what, expr in (("jac", ca.jacobian(y, xu)), ("hess", ca.hessian(ca.sumsqr(y), xu)[0])):
+            expr = ca.densify(expr)  # the two may differ in structural zeros
+            out = np.zeros(expr.shape[::-1])  # column-major
+            keep.append(_buffer_caller(ca.Function(f"{what}_{key}", [x, u], [expr]), (xs, us), out))
+            calls[f"{what}_{key}"], outs[f"{what}_{key}"] = keep[-1][1], out
+    for name in calls:
+        calls[name]()
+    for what in ("jac", "hess"):
+        ref = outs[f"{what}_sx"]
+        if np.abs(outs[f"{what}_c"] - ref).max() > TOLERANCE * np.abs(ref).max():
+            return [missing_row(case, f"{what}: compiled and SX differ", "ns") for case in cases]
+    number, repeats = (20, 3) if args.quick else (300, 15)
+    timers = {k: timeit.Timer("call()", globals={"call": c}) for k, c in calls.items()}
+    ns = _interleaved_ns(timers, number, repeats)
+    common = (
+        f"{how}; casadi.Function of the MX expression through casadi.FunctionBuffer, timeit "
+        f"{number} x {repeats} interleaved, medians; the same numbers (1e-9 rel)"
+    )
+    return [
+        make_row(
+            cases[0],
+            ns["jac_c"],
+            "the same with the SX rhs",
+            ns["jac_sx"],
+            "ns",
+            ops=OPS.get("hexapod_rhs"),
+            note=f"d rhs/d(x, u) (12 x 36), forward derivatives fwd1_rhs; {common}",
+        ),
+        make_row(
+            cases[1],
+            ns["hess_c"],
+            "the same with the SX rhs",
+            ns["hess_sx"],
+            "ns",
+            ops=OPS.get("hexapod_rhs"),
+            note=f"Hessian of sumsqr(rhs) w.r.t. (x, u) (36 x 36), forward-over-reverse "
+            f"fwd1_adj1_rhs; {common}",
+        ),
+    ]
+
+
+def casadi_eval_row(g, compiled, q, p, number: int, repeats: int, ops) -> dict:
+    """The evaluation alone (FunctionBuffer), compiled external vs the SX virtual machine."""
+    import casadi as ca
+
+    out_c, out_g = np.zeros((22, 22)), np.zeros((22, 22))
+    keep = [_buffer_caller(ca.Function(compiled), (q, p), out_c), _buffer_caller(g, (q, p), out_g)]
+    keep[0][1](), keep[1][1]()
+    if np.abs(out_c - out_g).max() > TOLERANCE * np.abs(out_g).max():
+        return missing_row("casadi_compiled_eval_vs_sx_eval", "FunctionBuffer outputs differ")
+    calls = dict(zip("cg", (b[1] for b in keep), strict=True))
+    timers = {k: timeit.Timer("call()", globals={"call": c}) for k, c in calls.items()}
+    ns = _interleaved_ns(timers, 5 * number, repeats)
+    return make_row(
+        "casadi_compiled_eval_vs_sx_eval",
+        ns["c"],
+        "the same SX Function evaluated by CasADi's virtual machine",
+        ns["g"],
+        "ns",
+        ops=ops,
+        note="quadruped mass_matrix through casadi.FunctionBuffer (inputs and output bound to "
+        "NumPy arrays, no per-call conversion: what a numeric call costs besides CasADi's "
+        f"Python argument handling); timeit {5 * number} x {repeats} interleaved, medians",
+    )
+
+
+def casadi_c_rows(f, compiled, q, p, args, cflags, ops) -> list[dict]:
+    """-fPIC with vs without -fno-semantic-interposition, and vs the same C without -fPIC,
+    timed in one C program."""
+    plain_flags = tuple(x for x in cflags if x != "-fno-semantic-interposition")
+    plain, how = find_casadi_compiled(f, plain_flags, quick=args.quick)
+    case = "casadi_compiled_c_semantic_interposition"
+    if plain is None:
+        return [missing_row(case, how, "ns")]
+    calls, repeats = (500, 5) if args.quick else (2000, 201)  # fine interleaving: shared CPU
+    static_source = compiled.library.parent / f"{compiled.library.parent.name.split('-')[0]}_0.c"
+    libs = {"fnsi": str(compiled.library), "plain": str(plain.library), "static": "static"}
+    ns, diff = casadi_c_times(libs, static_source, q, p, calls, repeats)
+    if diff > TOLERANCE * np.abs(np.array(compiled(q, p))).max():
+        return [missing_row(case, f"the three builds disagree by {diff:.3g}; not reported")]
+    common = (
+        f"CasADi's generated C of quadruped mass_matrix called through a pointer from one C "
+        f"program, {calls} calls x {repeats} interleaved repeats, medians; outputs agree to "
+        f"{diff:.1g}"
+    )
+    return [
+        make_row(
+            case,
+            ns["fnsi"],
+            f"the same library built {' '.join(plain_flags)}",
+            ns["plain"],
+            "ns",
+            ops=ops,
+            note=f"legdyn's flags {' '.join(cflags)} (gcc may inline casadi_sq) vs without "
+            f"-fno-semantic-interposition ({how}); {common}",
+        ),
+        make_row(
+            "casadi_compiled_c_vs_no_pic",
+            ns["fnsi"],
+            "the same C linked into the program, -O3 -fno-pie -no-pie",
+            ns["static"],
+            "ns",
+            ops=ops,
+            note=f"the shared library ({' '.join(cflags)}) vs no -fPIC at all; {common}",
+        ),
+    ]
 
 
 # ---------------------------------------------------------------------------------------------

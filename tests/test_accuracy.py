@@ -9,15 +9,14 @@ from derive.models import MODELS
 
 BOUND_EPS = 256.0  # normwise relative error bound, in units of the double epsilon
 # 50-digit evaluation of the quadruped's largest expressions (thousands of operations) takes
-# tens of seconds each to prepare: the test covers its smaller functions at 3 points;
-# `make accuracy` measures them all.
+# tens of seconds each to prepare: the test covers its smaller functions at 3 points, with the
+# whole-robot CRBA mass matrix and RNEA inverse dynamics (0.06 and 0.2 eps at 3 points, about
+# 20 s together); `make accuracy` measures them all.
 POINTS = {"quadruped": 3}
 SKIP = {
     "quadruped": frozenset(
         {
-            "mass_matrix",
             "coriolis",
-            "inverse_dynamics",
             "propelling_T_dot",
             "propelling_mass_matrix",
             "propelling_coriolis",

@@ -100,12 +100,13 @@ def test_optimized_flavour_compiles_warning_free(model, arch, tmp_path):
 
 
 def test_portable_source_has_no_vector_code_outside_the_macro():
-    """The default build is portable C99: vector types appear only under LEGDYN_SIMD."""
+    """The default build is portable C99: vector types appear only in blocks that need
+    LEGDYN_SIMD (``#ifdef LEGDYN_SIMD`` or ``#if defined(LEGDYN_SIMD) && ...``)."""
     for model in MODELS:
         text = (GEN / f"{model}.c").read_text(encoding="utf-8")
         depth, inside = 0, False
         for line in text.splitlines():
-            if line.startswith("#ifdef LEGDYN_SIMD"):
+            if not inside and line.startswith(("#ifdef", "#if ")) and "LEGDYN_SIMD" in line:
                 depth, inside = 1, True
             elif inside and line.startswith("#if"):
                 depth += 1

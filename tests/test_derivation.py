@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import pytest
 import sympy as sp
 
+from derive.codegen.spec import FunctionSpec, Input, LaneSplit, Output
 from derive.mechanics import (
     coriolis_matrix,
     momentum_rate_terms,
@@ -97,3 +99,36 @@ def test_unicycle_needs_the_lateral_force():
     xdot, lateral = hx.unicycle_expr()
     assert sp.expand(xdot - hx.printed_forms()["17"]) == sp.zeros(5, 1)
     assert sp.expand(lateral - hx.P["m"] * hx.NU[0] * hx.NU[5]) == 0
+
+
+def test_lane_split_is_checked():
+    """A LaneSplit must feed every program input in every lane and fill every output entry
+    from the inputs and the lanes' outputs only (derive/codegen/spec.py)."""
+    a, b, c = sp.symbols("a b c", real=True)
+    prog = FunctionSpec(
+        "prog",
+        "p",
+        "-",
+        (Input.vector("x", (c,), "1", "x"),),
+        (Output.of("y", sp.Matrix([2 * c]), "1", "y", (1,)),),
+    )
+    y = ((sp.Symbol("y_0_0"), sp.Symbol("y_0_1")),)
+    x_in = Input.vector("x", (a, b), "1", "x")
+
+    def parent(split):
+        return FunctionSpec(
+            "f",
+            "f",
+            "-",
+            (x_in,),
+            (Output.of("total", sp.Matrix([2 * a + 2 * b]), "1", "sum", (1,)),),
+            split=split,
+        )
+
+    parent(LaneSplit(prog, ((a,), (b,)), y, (y[0][0] + y[0][1],)))  # well formed
+    with pytest.raises(ValueError, match="lane args"):
+        parent(LaneSplit(prog, ((a, b), (b,)), y, (y[0][0] + y[0][1],)))
+    with pytest.raises(ValueError, match="assemble uses"):
+        parent(LaneSplit(prog, ((a,), (b,)), y, (y[0][0] + sp.Symbol("z"),)))
+    with pytest.raises(ValueError, match="every output entry"):
+        parent(LaneSplit(prog, ((a,), (b,)), y, (y[0][0], y[0][1])))

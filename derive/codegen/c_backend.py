@@ -99,6 +99,22 @@ class CLanes:
 
 
 @dataclass(frozen=True)
+class CSplit:
+    """The optimised one-state body of a function with a lane split (see ``LaneSplit``):
+    ``kernel`` is the sub-program on vectors, lane ``l`` of slot ``s`` gathers the ``l``-th
+    code of ``gather``; ``zeros`` are runs ``(output, start, length)`` of structural zeros
+    (other legs' blocks), ``assigns`` the other output entries, from the lanes ``y_``."""
+
+    lanes: int
+    op_count: int
+    trig: CTrig | None
+    kernel: CLanes
+    gather: tuple[tuple[int, str], ...]
+    zeros: tuple[tuple[str, int, int], ...]
+    assigns: tuple[tuple[str, int, str], ...]
+
+
+@dataclass(frozen=True)
 class CFunction:
     name: str
     symbol: str
@@ -118,6 +134,7 @@ class CFunction:
     trig: CTrig | None
     temps: tuple[tuple[str, str], ...]
     lanes: CLanes | None
+    split: CSplit | None
     signature: str
     returns: str
     batch_args: str
@@ -169,14 +186,16 @@ def _vector(code: str) -> str:
     return f"LEGDYN_BROADCAST({code})" if re.fullmatch(r"[-+0-9.eE() ]+", code) else code
 
 
-def lanes_spec(fn: Lowered, temps, outputs: tuple[COutput, ...], trig) -> CLanes | None:
+def lanes_spec(
+    fn: Lowered, temps, outputs: tuple[COutput, ...], trig, max_ops: int = 0
+) -> CLanes | None:
     """The lane program of ``fn`` if its body is plain arithmetic (after the trig table).
 
     Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than
     ``LANES_MAX_OPS`` operations keep the scalar loop.
     """
     codes = [c for _, c in temps] + [c for o in outputs for _, c in o.assigns]
-    if fn.op_count > LANES_MAX_OPS:
+    if fn.op_count > (max_ops or LANES_MAX_OPS):
         return None
     if fn.guards or fn.guard_temps or any(_CALL.search(c) or "?" in c for c in codes):
         return None
@@ -250,14 +269,87 @@ def trig_table(fn: Lowered) -> tuple[CTrig | None, dict[sp.Expr, sp.Symbol]]:
     return CTrig(angles, len(angles), ", ".join(angles), tuple(reads)), mapping
 
 
-def function_spec(model: str, fn: Lowered) -> CFunction:
-    pr = CPrinter()
-    symbol = f"{model}_{fn.name}"
+def _body(fn: Lowered, pr: CPrinter):
+    """``(trig, code, temps, outputs)`` of a lowered program: its trig table, the printer of
+    its expressions (reading the table's locals) and its temporaries and outputs as C."""
     trig, table = trig_table(fn)
 
     def code(e) -> str:
         return pr.doprint(sp.sympify(e).xreplace(table) if table else e)
 
+    temps = tuple((str(s), code(e)) for s, e in fn.temps)
+    outputs = tuple(
+        COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
+        for o in fn.outputs
+    )
+    return trig, code, temps, outputs
+
+
+def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
+    """The lanes body of ``fn``'s lane split, if it has one."""
+    if fn.split is None:
+        return None
+    sub = fn.split.program
+    trig, _, temps, outputs = _body(sub, pr)
+    kernel = lanes_spec(sub, temps, outputs, trig, max_ops=10**9)
+    if kernel is None:
+        raise ValueError(f"{fn.name}: its lane split's program is not plain arithmetic")
+    offset, start = 0, {}
+    for a in sub.inputs:
+        start[a.name] = offset
+        offset += a.size
+    gather = tuple(
+        (slot, ", ".join(pr.doprint(args[start[g.name] + idx]) for args in fn.split.lane_args))
+        for g in kernel.gather
+        for slot, idx in g.entries
+    )
+    ys = {
+        y: sp.Symbol(f"y_[{k}][{lane}]")
+        for k, row in enumerate(fn.split.lane_output)
+        for lane, y in enumerate(row)
+    }
+    assigns, zeros, pos = [], [], 0
+    for o in fn.outputs:
+        codes = [pr.doprint(fn.split.assemble[pos + k].xreplace(ys)) for k in range(o.size)]
+        for k, n in _zero_runs(codes):
+            zeros.append((o.name, k, n))
+        covered = {k + i for _, k, n in zeros if _ == o.name for i in range(n)}
+        assigns += [(o.name, k, c) for k, c in enumerate(codes) if k not in covered]
+        pos += o.size
+    return CSplit(
+        lanes=len(fn.split.lane_args),
+        op_count=sub.op_count,
+        trig=trig,
+        kernel=kernel,
+        gather=gather,
+        zeros=tuple(zeros),
+        assigns=tuple(assigns),
+    )
+
+
+ZERO_RUN = 4  # this many structural zeros in a row are written by one memset
+
+
+def _zero_runs(codes: list[str]) -> list[tuple[int, int]]:
+    """``(start, length)`` of the runs of at least ``ZERO_RUN`` entries whose code is 0."""
+    runs, k = [], 0
+    while k < len(codes):
+        if codes[k] in ("0", "0.0"):
+            j = k
+            while j < len(codes) and codes[j] in ("0", "0.0"):
+                j += 1
+            if j - k >= ZERO_RUN:
+                runs.append((k, j - k))
+            k = j
+        else:
+            k += 1
+    return runs
+
+
+def function_spec(model: str, fn: Lowered) -> CFunction:
+    pr = CPrinter()
+    symbol = f"{model}_{fn.name}"
+    trig, code, temps, outputs = _body(fn, pr)
     inputs = tuple(
         CInput(
             a.name,
@@ -269,15 +361,10 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         )
         for k, a in enumerate(fn.inputs)
     )
-    outputs = tuple(
-        COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
-        for o in fn.outputs
-    )
     guards = tuple(
         CGuard(code(g.expr), repr(g.threshold), GUARD_BASE + j, g.message)
         for j, g in enumerate(fn.guards)
     )
-    temps = tuple((str(s), code(e)) for s, e in fn.temps)
     messages = {a.status: f"{a.name}: contains NaN or inf" for a in inputs}
     messages.update({g.status: g.message for g in guards})
     batch_args = ", ".join(
@@ -310,6 +397,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         trig=trig,
         temps=temps,
         lanes=lanes_spec(fn, temps, outputs, trig),
+        split=split_spec(fn, pr),
         signature=", ".join(a.name for a in fn.inputs),
         returns=", ".join(o.name for o in fn.outputs),
         batch_args=batch_args,
@@ -334,7 +422,9 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         functions_literal=functions_literal(lowered),
         functions=fns,
         uses_sincos=any(f.trig is not None for f in fns),
-        uses_simd=any(f.trig is not None or f.lanes is not None for f in fns),
+        uses_simd=any(
+            f.trig is not None or f.lanes is not None or f.split is not None for f in fns
+        ),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
         cdef="\n".join(f.cdef for f in fns),

@@ -65,6 +65,18 @@ class Lowered:
     guards: tuple[LoweredGuard, ...]
     temps: tuple[tuple[sp.Symbol, sp.Expr], ...]
     op_count: int
+    split: LoweredSplit | None = None
+
+
+@dataclass(frozen=True)
+class LoweredSplit:
+    """A :class:`~derive.codegen.spec.LaneSplit` with its sub-program lowered; ``lane_args``
+    and ``assemble`` read the parent's inputs as ``Symbol("<input>[<k>]")``."""
+
+    program: Lowered
+    lane_args: tuple[tuple[sp.Expr, ...], ...]
+    lane_output: tuple[tuple[sp.Symbol, ...], ...]
+    assemble: tuple[sp.Expr, ...]
 
 
 def count_ops(pairs: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]) -> int:
@@ -281,4 +293,20 @@ def lower(fn: FunctionSpec) -> Lowered:
         guards=guards,
         temps=tuple(temps),
         op_count=count_ops(temps, reduced),
+        split=_lower_split(fn),
+    )
+
+
+def _lower_split(fn: FunctionSpec) -> LoweredSplit | None:
+    """Lower a lane split: its program by :func:`lower`, its input reads as array entries."""
+    if fn.split is None:
+        return None
+    entry = {s: sp.Symbol(f"{a.name}[{k}]") for a in fn.inputs for k, s in enumerate(a.symbols)}
+    return LoweredSplit(
+        program=lower(fn.split.program),
+        lane_args=tuple(
+            tuple(sp.sympify(e).xreplace(entry) for e in args) for args in fn.split.lane_args
+        ),
+        lane_output=fn.split.lane_output,
+        assemble=tuple(sp.sympify(e).xreplace(entry) for e in fn.split.assemble),
     )

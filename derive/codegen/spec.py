@@ -168,6 +168,23 @@ class Guard:
 
 
 @dataclass(frozen=True)
+class LaneSplit:
+    """A function as ``lanes`` copies of one sub-program plus an assembly (optimised C only).
+
+    The whole robot's mass matrix is four legs that differ only in their joint angles and
+    hip offsets: ``program`` computes one leg's part, lane ``l`` feeds it ``lane_args[l]``
+    (one expression of the parent's inputs per entry of ``program``'s inputs, in order), and
+    ``assemble`` gives each parent output entry from the parent's inputs and the symbols
+    ``lane_output[k][l]`` (entry k of ``program``'s flattened outputs in lane l).
+    """
+
+    program: FunctionSpec
+    lane_args: tuple[tuple[sp.Expr, ...], ...]
+    lane_output: tuple[tuple[sp.Symbol, ...], ...]
+    assemble: tuple[sp.Expr, ...]
+
+
+@dataclass(frozen=True)
 class FunctionSpec:
     """One generated function: what every backend's template receives, after lowering."""
 
@@ -179,6 +196,7 @@ class FunctionSpec:
     guards: tuple[Guard, ...] = ()
     notes: str = ""
     locals: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
+    split: LaneSplit | None = None
 
     def __post_init__(self) -> None:
         """Check names, guards, and that every expression reads only inputs and locals.
@@ -216,6 +234,29 @@ class FunctionSpec:
             if free:
                 names = sorted(str(s) for s in free)
                 raise ValueError(f"function {self.name}: output {o.name} uses {names}")
+        if self.split is not None:
+            self._check_split(given)
+
+    def _check_split(self, given: set[sp.Symbol]) -> None:
+        """The lane split reads the inputs only and fills every output entry once."""
+        sp_ = self.split
+        n_in = sum(a.size for a in sp_.program.inputs)
+        n_out = sum(o.size for o in sp_.program.outputs)
+        if sp_.program.guards or self.guards:
+            raise ValueError(f"function {self.name}: a lane split cannot have guards")
+        for args in sp_.lane_args:
+            if len(args) != n_in or dag_free_symbols(args) - given:
+                raise ValueError(f"function {self.name}: lane args must be {n_in} input exprs")
+        if len(sp_.lane_output) != n_out or any(
+            len(row) != len(sp_.lane_args) for row in sp_.lane_output
+        ):
+            raise ValueError(f"function {self.name}: lane_output must be {n_out} x lanes")
+        ys = {y for row in sp_.lane_output for y in row}
+        if len(sp_.assemble) != sum(o.size for o in self.outputs):
+            raise ValueError(f"function {self.name}: assemble must fill every output entry")
+        free = dag_free_symbols(sp_.assemble) - given - ys
+        if free:
+            raise ValueError(f"function {self.name}: assemble uses {sorted(map(str, free))}")
 
 
 @dataclass(frozen=True)

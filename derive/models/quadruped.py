@@ -23,7 +23,16 @@ from functools import cache
 
 import sympy as sp
 
-from derive.codegen.spec import Equation, FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.codegen.spec import (
+    Equation,
+    FunctionSpec,
+    Guard,
+    Input,
+    LaneSplit,
+    ModelSpec,
+    Output,
+    Param,
+)
 from derive.mechanics import (
     euler_rate_determinant,
     euler_rate_matrix,
@@ -635,6 +644,86 @@ def robot_rnea(accelerations, loc: Locals) -> sp.Matrix:
     return rnea(robot_base(), robot_links(), NU, accelerations, robot_gravity_in_base(), loc)
 
 
+LEG_ANGLES = sp.symbols("th_1:5", **_R)  # one leg's hip_x, hip_y, knee, hoof
+HIP_OFFSET = sp.symbols("h_x h_y", **_R)  # its hip on the platform, (h_x, h_y, 0)
+
+
+def leg_mass_matrix_program() -> FunctionSpec:
+    """One leg's part of M(q): the CRBA of a massless platform carrying one leg at ``h``.
+
+    Its 10 × 10 matrix holds the leg's composite inertia seen by the base (block 0:6,0:6),
+    the base-joint coupling (0:6, 6:10) and the leg's own block (6:10, 6:10). The legs differ
+    only in their angles and hip offsets, so the whole robot's M is four copies of this
+    program (SIMD lanes in the optimised C) plus the platform's own inertia.
+    """
+    k = {row[0]: row for row in robot_chain()}
+    links = []
+    for j, part in enumerate(("hip", "upper", "lower", "hoof")):
+        _, _, axis, _, offset, tag, com = k[f"fl_{part}"]
+        if part == "hip":
+            offset = (HIP_OFFSET[0], HIP_OFFSET[1], 0)
+        links.append(
+            Link(
+                f"leg_{part}",
+                None if j == 0 else j - 1,
+                axis,
+                LEG_ANGLES[j],
+                JOINT_RATES[j],
+                tuple(offset),
+                P[f"m_{tag}"],
+                tuple(com),
+                _inertia(tag),
+            )
+        )
+    loc = Locals("w_")
+    massless = BodyInertia.of(0, (0, 0, 0), sp.zeros(3, 3))
+    M1 = crba(massless, links, loc)
+    return FunctionSpec(
+        "mass_matrix_leg",
+        "One leg's part of the mass matrix (CRBA on a massless platform).",
+        "eq 20",
+        (
+            Input.vector("theta", LEG_ANGLES, "rad", "the leg's joint angles"),
+            Input.vector("hip", HIP_OFFSET, "m", "the hip's position on the platform"),
+            Input.vector("p", P_SYMBOLS, "SI", "parameter vector, order PARAM_NAMES"),
+        ),
+        (Output.of("M1", M1, "SI", "the leg's part of M", (10, 10)),),
+        locals=tuple(loc.items),
+    )
+
+
+def robot_mass_matrix_split() -> LaneSplit:
+    """M(q) as :func:`leg_mass_matrix_program` in four lanes (the legs) plus the platform.
+
+    M's base block is the platform's inertia plus the four legs' base blocks; leg ``i``'s
+    coupling and joint blocks are its lane's; blocks of two different legs are zero.
+    """
+    prog = leg_mass_matrix_program()
+    lanes = len(LEGS)
+    y = tuple(tuple(sp.Symbol(f"y_{k}_{leg_i}") for leg_i in range(lanes)) for k in range(100))
+    lane_args = []
+    for n, leg in enumerate(LEGS):
+        sx, sy = HIP_SIGNS[leg]
+        lane_args.append((*JOINTS[4 * n : 4 * n + 4], sx * P["a_hip"], sy * P["b_hip"], *P_SYMBOLS))
+    base = robot_base()
+    Mp = sp.zeros(6, 6)
+    Mp[:3, :3] = base.m * sp.eye(3)
+    Mp[3:, 3:] = base.i_o
+    n_v = len(V_ALL)
+    M = sp.zeros(n_v, n_v)
+    for i in range(6):
+        for j in range(6):
+            M[i, j] = Mp[i, j] + sum(y[10 * i + j][leg_i] for leg_i in range(lanes))
+    for leg_i in range(lanes):
+        for a in range(4):
+            for i in range(6):
+                M[i, 6 + 4 * leg_i + a] = y[10 * i + 6 + a][leg_i]
+                M[6 + 4 * leg_i + a, i] = y[10 * (6 + a) + i][leg_i]
+            for b in range(4):
+                M[6 + 4 * leg_i + a, 6 + 4 * leg_i + b] = y[10 * (6 + a) + 6 + b][leg_i]
+    return LaneSplit(prog, tuple(lane_args), y, tuple(M))
+
+
 def robot_forward_dynamics(loc: Locals) -> sp.Matrix:
     """v̇ = M⁻¹ (τ - b(q, v)), ``b`` = RNEA at v̇ = 0 (= C v - τᵍ), M by CRBA, LDLᵀ solved.
 
@@ -1171,6 +1260,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             (q, p),
             (Output.of("M", M, "kg, kg m, kg m^2", "M(q), symmetric", (n, n)),),
             locals=tuple(m_loc.items),
+            split=robot_mass_matrix_split(),
         ),
         FunctionSpec(
             "coriolis",

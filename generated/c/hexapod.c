@@ -19,6 +19,7 @@ static int all_finite(const double* x, size_t n) {
 #if defined(LEGDYN_OPTIMIZED) && (defined(__GNUC__) || defined(__clang__)) && \
     !defined(__FAST_MATH__)
 #define LEGDYN_SIMD 1
+#include <string.h>
 #endif
 #ifdef LEGDYN_SIMD
 /*

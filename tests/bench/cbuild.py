@@ -296,7 +296,14 @@ def _build(gen: Path, pinocchio: str, log) -> Harness:
                 _Obj(
                     opt_src.stem,
                     [CC, *CFLAGS, f"-I{gen}", "-c", str(opt_src)],
-                    _digest(opt_src.read_bytes(), hdr.read_bytes(), " ".join(CFLAGS), cc_id),
+                    # the macro flavour's .c includes quadruped.c: hash that too
+                    _digest(
+                        opt_src.read_bytes(),
+                        hdr.read_bytes(),
+                        gen_src.read_bytes(),
+                        " ".join(CFLAGS),
+                        cc_id,
+                    ),
                 )
             )
     ksrc = BENCH / "bench_kernels.c"

@@ -483,8 +483,9 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
                 f"{h.opt_function}: the generated C built with -DLEGDYN_OPTIMIZED (vectorised "
                 f"sin/cos); limit {opt_limit:.0f} ns (its 16 sin/cos pairs {opt_sincos:.0f} + "
                 f"484 stores {store:.0f}): ours is {opt / opt_limit:.1f}x the limit; the rest, "
-                f"{opt - opt_limit:.0f} ns, is the {OPS.get('quadruped_mass_matrix')} scalar "
-                f"ops; {rep}"
+                f"{opt - opt_limit:.0f} ns, is the arithmetic (the one-leg program in four "
+                f"lanes, or the {OPS.get('quadruped_mass_matrix')}-op scalar program when the "
+                f"source has no lane split) and taking the results out of the lanes; {rep}"
             )
         rows.append(
             make_row(

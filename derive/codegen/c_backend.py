@@ -76,7 +76,6 @@ class CGather:
     """One input's entries in the lane kernel's ``x``: ``(slot, flat index)`` pairs."""
 
     name: str
-    size: int
     entries: tuple[tuple[int, int], ...]
 
 
@@ -187,15 +186,15 @@ def _vector(code: str) -> str:
 
 
 def lanes_spec(
-    fn: Lowered, temps, outputs: tuple[COutput, ...], trig, max_ops: int = 0
+    fn: Lowered, temps, outputs: tuple[COutput, ...], max_ops: int | None = LANES_MAX_OPS
 ) -> CLanes | None:
     """The lane program of ``fn`` if its body is plain arithmetic (after the trig table).
 
-    Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than
-    ``LANES_MAX_OPS`` operations keep the scalar loop.
+    Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than ``max_ops``
+    operations (None: any number) keep the scalar loop.
     """
     codes = [c for _, c in temps] + [c for o in outputs for _, c in o.assigns]
-    if fn.op_count > (max_ops or LANES_MAX_OPS):
+    if max_ops is not None and fn.op_count > max_ops:
         return None
     if fn.guards or fn.guard_temps or any(_CALL.search(c) or "?" in c for c in codes):
         return None
@@ -206,7 +205,7 @@ def lanes_spec(
             entries.append((slot, idx))
             unpack.append((local, slot))
             slot += 1
-        gather.append(CGather(a.name, a.size, tuple(entries)))
+        gather.append(CGather(a.name, tuple(entries)))
     if slot == 0:  # constant outputs: nothing to vectorise
         return None
     assigns, scatter, offset = [], [], 0
@@ -291,7 +290,7 @@ def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
         return None
     sub = fn.split.program
     trig, _, temps, outputs = _body(sub, pr)
-    kernel = lanes_spec(sub, temps, outputs, trig, max_ops=10**9)
+    kernel = lanes_spec(sub, temps, outputs, max_ops=None)
     if kernel is None:
         raise ValueError(f"{fn.name}: its lane split's program is not plain arithmetic")
     offset, start = 0, {}
@@ -311,9 +310,9 @@ def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
     assigns, zeros, pos = [], [], 0
     for o in fn.outputs:
         codes = [pr.doprint(fn.split.assemble[pos + k].xreplace(ys)) for k in range(o.size)]
-        for k, n in _zero_runs(codes):
-            zeros.append((o.name, k, n))
-        covered = {k + i for _, k, n in zeros if _ == o.name for i in range(n)}
+        runs = _zero_runs(codes)
+        zeros += [(o.name, k, n) for k, n in runs]
+        covered = {k + i for k, n in runs for i in range(n)}
         assigns += [(o.name, k, c) for k, c in enumerate(codes) if k not in covered]
         pos += o.size
     return CSplit(
@@ -396,7 +395,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         guards=guards,
         trig=trig,
         temps=temps,
-        lanes=lanes_spec(fn, temps, outputs, trig),
+        lanes=lanes_spec(fn, temps, outputs),
         split=split_spec(fn, pr),
         signature=", ".join(a.name for a in fn.inputs),
         returns=", ".join(o.name for o in fn.outputs),

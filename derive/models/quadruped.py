@@ -600,23 +600,32 @@ def robot() -> Mechanism:
     return tree.mechanism(frame_omega=NU[3:])
 
 
+def _link(row: tuple, parent: int | None, angle, rate, name=None, offset=None) -> Link:
+    """A :func:`robot_chain` row as a :class:`Link` turning by ``angle``; ``name`` and
+    ``offset`` replace the row's link name and joint offset when given."""
+    row_name, _, axis, _, row_offset, tag, com = row
+    return Link(
+        row_name if name is None else name,
+        parent,
+        axis,
+        angle,
+        rate,
+        tuple(row_offset if offset is None else offset),
+        P[f"m_{tag}"],
+        tuple(com),
+        _inertia(tag),
+    )
+
+
 def robot_links() -> tuple[Link, ...]:
     """:func:`robot_chain` as the links of the spatial recursions (CRBA, RNEA)."""
-    order = [row[0] for row in robot_chain()]
-    return tuple(
-        Link(
-            name,
-            None if parent == "platform" else order.index(parent),
-            axis,
-            JOINTS[k],
-            JOINT_RATES[k],
-            tuple(offset),
-            P[f"m_{tag}"],
-            tuple(com),
-            _inertia(tag),
-        )
-        for name, parent, axis, k, offset, tag, com in robot_chain()
-    )
+    rows = robot_chain()
+    order = [row[0] for row in rows]
+    links = []
+    for row in rows:
+        parent = None if row[1] == "platform" else order.index(row[1])
+        links.append(_link(row, parent, JOINTS[row[3]], JOINT_RATES[row[3]]))
+    return tuple(links)
 
 
 def robot_base() -> BodyInertia:
@@ -656,25 +665,19 @@ def leg_mass_matrix_program() -> FunctionSpec:
     only in their angles and hip offsets, so the whole robot's M is four copies of this
     program (SIMD lanes in the optimised C) plus the platform's own inertia.
     """
-    k = {row[0]: row for row in robot_chain()}
-    links = []
-    for j, part in enumerate(("hip", "upper", "lower", "hoof")):
-        _, _, axis, _, offset, tag, com = k[f"fl_{part}"]
-        if part == "hip":
-            offset = (HIP_OFFSET[0], HIP_OFFSET[1], 0)
-        links.append(
-            Link(
-                f"leg_{part}",
-                None if j == 0 else j - 1,
-                axis,
-                LEG_ANGLES[j],
-                JOINT_RATES[j],
-                tuple(offset),
-                P[f"m_{tag}"],
-                tuple(com),
-                _inertia(tag),
-            )
+    leg = robot_chain()[:4]  # the front-left leg's rows: hip, upper, lower, hoof
+    hip = (HIP_OFFSET[0], HIP_OFFSET[1], 0)
+    links = [
+        _link(
+            row,
+            None if j == 0 else j - 1,
+            LEG_ANGLES[j],
+            JOINT_RATES[j],
+            name="leg_" + row[0].split("_", 1)[1],
+            offset=hip if j == 0 else None,
         )
+        for j, row in enumerate(leg)
+    ]
     loc = Locals("w_")
     massless = BodyInertia.of(0, (0, 0, 0), sp.zeros(3, 3))
     M1 = crba(massless, links, loc)
@@ -700,15 +703,13 @@ def robot_mass_matrix_split() -> LaneSplit:
     """
     prog = leg_mass_matrix_program()
     lanes = len(LEGS)
-    y = tuple(tuple(sp.Symbol(f"y_{k}_{leg_i}") for leg_i in range(lanes)) for k in range(100))
+    n_out = prog.outputs[0].size  # the 10 x 10 of one leg on the platform, row-major
+    y = tuple(tuple(sp.Symbol(f"y_{k}_{leg_i}") for leg_i in range(lanes)) for k in range(n_out))
     lane_args = []
     for n, leg in enumerate(LEGS):
         sx, sy = HIP_SIGNS[leg]
         lane_args.append((*JOINTS[4 * n : 4 * n + 4], sx * P["a_hip"], sy * P["b_hip"], *P_SYMBOLS))
-    base = robot_base()
-    Mp = sp.zeros(6, 6)
-    Mp[:3, :3] = base.m * sp.eye(3)
-    Mp[3:, 3:] = base.i_o
+    Mp = robot_base().matrix()
     n_v = len(V_ALL)
     M = sp.zeros(n_v, n_v)
     for i in range(6):

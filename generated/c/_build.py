@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from generated._runtime import cache_dir
+
 HERE = Path(__file__).resolve().parent
 CFLAGS = ("-std=c99", "-O2")
 # Extra compile and link flags, e.g. "-fsanitize=address,undefined" (part of the cache key).
@@ -36,21 +38,11 @@ EXTRA_FLAGS = tuple(os.environ.get("LEGDYN_CFLAGS", "").split())
 _EXT = importlib.machinery.EXTENSION_SUFFIXES[0]
 
 
-def cache_dir() -> Path:
-    """Where compiled modules are kept."""
-    env = os.environ.get("LEGDYN_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "legdyn"
-
-
-def _digest(model: str, cdef: str, here: Path) -> str:
+def _hash(*parts: bytes) -> str:
+    """16 hex digits of ``parts`` with the build flags, the platform and the Python tag."""
     h = hashlib.sha256()
     for part in (
-        (here / f"{model}.c").read_bytes(),
-        (here / f"{model}.h").read_bytes(),
-        cdef.encode(),
+        *parts,
         " ".join(CFLAGS + EXTRA_FLAGS).encode(),
         sysconfig.get_platform().encode(),
         sys.implementation.cache_tag.encode(),
@@ -58,6 +50,12 @@ def _digest(model: str, cdef: str, here: Path) -> str:
         h.update(part)
         h.update(b"\0")
     return h.hexdigest()[:16]
+
+
+def _digest(model: str, cdef: str, here: Path) -> str:
+    return _hash(
+        (here / f"{model}.c").read_bytes(), (here / f"{model}.h").read_bytes(), cdef.encode()
+    )
 
 
 def _import(name: str, path: Path):
@@ -183,17 +181,7 @@ def _fastcall_load(source: Path):
     missing = [str(h) for h in headers if not h.exists()]
     if missing:
         return None, f"headers not found: {', '.join(missing)}"
-    h = hashlib.sha256()
-    for part in (
-        source.read_bytes(),
-        " ".join(CFLAGS + EXTRA_FLAGS).encode(),
-        sysconfig.get_platform().encode(),
-        sys.implementation.cache_tag.encode(),
-        np.__version__.encode(),
-    ):
-        h.update(part)
-        h.update(b"\0")
-    name = f"_legdyn_fastcall_{h.hexdigest()[:16]}"
+    name = f"_legdyn_fastcall_{_hash(source.read_bytes(), np.__version__.encode())}"
     target = cache_dir() / f"{name}{_EXT}"
     try:
         if not target.exists():

@@ -26,20 +26,13 @@ from pathlib import Path
 
 import casadi as ca
 
+from generated._runtime import cache_dir
+
 # -fno-semantic-interposition: under -fPIC, gcc may not inline the (global) helpers CasADi's C
 # defines, casadi_sq among them, since another library could interpose them; with it, it does.
 CFLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition")
 LIBRARY = "lib.so"
 _CODEGEN = {"with_header": False}
-
-
-def cache_dir() -> Path:
-    """Where compiled libraries are kept (a ``casadi`` folder below it)."""
-    env = os.environ.get("LEGDYN_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "legdyn"
 
 
 def c_source(name: str, functions: Sequence[ca.Function]) -> str:

@@ -27,6 +27,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from generated import _runtime as _rt
+
 ROOT = Path(__file__).resolve().parents[2]
 BENCH = ROOT / "tests" / "bench"
 GEN_C = ROOT / "generated" / "c"
@@ -54,11 +56,8 @@ OPT_PATTERN = re.compile(
 
 
 def cache_dir() -> Path:
-    env = os.environ.get("LEGDYN_CACHE")
-    if env:
-        return Path(env) / "bench"
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "legdyn" / "bench"
+    """``bench/`` in the cache folder of generated/c and generated/casadi."""
+    return _rt.cache_dir() / "bench"
 
 
 def compiler_version(exe: str) -> str:

@@ -24,18 +24,18 @@ test: setup              ## every test (finite differences, backends, physics, C
 	$(PY) -m pytest
 
 bench: build             ## side-by-side figures vs Pinocchio, lambdify, CasADi: out/bench.{json,md}
-	$(PY) tests/bench/run.py --out out
-	$(PY) -m pytest tests/bench --benchmark-enable -s --benchmark-columns=min,median,mean,rounds
+	$(PY) bench/run.py --out out
+	$(PY) -m pytest bench --benchmark-enable -s --benchmark-columns=min,median,mean,rounds
 
 accuracy: setup          ## max error of every function vs 50-digit mpmath, in units of eps
 	$(PY) -m derive.accuracy
 
 lint: setup
 	$(PY) -m ruff check .
-	$(PY) -m ruff format --check derive studies tests
+	$(PY) -m ruff format --check derive studies tests bench
 
 format: setup
-	$(PY) -m ruff format derive studies tests
+	$(PY) -m ruff format derive studies tests bench
 	$(PY) -m ruff check --fix .
 
 check-generated: setup   ## fail if generated/ differs from a fresh derivation

@@ -153,8 +153,8 @@ def compare(old: dict[str, dict], new: dict[str, dict], allow: set[str]) -> tupl
     return lines, blocking
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m derive diff", description=__doc__)
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``python -m derive diff``."""
     parser.add_argument("rev", nargs="?", help="git revision (default: merge base with main)")
     parser.add_argument("--allow", action="append", default=[], help="allowed change")
     parser.add_argument(
@@ -163,14 +163,17 @@ def main(argv: list[str] | None = None) -> int:
         help="use the working tree's generated/equations instead of deriving",
     )
     parser.add_argument("--report-only", action="store_true", help="always exit 0")
-    args = parser.parse_args(argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compare, print the report, return the exit status."""
     rev = args.rev or default_revision()
     old = records_at(rev)
     if args.no_derive:
         new = records_in(ROOT / "generated" / "equations")
     else:
-        from derive.__main__ import derive_all
         from derive.models import MODELS
+        from derive.pipeline import derive_all
 
         with tempfile.TemporaryDirectory() as tmp:
             derive_all(list(MODELS), Path(tmp))
@@ -181,6 +184,12 @@ def main(argv: list[str] | None = None) -> int:
     changed = sum("MATHEMATICAL" in line for line in lines)
     print(f"{changed} mathematical change(s), {blocking} not allowed")
     return 0 if args.report_only or blocking == 0 else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m derive diff", description=__doc__)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

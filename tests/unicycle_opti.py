@@ -1,5 +1,6 @@
-"""One small Opti problem on the hexapod's unicycle, shared by tests/test_casadi_compiled.py
-and the CasADi rows of tests/bench/run.py (so both time and check the same problem)."""
+"""One small Opti problem on the hexapod's unicycle, shared by
+tests/backends/test_casadi_compiled.py and the CasADi rows of bench/run.py (so both time and
+check the same problem)."""
 
 from __future__ import annotations
 

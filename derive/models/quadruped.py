@@ -1401,12 +1401,3 @@ def build() -> ModelSpec:
         ),
         equations=equations(),
     )
-
-
-if __name__ == "__main__":
-    import sys
-
-    from derive.__main__ import main
-
-    args = sys.argv[1:]
-    sys.exit(main(["urdf", NAME, *(args[1:] if args[:1] == ["urdf"] else args)]))

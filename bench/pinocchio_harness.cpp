@@ -1,18 +1,18 @@
-// The Pinocchio anchor of the benchmark (tests/bench/run.py): crba and rnea timed in C++.
+// The Pinocchio anchor of the benchmark (bench/run.py): crba and rnea timed in C++.
 //
 // Header-only use of the pin wheel's Pinocchio (and the Eigen 3.4 headers that the casadi wheel
 // ships): nothing of the wheel's precompiled libpinocchio is linked, so this file and the rest of
 // the harness can be built with -O3 -march=native without an ABI (Eigen layout) mismatch.
 //
 // The model is not parsed from URDF here (the URDF parser lives in the wheel's compiled
-// libpinocchio_parsers): tests/bench/run.py loads the URDF with Pinocchio in Python and writes the
+// libpinocchio_parsers): bench/run.py loads the URDF with Pinocchio in Python and writes the
 // joint tree out as text (one line a joint: type, parent, placement, inertia), which pinb_load
 // rebuilds with Model::addJoint / appendBodyToJoint. The harness then checks, state by state,
 // that crba here equals the generated quadruped_mass_matrix (and rnea the inverse dynamics)
 // before anything is timed.
 //
 // This object does not depend on the generated C, so it is compiled once (about a minute and a
-// half) and cached by tests/bench/cbuild.py; the generated code is linked in beside it.
+// half) and cached by bench/cbuild.py; the generated code is linked in beside it.
 
 #include <chrono>
 #include <cstdio>

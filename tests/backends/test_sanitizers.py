@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _libasan() -> str | None:
@@ -36,7 +36,7 @@ def test_c_backend_clean_under_asan_and_ubsan(tmp_path):
         "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1",
     }
     res = subprocess.run(
-        [sys.executable, str(ROOT / "tests/sanitized_calls.py")],
+        [sys.executable, str(ROOT / "tests/backends/sanitized_calls.py")],
         cwd=ROOT,
         env=env,
         capture_output=True,

@@ -1,6 +1,6 @@
-"""Peak memory of one big quadruped mass-matrix batch, in a fresh process (tests/bench/run.py).
+"""Peak memory of one big quadruped mass-matrix batch, in a fresh process (bench/run.py).
 
-``python tests/bench/memprobe.py {numpy,c} N [--cap-gb G]``: prints one JSON object with the
+``python bench/memprobe.py {numpy,c} N [--cap-gb G]``: prints one JSON object with the
 resident set just before the call (imports and the N x 22 input made: the baseline), the peak
 resident set during the call (VmHWM, reset to the baseline first through /proc/self/clear_refs;
 ``ru_maxrss`` where that is not available), the output size, and the error if the call failed.
@@ -16,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 

@@ -1,6 +1,6 @@
 /* The optimised flavour's sin/cos against libm, in units in the last place.
  *
- * Built by tests/test_c_optimized.py with -DLEGDYN_OPTIMIZED and the generated hexapod.c
+ * Built by tests/backends/test_c_optimized.py with -DLEGDYN_OPTIMIZED and the generated hexapod.c
  * included (its legdyn_sincos is static). Angles: uniform on [-R, R] for R = 1, 4, 100, 1e4
  * and LEGDYN_SINCOS_RANGE; the doubles next to k pi/4 for |k| <= 4096 (the ends of the
  * reduction's intervals, and the zeros of sin and cos); tiny, zero and signed values; and a

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from conftest import STRICT_CFLAGS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 GEN = ROOT / "generated" / "c"
 STRICT = list(STRICT_CFLAGS)
 CC = shutil.which("gcc") or shutil.which("cc")
@@ -29,14 +29,14 @@ def test_compiles_warning_free(source, tmp_path):
 
 
 def test_c_program_without_python(tmp_path):
-    """tests/c/test_hexapod.c links the generated C alone and checks known values."""
+    """tests/backends/c/test_hexapod.c links the generated C alone and checks known values."""
     exe = tmp_path / "test_hexapod"
     res = subprocess.run(
         [
             CC,
             *STRICT,
             f"-I{GEN}",
-            str(ROOT / "tests/c/test_hexapod.c"),
+            str(ROOT / "tests/backends/c/test_hexapod.c"),
             str(GEN / "hexapod.c"),
             "-lm",
             "-o",

@@ -27,7 +27,7 @@ from conftest import STRICT_CFLAGS
 from generated import MODELS
 from generated.c import _build
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "generated" / "c" / "_fastcall" / "fastcall.c"
 CC = shutil.which("gcc") or shutil.which("cc")
 C_MODULES = {m: importlib.import_module(f"generated.c.{m}") for m in MODELS}

@@ -1,8 +1,8 @@
-"""Smoke test of the benchmark behind ``make bench``: ``tests/bench/run.py --quick``.
+"""Smoke test of the benchmark behind ``make bench``: ``bench/run.py --quick``.
 
 Tiny sizes, no cold derive, no memory rows; the C harness is still compiled (or taken from its
 cache) and run, and its M is checked against Pinocchio's crba (in the harness when the
-Pinocchio object is cached, else from Python: see tests/bench/run.py).
+Pinocchio object is cached, else from Python: see bench/run.py).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-RUN = ROOT / "tests" / "bench" / "run.py"
+ROOT = Path(__file__).resolve().parents[2]
+RUN = ROOT / "bench" / "run.py"
 
 EXPECTED = (
     "quadruped_mass_matrix_c",

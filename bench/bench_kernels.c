@@ -5,7 +5,7 @@
  *   the 16 sin/cos pairs of the joint angles, and storing the 484 outputs;
  * - compile-time checks that the restrict-free declarations in harness_main.cpp are the
  *   generated functions' real signatures;
- * - the optimised mass-matrix flavour, when tests/bench/cbuild.py found one (LEGDYN_OPT_FN,
+ * - the optimised mass-matrix flavour, when bench/cbuild.py found one (LEGDYN_OPT_FN,
  *   declared in LEGDYN_OPT_HEADER), else a null pointer.
  */
 #include <math.h>

@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 import derive.__main__ as derive_main
+from derive import pipeline
 from generated.c import _build
 from generated.c import hexapod as hx_c
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _snapshot(d: Path) -> dict[str, bytes]:
@@ -41,9 +42,9 @@ def test_failed_derive_leaves_the_output_untouched(tmp_path, monkeypatch, capsys
         build = staticmethod(boom)
 
     if step == "render":
-        monkeypatch.setattr(derive_main, "render", boom)
+        monkeypatch.setattr(pipeline, "render", boom)
     else:
-        monkeypatch.setattr(derive_main, "load", lambda name: Broken)
+        monkeypatch.setattr(pipeline, "load", lambda name: Broken)
     rc = derive_main.main(["hexapod", "--no-cache", "--out", str(out)])
     assert rc == 1
     assert _snapshot(out) == before
@@ -136,13 +137,13 @@ def test_batch_functions_are_thread_safe():
 def test_unchanged_model_comes_from_the_cache(tmp_path, monkeypatch, capsys):
     """A second derivation with nothing changed copies the model's files from the cache (same
     bytes); a changed source (another cache key) derives it again."""
-    monkeypatch.setattr(derive_main, "CACHE", tmp_path / "cache")
+    monkeypatch.setattr(pipeline, "CACHE", tmp_path / "cache")
     a, b = tmp_path / "a", tmp_path / "b"
     assert derive_main.main(["hexapod", "--out", str(a)]) == 0
     assert "hexapod: cached" not in capsys.readouterr().out
     assert derive_main.main(["hexapod", "--out", str(b)]) == 0
     assert "hexapod: cached" in capsys.readouterr().out
     assert _snapshot(a) == _snapshot(b)
-    monkeypatch.setattr(derive_main, "cache_key", lambda name: "changed")
+    monkeypatch.setattr(pipeline, "cache_key", lambda name: "changed")
     assert derive_main.main(["hexapod", "--out", str(b)]) == 0
     assert "hexapod: cached" not in capsys.readouterr().out

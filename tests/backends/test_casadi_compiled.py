@@ -30,7 +30,7 @@ from unicycle_opti import unicycle_plan
 from generated.casadi import _build
 from generated.casadi import _function as cfn
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MODELS = ("hexapod", "quadruped", "tripod_contact")
 SUBSET = (
     ("hexapod", "rotation_matrix"),

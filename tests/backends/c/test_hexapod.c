@@ -1,7 +1,7 @@
 /* A C program, no Python: calls the generated hexapod C functions and checks known values.
- * Built and run by tests/test_c_sources.py; by hand:
+ * Built and run by tests/backends/test_c_sources.py; by hand:
  *   gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -Igenerated/c \
- *       tests/c/test_hexapod.c generated/c/hexapod.c -lm && ./a.out            */
+ *       tests/backends/c/test_hexapod.c generated/c/hexapod.c -lm && ./a.out            */
 #include <math.h>
 #include <stdio.h>
 

@@ -1,4 +1,4 @@
-/* What the parts of the C benchmark harness (tests/bench/run.py) offer one another.
+/* What the parts of the C benchmark harness (bench/run.py) offer one another.
  *
  * harness_main.cpp (the timing loop and the checks) links against
  *   bench_kernels.c      the generated-code side, compiled with the generated header: the

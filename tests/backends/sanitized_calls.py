@@ -1,7 +1,8 @@
 """Every C function of every model over edge-case inputs; run under ASan/UBSan or valgrind.
 
-Used by tests/test_sanitizers.py (``LEGDYN_CFLAGS=-fsanitize=address,undefined`` and the ASan
-runtime preloaded) and, once, by hand under valgrind memcheck (see README, Reliability).
+Used by tests/backends/test_sanitizers.py (``LEGDYN_CFLAGS=-fsanitize=address,undefined``
+and the ASan runtime preloaded) and, once, by hand under valgrind memcheck
+(docs/reliability.md).
 Exits non-zero if any C result differs from NumPy's (rel 1e-12).
 """
 

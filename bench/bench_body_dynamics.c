@@ -1,5 +1,5 @@
 /* Per-call time of hexapod_body_dynamics in C alone (no Python), printed, never asserted.
- * Built and run by tests/bench/test_bench_hexapod.py (make bench). */
+ * Built and run by bench/test_bench_hexapod.py (make bench). */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <time.h>

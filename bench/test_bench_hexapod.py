@@ -12,7 +12,7 @@ import pytest
 from generated.c import hexapod as hx_c
 from generated.numpy import hexapod as hx_np
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 P = hx_np.default_params()
 ETA = np.array([0.1, 0.2, -0.15, 0.05, -0.03, 0.4])
 NU = np.array([0.3, 0.01, 0.0, 0.02, -0.01, 0.1])
@@ -44,7 +44,7 @@ def test_body_dynamics_in_c_alone(tmp_path):
             "-std=c99",
             "-O2",
             f"-I{gen}",
-            str(ROOT / "tests/bench/bench_body_dynamics.c"),
+            str(ROOT / "bench/bench_body_dynamics.c"),
             str(gen / "hexapod.c"),
             "-lm",
             "-o",

@@ -1,4 +1,4 @@
-// The C benchmark harness of tests/bench/run.py: the generated portable C99 quadruped functions
+// The C benchmark harness of bench/run.py: the generated portable C99 quadruped functions
 // and Pinocchio's crba / rnea, in one binary, checked against each other, then timed
 // interleaved (every repeat runs every case once, in a rotated order), medians reported.
 //

@@ -1,6 +1,6 @@
 """The benchmark behind ``make bench``: legdyn's generated code against an anchor, in one run.
 
-    python tests/bench/run.py [--quick] [--out out]
+    python bench/run.py [--quick] [--out out]
 
 writes ``<out>/bench.json`` (a list of rows ``{"case", "legdyn", "anchor", "anchor_value",
 "ratio", "unit", "ops", "bound", ...}``, ratio = legdyn / anchor_value, both measured in this
@@ -11,7 +11,7 @@ disagreed (then the C timing is not run at all).
 
 Cases:
 
-- C, one binary (tests/bench/cbuild.py): the generated portable C99 quadruped mass matrix,
+- C, one binary (bench/cbuild.py): the generated portable C99 quadruped mass matrix,
   inverse dynamics and batch vs Pinocchio's crba / rnea (header-only, C++), all -O3
   -march=native, interleaved repeats, medians; first checked state by state (M and tau agree to
   1e-9 relative or nothing is timed). Beside it the "limit": 16 sin/cos pairs plus 484 stores.
@@ -53,7 +53,7 @@ import traceback
 from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
-ROOT = BENCH.parents[1]
+ROOT = BENCH.parent
 for _p in (str(BENCH), str(ROOT), str(ROOT / "tests")):
     if _p not in sys.path:
         sys.path.insert(0, _p)
@@ -79,7 +79,7 @@ CASES = (
     "numpy_batch_peak_memory",
 )
 
-# Hexapod state of tests/bench/test_bench_hexapod.py.
+# Hexapod state of bench/test_bench_hexapod.py.
 ETA = np.array([0.1, 0.2, -0.15, 0.05, -0.03, 0.4])
 NU = np.array([0.3, 0.01, 0.0, 0.02, -0.01, 0.1])
 TAU = np.array([1.0, 0.0, -60.0, 0.1, 0.2, 0.3])
@@ -1173,8 +1173,8 @@ def casadi_c_rows(f, compiled, q, p, args, cflags, ops) -> list[dict]:
 def _derive_cache_warm() -> bool:
     """Whether ``python -m derive`` would copy every model from its cache (no derivation)."""
     code = (
-        "from derive.__main__ import CACHE, cache_key; from derive.models import MODELS;"
-        "print(all((CACHE / m / cache_key(m) / '.complete').exists() for m in MODELS))"
+        "from derive.pipeline import is_cached; from derive.models import MODELS;"
+        "print(all(is_cached(m) for m in MODELS))"
     )
     out = subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True)
     return out.stdout.strip() == "True"
@@ -1375,7 +1375,7 @@ def write_markdown(path: Path, rows: list[dict], info: dict, raw: dict, args) ->
     lines = [
         "# legdyn benchmark" + (" (--quick)" if args.quick else ""),
         "",
-        f"`python tests/bench/run.py{' --quick' if args.quick else ''} --out {args.out}` "
+        f"`python bench/run.py{' --quick' if args.quick else ''} --out {args.out}` "
         f"on {info.get('date')}, git {info.get('git')}"
         f"{' (dirty)' if info.get('git_dirty') else ''}.",
         "ratio = legdyn / anchor, both measured in this run; `met` compares the bounded "
@@ -1440,9 +1440,7 @@ def write_markdown(path: Path, rows: list[dict], info: dict, raw: dict, args) ->
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python tests/bench/run.py", description=__doc__.split("\n")[0]
-    )
+    parser = argparse.ArgumentParser(prog="python bench/run.py", description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="smoke-test sizes (see the docstring)")
     parser.add_argument("--out", type=Path, default=ROOT / "out", help="folder for bench.json/.md")
     parser.add_argument("--repeats", type=int, default=25, help="C harness repeats (>= 15)")

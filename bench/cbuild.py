@@ -1,4 +1,4 @@
-"""Build (or fetch from the cache) the C benchmark harness of tests/bench/run.py.
+"""Build (or fetch from the cache) the C benchmark harness of bench/run.py.
 
 One binary of four objects, each compiled with -O3 -march=native and cached by a hash of its
 sources, flags and compiler, so that only what changed is rebuilt:
@@ -29,8 +29,8 @@ from pathlib import Path
 
 from generated import _runtime as _rt
 
-ROOT = Path(__file__).resolve().parents[2]
-BENCH = ROOT / "tests" / "bench"
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / "bench"
 GEN_C = ROOT / "generated" / "c"
 
 CC = os.environ.get("CC", "gcc")

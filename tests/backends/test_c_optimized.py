@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from conftest import STRICT_CFLAGS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 GEN = ROOT / "generated" / "c"
 CC = shutil.which("gcc") or shutil.which("cc")
 MODELS = ("hexapod", "quadruped", "tripod_contact")
@@ -44,7 +44,7 @@ FLAG_SETS = {
 
 @pytest.mark.parametrize("flags", list(FLAG_SETS.values()), ids=list(FLAG_SETS))
 def test_sincos_within_two_ulp_of_libm(flags, tmp_path):
-    """tests/c/sincos_ulp.c: 1.3e6 angles (uniform up to the range, next to k pi/4, tiny,
+    """tests/backends/c/sincos_ulp.c: 1.3e6 angles (uniform up to the range, next to k pi/4, tiny,
     signed zero) within 2 ulp; beyond the range the results are libm's, bit for bit."""
     exe = tmp_path / "ulp"
     build = subprocess.run(
@@ -53,7 +53,7 @@ def test_sincos_within_two_ulp_of_libm(flags, tmp_path):
             *flags,
             "-DLEGDYN_OPTIMIZED",
             f"-I{GEN}",
-            str(ROOT / "tests/c/sincos_ulp.c"),
+            str(ROOT / "tests/backends/c/sincos_ulp.c"),
             "-lm",
             "-o",
             str(exe),

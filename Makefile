@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup derive build test bench accuracy lint format check-generated contract studies demo clean
+.PHONY: setup derive build test test-fast bench accuracy lint format check-generated contract studies demo clean
 
 setup: $(STAMP)
 
@@ -22,6 +22,9 @@ build: setup             ## compile (or fetch from the cache) every C backend mo
 
 test: setup              ## every test (finite differences, backends, physics, C, regeneration)
 	$(PY) -m pytest
+
+test-fast: setup         ## the inner loop (<= 60 s): every model and backend, no slow lane
+	$(PY) -m pytest -q -m "not slow"
 
 bench: build             ## side-by-side figures vs Pinocchio, lambdify, CasADi: out/bench.{json,md}
 	$(PY) bench/run.py --out out

@@ -1,4 +1,10 @@
-"""Shared fixtures: the three backends of each generated model."""
+"""Shared fixtures (the three backends of each generated model) and the test lanes.
+
+Lanes: ``make test`` runs everything; ``make test-fast`` (``pytest -m "not slow"``) skips the
+costly classes below, and still runs every model and backend at a few states. A test is slow
+if it carries ``@pytest.mark.slow`` itself, or if its module or node id is listed here (one
+place to see what the fast lane leaves out, and why).
+"""
 
 from __future__ import annotations
 
@@ -10,6 +16,53 @@ import pytest
 BACKENDS = ("numpy", "c", "casadi")
 # DESIGN.md's promise for every generated C source: C99, warning-free under these flags.
 STRICT_CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
+
+
+# Whole modules, by the class of cost that makes them slow.
+SLOW_MODULES = {
+    "tests/backends/test_sanitizers.py": "compiler: ASan/UBSan build and run",
+    "tests/backends/test_c_optimized.py": "compiler: flavours, sin/cos ulp programs",
+    "tests/backends/test_c_sources.py": "compiler: strict -Werror builds, the C-only program",
+    "tests/backends/test_casadi_compiled.py": "compiler: CasADi's generated C",
+    "tests/derivation/test_accuracy.py": "50-digit mpmath evaluation of every function",
+    "tests/toolchain/test_regeneration.py": "subprocess derives of every model",
+    "tests/toolchain/test_toolchain.py": "subprocess derives and cold C builds",
+    "tests/toolchain/test_bench_smoke.py": "the benchmark driver and its C harness",
+    "tests/studies/": "the studies: integrations and optimisations",
+}
+# Single tests: symbolic rebuilds and long integrations.
+SLOW_TESTS = {
+    "tests/derivation/test_derivation.py::test_rotation_is_orthonormal": "symbolic simplify",
+    "tests/derivation/test_derivation.py::test_equations_document_names_each_slip_of_the_audit": (
+        "symbolic rebuild of the hexapod"
+    ),
+    "tests/derivation/test_quadruped.py::test_closed_chain_four_bar": "symbolic rebuild",
+    "tests/derivation/test_quadruped.py::test_robot_crba_equals_noc_mass_matrix": "symbolic",
+    "tests/derivation/test_quadruped.py::test_energy_conserved_without_friction_and_actuation": (
+        "long integration"
+    ),
+    "tests/derivation/test_tripod_contact.py::test_accelerations_against_central_differences": (
+        "limit-cycle integrations"
+    ),
+    "tests/derivation/test_tripod_contact.py::test_mean_reaction_with_impulses_is_weight": (
+        "full-stride integrations"
+    ),
+    "tests/derivation/test_tripod_contact.py::test_cpg_reaches_requested_limit_cycle": (
+        "limit-cycle integrations"
+    ),
+    "tests/backends/test_fastcall.py::test_no_references_or_memory_leak": "10^5-call loops",
+    "tests/backends/test_properties.py::test_huge_batch_in_c_matches_numpy": "10^6-state batch",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the tests of :data:`SLOW_MODULES` and :data:`SLOW_TESTS` slow."""
+    root = config.rootpath
+    for item in items:
+        path = item.path.relative_to(root).as_posix()
+        node = f"{path}::{item.originalname}"
+        if node in SLOW_TESTS or any(path.startswith(m) for m in SLOW_MODULES):
+            item.add_marker(pytest.mark.slow)
 
 
 def backend(name: str, model: str = "hexapod"):

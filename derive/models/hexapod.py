@@ -763,6 +763,63 @@ def functions() -> tuple[FunctionSpec, ...]:
     )
 
 
+# --- findings: what the derivation and the studies found (the equations document's end) ------
+NOTES = (
+    "**What is derived.** Nothing above is typed in from the paper: R and T(Θ) come from "
+    "elementary rotations and S(ω) = RᵀṘ, the compliant-leg force of eq 5 from the "
+    "equilibrium of a massless leg, M_RB and C_RB from the Hessian of the kinetic energy and "
+    "Kirchhoff's equations, the gravity wrench from R, and the planar model (eq 15-16) and the "
+    "unicycle (eq 17) by applying the paper's assumptions in sympy.",
+    "**Findings against the paper** (its known slips; each is computed in the entries above): "
+    "eq 14d prints I_I where I_z belongs; eq 7 omits the hip-motor reaction −τ_φ e_y on the "
+    "body (legdyn keeps it); eq 13 is the NED restoring-force convention, g(η) = −(gravity "
+    "wrench); eq 15 needs the unstated F_z = −mg, τ_x = τ_y = 0; and eq 17's v ≡ 0 needs a "
+    "lateral force F_y = m u r that assumption 2 denies (`unicycle` returns it as `F_y`).",
+    "**Parameters.** They are named by the paper's symbols, with the lengths α, β, γ of eq 7 "
+    "renamed `d_alpha`, `d_beta`, `d_gamma` (γ is also the yaw). Defaults: m = 7 kg for "
+    "RHex's 0.53 m body (U. Saranli, M. Buehler, D. E. Koditschek, *RHex: A Simple and Highly "
+    "Mobile Hexapod Robot*, International Journal of Robotics Research 20(7), 2001, Table I); "
+    "the inertias of a uniform 0.53 × 0.20 × 0.125 m box (width and height assumed); legs "
+    "2000 N/m with a 0.16 m rest length (assumed); d_gamma = 2 d_beta so that a level tripod "
+    "loads its legs equally. `c_leg` (radial leg damping, used by `rhs` only) is not in the "
+    "paper; set it to 0 to recover the paper's undamped legs.",
+    "**What `rhs` adds.** A simulation needs what the paper leaves out: flat ground at "
+    "z_G = 0, each leg touching only while in stance, pointing down and compressed (a "
+    "unilateral spring-damper), its length from the contact geometry.",
+    "**Study: alternating-tripod walking** (`python -m studies.hexapod_gait`, 10 s, writes "
+    "`out/hexapod_gait.png` and `.csv`; the figure is `docs/hexapod_gait.png`). A "
+    "Buehler-clock gait at 0.8 s a leg revolution, a forward-speed controller and a yaw-rate "
+    "controller act through the hip torques; the actuation wrench actually produced drives the "
+    "unicycle of eq 17. As measured when the study was added (commit a03d641): the heading of "
+    "the unicycle and of the 6-DOF body agree (0.991 rad after 10 s, both), roll and pitch "
+    "stay below 0.006 rad, but the paths part by 0.95 m after 1.86 m travelled: with no "
+    "lateral leg force the 6-DOF body slips sideways (v reaches −0.17 m/s, v̇ = −u r), exactly "
+    "the F_y = m u r that the unicycle's v ≡ 0 silently assumes. Plans made on the unicycle "
+    "must budget for that side-slip.",
+    "![hexapod gait study](../../docs/hexapod_gait.png)",
+    "**Study: plan on the unicycle, execute on the hexapod** (`python -m "
+    "studies.unicycle_planning`, writes `out/unicycle_planning.{png,csv,json}`; the figure is "
+    "`docs/unicycle_planning.png`). Minimum-effort trajectories are planned with `casadi.Opti` "
+    "(multiple shooting, RK4, IPOPT) on the generated CasADi `unicycle` (eq 17), with "
+    "|F_x|/34.3 N + |τ_z|/3.66 N·m ≤ 1: an assumed traction μ = 0.5 times the static tripod "
+    "loads (the leg model itself has no torque or friction limit). They are executed on the "
+    "full 12-state hexapod (generated C `rhs`, alternating tripod, RK4 at 1 ms) by an "
+    "allocation that inverts eq 5 per stance leg and a tracking controller that steers the "
+    "legs' thrust (the legs give no side force). As measured when the study was added (commit "
+    "3391d40): start to goal, (0, 0) → (2, 1) m in 8 s, the executed body ends 6.2 mm from "
+    "the goal, max/rms deviation from the plan 6.2/2.7 mm, heading within 0.11 rad; around an "
+    "obstacle through two waypoints, 3 m in 12 s: 11.2 mm at the goal, max/rms 11.2/4.7 mm, "
+    "heading within 0.17 rad. This holds because the plan also pays for the side force m·u·r "
+    "that the unicycle's no-side-slip assumption needs and the hexapod's legs cannot give "
+    "(eq 5 has F_y = 0), so the robot turns where it is slow. With plain minimum effort the "
+    "same cases end 1.4 cm and 9.1 cm from the goal and stray up to 5.9 cm and 32 cm from the "
+    "plan. The paper's unicycle plans are implementable on this model only if the planner "
+    "respects the missing side force. An infeasible request (40 m in 4 s) raises "
+    "`PlanningError` with IPOPT's status.",
+    "![unicycle planning study](../../docs/unicycle_planning.png)",
+)
+
+
 def build() -> ModelSpec:
     """The hexapod model as the codegen sees it."""
     return ModelSpec(
@@ -773,4 +830,5 @@ def build() -> ModelSpec:
         params=PARAMS,
         functions=functions(),
         equations=equations(),
+        notes=NOTES,
     )

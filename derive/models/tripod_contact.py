@@ -709,6 +709,64 @@ def functions() -> tuple[FunctionSpec, ...]:
     return tuple(fns)
 
 
+# --- findings: what the derivation and the study found (the equations document's end) -------
+NOTES = (
+    "**What is derived.** The four CPGs as first-order ODEs (`cpg_*_rhs`; the stick-slip "
+    "friction is regularised, sgn(v_r) → tanh(v_r/`ss_eps`), `ss_eps` = 0.01 belt speeds), "
+    "`leg_angles` (the mapping and closed-form inverse kinematics of the 3-link leg), "
+    "`support_heights` (eq 3-5), `mass_centre_kinematics` and `reaction_forces` (eq 1-2, "
+    "6-10). Every ÿ is exact, by the chain rule through the oscillator's own equations (no "
+    "numerical differentiation), and the support transfer's impulse J = M_tot |ḣ_A − ḣ_B| is "
+    "its own output. The parameter `cpg` (0 Hopf, 1 van der Pol, 2 Rayleigh, 3 stick-slip) "
+    "selects the oscillator; the defaults are Table 1 plus the documented choices above.",
+    "**Assumptions.** The paper's reference [10], which defines the CPGs and their mapping to "
+    "the feet, is not available, so three things are documented assumptions: the CPG-to-foot "
+    "mapping (the limit cycle normalised to [-1, 1]², the foot's stroke from the position and "
+    "its lift from the velocity, group B half a period behind A; `foot_target`), the posture "
+    "(D_0 = l_1 + l_2 = 97 mm, h_0 = 100 mm) and the oscillator constants. The stride is read "
+    "as the body advance per period (`stride` = 60 mm; the foot stroke relative to the body "
+    "is stride/2 = 30 mm at duty 1/2), so the paper's stated speeds, 30 and 60 mm/s at T = 2 s "
+    "and 1 s, hold.",
+    "**Study** (`python -m studies.tripod_contact`, writes `out/tripod_contact_fig{2,3,4}.png` "
+    "and `out/tripod_contact_summary.{csv,md}`; figures 2 and 3 below). R_RA while "
+    "group A supports, regular part, as measured when the model and study were added (commit "
+    "d240ea1):\n\n"
+    "| oscillator | T [s] | static [N] | mean [N] | min [N] | max [N] "
+    "| overload | impulse [N s] |\n"
+    "|---|---|---|---|---|---|---|---|\n"
+    "| hopf | 2 | 19.2276 | 19.0429 | 18.9403 | 19.225 | 0.999864 | 0.369451 |\n"
+    "| van_der_pol | 2 | 19.2276 | 19.0808 | 17.1671 | 20.226 | 1.05193 | 0.29382 |\n"
+    "| rayleigh | 2 | 19.2276 | 19.0158 | 18.4599 | 19.577 | 1.01817 | 0.423809 |\n"
+    "| stick_slip | 2 | 19.2276 | 18.9079 | −180.824 | 21.991 | 1.14372 | 0.642732 |\n"
+    "| hopf | 1 | 19.2276 | 18.4887 | 18.0784 | 19.2171 | 0.999456 | 0.738903 |\n"
+    "| van_der_pol | 1 | 19.2276 | 18.6404 | 10.9857 | 23.2212 | 1.2077 | 0.58764 |\n"
+    "| rayleigh | 1 | 19.2276 | 18.3803 | 16.1567 | 20.6253 | 1.07269 | 0.847619 |\n"
+    "| stick_slip | 1 | 19.2276 | 17.9486 | −780.977 | 30.2812 | 1.57488 | 1.28546 |",
+    "Counting the impulses, the stride mean of the total reaction equals the weight "
+    "(38.4552 N) to 1e-8 relative in every case (tested).",
+    "**Agrees with the paper:** Hopf, van der Pol and Rayleigh move the body by about 15 mm, "
+    "stick-slip by 0.19 mm (Fig. 2); away from support transfers stick-slip gives the "
+    "flattest stance reaction (within about 1 N of static); van der Pol, then Rayleigh, have "
+    "the largest regular swings; halving the period increases every overload (regular "
+    "accelerations scale as 1/T², impulses as 1/T).",
+    "**Does not agree, and why:** (1) most of the dynamic load is not in the smooth part: "
+    "y_C = max(h_A, h_B) has a slope kink at every support transfer, a real impulse "
+    "(0.29-0.42 N s per transfer at T = 2 s, 0.59-0.85 N s at T = 1 s). Between transfers y_C "
+    "is a concave cap, so for Hopf the regular reaction never exceeds the static value "
+    "(overload 0.9999). The paper's numerical double differentiation turns these impulses into "
+    "spikes whose height depends on the time step. (2) The stick-slip CPG is *not* the "
+    "gentlest at the transfers: its foot velocity has a kink where the mass is caught by the "
+    "belt, which adds an impulse-like event, the largest transfer impulse (0.64 / 1.29 N s) "
+    "and a capture spike (−181 N at T = 2 s, −781 N at T = 1 s) whose height is set by the "
+    "regularisation (−76 / −181 / −252 N for ε = 0.02 / 0.01 / 0.005) while its impulse hardly "
+    "changes. A negative reaction means the tripod would lose contact: the paper's model has "
+    "no unilateral contact check, and neither does this reproduction. These rankings depend "
+    "on the assumed mapping, the main untestable part without reference [10].",
+    "![tripod contact, Fig. 2](../../docs/tripod_contact_fig2.png)\n"
+    "![tripod contact, Fig. 3](../../docs/tripod_contact_fig3.png)",
+)
+
+
 def build() -> ModelSpec:
     """The tripod-contact model as the codegen sees it."""
     return ModelSpec(
@@ -719,11 +777,5 @@ def build() -> ModelSpec:
         params=PARAMS,
         functions=functions(),
         equations=equations(),
-        notes=(
-            "Stride interpretation: `stride` = 60 mm is the body advance per period, so the "
-            "speeds 30 and 60 mm/s at T = 2 s and 1 s hold; the foot stroke relative to the "
-            "body is stride/2 = 30 mm (duty 1/2).",
-            "Mapping (an assumption; ref. [10] unavailable): AUDIT.md's normalised phase-plane "
-            "map with D_0 = l_1 + l_2 = 97 mm and h_0 = 100 mm.",
-        ),
+        notes=NOTES,
     )

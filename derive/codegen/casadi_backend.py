@@ -58,6 +58,7 @@ class CaModule:
     v_names: tuple[str, ...]
     model: str
     title: str
+    reference: str
     frames: str
     params: tuple[ParamRow, ...]
     functions_literal: str
@@ -112,6 +113,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CaModule:
         v_names=model.v_names,
         model=model.name,
         title=model.title,
+        reference=model.reference,
         frames=model.frames,
         params=param_rows(model),
         functions_literal=functions_literal(lowered),

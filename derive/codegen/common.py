@@ -46,7 +46,7 @@ def flat_indices(shape: tuple[int, ...]) -> list[tuple[int, ...]]:
 
 def docstring(fn: Lowered) -> str:
     """numpydoc text of a generated function (shared by the Python backends)."""
-    lines = [f"{fn.summary}", "", f"Equations: seed {fn.equations}. Operations: {fn.op_count}."]
+    lines = [f"{fn.summary}", "", f"Equations: {fn.equations}. Operations: {fn.op_count}."]
     if fn.notes:
         lines += ["", fn.notes]
     lines += ["", "Parameters", "----------"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from dataclasses import dataclass
 
@@ -33,12 +34,14 @@ class EquationsDoc:
     stamp: str
     model: str
     title: str
-    source: str
+    reference: str
+    module_path: str
     frames: str
     params: tuple[ParamRow, ...]
     equations: tuple[Equation, ...]
     functions: tuple[FunctionRow, ...]
     notes: tuple[str, ...]
+    findings: tuple[str, ...]
     expressions_json: str
 
 
@@ -68,6 +71,13 @@ def expressions_json(model: ModelSpec, lowered: tuple[Lowered, ...]) -> str:
     return json.dumps(record, indent=0, sort_keys=True)
 
 
+def module_path(name: str) -> str:
+    """Where model ``name`` is defined, relative to the project: a module or a package."""
+    found = importlib.util.find_spec(f"derive.models.{name}")
+    package = found is not None and found.submodule_search_locations is not None
+    return f"derive/models/{name}/" if package else f"derive/models/{name}.py"
+
+
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> EquationsDoc:
     rows = tuple(
         FunctionRow(
@@ -84,11 +94,13 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> EquationsDoc:
         STAMP,
         model.name,
         model.title,
-        model.source,
+        model.reference,
+        module_path(model.name),
         model.frames,
         param_rows(model),
         model.equations,
         rows,
         model.notes,
+        model.findings,
         expressions_json(model, lowered),
     )

@@ -72,6 +72,7 @@ class PyModule:
     v_names: tuple[str, ...]
     model: str
     title: str
+    reference: str
     frames: str
     params: tuple[ParamRow, ...]
     functions_literal: str
@@ -147,6 +148,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> PyModule:
         v_names=model.v_names,
         model=model.name,
         title=model.title,
+        reference=model.reference,
         frames=model.frames,
         params=param_rows(model),
         functions_literal=functions_literal(lowered),

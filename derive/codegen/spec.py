@@ -282,41 +282,76 @@ class Equation:
 
     @classmethod
     def compare(cls, number, title, derived, printed, verdict, note, latex=None) -> Equation:
-        """An entry whose difference is computed: ``derived - printed`` simplified.
+        """An entry whose difference is computed: :func:`difference` of derived and printed.
 
         The verdict is ``"agrees"`` when the difference is zero and no ``verdict`` is given
         (a convention note may still pass one), else ``verdict`` (or ``"differs"``); the
-        computed difference is appended to ``note`` whenever it is not zero.
+        computed difference is appended to ``note`` whenever it is not zero. ``latex`` maps
+        symbols to their LaTeX names (:func:`tex`).
         """
-
-        def tex(e):
-            return sp.latex(e, symbol_names=latex or {})
-
-        diff = (sp.Matrix(derived) - sp.Matrix(printed)).applyfunc(_difference)
+        diff = difference(derived, printed)
         same = diff == sp.zeros(*diff.shape)
-        text = note if same else f"{note} Derived minus printed: $${tex(diff)}$$"
+        text = note if same else f"{note} Derived minus printed: $${tex(diff, latex)}$$"
         outcome = "agrees" if same and not verdict else (verdict or "differs")
-        return cls(number, title, tex(derived), tex(printed), outcome, text)
+        return cls(number, title, tex(derived, latex), tex(printed, latex), outcome, text)
+
+
+def tex(expr, names: dict | None = None) -> str:
+    """LaTeX of ``expr`` for an equations document, symbols named by ``names`` (symbol to
+    LaTeX; a model's ``LATEX_NAMES``)."""
+    return sp.latex(expr, symbol_names=names or {})
+
+
+def difference(derived, printed) -> sp.Matrix:
+    """``derived - printed`` entry by entry, each simplified by :func:`_difference`."""
+    return (sp.Matrix(derived) - sp.Matrix(printed)).applyfunc(_difference)
 
 
 def _difference(e: sp.Expr) -> sp.Expr:
-    """Cheap zero test first (expansion), full simplification only for what survives."""
+    """Cheap zero tests first, then simplification only for what survives them.
+
+    1. expansion (polynomials in the symbols and in sin/cos of them);
+    2. expansion with the trigonometric functions of sums and multiples expanded
+       (``cos(θ₃ + θ₄)``, as the quadruped's T holds it);
+    3. what survives both is ``trigsimp``-ed and factored (a real difference, shown).
+    """
     e = sp.expand(e)
-    return e if e == 0 else sp.factor(sp.simplify(e))
+    if e == 0:
+        return e
+    e = sp.expand(sp.expand_trig(e))
+    return e if e == 0 else sp.factor(sp.trigsimp(e))
 
 
 @dataclass(frozen=True)
 class ModelSpec:
-    """A whole model: parameters, functions, equations document."""
+    """A whole model: parameters, functions, equations document.
+
+    Attributes
+    ----------
+    name : identifier of the model (file names, C prefix).
+    title : what the model is, ending with the short citation of its paper, e.g.
+        ``"... (Bennani & Giri 1996)"``; the first line of every generated file.
+    reference : the full citation of the paper (authors, title, year), printed once at the
+        top of every generated file that has a docstring and of the equations document.
+    frames : the frames and conventions, a paragraph.
+    params, functions : the parameter vector and the generated functions. Each function's
+        ``equations`` names its source, e.g. ``"Bennani & Giri 1996, eq 20"``.
+    equations : the entries of the equations document (derived beside printed).
+    notes : paragraphs after the parameter table of the equations document.
+    findings : paragraphs under "Findings" at the end of the equations document: what the
+        derivation found against the paper, and what the studies show.
+    q_names, v_names : names of the generalised coordinates and velocities, if any.
+    """
 
     name: str
     title: str
-    source: str
+    reference: str
     frames: str
     params: tuple[Param, ...]
     functions: tuple[FunctionSpec, ...]
     equations: tuple[Equation, ...] = ()
     notes: tuple[str, ...] = ()
+    findings: tuple[str, ...] = ()
     q_names: tuple[str, ...] = field(default=())
     v_names: tuple[str, ...] = field(default=())
 

@@ -1,4 +1,4 @@
-"""RHex-like hexapod (seed 000): 6-DOF rigid body on six compliant legs, and its reductions.
+"""RHex-like hexapod of the RespondBot hexapod report: 6-DOF rigid body on compliant legs.
 
 Frames (the paper's own, Fossen-style): world G is NED, z_G points **down**, gravity is
 ``+g e_z``; the body frame B is FRD (x forward, y right, z down) with its origin at the centre of
@@ -6,9 +6,10 @@ gravity and its axes along the principal axes (eq 10-11 assumptions). Euler angl
 ``R = Rz(γ) Ry(π) Rx(ρ)`` maps B to G. The ground is the plane ``z_G = 0``; the body is above it
 (``z < 0``).
 
-Every equation below is derived from the mechanics in :mod:`derive.mechanics`; the paper's
-printed forms live in :func:`printed_forms` only to be compared against in the equations
-document and the tests.
+Paper: "Kinematic and Dynamic Modelling of a Hexapod Robot", a report on the RespondBot RDK
+(no author or year named in it). Every equation below is derived from the mechanics in
+:mod:`derive.mechanics`; the paper's printed forms live in :func:`printed_forms` only to be
+compared against in the equations document and the tests.
 
 Symbols in generated code (the paper's in brackets): ``eta_x, eta_y, eta_z`` [x, y, z],
 ``roll, pitch, yaw`` [ρ, π, γ], ``nu_u … nu_r`` [u, v, w, p, q, r]. The paper uses γ both for
@@ -22,7 +23,16 @@ from functools import cache, partial
 
 import sympy as sp
 
-from derive.codegen.spec import Equation, FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.codegen.spec import (
+    Equation,
+    FunctionSpec,
+    Guard,
+    Input,
+    ModelSpec,
+    Output,
+    Param,
+    tex,
+)
 from derive.mechanics import (
     coriolis_matrix,
     euler_rate_determinant,
@@ -37,6 +47,11 @@ from derive.mechanics import (
 
 NAME = "hexapod"
 LEGS = (1, 2, 3, 4, 5, 6)
+CITE = "RespondBot hexapod report"  # short citation: the report names no author or year
+REFERENCE = (
+    '"Kinematic and Dynamic Modelling of a Hexapod Robot", a report on the RHex-like '
+    "RespondBot RDK (no author or year named in the text)"
+)
 TRIPOD_A = (1, 4, 5)  # in stance during the first half of the gait cycle (eq 9)
 TRIPOD_B = (2, 3, 6)
 PITCH_GUARD = 1e-9  # |cos(pitch)| below this is treated as gimbal lock
@@ -46,10 +61,10 @@ PITCH_GUARD = 1e-9  # |cos(pitch)| below this is treated as gimbal lock
 _M, _LX, _LY, _LZ = 7.0, 0.53, 0.20, 0.125
 _RHEX = "Saranli et al. 2001 (IJRR 20(7), Table I): RHex body length 0.53 m, mass 7 kg"
 _BOX = "uniform 0.53 x 0.20 x 0.125 m box of 7 kg (width and height assumed)"
-_LEG = "assumed for a RHex-class leg; not given by seed 000"
+_LEG = "assumed for a RHex-class leg; not given by the paper"
 _BAL = (
     "assumed; γ = 2β so that a level tripod loads its three legs equally and equal leg forces "
-    "give no yaw or roll moment (AUDIT eq 9)"
+    "give no yaw or roll moment (eq 9)"
 )
 
 PARAMS = (
@@ -75,7 +90,7 @@ PARAMS = (
         "c_leg",
         20.0,
         "N s/m",
-        "radial damping of every leg (rhs only; not in seed 000, 0 recovers the paper)",
+        "radial damping of every leg (rhs only; not in the paper, 0 recovers it)",
         "assumed: about 0.1 of critical damping for 7 kg on a 2000 N/m tripod",
         "c",
     ),
@@ -326,7 +341,7 @@ def unicycle_expr() -> tuple[sp.Matrix, sp.Expr]:
     """Eq 17 from eq 15-16 with v ≡ 0, and the lateral force F_y that v ≡ 0 requires.
 
     With v = v̇ = 0 row b of eq 14 reads ``m u r = F_y``: keeping v ≡ 0 while turning needs a
-    no-side-slip force, which assumption 2 (F_y = 0) denies (AUDIT.md, eq 17).
+    no-side-slip force, which assumption 2 (F_y = 0) denies (eq 17 in the equations document).
     """
     nv = {NU[1]: 0, NU_DOT[1]: 0}
     planar = planar_expr().subs(NU[1], 0)
@@ -345,7 +360,7 @@ def tripod_stance_expr() -> list[sp.Expr]:
 
 # --- the paper's printed forms, typed in for comparison only ---------------------------------
 def printed_forms() -> dict[str, sp.Matrix]:
-    """Seed 000's printed equations, transcribed as printed (slips included), never used to
+    """The paper's printed equations, transcribed as printed (slips included), never used to
     build a generated function: the equations document and the tests compare against them."""
     rho, pi_, gam = ETA[3], ETA[4], ETA[5]
     u, v, w, p, q, r = NU
@@ -425,15 +440,13 @@ def printed_forms() -> dict[str, sp.Matrix]:
     }
 
 
-def _tex(expr) -> str:
-    return sp.latex(expr, symbol_names=LATEX_NAMES)
-
+_tex = partial(tex, names=LATEX_NAMES)
 
 _compare = partial(Equation.compare, latex=LATEX_NAMES)
 
 
 def equations() -> tuple[Equation, ...]:
-    """The equations document of seed 000: each derived form beside the printed one."""
+    """The entries of the equations document: each derived form beside the printed one."""
     pf = printed_forms()
     F_S, F_G = sp.Symbol("F_S", real=True), sp.Symbol("F_G", real=True)
     tau_from_fg = F_G * LEN[0]
@@ -636,14 +649,14 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "rotation_matrix",
             "Body-to-world rotation R_B^G(Θ), ZYX.",
-            "eq 4",
+            f"{CITE}, eq 4",
             (eta,),
             (Output.of("R", rotation(), "1", "R, x_G = R x_B", (3, 3)),),
         ),
         FunctionSpec(
             "euler_rate_matrix",
             "Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].",
-            "eq 4",
+            f"{CITE}, eq 4",
             (eta,),
             (Output.of("T", euler_rates(), "1", "T(Θ)", (3, 3)),),
             (_guard("eta", 4),),
@@ -651,7 +664,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "kinematics",
             "Pose rate η̇ = J(Θ) ν.",
-            "eq 3-4",
+            f"{CITE}, eq 3-4",
             (eta, nu),
             (Output.of("eta_dot", kinematics(), "m/s, rad/s", "η̇"),),
             (_guard("eta", 4),),
@@ -659,7 +672,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "leg_forces",
             "Force of each leg on the body in B (rows: legs 1-6).",
-            "eq 5",
+            f"{CITE}, eq 5",
             (phi, length, tau_phi, p),
             (Output.of("F", sp.Matrix.hstack(*forces).T, "N", "F_i^B, one row a leg", (6, 3)),),
             _length_guards(),
@@ -667,7 +680,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "leg_wrench",
             "Actuation wrench of the legs in stance, about the CG.",
-            "eq 5-9 (eq 7 with the hip-motor reaction)",
+            f"{CITE}, eq 5-9 (eq 7 with the hip-motor reaction)",
             (phi, length, tau_phi, stance, p),
             (
                 Output.of(
@@ -682,7 +695,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "tripod_stance",
             "Stance mask of the alternating tripod at a gait phase.",
-            "eq 9",
+            f"{CITE}, eq 9",
             (Input("phase", (1,), "cycles", "gait phase; period 1", (PHASE,)),),
             (
                 Output.of(
@@ -696,28 +709,28 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "mass_matrix",
             "Rigid-body inertia matrix M_RB.",
-            "eq 11",
+            f"{CITE}, eq 11",
             (p,),
             (Output.of("M", mass_matrix(), "kg, kg m^2", "M_RB", (6, 6)),),
         ),
         FunctionSpec(
             "coriolis_matrix",
             "Coriolis-centripetal matrix C_RB(ν).",
-            "eq 12",
+            f"{CITE}, eq 12",
             (nu, p),
             (Output.of("C", coriolis(), "kg/s, kg m^2/s", "C_RB(ν)", (6, 6)),),
         ),
         FunctionSpec(
             "gravity_wrench",
             "Gravity wrench on the body in B (= -g(η) of eq 13).",
-            "eq 13",
+            f"{CITE}, eq 13",
             (eta, p),
             (Output.of("w_g", gravity(), "N, N m", "gravity wrench"),),
         ),
         FunctionSpec(
             "body_dynamics",
             "Body acceleration ν̇ from the actuation wrench.",
-            "eq 10-14 (14d with I_z)",
+            f"{CITE}, eq 10-14 (14d with I_z)",
             (eta, nu, tau_a, p),
             (Output.of("nu_dot", body_dynamics_expr(TAU_A), "m/s^2, rad/s^2", "ν̇"),),
             _inertia_guards(),
@@ -725,7 +738,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "leg_lengths",
             "Length of each leg whose foot is on the ground z_G = 0.",
-            "geometry for eq 5 (not in seed 000)",
+            f"{CITE}, geometry for eq 5 (the ground is not in the paper)",
             (eta, phi, p),
             (Output.of("l", contact_lengths(), "m", "l_i = -z_hip / (R e_l)_z"),),
             (_guard("eta", 4), *_horizontal_leg_guards()),
@@ -734,7 +747,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "rhs",
             "12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.",
-            "eq 3-14 + unilateral spring-damper contact",
+            f"{CITE}, eq 3-14 + unilateral spring-damper contact",
             (x12, u24, p),
             (Output.of("x_dot", rhs_expr(), "SI", "[η̇; ν̇]"),),
             (_guard("x", 4), *_inertia_guards()),
@@ -744,7 +757,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "planar_dynamics",
             "3-DOF planar model, x = [x, y, ψ, u, v, r].",
-            "eq 15-16",
+            f"{CITE}, eq 15-16",
             (Input.vector("x", planar_syms, "m, rad, m/s, rad/s", "planar state"), fu, p),
             (Output.of("x_dot", planar_expr(), "SI", "ẋ"),),
             _inertia_guards(),
@@ -752,7 +765,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "unicycle",
             "Unicycle with dynamic extension, x = [x, y, ψ, u, r].",
-            "eq 17",
+            f"{CITE}, eq 17",
             (Input.vector("x", uni_syms, "m, rad, m/s, rad/s", "unicycle state"), fu, p),
             (
                 Output.of("x_dot", uni, "SI", "ẋ"),
@@ -767,8 +780,8 @@ def build() -> ModelSpec:
     """The hexapod model as the codegen sees it."""
     return ModelSpec(
         name=NAME,
-        title="RHex-like hexapod: 6-DOF rigid body on compliant legs",
-        source="seeds/000_14c710efa7fb4762.txt",
+        title=f"RHex-like hexapod: 6-DOF rigid body on compliant legs ({CITE})",
+        reference=REFERENCE,
         frames=__doc__.split("\n\n")[1],
         params=PARAMS,
         functions=functions(),

@@ -1,4 +1,4 @@
-"""Hexapod in the tripod gait, legs driven by CPG oscillators: vertical ground reactions (seed 001).
+"""Hexapod in the tripod gait, CPG-driven legs: vertical ground reactions (Grzelczyk et al.).
 
 Frames (the paper's own): world y is vertical, **up**; gravity is ``-g e_y``; x points forward.
 Each leg's coxa (yaw) joint and femur joint sit at body height ``y_C`` (the body's mass centre is
@@ -8,7 +8,7 @@ femur joint). Group A = {L1, L3, R2}, group B = {R1, R3, L2}.
 
 Chain of the model (every link derived, none typed from the paper):
 CPG state ``z`` = the phase-plane point (position, velocity), normalised so that the limit cycle
-spans [-1, 1]² → foot path (the assumed mapping of AUDIT.md) → closed-form leg inverse
+spans [-1, 1]² → foot path (an assumed mapping, :func:`foot_target`) → closed-form leg inverse
 kinematics (φ1, φ2, φ3) →
 forward kinematics of the three link mass centres (eq 3-10) → vertical momentum of body and 18
 links → reactions (eq 1-2) with every acceleration exact by the chain rule through the
@@ -31,15 +31,30 @@ groups A and B (B is A half a period later; for the three odd-symmetric oscillat
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, partial
 
 import sympy as sp
 
-from derive.codegen.spec import Equation, FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.codegen.spec import (
+    Equation,
+    FunctionSpec,
+    Guard,
+    Input,
+    ModelSpec,
+    Output,
+    Param,
+    tex,
+)
 
 NAME = "tripod_contact"
-_T1 = "seed 001, Table 1"
-_MAP = "assumed mapping (AUDIT.md, seed 001 'one workable mapping'); ref. [10] not available"
+CITE = "Grzelczyk et al. c. 2016"
+REFERENCE = (
+    'D. Grzelczyk, B. Stańczyk, J. Awrejcewicz, "Estimation of the Contact Forces Between the '
+    'Hexapod Legs and the Ground During Walking in the Tripod Gait", Lodz University of '
+    "Technology, c. 2016"
+)
+_T1 = f"{CITE}, Table 1"
+_MAP = "assumed mapping (the paper's ref. [10], which defines it, is not available)"
 _LC = "measured: limit cycle of the dimensionless oscillator (scipy DOP853/Radau, rtol 1e-11)"
 _OSC = "documented choice (ref. [10] not available)"
 
@@ -57,16 +72,16 @@ PARAMS = (
     ),
     Param("a_3", 0.04, "m", "tibia mass-centre offset a_3 from the knee (eq 9)", _T1, "a_3"),
     Param("g", 9.81, "m/s^2", "gravity coefficient g", _T1, "g"),
-    Param("T", 2.0, "s", "stride period T (one full gait cycle)", "seed 001 §3 (2 s and 1 s)", "T"),
+    Param("T", 2.0, "s", "stride period T (one full gait cycle)", f"{CITE}, §3 (2 s and 1 s)", "T"),
     Param(
         "stride",
         0.06,
         "m",
         "stride length: body advance per period (speed = stride/T); foot stroke = stride/2",
-        "seed 001 §3: 60 mm with 30 mm/s at T = 2 s (AUDIT.md: speeds fix this reading)",
+        f"{CITE}, §3: 60 mm with 30 mm/s at T = 2 s (the speeds fix this reading)",
         "L_s",
     ),
-    Param("H", 0.03, "m", "stride height: foot lift at mid-swing", "seed 001 §3 (30 mm)", "H"),
+    Param("H", 0.03, "m", "stride height: foot lift at mid-swing", f"{CITE}, §3 (30 mm)", "H"),
     Param("D_0", 0.097, "m", "nominal lateral reach of the foot from the coxa joint", _MAP, "D_0"),
     Param(
         "h_0", 0.100, "m", "nominal body height: femur joint above a foot in stance", _MAP, "h_0"
@@ -250,11 +265,11 @@ def select(values: dict[str, sp.Expr]) -> sp.Expr:
     return sum(w[o] * values[o] for o in OSCILLATORS)
 
 
-# --- from oscillator to foot (the assumed mapping, AUDIT.md) --------------------------------
+# --- from oscillator to foot (an assumed mapping) ------------------------------------------
 def foot_target(q: sp.Expr, w: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """Foot (X, h) in the coxa frame from the normalised phase point (q̂, ŵ). An assumption.
 
-    AUDIT.md's map with the normalisation done by the CPG state itself: ``X = -(S/2) q̂`` with
+    A normalised phase-plane map, normalised by the CPG state itself: ``X = -(S/2) q̂`` with
     foot stroke ``S = stride/2`` (tripod, duty 1/2), lift ``Hζ`` with ``ζ = (1 - ŵ)/2``, so the
     depth of the foot below the femur joint is ``h = h_0 - Hζ``. The foot is down (ζ = 0) where
     the position rises fastest, and moves backward there (stance push).
@@ -270,7 +285,7 @@ def inverse_kinematics(X: sp.Expr, h: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Exp
     φ1 = atan2(X, D_0) (coxa yaw); the femur joint is l_1 out along the yawed radial line, the
     foot at horizontal distance ρ = √(X² + D_0²) - l_1 and depth h from it, d² = ρ² + h².
     φ2 = femur elevation = -atan2(h, ρ) + ∠(femur, target) (law of cosines), φ3 = knee angle
-    measured from the femur direction downwards = π - interior knee angle (AUDIT.md, eq 3).
+    measured from the femur direction downwards = π - interior knee angle (eq 3).
     """
     l1, l2, l3 = P["l_1"], P["l_2"], P["l_3"]
     phi1 = sp.atan2(X, P["D_0"])
@@ -443,8 +458,8 @@ def reactions() -> list[sp.Expr]:
     """[R_RA, R_LA, R_LB, R_RB]: the standing tripod's total, split central 1/2, lateral 1/4.
 
     The split is the paper's R_RA ≈ 2 R_LA (R_LB ≈ 2 R_RB): exact in statics when the middle
-    foot has the same lateral offset as the outer feet (AUDIT.md); the legs of the group in
-    swing carry nothing.
+    foot has the same lateral offset as the outer feet (solved symbolically); the legs of the
+    group in swing carry nothing.
     """
     total = total_reaction()
     s = support_indicator()
@@ -467,7 +482,7 @@ def transfer_impulse() -> sp.Expr:
 
 # --- the paper's printed forms, for comparison only ------------------------------------------
 def printed_forms() -> dict[str, sp.Expr]:
-    """Seed 001's eq 3, 7, 9 and eq 1 as printed, never used in a generated function."""
+    """The paper's eq 3, 7, 9 and eq 1 as printed, never used in a generated function."""
     f2, f3 = sp.symbols("varphi_2 varphi_3", **_R)
     l2, l3, a2, a3 = P["l_2"], P["l_3"], P["a_2"], P["a_3"]
     return {
@@ -478,8 +493,7 @@ def printed_forms() -> dict[str, sp.Expr]:
     }
 
 
-def _tex(expr) -> str:
-    return sp.latex(expr, symbol_names=LATEX_NAMES)
+_tex = partial(tex, names=LATEX_NAMES)
 
 
 def equations() -> tuple[Equation, ...]:
@@ -614,7 +628,7 @@ def functions() -> tuple[FunctionSpec, ...]:
             FunctionSpec(
                 f"cpg_{o}_rhs",
                 docs[o] + " Physical-time rhs dz/dt = (P_0/T) f(z).",
-                "CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md",
+                f"{CITE}, §3 (its CPGs, from its ref. [10]); standard form",
                 (x, p),
                 (Output.of("x_dot", physical_rhs(o, Z[:2]), "1/s", "dz/dt"),),
                 (_rate_guard(), *(_friction_guards() if o == "stick_slip" else ())),
@@ -635,7 +649,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "leg_angles",
             "Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).",
-            "assumed mapping + closed-form IK (AUDIT.md); angles of eq 3-4",
+            f"{CITE}, eq 3-4 (angles); assumed mapping + closed-form IK",
             (z, p),
             (
                 Output.of(
@@ -653,7 +667,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "support_heights",
             "Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.",
-            "eq 3-5",
+            f"{CITE}, eq 3-5",
             (z, p),
             (
                 Output.of("h", [ka["y"][0], kb["y"][0]], "m", "[h_A, h_B]"),
@@ -672,7 +686,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "mass_centre_kinematics",
             "Heights of body and link mass centres with exact rates and accelerations.",
-            "eq 5-10, chain rule through the CPG ODE",
+            f"{CITE}, eq 5-10, chain rule through the CPG ODE",
             (z, p),
             (
                 Output.of(
@@ -691,7 +705,7 @@ def functions() -> tuple[FunctionSpec, ...]:
         FunctionSpec(
             "reaction_forces",
             "Vertical ground reactions (regular part) and the support-transfer impulse.",
-            "eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink",
+            f"{CITE}, eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink",
             (z, p),
             (
                 Output.of("R", reactions(), "N", "[R_RA, R_LA, R_LB, R_RB] (swing group: 0)"),
@@ -713,8 +727,8 @@ def build() -> ModelSpec:
     """The tripod-contact model as the codegen sees it."""
     return ModelSpec(
         name=NAME,
-        title="Hexapod tripod gait with CPG-driven legs: vertical ground reactions",
-        source="seeds/001_a1104b2311566ae3.txt",
+        title=f"Hexapod tripod gait with CPG-driven legs: vertical ground reactions ({CITE})",
+        reference=REFERENCE,
         frames=__doc__.split("\n\n")[1],
         params=PARAMS,
         functions=functions(),
@@ -723,7 +737,7 @@ def build() -> ModelSpec:
             "Stride interpretation: `stride` = 60 mm is the body advance per period, so the "
             "speeds 30 and 60 mm/s at T = 2 s and 1 s hold; the foot stroke relative to the "
             "body is stride/2 = 30 mm (duty 1/2).",
-            "Mapping (an assumption; ref. [10] unavailable): AUDIT.md's normalised phase-plane "
+            "Mapping (an assumption; the paper's ref. [10] unavailable): a normalised phase-plane "
             "map with D_0 = l_1 + l_2 = 97 mm and h_0 = 100 mm.",
         ),
     )

@@ -325,7 +325,7 @@ def test_printed_R_breaks_skew_symmetry():
     from derive.models import quadruped as model
 
     args = (model.TH, model.THD, model.P_SYMBOLS)
-    printed = sp.lambdify(args, model._printed_R_coriolis(), "numpy")
+    printed = sp.lambdify(args, model.printed_R_coriolis(), "numpy")
     theta, theta_dot, _ = _states(1)[0]
     Ip = qn.advance_mass_matrix(theta + H * theta_dot, P0)
     Im = qn.advance_mass_matrix(theta - H * theta_dot, P0)

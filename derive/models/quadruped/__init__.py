@@ -31,19 +31,30 @@ Symbols in generated code (the paper's in brackets): ``th_2, th_3, th_4`` [θ₂
 from __future__ import annotations
 
 from derive.models.quadruped.functions import build
-from derive.models.quadruped.parameters import NAME, P_SYMBOLS, PARAMS, P
+from derive.models.quadruped.parameters import (
+    CITE,
+    HEXAPOD_CITE,
+    NAME,
+    P_SYMBOLS,
+    PARAMS,
+    REFERENCE,
+    P,
+)
 from derive.models.quadruped.printed import printed_forms, printed_R_coriolis
 from derive.models.quadruped.robot import LEGS, Q_ALL, Q_NAMES, V_NAMES, robot_inertia
 from derive.models.quadruped.sequences import TH, THD, THDD, TORQUE
 from derive.models.quadruped.urdf_export import urdf
 
 __all__ = [
+    "CITE",
+    "HEXAPOD_CITE",
     "LEGS",
     "NAME",
     "PARAMS",
     "P_SYMBOLS",
     "Q_ALL",
     "Q_NAMES",
+    "REFERENCE",
     "TH",
     "THD",
     "THDD",

@@ -450,11 +450,6 @@ def build() -> ModelSpec:
             + ", ".join(V_NAMES)
             + ". Joint names equal the URDF's: "
             "`python -m derive urdf quadruped [--param NAME=VALUE]` prints it.",
-            "Whole robot: `mass_matrix`, `inverse_dynamics` and `forward_dynamics` come from "
-            "the spatial recursions of `derive/mechanics/spatial.py` (CRBA, RNEA, an LDLᵀ solve "
-            "leaf to root) as named intermediates; `coriolis` and `gravity` from the NOC engine "
-            "(eq 21, 24). The tests prove CRBA = Tᵀ M T and RNEA = M v̇ + C v - τᵍ, and compare "
-            "all with Pinocchio through the URDF.",
         ),
         equations=equations(),
         findings=FINDINGS,

@@ -36,6 +36,7 @@ CACHE = ROOT / ".cache" / "derive"
 _TOOLCHAIN = (
     "derive/codegen",
     "derive/mechanics",
+    "derive/urdf",
     "derive/pipeline.py",
     "templates",
     "pyproject.toml",

@@ -27,7 +27,7 @@ from pathlib import Path
 from derive.codegen.backend import BACKENDS
 from derive.codegen.common import STAMP
 from derive.codegen.cse import lower
-from derive.codegen.render import ROOT, format_c, format_python, render
+from derive.codegen.render import ROOT, format_c, format_python, render, stamped
 from derive.models import MODELS, load
 
 CACHE = ROOT / ".cache" / "derive"
@@ -196,6 +196,9 @@ def derive_all(models: Sequence[str], out: Path, use_cache: bool = False) -> lis
     for backend in BACKENDS:
         for template, rel in backend.PACKAGE_TEMPLATES:
             _write(out / rel, render(template, package))
+            new.append(out / rel)
+        for source, rel in backend.PACKAGE_FILES:
+            _write(out / rel, stamped(source, STAMP))
             new.append(out / rel)
     with _Step("all", "format") as step:
         format_python([f for f in new if f.suffix == ".py"])

@@ -1,16 +1,20 @@
 """C99 backend: ``generated/c/<model>.{c,h}`` and the cffi wrapper ``generated/c/<model>.py``.
 
+This module is the backend's entry (``TEMPLATES``, ``module_spec``) and the portable C of a
+function (prototypes, input checks, guards, the straight-line body); the optimised flavour's
+trig table, lanes and splits are in ``c_lanes.py``, the cffi wrapper's strings in
+``c_wrapper.py``.
+
 Status codes of every C function: 0 success; ``k`` (1-based) input ``k`` holds NaN or inf;
 ``GUARD_BASE + j`` the configuration is singular by guard ``j`` (see the header comments).
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
-import sympy as sp
-
+from derive.codegen.c_lanes import CLanes, COutput, CSplit, CTrig, body, lanes_spec, split_spec
+from derive.codegen.c_wrapper import CWrapper, wrapper_spec
 from derive.codegen.common import STAMP, ParamRow, docstring, functions_literal, param_rows
 from derive.codegen.cse import Lowered
 from derive.codegen.printers import CPrinter
@@ -23,10 +27,12 @@ TEMPLATES = (
     ("c/wrapper.py.jinja", "c/{model}.py"),
 )
 PACKAGE_TEMPLATES = (
-    ("c/__init__.py.jinja", "c/__init__.py"),
-    ("c/_build.py.jinja", "c/_build.py"),
-    ("c/__main__.py.jinja", "c/__main__.py"),
-    ("c/fastcall.c.jinja", "c/_fastcall/fastcall.c"),  # the fast lane (see c/_build.py.jinja)
+    ("c/fastcall.c.jinja", "c/_fastcall/fastcall.c"),  # the fast lane (see runtime/c/_build.py)
+)
+PACKAGE_FILES = (  # derive/codegen/runtime/<source>, copied with the stamp
+    ("c/__init__.py", "c/__init__.py"),
+    ("c/_build.py", "c/_build.py"),
+    ("c/__main__.py", "c/__main__.py"),
 )
 C_FILES = ("c/{model}.h", "c/{model}.c")
 
@@ -42,75 +48,11 @@ class CInput:
 
 
 @dataclass(frozen=True)
-class COutput:
-    name: str
-    shape: tuple[int, ...]
-    size: int
-    assigns: tuple[tuple[int, str], ...]
-
-
-@dataclass(frozen=True)
 class CGuard:
     code: str
     threshold: str
     status: int
     message: str
-
-
-@dataclass(frozen=True)
-class CTrig:
-    """The sines and cosines of input angles, computed together by ``legdyn_sincos``.
-
-    ``angles`` are the angle locals in table order; ``reads`` the ``(local, table, index)``
-    entries the function reads, e.g. ``("sin_fl_knee", "sn_", 3)``.
-    """
-
-    angles: tuple[str, ...]
-    size: int
-    init: str
-    reads: tuple[tuple[str, str, int], ...]
-
-
-@dataclass(frozen=True)
-class CGather:
-    """One input's entries in the lane kernel's ``x``: ``(slot, flat index)`` pairs."""
-
-    name: str
-    entries: tuple[tuple[int, int], ...]
-
-
-@dataclass(frozen=True)
-class CLanes:
-    """A function's program on ``LEGDYN_LANES`` states at once (the optimised ``_batch``).
-
-    ``x`` holds the read input entries (``gather``), ``y`` every output entry in order
-    (``scatter``: ``(output, offset in y, size)``); ``temps`` and ``assigns`` are the
-    one-state code, with numbers broadcast to vectors.
-    """
-
-    n_x: int
-    n_y: int
-    gather: tuple[CGather, ...]
-    unpack: tuple[tuple[str, int], ...]
-    temps: tuple[tuple[str, str], ...]
-    assigns: tuple[tuple[int, str], ...]
-    scatter: tuple[tuple[str, int, int], ...]
-
-
-@dataclass(frozen=True)
-class CSplit:
-    """The optimised one-state body of a function with a lane split (see ``LaneSplit``):
-    ``kernel`` is the sub-program on vectors, lane ``l`` of slot ``s`` gathers the ``l``-th
-    code of ``gather``; ``zeros`` are runs ``(output, start, length)`` of structural zeros
-    (other legs' blocks), ``assigns`` the other output entries, from the lanes ``y_``."""
-
-    lanes: int
-    op_count: int
-    trig: CTrig | None
-    kernel: CLanes
-    gather: tuple[tuple[int, str], ...]
-    zeros: tuple[tuple[str, int, int], ...]
-    assigns: tuple[tuple[str, int, str], ...]
 
 
 @dataclass(frozen=True)
@@ -121,7 +63,6 @@ class CFunction:
     batch_prototype: str
     soa_prototype: str
     soa_call: str
-    cdef: str
     summary: str
     equations: str
     doc: str
@@ -134,12 +75,7 @@ class CFunction:
     temps: tuple[tuple[str, str], ...]
     lanes: CLanes | None
     split: CSplit | None
-    signature: str
-    returns: str
-    batch_args: str
-    single_args: str
-    fast_check: str
-    status_messages: str
+    wrapper: CWrapper
 
 
 @dataclass(frozen=True)
@@ -162,7 +98,7 @@ class CModule:
     cdef: str
 
 
-def _prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
+def prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
     """``int <symbol>(...)``; ``batch`` "" (one state), "_batch" (AoS) or "_batch_soa"."""
     q = " *restrict " if restrict else " *"
     args = ["size_t n"] if batch else []
@@ -174,181 +110,11 @@ def _prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
     return f"int {symbol}{batch}({', '.join(args)})"
 
 
-# Larger programs keep the scalar batch loop: a lane copy of the quadruped's Coriolis matrix
-# (7,637 ops) alone would add more compile time than every other function's together.
-LANES_MAX_OPS = 2500
-_CALL = re.compile(r"[A-Za-z_]\w*\s*\(")
-
-
-def _vector(code: str) -> str:
-    """Code of one value as a vector: a bare number is broadcast, anything else already is."""
-    return f"LEGDYN_BROADCAST({code})" if re.fullmatch(r"[-+0-9.eE() ]+", code) else code
-
-
-def lanes_spec(
-    fn: Lowered, temps, outputs: tuple[COutput, ...], max_ops: int | None = LANES_MAX_OPS
-) -> CLanes | None:
-    """The lane program of ``fn`` if its body is plain arithmetic (after the trig table).
-
-    Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than ``max_ops``
-    operations (None: any number) keep the scalar loop.
-    """
-    codes = [c for _, c in temps] + [c for o in outputs for _, c in o.assigns]
-    if max_ops is not None and fn.op_count > max_ops:
-        return None
-    if fn.guards or fn.guard_temps or any(_CALL.search(c) or "?" in c for c in codes):
-        return None
-    gather, unpack, slot = [], [], 0
-    for a in fn.inputs:
-        entries = []
-        for local, idx in a.unpack:
-            entries.append((slot, idx))
-            unpack.append((local, slot))
-            slot += 1
-        gather.append(CGather(a.name, tuple(entries)))
-    if slot == 0:  # constant outputs: nothing to vectorise
-        return None
-    assigns, scatter, offset = [], [], 0
-    for o in outputs:
-        assigns += [(offset + k, _vector(c)) for k, c in o.assigns]
-        scatter.append((o.name, offset, o.size))
-        offset += o.size
-    return CLanes(
-        n_x=slot,
-        n_y=offset,
-        gather=tuple(gather),
-        unpack=tuple(unpack),
-        temps=tuple((n, _vector(c)) for n, c in temps),
-        assigns=tuple(assigns),
-        scatter=tuple(scatter),
-    )
-
-
-def _program(fn: Lowered) -> list[sp.Expr]:
-    """Every expression of a lowered function, in program order."""
-    return [
-        *(e for _, e in fn.guard_temps),
-        *(g.expr for g in fn.guards),
-        *(e for _, e in fn.temps),
-        *(sp.sympify(e) for o in fn.outputs for e in o.exprs),
-    ]
-
-
-def trig_table(fn: Lowered) -> tuple[CTrig | None, dict[sp.Expr, sp.Symbol]]:
-    """The sin/cos of input angles that ``fn`` reads, and their replacement by table locals.
-
-    Every ``sin(a)`` and ``cos(a)`` whose argument is an input entry ``a`` (the joint angles,
-    the Euler angles) is computed once, all together, by ``legdyn_sincos`` (libm in the
-    portable build, a vectorised kernel under ``LEGDYN_OPTIMIZED``; see the C template).
-    Angles appear in input order, so the table is the same for any PYTHONHASHSEED.
-    """
-    names = [n for a in fn.inputs for n, _ in a.unpack]
-    found: set[sp.Expr] = set()
-    for e in _program(fn):
-        found |= {
-            t
-            for t in e.atoms(sp.sin, sp.cos)
-            if isinstance(t.args[0], sp.Symbol) and t.args[0].name in names
-        }
-    symbols = {t.args[0].name: t.args[0] for t in found}
-    angles = tuple(n for n in names if n in symbols)
-    if not angles:
-        return None, {}
-    taken = names + [str(s) for s, _ in fn.temps + fn.guard_temps]
-    mapping: dict[sp.Expr, sp.Symbol] = {}
-    reads = []
-    for k, n in enumerate(angles):
-        for f, table in ((sp.sin, "sn_"), (sp.cos, "cs_")):
-            if f(symbols[n]) in found:
-                local = f"{f.__name__}_{n}"
-                if local in taken:
-                    raise ValueError(f"{fn.name}: the trig local {local} is already a name")
-                mapping[f(symbols[n])] = sp.Symbol(local)
-                reads.append((local, table, k))
-    return CTrig(angles, len(angles), ", ".join(angles), tuple(reads)), mapping
-
-
-def _body(fn: Lowered, pr: CPrinter):
-    """``(trig, code, temps, outputs)`` of a lowered program: its trig table, the printer of
-    its expressions (reading the table's locals) and its temporaries and outputs as C."""
-    trig, table = trig_table(fn)
-
-    def code(e) -> str:
-        return pr.doprint(sp.sympify(e).xreplace(table) if table else e)
-
-    temps = tuple((str(s), code(e)) for s, e in fn.temps)
-    outputs = tuple(
-        COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
-        for o in fn.outputs
-    )
-    return trig, code, temps, outputs
-
-
-def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
-    """The lanes body of ``fn``'s lane split, if it has one."""
-    if fn.split is None:
-        return None
-    sub = fn.split.program
-    trig, _, temps, outputs = _body(sub, pr)
-    kernel = lanes_spec(sub, temps, outputs, max_ops=None)
-    if kernel is None:
-        raise ValueError(f"{fn.name}: its lane split's program is not plain arithmetic")
-    offset, start = 0, {}
-    for a in sub.inputs:
-        start[a.name] = offset
-        offset += a.size
-    gather = tuple(
-        (slot, ", ".join(pr.doprint(args[start[g.name] + idx]) for args in fn.split.lane_args))
-        for g in kernel.gather
-        for slot, idx in g.entries
-    )
-    ys = {
-        y: sp.Symbol(f"y_[{k}][{lane}]")
-        for k, row in enumerate(fn.split.lane_output)
-        for lane, y in enumerate(row)
-    }
-    assigns, zeros, pos = [], [], 0
-    for o in fn.outputs:
-        codes = [pr.doprint(fn.split.assemble[pos + k].xreplace(ys)) for k in range(o.size)]
-        runs = _zero_runs(codes)
-        zeros += [(o.name, k, n) for k, n in runs]
-        covered = {k + i for k, n in runs for i in range(n)}
-        assigns += [(o.name, k, c) for k, c in enumerate(codes) if k not in covered]
-        pos += o.size
-    return CSplit(
-        lanes=len(fn.split.lane_args),
-        op_count=sub.op_count,
-        trig=trig,
-        kernel=kernel,
-        gather=gather,
-        zeros=tuple(zeros),
-        assigns=tuple(assigns),
-    )
-
-
-ZERO_RUN = 4  # this many structural zeros in a row are written by one memset
-
-
-def _zero_runs(codes: list[str]) -> list[tuple[int, int]]:
-    """``(start, length)`` of the runs of at least ``ZERO_RUN`` entries whose code is 0."""
-    runs, k = [], 0
-    while k < len(codes):
-        if codes[k] in ("0", "0.0"):
-            j = k
-            while j < len(codes) and codes[j] in ("0", "0.0"):
-                j += 1
-            if j - k >= ZERO_RUN:
-                runs.append((k, j - k))
-            k = j
-        else:
-            k += 1
-    return runs
-
-
 def function_spec(model: str, fn: Lowered) -> CFunction:
+    """The C of one lowered function: prototypes, checks, body, and its lane forms."""
     pr = CPrinter()
     symbol = f"{model}_{fn.name}"
-    trig, code, temps, outputs = _body(fn, pr)
+    trig, code, temps, outputs = body(fn, pr)
     inputs = tuple(
         CInput(
             a.name,
@@ -366,25 +132,14 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
     )
     messages = {a.status: f"{a.name}: contains NaN or inf" for a in inputs}
     messages.update({g.status: g.message for g in guards})
-    batch_args = ", ".join(
-        [
-            *(f"_buf({a.name}), {a.name}_stride" for a in inputs),
-            *(f"_buf({o.name})" for o in outputs),
-        ]
-    )
-    single_args = ", ".join(
-        [*(f"_buf({a.name})" for a in inputs), *(f"_buf({o.name})" for o in outputs)]
-    )
+    batches = ("", "_batch", "_batch_soa")
     return CFunction(
         name=fn.name,
         symbol=symbol,
-        prototype=_prototype(symbol, fn, "", restrict=True),
-        batch_prototype=_prototype(symbol, fn, "_batch", restrict=True),
-        soa_prototype=_prototype(symbol, fn, "_batch_soa", restrict=True),
+        prototype=prototype(symbol, fn, "", restrict=True),
+        batch_prototype=prototype(symbol, fn, "_batch", restrict=True),
+        soa_prototype=prototype(symbol, fn, "_batch_soa", restrict=True),
         soa_call=", ".join([*(f"{a.name}_s" for a in inputs), *(f"{o.name}_s" for o in outputs)]),
-        cdef="\n".join(
-            _prototype(symbol, fn, b, False) + ";" for b in ("", "_batch", "_batch_soa")
-        ),
         summary=fn.summary,
         equations=fn.equations,
         doc=docstring(fn),
@@ -397,16 +152,14 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         temps=temps,
         lanes=lanes_spec(fn, temps, outputs),
         split=split_spec(fn, pr),
-        signature=", ".join(a.name for a in fn.inputs),
-        returns=", ".join(o.name for o in fn.outputs),
-        batch_args=batch_args,
-        single_args=single_args,
-        fast_check=" and ".join(f"_one({a.name}, {a.shape})" for a in inputs),
-        status_messages=repr(dict(sorted(messages.items()))),
+        wrapper=wrapper_spec(
+            fn, tuple(prototype(symbol, fn, b, restrict=False) for b in batches), messages
+        ),
     )
 
 
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
+    """The one spec of ``model.h``, ``model.c`` and ``wrapper.py``."""
     fns = tuple(function_spec(model.name, fn) for fn in lowered)
     return CModule(
         stamp=STAMP,
@@ -426,5 +179,5 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         ),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
-        cdef="\n".join(f.cdef for f in fns),
+        cdef="\n".join(f.wrapper.cdef for f in fns),
     )

@@ -12,10 +12,11 @@ from derive.codegen.printers import CasadiPrinter
 from derive.codegen.spec import ModelSpec
 
 TEMPLATES = (("casadi/model.py.jinja", "casadi/{model}.py"),)
-PACKAGE_TEMPLATES = (
-    ("casadi/__init__.py.jinja", "casadi/__init__.py"),
-    ("casadi/_function.py.jinja", "casadi/_function.py"),
-    ("casadi/_build.py.jinja", "casadi/_build.py"),
+PACKAGE_TEMPLATES: tuple[tuple[str, str], ...] = ()
+PACKAGE_FILES = (  # derive/codegen/runtime/<source>, copied with the stamp
+    ("casadi/__init__.py", "casadi/__init__.py"),
+    ("casadi/_function.py", "casadi/_function.py"),
+    ("casadi/_build.py", "casadi/_build.py"),
 )
 
 

@@ -16,6 +16,7 @@ TEMPLATES = (
     ("equations/model.json.jinja", "equations/{model}.json"),
 )
 PACKAGE_TEMPLATES: tuple[tuple[str, str], ...] = ()
+PACKAGE_FILES: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)

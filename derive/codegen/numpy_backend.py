@@ -19,10 +19,11 @@ from derive.codegen.printers import NumpyPrinter
 from derive.codegen.spec import ModelSpec
 
 TEMPLATES = (("numpy/model.py.jinja", "numpy/{model}.py"),)
-PACKAGE_TEMPLATES = (
-    ("numpy/__init__.py.jinja", "numpy/__init__.py"),
-    ("common/_runtime.py.jinja", "_runtime.py"),
-    ("common/__init__.py.jinja", "__init__.py"),
+PACKAGE_TEMPLATES: tuple[tuple[str, str], ...] = ()
+PACKAGE_FILES = (  # derive/codegen/runtime/<source>, copied with the stamp (shared runtime)
+    ("numpy/__init__.py", "numpy/__init__.py"),
+    ("_runtime.py", "_runtime.py"),
+    ("__init__.py", "__init__.py"),
 )
 
 

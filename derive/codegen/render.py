@@ -12,6 +12,9 @@ import jinja2
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATES = ROOT / "templates"
+RUNTIME = Path(__file__).resolve().parent / "runtime"
+"""Real Python sources of the generated packages' runtime (``generated/`` mirrored), which
+the pipeline copies with the stamp: see :func:`stamped`."""
 
 
 @cache
@@ -30,6 +33,27 @@ def environment() -> jinja2.Environment:
 def render(template: str, spec: object) -> str:
     """Render ``templates/<template>`` with one spec object (named ``spec``)."""
     return environment().get_template(template).render(spec=spec, template=template)
+
+
+def stamped(source: str, stamp: str) -> str:
+    """The text of ``derive/codegen/runtime/<source>`` with ``stamp`` as the second paragraph
+    of its module docstring (a one-line docstring becomes two paragraphs).
+
+    Raises ``ValueError`` naming the file unless it is Python that opens with a docstring.
+    """
+    path = RUNTIME / source
+    text = path.read_text(encoding="utf-8")
+    first, _, rest = text.partition("\n")
+    if path.suffix != ".py" or not first.startswith('"""') or len(first) < 4:
+        raise ValueError(f"{path}: expected a Python file opening with a docstring line")
+    line = f"{stamp}; source derive/codegen/runtime/{source}."
+    if first.endswith('"""') and len(first) > 6:  # one-line docstring
+        return f'{first[:-3]}\n\n{line}\n"""\n{rest}'
+    if rest.startswith('"""'):
+        return f"{first}\n\n{line}\n{rest}"
+    if not rest.startswith("\n"):
+        raise ValueError(f"{path}: the docstring's first line must be followed by a blank line")
+    return f"{first}\n\n{line}\n{rest}"
 
 
 def _tool(name: str) -> str:

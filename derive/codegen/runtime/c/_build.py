@@ -1,7 +1,5 @@
 """Build and load the C sources of generated/c through cffi (API mode), cached by hash.
 
-{{ spec.stamp }}; template {{ template }}.
-
 The cache lives in ``$LEGDYN_CACHE`` or ``$XDG_CACHE_HOME/legdyn`` (default ``~/.cache/legdyn``),
 one extension module per source hash. A build happens in a private temporary folder and the
 result is moved into place with an atomic rename, so concurrent first imports all succeed and
@@ -41,16 +39,21 @@ _EXT = importlib.machinery.EXTENSION_SUFFIXES[0]
 def _hash(*parts: bytes) -> str:
     """16 hex digits of ``parts`` with the build flags, the platform and the Python tag."""
     h = hashlib.sha256()
-    for part in (*parts, " ".join(CFLAGS + EXTRA_FLAGS).encode(),
-                 sysconfig.get_platform().encode(), sys.implementation.cache_tag.encode()):
+    for part in (
+        *parts,
+        " ".join(CFLAGS + EXTRA_FLAGS).encode(),
+        sysconfig.get_platform().encode(),
+        sys.implementation.cache_tag.encode(),
+    ):
         h.update(part)
         h.update(b"\0")
     return h.hexdigest()[:16]
 
 
 def _digest(model: str, cdef: str, here: Path) -> str:
-    return _hash((here / f"{model}.c").read_bytes(), (here / f"{model}.h").read_bytes(),
-                 cdef.encode())
+    return _hash(
+        (here / f"{model}.c").read_bytes(), (here / f"{model}.h").read_bytes(), cdef.encode()
+    )
 
 
 def _import(name: str, path: Path):
@@ -68,9 +71,14 @@ def _compile(model: str, cdef: str, name: str, target: Path, here: Path) -> None
     target.parent.mkdir(parents=True, exist_ok=True)
     ffi = cffi.FFI()
     ffi.cdef(cdef)
-    ffi.set_source(name, f'#include "{model}.h"', sources=[str(here / f"{model}.c")],
-                   include_dirs=[str(here)], extra_compile_args=[*CFLAGS, *EXTRA_FLAGS],
-                   extra_link_args=list(EXTRA_FLAGS))
+    ffi.set_source(
+        name,
+        f'#include "{model}.h"',
+        sources=[str(here / f"{model}.c")],
+        include_dirs=[str(here)],
+        extra_compile_args=[*CFLAGS, *EXTRA_FLAGS],
+        extra_link_args=list(EXTRA_FLAGS),
+    )
     with tempfile.TemporaryDirectory(dir=target.parent, prefix=f".build-{model}-") as tmp:
         try:
             built = Path(ffi.compile(tmpdir=tmp, verbose=False))
@@ -108,8 +116,7 @@ _F64 = np.dtype(np.float64)
 
 def is_single(a, shape: tuple[int, ...]) -> bool:
     """Whether ``a`` is one state already in the layout C needs (the fast path's test)."""
-    return type(a) is np.ndarray and a.shape == shape and a.dtype == _F64 and \
-        a.flags.c_contiguous
+    return type(a) is np.ndarray and a.shape == shape and a.dtype == _F64 and a.flags.c_contiguous
 
 
 def batched(a: np.ndarray, batch: tuple[int, ...], shape: tuple[int, ...]):
@@ -165,8 +172,10 @@ def _fastcall_load(source: Path):
     """``(module, "")`` of the compiled fast lane, or ``(None, reason)``."""
     if os.environ.get("LEGDYN_FASTCALL", "1") == "0":
         return None, "disabled by LEGDYN_FASTCALL=0"
-    headers = (Path(sysconfig.get_paths()["include"]) / "Python.h",
-               Path(np.get_include()) / "numpy" / "arrayobject.h")
+    headers = (
+        Path(sysconfig.get_paths()["include"]) / "Python.h",
+        Path(np.get_include()) / "numpy" / "arrayobject.h",
+    )
     missing = [str(h) for h in headers if not h.exists()]
     if missing:
         return None, f"headers not found: {', '.join(missing)}"
@@ -176,7 +185,7 @@ def _fastcall_load(source: Path):
         if not target.exists():
             _fastcall_build(name, target, source)
         return _import(name, target), ""
-    except Exception as e:  # noqa: BLE001 - the fast lane is optional: cffi serves every call
+    except Exception as e:  # the fast lane is optional: cffi serves every call
         return None, f"could not build or load {source.name} ({type(e).__name__}: {e})"
 
 
@@ -209,8 +218,10 @@ def fast(ffi, lib, symbol: str, fallback, function: dict):
     module = _fast_state["module"]
     inputs = tuple(tuple(shape) for _, shape in function["inputs"])
     outputs = tuple(tuple(shape) for _, shape in function["outputs"])
-    if len(inputs) > module.MAX_INPUTS or len(outputs) > module.MAX_OUTPUTS or any(
-        len(s) > module.MAX_NDIM for s in inputs + outputs
+    if (
+        len(inputs) > module.MAX_INPUTS
+        or len(outputs) > module.MAX_OUTPUTS
+        or any(len(s) > module.MAX_NDIM for s in inputs + outputs)
     ):
         return fallback
     address = int(ffi.cast("uintptr_t", ffi.addressof(lib, symbol)))

@@ -1,7 +1,5 @@
 """``casadi.Function`` objects that check numeric calls, and their compiled (C) counterparts.
 
-{{ spec.stamp }}; template {{ template }}.
-
 Symbolic calls (SX/MX, e.g. inside ``casadi.Opti``) pass straight through; a call with numbers
 (NumPy arrays, lists, floats, DM) raises ``TypeError`` for non-real data and ``ValueError``
 naming the argument where the NumPy and C backends would (a non-finite entry, a guard of a
@@ -52,7 +50,9 @@ class _Checks:
         self.messages = tuple(message for _, _, message in guards)
         self._thresholds = tuple(float(t) for _, t, _ in guards)
         self._guards = (
-            ca.Function(f"{fn.name()}_guards", list(inputs), [ca.vertcat(*(e for e, _, _ in guards))])
+            ca.Function(
+                f"{fn.name()}_guards", list(inputs), [ca.vertcat(*(e for e, _, _ in guards))]
+            )
             if guards
             else None
         )
@@ -97,13 +97,13 @@ class _Checks:
 
     def fits(self, arrays: Sequence[np.ndarray]) -> bool:
         """Whether every argument has one of its input's shapes (then it can be stacked)."""
-        return all(a.shape in ok for a, ok in zip(arrays, self.accepted))
+        return all(a.shape in ok for a, ok in zip(arrays, self.accepted, strict=True))
 
     def check_finite(self, arrays: Sequence[np.ndarray], z: np.ndarray | None = None) -> None:
         """``ValueError`` naming the first argument with a NaN or inf."""
         if z is not None and np.isfinite(z).all():
             return
-        for a, name in zip(arrays, self.names):
+        for a, name in zip(arrays, self.names, strict=True):
             if not np.isfinite(a).all():
                 raise ValueError(f"{name}: contains NaN or inf")
 
@@ -140,7 +140,7 @@ class _CheckedCall:
         checks = self._checks
         if kwargs or len(args) != len(checks.names) or not all(map(_numeric, args)):
             return ca.Function.__call__(self, *args, **kwargs)
-        arrays = [_as_array(a, n) for a, n in zip(args, checks.names)]
+        arrays = [_as_array(a, n) for a, n in zip(args, checks.names, strict=True)]
         if checks.fits(arrays):
             return checks.call_stacked(self._numeric_function(), arrays)
         return checks.call_general(self, arrays)

@@ -1,7 +1,4 @@
-"""``python -m generated.c``: compile (or load from the cache) every model's C backend.
-
-{{ spec.stamp }}; template {{ template }}.
-"""
+"""``python -m generated.c``: compile (or load from the cache) every model's C backend."""
 
 import importlib
 

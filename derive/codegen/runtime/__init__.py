@@ -1,6 +1,6 @@
 """legdyn's generated code: ``generated.numpy``, ``generated.casadi``, ``generated.c``.
 
-{{ spec.stamp }}; template {{ template }}. ``MODELS`` lists the models whose modules are here.
+``MODELS`` lists the models whose modules are here.
 """
 
 import pkgutil

@@ -1,7 +1,5 @@
 """Compile CasADi functions with CasADi's own C code generation, cached by hash.
 
-{{ spec.stamp }}; template {{ template }}.
-
 ``build(stem, units)`` writes the C that ``casadi.CodeGenerator`` generates for each unit (a list
 of functions), compiles the units in parallel and links them into one shared library, which
 ``load`` opens for ``casadi.external``. The cache lives in ``$LEGDYN_CACHE`` or

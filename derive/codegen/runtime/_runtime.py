@@ -1,7 +1,4 @@
-"""Input checks shared by the generated NumPy and C modules; the cache folder of every backend.
-
-{{ spec.stamp }}; template {{ template }}.
-"""
+"""Input checks shared by the generated NumPy and C modules; the cache folder of every backend."""
 
 from __future__ import annotations
 
@@ -35,7 +32,9 @@ def as_input(value, name: str, shape: tuple[int, ...]) -> np.ndarray:
     arr = arr.astype(np.float64, copy=False)
     nd = len(shape)
     if arr.ndim < nd or arr.shape[arr.ndim - nd :] != shape:
-        raise ValueError(f"{name}: expected shape (..., {', '.join(map(str, shape))}), got {arr.shape}")
+        raise ValueError(
+            f"{name}: expected shape (..., {', '.join(map(str, shape))}), got {arr.shape}"
+        )
     if not np.isfinite(arr).all():
         raise ValueError(f"{name}: contains NaN or inf")
     return arr

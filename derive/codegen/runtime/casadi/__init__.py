@@ -1,0 +1,1 @@
+"""CasADi backend of legdyn: ``from generated.casadi import <model>``."""

@@ -1,0 +1,1 @@
+"""NumPy backend of legdyn: ``from generated.numpy import <model>``."""

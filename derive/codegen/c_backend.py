@@ -43,8 +43,21 @@ class CInput:
     shape: tuple[int, ...]
     ndim: int
     size: int
+    unit: str
+    doc: str
     status: int
     unpack: tuple[tuple[str, str], ...]
+
+
+@dataclass(frozen=True)
+class CParam:
+    """A parameter as the header names it: ``#define <macro> <index>``."""
+
+    macro: str
+    index: int
+    name: str
+    unit: str
+    doc: str
 
 
 @dataclass(frozen=True)
@@ -67,8 +80,10 @@ class CFunction:
     equations: str
     doc: str
     op_count: int
+    op_kinds: str
     inputs: tuple[CInput, ...]
     outputs: tuple[COutput, ...]
+    output_docs: tuple[tuple[str, int, str, str], ...]
     guard_temps: tuple[tuple[str, str], ...]
     guards: tuple[CGuard, ...]
     trig: CTrig | None
@@ -89,6 +104,9 @@ class CModule:
     frames: str
     params: tuple[ParamRow, ...]
     n_params: int
+    prefix: str
+    param_macros: tuple[CParam, ...]
+    default_params: tuple[str, ...]
     functions_literal: str
     functions: tuple[CFunction, ...]
     uses_sincos: bool
@@ -121,6 +139,8 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
             a.shape,
             len(a.shape),
             a.size,
+            a.unit,
+            a.doc,
             k + 1,
             tuple((n, f"{a.name}[{i}]") for n, i in a.unpack),
         )
@@ -144,8 +164,10 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         equations=fn.equations,
         doc=docstring(fn),
         op_count=fn.op_count,
+        op_kinds=", ".join(f"{n} {kind}" for kind, n in fn.op_kinds),
         inputs=inputs,
         outputs=outputs,
+        output_docs=tuple((o.name, o.size, o.unit, o.doc) for o in fn.outputs),
         guard_temps=tuple((str(s), code(e)) for s, e in fn.guard_temps),
         guards=guards,
         trig=trig,
@@ -156,6 +178,45 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
             fn, tuple(prototype(symbol, fn, b, restrict=False) for b in batches), messages
         ),
     )
+
+
+def param_macros(model: ModelSpec) -> tuple[CParam, ...]:
+    """``<MODEL>_P_<NAME>`` (upper case) for each parameter, its index in ``p``.
+
+    Raises ``ValueError`` when two names differ only in case (their macros would collide).
+    """
+    prefix = model.name.upper()
+    macros = tuple(
+        CParam(f"{prefix}_P_{p.name.upper()}", k, p.name, p.unit, p.doc)
+        for k, p in enumerate(model.params)
+    )
+    seen: dict[str, str] = {}
+    for m in macros:
+        if m.macro in seen:
+            raise ValueError(
+                f"model {model.name}: parameters {seen[m.macro]} and {m.name} both give {m.macro}"
+            )
+        seen[m.macro] = m.name
+    return macros
+
+
+def default_initialiser(model: ModelSpec, width: int = 92) -> tuple[str, ...]:
+    """The lines of ``{d0, d1, ...}``, the defaults as C doubles, each line at most ``width``
+    characters (the header adds the macro's line continuations).
+
+    ``repr`` gives the shortest decimal that reads back as the same double, so C's
+    conversion gives the very values of ``default_params()``.
+    """
+    values = [repr(float(p.default)) for p in model.params]
+    lines, line = [], "{"
+    for k, v in enumerate(values):
+        item = v + ("," if k < len(values) - 1 else "}")
+        if len(line) + 1 + len(item) > width and line != "{":
+            lines.append(line)
+            line = " " + item
+        else:
+            line = line + ("" if line == "{" else " ") + item
+    return (*lines, line) if values else ("{0}",)
 
 
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
@@ -171,6 +232,9 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         frames=model.frames,
         params=param_rows(model),
         n_params=len(model.params),
+        prefix=model.name.upper(),
+        param_macros=param_macros(model),
+        default_params=default_initialiser(model),
         functions_literal=functions_literal(lowered),
         functions=fns,
         uses_sincos=any(f.trig is not None for f in fns),

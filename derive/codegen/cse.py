@@ -66,6 +66,8 @@ class Lowered:
     temps: tuple[tuple[sp.Symbol, sp.Expr], ...]
     op_count: int
     split: LoweredSplit | None = None
+    op_kinds: tuple[tuple[str, int], ...] = ()
+    """``op_count`` by kind (:func:`count_ops_by_kind`): ``(("add", n), ("mul", n), ...)``."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,36 @@ class LoweredSplit:
 def count_ops(pairs: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]) -> int:
     """Arithmetic and function operations of a straight-line program (sympy's count_ops)."""
     return int(sum(sp.count_ops(e) for _, e in pairs) + sum(sp.count_ops(e) for e in exprs))
+
+
+OP_KINDS = ("add", "mul", "div", "neg", "pow", "call", "branch")
+"""The kinds of :func:`count_ops_by_kind`, in the order the generated files print them."""
+_KIND = {"ADD": "add", "SUB": "add", "MUL": "mul", "DIV": "div", "NEG": "neg", "POW": "pow"}
+_BRANCH = {"PIECEWISE", "ITE", "AND", "OR", "NOT", "XOR", "GT", "LT", "GE", "LE", "EQ", "NE"}
+
+
+def count_ops_by_kind(
+    pairs: list[tuple[sp.Symbol, sp.Expr]], exprs: list[sp.Expr]
+) -> tuple[tuple[str, int], ...]:
+    """:func:`count_ops` of a program by kind (wrenfold prints such counts; STYLE.md §17).
+
+    sympy's ``count_ops(visual=True)`` names each operation (``ADD``, ``SUB``, ``MUL``,
+    ``DIV``, ``NEG``, ``POW``, ``SIN``, ``PIECEWISE``, ...); they are grouped into
+    :data:`OP_KINDS`: add (ADD, SUB), mul, div, neg, pow, branch (Piecewise, relations and
+    logic) and call (every function: sin, cos, Abs, atan2, ...). As in sympy, ``sqrt(x)``
+    counts one pow and one div. The counts add up to :func:`count_ops`; every kind is listed,
+    zeros included.
+    """
+    counts = dict.fromkeys(OP_KINDS, 0)
+    for e in [e for _, e in pairs] + list(exprs):
+        for term in sp.Add.make_args(sp.count_ops(e, visual=True)):
+            if term == 0:
+                continue
+            n, op = term.as_coeff_Mul()
+            name = str(op)
+            kind = _KIND.get(name) or ("branch" if name in _BRANCH else "call")
+            counts[kind] += int(n)
+    return tuple(counts.items())
 
 
 SYMPY_CSE_TREE_LIMIT = 100_000  # tree nodes: below this sympy.cse is tried too (< ~1 s)
@@ -282,6 +314,7 @@ def lower(fn: FunctionSpec) -> Lowered:
         LoweredGuard(greduced[j], g.threshold, g.arg, index[g.arg], g.message)
         for j, g in enumerate(fn.guards)
     )
+    kinds = count_ops_by_kind(temps, reduced)
     return Lowered(
         name=fn.name,
         summary=fn.summary,
@@ -292,8 +325,9 @@ def lower(fn: FunctionSpec) -> Lowered:
         guard_temps=tuple(gtemps),
         guards=guards,
         temps=tuple(temps),
-        op_count=count_ops(temps, reduced),
+        op_count=sum(n for _, n in kinds),  # = count_ops(temps, reduced)
         split=_lower_split(fn),
+        op_kinds=kinds,
     )
 
 

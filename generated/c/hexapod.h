@@ -29,37 +29,46 @@
 
 #include <stddef.h>
 
-#define HEXAPOD_N_PARAMS 21
-
-/* Parameter vector p, in this order:
- *   p[0] m [kg] body mass m (eq 11)
- *   p[1] I_x [kg m^2] roll inertia I_x (eq 11)
- *   p[2] I_y [kg m^2] pitch inertia I_y (eq 11)
- *   p[3] I_z [kg m^2] yaw inertia I_z (eq 11)
- *   p[4] g [m/s^2] gravitational acceleration g (eq 13)
- *   p[5] k_1 [N/m] stiffness k_1 of leg 1 (eq 5)
- *   p[6] k_2 [N/m] stiffness k_2 of leg 2 (eq 5)
- *   p[7] k_3 [N/m] stiffness k_3 of leg 3 (eq 5)
- *   p[8] k_4 [N/m] stiffness k_4 of leg 4 (eq 5)
- *   p[9] k_5 [N/m] stiffness k_5 of leg 5 (eq 5)
- *   p[10] k_6 [N/m] stiffness k_6 of leg 6 (eq 5)
- *   p[11] l0_1 [m] rest length l_01 of leg 1 (eq 5)
- *   p[12] l0_2 [m] rest length l_02 of leg 2 (eq 5)
- *   p[13] l0_3 [m] rest length l_03 of leg 3 (eq 5)
- *   p[14] l0_4 [m] rest length l_04 of leg 4 (eq 5)
- *   p[15] l0_5 [m] rest length l_05 of leg 5 (eq 5)
- *   p[16] l0_6 [m] rest length l_06 of leg 6 (eq 5)
- *   p[17] d_alpha [m] fore-aft hip offset α (eq 7)
- *   p[18] d_beta [m] lateral offset β of legs 1,2,5,6 (eq 7)
- *   p[19] d_gamma [m] lateral offset γ of legs 3,4 (eq 7; renamed)
- *   p[20] c_leg [N s/m] radial damping of every leg (rhs only; not in seed 000, 0 recovers the
- * paper)
+/* The parameter vector p: HEXAPOD_NP doubles; p[HEXAPOD_P_<NAME>] is the
+ * parameter <name> (upper-cased), in SI units. HEXAPOD_DEFAULT_PARAMS initialises p
+ * to the defaults (the values of default_params() in every backend):
+ *   double p[HEXAPOD_NP] = HEXAPOD_DEFAULT_PARAMS;
+ *   p[HEXAPOD_P_M] = ...;
  */
+/* clang-format off */
+#define HEXAPOD_NP 21
+#define HEXAPOD_N_PARAMS HEXAPOD_NP
+#define HEXAPOD_P_M 0 /* m [kg] body mass m (eq 11) */
+#define HEXAPOD_P_I_X 1 /* I_x [kg m^2] roll inertia I_x (eq 11) */
+#define HEXAPOD_P_I_Y 2 /* I_y [kg m^2] pitch inertia I_y (eq 11) */
+#define HEXAPOD_P_I_Z 3 /* I_z [kg m^2] yaw inertia I_z (eq 11) */
+#define HEXAPOD_P_G 4 /* g [m/s^2] gravitational acceleration g (eq 13) */
+#define HEXAPOD_P_K_1 5 /* k_1 [N/m] stiffness k_1 of leg 1 (eq 5) */
+#define HEXAPOD_P_K_2 6 /* k_2 [N/m] stiffness k_2 of leg 2 (eq 5) */
+#define HEXAPOD_P_K_3 7 /* k_3 [N/m] stiffness k_3 of leg 3 (eq 5) */
+#define HEXAPOD_P_K_4 8 /* k_4 [N/m] stiffness k_4 of leg 4 (eq 5) */
+#define HEXAPOD_P_K_5 9 /* k_5 [N/m] stiffness k_5 of leg 5 (eq 5) */
+#define HEXAPOD_P_K_6 10 /* k_6 [N/m] stiffness k_6 of leg 6 (eq 5) */
+#define HEXAPOD_P_L0_1 11 /* l0_1 [m] rest length l_01 of leg 1 (eq 5) */
+#define HEXAPOD_P_L0_2 12 /* l0_2 [m] rest length l_02 of leg 2 (eq 5) */
+#define HEXAPOD_P_L0_3 13 /* l0_3 [m] rest length l_03 of leg 3 (eq 5) */
+#define HEXAPOD_P_L0_4 14 /* l0_4 [m] rest length l_04 of leg 4 (eq 5) */
+#define HEXAPOD_P_L0_5 15 /* l0_5 [m] rest length l_05 of leg 5 (eq 5) */
+#define HEXAPOD_P_L0_6 16 /* l0_6 [m] rest length l_06 of leg 6 (eq 5) */
+#define HEXAPOD_P_D_ALPHA 17 /* d_alpha [m] fore-aft hip offset α (eq 7) */
+#define HEXAPOD_P_D_BETA 18 /* d_beta [m] lateral offset β of legs 1,2,5,6 (eq 7) */
+#define HEXAPOD_P_D_GAMMA 19 /* d_gamma [m] lateral offset γ of legs 3,4 (eq 7; renamed) */
+#define HEXAPOD_P_C_LEG 20 /* c_leg [N s/m] radial damping of every leg (rhs only; not in seed 000, 0 recovers the paper) */
+#define HEXAPOD_DEFAULT_PARAMS \
+  {7.0, 0.03244791666666667, 0.1729729166666667, 0.18719166666666673, 9.81, 2000.0, 2000.0, \
+   2000.0, 2000.0, 2000.0, 2000.0, 0.16, 0.16, 0.16, 0.16, 0.16, 0.16, 0.22, 0.08, 0.16, 20.0}
+/* clang-format on */
 
 /* Body-to-world rotation R_B^G(Θ), ZYX.
  * Equations: seed eq 4. Operations: 23.
- * in  eta[6]
- * out R[9]
+ * Operations by kind: 4 add, 12 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[out] R 9 doubles [1]: R, x_G = R x_B
  */
 int hexapod_rotation_matrix(const double* restrict eta, double* restrict R);
 int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
@@ -69,9 +78,10 @@ int hexapod_rotation_matrix_batch_soa(size_t n, const double* restrict eta, size
 
 /* Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].
  * Equations: seed eq 4. Operations: 10.
- * in  eta[6]
- * out T[9]
- * status 100: pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ * Operations by kind: 0 add, 4 mul, 1 div, 1 neg, 0 pow, 4 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[out] T 9 doubles [1]: T(Θ)
+ * @retval 100 pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
  */
 int hexapod_euler_rate_matrix(const double* restrict eta, double* restrict T);
 int hexapod_euler_rate_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
@@ -81,10 +91,11 @@ int hexapod_euler_rate_matrix_batch_soa(size_t n, const double* restrict eta, si
 
 /* Pose rate η̇ = J(Θ) ν.
  * Equations: seed eq 3-4. Operations: 50.
- * in  eta[6]
- * in  nu[6]
- * out eta_dot[6]
- * status 100: pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
+ * @param[out] eta_dot 6 doubles [m/s, rad/s]: η̇
+ * @retval 100 pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
  */
 int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
                        double* restrict eta_dot);
@@ -95,17 +106,18 @@ int hexapod_kinematics_batch_soa(size_t n, const double* restrict eta, size_t et
 
 /* Force of each leg on the body in B (rows: legs 1-6).
  * Equations: seed eq 5. Operations: 66.
- * in  phi[6]
- * in  l[6]
- * in  tau_phi[6]
- * in  p[21]
- * out F[18]
- * status 100: l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 101: l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 102: l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 103: l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 104: l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 105: l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * Operations by kind: 18 add, 30 mul, 6 div, 0 neg, 0 pow, 12 call, 0 branch.
+ * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
+ * @param[in] l 6 doubles [m]: leg (spring) lengths l_i
+ * @param[in] tau_phi 6 doubles [N m]: hip motor torques τ_φi about +y_B
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] F 18 doubles [N]: F_i^B, one row a leg
+ * @retval 100 l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 101 l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 102 l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 103 l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 104 l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 105 l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
  */
 int hexapod_leg_forces(const double* restrict phi, const double* restrict l,
                        const double* restrict tau_phi, const double* restrict p,
@@ -121,18 +133,19 @@ int hexapod_leg_forces_batch_soa(size_t n, const double* restrict phi, size_t ph
 
 /* Actuation wrench of the legs in stance, about the CG.
  * Equations: seed eq 5-9 (eq 7 with the hip-motor reaction). Operations: 156.
- * in  phi[6]
- * in  l[6]
- * in  tau_phi[6]
- * in  stance[6]
- * in  p[21]
- * out tau_A[6]
- * status 100: l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 101: l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 102: l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 103: l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 104: l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
- * status 105: l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * Operations by kind: 53 add, 84 mul, 6 div, 1 neg, 0 pow, 12 call, 0 branch.
+ * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
+ * @param[in] l 6 doubles [m]: leg (spring) lengths l_i
+ * @param[in] tau_phi 6 doubles [N m]: hip motor torques τ_φi about +y_B
+ * @param[in] stance 6 doubles [1]: stance flags leg_i (eq 8): 1 stance, 0 flight
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_A 6 doubles [N, N m]: τ_A = [F^B; τ^B]
+ * @retval 100 l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 101 l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 102 l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 103 l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 104 l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ * @retval 105 l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
  */
 int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
                        const double* restrict tau_phi, const double* restrict stance,
@@ -150,8 +163,9 @@ int hexapod_leg_wrench_batch_soa(size_t n, const double* restrict phi, size_t ph
 
 /* Stance mask of the alternating tripod at a gait phase.
  * Equations: seed eq 9. Operations: 5.
- * in  phase[1]
- * out stance[6]
+ * Operations by kind: 2 add, 0 mul, 1 div, 0 neg, 0 pow, 1 call, 1 branch.
+ * @param[in] phase 1 doubles [cycles]: gait phase; period 1
+ * @param[out] stance 6 doubles [1]: 1 for legs in stance: {1,4,5} on [0,1/2), {2,3,6} on [1/2,1)
  */
 int hexapod_tripod_stance(const double* restrict phase, double* restrict stance);
 int hexapod_tripod_stance_batch(size_t n, const double* restrict phase, size_t phase_stride,
@@ -161,8 +175,9 @@ int hexapod_tripod_stance_batch_soa(size_t n, const double* restrict phase, size
 
 /* Rigid-body inertia matrix M_RB.
  * Equations: seed eq 11. Operations: 0.
- * in  p[21]
- * out M[36]
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] M 36 doubles [kg, kg m^2]: M_RB
  */
 int hexapod_mass_matrix(const double* restrict p, double* restrict M);
 int hexapod_mass_matrix_batch(size_t n, const double* restrict p, size_t p_stride,
@@ -172,9 +187,10 @@ int hexapod_mass_matrix_batch_soa(size_t n, const double* restrict p, size_t p_l
 
 /* Coriolis-centripetal matrix C_RB(ν).
  * Equations: seed eq 12. Operations: 12.
- * in  nu[6]
- * in  p[21]
- * out C[36]
+ * Operations by kind: 0 add, 6 mul, 0 div, 6 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 36 doubles [kg/s, kg m^2/s]: C_RB(ν)
  */
 int hexapod_coriolis_matrix(const double* restrict nu, const double* restrict p,
                             double* restrict C);
@@ -185,9 +201,10 @@ int hexapod_coriolis_matrix_batch_soa(size_t n, const double* restrict nu, size_
 
 /* Gravity wrench on the body in B (= -g(η) of eq 13).
  * Equations: seed eq 13. Operations: 10.
- * in  eta[6]
- * in  p[21]
- * out w_g[6]
+ * Operations by kind: 0 add, 5 mul, 0 div, 1 neg, 0 pow, 4 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] w_g 6 doubles [N, N m]: gravity wrench
  */
 int hexapod_gravity_wrench(const double* restrict eta, const double* restrict p,
                            double* restrict w_g);
@@ -198,15 +215,16 @@ int hexapod_gravity_wrench_batch_soa(size_t n, const double* restrict eta, size_
 
 /* Body acceleration ν̇ from the actuation wrench.
  * Equations: seed eq 10-14 (14d with I_z). Operations: 45.
- * in  eta[6]
- * in  nu[6]
- * in  tau_A[6]
- * in  p[21]
- * out nu_dot[6]
- * status 100: p: m must be positive (M_RB of eq 11 is inverted)
- * status 101: p: I_x must be positive (M_RB of eq 11 is inverted)
- * status 102: p: I_y must be positive (M_RB of eq 11 is inverted)
- * status 103: p: I_z must be positive (M_RB of eq 11 is inverted)
+ * Operations by kind: 15 add, 22 mul, 4 div, 0 neg, 0 pow, 4 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
+ * @param[in] tau_A 6 doubles [N, N m]: actuation wrench τ_A = [F; τ] in B about the CG
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] nu_dot 6 doubles [m/s^2, rad/s^2]: ν̇
+ * @retval 100 p: m must be positive (M_RB of eq 11 is inverted)
+ * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
+ * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
+ * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
  */
 int hexapod_body_dynamics(const double* restrict eta, const double* restrict nu,
                           const double* restrict tau_A, const double* restrict p,
@@ -222,17 +240,18 @@ int hexapod_body_dynamics_batch_soa(size_t n, const double* restrict eta, size_t
 
 /* Length of each leg whose foot is on the ground z_G = 0.
  * Equations: seed geometry for eq 5 (not in seed 000). Operations: 55.
- * in  eta[6]
- * in  phi[6]
- * in  p[21]
- * out l[6]
- * status 100: pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
- * status 101: phi[0]: leg 1 is parallel to the ground, (R e_l)_z = 0: no contact length
- * status 102: phi[1]: leg 2 is parallel to the ground, (R e_l)_z = 0: no contact length
- * status 103: phi[2]: leg 3 is parallel to the ground, (R e_l)_z = 0: no contact length
- * status 104: phi[3]: leg 4 is parallel to the ground, (R e_l)_z = 0: no contact length
- * status 105: phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length
- * status 106: phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * Operations by kind: 14 add, 17 mul, 6 div, 2 neg, 0 pow, 16 call, 0 branch.
+ * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
+ * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] l 6 doubles [m]: l_i = -z_hip / (R e_l)_z
+ * @retval 100 pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ * @retval 101 phi[0]: leg 1 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * @retval 102 phi[1]: leg 2 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * @retval 103 phi[2]: leg 3 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * @retval 104 phi[3]: leg 4 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * @retval 105 phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length
+ * @retval 106 phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length
  */
 int hexapod_leg_lengths(const double* restrict eta, const double* restrict phi,
                         const double* restrict p, double* restrict l);
@@ -245,15 +264,16 @@ int hexapod_leg_lengths_batch_soa(size_t n, const double* restrict eta, size_t e
 
 /* 12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.
  * Equations: seed eq 3-14 + unilateral spring-damper contact. Operations: 567.
- * in  x[12]
- * in  u[24]
- * in  p[21]
- * out x_dot[12]
- * status 100: pitch (x[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
- * status 101: p: m must be positive (M_RB of eq 11 is inverted)
- * status 102: p: I_x must be positive (M_RB of eq 11 is inverted)
- * status 103: p: I_y must be positive (M_RB of eq 11 is inverted)
- * status 104: p: I_z must be positive (M_RB of eq 11 is inverted)
+ * Operations by kind: 146 add, 286 mul, 19 div, 31 neg, 6 pow, 25 call, 54 branch.
+ * @param[in] x 12 doubles [SI]: state [η; ν]
+ * @param[in] u 24 doubles [SI]: inputs [φ; φ̇; τ_φ; leg]
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 12 doubles [SI]: [η̇; ν̇]
+ * @retval 100 pitch (x[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ * @retval 101 p: m must be positive (M_RB of eq 11 is inverted)
+ * @retval 102 p: I_x must be positive (M_RB of eq 11 is inverted)
+ * @retval 103 p: I_y must be positive (M_RB of eq 11 is inverted)
+ * @retval 104 p: I_z must be positive (M_RB of eq 11 is inverted)
  */
 int hexapod_rhs(const double* restrict x, const double* restrict u, const double* restrict p,
                 double* restrict x_dot);
@@ -266,14 +286,15 @@ int hexapod_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld, const
 
 /* 3-DOF planar model, x = [x, y, ψ, u, v, r].
  * Equations: seed eq 15-16. Operations: 15.
- * in  x[6]
- * in  u[2]
- * in  p[21]
- * out x_dot[6]
- * status 100: p: m must be positive (M_RB of eq 11 is inverted)
- * status 101: p: I_x must be positive (M_RB of eq 11 is inverted)
- * status 102: p: I_y must be positive (M_RB of eq 11 is inverted)
- * status 103: p: I_z must be positive (M_RB of eq 11 is inverted)
+ * Operations by kind: 3 add, 7 mul, 2 div, 1 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] x 6 doubles [m, rad, m/s, rad/s]: planar state
+ * @param[in] u 2 doubles [N, N m]: inputs [F_x, τ_z] in B
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 6 doubles [SI]: ẋ
+ * @retval 100 p: m must be positive (M_RB of eq 11 is inverted)
+ * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
+ * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
+ * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
  */
 int hexapod_planar_dynamics(const double* restrict x, const double* restrict u,
                             const double* restrict p, double* restrict x_dot);
@@ -288,15 +309,16 @@ int hexapod_planar_dynamics_batch_soa(size_t n, const double* restrict x, size_t
 
 /* Unicycle with dynamic extension, x = [x, y, ψ, u, r].
  * Equations: seed eq 17. Operations: 8.
- * in  x[5]
- * in  u[2]
- * in  p[21]
- * out x_dot[5]
- * out F_y[1]
- * status 100: p: m must be positive (M_RB of eq 11 is inverted)
- * status 101: p: I_x must be positive (M_RB of eq 11 is inverted)
- * status 102: p: I_y must be positive (M_RB of eq 11 is inverted)
- * status 103: p: I_z must be positive (M_RB of eq 11 is inverted)
+ * Operations by kind: 0 add, 4 mul, 2 div, 0 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] x 5 doubles [m, rad, m/s, rad/s]: unicycle state
+ * @param[in] u 2 doubles [N, N m]: inputs [F_x, τ_z] in B
+ * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 5 doubles [SI]: ẋ
+ * @param[out] F_y 1 doubles [N]: lateral force that v = 0 requires (m u r)
+ * @retval 100 p: m must be positive (M_RB of eq 11 is inverted)
+ * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
+ * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
+ * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
  */
 int hexapod_unicycle(const double* restrict x, const double* restrict u, const double* restrict p,
                      double* restrict x_dot, double* restrict F_y);

@@ -32,38 +32,64 @@
 
 #include <stddef.h>
 
-#define QUADRUPED_N_PARAMS 35
-
-/* Parameter vector p, in this order:
- *   p[0] m_1 [kg] mass m_1 of the hip piece S_1 (G_1 on the hip axes)
- *   p[1] I_1x [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes) about its x
- * axis at G_1 p[2] I_1y [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes) about
- * its y axis at G_1 p[3] I_1z [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes)
- * about its z axis at G_1 p[4] m_2 [kg] mass m_2 of the upper link S_2 p[5] I_2x [kg m^2] principal
- * inertia of the upper link S_2 about its x axis at G_2 p[6] I_2y [kg m^2] principal inertia of the
- * upper link S_2 about its y axis at G_2 p[7] I_2z [kg m^2] principal inertia of the upper link S_2
- * about its z axis at G_2 p[8] d_2 [m] d_2 = |O_1 G_2| (eq 29) p[9] l_12 [m] l_12 = |O_1 O_2|, hip
- * to knee (eq 29) p[10] m_3 [kg] mass m_3 of the lower link S_3 p[11] I_3x [kg m^2] principal
- * inertia of the lower link S_3 about its x axis at G_3 p[12] I_3y [kg m^2] principal inertia of
- * the lower link S_3 about its y axis at G_3 p[13] I_3z [kg m^2] principal inertia of the lower
- * link S_3 about its z axis at G_3 p[14] d_3 [m] d_3 = |O_2 G_3| (eq 29) p[15] l_23 [m] l_23 = |O_2
- * O_3|, knee to hoof joint p[16] m_4 [kg] mass m_4 of the hoof S_4 p[17] I_4x [kg m^2] principal
- * inertia of the hoof S_4 about its x axis at G_4 p[18] I_4y [kg m^2] principal inertia of the hoof
- * S_4 about its y axis at G_4 p[19] I_4z [kg m^2] principal inertia of the hoof S_4 about its z
- * axis at G_4 p[20] d_4x [m] x of G_4 - O_3 in hoof axes (eq 32) p[21] d_4z [m] z of G_4 - O_3 in
- * hoof axes (eq 32) p[22] m_p [kg] mass m_p of the platform p[23] I_px [kg m^2] principal inertia
- * of the platform about its x axis at G_p p[24] I_py [kg m^2] principal inertia of the platform
- * about its y axis at G_p p[25] I_pz [kg m^2] principal inertia of the platform about its z axis at
- * G_p p[26] a_hip [m] x of the hips from the platform origin p[27] b_hip [m] |y| of the hips from
- * the platform origin p[28] m_s [kg] mass of the balanced system S (eq 33) p[29] I_sx [kg m^2]
- * inertia of S about the x axis through G_s (eq 33) p[30] a_s [m] a of eq 34: y of G_s - O_{i+2} at
- * θ = 0 p[31] b_s [m] b of eq 34: z of G_s - O_{i+2} at θ = 0 (z down) p[32] s_prop [m]
- * hoof-to-hoof distance of the two support legs in propelling (§4.4.4) p[33] f [N m s/rad] viscous
- * friction coefficient f of every joint (eq 23, 37) p[34] g [m/s^2] gravitational acceleration
+/* The parameter vector p: QUADRUPED_NP doubles; p[QUADRUPED_P_<NAME>] is the
+ * parameter <name> (upper-cased), in SI units. QUADRUPED_DEFAULT_PARAMS initialises p
+ * to the defaults (the values of default_params() in every backend):
+ *   double p[QUADRUPED_NP] = QUADRUPED_DEFAULT_PARAMS;
+ *   p[QUADRUPED_P_M_1] = ...;
  */
+/* clang-format off */
+#define QUADRUPED_NP 35
+#define QUADRUPED_N_PARAMS QUADRUPED_NP
+#define QUADRUPED_P_M_1 0 /* m_1 [kg] mass m_1 of the hip piece S_1 (G_1 on the hip axes) */
+#define QUADRUPED_P_I_1X 1 /* I_1x [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes) about its x axis at G_1 */
+#define QUADRUPED_P_I_1Y 2 /* I_1y [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes) about its y axis at G_1 */
+#define QUADRUPED_P_I_1Z 3 /* I_1z [kg m^2] principal inertia of the hip piece S_1 (G_1 on the hip axes) about its z axis at G_1 */
+#define QUADRUPED_P_M_2 4 /* m_2 [kg] mass m_2 of the upper link S_2 */
+#define QUADRUPED_P_I_2X 5 /* I_2x [kg m^2] principal inertia of the upper link S_2 about its x axis at G_2 */
+#define QUADRUPED_P_I_2Y 6 /* I_2y [kg m^2] principal inertia of the upper link S_2 about its y axis at G_2 */
+#define QUADRUPED_P_I_2Z 7 /* I_2z [kg m^2] principal inertia of the upper link S_2 about its z axis at G_2 */
+#define QUADRUPED_P_D_2 8 /* d_2 [m] d_2 = |O_1 G_2| (eq 29) */
+#define QUADRUPED_P_L_12 9 /* l_12 [m] l_12 = |O_1 O_2|, hip to knee (eq 29) */
+#define QUADRUPED_P_M_3 10 /* m_3 [kg] mass m_3 of the lower link S_3 */
+#define QUADRUPED_P_I_3X 11 /* I_3x [kg m^2] principal inertia of the lower link S_3 about its x axis at G_3 */
+#define QUADRUPED_P_I_3Y 12 /* I_3y [kg m^2] principal inertia of the lower link S_3 about its y axis at G_3 */
+#define QUADRUPED_P_I_3Z 13 /* I_3z [kg m^2] principal inertia of the lower link S_3 about its z axis at G_3 */
+#define QUADRUPED_P_D_3 14 /* d_3 [m] d_3 = |O_2 G_3| (eq 29) */
+#define QUADRUPED_P_L_23 15 /* l_23 [m] l_23 = |O_2 O_3|, knee to hoof joint */
+#define QUADRUPED_P_M_4 16 /* m_4 [kg] mass m_4 of the hoof S_4 */
+#define QUADRUPED_P_I_4X 17 /* I_4x [kg m^2] principal inertia of the hoof S_4 about its x axis at G_4 */
+#define QUADRUPED_P_I_4Y 18 /* I_4y [kg m^2] principal inertia of the hoof S_4 about its y axis at G_4 */
+#define QUADRUPED_P_I_4Z 19 /* I_4z [kg m^2] principal inertia of the hoof S_4 about its z axis at G_4 */
+#define QUADRUPED_P_D_4X 20 /* d_4x [m] x of G_4 - O_3 in hoof axes (eq 32) */
+#define QUADRUPED_P_D_4Z 21 /* d_4z [m] z of G_4 - O_3 in hoof axes (eq 32) */
+#define QUADRUPED_P_M_P 22 /* m_p [kg] mass m_p of the platform */
+#define QUADRUPED_P_I_PX 23 /* I_px [kg m^2] principal inertia of the platform about its x axis at G_p */
+#define QUADRUPED_P_I_PY 24 /* I_py [kg m^2] principal inertia of the platform about its y axis at G_p */
+#define QUADRUPED_P_I_PZ 25 /* I_pz [kg m^2] principal inertia of the platform about its z axis at G_p */
+#define QUADRUPED_P_A_HIP 26 /* a_hip [m] x of the hips from the platform origin */
+#define QUADRUPED_P_B_HIP 27 /* b_hip [m] |y| of the hips from the platform origin */
+#define QUADRUPED_P_M_S 28 /* m_s [kg] mass of the balanced system S (eq 33) */
+#define QUADRUPED_P_I_SX 29 /* I_sx [kg m^2] inertia of S about the x axis through G_s (eq 33) */
+#define QUADRUPED_P_A_S 30 /* a_s [m] a of eq 34: y of G_s - O_{i+2} at θ = 0 */
+#define QUADRUPED_P_B_S 31 /* b_s [m] b of eq 34: z of G_s - O_{i+2} at θ = 0 (z down) */
+#define QUADRUPED_P_S_PROP 32 /* s_prop [m] hoof-to-hoof distance of the two support legs in propelling (§4.4.4) */
+#define QUADRUPED_P_F 33 /* f [N m s/rad] viscous friction coefficient f of every joint (eq 23, 37) */
+#define QUADRUPED_P_G 34 /* g [m/s^2] gravitational acceleration */
+#define QUADRUPED_DEFAULT_PARAMS \
+  {0.5, 0.0004, 0.00046666666666666666, 0.00046666666666666666, 1.0, 0.005341666666666667, \
+   0.005341666666666667, 0.0002666666666666667, 0.125, 0.25, 0.5, 0.0026416666666666667, \
+   0.0026416666666666667, 7.5e-05, 0.125, 0.25, 0.1, 2.416666666666667e-05, \
+   5.666666666666667e-05, 7.416666666666668e-05, 0.01, 0.01, 8.0, 0.06666666666666667, \
+   0.24666666666666667, 0.3, 0.25, 0.15, 15.0, 0.3, 0.0, -0.45, 0.5, 0.01, 9.81}
+/* clang-format on */
 
 /* Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion
- * (equal to eq 20's Tᵀ M T). Equations: seed eq 20. Operations: 918. in  q[22] in  p[35] out M[484]
+ * (equal to eq 20's Tᵀ M T). Equations: seed eq 20. Operations: 918. Operations by kind: 355 add,
+ * 461 mul, 0 div, 54 neg, 16 pow, 32 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] M 484 doubles [kg, kg m, kg m^2]: M(q), symmetric
  */
 int quadruped_mass_matrix(const double* restrict q, const double* restrict p, double* restrict M);
 int quadruped_mass_matrix_batch(size_t n, const double* restrict q, size_t q_stride,
@@ -73,10 +99,11 @@ int quadruped_mass_matrix_batch_soa(size_t n, const double* restrict q, size_t q
 
 /* Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21. Operations: 7637.
- * in  q[22]
- * in  v[22]
- * in  p[35]
- * out C[484]
+ * Operations by kind: 3591 add, 3846 mul, 0 div, 102 neg, 66 pow, 32 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 484 doubles [SI]: C(q, v)
  */
 int quadruped_coriolis(const double* restrict q, const double* restrict v, const double* restrict p,
                        double* restrict C);
@@ -89,9 +116,10 @@ int quadruped_coriolis_batch_soa(size_t n, const double* restrict q, size_t q_ld
 
 /* Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
  * Equations: seed eq 24. Operations: 904.
- * in  q[22]
- * in  p[35]
- * out tau_g[22]
+ * Operations by kind: 389 add, 443 mul, 0 div, 28 neg, 8 pow, 36 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_g 22 doubles [N, N m]: τᵍ
  */
 int quadruped_gravity(const double* restrict q, const double* restrict p, double* restrict tau_g);
 int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
@@ -101,9 +129,10 @@ int quadruped_gravity_batch_soa(size_t n, const double* restrict q, size_t q_ld,
 
 /* Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
  * Equations: seed eq 23, 37. Operations: 32.
- * in  v[22]
- * in  p[35]
- * out tau_f[22]
+ * Operations by kind: 0 add, 16 mul, 0 div, 16 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_f 22 doubles [N m]: τᶠ
  */
 int quadruped_friction(const double* restrict v, const double* restrict p, double* restrict tau_f);
 int quadruped_friction_batch(size_t n, const double* restrict v, size_t v_stride,
@@ -112,8 +141,13 @@ int quadruped_friction_batch_soa(size_t n, const double* restrict v, size_t v_ld
                                  const double* restrict p, size_t p_ld, double* restrict tau_f);
 
 /* Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler
- * algorithm (equal to eq 19-24's body-by-body form). Equations: seed eq 19-24. Operations: 2147. in
- * q[22] in  v[22] in  vdot[22] in  p[35] out tau[22]
+ * algorithm (equal to eq 19-24's body-by-body form). Equations: seed eq 19-24. Operations: 2147.
+ * Operations by kind: 923 add, 1182 mul, 0 div, 2 neg, 4 pow, 36 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
+ * @param[in] vdot 22 doubles [m/s^2, rad/s^2]: v̇
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau 22 doubles [N, N m]: τ
  */
 int quadruped_inverse_dynamics(const double* restrict q, const double* restrict v,
                                const double* restrict vdot, const double* restrict p,
@@ -130,31 +164,33 @@ int quadruped_inverse_dynamics_batch_soa(size_t n, const double* restrict q, siz
                                          double* restrict tau);
 
 /* Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by
- * RNEA at v̇ = 0, an LDLᵀ solve leaf to root. Equations: seed eq 19-24. Operations: 4682. in  q[22]
- * in  v[22]
- * in  tau[22]
- * in  p[35]
- * out vdot[22]
- * status 100: m_1 (p[0]) must be > 0 (M(q) is then SPD)
- * status 101: I_1x (p[1]) must be > 0 (M(q) is then SPD)
- * status 102: I_1y (p[2]) must be > 0 (M(q) is then SPD)
- * status 103: I_1z (p[3]) must be > 0 (M(q) is then SPD)
- * status 104: m_2 (p[4]) must be > 0 (M(q) is then SPD)
- * status 105: I_2x (p[5]) must be > 0 (M(q) is then SPD)
- * status 106: I_2y (p[6]) must be > 0 (M(q) is then SPD)
- * status 107: I_2z (p[7]) must be > 0 (M(q) is then SPD)
- * status 108: m_3 (p[10]) must be > 0 (M(q) is then SPD)
- * status 109: I_3x (p[11]) must be > 0 (M(q) is then SPD)
- * status 110: I_3y (p[12]) must be > 0 (M(q) is then SPD)
- * status 111: I_3z (p[13]) must be > 0 (M(q) is then SPD)
- * status 112: m_4 (p[16]) must be > 0 (M(q) is then SPD)
- * status 113: I_4x (p[17]) must be > 0 (M(q) is then SPD)
- * status 114: I_4y (p[18]) must be > 0 (M(q) is then SPD)
- * status 115: I_4z (p[19]) must be > 0 (M(q) is then SPD)
- * status 116: m_p (p[22]) must be > 0 (M(q) is then SPD)
- * status 117: I_px (p[23]) must be > 0 (M(q) is then SPD)
- * status 118: I_py (p[24]) must be > 0 (M(q) is then SPD)
- * status 119: I_pz (p[25]) must be > 0 (M(q) is then SPD)
+ * RNEA at v̇ = 0, an LDLᵀ solve leaf to root. Equations: seed eq 19-24. Operations: 4682. Operations
+ * by kind: 1909 add, 2505 mul, 22 div, 75 neg, 135 pow, 36 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
+ * @param[in] tau 22 doubles [N, N m]: generalised force: base wrench, joint torques
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] vdot 22 doubles [m/s^2, rad/s^2]: v̇
+ * @retval 100 m_1 (p[0]) must be > 0 (M(q) is then SPD)
+ * @retval 101 I_1x (p[1]) must be > 0 (M(q) is then SPD)
+ * @retval 102 I_1y (p[2]) must be > 0 (M(q) is then SPD)
+ * @retval 103 I_1z (p[3]) must be > 0 (M(q) is then SPD)
+ * @retval 104 m_2 (p[4]) must be > 0 (M(q) is then SPD)
+ * @retval 105 I_2x (p[5]) must be > 0 (M(q) is then SPD)
+ * @retval 106 I_2y (p[6]) must be > 0 (M(q) is then SPD)
+ * @retval 107 I_2z (p[7]) must be > 0 (M(q) is then SPD)
+ * @retval 108 m_3 (p[10]) must be > 0 (M(q) is then SPD)
+ * @retval 109 I_3x (p[11]) must be > 0 (M(q) is then SPD)
+ * @retval 110 I_3y (p[12]) must be > 0 (M(q) is then SPD)
+ * @retval 111 I_3z (p[13]) must be > 0 (M(q) is then SPD)
+ * @retval 112 m_4 (p[16]) must be > 0 (M(q) is then SPD)
+ * @retval 113 I_4x (p[17]) must be > 0 (M(q) is then SPD)
+ * @retval 114 I_4y (p[18]) must be > 0 (M(q) is then SPD)
+ * @retval 115 I_4z (p[19]) must be > 0 (M(q) is then SPD)
+ * @retval 116 m_p (p[22]) must be > 0 (M(q) is then SPD)
+ * @retval 117 I_px (p[23]) must be > 0 (M(q) is then SPD)
+ * @retval 118 I_py (p[24]) must be > 0 (M(q) is then SPD)
+ * @retval 119 I_pz (p[25]) must be > 0 (M(q) is then SPD)
  */
 int quadruped_forward_dynamics(const double* restrict q, const double* restrict v,
                                const double* restrict tau, const double* restrict p,
@@ -172,10 +208,11 @@ int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, siz
 
 /* Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
  * Equations: seed seed 000 eq 3-4. Operations: 50.
- * in  q[22]
- * in  v[22]
- * out q_dot[22]
- * status 100: pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular
+ * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
+ * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
+ * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
+ * @param[out] q_dot 22 doubles [m/s, rad/s]: q̇
+ * @retval 100 pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular
  */
 int quadruped_kinematics(const double* restrict q, const double* restrict v,
                          double* restrict q_dot);
@@ -186,9 +223,11 @@ int quadruped_kinematics_batch_soa(size_t n, const double* restrict q, size_t q_
 
 /* Complement T of the advance sequence: t = T θ̇.
  * Equations: seed eq 11, 28-31 (corrected). Operations: 56.
- * in  theta[3]
- * in  p[35]
- * out T[54]
+ * Operations by kind: 11 add, 32 mul, 0 div, 5 neg, 2 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] T 54 doubles [m, 1]: T (18×3), rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg
+ * frame
  */
 int quadruped_advance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_advance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -198,10 +237,12 @@ int quadruped_advance_T_batch_soa(size_t n, const double* restrict theta, size_t
 
 /* Ṫ θ̇ of the advance sequence (velocity-product twist rates).
  * Equations: seed eq 18. Operations: 153.
- * in  theta[3]
- * in  theta_dot[3]
- * in  p[35]
- * out Tdot_qd[18]
+ * Operations by kind: 48 add, 90 mul, 0 div, 6 neg, 3 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] Tdot_qd 18 doubles [m/s^2, rad/s^2]: rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the
+ * leg frame
  */
 int quadruped_advance_T_dot(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict Tdot_qd);
@@ -216,10 +257,11 @@ int quadruped_advance_T_dot_batch_soa(size_t n, const double* restrict theta, si
 
 /* Twists t = T θ̇ of the three bodies.
  * Equations: seed eq 11, 28. Operations: 77.
- * in  theta[3]
- * in  theta_dot[3]
- * in  p[35]
- * out t[18]
+ * Operations by kind: 20 add, 46 mul, 0 div, 3 neg, 2 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] t 18 doubles [m/s, rad/s]: rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg frame
  */
 int quadruped_advance_twists(const double* restrict theta, const double* restrict theta_dot,
                              const double* restrict p, double* restrict t);
@@ -232,9 +274,10 @@ int quadruped_advance_twists_batch_soa(size_t n, const double* restrict theta, s
 
 /* Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
  * Equations: seed eq 29. Operations: 32.
- * in  theta[3]
- * in  p[35]
- * out G[9]
+ * Operations by kind: 6 add, 19 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] G 9 doubles [m]: G_i, one row a body
  */
 int quadruped_advance_centres(const double* restrict theta, const double* restrict p,
                               double* restrict G);
@@ -245,8 +288,9 @@ int quadruped_advance_centres_batch_soa(size_t n, const double* restrict theta, 
 
 /* Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
  * Equations: seed eq 3 (R_i of M_i), 29. Operations: 32.
- * in  theta[3]
- * out R[27]
+ * Operations by kind: 6 add, 16 mul, 0 div, 4 neg, 0 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[out] R 27 doubles [1]: R_i row-major, one row a body
  */
 int quadruped_advance_rotations(const double* restrict theta, double* restrict R);
 int quadruped_advance_rotations_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -256,9 +300,10 @@ int quadruped_advance_rotations_batch_soa(size_t n, const double* restrict theta
 
 /* Generalised inertia I = Tᵀ M T of the advance sequence.
  * Equations: seed eq 20. Operations: 208.
- * in  theta[3]
- * in  p[35]
- * out inertia[9]
+ * Operations by kind: 64 add, 116 mul, 0 div, 3 neg, 19 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] inertia 9 doubles [kg m^2]: I(θ), symmetric
  */
 int quadruped_advance_mass_matrix(const double* restrict theta, const double* restrict p,
                                   double* restrict inertia);
@@ -271,10 +316,11 @@ int quadruped_advance_mass_matrix_batch_soa(size_t n, const double* restrict the
 
 /* Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21 (R_i of eq 3 corrected). Operations: 375.
- * in  theta[3]
- * in  theta_dot[3]
- * in  p[35]
- * out C[9]
+ * Operations by kind: 134 add, 217 mul, 0 div, 8 neg, 10 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 9 doubles [kg m^2/s]: C(θ, θ̇)
  */
 int quadruped_advance_coriolis(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict C);
@@ -287,9 +333,10 @@ int quadruped_advance_coriolis_batch_soa(size_t n, const double* restrict theta,
 
 /* Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 34.
- * in  theta[3]
- * in  p[35]
- * out tau_g[3]
+ * Operations by kind: 6 add, 20 mul, 0 div, 2 neg, 0 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_g 3 doubles [N m]: τᵍ
  */
 int quadruped_advance_gravity(const double* restrict theta, const double* restrict p,
                               double* restrict tau_g);
@@ -302,10 +349,11 @@ int quadruped_advance_gravity_batch_soa(size_t n, const double* restrict theta, 
 
 /* Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
  * Equations: seed eq 23, 37 (with reactions). Operations: 12.
- * in  theta[3]
- * in  theta_dot[3]
- * in  p[35]
- * out tau_f[3]
+ * Operations by kind: 1 add, 4 mul, 0 div, 3 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_f 3 doubles [N m]: τᶠ
  */
 int quadruped_advance_friction(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict tau_f);
@@ -320,11 +368,12 @@ int quadruped_advance_friction_batch_soa(size_t n, const double* restrict theta,
 
 /* Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
  * Equations: seed eq 19-24. Operations: 499.
- * in  theta[3]
- * in  theta_dot[3]
- * in  theta_ddot[3]
- * in  p[35]
- * out tau[3]
+ * Operations by kind: 187 add, 279 mul, 0 div, 8 neg, 19 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] theta_ddot 3 doubles [rad/s^2]: joint accelerations θ̈ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau 3 doubles [N m]: [C_2, C_3, C_4]
  */
 int quadruped_advance_inverse_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot,
@@ -345,12 +394,13 @@ int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restric
 
 /* Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
  * Equations: seed eq 19-24. Operations: 517.
- * in  theta[3]
- * in  theta_dot[3]
- * in  tau[3]
- * in  p[35]
- * out theta_ddot[3]
- * status 100: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~
+ * Operations by kind: 191 add, 287 mul, 3 div, 8 neg, 22 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] tau 3 doubles [N m]: motor torques [C_2, C_3, C_4] (eq 37), with reactions
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] theta_ddot 3 doubles [rad/s^2]: θ̈ᴵ
+ * @retval 100 advance: the generalised inertia I is singular at this theta (det I / prod diag I ~
  * 0)
  */
 int quadruped_advance_forward_dynamics(const double* restrict theta,
@@ -369,10 +419,11 @@ int quadruped_advance_forward_dynamics_batch_soa(size_t n, const double* restric
 
 /* Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
  * Equations: seed nomenclature, eq 20. Operations: 207.
- * in  theta[3]
- * in  theta_dot[3]
- * in  p[35]
- * out E_k[1]
+ * Operations by kind: 62 add, 112 mul, 8 div, 2 neg, 17 pow, 6 call, 0 branch.
+ * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
+ * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] E_k 1 doubles [J]: kinetic energy
  */
 int quadruped_advance_kinetic_energy(const double* restrict theta, const double* restrict theta_dot,
                                      const double* restrict p, double* restrict E_k);
@@ -387,9 +438,10 @@ int quadruped_advance_kinetic_energy_batch_soa(size_t n, const double* restrict 
 
 /* Complement T of the hoof orientation sequence: t = T θ̇.
  * Equations: seed eq 11, 32. Operations: 9.
- * in  theta[1]
- * in  p[35]
- * out T[6]
+ * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] T 6 doubles [m, 1]: T, 6 rows [V_G; Ω] a body, leg frame
  */
 int quadruped_hoof_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_hoof_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -399,10 +451,11 @@ int quadruped_hoof_T_batch_soa(size_t n, const double* restrict theta, size_t th
 
 /* Ṫ θ̇ of the hoof orientation sequence.
  * Equations: seed eq 18. Operations: 12.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out Tdot_qd[6]
+ * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] Tdot_qd 6 doubles [m/s^2, rad/s^2]: 6 rows [V_G; Ω] a body, leg frame
  */
 int quadruped_hoof_T_dot(const double* restrict theta, const double* restrict theta_dot,
                          const double* restrict p, double* restrict Tdot_qd);
@@ -415,9 +468,10 @@ int quadruped_hoof_T_dot_batch_soa(size_t n, const double* restrict theta, size_
 
 /* Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
  * Equations: seed eq 20. Operations: 15.
- * in  theta[1]
- * in  p[35]
- * out inertia[1]
+ * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] inertia 1 doubles [kg m^2]: I(θ)
  */
 int quadruped_hoof_mass_matrix(const double* restrict theta, const double* restrict p,
                                double* restrict inertia);
@@ -430,10 +484,11 @@ int quadruped_hoof_mass_matrix_batch_soa(size_t n, const double* restrict theta,
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out C[1]
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 1 doubles [kg m^2/s]: C(θ, θ̇)
  */
 int quadruped_hoof_coriolis(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict C);
@@ -446,9 +501,10 @@ int quadruped_hoof_coriolis_batch_soa(size_t n, const double* restrict theta, si
 
 /* τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 8.
- * in  theta[1]
- * in  p[35]
- * out tau_g[1]
+ * Operations by kind: 1 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_g 1 doubles [N m]: τᵍ
  */
 int quadruped_hoof_gravity(const double* restrict theta, const double* restrict p,
                            double* restrict tau_g);
@@ -459,10 +515,11 @@ int quadruped_hoof_gravity_batch_soa(size_t n, const double* restrict theta, siz
 
 /* τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
  * Equations: seed eq 23, 37. Operations: 2.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out tau_f[1]
+ * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_f 1 doubles [N m]: τᶠ
  */
 int quadruped_hoof_friction(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict tau_f);
@@ -477,11 +534,12 @@ int quadruped_hoof_friction_batch_soa(size_t n, const double* restrict theta, si
 
 /* Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
- * in  theta[1]
- * in  theta_dot[1]
- * in  theta_ddot[1]
- * in  p[35]
- * out tau[1]
+ * Operations by kind: 8 add, 14 mul, 0 div, 2 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] theta_ddot 1 doubles [rad/s^2]: accelerations θ̈ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau 1 doubles [N m]: τ
  */
 int quadruped_hoof_inverse_dynamics(const double* restrict theta, const double* restrict theta_dot,
                                     const double* restrict theta_ddot, const double* restrict p,
@@ -501,12 +559,13 @@ int quadruped_hoof_inverse_dynamics_batch_soa(size_t n, const double* restrict t
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
  * Equations: seed eq 19-24. Operations: 28.
- * in  theta[1]
- * in  theta_dot[1]
- * in  tau[1]
- * in  p[35]
- * out theta_ddot[1]
- * status 100: hoof: the generalised inertia I is singular at this theta (or these p)
+ * Operations by kind: 9 add, 13 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] tau 1 doubles [N m]: joint torques, with reactions
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
+ * @retval 100 hoof: the generalised inertia I is singular at this theta (or these p)
  */
 int quadruped_hoof_forward_dynamics(const double* restrict theta, const double* restrict theta_dot,
                                     const double* restrict tau, const double* restrict p,
@@ -524,9 +583,10 @@ int quadruped_hoof_forward_dynamics_batch_soa(size_t n, const double* restrict t
 
 /* Complement T of the balancing sequence: t = T θ̇.
  * Equations: seed eq 11, 33-34. Operations: 9.
- * in  theta[1]
- * in  p[35]
- * out T[6]
+ * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] T 6 doubles [m, 1]: T, 6 rows [V_G; Ω] a body, leg frame
  */
 int quadruped_balance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_balance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -536,10 +596,11 @@ int quadruped_balance_T_batch_soa(size_t n, const double* restrict theta, size_t
 
 /* Ṫ θ̇ of the balancing sequence.
  * Equations: seed eq 18. Operations: 12.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out Tdot_qd[6]
+ * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] Tdot_qd 6 doubles [m/s^2, rad/s^2]: 6 rows [V_G; Ω] a body, leg frame
  */
 int quadruped_balance_T_dot(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict Tdot_qd);
@@ -554,9 +615,10 @@ int quadruped_balance_T_dot_batch_soa(size_t n, const double* restrict theta, si
 
 /* Generalised inertia I = Tᵀ M T of the balancing sequence.
  * Equations: seed eq 20. Operations: 15.
- * in  theta[1]
- * in  p[35]
- * out inertia[1]
+ * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] inertia 1 doubles [kg m^2]: I(θ)
  */
 int quadruped_balance_mass_matrix(const double* restrict theta, const double* restrict p,
                                   double* restrict inertia);
@@ -569,10 +631,11 @@ int quadruped_balance_mass_matrix_batch_soa(size_t n, const double* restrict the
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out C[1]
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 1 doubles [kg m^2/s]: C(θ, θ̇)
  */
 int quadruped_balance_coriolis(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict C);
@@ -585,9 +648,10 @@ int quadruped_balance_coriolis_batch_soa(size_t n, const double* restrict theta,
 
 /* τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 7.
- * in  theta[1]
- * in  p[35]
- * out tau_g[1]
+ * Operations by kind: 1 add, 4 mul, 0 div, 0 neg, 0 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_g 1 doubles [N m]: τᵍ
  */
 int quadruped_balance_gravity(const double* restrict theta, const double* restrict p,
                               double* restrict tau_g);
@@ -600,10 +664,11 @@ int quadruped_balance_gravity_batch_soa(size_t n, const double* restrict theta, 
 
 /* τᶠ = Tᵀ Tᶠ of the balancing sequence.
  * Equations: seed eq 23, 37. Operations: 2.
- * in  theta[1]
- * in  theta_dot[1]
- * in  p[35]
- * out tau_f[1]
+ * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_f 1 doubles [N m]: τᶠ
  */
 int quadruped_balance_friction(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict tau_f);
@@ -618,11 +683,12 @@ int quadruped_balance_friction_batch_soa(size_t n, const double* restrict theta,
 
 /* Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
- * in  theta[1]
- * in  theta_dot[1]
- * in  theta_ddot[1]
- * in  p[35]
- * out tau[1]
+ * Operations by kind: 8 add, 15 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] theta_ddot 1 doubles [rad/s^2]: accelerations θ̈ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau 1 doubles [N m]: τ
  */
 int quadruped_balance_inverse_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot,
@@ -643,12 +709,13 @@ int quadruped_balance_inverse_dynamics_batch_soa(size_t n, const double* restric
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
  * Equations: seed eq 19-24. Operations: 21.
- * in  theta[1]
- * in  theta_dot[1]
- * in  tau[1]
- * in  p[35]
- * out theta_ddot[1]
- * status 100: balance: the generalised inertia I is singular at this theta (or these p)
+ * Operations by kind: 6 add, 9 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
+ * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] tau 1 doubles [N m]: joint torques, with reactions
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
+ * @retval 100 balance: the generalised inertia I is singular at this theta (or these p)
  */
 int quadruped_balance_forward_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot, const double* restrict tau,
@@ -666,10 +733,12 @@ int quadruped_balance_forward_dynamics_batch_soa(size_t n, const double* restric
 
 /* Complement T of the propelling sequence (closed chain): t = T θ̇.
  * Equations: seed eq 11-17, 35 (re-derived). Operations: 293.
- * in  theta[5]
- * in  p[35]
- * out T[90]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 114 add, 144 mul, 3 div, 14 neg, 8 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] T 90 doubles [m, 1]: T, 30 rows [V_G; Ω] a body, leg frame
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_T(const double* restrict theta, const double* restrict p,
@@ -681,11 +750,13 @@ int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, siz
 
 /* Ṫ θ̇ of the propelling sequence (closed chain).
  * Equations: seed eq 18. Operations: 1208.
- * in  theta[5]
- * in  theta_dot[3]
- * in  p[35]
- * out Tdot_qd[30]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 512 add, 628 mul, 5 div, 40 neg, 13 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] Tdot_qd 30 doubles [m/s^2, rad/s^2]: 30 rows [V_G; Ω] a body, leg frame
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_T_dot(const double* restrict theta, const double* restrict theta_dot,
@@ -701,10 +772,12 @@ int quadruped_propelling_T_dot_batch_soa(size_t n, const double* restrict theta,
 
 /* Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
  * Equations: seed eq 20. Operations: 452.
- * in  theta[5]
- * in  p[35]
- * out inertia[9]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 172 add, 216 mul, 4 div, 11 neg, 39 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] inertia 9 doubles [kg m^2]: I(θ)
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_mass_matrix(const double* restrict theta, const double* restrict p,
@@ -718,11 +791,13 @@ int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict 
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
  * Equations: seed eq 21. Operations: 1399.
- * in  theta[5]
- * in  theta_dot[3]
- * in  p[35]
- * out C[9]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 606 add, 724 mul, 6 div, 41 neg, 12 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] C 9 doubles [kg m^2/s]: C(θ, θ̇)
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_coriolis(const double* restrict theta, const double* restrict theta_dot,
@@ -738,10 +813,12 @@ int quadruped_propelling_coriolis_batch_soa(size_t n, const double* restrict the
 
 /* τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 267.
- * in  theta[5]
- * in  p[35]
- * out tau_g[3]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 98 add, 141 mul, 2 div, 8 neg, 8 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_g 3 doubles [N m]: τᵍ
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_gravity(const double* restrict theta, const double* restrict p,
@@ -755,11 +832,13 @@ int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict thet
 
 /* τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
  * Equations: seed eq 23, 37. Operations: 235.
- * in  theta[5]
- * in  theta_dot[3]
- * in  p[35]
- * out tau_f[3]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 77 add, 129 mul, 1 div, 10 neg, 8 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau_f 3 doubles [N m]: τᶠ
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_friction(const double* restrict theta, const double* restrict theta_dot,
@@ -775,12 +854,14 @@ int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict the
 
 /* Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 1629.
- * in  theta[5]
- * in  theta_dot[3]
- * in  theta_ddot[3]
- * in  p[35]
- * out tau[3]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * Operations by kind: 701 add, 827 mul, 7 div, 41 neg, 43 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] theta_ddot 3 doubles [rad/s^2]: accelerations θ̈ᴵ
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] tau 3 doubles [N m]: τ
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  */
 int quadruped_propelling_inverse_dynamics(const double* restrict theta,
@@ -798,14 +879,16 @@ int quadruped_propelling_inverse_dynamics_batch_soa(
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
  * Equations: seed eq 19-24. Operations: 1655.
- * in  theta[5]
- * in  theta_dot[3]
- * in  tau[3]
- * in  p[35]
- * out theta_ddot[3]
- * status 100: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined status 101: propelling: the generalised inertia I is
- * singular at this theta (or these p)
+ * Operations by kind: 705 add, 843 mul, 10 div, 41 neg, 46 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
+ * if closed)
+ * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
+ * @param[in] tau 3 doubles [N m]: joint torques, with reactions
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] theta_ddot 3 doubles [rad/s^2]: θ̈ᴵ
+ * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
+ * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 101 propelling: the generalised inertia I is singular at this theta (or these p)
  */
 int quadruped_propelling_forward_dynamics(const double* restrict theta,
                                           const double* restrict theta_dot,
@@ -826,9 +909,10 @@ int quadruped_propelling_forward_dynamics_batch_soa(size_t n, const double* rest
 
 /* Loop closure f(θ) of the propelling chain (zero on the mechanism).
  * Equations: seed eq 12. Operations: 64.
- * in  theta[5]
- * in  p[35]
- * out f[2]
+ * Operations by kind: 21 add, 32 mul, 0 div, 1 neg, 0 pow, 10 call, 0 branch.
+ * @param[in] theta 5 doubles [rad]: θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee)
+ * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] f 2 doubles [m]: hoof j minus its ground point, (x, z)
  */
 int quadruped_propelling_closure(const double* restrict theta, const double* restrict p,
                                  double* restrict f);

@@ -29,54 +29,74 @@
 
 #include <stddef.h>
 
-#define TRIPOD_CONTACT_N_PARAMS 44
-
-/* Parameter vector p, in this order:
- *   p[0] M_B [kg] body mass M_B (eq 1)
- *   p[1] m_1 [kg] coxa mass m_1 (eq 1)
- *   p[2] m_2 [kg] femur mass m_2 (eq 1)
- *   p[3] m_3 [kg] tibia mass m_3 (eq 1)
- *   p[4] l_1 [m] coxa length l_1
- *   p[5] l_2 [m] femur length l_2 (eq 3)
- *   p[6] l_3 [m] tibia length l_3 (eq 3)
- *   p[7] a_1 [m] coxa mass-centre offset a_1 (horizontal; unused, eq 6)
- *   p[8] a_2 [m] femur mass-centre offset a_2 from the femur joint (eq 7)
- *   p[9] a_3 [m] tibia mass-centre offset a_3 from the knee (eq 9)
- *   p[10] g [m/s^2] gravity coefficient g
- *   p[11] T [s] stride period T (one full gait cycle)
- *   p[12] stride [m] stride length: body advance per period (speed = stride/T); foot stroke =
- * stride/2 p[13] H [m] stride height: foot lift at mid-swing p[14] D_0 [m] nominal lateral reach of
- * the foot from the coxa joint p[15] h_0 [m] nominal body height: femur joint above a foot in
- * stance p[16] cpg [1] oscillator: 0 Hopf, 1 van der Pol, 2 Rayleigh, 3 stick-slip (nearest
- * integer) p[17] hopf_alpha [1] Hopf radial convergence rate α (μ = ω = 1) p[18] vdp_eps [1] van
- * der Pol nonlinearity ε (p = ω = 1) p[19] ray_eps [1] Rayleigh nonlinearity ε (c = ω = 1) p[20]
- * ss_fs [1] stick-slip static friction / (k · unit length) p[21] ss_fk [1] stick-slip kinetic
- * friction / (k · unit length) p[22] ss_vs [1] stick-slip Stribeck velocity / belt speed p[23]
- * ss_eps [1] stick-slip regularisation velocity / belt speed: sgn(v_r) -> tanh(v_r/ss_eps) p[24]
- * hopf_x_lo [1] Hopf: min of q on the limit cycle p[25] hopf_x_hi [1] Hopf: max of q p[26]
- * hopf_w_lo [1] Hopf: min of w = dq/ds p[27] hopf_w_hi [1] Hopf: max of w p[28] hopf_P0 [1] Hopf:
- * period 2π/ω p[29] vdp_x_lo [1] van der Pol: min of q p[30] vdp_x_hi [1] van der Pol: max of q
- *   p[31] vdp_w_lo [1] van der Pol: min of w
- *   p[32] vdp_w_hi [1] van der Pol: max of w
- *   p[33] vdp_P0 [1] van der Pol: period
- *   p[34] ray_x_lo [1] Rayleigh: min of q
- *   p[35] ray_x_hi [1] Rayleigh: max of q
- *   p[36] ray_w_lo [1] Rayleigh: min of w
- *   p[37] ray_w_hi [1] Rayleigh: max of w
- *   p[38] ray_P0 [1] Rayleigh: period
- *   p[39] ss_x_lo [1] stick-slip: min of q
- *   p[40] ss_x_hi [1] stick-slip: max of q
- *   p[41] ss_w_lo [1] stick-slip: min of w
- *   p[42] ss_w_hi [1] stick-slip: max of w (creep overshoot above 1)
- *   p[43] ss_P0 [1] stick-slip: period
+/* The parameter vector p: TRIPOD_CONTACT_NP doubles; p[TRIPOD_CONTACT_P_<NAME>] is the
+ * parameter <name> (upper-cased), in SI units. TRIPOD_CONTACT_DEFAULT_PARAMS initialises p
+ * to the defaults (the values of default_params() in every backend):
+ *   double p[TRIPOD_CONTACT_NP] = TRIPOD_CONTACT_DEFAULT_PARAMS;
+ *   p[TRIPOD_CONTACT_P_M_B] = ...;
  */
+/* clang-format off */
+#define TRIPOD_CONTACT_NP 44
+#define TRIPOD_CONTACT_N_PARAMS TRIPOD_CONTACT_NP
+#define TRIPOD_CONTACT_P_M_B 0 /* M_B [kg] body mass M_B (eq 1) */
+#define TRIPOD_CONTACT_P_M_1 1 /* m_1 [kg] coxa mass m_1 (eq 1) */
+#define TRIPOD_CONTACT_P_M_2 2 /* m_2 [kg] femur mass m_2 (eq 1) */
+#define TRIPOD_CONTACT_P_M_3 3 /* m_3 [kg] tibia mass m_3 (eq 1) */
+#define TRIPOD_CONTACT_P_L_1 4 /* l_1 [m] coxa length l_1 */
+#define TRIPOD_CONTACT_P_L_2 5 /* l_2 [m] femur length l_2 (eq 3) */
+#define TRIPOD_CONTACT_P_L_3 6 /* l_3 [m] tibia length l_3 (eq 3) */
+#define TRIPOD_CONTACT_P_A_1 7 /* a_1 [m] coxa mass-centre offset a_1 (horizontal; unused, eq 6) */
+#define TRIPOD_CONTACT_P_A_2 8 /* a_2 [m] femur mass-centre offset a_2 from the femur joint (eq 7) */
+#define TRIPOD_CONTACT_P_A_3 9 /* a_3 [m] tibia mass-centre offset a_3 from the knee (eq 9) */
+#define TRIPOD_CONTACT_P_G 10 /* g [m/s^2] gravity coefficient g */
+#define TRIPOD_CONTACT_P_T 11 /* T [s] stride period T (one full gait cycle) */
+#define TRIPOD_CONTACT_P_STRIDE 12 /* stride [m] stride length: body advance per period (speed = stride/T); foot stroke = stride/2 */
+#define TRIPOD_CONTACT_P_H 13 /* H [m] stride height: foot lift at mid-swing */
+#define TRIPOD_CONTACT_P_D_0 14 /* D_0 [m] nominal lateral reach of the foot from the coxa joint */
+#define TRIPOD_CONTACT_P_H_0 15 /* h_0 [m] nominal body height: femur joint above a foot in stance */
+#define TRIPOD_CONTACT_P_CPG 16 /* cpg [1] oscillator: 0 Hopf, 1 van der Pol, 2 Rayleigh, 3 stick-slip (nearest integer) */
+#define TRIPOD_CONTACT_P_HOPF_ALPHA 17 /* hopf_alpha [1] Hopf radial convergence rate α (μ = ω = 1) */
+#define TRIPOD_CONTACT_P_VDP_EPS 18 /* vdp_eps [1] van der Pol nonlinearity ε (p = ω = 1) */
+#define TRIPOD_CONTACT_P_RAY_EPS 19 /* ray_eps [1] Rayleigh nonlinearity ε (c = ω = 1) */
+#define TRIPOD_CONTACT_P_SS_FS 20 /* ss_fs [1] stick-slip static friction / (k · unit length) */
+#define TRIPOD_CONTACT_P_SS_FK 21 /* ss_fk [1] stick-slip kinetic friction / (k · unit length) */
+#define TRIPOD_CONTACT_P_SS_VS 22 /* ss_vs [1] stick-slip Stribeck velocity / belt speed */
+#define TRIPOD_CONTACT_P_SS_EPS 23 /* ss_eps [1] stick-slip regularisation velocity / belt speed: sgn(v_r) -> tanh(v_r/ss_eps) */
+#define TRIPOD_CONTACT_P_HOPF_X_LO 24 /* hopf_x_lo [1] Hopf: min of q on the limit cycle */
+#define TRIPOD_CONTACT_P_HOPF_X_HI 25 /* hopf_x_hi [1] Hopf: max of q */
+#define TRIPOD_CONTACT_P_HOPF_W_LO 26 /* hopf_w_lo [1] Hopf: min of w = dq/ds */
+#define TRIPOD_CONTACT_P_HOPF_W_HI 27 /* hopf_w_hi [1] Hopf: max of w */
+#define TRIPOD_CONTACT_P_HOPF_P0 28 /* hopf_P0 [1] Hopf: period 2π/ω */
+#define TRIPOD_CONTACT_P_VDP_X_LO 29 /* vdp_x_lo [1] van der Pol: min of q */
+#define TRIPOD_CONTACT_P_VDP_X_HI 30 /* vdp_x_hi [1] van der Pol: max of q */
+#define TRIPOD_CONTACT_P_VDP_W_LO 31 /* vdp_w_lo [1] van der Pol: min of w */
+#define TRIPOD_CONTACT_P_VDP_W_HI 32 /* vdp_w_hi [1] van der Pol: max of w */
+#define TRIPOD_CONTACT_P_VDP_P0 33 /* vdp_P0 [1] van der Pol: period */
+#define TRIPOD_CONTACT_P_RAY_X_LO 34 /* ray_x_lo [1] Rayleigh: min of q */
+#define TRIPOD_CONTACT_P_RAY_X_HI 35 /* ray_x_hi [1] Rayleigh: max of q */
+#define TRIPOD_CONTACT_P_RAY_W_LO 36 /* ray_w_lo [1] Rayleigh: min of w */
+#define TRIPOD_CONTACT_P_RAY_W_HI 37 /* ray_w_hi [1] Rayleigh: max of w */
+#define TRIPOD_CONTACT_P_RAY_P0 38 /* ray_P0 [1] Rayleigh: period */
+#define TRIPOD_CONTACT_P_SS_X_LO 39 /* ss_x_lo [1] stick-slip: min of q */
+#define TRIPOD_CONTACT_P_SS_X_HI 40 /* ss_x_hi [1] stick-slip: max of q */
+#define TRIPOD_CONTACT_P_SS_W_LO 41 /* ss_w_lo [1] stick-slip: min of w */
+#define TRIPOD_CONTACT_P_SS_W_HI 42 /* ss_w_hi [1] stick-slip: max of w (creep overshoot above 1) */
+#define TRIPOD_CONTACT_P_SS_P0 43 /* ss_P0 [1] stick-slip: period */
+#define TRIPOD_CONTACT_DEFAULT_PARAMS \
+  {2.0, 0.12, 0.05, 0.15, 0.027, 0.07, 0.12, 0.0135, 0.035, 0.04, 9.81, 2.0, 0.06, 0.03, \
+   0.097, 0.1, 0.0, 1.0, 1.0, 1.0, 3.03, 1.0, 0.5, 0.01, -1.0, 1.0, -1.0, 1.0, \
+   6.283185307179586, -2.0086198608, 2.0086198608, -2.6784414796, 2.6784414796, 6.6632868593, \
+   -1.2544168353, 1.2544168353, -1.1596772174, 1.1596772174, 6.6632868593, -1.7329633775, \
+   3.7330815955, -2.7330222612, 1.0057698973, 9.0543909592}
+/* clang-format on */
 
 /* Hopf CPG, α(1-r²)z + Jz, limit cycle r = 1. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 27.
- * in  x[2]
- * in  p[44]
- * out x_dot[2]
- * status 100: the stride period T must be positive
+ * Operations by kind: 10 add, 8 mul, 7 div, 0 neg, 2 pow, 0 call, 0 branch.
+ * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 2 doubles [1/s]: dz/dt
+ * @retval 100 the stride period T must be positive
  */
 int tripod_contact_cpg_hopf_rhs(const double* restrict x, const double* restrict p,
                                 double* restrict x_dot);
@@ -89,10 +109,11 @@ int tripod_contact_cpg_hopf_rhs_batch_soa(size_t n, const double* restrict x, si
 
 /* Van der Pol CPG, q'' - ε(1-q²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
- * in  x[2]
- * in  p[44]
- * out x_dot[2]
- * status 100: the stride period T must be positive
+ * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
+ * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 2 doubles [1/s]: dz/dt
+ * @retval 100 the stride period T must be positive
  */
 int tripod_contact_cpg_van_der_pol_rhs(const double* restrict x, const double* restrict p,
                                        double* restrict x_dot);
@@ -105,10 +126,11 @@ int tripod_contact_cpg_van_der_pol_rhs_batch_soa(size_t n, const double* restric
 
 /* Rayleigh CPG, q'' - ε(1-q'²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
- * in  x[2]
- * in  p[44]
- * out x_dot[2]
- * status 100: the stride period T must be positive
+ * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
+ * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 2 doubles [1/s]: dz/dt
+ * @retval 100 the stride period T must be positive
  */
 int tripod_contact_cpg_rayleigh_rhs(const double* restrict x, const double* restrict p,
                                     double* restrict x_dot);
@@ -121,9 +143,13 @@ int tripod_contact_cpg_rayleigh_rhs_batch_soa(size_t n, const double* restrict x
 
 /* Stick-slip CPG (mass-spring on a belt, Stribeck friction, tanh-smoothed). Physical-time rhs dz/dt
  * = (P_0/T) f(z). Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md.
- * Operations: 29. in  x[2] in  p[44] out x_dot[2] status 100: the stride period T must be positive
- * status 101: ss_eps must be positive (stick-slip friction law)
- * status 102: ss_vs must be positive (stick-slip friction law)
+ * Operations: 29. Operations by kind: 10 add, 5 mul, 10 div, 0 neg, 2 pow, 2 call, 0 branch.
+ * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] x_dot 2 doubles [1/s]: dz/dt
+ * @retval 100 the stride period T must be positive
+ * @retval 101 ss_eps must be positive (stick-slip friction law)
+ * @retval 102 ss_vs must be positive (stick-slip friction law)
  */
 int tripod_contact_cpg_stick_slip_rhs(const double* restrict x, const double* restrict p,
                                       double* restrict x_dot);
@@ -136,13 +162,14 @@ int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict
 
 /* Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).
  * Equations: seed assumed mapping + closed-form IK (AUDIT.md); angles of eq 3-4. Operations: 69.
- * in  z[4]
- * in  p[44]
- * out phi[6]
- * out foot[4]
- * status 100: masses, link lengths, g, T and h_0 must be positive
- * status 101: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * status 102: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * Operations by kind: 22 add, 11 mul, 11 div, 3 neg, 14 pow, 8 call, 0 branch.
+ * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] phi 6 doubles [rad]: [[φ1A, φ2A, φ3A], [φ1B, φ2B, φ3B]]
+ * @param[out] foot 4 doubles [m]: foot targets [[X_A, h_A], [X_B, h_B]]
+ * @retval 100 masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  */
 int tripod_contact_leg_angles(const double* restrict z, const double* restrict p,
                               double* restrict phi, double* restrict foot);
@@ -155,14 +182,15 @@ int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size
 
 /* Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.
  * Equations: seed eq 3-5. Operations: 15.
- * in  z[4]
- * in  p[44]
- * out h[2]
- * out y_C[1]
- * out support_A[1]
- * status 100: masses, link lengths, g, T and h_0 must be positive
- * status 101: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * status 102: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * Operations by kind: 6 add, 4 mul, 1 div, 3 neg, 0 pow, 0 call, 1 branch.
+ * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] h 2 doubles [m]: [h_A, h_B]
+ * @param[out] y_C 1 doubles [m]: body height y_C (eq 5)
+ * @param[out] support_A 1 doubles [1]: 1 while group A supports (h_A >= h_B), else 0
+ * @retval 100 masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  */
 int tripod_contact_support_heights(const double* restrict z, const double* restrict p,
                                    double* restrict h, double* restrict y_C,
@@ -178,14 +206,15 @@ int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z,
 
 /* Heights of body and link mass centres with exact rates and accelerations.
  * Equations: seed eq 5-10, chain rule through the CPG ODE. Operations: 1110.
- * in  z[4]
- * in  p[44]
- * out y[7]
- * out y_dot[7]
- * out y_ddot[7]
- * status 100: masses, link lengths, g, T and h_0 must be positive
- * status 101: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * status 102: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * Operations by kind: 355 add, 580 mul, 84 div, 27 neg, 59 pow, 4 call, 1 branch.
+ * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] y 7 doubles [m]: [y_C, y_1A, y_2A, y_3A, y_1B, y_2B, y_3B]
+ * @param[out] y_dot 7 doubles [m/s]: their rates (regular part)
+ * @param[out] y_ddot 7 doubles [m/s^2]: accelerations (regular part)
+ * @retval 100 masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  */
 int tripod_contact_mass_centre_kinematics(const double* restrict z, const double* restrict p,
                                           double* restrict y, double* restrict y_dot,
@@ -201,10 +230,15 @@ int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* rest
 
 /* Vertical ground reactions (regular part) and the support-transfer impulse.
  * Equations: seed eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink. Operations:
- * 1096. in  z[4] in  p[44] out R[4] out R_total[1] out J[1] status 100: masses, link lengths, g, T
- * and h_0 must be positive status 101: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3
- * (stick-slip) status 102: foot target unreachable for the leg lengths (d outside (l_3-l_2,
- * l_2+l_3))
+ * 1096. Operations by kind: 342 add, 572 mul, 91 div, 26 neg, 59 pow, 5 call, 1 branch.
+ * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
+ * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
+ * @param[out] R 4 doubles [N]: [R_RA, R_LA, R_LB, R_RB] (swing group: 0)
+ * @param[out] R_total 1 doubles [N]: sum of the standing tripod's reactions
+ * @param[out] J 1 doubles [N s]: impulse of a support transfer at this state
+ * @retval 100 masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  */
 int tripod_contact_reaction_forces(const double* restrict z, const double* restrict p,
                                    double* restrict R, double* restrict R_total,

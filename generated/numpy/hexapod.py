@@ -231,11 +231,12 @@ def _euler_rate_matrix(eta, T):
     """euler_rate_matrix on one chunk of the batch (65536 states at most), into the outputs."""
     roll = eta[..., 3]
     pitch = eta[..., 4]
-    _rt.check_guard(
-        abs(np.cos(pitch)),
-        1e-09,
-        "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(np.cos(pitch)),
+            1e-09,
+            "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(roll)
         t1 = np.tan(pitch)
@@ -303,11 +304,12 @@ def _kinematics(eta, nu, eta_dot):
     nu_p = nu[..., 3]
     nu_q = nu[..., 4]
     nu_r = nu[..., 5]
-    _rt.check_guard(
-        abs(np.cos(pitch)),
-        1e-09,
-        "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(np.cos(pitch)),
+            1e-09,
+            "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(yaw)
         t1 = np.cos(pitch)
@@ -419,24 +421,25 @@ def _leg_forces(phi, l, tau_phi, p, F):
     l0_4 = p[..., 14]
     l0_5 = p[..., 15]
     l0_6 = p[..., 16]
-    _rt.check_guard(
-        abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_2), 1e-09, "l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_3), 1e-09, "l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_4), 1e-09, "l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_5), 1e-09, "l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_6), 1e-09, "l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_2), 1e-09, "l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_3), 1e-09, "l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_4), 1e-09, "l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_5), 1e-09, "l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_6), 1e-09, "l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(phi_1)
         t1 = tau_phi_1 / l_1
@@ -583,24 +586,25 @@ def _leg_wrench(phi, l, tau_phi, stance, p, tau_A):
     d_alpha = p[..., 17]
     d_beta = p[..., 18]
     d_gamma = p[..., 19]
-    _rt.check_guard(
-        abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_2), 1e-09, "l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_3), 1e-09, "l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_4), 1e-09, "l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_5), 1e-09, "l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
-    _rt.check_guard(
-        abs(l_6), 1e-09, "l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined"
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(l_1), 1e-09, "l[0]: leg 1 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_2), 1e-09, "l[1]: leg 2 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_3), 1e-09, "l[2]: leg 3 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_4), 1e-09, "l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_5), 1e-09, "l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
+        _rt.check_guard(
+            abs(l_6), 1e-09, "l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined"
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(phi_5)
         t1 = tau_phi_5 / l_5
@@ -1007,10 +1011,11 @@ def _body_dynamics(eta, nu, tau_A, p, nu_dot):
     I_y = p[..., 2]
     I_z = p[..., 3]
     g = p[..., 4]
-    _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
     with _rt.float_errors(quiet=False):
         t0 = 1.0 / m
         t1 = g * np.cos(pitch)
@@ -1092,42 +1097,45 @@ def _leg_lengths(eta, phi, p, l):
     d_alpha = p[..., 17]
     d_beta = p[..., 18]
     d_gamma = p[..., 19]
-    g0 = np.cos(pitch)
-    g1 = np.sin(pitch)
-    g2 = g0 * np.cos(roll)
-    _rt.check_guard(
-        abs(g0), 1e-09, "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)"
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_1) - g2 * np.cos(phi_1)),
-        1e-09,
-        "phi[0]: leg 1 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_2) - g2 * np.cos(phi_2)),
-        1e-09,
-        "phi[1]: leg 2 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_3) - g2 * np.cos(phi_3)),
-        1e-09,
-        "phi[2]: leg 3 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_4) - g2 * np.cos(phi_4)),
-        1e-09,
-        "phi[3]: leg 4 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_5) - g2 * np.cos(phi_5)),
-        1e-09,
-        "phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
-    _rt.check_guard(
-        abs(g1 * np.sin(phi_6) - g2 * np.cos(phi_6)),
-        1e-09,
-        "phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.cos(pitch)
+        g1 = np.sin(pitch)
+        g2 = g0 * np.cos(roll)
+        _rt.check_guard(
+            abs(g0),
+            1e-09,
+            "pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_1) - g2 * np.cos(phi_1)),
+            1e-09,
+            "phi[0]: leg 1 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_2) - g2 * np.cos(phi_2)),
+            1e-09,
+            "phi[1]: leg 2 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_3) - g2 * np.cos(phi_3)),
+            1e-09,
+            "phi[2]: leg 3 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_4) - g2 * np.cos(phi_4)),
+            1e-09,
+            "phi[3]: leg 4 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_5) - g2 * np.cos(phi_5)),
+            1e-09,
+            "phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
+        _rt.check_guard(
+            abs(g1 * np.sin(phi_6) - g2 * np.cos(phi_6)),
+            1e-09,
+            "phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(pitch)
         t1 = t0 * np.cos(roll)
@@ -1256,15 +1264,16 @@ def _rhs(x, u, p, x_dot):
     d_beta = p[..., 18]
     d_gamma = p[..., 19]
     c_leg = p[..., 20]
-    _rt.check_guard(
-        abs(np.cos(pitch)),
-        1e-09,
-        "pitch (x[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
-    )
-    _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(np.cos(pitch)),
+            1e-09,
+            "pitch (x[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)",
+        )
+        _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
     with _rt.float_errors(quiet=True):
         t0 = np.cos(yaw)
         t1 = np.cos(pitch)
@@ -1612,10 +1621,11 @@ def _planar_dynamics(x, u, p, x_dot):
     I_x = p[..., 1]
     I_y = p[..., 2]
     I_z = p[..., 3]
-    _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
     with _rt.float_errors(quiet=False):
         t0 = np.cos(yaw)
         t1 = np.sin(yaw)
@@ -1690,10 +1700,11 @@ def _unicycle(x, u, p, x_dot, F_y):
     I_x = p[..., 1]
     I_y = p[..., 2]
     I_z = p[..., 3]
-    _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
-    _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(m, 0.0, "p: m must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_x, 0.0, "p: I_x must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_y, 0.0, "p: I_y must be positive (M_RB of eq 11 is inverted)")
+        _rt.check_guard(I_z, 0.0, "p: I_z must be positive (M_RB of eq 11 is inverted)")
     with _rt.float_errors(quiet=False):
         x_dot[..., 0] = nu_u * np.cos(yaw)
         x_dot[..., 1] = nu_u * np.sin(yaw)

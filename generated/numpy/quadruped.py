@@ -7916,26 +7916,27 @@ def _forward_dynamics(q, v, tau, p, vdot):
     a_hip = p[..., 26]
     b_hip = p[..., 27]
     g = p[..., 34]
-    _rt.check_guard(m_1, 0.0, "m_1 (p[0]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_1x, 0.0, "I_1x (p[1]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_1y, 0.0, "I_1y (p[2]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_1z, 0.0, "I_1z (p[3]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(m_2, 0.0, "m_2 (p[4]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_2x, 0.0, "I_2x (p[5]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_2y, 0.0, "I_2y (p[6]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_2z, 0.0, "I_2z (p[7]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(m_3, 0.0, "m_3 (p[10]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_3x, 0.0, "I_3x (p[11]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_3y, 0.0, "I_3y (p[12]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_3z, 0.0, "I_3z (p[13]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(m_4, 0.0, "m_4 (p[16]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_4x, 0.0, "I_4x (p[17]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_4y, 0.0, "I_4y (p[18]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_4z, 0.0, "I_4z (p[19]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(m_p, 0.0, "m_p (p[22]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_px, 0.0, "I_px (p[23]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_py, 0.0, "I_py (p[24]) must be > 0 (M(q) is then SPD)")
-    _rt.check_guard(I_pz, 0.0, "I_pz (p[25]) must be > 0 (M(q) is then SPD)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(m_1, 0.0, "m_1 (p[0]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_1x, 0.0, "I_1x (p[1]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_1y, 0.0, "I_1y (p[2]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_1z, 0.0, "I_1z (p[3]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(m_2, 0.0, "m_2 (p[4]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_2x, 0.0, "I_2x (p[5]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_2y, 0.0, "I_2y (p[6]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_2z, 0.0, "I_2z (p[7]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(m_3, 0.0, "m_3 (p[10]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_3x, 0.0, "I_3x (p[11]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_3y, 0.0, "I_3y (p[12]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_3z, 0.0, "I_3z (p[13]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(m_4, 0.0, "m_4 (p[16]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_4x, 0.0, "I_4x (p[17]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_4y, 0.0, "I_4y (p[18]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_4z, 0.0, "I_4z (p[19]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(m_p, 0.0, "m_p (p[22]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_px, 0.0, "I_px (p[23]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_py, 0.0, "I_py (p[24]) must be > 0 (M(q) is then SPD)")
+        _rt.check_guard(I_pz, 0.0, "I_pz (p[25]) must be > 0 (M(q) is then SPD)")
     with _rt.float_errors(quiet=False):
         t0 = b_hip * nu_r
         t1 = nu_u - t0
@@ -10761,11 +10762,12 @@ def _kinematics(q, v, q_dot):
     hr_hip_y_dot = v[..., 19]
     hr_knee_dot = v[..., 20]
     hr_hoof_dot = v[..., 21]
-    _rt.check_guard(
-        abs(np.cos(pitch)),
-        1e-09,
-        "pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(
+            abs(np.cos(pitch)),
+            1e-09,
+            "pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(yaw)
         t1 = np.cos(pitch)
@@ -12132,108 +12134,109 @@ def _advance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
     d_3 = p[..., 14]
     f = p[..., 33]
     g = p[..., 34]
-    g0 = np.sin(th_2)
-    g1 = g0 * g0
-    g2 = np.sin(th_3)
-    g3 = np.cos(th_4)
-    g4 = g2 * g3
-    g5 = np.sin(th_4)
-    g6 = np.cos(th_3)
-    g7 = g5 * g6
-    g8 = g4 + g7
-    g9 = g8 * g8
-    g10 = g9 * m_3 * (d_3 * d_3)
-    g11 = np.cos(th_2)
-    g12 = g11 * g11
-    g13 = g3 * g6
-    g14 = g2 * g5
-    g15 = g0 * g14 - g0 * g13
-    g16 = d_3 * g15
-    g17 = g11 * g13 - g11 * g14
-    g18 = d_3 * g17
-    g19 = g11 * g18 - g0 * g16
-    g20 = I_3z * g17
-    g21 = g0 * g11
-    g22 = g0 * g4 + g0 * g7
-    g23 = -g11 * g4 - g11 * g7
-    g24 = I_3x * g23
-    g25 = I_3y * g21 + g15 * g20 + g22 * g24
-    g26 = g0 * (g0 * (I_3x * (g23 * g23) + I_3y * g1 + I_3z * (g17 * g17)) + g11 * g25) + g11 * (
-        g0 * g25 + g11 * (I_3x * (g22 * g22) + I_3y * g12 + I_3z * (g15 * g15))
-    )
-    g27 = g26 + g1 * g10 + g10 * g12 + m_3 * (g19 * g19)
-    g28 = g2 * l_12
-    g29 = d_3 * g8
-    g30 = g0 * g29
-    g31 = g30 + g0 * g28
-    g32 = g6 * l_12
-    g33 = -g18 - g11 * g32
-    g34 = g33 * m_3
-    g35 = g11 * g29
-    g36 = -g35 - g11 * g28
-    g37 = g16 - g0 * g32
-    g38 = g37 * m_3
-    g39 = g2 * g6
-    g40 = g11 * g39
-    g41 = g0 * g39
-    g42 = g13 - g14
-    g43 = g0 * (g20 * g8 + g24 * g42) + g11 * (I_3x * g22 * g42 + I_3z * g15 * g8)
-    g44 = (
-        g43
-        + g0 * (I_2z * g40 - I_2x * g40)
-        + g11 * (I_2x * g41 - I_2z * g41)
-        + g31 * g34
-        + g36 * g38
-    )
-    g45 = g6 * g6
-    g46 = m_2 * (d_2 * d_2)
-    g47 = g1 * g46
-    g48 = g12 * g46
-    g49 = g2 * g2
-    g50 = 1.0 / (
-        I_1x
-        + I_2x * g45
-        + I_2z * g49
-        + I_3x * (g42 * g42)
-        + I_3z * g9
-        + g45 * g47
-        + g45 * g48
-        + m_3 * (g33 * g33)
-        + m_3 * (g37 * g37)
-    )
-    g51 = I_2z * g45
-    g52 = I_2x * g49
-    g53 = I_2y * g21 - g21 * g51 - g21 * g52
-    g54 = g19 + g1 * g32 + g12 * g32
-    g55 = d_2 * g6
-    g56 = (
-        g26
-        + g0 * (g0 * (I_2y * g1 + g12 * g51 + g12 * g52) + g11 * g53)
-        + g11 * (g0 * g53 + g11 * (I_2y * g12 + g1 * g51 + g1 * g52))
-        + g47 * g49
-        + g48 * g49
-        + m_2 * ((g1 * g55 + g12 * g55) * (g1 * g55 + g12 * g55))
-        + m_3 * (g31 * g31)
-        + m_3 * (g36 * g36)
-        + m_3 * (g54 * g54)
-    )
-    g57 = g56 - g50 * (g44 * g44)
-    g58 = g43 + g30 * g34 - g35 * g38
-    _rt.check_guard(
-        g57
-        * (
-            g27
-            - g50 * (g58 * g58)
-            - (
-                (g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)
-                * (g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)
-            )
-            / g57
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_2)
+        g1 = g0 * g0
+        g2 = np.sin(th_3)
+        g3 = np.cos(th_4)
+        g4 = g2 * g3
+        g5 = np.sin(th_4)
+        g6 = np.cos(th_3)
+        g7 = g5 * g6
+        g8 = g4 + g7
+        g9 = g8 * g8
+        g10 = g9 * m_3 * (d_3 * d_3)
+        g11 = np.cos(th_2)
+        g12 = g11 * g11
+        g13 = g3 * g6
+        g14 = g2 * g5
+        g15 = g0 * g14 - g0 * g13
+        g16 = d_3 * g15
+        g17 = g11 * g13 - g11 * g14
+        g18 = d_3 * g17
+        g19 = g11 * g18 - g0 * g16
+        g20 = I_3z * g17
+        g21 = g0 * g11
+        g22 = g0 * g4 + g0 * g7
+        g23 = -g11 * g4 - g11 * g7
+        g24 = I_3x * g23
+        g25 = I_3y * g21 + g15 * g20 + g22 * g24
+        g26 = g0 * (
+            g0 * (I_3x * (g23 * g23) + I_3y * g1 + I_3z * (g17 * g17)) + g11 * g25
+        ) + g11 * (g0 * g25 + g11 * (I_3x * (g22 * g22) + I_3y * g12 + I_3z * (g15 * g15)))
+        g27 = g26 + g1 * g10 + g10 * g12 + m_3 * (g19 * g19)
+        g28 = g2 * l_12
+        g29 = d_3 * g8
+        g30 = g0 * g29
+        g31 = g30 + g0 * g28
+        g32 = g6 * l_12
+        g33 = -g18 - g11 * g32
+        g34 = g33 * m_3
+        g35 = g11 * g29
+        g36 = -g35 - g11 * g28
+        g37 = g16 - g0 * g32
+        g38 = g37 * m_3
+        g39 = g2 * g6
+        g40 = g11 * g39
+        g41 = g0 * g39
+        g42 = g13 - g14
+        g43 = g0 * (g20 * g8 + g24 * g42) + g11 * (I_3x * g22 * g42 + I_3z * g15 * g8)
+        g44 = (
+            g43
+            + g0 * (I_2z * g40 - I_2x * g40)
+            + g11 * (I_2x * g41 - I_2z * g41)
+            + g31 * g34
+            + g36 * g38
         )
-        / (g27 * g56),
-        1e-09,
-        "advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
-    )
+        g45 = g6 * g6
+        g46 = m_2 * (d_2 * d_2)
+        g47 = g1 * g46
+        g48 = g12 * g46
+        g49 = g2 * g2
+        g50 = 1.0 / (
+            I_1x
+            + I_2x * g45
+            + I_2z * g49
+            + I_3x * (g42 * g42)
+            + I_3z * g9
+            + g45 * g47
+            + g45 * g48
+            + m_3 * (g33 * g33)
+            + m_3 * (g37 * g37)
+        )
+        g51 = I_2z * g45
+        g52 = I_2x * g49
+        g53 = I_2y * g21 - g21 * g51 - g21 * g52
+        g54 = g19 + g1 * g32 + g12 * g32
+        g55 = d_2 * g6
+        g56 = (
+            g26
+            + g0 * (g0 * (I_2y * g1 + g12 * g51 + g12 * g52) + g11 * g53)
+            + g11 * (g0 * g53 + g11 * (I_2y * g12 + g1 * g51 + g1 * g52))
+            + g47 * g49
+            + g48 * g49
+            + m_2 * ((g1 * g55 + g12 * g55) * (g1 * g55 + g12 * g55))
+            + m_3 * (g31 * g31)
+            + m_3 * (g36 * g36)
+            + m_3 * (g54 * g54)
+        )
+        g57 = g56 - g50 * (g44 * g44)
+        g58 = g43 + g30 * g34 - g35 * g38
+        _rt.check_guard(
+            g57
+            * (
+                g27
+                - g50 * (g58 * g58)
+                - (
+                    (g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)
+                    * (g26 + g19 * g54 * m_3 + g30 * g31 * m_3 - g35 * g36 * m_3 - g44 * g50 * g58)
+                )
+                / g57
+            )
+            / (g27 * g56),
+            1e-09,
+            "advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_3)
         t1 = t0 * t0
@@ -13055,15 +13058,16 @@ def _hoof_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
     d_4z = p[..., 21]
     f = p[..., 33]
     g = p[..., 34]
-    g0 = np.sin(th_hoof)
-    g1 = np.cos(th_hoof)
-    _rt.check_guard(
-        I_4y
-        + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0))
-        + m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)),
-        1e-09,
-        "hoof: the generalised inertia I is singular at this theta (or these p)",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof)
+        g1 = np.cos(th_hoof)
+        _rt.check_guard(
+            I_4y
+            + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0))
+            + m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)),
+            1e-09,
+            "hoof: the generalised inertia I is singular at this theta (or these p)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof)
         t1 = np.cos(th_hoof)
@@ -13511,15 +13515,16 @@ def _balance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
     b_s = p[..., 31]
     f = p[..., 33]
     g = p[..., 34]
-    g0 = np.cos(th_s)
-    g1 = np.sin(th_s)
-    _rt.check_guard(
-        I_sx
-        + m_s * ((a_s * g0 - b_s * g1) * (a_s * g0 - b_s * g1))
-        + m_s * ((-a_s * g1 - b_s * g0) * (-a_s * g1 - b_s * g0)),
-        1e-09,
-        "balance: the generalised inertia I is singular at this theta (or these p)",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.cos(th_s)
+        g1 = np.sin(th_s)
+        _rt.check_guard(
+            I_sx
+            + m_s * ((a_s * g0 - b_s * g1) * (a_s * g0 - b_s * g1))
+            + m_s * ((-a_s * g1 - b_s * g0) * (-a_s * g1 - b_s * g0)),
+            1e-09,
+            "balance: the generalised inertia I is singular at this theta (or these p)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_s)
         t1 = np.sin(th_s)
@@ -13582,49 +13587,50 @@ def _propelling_T(theta, p, T):
     d_3 = p[..., 14]
     l_23 = p[..., 15]
     s_prop = p[..., 32]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = d_3 - l_23
         t1 = np.cos(th_hoof_i)
@@ -13923,49 +13929,50 @@ def _propelling_T_dot(theta, theta_dot, p, Tdot_qd):
     d_3 = p[..., 14]
     l_23 = p[..., 15]
     s_prop = p[..., 32]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
         t1 = (thd_hoof_i * thd_hoof_i) * (d_3 - l_23)
@@ -14621,49 +14628,50 @@ def _propelling_mass_matrix(theta, p, inertia):
     m_p = p[..., 22]
     I_py = p[..., 24]
     s_prop = p[..., 32]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
         t1 = t0 * t0
@@ -14985,49 +14993,50 @@ def _propelling_coriolis(theta, theta_dot, p, C):
     l_23 = p[..., 15]
     m_p = p[..., 22]
     s_prop = p[..., 32]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_hoof_i)
         t1 = l_23 * t0
@@ -15779,49 +15788,50 @@ def _propelling_gravity(theta, p, tau_g):
     m_p = p[..., 22]
     s_prop = p[..., 32]
     g = p[..., 34]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
         t1 = g * m_3
@@ -16025,49 +16035,50 @@ def _propelling_friction(theta, theta_dot, p, tau_f):
     l_23 = p[..., 15]
     s_prop = p[..., 32]
     f = p[..., 33]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
         t1 = np.cos(th_knee_i)
@@ -16265,49 +16276,50 @@ def _propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
     s_prop = p[..., 32]
     f = p[..., 33]
     g = p[..., 34]
-    g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
-    g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
-    g2 = g0 * g1
-    g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
-    g4 = l_12 * l_23 * np.sin(th_knee_j)
-    g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
-    g6 = g3 * g5
-    g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
-    g8 = g3 * g7
-    g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
-    g10 = g1 * g9
-    g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
-    g12 = g11 * g7
-    g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
-    g14 = g13 * g9
-    g15 = g11 * g5
-    g16 = g0 * g13
-    g17 = g0 * g12
-    _rt.check_guard(
-        abs(
-            (
-                g1 * g17
-                + g10 * g12
-                + g10 * g15
-                + g10 * g6
-                + g10 * g8
-                + g12 * g14
-                + g13 * g17
-                + g14 * g15
-                + g14 * g6
-                + g14 * g8
-                + g15 * g16
-                + g15 * g2
-                + g16 * g6
-                + g16 * g8
-                + g2 * g6
-                + g2 * g8
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i) * np.sin(th_hoof_i)
+        g1 = np.sin(th_hip_i) * np.sin(th_hip_i)
+        g2 = g0 * g1
+        g3 = np.sin(th_hip_j) * np.sin(th_hip_j)
+        g4 = l_12 * l_23 * np.sin(th_knee_j)
+        g5 = g4 * (np.sin(th_knee_i) * np.sin(th_knee_i))
+        g6 = g3 * g5
+        g7 = g4 * (np.cos(th_knee_i) * np.cos(th_knee_i))
+        g8 = g3 * g7
+        g9 = np.cos(th_hoof_i) * np.cos(th_hoof_i)
+        g10 = g1 * g9
+        g11 = np.cos(th_hip_j) * np.cos(th_hip_j)
+        g12 = g11 * g7
+        g13 = np.cos(th_hip_i) * np.cos(th_hip_i)
+        g14 = g13 * g9
+        g15 = g11 * g5
+        g16 = g0 * g13
+        g17 = g0 * g12
+        _rt.check_guard(
+            abs(
+                (
+                    g1 * g17
+                    + g10 * g12
+                    + g10 * g15
+                    + g10 * g6
+                    + g10 * g8
+                    + g12 * g14
+                    + g13 * g17
+                    + g14 * g15
+                    + g14 * g6
+                    + g14 * g8
+                    + g15 * g16
+                    + g15 * g2
+                    + g16 * g6
+                    + g16 * g8
+                    + g2 * g6
+                    + g2 * g8
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
     with _rt.float_errors(quiet=False):
         t0 = d_3 - l_23
         t1 = np.sin(th_hoof_i)
@@ -17230,316 +17242,322 @@ def _propelling_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
     s_prop = p[..., 32]
     f = p[..., 33]
     g = p[..., 34]
-    g0 = np.sin(th_hoof_i)
-    g1 = g0 * g0
-    g2 = np.sin(th_hip_i)
-    g3 = g2 * g2
-    g4 = g1 * g3
-    g5 = np.sin(th_hip_j)
-    g6 = g5 * g5
-    g7 = np.sin(th_knee_i)
-    g8 = np.sin(th_knee_j)
-    g9 = g8 * l_12 * l_23
-    g10 = g9 * (g7 * g7)
-    g11 = g10 * g6
-    g12 = g11 * g4
-    g13 = np.cos(th_knee_i)
-    g14 = g9 * (g13 * g13)
-    g15 = g14 * g6
-    g16 = g15 * g4
-    g17 = np.cos(th_hoof_i)
-    g18 = g17 * g17
-    g19 = g18 * g3
-    g20 = g11 * g19
-    g21 = np.cos(th_hip_i)
-    g22 = g21 * g21
-    g23 = g18 * g22
-    g24 = np.cos(th_hip_j)
-    g25 = g24 * g24
-    g26 = g14 * g25
-    g27 = g23 * g26
-    g28 = g10 * g25
-    g29 = g23 * g28
-    g30 = g11 * g23
-    g31 = g15 * g23
-    g32 = g19 * g26
-    g33 = g1 * g22
-    g34 = g28 * g33
-    g35 = g15 * g19
-    g36 = g15 * g33
-    g37 = g26 * g33
-    g38 = g11 * g33
-    g39 = g19 * g28
-    g40 = g26 * g4
-    g41 = g28 * g4
-    g42 = g0 * g7
-    g43 = g13 * g17
-    g44 = g43 - g42
-    g45 = g2 * g44
-    g46 = -g45
-    g47 = g0 * g13
-    g48 = g17 * g7
-    g49 = -g47 - g48
-    g50 = g21 * g49
-    g51 = g46 + g50
-    g52 = g51 * s_prop
-    g53 = (1 / 2) * g52
-    g54 = g44 * l_12
-    g55 = -g54
-    g56 = g55 - g53
-    g57 = g47 + g48
-    g58 = g21 * g44
-    g59 = g58 - g2 * g57
-    g60 = g59 * s_prop
-    g61 = (1 / 2) * g60
-    g62 = g57 * l_12
-    g63 = g61 + g62
-    g64 = 1.0 / (
-        -g12
-        - g16
-        - g20
-        - g27
-        - g29
-        - g30
-        - g31
-        - g32
-        - g34
-        - g35
-        - g36
-        - g37
-        - g38
-        - g39
-        - g40
-        - g41
-    )
-    g65 = g2 * g49
-    g66 = g58 + g65
-    g67 = g24 * g51
-    g68 = g67 - g5 * g66
-    g69 = g5 * g51
-    g70 = g24 * g66
-    g71 = g69 + g70
-    g72 = np.cos(th_knee_j)
-    g73 = g68 * g8 + g71 * g72
-    g74 = g71 * l_12
-    g75 = g52 + g54 - g74 - g73 * l_23
-    g76 = -g69
-    g77 = g68 * g72
-    g78 = -g68 * l_12 - l_23 * (g77 + g8 * (g76 - g70))
-    g79 = g42 - g43
-    g80 = g50 + g2 * g79
-    g81 = -g65
-    g82 = g81 + g21 * g79
-    g83 = g24 * g80 + g5 * g82
-    g84 = g49 * l_12 + g82 * s_prop - g83 * l_12 - l_23 * (g72 * g83 + g8 * (g24 * g82 - g5 * g80))
-    g85 = g21 * g57
-    g86 = g45 + g85
-    g87 = g24 * g86
-    g88 = g5 * g59
-    g89 = -g88
-    g90 = g24 * g59
-    g91 = g90 - g5 * g86
-    g92 = g72 * g91
-    g93 = g91 * l_12 + l_23 * (g92 + g8 * (g89 - g87))
-    g94 = g64 * (g75 * g78 + g84 * g93)
-    g95 = d_3 * g73
-    g96 = g74 + g95
-    g97 = g87 + g88
-    g98 = l_23 * (g92 - g8 * g97)
-    g99 = l_23 * (g77 - g71 * g8)
-    g100 = g64 * (g75 * g99 - g84 * g98)
-    g101 = -g52
-    g102 = g101 + g96
-    g103 = g102 + g55
-    g104 = g103 + g100 * g96 + g94 * g95
-    g105 = d_2 * g97
-    g106 = g60 - g105
-    g107 = g106 + g62
-    g108 = g107 - g100 * g105
-    g109 = d_2 * g71
-    g110 = g101 + g109
-    g111 = g110 + g55
-    g112 = g111 + g100 * g109
-    g113 = 1 + g100
-    g114 = g113 + g94
-    g115 = d_2 - l_12
-    g116 = m_2 * (g115 * g115)
-    g117 = d_3 * (g72 * g97 + g8 * g91)
-    g118 = -g117 - g97 * l_12
-    g119 = g118 + g60
-    g120 = g119 + g62
-    g121 = g120 + g100 * g118 - g117 * g94
-    g122 = I_2y + I_py
-    g123 = (
-        g122
-        + I_2y * (g113 * g113)
-        + I_3y * (g114 * g114)
-        + g116 * (g44 * g44)
-        + g116 * (g57 * g57)
-        + m_2 * (g108 * g108)
-        + m_2 * (g112 * g112)
-        + m_3 * (g104 * g104)
-        + m_3 * (g121 * g121)
-        + m_p * (g56 * g56)
-        + m_p * (g63 * g63)
-    )
-    g124 = (1 / 4) * m_p * (s_prop * s_prop)
-    g125 = g46 - g85
-    g126 = g90 + g125 * g5
-    g127 = g125 * s_prop - g126 * l_12 - l_23 * (g126 * g72 + g8 * (g89 + g125 * g24))
-    g128 = g81 - g58
-    g129 = g67 + g128 * g5
-    g130 = g128 * s_prop - g129 * l_12 - l_23 * (g129 * g72 + g8 * (g76 + g128 * g24))
-    g131 = g64 * (g127 * g78 + g130 * g93)
-    g132 = g64 * (g127 * g99 - g130 * g98)
-    g133 = g119 + g118 * g132 - g117 * g131
-    g134 = g102 + g131 * g95 + g132 * g96
-    g135 = g110 + g109 * g132
-    g136 = 1 + g132
-    g137 = g131 + g136
-    g138 = g106 - g105 * g132
-    g139 = (
-        I_py
-        + I_2y * (g136 * g136)
-        + I_3y * (g137 * g137)
-        + g124 * (g51 * g51)
-        + g124 * (g59 * g59)
-        + m_2 * (g135 * g135)
-        + m_2 * (g138 * g138)
-        + m_3 * (g133 * g133)
-        + m_3 * (g134 * g134)
-    )
-    g140 = m_3 * ((d_3 - l_23) * (d_3 - l_23))
-    g141 = g115 * g57
-    g142 = g0 * l_23
-    g143 = g142 - g141
-    g144 = g17 * l_23
-    g145 = -g144
-    g146 = g84 - g142
-    g147 = g144 + g75
-    g148 = g64 * (g147 * g99 - g146 * g98)
-    g149 = g111 + g145 + g109 * g148
-    g150 = 1 + g148
-    g151 = g64 * (g146 * g93 + g147 * g78)
-    g152 = g150 + g151
-    g153 = g115 * g44
-    g154 = g145 + g153
-    g155 = g103 + g145 + g148 * g96 + g151 * g95
-    g156 = g107 + g142 - g105 * g148
-    g157 = g145 + g56
-    g158 = g120 + g142 + g118 * g148 - g117 * g151
-    g159 = g142 + g63
-    g160 = 1.0 / (
-        I_3y
-        + g122
-        + I_2y * (g150 * g150)
-        + I_3y * (g152 * g152)
-        + g1 * g140
-        + g140 * g18
-        + m_2 * (g143 * g143)
-        + m_2 * (g149 * g149)
-        + m_2 * (g154 * g154)
-        + m_2 * (g156 * g156)
-        + m_3 * (g155 * g155)
-        + m_3 * (g158 * g158)
-        + m_p * (g157 * g157)
-        + m_p * (g159 * g159)
-    )
-    g161 = g157 * m_p
-    g162 = g63 * m_p
-    g163 = g112 * m_2
-    g164 = I_2y * g150
-    g165 = I_3y * g152
-    g166 = (
-        g122
-        + g113 * g164
-        + g114 * g165
-        + g149 * g163
-        + g159 * g162
-        + g161 * g56
-        + g104 * g155 * m_3
-        + g108 * g156 * m_2
-        + g121 * g158 * m_3
-        + g153 * g154 * m_2
-        - g141 * g143 * m_2
-    )
-    g167 = g123 - g160 * (g166 * g166)
-    g168 = g133 * m_3
-    g169 = g134 * m_3
-    g170 = g138 * m_2
-    g171 = (
-        I_py
-        + g136 * g164
-        + g137 * g165
-        + g155 * g169
-        + g156 * g170
-        + g158 * g168
-        - g161 * g53
-        + g135 * g149 * m_2
-        + g159 * g61 * m_p
-    )
-    _rt.check_guard(
-        abs(
-            (
-                g12
-                + g16
-                + g20
-                + g27
-                + g29
-                + g30
-                + g31
-                + g32
-                + g34
-                + g35
-                + g36
-                + g37
-                + g38
-                + g39
-                + g40
-                + g41
-            )
-            / (l_12 * l_23)
-        ),
-        1e-06,
-        "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    )
-    _rt.check_guard(
-        g167
-        * (
-            g139
-            - g160 * (g171 * g171)
-            - (
-                (
-                    I_py
-                    + g104 * g169
-                    + g108 * g170
-                    + g121 * g168
-                    + g135 * g163
-                    + g162 * g61
-                    + I_2y * g113 * g136
-                    + I_3y * g114 * g137
-                    - g160 * g166 * g171
-                    - g53 * g56 * m_p
-                )
-                * (
-                    I_py
-                    + g104 * g169
-                    + g108 * g170
-                    + g121 * g168
-                    + g135 * g163
-                    + g162 * g61
-                    + I_2y * g113 * g136
-                    + I_3y * g114 * g137
-                    - g160 * g166 * g171
-                    - g53 * g56 * m_p
-                )
-            )
-            / g167
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = np.sin(th_hoof_i)
+        g1 = g0 * g0
+        g2 = np.sin(th_hip_i)
+        g3 = g2 * g2
+        g4 = g1 * g3
+        g5 = np.sin(th_hip_j)
+        g6 = g5 * g5
+        g7 = np.sin(th_knee_i)
+        g8 = np.sin(th_knee_j)
+        g9 = g8 * l_12 * l_23
+        g10 = g9 * (g7 * g7)
+        g11 = g10 * g6
+        g12 = g11 * g4
+        g13 = np.cos(th_knee_i)
+        g14 = g9 * (g13 * g13)
+        g15 = g14 * g6
+        g16 = g15 * g4
+        g17 = np.cos(th_hoof_i)
+        g18 = g17 * g17
+        g19 = g18 * g3
+        g20 = g11 * g19
+        g21 = np.cos(th_hip_i)
+        g22 = g21 * g21
+        g23 = g18 * g22
+        g24 = np.cos(th_hip_j)
+        g25 = g24 * g24
+        g26 = g14 * g25
+        g27 = g23 * g26
+        g28 = g10 * g25
+        g29 = g23 * g28
+        g30 = g11 * g23
+        g31 = g15 * g23
+        g32 = g19 * g26
+        g33 = g1 * g22
+        g34 = g28 * g33
+        g35 = g15 * g19
+        g36 = g15 * g33
+        g37 = g26 * g33
+        g38 = g11 * g33
+        g39 = g19 * g28
+        g40 = g26 * g4
+        g41 = g28 * g4
+        g42 = g0 * g7
+        g43 = g13 * g17
+        g44 = g43 - g42
+        g45 = g2 * g44
+        g46 = -g45
+        g47 = g0 * g13
+        g48 = g17 * g7
+        g49 = -g47 - g48
+        g50 = g21 * g49
+        g51 = g46 + g50
+        g52 = g51 * s_prop
+        g53 = (1 / 2) * g52
+        g54 = g44 * l_12
+        g55 = -g54
+        g56 = g55 - g53
+        g57 = g47 + g48
+        g58 = g21 * g44
+        g59 = g58 - g2 * g57
+        g60 = g59 * s_prop
+        g61 = (1 / 2) * g60
+        g62 = g57 * l_12
+        g63 = g61 + g62
+        g64 = 1.0 / (
+            -g12
+            - g16
+            - g20
+            - g27
+            - g29
+            - g30
+            - g31
+            - g32
+            - g34
+            - g35
+            - g36
+            - g37
+            - g38
+            - g39
+            - g40
+            - g41
         )
-        / (g123 * g139),
-        1e-09,
-        "propelling: the generalised inertia I is singular at this theta (or these p)",
-    )
+        g65 = g2 * g49
+        g66 = g58 + g65
+        g67 = g24 * g51
+        g68 = g67 - g5 * g66
+        g69 = g5 * g51
+        g70 = g24 * g66
+        g71 = g69 + g70
+        g72 = np.cos(th_knee_j)
+        g73 = g68 * g8 + g71 * g72
+        g74 = g71 * l_12
+        g75 = g52 + g54 - g74 - g73 * l_23
+        g76 = -g69
+        g77 = g68 * g72
+        g78 = -g68 * l_12 - l_23 * (g77 + g8 * (g76 - g70))
+        g79 = g42 - g43
+        g80 = g50 + g2 * g79
+        g81 = -g65
+        g82 = g81 + g21 * g79
+        g83 = g24 * g80 + g5 * g82
+        g84 = (
+            g49 * l_12
+            + g82 * s_prop
+            - g83 * l_12
+            - l_23 * (g72 * g83 + g8 * (g24 * g82 - g5 * g80))
+        )
+        g85 = g21 * g57
+        g86 = g45 + g85
+        g87 = g24 * g86
+        g88 = g5 * g59
+        g89 = -g88
+        g90 = g24 * g59
+        g91 = g90 - g5 * g86
+        g92 = g72 * g91
+        g93 = g91 * l_12 + l_23 * (g92 + g8 * (g89 - g87))
+        g94 = g64 * (g75 * g78 + g84 * g93)
+        g95 = d_3 * g73
+        g96 = g74 + g95
+        g97 = g87 + g88
+        g98 = l_23 * (g92 - g8 * g97)
+        g99 = l_23 * (g77 - g71 * g8)
+        g100 = g64 * (g75 * g99 - g84 * g98)
+        g101 = -g52
+        g102 = g101 + g96
+        g103 = g102 + g55
+        g104 = g103 + g100 * g96 + g94 * g95
+        g105 = d_2 * g97
+        g106 = g60 - g105
+        g107 = g106 + g62
+        g108 = g107 - g100 * g105
+        g109 = d_2 * g71
+        g110 = g101 + g109
+        g111 = g110 + g55
+        g112 = g111 + g100 * g109
+        g113 = 1 + g100
+        g114 = g113 + g94
+        g115 = d_2 - l_12
+        g116 = m_2 * (g115 * g115)
+        g117 = d_3 * (g72 * g97 + g8 * g91)
+        g118 = -g117 - g97 * l_12
+        g119 = g118 + g60
+        g120 = g119 + g62
+        g121 = g120 + g100 * g118 - g117 * g94
+        g122 = I_2y + I_py
+        g123 = (
+            g122
+            + I_2y * (g113 * g113)
+            + I_3y * (g114 * g114)
+            + g116 * (g44 * g44)
+            + g116 * (g57 * g57)
+            + m_2 * (g108 * g108)
+            + m_2 * (g112 * g112)
+            + m_3 * (g104 * g104)
+            + m_3 * (g121 * g121)
+            + m_p * (g56 * g56)
+            + m_p * (g63 * g63)
+        )
+        g124 = (1 / 4) * m_p * (s_prop * s_prop)
+        g125 = g46 - g85
+        g126 = g90 + g125 * g5
+        g127 = g125 * s_prop - g126 * l_12 - l_23 * (g126 * g72 + g8 * (g89 + g125 * g24))
+        g128 = g81 - g58
+        g129 = g67 + g128 * g5
+        g130 = g128 * s_prop - g129 * l_12 - l_23 * (g129 * g72 + g8 * (g76 + g128 * g24))
+        g131 = g64 * (g127 * g78 + g130 * g93)
+        g132 = g64 * (g127 * g99 - g130 * g98)
+        g133 = g119 + g118 * g132 - g117 * g131
+        g134 = g102 + g131 * g95 + g132 * g96
+        g135 = g110 + g109 * g132
+        g136 = 1 + g132
+        g137 = g131 + g136
+        g138 = g106 - g105 * g132
+        g139 = (
+            I_py
+            + I_2y * (g136 * g136)
+            + I_3y * (g137 * g137)
+            + g124 * (g51 * g51)
+            + g124 * (g59 * g59)
+            + m_2 * (g135 * g135)
+            + m_2 * (g138 * g138)
+            + m_3 * (g133 * g133)
+            + m_3 * (g134 * g134)
+        )
+        g140 = m_3 * ((d_3 - l_23) * (d_3 - l_23))
+        g141 = g115 * g57
+        g142 = g0 * l_23
+        g143 = g142 - g141
+        g144 = g17 * l_23
+        g145 = -g144
+        g146 = g84 - g142
+        g147 = g144 + g75
+        g148 = g64 * (g147 * g99 - g146 * g98)
+        g149 = g111 + g145 + g109 * g148
+        g150 = 1 + g148
+        g151 = g64 * (g146 * g93 + g147 * g78)
+        g152 = g150 + g151
+        g153 = g115 * g44
+        g154 = g145 + g153
+        g155 = g103 + g145 + g148 * g96 + g151 * g95
+        g156 = g107 + g142 - g105 * g148
+        g157 = g145 + g56
+        g158 = g120 + g142 + g118 * g148 - g117 * g151
+        g159 = g142 + g63
+        g160 = 1.0 / (
+            I_3y
+            + g122
+            + I_2y * (g150 * g150)
+            + I_3y * (g152 * g152)
+            + g1 * g140
+            + g140 * g18
+            + m_2 * (g143 * g143)
+            + m_2 * (g149 * g149)
+            + m_2 * (g154 * g154)
+            + m_2 * (g156 * g156)
+            + m_3 * (g155 * g155)
+            + m_3 * (g158 * g158)
+            + m_p * (g157 * g157)
+            + m_p * (g159 * g159)
+        )
+        g161 = g157 * m_p
+        g162 = g63 * m_p
+        g163 = g112 * m_2
+        g164 = I_2y * g150
+        g165 = I_3y * g152
+        g166 = (
+            g122
+            + g113 * g164
+            + g114 * g165
+            + g149 * g163
+            + g159 * g162
+            + g161 * g56
+            + g104 * g155 * m_3
+            + g108 * g156 * m_2
+            + g121 * g158 * m_3
+            + g153 * g154 * m_2
+            - g141 * g143 * m_2
+        )
+        g167 = g123 - g160 * (g166 * g166)
+        g168 = g133 * m_3
+        g169 = g134 * m_3
+        g170 = g138 * m_2
+        g171 = (
+            I_py
+            + g136 * g164
+            + g137 * g165
+            + g155 * g169
+            + g156 * g170
+            + g158 * g168
+            - g161 * g53
+            + g135 * g149 * m_2
+            + g159 * g61 * m_p
+        )
+        _rt.check_guard(
+            abs(
+                (
+                    g12
+                    + g16
+                    + g20
+                    + g27
+                    + g29
+                    + g30
+                    + g31
+                    + g32
+                    + g34
+                    + g35
+                    + g36
+                    + g37
+                    + g38
+                    + g39
+                    + g40
+                    + g41
+                )
+                / (l_12 * l_23)
+            ),
+            1e-06,
+            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+        )
+        _rt.check_guard(
+            g167
+            * (
+                g139
+                - g160 * (g171 * g171)
+                - (
+                    (
+                        I_py
+                        + g104 * g169
+                        + g108 * g170
+                        + g121 * g168
+                        + g135 * g163
+                        + g162 * g61
+                        + I_2y * g113 * g136
+                        + I_3y * g114 * g137
+                        - g160 * g166 * g171
+                        - g53 * g56 * m_p
+                    )
+                    * (
+                        I_py
+                        + g104 * g169
+                        + g108 * g170
+                        + g121 * g168
+                        + g135 * g163
+                        + g162 * g61
+                        + I_2y * g113 * g136
+                        + I_3y * g114 * g137
+                        - g160 * g166 * g171
+                        - g53 * g56 * m_p
+                    )
+                )
+                / g167
+            )
+            / (g123 * g139),
+            1e-09,
+            "propelling: the generalised inertia I is singular at this theta (or these p)",
+        )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
         t1 = t0 * t0

@@ -210,7 +210,8 @@ def _cpg_hopf_rhs(x, p, x_dot):
     hopf_w_lo = p[..., 26]
     hopf_w_hi = p[..., 27]
     hopf_P0 = p[..., 28]
-    _rt.check_guard(T, 0.0, "the stride period T must be positive")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(T, 0.0, "the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * hopf_x_hi
         t1 = (1 / 2) * hopf_x_lo
@@ -277,7 +278,8 @@ def _cpg_van_der_pol_rhs(x, p, x_dot):
     vdp_w_lo = p[..., 31]
     vdp_w_hi = p[..., 32]
     vdp_P0 = p[..., 33]
-    _rt.check_guard(T, 0.0, "the stride period T must be positive")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(T, 0.0, "the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * vdp_w_hi
         t1 = (1 / 2) * vdp_w_lo
@@ -343,7 +345,8 @@ def _cpg_rayleigh_rhs(x, p, x_dot):
     ray_w_lo = p[..., 36]
     ray_w_hi = p[..., 37]
     ray_P0 = p[..., 38]
-    _rt.check_guard(T, 0.0, "the stride period T must be positive")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(T, 0.0, "the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * ray_w_hi
         t1 = (1 / 2) * ray_w_lo
@@ -415,9 +418,10 @@ def _cpg_stick_slip_rhs(x, p, x_dot):
     ss_w_lo = p[..., 41]
     ss_w_hi = p[..., 42]
     ss_P0 = p[..., 43]
-    _rt.check_guard(T, 0.0, "the stride period T must be positive")
-    _rt.check_guard(ss_eps, 0.0, "ss_eps must be positive (stick-slip friction law)")
-    _rt.check_guard(ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)")
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        _rt.check_guard(T, 0.0, "the stride period T must be positive")
+        _rt.check_guard(ss_eps, 0.0, "ss_eps must be positive (stick-slip friction law)")
+        _rt.check_guard(ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * ss_x_hi
         t1 = (1 / 2) * ss_x_lo
@@ -508,58 +512,60 @@ def _leg_angles(z, p, phi, foot):
     D_0 = p[..., 14]
     h_0 = p[..., 15]
     cpg = p[..., 16]
-    g0 = -l_1
-    g1 = (1 / 16) * (stride * stride)
-    g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
-    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
-    g5 = g4 * g4
-    g6 = (1 / 2) * H
-    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
-    g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((l_3 - l_2) * (l_3 - l_2))
-    g10 = g3 * g3
-    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
-    _rt.check_guard(
-        np.minimum(
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = -l_1
+        g1 = (1 / 16) * (stride * stride)
+        g2 = D_0 * D_0
+        g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+        g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
+        g5 = g4 * g4
+        g6 = (1 / 2) * H
+        g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
+        g8 = (l_2 + l_3) * (l_2 + l_3)
+        g9 = -((l_3 - l_2) * (l_3 - l_2))
+        g10 = g3 * g3
+        g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
+        _rt.check_guard(
             np.minimum(
                 np.minimum(
                     np.minimum(
                         np.minimum(
-                            np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1), l_2
+                            np.minimum(
+                                np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1),
+                                l_2,
+                            ),
+                            l_3,
                         ),
-                        l_3,
+                        m_1,
                     ),
-                    m_1,
+                    m_2,
                 ),
-                m_2,
+                m_3,
             ),
-            m_3,
-        ),
-        0.0,
-        "masses, link lengths, g, T and h_0 must be positive",
-    )
-    _rt.check_guard(
-        1
-        - 1000000000000.0
-        * (cpg * cpg)
-        * ((-1 + cpg) * (-1 + cpg))
-        * ((-3 + cpg) * (-3 + cpg))
-        * ((-2 + cpg) * (-2 + cpg)),
-        0.0,
-        "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    )
-    _rt.check_guard(
-        np.minimum(
+            0.0,
+            "masses, link lengths, g, T and h_0 must be positive",
+        )
+        _rt.check_guard(
+            1
+            - 1000000000000.0
+            * (cpg * cpg)
+            * ((-1 + cpg) * (-1 + cpg))
+            * ((-3 + cpg) * (-3 + cpg))
+            * ((-2 + cpg) * (-2 + cpg)),
+            0.0,
+            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+        )
+        _rt.check_guard(
             np.minimum(
-                np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                g8 - g10 - g11,
+                np.minimum(
+                    np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
+                    g8 - g10 - g11,
+                ),
+                g8 - g5 - g7,
             ),
-            g8 - g5 - g7,
-        ),
-        0.0,
-        "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
-    )
+            0.0,
+            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+        )
     with _rt.float_errors(quiet=False):
         t0 = (1 / 4) * stride
         t1 = -t0 * xa
@@ -666,58 +672,60 @@ def _support_heights(z, p, h, y_C, support_A):
     D_0 = p[..., 14]
     h_0 = p[..., 15]
     cpg = p[..., 16]
-    g0 = -l_1
-    g1 = (1 / 16) * (stride * stride)
-    g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
-    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
-    g5 = g4 * g4
-    g6 = (1 / 2) * H
-    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
-    g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((l_3 - l_2) * (l_3 - l_2))
-    g10 = g3 * g3
-    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
-    _rt.check_guard(
-        np.minimum(
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = -l_1
+        g1 = (1 / 16) * (stride * stride)
+        g2 = D_0 * D_0
+        g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+        g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
+        g5 = g4 * g4
+        g6 = (1 / 2) * H
+        g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
+        g8 = (l_2 + l_3) * (l_2 + l_3)
+        g9 = -((l_3 - l_2) * (l_3 - l_2))
+        g10 = g3 * g3
+        g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
+        _rt.check_guard(
             np.minimum(
                 np.minimum(
                     np.minimum(
                         np.minimum(
-                            np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1), l_2
+                            np.minimum(
+                                np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1),
+                                l_2,
+                            ),
+                            l_3,
                         ),
-                        l_3,
+                        m_1,
                     ),
-                    m_1,
+                    m_2,
                 ),
-                m_2,
+                m_3,
             ),
-            m_3,
-        ),
-        0.0,
-        "masses, link lengths, g, T and h_0 must be positive",
-    )
-    _rt.check_guard(
-        1
-        - 1000000000000.0
-        * (cpg * cpg)
-        * ((-1 + cpg) * (-1 + cpg))
-        * ((-3 + cpg) * (-3 + cpg))
-        * ((-2 + cpg) * (-2 + cpg)),
-        0.0,
-        "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    )
-    _rt.check_guard(
-        np.minimum(
+            0.0,
+            "masses, link lengths, g, T and h_0 must be positive",
+        )
+        _rt.check_guard(
+            1
+            - 1000000000000.0
+            * (cpg * cpg)
+            * ((-1 + cpg) * (-1 + cpg))
+            * ((-3 + cpg) * (-3 + cpg))
+            * ((-2 + cpg) * (-2 + cpg)),
+            0.0,
+            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+        )
+        _rt.check_guard(
             np.minimum(
-                np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                g8 - g10 - g11,
+                np.minimum(
+                    np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
+                    g8 - g10 - g11,
+                ),
+                g8 - g5 - g7,
             ),
-            g8 - g5 - g7,
-        ),
-        0.0,
-        "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
-    )
+            0.0,
+            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+        )
     with _rt.float_errors(quiet=True):
         t0 = -h_0
         t1 = (1 / 2) * H
@@ -833,58 +841,60 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
     ss_w_lo = p[..., 41]
     ss_w_hi = p[..., 42]
     ss_P0 = p[..., 43]
-    g0 = -l_1
-    g1 = (1 / 16) * (stride * stride)
-    g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
-    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
-    g5 = g4 * g4
-    g6 = (1 / 2) * H
-    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
-    g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((l_3 - l_2) * (l_3 - l_2))
-    g10 = g3 * g3
-    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
-    _rt.check_guard(
-        np.minimum(
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = -l_1
+        g1 = (1 / 16) * (stride * stride)
+        g2 = D_0 * D_0
+        g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+        g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
+        g5 = g4 * g4
+        g6 = (1 / 2) * H
+        g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
+        g8 = (l_2 + l_3) * (l_2 + l_3)
+        g9 = -((l_3 - l_2) * (l_3 - l_2))
+        g10 = g3 * g3
+        g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
+        _rt.check_guard(
             np.minimum(
                 np.minimum(
                     np.minimum(
                         np.minimum(
-                            np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1), l_2
+                            np.minimum(
+                                np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1),
+                                l_2,
+                            ),
+                            l_3,
                         ),
-                        l_3,
+                        m_1,
                     ),
-                    m_1,
+                    m_2,
                 ),
-                m_2,
+                m_3,
             ),
-            m_3,
-        ),
-        0.0,
-        "masses, link lengths, g, T and h_0 must be positive",
-    )
-    _rt.check_guard(
-        1
-        - 1000000000000.0
-        * (cpg * cpg)
-        * ((-1 + cpg) * (-1 + cpg))
-        * ((-3 + cpg) * (-3 + cpg))
-        * ((-2 + cpg) * (-2 + cpg)),
-        0.0,
-        "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    )
-    _rt.check_guard(
-        np.minimum(
+            0.0,
+            "masses, link lengths, g, T and h_0 must be positive",
+        )
+        _rt.check_guard(
+            1
+            - 1000000000000.0
+            * (cpg * cpg)
+            * ((-1 + cpg) * (-1 + cpg))
+            * ((-3 + cpg) * (-3 + cpg))
+            * ((-2 + cpg) * (-2 + cpg)),
+            0.0,
+            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+        )
+        _rt.check_guard(
             np.minimum(
-                np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                g8 - g10 - g11,
+                np.minimum(
+                    np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
+                    g8 - g10 - g11,
+                ),
+                g8 - g5 - g7,
             ),
-            g8 - g5 - g7,
-        ),
-        0.0,
-        "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
-    )
+            0.0,
+            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+        )
     with _rt.float_errors(quiet=True):
         t0 = (1 / 2) * H
         t1 = t0 * (1 - va)
@@ -1569,58 +1579,60 @@ def _reaction_forces(z, p, R, R_total, J):
     ss_w_lo = p[..., 41]
     ss_w_hi = p[..., 42]
     ss_P0 = p[..., 43]
-    g0 = -l_1
-    g1 = (1 / 16) * (stride * stride)
-    g2 = D_0 * D_0
-    g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
-    g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
-    g5 = g4 * g4
-    g6 = (1 / 2) * H
-    g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
-    g8 = (l_2 + l_3) * (l_2 + l_3)
-    g9 = -((l_3 - l_2) * (l_3 - l_2))
-    g10 = g3 * g3
-    g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
-    _rt.check_guard(
-        np.minimum(
+    with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
+        g0 = -l_1
+        g1 = (1 / 16) * (stride * stride)
+        g2 = D_0 * D_0
+        g3 = g0 + np.sqrt(g2 + g1 * (xa * xa))
+        g4 = g0 + np.sqrt(g2 + g1 * (xb * xb))
+        g5 = g4 * g4
+        g6 = (1 / 2) * H
+        g7 = (h_0 - g6 * (1 - vb)) * (h_0 - g6 * (1 - vb))
+        g8 = (l_2 + l_3) * (l_2 + l_3)
+        g9 = -((l_3 - l_2) * (l_3 - l_2))
+        g10 = g3 * g3
+        g11 = (h_0 - g6 * (1 - va)) * (h_0 - g6 * (1 - va))
+        _rt.check_guard(
             np.minimum(
                 np.minimum(
                     np.minimum(
                         np.minimum(
-                            np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1), l_2
+                            np.minimum(
+                                np.minimum(np.minimum(np.minimum(np.minimum(M_B, T), g), h_0), l_1),
+                                l_2,
+                            ),
+                            l_3,
                         ),
-                        l_3,
+                        m_1,
                     ),
-                    m_1,
+                    m_2,
                 ),
-                m_2,
+                m_3,
             ),
-            m_3,
-        ),
-        0.0,
-        "masses, link lengths, g, T and h_0 must be positive",
-    )
-    _rt.check_guard(
-        1
-        - 1000000000000.0
-        * (cpg * cpg)
-        * ((-1 + cpg) * (-1 + cpg))
-        * ((-3 + cpg) * (-3 + cpg))
-        * ((-2 + cpg) * (-2 + cpg)),
-        0.0,
-        "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    )
-    _rt.check_guard(
-        np.minimum(
+            0.0,
+            "masses, link lengths, g, T and h_0 must be positive",
+        )
+        _rt.check_guard(
+            1
+            - 1000000000000.0
+            * (cpg * cpg)
+            * ((-1 + cpg) * (-1 + cpg))
+            * ((-3 + cpg) * (-3 + cpg))
+            * ((-2 + cpg) * (-2 + cpg)),
+            0.0,
+            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+        )
+        _rt.check_guard(
             np.minimum(
-                np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
-                g8 - g10 - g11,
+                np.minimum(
+                    np.minimum(np.minimum(np.minimum(g3, g4), g10 + g11 + g9), g5 + g7 + g9),
+                    g8 - g10 - g11,
+                ),
+                g8 - g5 - g7,
             ),
-            g8 - g5 - g7,
-        ),
-        0.0,
-        "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
-    )
+            0.0,
+            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+        )
     with _rt.float_errors(quiet=True):
         t0 = xb * xb
         t1 = stride * stride

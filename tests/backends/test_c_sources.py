@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
+import re
 import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import STRICT_CFLAGS
 
@@ -49,3 +52,51 @@ def test_c_program_without_python(tmp_path):
     run = subprocess.run([str(exe)], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "all checks passed" in run.stdout
+
+
+MODELS = sorted(p.stem for p in GEN.glob("*.h"))
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_header_params_are_the_numpy_defaults(model, tmp_path):
+    """<MODEL>_DEFAULT_PARAMS, read by the C compiler, is default_params() bit for bit, and
+    <MODEL>_P_<NAME> is the index of <name> in PARAM_NAMES (printed as C99 hex floats)."""
+    mod = importlib.import_module(f"generated.numpy.{model}")
+    up = model.upper()
+    lines = [
+        f'#include "{model}.h"',
+        "#include <stdio.h>",
+        "int main(void) {",
+        f"  const double p[{up}_NP] = {up}_DEFAULT_PARAMS;",
+        f'  printf("%d\\n", {up}_NP);',
+        f'  for (int i = 0; i < {up}_NP; ++i) printf("%a\\n", p[i]);',
+        *(f'  printf("%d\\n", {up}_P_{n.upper()});' for n in mod.PARAM_NAMES),
+        "  return 0;",
+        "}",
+    ]
+    src = tmp_path / "params.c"
+    src.write_text("\n".join(lines) + "\n")
+    exe = tmp_path / "params"
+    res = subprocess.run(
+        [CC, *STRICT, f"-I{GEN}", str(src), "-o", str(exe)], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
+    n = len(mod.PARAM_NAMES)
+    assert int(out[0]) == n
+    got = np.array([float.fromhex(x) for x in out[1 : 1 + n]])
+    np.testing.assert_array_equal(got, mod.default_params())  # exact: tolerance 0
+    assert [int(x) for x in out[1 + n :]] == list(range(n))
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_header_op_counts_by_kind_add_up(model):
+    """Each function's header comment gives its operations by kind; they sum to its count."""
+    text = re.sub(r"\s*\n\s*\*\s*", " ", (GEN / f"{model}.h").read_text())
+    found = re.findall(r"Operations: (\d+)\. Operations by kind: ([^.]*)\.", text)
+    mod = importlib.import_module(f"generated.numpy.{model}")
+    assert len(found) == len(mod.FUNCTIONS)
+    for total, kinds in found:
+        counts = {k: int(n) for n, k in (item.split() for item in kinds.split(", "))}
+        assert list(counts) == ["add", "mul", "div", "neg", "pow", "call", "branch"]
+        assert sum(counts.values()) == int(total)

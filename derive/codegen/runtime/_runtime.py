@@ -68,7 +68,10 @@ def part(arr: np.ndarray, ndim: int, batch: tuple[int, ...], index) -> np.ndarra
 
 
 def check_guard(value, threshold: float, message: str) -> None:
-    """Raise ``ValueError(message)`` where ``value > threshold`` fails (a singularity)."""
+    """Raise ``ValueError(message)`` where ``value > threshold`` fails (a singularity).
+
+    A NaN value (a guard computed at the singularity itself, e.g. 0/0) fails too.
+    """
     if not np.all(np.asarray(value) > threshold):
         raise ValueError(message)
 
@@ -88,5 +91,7 @@ def make_params(names: tuple[str, ...], defaults: tuple[float, ...], overrides: 
 
 
 def float_errors(quiet: bool):
-    """Silence NumPy's divide/invalid warnings where a select computes an untaken branch."""
+    """Silence NumPy's divide and invalid warnings (``quiet``) where they carry no news: a
+    select computes its untaken branch too, and a guard computed at a singular state may be
+    inf or NaN where the guard then raises ``ValueError``. Else a context that does nothing."""
     return np.errstate(divide="ignore", invalid="ignore") if quiet else contextlib.nullcontext()

@@ -66,9 +66,10 @@
 
 /* Body-to-world rotation R_B^G(Θ), ZYX.
  * Equations: seed eq 4. Operations: 23.
- * Operations by kind: 4 add, 12 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[out] R 9 doubles [1]: R, x_G = R x_B
+ *
+ * Operations by kind: 4 add, 12 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
  */
 int hexapod_rotation_matrix(const double* restrict eta, double* restrict R);
 int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
@@ -78,10 +79,11 @@ int hexapod_rotation_matrix_batch_soa(size_t n, const double* restrict eta, size
 
 /* Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].
  * Equations: seed eq 4. Operations: 10.
- * Operations by kind: 0 add, 4 mul, 1 div, 1 neg, 0 pow, 4 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[out] T 9 doubles [1]: T(Θ)
  * @retval 100 pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ *
+ * Operations by kind: 0 add, 4 mul, 1 div, 1 neg, 0 pow, 4 call, 0 branch.
  */
 int hexapod_euler_rate_matrix(const double* restrict eta, double* restrict T);
 int hexapod_euler_rate_matrix_batch(size_t n, const double* restrict eta, size_t eta_stride,
@@ -91,11 +93,12 @@ int hexapod_euler_rate_matrix_batch_soa(size_t n, const double* restrict eta, si
 
 /* Pose rate η̇ = J(Θ) ν.
  * Equations: seed eq 3-4. Operations: 50.
- * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
  * @param[out] eta_dot 6 doubles [m/s, rad/s]: η̇
  * @retval 100 pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
+ *
+ * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
  */
 int hexapod_kinematics(const double* restrict eta, const double* restrict nu,
                        double* restrict eta_dot);
@@ -106,7 +109,6 @@ int hexapod_kinematics_batch_soa(size_t n, const double* restrict eta, size_t et
 
 /* Force of each leg on the body in B (rows: legs 1-6).
  * Equations: seed eq 5. Operations: 66.
- * Operations by kind: 18 add, 30 mul, 6 div, 0 neg, 0 pow, 12 call, 0 branch.
  * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
  * @param[in] l 6 doubles [m]: leg (spring) lengths l_i
  * @param[in] tau_phi 6 doubles [N m]: hip motor torques τ_φi about +y_B
@@ -118,6 +120,8 @@ int hexapod_kinematics_batch_soa(size_t n, const double* restrict eta, size_t et
  * @retval 103 l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
  * @retval 104 l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
  * @retval 105 l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ *
+ * Operations by kind: 18 add, 30 mul, 6 div, 0 neg, 0 pow, 12 call, 0 branch.
  */
 int hexapod_leg_forces(const double* restrict phi, const double* restrict l,
                        const double* restrict tau_phi, const double* restrict p,
@@ -133,7 +137,6 @@ int hexapod_leg_forces_batch_soa(size_t n, const double* restrict phi, size_t ph
 
 /* Actuation wrench of the legs in stance, about the CG.
  * Equations: seed eq 5-9 (eq 7 with the hip-motor reaction). Operations: 156.
- * Operations by kind: 53 add, 84 mul, 6 div, 1 neg, 0 pow, 12 call, 0 branch.
  * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
  * @param[in] l 6 doubles [m]: leg (spring) lengths l_i
  * @param[in] tau_phi 6 doubles [N m]: hip motor torques τ_φi about +y_B
@@ -146,6 +149,8 @@ int hexapod_leg_forces_batch_soa(size_t n, const double* restrict phi, size_t ph
  * @retval 103 l[3]: leg 4 has zero length, F_G = tau_phi/l (eq 5) is undefined
  * @retval 104 l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
  * @retval 105 l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
+ *
+ * Operations by kind: 53 add, 84 mul, 6 div, 1 neg, 0 pow, 12 call, 0 branch.
  */
 int hexapod_leg_wrench(const double* restrict phi, const double* restrict l,
                        const double* restrict tau_phi, const double* restrict stance,
@@ -163,9 +168,10 @@ int hexapod_leg_wrench_batch_soa(size_t n, const double* restrict phi, size_t ph
 
 /* Stance mask of the alternating tripod at a gait phase.
  * Equations: seed eq 9. Operations: 5.
- * Operations by kind: 2 add, 0 mul, 1 div, 0 neg, 0 pow, 1 call, 1 branch.
  * @param[in] phase 1 doubles [cycles]: gait phase; period 1
  * @param[out] stance 6 doubles [1]: 1 for legs in stance: {1,4,5} on [0,1/2), {2,3,6} on [1/2,1)
+ *
+ * Operations by kind: 2 add, 0 mul, 1 div, 0 neg, 0 pow, 1 call, 1 branch.
  */
 int hexapod_tripod_stance(const double* restrict phase, double* restrict stance);
 int hexapod_tripod_stance_batch(size_t n, const double* restrict phase, size_t phase_stride,
@@ -175,9 +181,10 @@ int hexapod_tripod_stance_batch_soa(size_t n, const double* restrict phase, size
 
 /* Rigid-body inertia matrix M_RB.
  * Equations: seed eq 11. Operations: 0.
- * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] M 36 doubles [kg, kg m^2]: M_RB
+ *
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  */
 int hexapod_mass_matrix(const double* restrict p, double* restrict M);
 int hexapod_mass_matrix_batch(size_t n, const double* restrict p, size_t p_stride,
@@ -187,10 +194,11 @@ int hexapod_mass_matrix_batch_soa(size_t n, const double* restrict p, size_t p_l
 
 /* Coriolis-centripetal matrix C_RB(ν).
  * Equations: seed eq 12. Operations: 12.
- * Operations by kind: 0 add, 6 mul, 0 div, 6 neg, 0 pow, 0 call, 0 branch.
  * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 36 doubles [kg/s, kg m^2/s]: C_RB(ν)
+ *
+ * Operations by kind: 0 add, 6 mul, 0 div, 6 neg, 0 pow, 0 call, 0 branch.
  */
 int hexapod_coriolis_matrix(const double* restrict nu, const double* restrict p,
                             double* restrict C);
@@ -201,10 +209,11 @@ int hexapod_coriolis_matrix_batch_soa(size_t n, const double* restrict nu, size_
 
 /* Gravity wrench on the body in B (= -g(η) of eq 13).
  * Equations: seed eq 13. Operations: 10.
- * Operations by kind: 0 add, 5 mul, 0 div, 1 neg, 0 pow, 4 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] w_g 6 doubles [N, N m]: gravity wrench
+ *
+ * Operations by kind: 0 add, 5 mul, 0 div, 1 neg, 0 pow, 4 call, 0 branch.
  */
 int hexapod_gravity_wrench(const double* restrict eta, const double* restrict p,
                            double* restrict w_g);
@@ -215,7 +224,6 @@ int hexapod_gravity_wrench_batch_soa(size_t n, const double* restrict eta, size_
 
 /* Body acceleration ν̇ from the actuation wrench.
  * Equations: seed eq 10-14 (14d with I_z). Operations: 45.
- * Operations by kind: 15 add, 22 mul, 4 div, 0 neg, 0 pow, 4 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[in] nu 6 doubles [m/s, rad/s]: body twist ν = [u, v, w, p, q, r] in B (FRD)
  * @param[in] tau_A 6 doubles [N, N m]: actuation wrench τ_A = [F; τ] in B about the CG
@@ -225,6 +233,8 @@ int hexapod_gravity_wrench_batch_soa(size_t n, const double* restrict eta, size_
  * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
  * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
  * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
+ *
+ * Operations by kind: 15 add, 22 mul, 4 div, 0 neg, 0 pow, 4 call, 0 branch.
  */
 int hexapod_body_dynamics(const double* restrict eta, const double* restrict nu,
                           const double* restrict tau_A, const double* restrict p,
@@ -240,7 +250,6 @@ int hexapod_body_dynamics_batch_soa(size_t n, const double* restrict eta, size_t
 
 /* Length of each leg whose foot is on the ground z_G = 0.
  * Equations: seed geometry for eq 5 (not in seed 000). Operations: 55.
- * Operations by kind: 14 add, 17 mul, 6 div, 2 neg, 0 pow, 16 call, 0 branch.
  * @param[in] eta 6 doubles [m, rad]: pose η = [x, y, z, ρ, π, γ] in G (NED)
  * @param[in] phi 6 doubles [rad]: leg angles φ_i about +y_B, 0 = straight down
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
@@ -252,6 +261,8 @@ int hexapod_body_dynamics_batch_soa(size_t n, const double* restrict eta, size_t
  * @retval 104 phi[3]: leg 4 is parallel to the ground, (R e_l)_z = 0: no contact length
  * @retval 105 phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length
  * @retval 106 phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length
+ *
+ * Operations by kind: 14 add, 17 mul, 6 div, 2 neg, 0 pow, 16 call, 0 branch.
  */
 int hexapod_leg_lengths(const double* restrict eta, const double* restrict phi,
                         const double* restrict p, double* restrict l);
@@ -264,7 +275,6 @@ int hexapod_leg_lengths_batch_soa(size_t n, const double* restrict eta, size_t e
 
 /* 12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.
  * Equations: seed eq 3-14 + unilateral spring-damper contact. Operations: 567.
- * Operations by kind: 146 add, 286 mul, 19 div, 31 neg, 6 pow, 25 call, 54 branch.
  * @param[in] x 12 doubles [SI]: state [η; ν]
  * @param[in] u 24 doubles [SI]: inputs [φ; φ̇; τ_φ; leg]
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
@@ -274,6 +284,8 @@ int hexapod_leg_lengths_batch_soa(size_t n, const double* restrict eta, size_t e
  * @retval 102 p: I_x must be positive (M_RB of eq 11 is inverted)
  * @retval 103 p: I_y must be positive (M_RB of eq 11 is inverted)
  * @retval 104 p: I_z must be positive (M_RB of eq 11 is inverted)
+ *
+ * Operations by kind: 146 add, 286 mul, 19 div, 31 neg, 6 pow, 25 call, 54 branch.
  */
 int hexapod_rhs(const double* restrict x, const double* restrict u, const double* restrict p,
                 double* restrict x_dot);
@@ -286,7 +298,6 @@ int hexapod_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld, const
 
 /* 3-DOF planar model, x = [x, y, ψ, u, v, r].
  * Equations: seed eq 15-16. Operations: 15.
- * Operations by kind: 3 add, 7 mul, 2 div, 1 neg, 0 pow, 2 call, 0 branch.
  * @param[in] x 6 doubles [m, rad, m/s, rad/s]: planar state
  * @param[in] u 2 doubles [N, N m]: inputs [F_x, τ_z] in B
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
@@ -295,6 +306,8 @@ int hexapod_rhs_batch_soa(size_t n, const double* restrict x, size_t x_ld, const
  * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
  * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
  * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
+ *
+ * Operations by kind: 3 add, 7 mul, 2 div, 1 neg, 0 pow, 2 call, 0 branch.
  */
 int hexapod_planar_dynamics(const double* restrict x, const double* restrict u,
                             const double* restrict p, double* restrict x_dot);
@@ -309,7 +322,6 @@ int hexapod_planar_dynamics_batch_soa(size_t n, const double* restrict x, size_t
 
 /* Unicycle with dynamic extension, x = [x, y, ψ, u, r].
  * Equations: seed eq 17. Operations: 8.
- * Operations by kind: 0 add, 4 mul, 2 div, 0 neg, 0 pow, 2 call, 0 branch.
  * @param[in] x 5 doubles [m, rad, m/s, rad/s]: unicycle state
  * @param[in] u 2 doubles [N, N m]: inputs [F_x, τ_z] in B
  * @param[in] p 21 doubles [SI]: parameter vector, order PARAM_NAMES
@@ -319,6 +331,8 @@ int hexapod_planar_dynamics_batch_soa(size_t n, const double* restrict x, size_t
  * @retval 101 p: I_x must be positive (M_RB of eq 11 is inverted)
  * @retval 102 p: I_y must be positive (M_RB of eq 11 is inverted)
  * @retval 103 p: I_z must be positive (M_RB of eq 11 is inverted)
+ *
+ * Operations by kind: 0 add, 4 mul, 2 div, 0 neg, 0 pow, 2 call, 0 branch.
  */
 int hexapod_unicycle(const double* restrict x, const double* restrict u, const double* restrict p,
                      double* restrict x_dot, double* restrict F_y);

@@ -85,11 +85,12 @@
 /* clang-format on */
 
 /* Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion
- * (equal to eq 20's Tᵀ M T). Equations: seed eq 20. Operations: 918. Operations by kind: 355 add,
- * 461 mul, 0 div, 54 neg, 16 pow, 32 call, 0 branch.
+ * (equal to eq 20's Tᵀ M T). Equations: seed eq 20. Operations: 918.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] M 484 doubles [kg, kg m, kg m^2]: M(q), symmetric
+ *
+ * Operations by kind: 355 add, 461 mul, 0 div, 54 neg, 16 pow, 32 call, 0 branch.
  */
 int quadruped_mass_matrix(const double* restrict q, const double* restrict p, double* restrict M);
 int quadruped_mass_matrix_batch(size_t n, const double* restrict q, size_t q_stride,
@@ -99,11 +100,12 @@ int quadruped_mass_matrix_batch_soa(size_t n, const double* restrict q, size_t q
 
 /* Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21. Operations: 7637.
- * Operations by kind: 3591 add, 3846 mul, 0 div, 102 neg, 66 pow, 32 call, 0 branch.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 484 doubles [SI]: C(q, v)
+ *
+ * Operations by kind: 3591 add, 3846 mul, 0 div, 102 neg, 66 pow, 32 call, 0 branch.
  */
 int quadruped_coriolis(const double* restrict q, const double* restrict v, const double* restrict p,
                        double* restrict C);
@@ -116,10 +118,11 @@ int quadruped_coriolis_batch_soa(size_t n, const double* restrict q, size_t q_ld
 
 /* Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
  * Equations: seed eq 24. Operations: 904.
- * Operations by kind: 389 add, 443 mul, 0 div, 28 neg, 8 pow, 36 call, 0 branch.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 22 doubles [N, N m]: τᵍ
+ *
+ * Operations by kind: 389 add, 443 mul, 0 div, 28 neg, 8 pow, 36 call, 0 branch.
  */
 int quadruped_gravity(const double* restrict q, const double* restrict p, double* restrict tau_g);
 int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
@@ -129,10 +132,11 @@ int quadruped_gravity_batch_soa(size_t n, const double* restrict q, size_t q_ld,
 
 /* Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
  * Equations: seed eq 23, 37. Operations: 32.
- * Operations by kind: 0 add, 16 mul, 0 div, 16 neg, 0 pow, 0 call, 0 branch.
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_f 22 doubles [N m]: τᶠ
+ *
+ * Operations by kind: 0 add, 16 mul, 0 div, 16 neg, 0 pow, 0 call, 0 branch.
  */
 int quadruped_friction(const double* restrict v, const double* restrict p, double* restrict tau_f);
 int quadruped_friction_batch(size_t n, const double* restrict v, size_t v_stride,
@@ -142,12 +146,13 @@ int quadruped_friction_batch_soa(size_t n, const double* restrict v, size_t v_ld
 
 /* Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler
  * algorithm (equal to eq 19-24's body-by-body form). Equations: seed eq 19-24. Operations: 2147.
- * Operations by kind: 923 add, 1182 mul, 0 div, 2 neg, 4 pow, 36 call, 0 branch.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] vdot 22 doubles [m/s^2, rad/s^2]: v̇
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau 22 doubles [N, N m]: τ
+ *
+ * Operations by kind: 923 add, 1182 mul, 0 div, 2 neg, 4 pow, 36 call, 0 branch.
  */
 int quadruped_inverse_dynamics(const double* restrict q, const double* restrict v,
                                const double* restrict vdot, const double* restrict p,
@@ -164,8 +169,7 @@ int quadruped_inverse_dynamics_batch_soa(size_t n, const double* restrict q, siz
                                          double* restrict tau);
 
 /* Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by
- * RNEA at v̇ = 0, an LDLᵀ solve leaf to root. Equations: seed eq 19-24. Operations: 4682. Operations
- * by kind: 1909 add, 2505 mul, 22 div, 75 neg, 135 pow, 36 call, 0 branch.
+ * RNEA at v̇ = 0, an LDLᵀ solve leaf to root. Equations: seed eq 19-24. Operations: 4682.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] tau 22 doubles [N, N m]: generalised force: base wrench, joint torques
@@ -191,6 +195,8 @@ int quadruped_inverse_dynamics_batch_soa(size_t n, const double* restrict q, siz
  * @retval 117 I_px (p[23]) must be > 0 (M(q) is then SPD)
  * @retval 118 I_py (p[24]) must be > 0 (M(q) is then SPD)
  * @retval 119 I_pz (p[25]) must be > 0 (M(q) is then SPD)
+ *
+ * Operations by kind: 1909 add, 2505 mul, 22 div, 75 neg, 135 pow, 36 call, 0 branch.
  */
 int quadruped_forward_dynamics(const double* restrict q, const double* restrict v,
                                const double* restrict tau, const double* restrict p,
@@ -208,11 +214,12 @@ int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, siz
 
 /* Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
  * Equations: seed seed 000 eq 3-4. Operations: 50.
- * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[out] q_dot 22 doubles [m/s, rad/s]: q̇
  * @retval 100 pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular
+ *
+ * Operations by kind: 14 add, 28 mul, 1 div, 0 neg, 0 pow, 7 call, 0 branch.
  */
 int quadruped_kinematics(const double* restrict q, const double* restrict v,
                          double* restrict q_dot);
@@ -223,11 +230,12 @@ int quadruped_kinematics_batch_soa(size_t n, const double* restrict q, size_t q_
 
 /* Complement T of the advance sequence: t = T θ̇.
  * Equations: seed eq 11, 28-31 (corrected). Operations: 56.
- * Operations by kind: 11 add, 32 mul, 0 div, 5 neg, 2 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] T 54 doubles [m, 1]: T (18×3), rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg
  * frame
+ *
+ * Operations by kind: 11 add, 32 mul, 0 div, 5 neg, 2 pow, 6 call, 0 branch.
  */
 int quadruped_advance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_advance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -237,12 +245,13 @@ int quadruped_advance_T_batch_soa(size_t n, const double* restrict theta, size_t
 
 /* Ṫ θ̇ of the advance sequence (velocity-product twist rates).
  * Equations: seed eq 18. Operations: 153.
- * Operations by kind: 48 add, 90 mul, 0 div, 6 neg, 3 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] Tdot_qd 18 doubles [m/s^2, rad/s^2]: rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the
  * leg frame
+ *
+ * Operations by kind: 48 add, 90 mul, 0 div, 6 neg, 3 pow, 6 call, 0 branch.
  */
 int quadruped_advance_T_dot(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict Tdot_qd);
@@ -257,11 +266,12 @@ int quadruped_advance_T_dot_batch_soa(size_t n, const double* restrict theta, si
 
 /* Twists t = T θ̇ of the three bodies.
  * Equations: seed eq 11, 28. Operations: 77.
- * Operations by kind: 20 add, 46 mul, 0 div, 3 neg, 2 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] t 18 doubles [m/s, rad/s]: rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg frame
+ *
+ * Operations by kind: 20 add, 46 mul, 0 div, 3 neg, 2 pow, 6 call, 0 branch.
  */
 int quadruped_advance_twists(const double* restrict theta, const double* restrict theta_dot,
                              const double* restrict p, double* restrict t);
@@ -274,10 +284,11 @@ int quadruped_advance_twists_batch_soa(size_t n, const double* restrict theta, s
 
 /* Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
  * Equations: seed eq 29. Operations: 32.
- * Operations by kind: 6 add, 19 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] G 9 doubles [m]: G_i, one row a body
+ *
+ * Operations by kind: 6 add, 19 mul, 0 div, 1 neg, 0 pow, 6 call, 0 branch.
  */
 int quadruped_advance_centres(const double* restrict theta, const double* restrict p,
                               double* restrict G);
@@ -288,9 +299,10 @@ int quadruped_advance_centres_batch_soa(size_t n, const double* restrict theta, 
 
 /* Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
  * Equations: seed eq 3 (R_i of M_i), 29. Operations: 32.
- * Operations by kind: 6 add, 16 mul, 0 div, 4 neg, 0 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[out] R 27 doubles [1]: R_i row-major, one row a body
+ *
+ * Operations by kind: 6 add, 16 mul, 0 div, 4 neg, 0 pow, 6 call, 0 branch.
  */
 int quadruped_advance_rotations(const double* restrict theta, double* restrict R);
 int quadruped_advance_rotations_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -300,10 +312,11 @@ int quadruped_advance_rotations_batch_soa(size_t n, const double* restrict theta
 
 /* Generalised inertia I = Tᵀ M T of the advance sequence.
  * Equations: seed eq 20. Operations: 208.
- * Operations by kind: 64 add, 116 mul, 0 div, 3 neg, 19 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] inertia 9 doubles [kg m^2]: I(θ), symmetric
+ *
+ * Operations by kind: 64 add, 116 mul, 0 div, 3 neg, 19 pow, 6 call, 0 branch.
  */
 int quadruped_advance_mass_matrix(const double* restrict theta, const double* restrict p,
                                   double* restrict inertia);
@@ -316,11 +329,12 @@ int quadruped_advance_mass_matrix_batch_soa(size_t n, const double* restrict the
 
 /* Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
  * Equations: seed eq 21 (R_i of eq 3 corrected). Operations: 375.
- * Operations by kind: 134 add, 217 mul, 0 div, 8 neg, 10 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 9 doubles [kg m^2/s]: C(θ, θ̇)
+ *
+ * Operations by kind: 134 add, 217 mul, 0 div, 8 neg, 10 pow, 6 call, 0 branch.
  */
 int quadruped_advance_coriolis(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict C);
@@ -333,10 +347,11 @@ int quadruped_advance_coriolis_batch_soa(size_t n, const double* restrict theta,
 
 /* Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 34.
- * Operations by kind: 6 add, 20 mul, 0 div, 2 neg, 0 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 3 doubles [N m]: τᵍ
+ *
+ * Operations by kind: 6 add, 20 mul, 0 div, 2 neg, 0 pow, 6 call, 0 branch.
  */
 int quadruped_advance_gravity(const double* restrict theta, const double* restrict p,
                               double* restrict tau_g);
@@ -349,11 +364,12 @@ int quadruped_advance_gravity_batch_soa(size_t n, const double* restrict theta, 
 
 /* Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
  * Equations: seed eq 23, 37 (with reactions). Operations: 12.
- * Operations by kind: 1 add, 4 mul, 0 div, 3 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_f 3 doubles [N m]: τᶠ
+ *
+ * Operations by kind: 1 add, 4 mul, 0 div, 3 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_advance_friction(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict tau_f);
@@ -368,12 +384,13 @@ int quadruped_advance_friction_batch_soa(size_t n, const double* restrict theta,
 
 /* Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
  * Equations: seed eq 19-24. Operations: 499.
- * Operations by kind: 187 add, 279 mul, 0 div, 8 neg, 19 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] theta_ddot 3 doubles [rad/s^2]: joint accelerations θ̈ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau 3 doubles [N m]: [C_2, C_3, C_4]
+ *
+ * Operations by kind: 187 add, 279 mul, 0 div, 8 neg, 19 pow, 6 call, 0 branch.
  */
 int quadruped_advance_inverse_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot,
@@ -394,7 +411,6 @@ int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restric
 
 /* Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
  * Equations: seed eq 19-24. Operations: 517.
- * Operations by kind: 191 add, 287 mul, 3 div, 8 neg, 22 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] tau 3 doubles [N m]: motor torques [C_2, C_3, C_4] (eq 37), with reactions
@@ -402,6 +418,8 @@ int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restric
  * @param[out] theta_ddot 3 doubles [rad/s^2]: θ̈ᴵ
  * @retval 100 advance: the generalised inertia I is singular at this theta (det I / prod diag I ~
  * 0)
+ *
+ * Operations by kind: 191 add, 287 mul, 3 div, 8 neg, 22 pow, 6 call, 0 branch.
  */
 int quadruped_advance_forward_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot, const double* restrict tau,
@@ -419,11 +437,12 @@ int quadruped_advance_forward_dynamics_batch_soa(size_t n, const double* restric
 
 /* Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
  * Equations: seed nomenclature, eq 20. Operations: 207.
- * Operations by kind: 62 add, 112 mul, 8 div, 2 neg, 17 pow, 6 call, 0 branch.
  * @param[in] theta 3 doubles [rad]: joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y')
  * @param[in] theta_dot 3 doubles [rad/s]: joint rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] E_k 1 doubles [J]: kinetic energy
+ *
+ * Operations by kind: 62 add, 112 mul, 8 div, 2 neg, 17 pow, 6 call, 0 branch.
  */
 int quadruped_advance_kinetic_energy(const double* restrict theta, const double* restrict theta_dot,
                                      const double* restrict p, double* restrict E_k);
@@ -438,10 +457,11 @@ int quadruped_advance_kinetic_energy_batch_soa(size_t n, const double* restrict 
 
 /* Complement T of the hoof orientation sequence: t = T θ̇.
  * Equations: seed eq 11, 32. Operations: 9.
- * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] T 6 doubles [m, 1]: T, 6 rows [V_G; Ω] a body, leg frame
+ *
+ * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_hoof_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -451,11 +471,12 @@ int quadruped_hoof_T_batch_soa(size_t n, const double* restrict theta, size_t th
 
 /* Ṫ θ̇ of the hoof orientation sequence.
  * Equations: seed eq 18. Operations: 12.
- * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] Tdot_qd 6 doubles [m/s^2, rad/s^2]: 6 rows [V_G; Ω] a body, leg frame
+ *
+ * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_T_dot(const double* restrict theta, const double* restrict theta_dot,
                          const double* restrict p, double* restrict Tdot_qd);
@@ -468,10 +489,11 @@ int quadruped_hoof_T_dot_batch_soa(size_t n, const double* restrict theta, size_
 
 /* Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
  * Equations: seed eq 20. Operations: 15.
- * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] inertia 1 doubles [kg m^2]: I(θ)
+ *
+ * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_mass_matrix(const double* restrict theta, const double* restrict p,
                                double* restrict inertia);
@@ -484,11 +506,12 @@ int quadruped_hoof_mass_matrix_batch_soa(size_t n, const double* restrict theta,
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
- * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 1 doubles [kg m^2/s]: C(θ, θ̇)
+ *
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  */
 int quadruped_hoof_coriolis(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict C);
@@ -501,10 +524,11 @@ int quadruped_hoof_coriolis_batch_soa(size_t n, const double* restrict theta, si
 
 /* τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 8.
- * Operations by kind: 1 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 1 doubles [N m]: τᵍ
+ *
+ * Operations by kind: 1 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_gravity(const double* restrict theta, const double* restrict p,
                            double* restrict tau_g);
@@ -515,11 +539,12 @@ int quadruped_hoof_gravity_batch_soa(size_t n, const double* restrict theta, siz
 
 /* τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
  * Equations: seed eq 23, 37. Operations: 2.
- * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_f 1 doubles [N m]: τᶠ
+ *
+ * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
  */
 int quadruped_hoof_friction(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict tau_f);
@@ -534,12 +559,13 @@ int quadruped_hoof_friction_batch_soa(size_t n, const double* restrict theta, si
 
 /* Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
- * Operations by kind: 8 add, 14 mul, 0 div, 2 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] theta_ddot 1 doubles [rad/s^2]: accelerations θ̈ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau 1 doubles [N m]: τ
+ *
+ * Operations by kind: 8 add, 14 mul, 0 div, 2 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_inverse_dynamics(const double* restrict theta, const double* restrict theta_dot,
                                     const double* restrict theta_ddot, const double* restrict p,
@@ -559,13 +585,14 @@ int quadruped_hoof_inverse_dynamics_batch_soa(size_t n, const double* restrict t
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
  * Equations: seed eq 19-24. Operations: 28.
- * Operations by kind: 9 add, 13 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the hoof orientation sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] tau 1 doubles [N m]: joint torques, with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
  * @retval 100 hoof: the generalised inertia I is singular at this theta (or these p)
+ *
+ * Operations by kind: 9 add, 13 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_hoof_forward_dynamics(const double* restrict theta, const double* restrict theta_dot,
                                     const double* restrict tau, const double* restrict p,
@@ -583,10 +610,11 @@ int quadruped_hoof_forward_dynamics_batch_soa(size_t n, const double* restrict t
 
 /* Complement T of the balancing sequence: t = T θ̇.
  * Equations: seed eq 11, 33-34. Operations: 9.
- * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] T 6 doubles [m, 1]: T, 6 rows [V_G; Ω] a body, leg frame
+ *
+ * Operations by kind: 2 add, 4 mul, 0 div, 1 neg, 0 pow, 2 call, 0 branch.
  */
 int quadruped_balance_T(const double* restrict theta, const double* restrict p, double* restrict T);
 int quadruped_balance_T_batch(size_t n, const double* restrict theta, size_t theta_stride,
@@ -596,11 +624,12 @@ int quadruped_balance_T_batch_soa(size_t n, const double* restrict theta, size_t
 
 /* Ṫ θ̇ of the balancing sequence.
  * Equations: seed eq 18. Operations: 12.
- * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] Tdot_qd 6 doubles [m/s^2, rad/s^2]: 6 rows [V_G; Ω] a body, leg frame
+ *
+ * Operations by kind: 2 add, 6 mul, 0 div, 1 neg, 1 pow, 2 call, 0 branch.
  */
 int quadruped_balance_T_dot(const double* restrict theta, const double* restrict theta_dot,
                             const double* restrict p, double* restrict Tdot_qd);
@@ -615,10 +644,11 @@ int quadruped_balance_T_dot_batch_soa(size_t n, const double* restrict theta, si
 
 /* Generalised inertia I = Tᵀ M T of the balancing sequence.
  * Equations: seed eq 20. Operations: 15.
- * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] inertia 1 doubles [kg m^2]: I(θ)
+ *
+ * Operations by kind: 4 add, 6 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_balance_mass_matrix(const double* restrict theta, const double* restrict p,
                                   double* restrict inertia);
@@ -631,11 +661,12 @@ int quadruped_balance_mass_matrix_batch_soa(size_t n, const double* restrict the
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
  * Equations: seed eq 21. Operations: 0.
- * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 1 doubles [kg m^2/s]: C(θ, θ̇)
+ *
+ * Operations by kind: 0 add, 0 mul, 0 div, 0 neg, 0 pow, 0 call, 0 branch.
  */
 int quadruped_balance_coriolis(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict C);
@@ -648,10 +679,11 @@ int quadruped_balance_coriolis_batch_soa(size_t n, const double* restrict theta,
 
 /* τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 7.
- * Operations by kind: 1 add, 4 mul, 0 div, 0 neg, 0 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 1 doubles [N m]: τᵍ
+ *
+ * Operations by kind: 1 add, 4 mul, 0 div, 0 neg, 0 pow, 2 call, 0 branch.
  */
 int quadruped_balance_gravity(const double* restrict theta, const double* restrict p,
                               double* restrict tau_g);
@@ -664,11 +696,12 @@ int quadruped_balance_gravity_batch_soa(size_t n, const double* restrict theta, 
 
 /* τᶠ = Tᵀ Tᶠ of the balancing sequence.
  * Equations: seed eq 23, 37. Operations: 2.
- * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_f 1 doubles [N m]: τᶠ
+ *
+ * Operations by kind: 0 add, 1 mul, 0 div, 1 neg, 0 pow, 0 call, 0 branch.
  */
 int quadruped_balance_friction(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict tau_f);
@@ -683,12 +716,13 @@ int quadruped_balance_friction_batch_soa(size_t n, const double* restrict theta,
 
 /* Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 28.
- * Operations by kind: 8 add, 15 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] theta_ddot 1 doubles [rad/s^2]: accelerations θ̈ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau 1 doubles [N m]: τ
+ *
+ * Operations by kind: 8 add, 15 mul, 0 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_balance_inverse_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot,
@@ -709,13 +743,14 @@ int quadruped_balance_inverse_dynamics_batch_soa(size_t n, const double* restric
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
  * Equations: seed eq 19-24. Operations: 21.
- * Operations by kind: 6 add, 9 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  * @param[in] theta 1 doubles [rad]: angles of the balancing sequence (θᴵ, then θᴰ if closed)
  * @param[in] theta_dot 1 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] tau 1 doubles [N m]: joint torques, with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
  * @retval 100 balance: the generalised inertia I is singular at this theta (or these p)
+ *
+ * Operations by kind: 6 add, 9 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
 int quadruped_balance_forward_dynamics(const double* restrict theta,
                                        const double* restrict theta_dot, const double* restrict tau,
@@ -733,13 +768,14 @@ int quadruped_balance_forward_dynamics_batch_soa(size_t n, const double* restric
 
 /* Complement T of the propelling sequence (closed chain): t = T θ̇.
  * Equations: seed eq 11-17, 35 (re-derived). Operations: 293.
- * Operations by kind: 114 add, 144 mul, 3 div, 14 neg, 8 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] T 90 doubles [m, 1]: T, 30 rows [V_G; Ω] a body, leg frame
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 114 add, 144 mul, 3 div, 14 neg, 8 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_T(const double* restrict theta, const double* restrict p,
                            double* restrict T);
@@ -750,7 +786,6 @@ int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, siz
 
 /* Ṫ θ̇ of the propelling sequence (closed chain).
  * Equations: seed eq 18. Operations: 1208.
- * Operations by kind: 512 add, 628 mul, 5 div, 40 neg, 13 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
@@ -758,6 +793,8 @@ int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, siz
  * @param[out] Tdot_qd 30 doubles [m/s^2, rad/s^2]: 30 rows [V_G; Ω] a body, leg frame
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 512 add, 628 mul, 5 div, 40 neg, 13 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_T_dot(const double* restrict theta, const double* restrict theta_dot,
                                const double* restrict p, double* restrict Tdot_qd);
@@ -772,13 +809,14 @@ int quadruped_propelling_T_dot_batch_soa(size_t n, const double* restrict theta,
 
 /* Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
  * Equations: seed eq 20. Operations: 452.
- * Operations by kind: 172 add, 216 mul, 4 div, 11 neg, 39 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] inertia 9 doubles [kg m^2]: I(θ)
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 172 add, 216 mul, 4 div, 11 neg, 39 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_mass_matrix(const double* restrict theta, const double* restrict p,
                                      double* restrict inertia);
@@ -791,7 +829,6 @@ int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict 
 
 /* C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
  * Equations: seed eq 21. Operations: 1399.
- * Operations by kind: 606 add, 724 mul, 6 div, 41 neg, 12 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
@@ -799,6 +836,8 @@ int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict 
  * @param[out] C 9 doubles [kg m^2/s]: C(θ, θ̇)
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 606 add, 724 mul, 6 div, 41 neg, 12 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_coriolis(const double* restrict theta, const double* restrict theta_dot,
                                   const double* restrict p, double* restrict C);
@@ -813,13 +852,14 @@ int quadruped_propelling_coriolis_batch_soa(size_t n, const double* restrict the
 
 /* τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
  * Equations: seed eq 24, 37 (gravity as a force). Operations: 267.
- * Operations by kind: 98 add, 141 mul, 2 div, 8 neg, 8 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 3 doubles [N m]: τᵍ
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 98 add, 141 mul, 2 div, 8 neg, 8 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_gravity(const double* restrict theta, const double* restrict p,
                                  double* restrict tau_g);
@@ -832,7 +872,6 @@ int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict thet
 
 /* τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
  * Equations: seed eq 23, 37. Operations: 235.
- * Operations by kind: 77 add, 129 mul, 1 div, 10 neg, 8 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
@@ -840,6 +879,8 @@ int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict thet
  * @param[out] tau_f 3 doubles [N m]: τᶠ
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 77 add, 129 mul, 1 div, 10 neg, 8 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_friction(const double* restrict theta, const double* restrict theta_dot,
                                   const double* restrict p, double* restrict tau_f);
@@ -854,7 +895,6 @@ int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict the
 
 /* Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
  * Equations: seed eq 19-24. Operations: 1629.
- * Operations by kind: 701 add, 827 mul, 7 div, 41 neg, 43 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
@@ -863,6 +903,8 @@ int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict the
  * @param[out] tau 3 doubles [N m]: τ
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ *
+ * Operations by kind: 701 add, 827 mul, 7 div, 41 neg, 43 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_inverse_dynamics(const double* restrict theta,
                                           const double* restrict theta_dot,
@@ -879,7 +921,6 @@ int quadruped_propelling_inverse_dynamics_batch_soa(
 
 /* θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
  * Equations: seed eq 19-24. Operations: 1655.
- * Operations by kind: 705 add, 843 mul, 10 div, 41 neg, 46 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: angles of the propelling sequence (closed chain) (θᴵ, then θᴰ
  * if closed)
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
@@ -889,6 +930,8 @@ int quadruped_propelling_inverse_dynamics_batch_soa(
  * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
  * pi): H = -J_d^-1 J_i of eq 15 is undefined
  * @retval 101 propelling: the generalised inertia I is singular at this theta (or these p)
+ *
+ * Operations by kind: 705 add, 843 mul, 10 div, 41 neg, 46 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_forward_dynamics(const double* restrict theta,
                                           const double* restrict theta_dot,
@@ -909,10 +952,11 @@ int quadruped_propelling_forward_dynamics_batch_soa(size_t n, const double* rest
 
 /* Loop closure f(θ) of the propelling chain (zero on the mechanism).
  * Equations: seed eq 12. Operations: 64.
- * Operations by kind: 21 add, 32 mul, 0 div, 1 neg, 0 pow, 10 call, 0 branch.
  * @param[in] theta 5 doubles [rad]: θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] f 2 doubles [m]: hoof j minus its ground point, (x, z)
+ *
+ * Operations by kind: 21 add, 32 mul, 0 div, 1 neg, 0 pow, 10 call, 0 branch.
  */
 int quadruped_propelling_closure(const double* restrict theta, const double* restrict p,
                                  double* restrict f);

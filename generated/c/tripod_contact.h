@@ -92,11 +92,12 @@
 
 /* Hopf CPG, α(1-r²)z + Jz, limit cycle r = 1. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 27.
- * Operations by kind: 10 add, 8 mul, 7 div, 0 neg, 2 pow, 0 call, 0 branch.
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
  * @retval 100 the stride period T must be positive
+ *
+ * Operations by kind: 10 add, 8 mul, 7 div, 0 neg, 2 pow, 0 call, 0 branch.
  */
 int tripod_contact_cpg_hopf_rhs(const double* restrict x, const double* restrict p,
                                 double* restrict x_dot);
@@ -109,11 +110,12 @@ int tripod_contact_cpg_hopf_rhs_batch_soa(size_t n, const double* restrict x, si
 
 /* Van der Pol CPG, q'' - ε(1-q²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
- * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
  * @retval 100 the stride period T must be positive
+ *
+ * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  */
 int tripod_contact_cpg_van_der_pol_rhs(const double* restrict x, const double* restrict p,
                                        double* restrict x_dot);
@@ -126,11 +128,12 @@ int tripod_contact_cpg_van_der_pol_rhs_batch_soa(size_t n, const double* restric
 
 /* Rayleigh CPG, q'' - ε(1-q'²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
  * Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md. Operations: 22.
- * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
  * @retval 100 the stride period T must be positive
+ *
+ * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  */
 int tripod_contact_cpg_rayleigh_rhs(const double* restrict x, const double* restrict p,
                                     double* restrict x_dot);
@@ -143,13 +146,15 @@ int tripod_contact_cpg_rayleigh_rhs_batch_soa(size_t n, const double* restrict x
 
 /* Stick-slip CPG (mass-spring on a belt, Stribeck friction, tanh-smoothed). Physical-time rhs dz/dt
  * = (P_0/T) f(z). Equations: seed CPG of seed 001 §3 (ref. [10]); standard form, AUDIT.md.
- * Operations: 29. Operations by kind: 10 add, 5 mul, 10 div, 0 neg, 2 pow, 2 call, 0 branch.
+ * Operations: 29.
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
  * @retval 100 the stride period T must be positive
  * @retval 101 ss_eps must be positive (stick-slip friction law)
  * @retval 102 ss_vs must be positive (stick-slip friction law)
+ *
+ * Operations by kind: 10 add, 5 mul, 10 div, 0 neg, 2 pow, 2 call, 0 branch.
  */
 int tripod_contact_cpg_stick_slip_rhs(const double* restrict x, const double* restrict p,
                                       double* restrict x_dot);
@@ -162,7 +167,6 @@ int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict
 
 /* Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).
  * Equations: seed assumed mapping + closed-form IK (AUDIT.md); angles of eq 3-4. Operations: 69.
- * Operations by kind: 22 add, 11 mul, 11 div, 3 neg, 14 pow, 8 call, 0 branch.
  * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] phi 6 doubles [rad]: [[φ1A, φ2A, φ3A], [φ1B, φ2B, φ3B]]
@@ -170,6 +174,8 @@ int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict
  * @retval 100 masses, link lengths, g, T and h_0 must be positive
  * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
  * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ *
+ * Operations by kind: 22 add, 11 mul, 11 div, 3 neg, 14 pow, 8 call, 0 branch.
  */
 int tripod_contact_leg_angles(const double* restrict z, const double* restrict p,
                               double* restrict phi, double* restrict foot);
@@ -182,7 +188,6 @@ int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size
 
 /* Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.
  * Equations: seed eq 3-5. Operations: 15.
- * Operations by kind: 6 add, 4 mul, 1 div, 3 neg, 0 pow, 0 call, 1 branch.
  * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] h 2 doubles [m]: [h_A, h_B]
@@ -191,6 +196,8 @@ int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size
  * @retval 100 masses, link lengths, g, T and h_0 must be positive
  * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
  * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ *
+ * Operations by kind: 6 add, 4 mul, 1 div, 3 neg, 0 pow, 0 call, 1 branch.
  */
 int tripod_contact_support_heights(const double* restrict z, const double* restrict p,
                                    double* restrict h, double* restrict y_C,
@@ -206,7 +213,6 @@ int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z,
 
 /* Heights of body and link mass centres with exact rates and accelerations.
  * Equations: seed eq 5-10, chain rule through the CPG ODE. Operations: 1110.
- * Operations by kind: 355 add, 580 mul, 84 div, 27 neg, 59 pow, 4 call, 1 branch.
  * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] y 7 doubles [m]: [y_C, y_1A, y_2A, y_3A, y_1B, y_2B, y_3B]
@@ -215,6 +221,8 @@ int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z,
  * @retval 100 masses, link lengths, g, T and h_0 must be positive
  * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
  * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ *
+ * Operations by kind: 355 add, 580 mul, 84 div, 27 neg, 59 pow, 4 call, 1 branch.
  */
 int tripod_contact_mass_centre_kinematics(const double* restrict z, const double* restrict p,
                                           double* restrict y, double* restrict y_dot,
@@ -230,7 +238,7 @@ int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* rest
 
 /* Vertical ground reactions (regular part) and the support-transfer impulse.
  * Equations: seed eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink. Operations:
- * 1096. Operations by kind: 342 add, 572 mul, 91 div, 26 neg, 59 pow, 5 call, 1 branch.
+ * 1096.
  * @param[in] z 4 doubles [1]: CPG states [q_A, w_A, q_B, w_B] of groups A and B
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] R 4 doubles [N]: [R_RA, R_LA, R_LB, R_RB] (swing group: 0)
@@ -239,6 +247,8 @@ int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* rest
  * @retval 100 masses, link lengths, g, T and h_0 must be positive
  * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
  * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ *
+ * Operations by kind: 342 add, 572 mul, 91 div, 26 neg, 59 pow, 5 call, 1 branch.
  */
 int tripod_contact_reaction_forces(const double* restrict z, const double* restrict p,
                                    double* restrict R, double* restrict R_total,

@@ -92,9 +92,14 @@ def test_header_params_are_the_numpy_defaults(model, tmp_path):
 @pytest.mark.parametrize("model", MODELS)
 def test_header_op_counts_by_kind_add_up(model):
     """Each function's header comment gives its operations by kind; they sum to its count."""
-    text = re.sub(r"\s*\n\s*\*\s*", " ", (GEN / f"{model}.h").read_text())
-    found = re.findall(r"Operations: (\d+)\. Operations by kind: ([^.]*)\.", text)
     mod = importlib.import_module(f"generated.numpy.{model}")
+    blocks = re.findall(r"/\*(.*?)\*/", (GEN / f"{model}.h").read_text(), re.S)
+    found = []
+    for block in blocks:
+        text = re.sub(r"\s*\n\s*\*\s*", " ", block)
+        kinds = re.search(r"Operations by kind: ([^.]*)\.", text)
+        if kinds:
+            found.append((re.search(r"Operations: (\d+)\.", text).group(1), kinds.group(1)))
     assert len(found) == len(mod.FUNCTIONS)
     for total, kinds in found:
         counts = {k: int(n) for n, k in (item.split() for item in kinds.split(", "))}

@@ -27,7 +27,7 @@ from pathlib import Path
 from derive.codegen.backend import BACKENDS
 from derive.codegen.common import STAMP
 from derive.codegen.cse import lower
-from derive.codegen.render import ROOT, format_c, format_python, render
+from derive.codegen.render import ROOT, format_c, format_python, render, stamped
 from derive.models import MODELS, load
 
 CACHE = ROOT / ".cache" / "derive"
@@ -125,6 +125,8 @@ def cache_key(name: str) -> str:
         p = ROOT / rel
         paths += sorted(q for q in p.rglob("*") if q.is_file()) if p.is_dir() else [p]
     for p in paths:
+        if not p.exists():
+            continue
         if "__pycache__" not in p.parts:
             h.update(str(p.relative_to(ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
     return h.hexdigest()[:24]
@@ -197,6 +199,9 @@ def derive_all(models: Sequence[str], out: Path, use_cache: bool = False) -> lis
     for backend in BACKENDS:
         for template, rel in backend.PACKAGE_TEMPLATES:
             _write(out / rel, render(template, package))
+            new.append(out / rel)
+        for source, rel in backend.PACKAGE_FILES:
+            _write(out / rel, stamped(source, STAMP))
             new.append(out / rel)
     with _Step("all", "format") as step:
         format_python([f for f in new if f.suffix == ".py"])

@@ -1,16 +1,20 @@
 """C99 backend: ``generated/c/<model>.{c,h}`` and the cffi wrapper ``generated/c/<model>.py``.
 
+This module is the backend's entry (``TEMPLATES``, ``module_spec``) and the portable C of a
+function (prototypes, input checks, guards, the straight-line body); the optimised flavour's
+trig table, lanes and splits are in ``c_lanes.py``, the cffi wrapper's strings in
+``c_wrapper.py``.
+
 Status codes of every C function: 0 success; ``k`` (1-based) input ``k`` holds NaN or inf;
 ``GUARD_BASE + j`` the configuration is singular by guard ``j`` (see the header comments).
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
-import sympy as sp
-
+from derive.codegen.c_lanes import CLanes, COutput, CSplit, CTrig, body, lanes_spec, split_spec
+from derive.codegen.c_wrapper import CWrapper, wrapper_spec
 from derive.codegen.common import STAMP, ParamRow, docstring, functions_literal, param_rows
 from derive.codegen.cse import Lowered
 from derive.codegen.printers import CPrinter
@@ -23,10 +27,12 @@ TEMPLATES = (
     ("c/wrapper.py.jinja", "c/{model}.py"),
 )
 PACKAGE_TEMPLATES = (
-    ("c/__init__.py.jinja", "c/__init__.py"),
-    ("c/_build.py.jinja", "c/_build.py"),
-    ("c/__main__.py.jinja", "c/__main__.py"),
-    ("c/fastcall.c.jinja", "c/_fastcall/fastcall.c"),  # the fast lane (see c/_build.py.jinja)
+    ("c/fastcall.c.jinja", "c/_fastcall/fastcall.c"),  # the fast lane (see runtime/c/_build.py)
+)
+PACKAGE_FILES = (  # derive/codegen/runtime/<source>, copied with the stamp
+    ("c/__init__.py", "c/__init__.py"),
+    ("c/_build.py", "c/_build.py"),
+    ("c/__main__.py", "c/__main__.py"),
 )
 C_FILES = ("c/{model}.h", "c/{model}.c")
 
@@ -37,16 +43,21 @@ class CInput:
     shape: tuple[int, ...]
     ndim: int
     size: int
+    unit: str
+    doc: str
     status: int
     unpack: tuple[tuple[str, str], ...]
 
 
 @dataclass(frozen=True)
-class COutput:
+class CParam:
+    """A parameter as the header names it: ``#define <macro> <index>``."""
+
+    macro: str
+    index: int
     name: str
-    shape: tuple[int, ...]
-    size: int
-    assigns: tuple[tuple[int, str], ...]
+    unit: str
+    doc: str
 
 
 @dataclass(frozen=True)
@@ -58,62 +69,6 @@ class CGuard:
 
 
 @dataclass(frozen=True)
-class CTrig:
-    """The sines and cosines of input angles, computed together by ``legdyn_sincos``.
-
-    ``angles`` are the angle locals in table order; ``reads`` the ``(local, table, index)``
-    entries the function reads, e.g. ``("sin_fl_knee", "sn_", 3)``.
-    """
-
-    angles: tuple[str, ...]
-    size: int
-    init: str
-    reads: tuple[tuple[str, str, int], ...]
-
-
-@dataclass(frozen=True)
-class CGather:
-    """One input's entries in the lane kernel's ``x``: ``(slot, flat index)`` pairs."""
-
-    name: str
-    entries: tuple[tuple[int, int], ...]
-
-
-@dataclass(frozen=True)
-class CLanes:
-    """A function's program on ``LEGDYN_LANES`` states at once (the optimised ``_batch``).
-
-    ``x`` holds the read input entries (``gather``), ``y`` every output entry in order
-    (``scatter``: ``(output, offset in y, size)``); ``temps`` and ``assigns`` are the
-    one-state code, with numbers broadcast to vectors.
-    """
-
-    n_x: int
-    n_y: int
-    gather: tuple[CGather, ...]
-    unpack: tuple[tuple[str, int], ...]
-    temps: tuple[tuple[str, str], ...]
-    assigns: tuple[tuple[int, str], ...]
-    scatter: tuple[tuple[str, int, int], ...]
-
-
-@dataclass(frozen=True)
-class CSplit:
-    """The optimised one-state body of a function with a lane split (see ``LaneSplit``):
-    ``kernel`` is the sub-program on vectors, lane ``l`` of slot ``s`` gathers the ``l``-th
-    code of ``gather``; ``zeros`` are runs ``(output, start, length)`` of structural zeros
-    (other legs' blocks), ``assigns`` the other output entries, from the lanes ``y_``."""
-
-    lanes: int
-    op_count: int
-    trig: CTrig | None
-    kernel: CLanes
-    gather: tuple[tuple[int, str], ...]
-    zeros: tuple[tuple[str, int, int], ...]
-    assigns: tuple[tuple[str, int, str], ...]
-
-
-@dataclass(frozen=True)
 class CFunction:
     name: str
     symbol: str
@@ -121,25 +76,21 @@ class CFunction:
     batch_prototype: str
     soa_prototype: str
     soa_call: str
-    cdef: str
     summary: str
     equations: str
     doc: str
     op_count: int
+    op_kinds: str
     inputs: tuple[CInput, ...]
     outputs: tuple[COutput, ...]
+    output_docs: tuple[tuple[str, int, str, str], ...]
     guard_temps: tuple[tuple[str, str], ...]
     guards: tuple[CGuard, ...]
     trig: CTrig | None
     temps: tuple[tuple[str, str], ...]
     lanes: CLanes | None
     split: CSplit | None
-    signature: str
-    returns: str
-    batch_args: str
-    single_args: str
-    fast_check: str
-    status_messages: str
+    wrapper: CWrapper
 
 
 @dataclass(frozen=True)
@@ -153,6 +104,9 @@ class CModule:
     frames: str
     params: tuple[ParamRow, ...]
     n_params: int
+    prefix: str
+    param_macros: tuple[CParam, ...]
+    default_params: tuple[str, ...]
     functions_literal: str
     functions: tuple[CFunction, ...]
     uses_sincos: bool
@@ -162,7 +116,7 @@ class CModule:
     cdef: str
 
 
-def _prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
+def prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
     """``int <symbol>(...)``; ``batch`` "" (one state), "_batch" (AoS) or "_batch_soa"."""
     q = " *restrict " if restrict else " *"
     args = ["size_t n"] if batch else []
@@ -174,187 +128,19 @@ def _prototype(symbol: str, fn: Lowered, batch: str, restrict: bool) -> str:
     return f"int {symbol}{batch}({', '.join(args)})"
 
 
-# Larger programs keep the scalar batch loop: a lane copy of the quadruped's Coriolis matrix
-# (7,637 ops) alone would add more compile time than every other function's together.
-LANES_MAX_OPS = 2500
-_CALL = re.compile(r"[A-Za-z_]\w*\s*\(")
-
-
-def _vector(code: str) -> str:
-    """Code of one value as a vector: a bare number is broadcast, anything else already is."""
-    return f"LEGDYN_BROADCAST({code})" if re.fullmatch(r"[-+0-9.eE() ]+", code) else code
-
-
-def lanes_spec(
-    fn: Lowered, temps, outputs: tuple[COutput, ...], max_ops: int | None = LANES_MAX_OPS
-) -> CLanes | None:
-    """The lane program of ``fn`` if its body is plain arithmetic (after the trig table).
-
-    Functions with guards, calls (sqrt, pow, fabs, ...), selections or more than ``max_ops``
-    operations (None: any number) keep the scalar loop.
-    """
-    codes = [c for _, c in temps] + [c for o in outputs for _, c in o.assigns]
-    if max_ops is not None and fn.op_count > max_ops:
-        return None
-    if fn.guards or fn.guard_temps or any(_CALL.search(c) or "?" in c for c in codes):
-        return None
-    gather, unpack, slot = [], [], 0
-    for a in fn.inputs:
-        entries = []
-        for local, idx in a.unpack:
-            entries.append((slot, idx))
-            unpack.append((local, slot))
-            slot += 1
-        gather.append(CGather(a.name, tuple(entries)))
-    if slot == 0:  # constant outputs: nothing to vectorise
-        return None
-    assigns, scatter, offset = [], [], 0
-    for o in outputs:
-        assigns += [(offset + k, _vector(c)) for k, c in o.assigns]
-        scatter.append((o.name, offset, o.size))
-        offset += o.size
-    return CLanes(
-        n_x=slot,
-        n_y=offset,
-        gather=tuple(gather),
-        unpack=tuple(unpack),
-        temps=tuple((n, _vector(c)) for n, c in temps),
-        assigns=tuple(assigns),
-        scatter=tuple(scatter),
-    )
-
-
-def _program(fn: Lowered) -> list[sp.Expr]:
-    """Every expression of a lowered function, in program order."""
-    return [
-        *(e for _, e in fn.guard_temps),
-        *(g.expr for g in fn.guards),
-        *(e for _, e in fn.temps),
-        *(sp.sympify(e) for o in fn.outputs for e in o.exprs),
-    ]
-
-
-def trig_table(fn: Lowered) -> tuple[CTrig | None, dict[sp.Expr, sp.Symbol]]:
-    """The sin/cos of input angles that ``fn`` reads, and their replacement by table locals.
-
-    Every ``sin(a)`` and ``cos(a)`` whose argument is an input entry ``a`` (the joint angles,
-    the Euler angles) is computed once, all together, by ``legdyn_sincos`` (libm in the
-    portable build, a vectorised kernel under ``LEGDYN_OPTIMIZED``; see the C template).
-    Angles appear in input order, so the table is the same for any PYTHONHASHSEED.
-    """
-    names = [n for a in fn.inputs for n, _ in a.unpack]
-    found: set[sp.Expr] = set()
-    for e in _program(fn):
-        found |= {
-            t
-            for t in e.atoms(sp.sin, sp.cos)
-            if isinstance(t.args[0], sp.Symbol) and t.args[0].name in names
-        }
-    symbols = {t.args[0].name: t.args[0] for t in found}
-    angles = tuple(n for n in names if n in symbols)
-    if not angles:
-        return None, {}
-    taken = names + [str(s) for s, _ in fn.temps + fn.guard_temps]
-    mapping: dict[sp.Expr, sp.Symbol] = {}
-    reads = []
-    for k, n in enumerate(angles):
-        for f, table in ((sp.sin, "sn_"), (sp.cos, "cs_")):
-            if f(symbols[n]) in found:
-                local = f"{f.__name__}_{n}"
-                if local in taken:
-                    raise ValueError(f"{fn.name}: the trig local {local} is already a name")
-                mapping[f(symbols[n])] = sp.Symbol(local)
-                reads.append((local, table, k))
-    return CTrig(angles, len(angles), ", ".join(angles), tuple(reads)), mapping
-
-
-def _body(fn: Lowered, pr: CPrinter):
-    """``(trig, code, temps, outputs)`` of a lowered program: its trig table, the printer of
-    its expressions (reading the table's locals) and its temporaries and outputs as C."""
-    trig, table = trig_table(fn)
-
-    def code(e) -> str:
-        return pr.doprint(sp.sympify(e).xreplace(table) if table else e)
-
-    temps = tuple((str(s), code(e)) for s, e in fn.temps)
-    outputs = tuple(
-        COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
-        for o in fn.outputs
-    )
-    return trig, code, temps, outputs
-
-
-def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
-    """The lanes body of ``fn``'s lane split, if it has one."""
-    if fn.split is None:
-        return None
-    sub = fn.split.program
-    trig, _, temps, outputs = _body(sub, pr)
-    kernel = lanes_spec(sub, temps, outputs, max_ops=None)
-    if kernel is None:
-        raise ValueError(f"{fn.name}: its lane split's program is not plain arithmetic")
-    offset, start = 0, {}
-    for a in sub.inputs:
-        start[a.name] = offset
-        offset += a.size
-    gather = tuple(
-        (slot, ", ".join(pr.doprint(args[start[g.name] + idx]) for args in fn.split.lane_args))
-        for g in kernel.gather
-        for slot, idx in g.entries
-    )
-    ys = {
-        y: sp.Symbol(f"y_[{k}][{lane}]")
-        for k, row in enumerate(fn.split.lane_output)
-        for lane, y in enumerate(row)
-    }
-    assigns, zeros, pos = [], [], 0
-    for o in fn.outputs:
-        codes = [pr.doprint(fn.split.assemble[pos + k].xreplace(ys)) for k in range(o.size)]
-        runs = _zero_runs(codes)
-        zeros += [(o.name, k, n) for k, n in runs]
-        covered = {k + i for k, n in runs for i in range(n)}
-        assigns += [(o.name, k, c) for k, c in enumerate(codes) if k not in covered]
-        pos += o.size
-    return CSplit(
-        lanes=len(fn.split.lane_args),
-        op_count=sub.op_count,
-        trig=trig,
-        kernel=kernel,
-        gather=gather,
-        zeros=tuple(zeros),
-        assigns=tuple(assigns),
-    )
-
-
-ZERO_RUN = 4  # this many structural zeros in a row are written by one memset
-
-
-def _zero_runs(codes: list[str]) -> list[tuple[int, int]]:
-    """``(start, length)`` of the runs of at least ``ZERO_RUN`` entries whose code is 0."""
-    runs, k = [], 0
-    while k < len(codes):
-        if codes[k] in ("0", "0.0"):
-            j = k
-            while j < len(codes) and codes[j] in ("0", "0.0"):
-                j += 1
-            if j - k >= ZERO_RUN:
-                runs.append((k, j - k))
-            k = j
-        else:
-            k += 1
-    return runs
-
-
 def function_spec(model: str, fn: Lowered) -> CFunction:
+    """The C of one lowered function: prototypes, checks, body, and its lane forms."""
     pr = CPrinter()
     symbol = f"{model}_{fn.name}"
-    trig, code, temps, outputs = _body(fn, pr)
+    trig, code, temps, outputs = body(fn, pr)
     inputs = tuple(
         CInput(
             a.name,
             a.shape,
             len(a.shape),
             a.size,
+            a.unit,
+            a.doc,
             k + 1,
             tuple((n, f"{a.name}[{i}]") for n, i in a.unpack),
         )
@@ -366,47 +152,75 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
     )
     messages = {a.status: f"{a.name}: contains NaN or inf" for a in inputs}
     messages.update({g.status: g.message for g in guards})
-    batch_args = ", ".join(
-        [
-            *(f"_buf({a.name}), {a.name}_stride" for a in inputs),
-            *(f"_buf({o.name})" for o in outputs),
-        ]
-    )
-    single_args = ", ".join(
-        [*(f"_buf({a.name})" for a in inputs), *(f"_buf({o.name})" for o in outputs)]
-    )
+    batches = ("", "_batch", "_batch_soa")
     return CFunction(
         name=fn.name,
         symbol=symbol,
-        prototype=_prototype(symbol, fn, "", restrict=True),
-        batch_prototype=_prototype(symbol, fn, "_batch", restrict=True),
-        soa_prototype=_prototype(symbol, fn, "_batch_soa", restrict=True),
+        prototype=prototype(symbol, fn, "", restrict=True),
+        batch_prototype=prototype(symbol, fn, "_batch", restrict=True),
+        soa_prototype=prototype(symbol, fn, "_batch_soa", restrict=True),
         soa_call=", ".join([*(f"{a.name}_s" for a in inputs), *(f"{o.name}_s" for o in outputs)]),
-        cdef="\n".join(
-            _prototype(symbol, fn, b, False) + ";" for b in ("", "_batch", "_batch_soa")
-        ),
         summary=fn.summary,
         equations=fn.equations,
         doc=docstring(fn),
         op_count=fn.op_count,
+        op_kinds=", ".join(f"{n} {kind}" for kind, n in fn.op_kinds),
         inputs=inputs,
         outputs=outputs,
+        output_docs=tuple((o.name, o.size, o.unit, o.doc) for o in fn.outputs),
         guard_temps=tuple((str(s), code(e)) for s, e in fn.guard_temps),
         guards=guards,
         trig=trig,
         temps=temps,
         lanes=lanes_spec(fn, temps, outputs),
         split=split_spec(fn, pr),
-        signature=", ".join(a.name for a in fn.inputs),
-        returns=", ".join(o.name for o in fn.outputs),
-        batch_args=batch_args,
-        single_args=single_args,
-        fast_check=" and ".join(f"_one({a.name}, {a.shape})" for a in inputs),
-        status_messages=repr(dict(sorted(messages.items()))),
+        wrapper=wrapper_spec(
+            fn, tuple(prototype(symbol, fn, b, restrict=False) for b in batches), messages
+        ),
     )
 
 
+def param_macros(model: ModelSpec) -> tuple[CParam, ...]:
+    """``<MODEL>_P_<NAME>`` (upper case) for each parameter, its index in ``p``.
+
+    Raises ``ValueError`` when two names differ only in case (their macros would collide).
+    """
+    prefix = model.name.upper()
+    macros = tuple(
+        CParam(f"{prefix}_P_{p.name.upper()}", k, p.name, p.unit, p.doc)
+        for k, p in enumerate(model.params)
+    )
+    seen: dict[str, str] = {}
+    for m in macros:
+        if m.macro in seen:
+            raise ValueError(
+                f"model {model.name}: parameters {seen[m.macro]} and {m.name} both give {m.macro}"
+            )
+        seen[m.macro] = m.name
+    return macros
+
+
+def default_initialiser(model: ModelSpec, width: int = 92) -> tuple[str, ...]:
+    """The lines of ``{d0, d1, ...}``, the defaults as C doubles, each line at most ``width``
+    characters (the header adds the macro's line continuations).
+
+    ``repr`` gives the shortest decimal that reads back as the same double, so C's
+    conversion gives the very values of ``default_params()``.
+    """
+    values = [repr(float(p.default)) for p in model.params]
+    lines, line = [], "{"
+    for k, v in enumerate(values):
+        item = v + ("," if k < len(values) - 1 else "}")
+        if len(line) + 1 + len(item) > width and line != "{":
+            lines.append(line)
+            line = " " + item
+        else:
+            line = line + ("" if line == "{" else " ") + item
+    return (*lines, line) if values else ("{0}",)
+
+
 def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
+    """The one spec of ``model.h``, ``model.c`` and ``wrapper.py``."""
     fns = tuple(function_spec(model.name, fn) for fn in lowered)
     return CModule(
         stamp=STAMP,
@@ -418,6 +232,9 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         frames=model.frames,
         params=param_rows(model),
         n_params=len(model.params),
+        prefix=model.name.upper(),
+        param_macros=param_macros(model),
+        default_params=default_initialiser(model),
         functions_literal=functions_literal(lowered),
         functions=fns,
         uses_sincos=any(f.trig is not None for f in fns),
@@ -426,5 +243,5 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         ),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
-        cdef="\n".join(f.cdef for f in fns),
+        cdef="\n".join(f.wrapper.cdef for f in fns),
     )

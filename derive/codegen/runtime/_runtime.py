@@ -1,7 +1,4 @@
-"""Input checks shared by the generated NumPy and C modules; the cache folder of every backend.
-
-{{ spec.stamp }}; template {{ template }}.
-"""
+"""Input checks shared by the generated NumPy and C modules; the cache folder of every backend."""
 
 from __future__ import annotations
 
@@ -35,7 +32,9 @@ def as_input(value, name: str, shape: tuple[int, ...]) -> np.ndarray:
     arr = arr.astype(np.float64, copy=False)
     nd = len(shape)
     if arr.ndim < nd or arr.shape[arr.ndim - nd :] != shape:
-        raise ValueError(f"{name}: expected shape (..., {', '.join(map(str, shape))}), got {arr.shape}")
+        raise ValueError(
+            f"{name}: expected shape (..., {', '.join(map(str, shape))}), got {arr.shape}"
+        )
     if not np.isfinite(arr).all():
         raise ValueError(f"{name}: contains NaN or inf")
     return arr
@@ -69,7 +68,10 @@ def part(arr: np.ndarray, ndim: int, batch: tuple[int, ...], index) -> np.ndarra
 
 
 def check_guard(value, threshold: float, message: str) -> None:
-    """Raise ``ValueError(message)`` where ``value > threshold`` fails (a singularity)."""
+    """Raise ``ValueError(message)`` where ``value > threshold`` fails (a singularity).
+
+    A NaN value (a guard computed at the singularity itself, e.g. 0/0) fails too.
+    """
     if not np.all(np.asarray(value) > threshold):
         raise ValueError(message)
 
@@ -89,5 +91,7 @@ def make_params(names: tuple[str, ...], defaults: tuple[float, ...], overrides: 
 
 
 def float_errors(quiet: bool):
-    """Silence NumPy's divide/invalid warnings where a select computes an untaken branch."""
+    """Silence NumPy's divide and invalid warnings (``quiet``) where they carry no news: a
+    select computes its untaken branch too, and a guard computed at a singular state may be
+    inf or NaN where the guard then raises ``ValueError``. Else a context that does nothing."""
     return np.errstate(divide="ignore", invalid="ignore") if quiet else contextlib.nullcontext()

@@ -2,7 +2,8 @@
 
 ``python -m studies.unicycle_planning`` writes ``out/unicycle_planning.{png,csv,json}``.
 
-Frames are the model's (seed 000, Fossen-style): world NED (x north, y east, z down), body FRD,
+Frames are the model's (the hexapod report's, Fossen-style): world NED (x north, y east,
+z down), body FRD,
 yaw ψ positive from x towards y (clockwise seen from above). The figure is a top view: x to the
 right, y downwards.
 
@@ -12,7 +13,7 @@ right, y downwards.
    inputs ``U_k = [F_x, τ_z]``. Cost: ``Σ h (F_x²/F̄² + τ_z²/τ̄² + w_y F_y²/F̄²)``, where
    ``F_y = m u r`` is the lateral force that the unicycle's no-side-slip constraint needs (the
    generated function's second output). The 6-DOF legs cannot give it (eq 5 has F_y = 0,
-   AUDIT eq 17), so the default cases price it heavily (``w_y = 100``: turn where slow); the
+   a slip of eq 17), so the default cases price it heavily (``w_y = 100``: turn where slow); the
    ``*_effort_only`` comparison cases use ``w_y = 0``, the plain minimum-effort plan.
    Constraints: start and goal poses at rest, the RK4 shooting gaps, the
    traction diamond ``|F_x|/F̄ + |τ_z|/τ̄ ≤ 1``, and in the second case two waypoints at fixed
@@ -23,7 +24,7 @@ right, y downwards.
    leg gives any horizontal force ``F_x,i = -τ_φi/l_i`` (eq 5 at φ = 0). What a leg can give on
    real ground is traction, ``|F_x,i| ≤ μ N_i``, with ``N_i`` its static normal load. The loads
    come from the model's parameters: a level tripod standing still carries ``m g`` with the
-   middle leg at ``m g β/(β+γ)`` and the outer two at ``m g γ/(2(β+γ))`` each (AUDIT eq 9,
+   middle leg at ``m g β/(β+γ)`` and the outer two at ``m g γ/(2(β+γ))`` each (eq 9,
    moment balance about x_B). Then ``F̄ = μ Σ N_i = μ m g`` and, since a leg's yaw moment is
    ``-y_i F_x,i`` exactly (the foot offset has no y component), ``τ̄ = μ Σ |y_i| N_i
    = 2 μ m g β γ/(β+γ)``. Both corners are reachable with every leg at its limit, so the
@@ -111,7 +112,7 @@ def hip_y(p) -> np.ndarray:
 
 
 def static_loads(p) -> np.ndarray:
-    """Static normal load N_i of each leg in its tripod (AUDIT eq 9): middle β/(β+γ), outer γ/2."""
+    """Static normal load N_i of each leg in its tripod (eq 9): middle β/(β+γ), outer γ/2."""
     m, g, b, c = _p(p, "m"), _p(p, "g"), _p(p, "d_beta"), _p(p, "d_gamma")
     middle, outer = m * g * b / (b + c), m * g * c / (2 * (b + c))
     return np.array([outer, outer, middle, middle, outer, outer])

@@ -1,4 +1,6 @@
-"""Newton–Euler in joint space by the natural orthogonal complement (seed 002, §3).
+"""Newton–Euler in joint space by the natural orthogonal complement.
+
+M. Bennani, F. Giri, "Dynamic Modelling of a Four-legged Robot" (1996), §3.
 
 Bennani & Giri (1996) write the Newton–Euler equations of every body S_i of a mechanism with
 the twist ``t_i = [V_Gi; Ω_i]`` (mass-centre velocity, absolute angular velocity) and eliminate
@@ -11,7 +13,8 @@ Frames: every vector is in the components of one frame F, inertial or (for a flo
 instantaneous copy of a moving frame whose angular velocity is ``frame_omega`` (then ṫ means the
 inertial derivative in F components, and ``Ṫ`` gets the term ``blkdiag(S(ω_F)) T``). ``M_i`` is
 ``diag(m_i I₃, R_i I_i R_iᵀ)`` (eq 3) and the matrix ``R_i`` of eq 3 is used in its corrected
-form ``[[0, 0], [0, S(Ω_i)]]`` (AUDIT.md, seed 002 eq 3): ``R_i M_i t_i = [0; Ω_i × I_i Ω_i]``.
+form ``[[0, 0], [0, S(Ω_i)]]`` (the printed eq 3 has a slip):
+``R_i M_i t_i = [0; Ω_i × I_i Ω_i]``.
 The printed ``[[S(Ω_i), 0], [0, 0]]`` adds ``m Ω × V_G`` to Newton's equation and drops the
 gyroscopic moment.
 
@@ -73,7 +76,7 @@ class Body:
 
     @property
     def twist(self) -> sp.Matrix:
-        """t_i = [V_Gi; Ω_i] (nomenclature of seed 002)."""
+        """t_i = [V_Gi; Ω_i] (nomenclature of Bennani & Giri 1996)."""
         return sp.Matrix.vstack(self.velocity, self.omega)
 
     @property
@@ -86,7 +89,7 @@ class Body:
         return sp.diag(self.mass * sp.eye(3), self.inertia_in_frame)
 
     def angular_velocity_block(self) -> sp.Matrix:
-        """R_i of eq 3 in its corrected form ``[[0, 0], [0, S(Ω_i)]]`` (AUDIT.md, eq 3)."""
+        """R_i of eq 3 in its corrected form ``[[0, 0], [0, S(Ω_i)]]`` (the print has a slip)."""
         return sp.diag(sp.zeros(3, 3), skew(self.omega))
 
 

@@ -1,4 +1,4 @@
-"""Newton–Euler for one rigid body in a rotating body frame (Fossen form, seed 000 eq 10-13).
+"""Newton–Euler for one rigid body in a rotating body frame (Fossen form, hexapod report eq 10-13).
 
 Everything is obtained from the kinetic energy of the body and from Kirchhoff's equations, the
 rate of change of linear and angular momentum written in the rotating body frame:

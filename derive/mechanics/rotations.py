@@ -2,7 +2,8 @@
 
 Conventions (DESIGN.md): Euler angles ZYX, ``R = Rz(yaw) Ry(pitch) Rx(roll)``, and ``R`` maps
 body components to world components (``x_G = R x_B``), as eq 3-4 of the hexapod paper
-(seed 000) use it. Nothing here is typed in from a paper: the rotation matrix is a product of
+("Kinematic and Dynamic Modelling of a Hexapod Robot", the RespondBot RDK report) use it.
+Nothing here is typed in from a paper: the rotation matrix is a product of
 elementary rotations, and the Euler-rate matrix ``T`` is the inverse of the map ``Θ̇ -> ω``
 read off ``S(ω) = Rᵀ Ṙ``.
 """
@@ -58,7 +59,7 @@ def rotation_z(angle: sp.Expr) -> sp.Matrix:
 
 
 def rotation_zyx(roll: sp.Expr, pitch: sp.Expr, yaw: sp.Expr) -> sp.Matrix:
-    """Body-to-world rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (seed 000, eq 4, R_B^G).
+    """Body-to-world rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (hexapod report, eq 4, R_B^G).
 
     Parameters
     ----------

@@ -465,6 +465,119 @@ def transfer_impulse() -> sp.Expr:
     return total_mass() * sp.Abs(ha - hb, evaluate=False)
 
 
+# --- the stick-slip CPG without regularisation (the limit ss_eps -> 0) ------------------------
+def stribeck_level(v_r: sp.Expr) -> sp.Expr:
+    """|F| of the Stribeck law: f_k + (f_s - f_k) e^{-(v_r/v_s)²}, the limit of the tanh form.
+
+    For ``v_r ≠ 0``, ``tanh(v_r/ε) → sgn v_r`` as ``ε → 0``, so the regularised friction of
+    :func:`stick_slip_friction` tends to ``sgn(v_r)`` times this level; at ``v_r = 0`` (stick)
+    the friction is whatever holds the mass on the belt, up to the static level ``f_s``.
+    """
+    fs, fk, vs = P["ss_fs"], P["ss_fk"], P["ss_vs"]
+    return fk + (fs - fk) * sp.exp(-((v_r / vs) ** 2))
+
+
+def stick_slip_slip_field(u) -> sp.Matrix:
+    """The slip phase of the exact stick-slip CPG: q'' = -q + F_s(1 - q'), v_r = 1 - q' > 0.
+
+    The mass lags the belt (``v_r > 0``) throughout the slip that starts when the spring force
+    reaches static friction (``q = f_s`` at ``q' = 1``), so ``sgn v_r = 1`` on the whole arc.
+    The stick phase is ``q' = 1, q'' = 0`` (the mass rides the belt) while ``|q| ≤ f_s``.
+    """
+    q, v = u
+    return sp.Matrix([v, -q + stribeck_level(1 - v)])
+
+
+def stick_slip_slip_jet(u) -> tuple[sp.Matrix, sp.Matrix]:
+    """(u', u'') on the slip arc: the field and its derivative along the flow, (∂f/∂u) f."""
+    f = stick_slip_slip_field(u)
+    return f, f.jacobian(sp.Matrix(u)) * f
+
+
+# --- reactions for prescribed CPG rates (any oscillator, also non-smooth) ----------------------
+Z_DOT = sp.symbols("xa_t va_t xb_t vb_t", **_R)  # dz/dt of groups A and B
+Z_DDOT = sp.symbols("xa_tt va_tt xb_tt vb_tt", **_R)  # d²z/dt²
+
+
+@cache
+def group_kinematics_given_rates(group: str) -> dict[str, tuple[sp.Expr, ...]]:
+    """As :func:`group_kinematics`, with the phase point's rates as free symbols (ż, z̈).
+
+    The foot target is affine in ``(q, w)``, so its rates are the mapping's slopes times the
+    given ``(q̇, ẇ, q̈, ẅ)``; no oscillator enters. A non-smooth CPG (the exact stick-slip)
+    supplies its rates phase by phase, and the one-sided rates at a switch give the
+    momentum on either side of it.
+    """
+    k = GROUPS.index(group)
+    q, w = Z_GROUP[group]
+    qd, wd = Z_DOT[2 * k : 2 * k + 2]
+    qdd, wdd = Z_DDOT[2 * k : 2 * k + 2]
+    X, h = foot_target(q, w)
+    qs, ws = sp.symbols("_q _w", **_R)
+    Xs, hs = foot_target(qs, ws)
+    dX, dh = sp.diff(Xs, qs), sp.diff(hs, ws)
+    rep = {_X: X, _H: h, _XD: dX * qd, _HD: dh * wd, _XDD: dX * qdd, _HDD: dh * wdd}
+    return {kk: tuple(e.xreplace(rep) for e in v) for kk, v in _generic_leg().items()}
+
+
+def momentum_and_reaction_given_support(support: str) -> tuple[sp.Expr, sp.Expr]:
+    """(P_y, Σ R) with ``support`` ("A" or "B") standing, for prescribed rates (eq 1-2).
+
+    ``P_y = M_tot ḣ_s + 3 Σ_i m_i (ẏ_iA,rel + ẏ_iB,rel)`` (y_C = h_s of the standing group,
+    eq 5) and ``Σ R = M_tot g + Ṗ_y`` (regular part). The ground impulse of any switch (a
+    support transfer, a stick-slip capture) is the jump of ``P_y`` across it.
+    """
+    m = (P["m_1"], P["m_2"], P["m_3"])
+    ka, kb = group_kinematics_given_rates("A"), group_kinematics_given_rates("B")
+    ks = ka if support == "A" else kb
+    out = []
+    for kind in ("yd", "ydd"):
+        rel = sum(3 * m[i] * (ka[kind][1 + i] + kb[kind][1 + i]) for i in range(3))
+        out.append(total_mass() * ks[kind][0] + rel)
+    return out[0], total_mass() * P["g"] + out[1]
+
+
+def tripod_static_split() -> dict[str, sp.Expr]:
+    """Static vertical reactions of one tripod, solved from force, roll and pitch balance.
+
+    Feet of the group's two outer legs (L1, L3 for group A) at lateral distance ``w`` from the
+    body's midline and fore-aft positions ``x_f, x_r``; the middle foot (R2) at ``w_2`` on the
+    other side and ``x_m``; the weight ``W`` on the midline at ``x = 0`` (body not rotating,
+    legs mirror-symmetric). Three equations, three reactions: statically determinate.
+    """
+    W, w, w2, xf, xr, xm = sp.symbols("W w w_2 x_f x_r x_m", real=True)
+    r1, r3, r2 = sp.symbols("R_1 R_3 R_2", real=True)
+    sol = sp.solve(
+        [r1 + r3 + r2 - W, w2 * r2 - w * (r1 + r3), xf * r1 + xr * r3 + xm * r2],
+        [r1, r3, r2],
+        dict=True,
+    )[0]
+    return {
+        "R_outer_front": sp.factor(sol[r1]),
+        "R_outer_rear": sp.factor(sol[r3]),
+        "R_middle": sp.factor(sol[r2]),
+        "symbols": (W, w, w2, xf, xr, xm),
+    }
+
+
+def support_height_3d(phi1: sp.Expr, phi2: sp.Expr, phi3: sp.Expr) -> sp.Expr:
+    """h from the full 3-D chain: coxa yaw φ1 about the vertical, then femur and tibia pitch.
+
+    The coxa (length l_1) turns about world y by φ1; the femur rises by φ2 and the tibia is
+    depressed by φ3 - φ2 in the leg's vertical plane, which the yaw turns as a whole. The
+    foot's position is the product of the joint transforms; h is minus its height.
+    """
+    c1, s1 = sp.cos(phi1), sp.sin(phi1)
+    yaw = sp.Matrix([[c1, 0, s1], [0, 1, 0], [-s1, 0, c1]])  # rotation about +y (vertical)
+    radial = sp.Matrix([0, 0, 1])  # outward, in the leg's unyawed frame
+    up = sp.Matrix([0, 1, 0])
+    femur = P["l_2"] * (sp.cos(phi2) * radial + sp.sin(phi2) * up)
+    beta = phi3 - phi2
+    tibia = P["l_3"] * (sp.cos(beta) * radial - sp.sin(beta) * up)
+    foot = yaw * (P["l_1"] * radial + femur + tibia)
+    return -foot[1]
+
+
 # --- the paper's printed forms, for comparison only ------------------------------------------
 def printed_forms() -> dict[str, sp.Expr]:
     """Seed 001's eq 3, 7, 9 and eq 1 as printed, never used in a generated function."""
@@ -502,7 +615,7 @@ def equations() -> tuple[Equation, ...]:
             + "of $|\\cdot|$. The paper's $\\varphi_3$ is the knee angle measured from the femur "
             "downwards (tibia depression $\\varphi_3-\\varphi_2$). The absolute value hides the "
             "sign and is right only while the foot is below the femur joint; legdyn keeps the "
-            "signed form (the guard rejects unreachable targets).",
+            "signed form (the guard rejects unreachable targets)." + phi1_note(),
         ),
         Equation(
             "5",
@@ -548,6 +661,78 @@ def equations() -> tuple[Equation, ...]:
             "$R_{RA} = 2R_{LA}$ is the paper's assumption; unilateral contact ($R\\ge0$) is not "
             "enforced (the study reports the minimum).",
         ),
+        table_1_entry(),
+        split_entry(),
+    )
+
+
+def _default(name: str) -> float:
+    return next(prm.default for prm in PARAMS if prm.name == name)
+
+
+def phi1_note() -> str:
+    """Eq 3-4 and the coxa angle: h from the 3-D chain minus eq 3's, computed (zero)."""
+    f1, f2, f3 = sp.symbols("varphi_1 varphi_2 varphi_3", real=True)
+    diff = sp.simplify(support_height_3d(f1, f2, f3) - support_height(f2, f3))
+    if diff == 0:
+        return (
+            " $\\varphi_1$ does not enter: h from the full 3-D chain (coxa yaw $\\varphi_1$ "
+            "about the vertical, then femur and tibia) equals this form identically, since a "
+            "rotation about the vertical leaves every height unchanged; $\\varphi_1$ and $l_1$ "
+            "only move the foot horizontally."
+        )
+    return f" DIFFERENT with the coxa yaw: ${_tex(diff)}$."
+
+
+def table_1_entry() -> Equation:
+    """Table 1's numbers and what the model gives for them (mass, weight, static reactions)."""
+    m_tot = sp.N(total_mass().subs({prm.symbol: prm.default for prm in PARAMS}), 15)
+    weight = sp.N(m_tot * _default("g"), 15)
+    vals = [float(v) for v in (m_tot, weight, weight / 2, weight / 4)]
+    return Equation(
+        "1-2 (Table 1)",
+        "the robot's parameters, and the totals the model derives from them",
+        f"M_{{tot}} = M_B + 6(m_1+m_2+m_3) = {vals[0]:.6g}\\,\\mathrm{{kg}},\\ "
+        f"W = M_{{tot}} g = {vals[1]:.6g}\\,\\mathrm{{N}},\\ "
+        f"R_{{RA}} = R_{{LB}} = W/2 = {vals[2]:.6g}\\,\\mathrm{{N}},\\ "
+        f"R_{{LA}} = R_{{RB}} = W/4 = {vals[3]:.6g}\\,\\mathrm{{N}}",
+        r"M_B = 2.00\,\mathrm{kg};\ m_{1,2,3} = 0.12, 0.05, 0.15\,\mathrm{kg};\ "
+        r"l_{1,2,3} = 0.027, 0.07, 0.12\,\mathrm{m};\ a_{1,2,3} = 0.0135, 0.035, 0.04\,"
+        r"\mathrm{m};\ g = 9.81\,\mathrm{m/s^2}",
+        "agrees",
+        "The parameters are Table 1's, unchanged. The generated `reaction_forces` at rest "
+        "(T = 10^12 s, every CPG rate ~1/T) give exactly the static values above on the "
+        "standing tripod (tested to 1e-12 N). $a_1$ is a horizontal offset and does not enter "
+        "eq 1-10; $l_1$ enters only through the foot's horizontal reach; $a_3 = 0.04 \\ne "
+        "l_3/2$. Table 1 gives no stride period, posture or CPG constants: those are the "
+        "documented choices of the parameter table.",
+    )
+
+
+def split_entry() -> Equation:
+    """R_RA ≈ 2 R_LA: the static tripod solved from force, roll and pitch balance."""
+    s = tripod_static_split()
+    W, _, w2, *_ = s["symbols"]
+    mid_half = sp.solve(sp.Eq(s["R_middle"], W / 2), w2)
+    equal_outer = sp.factor(sp.numer(sp.together(s["R_outer_front"] - s["R_outer_rear"])) / -W)
+    return Equation(
+        "1-2 (split)",
+        "the split of the standing tripod's load (the paper's assumption after eq 10)",
+        f"R_{{R2}} = {_tex(s['R_middle'])},\\quad R_{{L1}} = {_tex(s['R_outer_front'])},"
+        f"\\quad R_{{L3}} = {_tex(s['R_outer_rear'])}",
+        r"R_{RA}(t) \approx 2R_{LA}(t),\quad R_{LB}(t) \approx 2R_{RB}(t)",
+        "approximation",
+        "Solved from vertical force, roll and pitch balance of a static tripod (statically "
+        "determinate): outer feet at lateral distance $w$ from the body's midline and "
+        "fore-aft $x_f, x_r$, middle foot at $w_2$ on the other side and $x_m$, weight $W$ "
+        "on the midline at $x = 0$. The 2:1 split is exact iff "
+        f"$w_2 = {_tex(mid_half[0])}$ (then $R_{{R2}} = W/2$ whatever the fore-aft "
+        f"positions) and ${_tex(equal_outer)} = 0$ (then $R_{{L1}} = R_{{L3}} = W/4$); with "
+        "$w_2 = w$ the second reads $x_m = -(x_f + x_r)/2$. With the coxae evenly spaced "
+        "fore-aft and all three feet of a group at the same stroke offset $X$, that holds only "
+        "at mid-stroke ($X = 0$). In motion the legs' vertical inertial forces add a roll "
+        "moment (each group has two legs on one side and one on the other), which a single "
+        "vertical force equation cannot see; the model keeps the paper's split.",
     )
 
 
@@ -704,6 +889,59 @@ def functions() -> tuple[FunctionSpec, ...]:
             ),
             guards,
             notes="Unilateral contact (R >= 0) is not enforced.",
+        )
+    )
+    u = Input.vector(
+        "u", Z[:2], "1", "raw dimensionless stick-slip state (q, v = dq/ds), unit belt speed"
+    )
+    fns.append(
+        FunctionSpec(
+            "cpg_stick_slip_exact_slip",
+            "Exact stick-slip CPG, slip arc (v_r = 1 - v > 0): u' and u'' in dimensionless time.",
+            "CPG of §3, the limit ss_eps -> 0 of cpg_stick_slip_rhs; stick: u' = (1, 0), u'' = 0",
+            (u, p),
+            (
+                Output.of("u_dot", stick_slip_slip_jet(Z[:2])[0], "1", "du/ds on the slip arc"),
+                Output.of("u_ddot", stick_slip_slip_jet(Z[:2])[1], "1", "d²u/ds² on the arc"),
+            ),
+            (_friction_guards()[1],),
+            notes=(
+                "Non-smooth CPG: stick (v = 1) until q = f_s, then slip on this arc until "
+                "v = 1 again, where the mass sticks if |q| < f_s; the switches are events."
+            ),
+        )
+    )
+    zd = Input.vector("z_dot", Z_DOT, "1/s", "dz/dt of groups A and B")
+    zdd = Input.vector("z_ddot", Z_DDOT, "1/s^2", "d²z/dt² of groups A and B")
+    moms, totals, rows = [], [], []
+    for k, g in enumerate(GROUPS):
+        mom, tot = momentum_and_reaction_given_support(g)
+        moms.append(mom)
+        totals.append(tot)
+        rows.append([tot / 2, tot / 4, 0, 0] if k == 0 else [0, 0, tot / 2, tot / 4])
+    fns.append(
+        FunctionSpec(
+            "reaction_forces_given_rates",
+            "Vertical momentum and reactions (regular part) for given CPG rates, either group "
+            "standing.",
+            "eq 1-2, 5-10 with R_RA = 2 R_LA, R_LB = 2 R_RB; rates supplied by the caller",
+            (z, zd, zdd, p),
+            (
+                Output.of("P_y", moms, "N s", "vertical momentum [A standing, B standing]"),
+                Output.of("R_total", totals, "N", "Σ R = M_tot g + dP_y/dt [A, B standing]"),
+                Output.of(
+                    "R",
+                    sp.Matrix(rows),
+                    "N",
+                    "[R_RA, R_LA, R_LB, R_RB] with A standing (row 0), B standing (row 1)",
+                    (2, 4),
+                ),
+            ),
+            (_param_guard(), _reach_guard()),
+            notes=(
+                "For a CPG without a smooth rhs (the exact stick-slip): the impulse of a "
+                "switch is the jump of P_y between the one-sided rates."
+            ),
         )
     )
     return tuple(fns)

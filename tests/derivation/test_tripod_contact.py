@@ -11,6 +11,7 @@ import itertools
 
 import numpy as np
 import pytest
+import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -203,9 +204,17 @@ def test_backends_agree(osc):
     rng = np.random.default_rng(3)
     z = rng.uniform(-1, 1, (4,))
     p = p_for(osc, 1.3)
+    given = {
+        "x": z[:2],
+        "u": np.array([2.0, 0.4]),  # a point of the stick-slip slip arc (v < 1)
+        "z": z,
+        "z_dot": rng.uniform(-3, 3, (4,)),
+        "z_ddot": rng.uniform(-30, 30, (4,)),
+        "p": p,
+    }
     mods = {b: backend(b) for b in ("numpy", "c", "casadi")}
     for fn, sig in tc.FUNCTIONS.items():
-        args = [z[:2] if name == "x" else z if name == "z" else p for name, _ in sig["inputs"]]
+        args = [given[name] for name, _ in sig["inputs"]]
         want = getattr(mods["numpy"], fn)(*args)
         want = want if isinstance(want, tuple) else (want,)
         for b in ("c", "casadi"):
@@ -228,3 +237,113 @@ def test_bad_parameters_raise(name, bad):
     z = np.array([0.2, 0.1, -0.2, -0.1])
     with pytest.raises(ValueError):
         mod.reaction_forces(z, p)
+
+
+# --- the exact stick-slip CPG and reactions for given rates ---------------------------------------
+def _smooth_rates(osc, z, p):
+    """(ż, z̈) of both groups from the generated rhs and its CasADi Jacobian, z̈ = (∂f/∂z) ż."""
+    rhs = getattr(tc, f"cpg_{osc}_rhs")
+    jac = getattr(backend("casadi"), f"cpg_{osc}_rhs").jacobian()
+    zd = np.concatenate([rhs(z[:2], p), rhs(z[2:], p)])
+    zdd = np.concatenate(
+        [np.array(jac(z[2 * k : 2 * k + 2], p, 0)[0]) @ zd[2 * k : 2 * k + 2] for k in (0, 1)]
+    )
+    return zd, zdd
+
+
+@pytest.mark.parametrize("osc", OSC)
+def test_reactions_given_rates_equal_reaction_forces(osc):
+    """With the CPG's own rates, reaction_forces_given_rates is reaction_forces (1e-12 N).
+
+    Its row for the group the support rule picks equals R and R_total; the difference of its
+    two momenta (A standing minus B standing) at a state is M_tot (ḣ_A - ḣ_B), J's argument.
+    """
+    rng = np.random.default_rng(4)
+    p = p_for(osc, 1.3)
+    for z in rng.uniform(-1, 1, (20, 4)):
+        zd, zdd = _smooth_rates(osc, z, p)
+        P, Rt, R = tc.reaction_forces_given_rates(z, zd, zdd, p)
+        R0, Rt0, J0 = tc.reaction_forces(z, p)
+        row = 0 if tc.support_heights(z, p)[2][0] == 1 else 1
+        np.testing.assert_allclose(R[row], R0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(Rt[row], Rt0[0], rtol=0, atol=1e-12)
+        assert abs(abs(P[0] - P[1]) - J0[0]) < 1e-13
+
+
+def test_exact_slip_arc_is_the_limit_of_the_regularised_friction():
+    """On the slip arc (v_r >= 0.01) the regularised rhs at ss_eps = 1e-6 is the exact one.
+
+    tanh(v_r/ε) = 1 in floating point for v_r/ε >= 1e4, so the two agree to rounding (1e-12
+    relative) after the normalisation's affine map; u'' equals the central difference of u'
+    along the flow, (u'(u + δu') - u'(u - δu'))/(2δ), δ = 1e-6, to 1e-8.
+    """
+    p = tc.params(cpg=3, T=2.0, ss_eps=1e-6)
+    d = dict(zip(tc.PARAM_NAMES, p, strict=True))
+    rng = np.random.default_rng(5)
+    u = np.stack([rng.uniform(-2, 4, 50), rng.uniform(-2.5, 0.99, 50)], axis=-1)
+    mid = np.array([(d["ss_x_lo"] + d["ss_x_hi"]) / 2, (d["ss_w_lo"] + d["ss_w_hi"]) / 2])
+    half = np.array([(d["ss_x_hi"] - d["ss_x_lo"]) / 2, (d["ss_w_hi"] - d["ss_w_lo"]) / 2])
+    rate = d["ss_P0"] / d["T"]
+    ud, udd = tc.cpg_stick_slip_exact_slip(u, p)
+    reg = tc.cpg_stick_slip_rhs((u - mid) / half, p)
+    np.testing.assert_allclose(reg, rate * ud / half, rtol=1e-12, atol=1e-12)
+    step = 1e-6
+    fd = (
+        tc.cpg_stick_slip_exact_slip(u + step * ud, p)[0]
+        - tc.cpg_stick_slip_exact_slip(u - step * ud, p)[0]
+    ) / (2 * step)
+    np.testing.assert_allclose(fd, udd, rtol=0, atol=1e-8 * np.abs(udd).max())
+
+
+def test_exact_slip_starts_flat_at_static_friction():
+    """At the release (q = f_s, v = 1) the slip arc has v' = 0 and v'' = -1 (1e-14).
+
+    So the CPG's velocity, and with it the foot lift, leaves the stick phase without a kink:
+    the release is not an impulse (only the capture, where v' jumps, is).
+    """
+    p = tc.default_params()
+    fs = p[tc.PARAM_NAMES.index("ss_fs")]
+    ud, udd = tc.cpg_stick_slip_exact_slip(np.array([fs, 1.0]), p)
+    np.testing.assert_allclose(ud, [1.0, 0.0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(udd, [0.0, -1.0], rtol=0, atol=1e-14)
+
+
+# --- the equations document's slips: Table 1, φ1, the 2:1 split ---------------------------------
+def test_phi1_does_not_enter_eq3():
+    """h from the 3-D chain with the coxa yaw φ1 equals eq 3's form; ∂h/∂φ1 = 0 (exactly)."""
+    from derive.models import tripod_contact as model
+
+    f1, f2, f3 = sp.symbols("varphi_1 varphi_2 varphi_3", real=True)
+    h3 = model.support_height_3d(f1, f2, f3)
+    assert sp.simplify(sp.diff(h3, f1)) == 0
+    assert sp.simplify(h3 - model.support_height(f2, f3)) == 0
+
+
+def test_static_split_is_two_to_one_only_under_its_condition():
+    """Static tripod: R_R2 = W w/(w + w_2); 2:1:1 exactly iff w_2 = w and x_m = -(x_f+x_r)/2."""
+    from derive.models import tripod_contact as model
+
+    s = model.tripod_static_split()
+    W, w, w2, xf, xr, xm = s["symbols"]
+    total = s["R_outer_front"] + s["R_outer_rear"] + s["R_middle"]
+    assert sp.simplify(total - W) == 0
+    sym = {w2: w, xm: -(xf + xr) / 2}
+    assert sp.simplify(s["R_middle"].subs(sym) - W / 2) == 0
+    assert sp.simplify(s["R_outer_front"].subs(sym) - W / 4) == 0
+    assert sp.simplify(s["R_outer_rear"].subs(sym) - W / 4) == 0
+    # a middle foot 10 % further out, or the feet off mid-stroke: the split is not 2:1:1
+    num = {W: 38.4552, w: 0.1, xf: 0.12, xr: -0.12, xm: 0.0}
+    assert abs(float(s["R_middle"].subs({**num, w2: 0.11})) - 38.4552 / 2) > 0.5
+    off = {**num, w2: 0.1, xf: 0.135, xr: -0.105, xm: 0.015}
+    assert abs(float(s["R_outer_front"].subs(off)) - float(s["R_outer_rear"].subs(off))) > 1.0
+
+
+def test_equations_document_names_the_tripod_slips():
+    """The generated document states Table 1's totals, that φ1 does not enter, the split."""
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "generated/equations/tripod_contact.md").read_text()
+    for fact in ("3.92", "38.4552", "19.2276", "9.6138", "$\\varphi_1$ does not enter"):
+        assert fact in text, fact
+    assert "### Eq 1-2 (Table 1)" in text and "### Eq 1-2 (split)" in text
+    assert "The 2:1 split is exact iff" in text

@@ -661,9 +661,8 @@ def main(out: Path = OUT) -> list[dict]:
     plot_reactions(cycles, rows, 1.0, out / "tripod_contact_fig4.png", 4)
     print((out / "tripod_contact_summary.md").read_text())
     t0 = tick("start")
-    same = formatted(ordered) == formatted(
-        [run(TOL_CHECK)[1][(o, t)] for t in PERIODS for o in OSCILLATORS]
-    )
+    check = run(TOL_CHECK)[1]
+    same = formatted(ordered) == formatted([check[(o, t)] for t in PERIODS for o in OSCILLATORS])
     print(
         f"summary at event tolerance {TOL:g} and {TOL_CHECK:g}: "
         f"{'identical' if same else 'DIFFERENT'} to the reported digits"

@@ -347,3 +347,18 @@ def test_equations_document_names_the_tripod_slips():
         assert fact in text, fact
     assert "### Eq 1-2 (Table 1)" in text and "### Eq 1-2 (split)" in text
     assert "The 2:1 split is exact iff" in text
+
+
+@pytest.mark.parametrize("name", ["numpy", "c"])
+def test_new_functions_reject_bad_input(name):
+    """The exact slip arc needs ss_vs > 0; the given-rates reactions a reachable foot, m > 0."""
+    mod = backend(name)
+    with pytest.raises(ValueError, match="ss_vs"):
+        mod.cpg_stick_slip_exact_slip(np.array([1.0, 0.5]), mod.params(ss_vs=-0.5))
+    z, zd = np.array([0.2, 0.1, -0.2, -0.1]), np.zeros(4)
+    with pytest.raises(ValueError, match="unreachable"):
+        mod.reaction_forces_given_rates(z, zd, zd, mod.params(h_0=0.25))
+    with pytest.raises(ValueError, match="positive"):
+        mod.reaction_forces_given_rates(z, zd, zd, mod.params(m_2=-0.05))
+    with pytest.raises(ValueError, match="z_dot"):
+        mod.reaction_forces_given_rates(z, np.array([0.0, np.nan, 0.0, 0.0]), zd, mod.params())

@@ -1033,7 +1033,11 @@ NOTES = (
     "of height about J/Δt (88 N for stick-slip against 294-424 N for the others at T = 2 s "
     "and Δt = 1 ms). By the regular part alone Hopf, not stick-slip, is the "
     "gentlest at both periods. These rankings rest on the assumed mapping and CPG "
-    "constants, the part that cannot be checked without reference [10].",
+    "constants, the part that cannot be checked without reference [10]. Stick-slip's place "
+    "rests on its stick lasting more than half the period: with f_s = 2.5 instead of 3.03 "
+    "(stick 0.44 of the period) the slips overlap, the transfer is a crossing (0.60 N s) and "
+    "the landing group's capture falls inside its stance, a negative impulse (−0.46 N s at "
+    "T = 2 s): lift-off, flagged (tested).",
     "![tripod contact, Fig. 2](../../docs/tripod_contact_fig2.png)\n"
     "![tripod contact, Fig. 3](../../docs/tripod_contact_fig3.png)\n"
     "![tripod contact, Fig. 4](../../docs/tripod_contact_fig4.png)",

@@ -143,3 +143,24 @@ def test_regularised_stick_slip_converges_to_the_exact_one():
     assert rows[-1]["d_window_momentum_Ns"] < 1.5e-3
     assert abs(rows[-1]["window_momentum_exact_Ns"] - 0.0716) < 1e-4
     assert rows[-1]["regular_max_N"] == pytest.approx(rows[-1]["regular_max_exact_N"], abs=0.01)
+
+
+def test_short_stick_puts_the_capture_in_the_stance_and_flags_lift_off():
+    """With ss_fs = 2.5 the stick lasts 0.44 of the period (< 1/2): the slips overlap.
+
+    Then the transfer is a crossing h_A = h_B while both groups slip (impulse > 0), and the
+    landing group's capture falls inside its stance: the body, rising with the foot, is
+    stopped, a negative impulse (-0.46 N s at T = 2 s, asserted < -0.3), flagged as lift-off.
+    The momentum still balances: (∫ R_total dt + Σ J)/T = W to 1e-10 relative.
+    """
+    p = st.params_for("stick_slip", 2.0, ss_fs=2.5)
+    c = st.cycle("stick_slip", p, windows=1)
+    assert 0.44 < c.gait.cycle.s_stick / c.gait.cycle.P0 < 0.45
+    kinds = [s.kind for s in c.switches]
+    assert kinds == ["capture A", "release A", "A->B", "capture B", "release B", "B->A"]
+    captures = [s.impulse for s in c.switches if s.kind.startswith("capture")]
+    assert max(captures) < -0.3 and min(s.impulse for s in c.transfers) > 0
+    row = st.summary_row(c)
+    assert row["lift_off"] is True and row["stance_impulse_Ns"] < -0.6
+    bal, _ = st.momentum_balance(c)
+    assert abs(bal - W) < 1e-10 * W

@@ -480,6 +480,119 @@ def transfer_impulse() -> sp.Expr:
     return total_mass() * sp.Abs(ha - hb, evaluate=False)
 
 
+# --- the stick-slip CPG without regularisation (the limit ss_eps -> 0) ------------------------
+def stribeck_level(v_r: sp.Expr) -> sp.Expr:
+    """|F| of the Stribeck law: f_k + (f_s - f_k) e^{-(v_r/v_s)²}, the limit of the tanh form.
+
+    For ``v_r ≠ 0``, ``tanh(v_r/ε) → sgn v_r`` as ``ε → 0``, so the regularised friction of
+    :func:`stick_slip_friction` tends to ``sgn(v_r)`` times this level; at ``v_r = 0`` (stick)
+    the friction is whatever holds the mass on the belt, up to the static level ``f_s``.
+    """
+    fs, fk, vs = P["ss_fs"], P["ss_fk"], P["ss_vs"]
+    return fk + (fs - fk) * sp.exp(-((v_r / vs) ** 2))
+
+
+def stick_slip_slip_field(u) -> sp.Matrix:
+    """The slip phase of the exact stick-slip CPG: q'' = -q + F_s(1 - q'), v_r = 1 - q' > 0.
+
+    The mass lags the belt (``v_r > 0``) throughout the slip that starts when the spring force
+    reaches static friction (``q = f_s`` at ``q' = 1``), so ``sgn v_r = 1`` on the whole arc.
+    The stick phase is ``q' = 1, q'' = 0`` (the mass rides the belt) while ``|q| ≤ f_s``.
+    """
+    q, v = u
+    return sp.Matrix([v, -q + stribeck_level(1 - v)])
+
+
+def stick_slip_slip_jet(u) -> tuple[sp.Matrix, sp.Matrix]:
+    """(u', u'') on the slip arc: the field and its derivative along the flow, (∂f/∂u) f."""
+    f = stick_slip_slip_field(u)
+    return f, f.jacobian(sp.Matrix(u)) * f
+
+
+# --- reactions for prescribed CPG rates (any oscillator, also non-smooth) ----------------------
+Z_DOT = sp.symbols("xa_t va_t xb_t vb_t", **_R)  # dz/dt of groups A and B
+Z_DDOT = sp.symbols("xa_tt va_tt xb_tt vb_tt", **_R)  # d²z/dt²
+
+
+@cache
+def group_kinematics_given_rates(group: str) -> dict[str, tuple[sp.Expr, ...]]:
+    """As :func:`group_kinematics`, with the phase point's rates as free symbols (ż, z̈).
+
+    The foot target is affine in ``(q, w)``, so its rates are the mapping's slopes times the
+    given ``(q̇, ẇ, q̈, ẅ)``; no oscillator enters. A non-smooth CPG (the exact stick-slip)
+    supplies its rates phase by phase, and the one-sided rates at a switch give the
+    momentum on either side of it.
+    """
+    k = GROUPS.index(group)
+    q, w = Z_GROUP[group]
+    qd, wd = Z_DOT[2 * k : 2 * k + 2]
+    qdd, wdd = Z_DDOT[2 * k : 2 * k + 2]
+    X, h = foot_target(q, w)
+    qs, ws = sp.symbols("_q _w", **_R)
+    Xs, hs = foot_target(qs, ws)
+    dX, dh = sp.diff(Xs, qs), sp.diff(hs, ws)
+    rep = {_X: X, _H: h, _XD: dX * qd, _HD: dh * wd, _XDD: dX * qdd, _HDD: dh * wdd}
+    return {kk: tuple(e.xreplace(rep) for e in v) for kk, v in _generic_leg().items()}
+
+
+def momentum_and_reaction_given_support(support: str) -> tuple[sp.Expr, sp.Expr]:
+    """(P_y, Σ R) with ``support`` ("A" or "B") standing, for prescribed rates (eq 1-2).
+
+    ``P_y = M_tot ḣ_s + 3 Σ_i m_i (ẏ_iA,rel + ẏ_iB,rel)`` (y_C = h_s of the standing group,
+    eq 5) and ``Σ R = M_tot g + Ṗ_y`` (regular part). The ground impulse of any switch (a
+    support transfer, a stick-slip capture) is the jump of ``P_y`` across it.
+    """
+    m = (P["m_1"], P["m_2"], P["m_3"])
+    ka, kb = group_kinematics_given_rates("A"), group_kinematics_given_rates("B")
+    ks = ka if support == "A" else kb
+    out = []
+    for kind in ("yd", "ydd"):
+        rel = sum(3 * m[i] * (ka[kind][1 + i] + kb[kind][1 + i]) for i in range(3))
+        out.append(total_mass() * ks[kind][0] + rel)
+    return out[0], total_mass() * P["g"] + out[1]
+
+
+def tripod_static_split() -> dict[str, sp.Expr]:
+    """Static vertical reactions of one tripod, solved from force, roll and pitch balance.
+
+    Feet of the group's two outer legs (L1, L3 for group A) at lateral distance ``w`` from the
+    body's midline and fore-aft positions ``x_f, x_r``; the middle foot (R2) at ``w_2`` on the
+    other side and ``x_m``; the weight ``W`` on the midline at ``x = 0`` (body not rotating,
+    legs mirror-symmetric). Three equations, three reactions: statically determinate.
+    """
+    W, w, w2, xf, xr, xm = sp.symbols("W w w_2 x_f x_r x_m", real=True)
+    r1, r3, r2 = sp.symbols("R_1 R_3 R_2", real=True)
+    sol = sp.solve(
+        [r1 + r3 + r2 - W, w2 * r2 - w * (r1 + r3), xf * r1 + xr * r3 + xm * r2],
+        [r1, r3, r2],
+        dict=True,
+    )[0]
+    return {
+        "R_outer_front": sp.factor(sol[r1]),
+        "R_outer_rear": sp.factor(sol[r3]),
+        "R_middle": sp.factor(sol[r2]),
+        "symbols": (W, w, w2, xf, xr, xm),
+    }
+
+
+def support_height_3d(phi1: sp.Expr, phi2: sp.Expr, phi3: sp.Expr) -> sp.Expr:
+    """h from the full 3-D chain: coxa yaw φ1 about the vertical, then femur and tibia pitch.
+
+    The coxa (length l_1) turns about world y by φ1; the femur rises by φ2 and the tibia is
+    depressed by φ3 - φ2 in the leg's vertical plane, which the yaw turns as a whole. The
+    foot's position is the product of the joint transforms; h is minus its height.
+    """
+    c1, s1 = sp.cos(phi1), sp.sin(phi1)
+    yaw = sp.Matrix([[c1, 0, s1], [0, 1, 0], [-s1, 0, c1]])  # rotation about +y (vertical)
+    radial = sp.Matrix([0, 0, 1])  # outward, in the leg's unyawed frame
+    up = sp.Matrix([0, 1, 0])
+    femur = P["l_2"] * (sp.cos(phi2) * radial + sp.sin(phi2) * up)
+    beta = phi3 - phi2
+    tibia = P["l_3"] * (sp.cos(beta) * radial - sp.sin(beta) * up)
+    foot = yaw * (P["l_1"] * radial + femur + tibia)
+    return -foot[1]
+
+
 # --- the paper's printed forms, for comparison only ------------------------------------------
 def printed_forms() -> dict[str, sp.Expr]:
     """The paper's eq 3, 7, 9 and eq 1 as printed, never used in a generated function."""
@@ -516,7 +629,7 @@ def equations() -> tuple[Equation, ...]:
             + "of $|\\cdot|$. The paper's $\\varphi_3$ is the knee angle measured from the femur "
             "downwards (tibia depression $\\varphi_3-\\varphi_2$). The absolute value hides the "
             "sign and is right only while the foot is below the femur joint; legdyn keeps the "
-            "signed form (the guard rejects unreachable targets).",
+            "signed form (the guard rejects unreachable targets)." + phi1_note(),
         ),
         Equation(
             "5",
@@ -562,6 +675,78 @@ def equations() -> tuple[Equation, ...]:
             "$R_{RA} = 2R_{LA}$ is the paper's assumption; unilateral contact ($R\\ge0$) is not "
             "enforced (the study reports the minimum).",
         ),
+        table_1_entry(),
+        split_entry(),
+    )
+
+
+def _default(name: str) -> float:
+    return next(prm.default for prm in PARAMS if prm.name == name)
+
+
+def phi1_note() -> str:
+    """Eq 3-4 and the coxa angle: h from the 3-D chain minus eq 3's, computed (zero)."""
+    f1, f2, f3 = sp.symbols("varphi_1 varphi_2 varphi_3", real=True)
+    diff = sp.simplify(support_height_3d(f1, f2, f3) - support_height(f2, f3))
+    if diff == 0:
+        return (
+            " $\\varphi_1$ does not enter: h from the full 3-D chain (coxa yaw $\\varphi_1$ "
+            "about the vertical, then femur and tibia) equals this form identically, since a "
+            "rotation about the vertical leaves every height unchanged; $\\varphi_1$ and $l_1$ "
+            "only move the foot horizontally."
+        )
+    return f" DIFFERENT with the coxa yaw: ${_tex(diff)}$."
+
+
+def table_1_entry() -> Equation:
+    """Table 1's numbers and what the model gives for them (mass, weight, static reactions)."""
+    m_tot = sp.N(total_mass().subs({prm.symbol: prm.default for prm in PARAMS}), 15)
+    weight = sp.N(m_tot * _default("g"), 15)
+    vals = [float(v) for v in (m_tot, weight, weight / 2, weight / 4)]
+    return Equation(
+        "1-2 (Table 1)",
+        "the robot's parameters, and the totals the model derives from them",
+        f"M_{{tot}} = M_B + 6(m_1+m_2+m_3) = {vals[0]:.6g}\\,\\mathrm{{kg}},\\ "
+        f"W = M_{{tot}} g = {vals[1]:.6g}\\,\\mathrm{{N}},\\ "
+        f"R_{{RA}} = R_{{LB}} = W/2 = {vals[2]:.6g}\\,\\mathrm{{N}},\\ "
+        f"R_{{LA}} = R_{{RB}} = W/4 = {vals[3]:.6g}\\,\\mathrm{{N}}",
+        r"M_B = 2.00\,\mathrm{kg};\ m_{1,2,3} = 0.12, 0.05, 0.15\,\mathrm{kg};\ "
+        r"l_{1,2,3} = 0.027, 0.07, 0.12\,\mathrm{m};\ a_{1,2,3} = 0.0135, 0.035, 0.04\,"
+        r"\mathrm{m};\ g = 9.81\,\mathrm{m/s^2}",
+        "agrees",
+        "The parameters are Table 1's, unchanged. The generated `reaction_forces` at rest "
+        "(T = 10^12 s, every CPG rate ~1/T) give exactly the static values above on the "
+        "standing tripod (tested to 1e-12 N). $a_1$ is a horizontal offset and does not enter "
+        "eq 1-10; $l_1$ enters only through the foot's horizontal reach; $a_3 = 0.04 \\ne "
+        "l_3/2$. Table 1 gives no stride period, posture or CPG constants: those are the "
+        "documented choices of the parameter table.",
+    )
+
+
+def split_entry() -> Equation:
+    """R_RA ≈ 2 R_LA: the static tripod solved from force, roll and pitch balance."""
+    s = tripod_static_split()
+    W, _, w2, *_ = s["symbols"]
+    mid_half = sp.solve(sp.Eq(s["R_middle"], W / 2), w2)
+    equal_outer = sp.factor(sp.numer(sp.together(s["R_outer_front"] - s["R_outer_rear"])) / -W)
+    return Equation(
+        "1-2 (split)",
+        "the split of the standing tripod's load (the paper's assumption after eq 10)",
+        f"R_{{R2}} = {_tex(s['R_middle'])},\\quad R_{{L1}} = {_tex(s['R_outer_front'])},"
+        f"\\quad R_{{L3}} = {_tex(s['R_outer_rear'])}",
+        r"R_{RA}(t) \approx 2R_{LA}(t),\quad R_{LB}(t) \approx 2R_{RB}(t)",
+        "approximation",
+        "Solved from vertical force, roll and pitch balance of a static tripod (statically "
+        "determinate): outer feet at lateral distance $w$ from the body's midline and "
+        "fore-aft $x_f, x_r$, middle foot at $w_2$ on the other side and $x_m$, weight $W$ "
+        "on the midline at $x = 0$. The 2:1 split is exact iff "
+        f"$w_2 = {_tex(mid_half[0])}$ (then $R_{{R2}} = W/2$ whatever the fore-aft "
+        f"positions) and ${_tex(equal_outer)} = 0$ (then $R_{{L1}} = R_{{L3}} = W/4$); with "
+        "$w_2 = w$ the second reads $x_m = -(x_f + x_r)/2$. With the coxae evenly spaced "
+        "fore-aft and all three feet of a group at the same stroke offset $X$, that holds only "
+        "at mid-stroke ($X = 0$). In motion the legs' vertical inertial forces add a roll "
+        "moment (each group has two legs on one side and one on the other), which a single "
+        "vertical force equation cannot see; the model keeps the paper's split.",
     )
 
 
@@ -720,19 +905,77 @@ def functions() -> tuple[FunctionSpec, ...]:
             notes="Unilateral contact (R >= 0) is not enforced.",
         )
     )
+    u = Input.vector(
+        "u", Z[:2], "1", "raw dimensionless stick-slip state (q, v = dq/ds), unit belt speed"
+    )
+    fns.append(
+        FunctionSpec(
+            "cpg_stick_slip_exact_slip",
+            "Exact stick-slip CPG, slip arc (v_r = 1 - v > 0): u' and u'' in dimensionless time.",
+            f"{CITE}, §3 (CPG): the limit ss_eps -> 0 of cpg_stick_slip_rhs; stick: u' = (1, 0)",
+            (u, p),
+            (
+                Output.of("u_dot", stick_slip_slip_jet(Z[:2])[0], "1", "du/ds on the slip arc"),
+                Output.of("u_ddot", stick_slip_slip_jet(Z[:2])[1], "1", "d²u/ds² on the arc"),
+            ),
+            (_friction_guards()[1],),
+            notes=(
+                "Non-smooth CPG: stick (v = 1) until q = f_s, then slip on this arc until "
+                "v = 1 again, where the mass sticks if |q| < f_s; the switches are events."
+            ),
+        )
+    )
+    zd = Input.vector("z_dot", Z_DOT, "1/s", "dz/dt of groups A and B")
+    zdd = Input.vector("z_ddot", Z_DDOT, "1/s^2", "d²z/dt² of groups A and B")
+    moms, totals, rows = [], [], []
+    for k, g in enumerate(GROUPS):
+        mom, tot = momentum_and_reaction_given_support(g)
+        moms.append(mom)
+        totals.append(tot)
+        rows.append([tot / 2, tot / 4, 0, 0] if k == 0 else [0, 0, tot / 2, tot / 4])
+    fns.append(
+        FunctionSpec(
+            "reaction_forces_given_rates",
+            "Vertical momentum and reactions (regular part) for given CPG rates, either group "
+            "standing.",
+            f"{CITE}, eq 1-2, 5-10 with R_RA = 2 R_LA, R_LB = 2 R_RB; rates given",
+            (z, zd, zdd, p),
+            (
+                Output.of("P_y", moms, "N s", "vertical momentum [A standing, B standing]"),
+                Output.of("R_total", totals, "N", "Σ R = M_tot g + dP_y/dt [A, B standing]"),
+                Output.of(
+                    "R",
+                    sp.Matrix(rows),
+                    "N",
+                    "[R_RA, R_LA, R_LB, R_RB] with A standing (row 0), B standing (row 1)",
+                    (2, 4),
+                ),
+            ),
+            (_param_guard(), _reach_guard()),
+            notes=(
+                "For a CPG without a smooth rhs (the exact stick-slip): the impulse of a "
+                "switch is the jump of P_y between the one-sided rates."
+            ),
+        )
+    )
     return tuple(fns)
 
 
 # --- findings: what the derivation and the study found (the equations document's end) -------
 NOTES = (
-    "**What is derived.** The four CPGs as first-order ODEs (`cpg_*_rhs`; the stick-slip "
-    "friction is regularised, sgn(v_r) → tanh(v_r/`ss_eps`), `ss_eps` = 0.01 belt speeds), "
+    "**What is derived.** The four CPGs as first-order ODEs (`cpg_*_rhs`; there the stick-slip "
+    "friction is regularised, sgn(v_r) → tanh(v_r/`ss_eps`), kept only as a check), the exact "
+    "stick-slip CPG's slip arc (`cpg_stick_slip_exact_slip`: the limit ε → 0, Stribeck "
+    "friction with v_r > 0), "
     "`leg_angles` (the mapping and closed-form inverse kinematics of the 3-link leg), "
     "`support_heights` (eq 3-5), `mass_centre_kinematics` and `reaction_forces` (eq 1-2, "
-    "6-10). Every ÿ is exact, by the chain rule through the oscillator's own equations (no "
-    "numerical differentiation), and the support transfer's impulse J = M_tot |ḣ_A − ḣ_B| is "
-    "its own output. The parameter `cpg` (0 Hopf, 1 van der Pol, 2 Rayleigh, 3 stick-slip) "
-    "selects the oscillator; the defaults are Table 1 plus the documented choices above.",
+    "6-10), and `reaction_forces_given_rates` (the vertical momentum and the regular reaction "
+    "for CPG rates the caller supplies, with either group standing: what a non-smooth CPG "
+    "needs, and the jump of the momentum across any switch is its ground impulse). Every ÿ is "
+    "exact, by the chain rule through the oscillator's own equations (no numerical "
+    "differentiation), and the support transfer's impulse J = M_tot |ḣ_A − ḣ_B| is its own "
+    "output. The parameter `cpg` (0 Hopf, 1 van der Pol, 2 Rayleigh, 3 stick-slip) selects the "
+    "oscillator; the defaults are Table 1 plus the documented choices above.",
     "**Assumptions.** The paper's reference [10], which defines the CPGs and their mapping to "
     "the feet, is not available, so three things are documented assumptions: the CPG-to-foot "
     "mapping (the limit cycle normalised to [-1, 1]², the foot's stroke from the position and "
@@ -741,43 +984,77 @@ NOTES = (
     "as the body advance per period (`stride` = 60 mm; the foot stroke relative to the body "
     "is stride/2 = 30 mm at duty 1/2), so the paper's stated speeds, 30 and 60 mm/s at T = 2 s "
     "and 1 s, hold.",
-    "**Study** (`python -m studies.tripod_contact`, writes `out/tripod_contact_fig{2,3,4}.png` "
-    "and `out/tripod_contact_summary.{csv,md}`; figures 2 and 3 below). R_RA while "
-    "group A supports, regular part, as measured when the model and study were added (commit "
-    "d240ea1):\n\n"
-    "| oscillator | T [s] | static [N] | mean [N] | min [N] | max [N] "
-    "| overload | impulse [N s] |\n"
-    "|---|---|---|---|---|---|---|---|\n"
-    "| hopf | 2 | 19.2276 | 19.0429 | 18.9403 | 19.225 | 0.999864 | 0.369451 |\n"
-    "| van_der_pol | 2 | 19.2276 | 19.0808 | 17.1671 | 20.226 | 1.05193 | 0.29382 |\n"
-    "| rayleigh | 2 | 19.2276 | 19.0158 | 18.4599 | 19.577 | 1.01817 | 0.423809 |\n"
-    "| stick_slip | 2 | 19.2276 | 18.9079 | −180.824 | 21.991 | 1.14372 | 0.642732 |\n"
-    "| hopf | 1 | 19.2276 | 18.4887 | 18.0784 | 19.2171 | 0.999456 | 0.738903 |\n"
-    "| van_der_pol | 1 | 19.2276 | 18.6404 | 10.9857 | 23.2212 | 1.2077 | 0.58764 |\n"
-    "| rayleigh | 1 | 19.2276 | 18.3803 | 16.1567 | 20.6253 | 1.07269 | 0.847619 |\n"
-    "| stick_slip | 1 | 19.2276 | 17.9486 | −780.977 | 30.2812 | 1.57488 | 1.28546 |",
+    "**The stick-slip CPG, exact.** The study integrates it as the non-smooth system it is: "
+    "stick (the mass rides the belt, v = 1, closed form) until the spring force reaches static "
+    "friction (q = f_s), then slip (`cpg_stick_slip_exact_slip`) until v = 1 again, where the "
+    "mass sticks (|q| < f_s); the switches are `solve_ivp` events and the cycle is exact after "
+    "one slip (every slip starts at (f_s, 1)). With the default friction the stick lasts "
+    "0.5136 of the period, longer than half: one group is always in stick, so y_C = h_0 "
+    "throughout (the stance is exactly flat) and both tripods touch for 1.36 % of the period "
+    "after each landing. Eq 5's rule h_A ≥ h_B ties there; the study gives the tie to the "
+    "group that landed last, so the groups are treated alike and each transfer is a landing. "
+    "The lift follows the CPG velocity, whose slope jumps where the belt catches the mass: "
+    "the landing foot stops, an impulse (the jump of the vertical momentum), counted as the "
+    "transfer's impulse; at the release the velocity is smooth (v' = 0 on both sides), so "
+    "there is no impulse there, only a jump of the regular reaction. The regularised CPG "
+    "tends to this one as ε → 0 (tested; ε = 0.02, 0.01, 0.005): its period, amplitude and "
+    "regular reaction away from the switches at first order (errors about 7ε, 10ε, 10ε N), the "
+    "momentum change across ±0.01 T around a transfer like ε^0.7 (1.1e-3 of 0.0716 N s at "
+    "ε = 0.005). Its capture spike (−76, −181, −252 N) does not converge: with the creep, the "
+    "landing group takes over a little above the standing one and is then stopped, a smoothed "
+    "negative impulse that cancels most of the crossing's impulse (0.64 N s at ε = 0.01, "
+    "against the exact net 0.088 N s); the exact system has neither.",
+    "**Study** (`python -m studies.tripod_contact`, writes "
+    "`out/tripod_contact_fig{2,3,4}.png`, `out/tripod_contact_summary.{csv,md}` and "
+    "`out/tripod_contact_stick_slip_eps.md`; figures below). R_RA while group A stands: the "
+    "regular part (impulses excluded; extremes over 4000 samples a stride and the one-sided "
+    "limits at every switch), its overload (regular max / static), the net ground impulse at "
+    "each transfer (A→B and B→A equal), lift-off if a regular reaction or an impulse is "
+    "negative; the same numbers to the digits shown at event tolerances 1e-12 and 1e-10 "
+    "(tested):\n\n"
+    "| oscillator | T [s] | static [N] | mean [N] | regular min [N] | regular max [N] "
+    "| overload | transfer impulse [N s] | lift-off |\n"
+    "|---|---|---|---|---|---|---|---|---|\n"
+    "| hopf | 2 | 19.2276 | 19.0429 | 18.9403 | 19.225 | 0.999864 | 0.369451 | no |\n"
+    "| van_der_pol | 2 | 19.2276 | 19.0808 | 17.1671 | 20.226 | 1.05193 | 0.29382 | no |\n"
+    "| rayleigh | 2 | 19.2276 | 19.0158 | 18.4599 | 19.577 | 1.01817 | 0.423809 | no |\n"
+    "| stick_slip | 2 | 19.2276 | 19.1834 | 18.6485 | 19.5034 | 1.01434 | 0.0883675 | no |\n"
+    "| hopf | 1 | 19.2276 | 18.4887 | 18.0784 | 19.2171 | 0.999456 | 0.738903 | no |\n"
+    "| van_der_pol | 1 | 19.2276 | 18.6404 | 10.9857 | 23.2212 | 1.2077 | 0.58764 | no |\n"
+    "| rayleigh | 1 | 19.2276 | 18.3803 | 16.1567 | 20.6253 | 1.07269 | 0.847619 | no |\n"
+    "| stick_slip | 1 | 19.2276 | 19.0508 | 16.9111 | 20.3309 | 1.05738 | 0.176735 | no |",
     "Counting the impulses, the stride mean of the total reaction equals the weight "
-    "(38.4552 N) to 1e-8 relative in every case (tested).",
-    "**Agrees with the paper:** Hopf, van der Pol and Rayleigh move the body by about 15 mm, "
-    "stick-slip by 0.19 mm (Fig. 2); away from support transfers stick-slip gives the "
-    "flattest stance reaction (within about 1 N of static); van der Pol, then Rayleigh, have "
-    "the largest regular swings; halving the period increases every overload (regular "
-    "accelerations scale as 1/T², impulses as 1/T).",
-    "**Does not agree, and why:** (1) most of the dynamic load is not in the smooth part: "
-    "y_C = max(h_A, h_B) has a slope kink at every support transfer, a real impulse "
-    "(0.29-0.42 N s per transfer at T = 2 s, 0.59-0.85 N s at T = 1 s). Between transfers y_C "
-    "is a concave cap, so for Hopf the regular reaction never exceeds the static value "
-    "(overload 0.9999). The paper's numerical double differentiation turns these impulses into "
-    "spikes whose height depends on the time step. (2) The stick-slip CPG is *not* the "
-    "gentlest at the transfers: its foot velocity has a kink where the mass is caught by the "
-    "belt, which adds an impulse-like event, the largest transfer impulse (0.64 / 1.29 N s) "
-    "and a capture spike (−181 N at T = 2 s, −781 N at T = 1 s) whose height is set by the "
-    "regularisation (−76 / −181 / −252 N for ε = 0.02 / 0.01 / 0.005) while its impulse hardly "
-    "changes. A negative reaction means the tripod would lose contact: the paper's model has "
-    "no unilateral contact check, and neither does this reproduction. These rankings depend "
-    "on the assumed mapping, the main untestable part without reference [10].",
+    "(38.4552 N) to 1e-10 relative in every case (tested). No regular reaction and no impulse "
+    "is negative: no lift-off. Halving the period doubles every impulse and quadruples every "
+    "departure of the regular part from the static value (tested to 1e-6): the CPG rates "
+    "scale as 1/T, the regular accelerations as 1/T². So Hopf's overload, below 1, falls "
+    "(0.99986 to 0.99946) while every other one rises.",
+    "**The ranking the numbers give.** By the transfer impulse, where most of the dynamic "
+    "load is: stick-slip (0.088 / 0.177 N s at T = 2 / 1 s) far below van der Pol (0.29 / "
+    "0.59), Hopf (0.37 / 0.74) and Rayleigh (0.42 / 0.85). By the regular part: Hopf flattest "
+    "(its y_C is a concave cap between transfers, so its regular reaction never exceeds the "
+    "static value: overload 0.9999 / 0.9995, swing 0.28 / 1.14 N), then stick-slip (1.014 / "
+    "1.057, swing 0.86 / 3.42 N), Rayleigh (1.018 / 1.073) and van der Pol (1.052 / 1.208, "
+    "swing 3.1 / 12.2 N). The body moves by 15 mm with Hopf, van der Pol and Rayleigh, and not "
+    "at all with stick-slip.",
+    "**Against the paper's words.** The paper finds the largest overloads with van der Pol and "
+    "Rayleigh, the lowest fluctuations with stick-slip, larger overloads at the shorter period "
+    "and only a slight overload for stick-slip there. The first and the third agree as they "
+    "stand (at the shorter period every impulse doubles and every regular swing "
+    "quadruples); the second and the fourth once the transfers are counted: stick-slip's body is "
+    "flat (the paper's Fig. 2d) and its transfer impulse is a fifth to a third of the others', "
+    "an impulse that a numerical double differentiation, as the paper's, turns into a spike "
+    "of height about J/Δt (88 N for stick-slip against 294-424 N for the others at T = 2 s "
+    "and Δt = 1 ms). By the regular part alone Hopf, not stick-slip, is the "
+    "gentlest at both periods. These rankings rest on the assumed mapping and CPG "
+    "constants, the part that cannot be checked without reference [10]. Stick-slip's place "
+    "rests on its stick lasting more than half the period: with f_s = 2.5 instead of 3.03 "
+    "(stick 0.44 of the period) the slips overlap, the transfer is a crossing (0.60 N s) and "
+    "the landing group's capture falls inside its stance, a negative impulse (−0.46 N s at "
+    "T = 2 s): lift-off, flagged (tested).",
     "![tripod contact, Fig. 2](../../docs/tripod_contact_fig2.png)\n"
-    "![tripod contact, Fig. 3](../../docs/tripod_contact_fig3.png)",
+    "![tripod contact, Fig. 3](../../docs/tripod_contact_fig3.png)\n"
+    "![tripod contact, Fig. 4](../../docs/tripod_contact_fig4.png)",
 )
 
 

@@ -462,6 +462,21 @@ def equations() -> tuple[Equation, ...]:
     eom = equations_of_motion()
     stance_sum = leg_wrench_expr(PHI, LEN, TAU_PHI, STANCE)[3:, :]
     return (
+        Equation(
+            "1-3, 13, 16 (notation)",
+            "names of the pose, the velocities and the yaw",
+            r"\eta = [x, y, z, \rho, \pi, \gamma]^T,\quad \nu = [u, v, w, p, q, r]^T,"
+            r"\quad \dot\eta = J(\Theta)\,\nu",
+            r"\boldsymbol{n} = [x, y, z, \rho, \pi, \gamma]^T\ (1),\ "
+            r"\dot{\boldsymbol{n}} = J(\Theta)\,\boldsymbol{v}\ (3),\ "
+            r"g(\boldsymbol{\eta})\ (13),\ \dot\psi = r\ (16c)",
+            "notation",
+            "One pose vector under two names: eq 1 and 3 call it $\\boldsymbol{n}$, eq 13 "
+            "$\\boldsymbol{\\eta}$ (Fossen's name). legdyn calls it η (`eta`) throughout and "
+            "the velocity vector ν (`nu`), the paper's $\\boldsymbol{v}$ of eq 2, which would "
+            "clash with its own component v. The yaw is γ in eq 1-4 and ψ in eq 16-17 "
+            "(`eta[5]` in both); γ is also the middle-leg offset of eq 7, here `d_gamma`.",
+        ),
         _compare(
             "4 (R)",
             "body-to-world rotation $R_B^G(\\Theta)$, ZYX",

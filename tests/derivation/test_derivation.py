@@ -61,6 +61,10 @@ def test_equations_document_names_each_slip_of_the_audit():
     assert _entry("13").verdict == "convention"
     assert _entry("15").verdict == "gap"
     assert _entry("17").verdict == "inconsistent"
+    notation = _entry("1-3, 13, 16 (notation)")  # one pose vector, two names (n and η)
+    assert notation.verdict == "notation"
+    assert "\\boldsymbol{n}" in notation.printed and "\\boldsymbol{\\eta}" in notation.printed
+    assert "\\eta = [x, y, z" in notation.derived and "ψ" in notation.difference
 
 
 def test_eq14_residual_is_exactly_the_typo():

@@ -665,7 +665,8 @@ def test_urdf_is_the_generated_robot():
 # --- propelling: the closed chain (eq 11-17, 35 re-derived) ----------------------------------
 def _prop_fk(theta, p=P0):
     """Rotations and mass centres of lower_i, upper_i, platform, upper_j, lower_j, and f(θ)."""
-    l12, l23, d2, d3, s = (p[PI[n]] for n in ("l_12", "l_23", "d_2", "d_3", "s_prop"))
+    l12, l23, d2, d3, s = (p[PI[n]] for n in ("l_12", "l_23", "d_2", "d_3", "s_hoof"))
+    hips = 2 * p[PI["a_hip"]]  # the hips 2 a_hip apart on the platform, the hoofs s_hoof
     R1 = rot_y(theta[0])
     R2 = R1 @ rot_y(theta[1])
     R3 = R2 @ rot_y(theta[2])
@@ -673,21 +674,21 @@ def _prop_fk(theta, p=P0):
     R5 = R4 @ rot_y(theta[4])
     knee_i = R1 @ [0, 0, -l23]
     hip_i = knee_i + R2 @ [0, 0, -l12]
-    hip_j = hip_i + R3 @ [-s, 0, 0]
+    hip_j = hip_i + R3 @ [-hips, 0, 0]
     knee_j = hip_j + R4 @ [0, 0, l12]
     hoof_j = knee_j + R5 @ [0, 0, l23]
     G = (
         R1 @ [0, 0, d3 - l23],
         knee_i + R2 @ [0, 0, d2 - l12],
-        hip_i + R3 @ [-s / 2, 0, 0],
+        hip_i + R3 @ [-hips / 2, 0, 0],
         hip_j + R4 @ [0, 0, d2],
         knee_j + R5 @ [0, 0, d3],
     )
     return (R1, R2, R3, R4, R5), G, np.array([hoof_j[0] + s, hoof_j[2]])
 
 
-def _prop_close(theta_i, guess=(-0.3, 0.6)):
-    dep = fsolve(lambda d: _prop_fk(np.concatenate([theta_i, d]))[2], guess, xtol=1e-12)
+def _prop_close(theta_i, guess=(-0.3, 0.6), p=P0):
+    dep = fsolve(lambda d: _prop_fk(np.concatenate([theta_i, d]), p)[2], guess, xtol=1e-12)
     return np.concatenate([theta_i, dep])
 
 
@@ -708,6 +709,80 @@ def test_propelling_T_against_closed_kinematics():
             np.testing.assert_allclose(t[6 * k + 3 : 6 * k + 6], W, atol=1e-7)
         inertia = qn.propelling_mass_matrix(theta, P0)
         assert np.linalg.eigvalsh(inertia).min() > 0
+
+
+def test_propelling_two_spacings():
+    """The chain has the robot's two spacings: the hips 2 a_hip apart on the platform, the
+    hoofs s_hoof apart on the ground. θᴰ solved from the test's own kinematics with both
+    (s_hoof = 0.45 m, a diagonal pair's; fsolve) closes the generated chain to 1e-12 m; the same
+    θ is 0.05 m off with s_hoof = 2 a_hip (one length for both) and off with a_hip changed
+    (> 0.01 m): each spacing enters the closure on its own."""
+    p = qn.params(s_hoof=0.45)
+    theta = _prop_close(np.array([0.2, -0.5, 0.3]), p=p)
+    assert np.abs(qn.propelling_closure(theta, p)).max() < 1e-12
+    one_length = qn.propelling_closure(theta, qn.params(s_hoof=2 * p[PI["a_hip"]]))
+    assert np.abs(one_length).max() == pytest.approx(0.05, abs=1e-12)
+    assert np.abs(qn.propelling_closure(theta, qn.params(s_hoof=0.45, a_hip=0.3))).max() > 0.01
+
+
+def test_propelling_follower_force_is_the_dyads_balance():
+    """λ of eq 10 for the closure (propelling_follower_force) against the Newton–Euler balance
+    of the passive leg j from the test's own kinematics: moments about its knee (lower link)
+    and about its hip (both links), with the weights, the inertial terms m a and I_y α from
+    t = T θ̇, ṫ = T θ̈ + Ṫ θ̇ and the viscous friction -f ω_rel of its two passive joints; solved
+    for the ground force (F_x, F_z) on its hoof, 1e-9 N, at rest and at three random motions.
+    At rest the follower carries 4.7 N of its links' 14.7 N: a bent unactuated leg takes no
+    load from the platform."""
+    p = qn.params(s_hoof=0.45)
+    theta = _prop_close(np.array([0.3, -0.6, 0.3]), p=p)
+    (_, _, _, _, _), G, _ = _prop_fk(theta, p)
+    l12, l23, a_hip, g = (p[PI[n]] for n in ("l_12", "l_23", "a_hip", "g"))
+    R = [rot_y(theta[0])]
+    for k in range(1, 5):
+        R.append(R[-1] @ rot_y(theta[k]))
+    knee_i = R[0] @ [0, 0, -l23]
+    hip_i = knee_i + R[1] @ [0, 0, -l12]
+    hip_j = hip_i + R[2] @ [-2 * a_hip, 0, 0]
+    knee_j = hip_j + R[3] @ [0, 0, l12]
+    hoof_j = knee_j + R[4] @ [0, 0, l23]
+    m2, m3, I2, I3, f = (p[PI[n]] for n in ("m_2", "m_3", "I_2y", "I_3y", "f"))
+
+    def my(r, F):  # y moment of the force F = (F_x, F_z) at the arm r
+        return r[2] * F[0] - r[0] * F[1]
+
+    def balance(w, acc):
+        t = qn.propelling_T(theta, p) @ w
+        a = qn.propelling_T(theta, p) @ acc + qn.propelling_T_dot(theta, w, p)
+        om, al = t[4::6], a[4::6]  # Ω_y, α_y of the five bodies
+        lin = [a[6 * k : 6 * k + 3] for k in range(5)]
+        net = [m * (np.array([0, 0, g]) - lin[k])[[0, 2]] for k, m in ((3, m2), (4, m3))]
+        knee_fric, hip_fric = -f * (om[4] - om[3]), -f * (om[3] - om[2])
+        A = np.array(
+            [
+                [(hoof_j - knee_j)[2], -(hoof_j - knee_j)[0]],
+                [(hoof_j - hip_j)[2], -(hoof_j - hip_j)[0]],
+            ]
+        )
+        b = -np.array(
+            [
+                my(G[4] - knee_j, net[1]) + knee_fric - I3 * al[4],
+                my(G[4] - hip_j, net[1])
+                + my(G[3] - hip_j, net[0])
+                + hip_fric
+                - I3 * al[4]
+                - I2 * al[3],
+            ]
+        )
+        return np.linalg.solve(A, b)
+
+    zero = np.zeros(3)
+    static = qn.propelling_follower_force(theta, zero, zero, p)
+    np.testing.assert_allclose(static, balance(zero, zero), rtol=0, atol=1e-9)
+    assert -static[1] == pytest.approx(4.705, abs=1e-3)
+    assert -static[1] < (m2 + m3) * g
+    for w, acc in RNG.uniform(-1.5, 1.5, (3, 2, 3)):
+        got = qn.propelling_follower_force(theta, w, acc, p)
+        np.testing.assert_allclose(got, balance(w, acc), rtol=0, atol=1e-9)
 
 
 def test_propelling_gravity_and_friction():
@@ -808,3 +883,39 @@ def test_derive_urdf_verb(capsys):
             main(["urdf", *bad])
         assert err.value.code == 2
         assert "urdf: error" in capsys.readouterr().err
+
+
+# --- the equations document names every slip -----------------------------------------------
+def _document_entries(model: str) -> dict[str, str]:
+    """The committed equations document's entries: heading number to its text."""
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "generated" / "equations" / f"{model}.md").read_text()
+    parts = text.split("\n### Eq ")[1:]
+    return {part.split(":", 1)[0]: part for part in parts}
+
+
+def test_document_names_the_slips_of_eq_6_to_37():
+    """generated/equations/quadruped.md names each slip with its verdict: eq 6, 8, 10 with the
+    counted sizes (18, 15 × 18, 15) and AT = 0; eq 19's (AT)ᵀλ and the dropped Tᵉ; eq 25-27's
+    notation and why the stacked model is not generated; eq 37's friction without its
+    reaction (the computed f θ̇₄ leak) and the τ/T names; eq 35-36's closure has s_hoof."""
+    doc = _document_entries("quadruped")
+    e6 = doc["6, 8, 10"]
+    assert "Verdict: **typo**" in e6 and "15 × 18" in e6 and "6n = 18" in e6
+    assert "A T is zero in all 15 × 3 entries (computed)" in e6 and "rank is 15" in e6
+    e19 = doc["19 (constraints, external wrench)"]
+    assert "(AT)^T" in e19 and "TA is not defined" in e19 and "T^e" in e19
+    e25 = doc["25-27"]
+    assert "Verdict: **notation**" in e25 and "Not generated, because" in e25
+    assert "decoupled" in e25
+    e37 = doc["23, 37 (τᶠ)"]
+    assert "Verdict: **gap**" in e37 and "f \\dot\\theta_4" in e37 and "\\tau_i^f" in e37
+    assert "s_{hoof}" in doc["35, 36"]  # the closure with the hoof spacing of its own
+
+
+def test_hexapod_document_names_the_n_eta_notation():
+    """generated/equations/hexapod.md: eq 1 and 3's n and eq 13's η are one pose vector."""
+    entry = _document_entries("hexapod")["1-3, 13, 16 (notation)"]
+    assert "Verdict: **notation**" in entry and "\\boldsymbol{n}" in entry
+    assert "\\boldsymbol{\\eta}" in entry and "ψ" in entry

@@ -31,6 +31,7 @@ from derive.models.quadruped.sequences import (
     advance,
     advance_centres,
     advance_coriolis_matrix,
+    advance_friction_force,
     advance_gravity_force,
     balance,
     hoof,
@@ -57,6 +58,34 @@ def _zero_or_tex(diff: sp.Matrix) -> str:
     if diff == sp.zeros(*diff.shape):
         return f"zero in all {diff.rows} × {diff.cols} entries (computed)"
     return f"$${_tex(diff)}$$"
+
+
+def constraint_matrix(mech) -> sp.Matrix:
+    """A of eq 8 for a tree of revolute joints: At = 0 row by row, five rows a joint.
+
+    For joint k between parent p (or the ground) and child c at the point O: three rows
+    ``V_Gc + Ω_c × (O - G_c) - V_Gp - Ω_p × (O - G_p) = 0`` (O is one point of both bodies) and
+    two rows ``n · (Ω_c - Ω_p) = 0`` for the two axes n of the parent perpendicular to the
+    joint axis. A is r × 6n with r = 6l - Σ d_i (eq 9).
+    """
+    n = len(mech.bodies)
+    rows = []
+    for j in mech.joints:
+        child = mech.bodies[j.child]
+        frame = sp.eye(3) if j.parent is None else mech.bodies[j.parent].rotation
+        normals = [
+            frame[:, k] for k in range(3) if sp.simplify(frame[:, k] - j.axis) != sp.zeros(3, 1)
+        ]
+        block = [sp.zeros(5, 6) for _ in range(n)]
+        sides = [(j.child, 1)] + ([] if j.parent is None else [(j.parent, -1)])
+        for body, sign in sides:
+            r = child.origin - mech.bodies[body].centre
+            block[body][:3, :3] = sign * sp.eye(3)
+            block[body][:3, 3:] = -sign * skew(r)
+            for row, nvec in enumerate(normals):
+                block[body][3 + row, 3:] = sign * nvec.T
+        rows.append(sp.Matrix.hstack(*block))
+    return sp.Matrix.vstack(*rows)
 
 
 def equations() -> tuple[Equation, ...]:
@@ -119,7 +148,93 @@ def equations() -> tuple[Equation, ...]:
     hoof_offset = rotation_y(TH_HOOF) * sp.Matrix([P["d_4x"], 0, P["d_4z"]])
     a, b, s, c = P["a_s"], P["b_s"], sp.sin(TH_BAL), sp.cos(TH_BAL)
     eq34 = [0, -a * s, -b * c, a * c, -b * s, 1, 0, 0]  # as printed
-    return (
+    A = constraint_matrix(mech)
+    at_point = {x: sp.Rational(1, k + 3) for k, x in enumerate(sorted(A.free_symbols, key=str))}
+    rank = A.xreplace(at_point).rank()
+    AT = difference(A * T, sp.zeros(A.rows, T.cols))
+    n_b, n_j, d = len(mech.bodies), len(mech.joints), T.cols
+    dims = (
+        f"n = {n_b} bodies, l = {n_j} revolute joints (d_i = 1), d = {d}: "
+        f"$T^l = A^T\\lambda$ has 6n = {6 * n_b} entries (one wrench a body), A is "
+        f"r × 6n = {A.rows} × {A.cols} (r = 6l - Σ d_i = {6 * n_j - n_j}), λ has r = {A.rows}"
+    )
+    thd_all = sp.Matrix(THD)
+    friction_printed = B_no_reaction * (-P["f"] * thd_all)
+    entries = (
+        Equation(
+            "6, 8, 10",
+            "dimensions of $T^l$, A and λ, counted on the advance leg",
+            f"T^l = A^T\\lambda \\in \\mathbb{{R}}^{{{6 * n_b}}},\\ "
+            f"A \\in \\mathbb{{R}}^{{{A.rows} \\times {A.cols}}},\\ "
+            f"\\lambda \\in \\mathbb{{R}}^{{{A.rows}}}",
+            "T^l = (T_1^{lT} \\dots T_l^{lT})^T\\ (6l),\\ A: 6n \\times 6n,\\ "
+            "T^1 = A^t \\lambda,\\ \\lambda: d",
+            "typo",
+            f"Counted, not assumed: {dims}. A is built joint by joint "
+            "(`constraint_matrix`: three rows for the common point of parent and child, two "
+            "for the angular rates about the axes perpendicular to the joint axis); its rank "
+            f"is {rank} (at a rational test point) and A T is {_zero_or_tex(AT)}. "
+            "So $T^l$ is 6n-dimensional (eq 6 prints 6l "
+            "and lists $T_1^l \\dots T_l^l$, joints for bodies; the two agree only when l = n, "
+            "as on this open leg, not on the closed propelling chain, n = 5, l = 6); A is "
+            "r × 6n, not 6n × 6n (eq 8); eq 10's $T^1$ is $T^l$ and λ has one multiplier a "
+            "constraint row, r-dimensional, not d (the motorised joints). For the propelling "
+            "closure legdyn returns its two multipliers, the ground force on the following "
+            "leg's hoof (`propelling_follower_force`).",
+        ),
+        Equation(
+            "19 (constraints, external wrench)",
+            "elimination of the constraint wrench by $T^T$",
+            "T^T T^l = T^T A^T \\lambda = (A T)^T \\lambda = 0,\\quad "
+            "\\tau^m + T^T T^e = I\\ddot\\theta^I + C\\dot\\theta^I - \\tau^f - \\tau^g",
+            "(TA)^T\\lambda = 0,\\quad \\tau^m = I\\ddot\\theta^I + C\\dot\\theta^I "
+            "- \\tau^f - \\tau^g",
+            "typo",
+            f"TA is not defined (T is 6n × d = {T.rows} × {T.cols}, A is r × 6n = "
+            f"{A.rows} × {A.cols}); the product that vanishes is AT ({A.rows} × {T.cols}, "
+            "zero as computed under eq 6, 8, 10, because At = 0 for every θ̇), so "
+            "$T^T T^l = (AT)^T\\lambda = 0$. Eq 19 also drops the external wrench $T^e$ of "
+            "eq 1 without a word: with it the left side is $\\tau^m + T^T T^e$. The sequence "
+            "functions have $T^e = 0$ (ground contact enters as a closure, f(θ) = 0); the "
+            "whole robot's `inverse_dynamics` returns the generalised force that the motors "
+            "and any contact wrench together must supply.",
+        ),
+        Equation(
+            "25-27",
+            "the stacked model of a step j (notation, and why it is not generated)",
+            "\\tau^j = h^j\\ddot\\theta^j + H^j,\\ h^j = \\mathrm{blkdiag}(h^j_s),\\ "
+            "h^j_s \\in \\mathbb{R}^{q_{j,s} \\times q_{j,s}}\\ (s = 1 \\dots S_j)",
+            "\\tau_i^j = h_i^j\\ddot\\theta_i^j + H_i^j\\ (i = 1 \\dots q_j),\\ "
+            "h_i^j: q_j \\times q_j,\\ h^j = \\mathrm{diag}(h_1^j \\dots h_{q_j}^j)",
+            "notation",
+            "$q_j$ is used both for the number of sequences of step j (i = 1 … $q_j$) and "
+            "for the size of each block ($h_i^j$ is $q_j \\times q_j$), and 'q_j number of "
+            "generalised variables in the sequence j' uses j, the step, for the sequence. "
+            "Read: step j has sequences s = 1 … $S_j$, sequence s has $q_{j,s}$ variables, "
+            "$h^j$ is square of size $\\sum_s q_{j,s}$. The block-diagonal $h^j$ treats the "
+            "sequences as dynamically decoupled; the platform's motion in propelling couples "
+            "them (the swinging legs hang from it). Not generated, because eq 26 holds no "
+            "expression of its own: its blocks are the generated `<sequence>_mass_matrix` "
+            "and `<sequence>_inverse_dynamics` at θ̈ = 0 ($H = C\\dot\\theta - \\tau^f - "
+            "\\tau^g$), and which blocks a step stacks, with which leg in which role, is the "
+            "gait's run-time choice. `studies/quadruped_walk.py` stacks them per step and "
+            "measures the coupling that the block form neglects (Findings).",
+        ),
+        _compare(
+            "23, 37 (τᶠ)",
+            "generalised friction $\\tau^f = T^T T^f$, viscous joint torques with reactions",
+            advance_friction_force(),
+            friction_printed,
+            "gap",
+            "Derived with $-f\\dot\\theta_j e_j$ on the child of joint j and "
+            "$+f\\dot\\theta_j e_j$ on its parent. Printed: $[0^{(3)}; -f\\dot\\theta_i]$ "
+            "on each link i alone (shown: $T^T$ of those wrenches, about the joint axes): "
+            "without the reaction the knee's friction leaks into the hip-flexion row, as for "
+            "the motor torques. Eq 37 also names the body wrenches $\\tau_i^f, \\tau_i^m, "
+            "\\tau_i^g$, the symbol eq 22-24 give the generalised actions "
+            "$\\tau = T^T T$; the wrenches are $T_i^f, T_i^m, T_i^g$ of eq 1, and the "
+            "moment slot holds a scalar where a 3-vector belongs.",
+        ),
         _compare(
             "3 (R_i)",
             "velocity terms $R_i M_i t_i$ of one body, $t_i = [V_G; \\Omega]$",
@@ -260,6 +375,27 @@ def equations() -> tuple[Equation, ...]:
             "$\\dot\\theta^I$ and the transpose of Q are slips (T is a matrix, Q a block row).",
         ),
     )
+    return tuple(sorted(entries, key=lambda e: PAPER_ORDER.index(e.number)))
+
+
+PAPER_ORDER = (  # the entries in the paper's order
+    "3 (R_i)",
+    "6, 8, 10",
+    "17",
+    "19 (constraints, external wrench)",
+    "21",
+    "22, 37 (τᵐ)",
+    "23, 37 (τᶠ)",
+    "24, 37 (τᵍ)",
+    "25-27",
+    "28",
+    "29",
+    "30",
+    "31",
+    "32",
+    "33, 34",
+    "35, 36",
+)
 
 
 # What the derivation found against the paper and what the studies show (was the README's).
@@ -277,11 +413,19 @@ FINDINGS = (
     "functions); their forward dynamics use an explicit LDLᵀ and raise where the inertia "
     "matrix, or $J_d$ of the closed chain, is singular.",
     "**Differences from the printed equations** (each computed above): eq 3's $R_i$ is wrong; "
+    "eq 6, 8 and 10 miscount (Tˡ is 6n-dimensional, A is r × 6n, λ is r-dimensional: 18, "
+    "15 × 18 and 15 on the advance leg, counted from the built A with AT = 0); eq 17 has a "
+    "trailing θ̇ᴵ and a transpose too many; eq 19's (TA)ᵀλ is (AT)ᵀλ, and eq 19 drops the "
+    "external wrench Tᵉ of eq 1; eq 25-27 use $q_j$ for both the number of sequences and "
+    "the size of a block, and their block-diagonal $h^j$ assumes decoupled sequences (not "
+    "generated: its blocks are the sequences' functions, the stacking the gait's choice); "
     "eq 31 agrees once the printed letter A is read as the digit 4, and misses the z row of "
     "$V_{G_2}$; eq 30's rows agree where they match ($\\Omega$ in the θ₂-rotated frame), but "
     "two printed rows match nothing and two are missing; eq 32 is a sign convention; eq 37 "
-    "loses the knee torque's reaction and puts the weight in the moment slot; eq 35-36 "
-    "(propelling, Fig 5 not available) are inconsistent and re-derived as a closed chain. "
+    "loses the reactions of the knee's motor torque and friction on the parent, puts the "
+    "weight in the moment slot and names the body wrenches τ, the symbol of the generalised "
+    "actions; eq 35-36 (propelling, Fig 5 not available) are inconsistent and re-derived as "
+    "a closed chain with the robot's two spacings (hips 2 a_hip apart, hoofs `s_hoof`). "
     "The paper gives no numbers: every default parameter is an assumption, documented in "
     "the parameter table.",
     "**The whole robot by the spatial recursions.** `mass_matrix`, `inverse_dynamics` and "
@@ -300,13 +444,22 @@ FINDINGS = (
     "`forward_dynamics` raises (`p`) unless every mass and principal inertia is positive, "
     "which makes M(q) positive definite for every q.",
     "**Study: one cycle of the walking gait** (`python -m studies.quadruped_walk`, writes "
-    "`out/quadruped_walk_torques.{csv,png}`). Four steps of §4.2 (right fore, left hind, left "
-    "fore, right hind), each advance → hoof orientation → balancing → propelling, the feet "
-    "on minimum-jerk Cartesian paths turned into joint trajectories by closed-form inverse "
-    "kinematics, and the torques of each sequence from its generated inverse dynamics "
-    "(eq 26). The study's docstring states its reading of the paper: the propelling pair is "
-    "a lateral pair in every step (the generated chain uses one length `s_prop` for "
-    "hip-to-hip and hoof-to-hoof, which forbids the diagonal pairs of steps 1 and 3 with a "
-    "level body). Peak torques: propelling hoof 31.4 N m, hip_y 24.3 N m (mostly holding "
-    "the platform's weight), balancing 16.6 N m, advance hip_y 2.3 N m.",
+    "`out/quadruped_walk_torques.{csv,png}` and `out/quadruped_walk.json`). The four steps of "
+    "§4.2: fr, hl, fl, hr advance in steps 1-4, the next leg to advance prepares, and the two "
+    "others support: (fl, hr) and (fr, hl) diagonal in steps 1 and 3, (fr, hr) and (fl, hl) "
+    "lateral in steps 2 and 4, the front one propelling, the hind one following. The "
+    "propelling chain stands on either pair because its hips and hoofs have their own "
+    "spacings (`s_hoof` 0.45 m diagonal, 0.55 m lateral; with one length for both, as "
+    "before, no step closes). A step's sequences run together, stacked as eq 26 stacks them "
+    "(11 × 11 block-diagonal $h^j$, equal to the blocks' torques to 7e-15 N m); the coupling "
+    "the blocks neglect, measured with the whole robot's `inverse_dynamics` for the swinging "
+    "legs with the platform accelerating as in propelling, is at most 0.067 N m (hip_y, 5 % "
+    "of its 1.23 N m peak). Not in any block: the two swinging legs' weight, 2 × 2.1 kg, "
+    "hangs on the platform outside the propelling chain (massless there, as in §4.4.4). The "
+    "follower is passive, and a bent unactuated leg takes no load from the platform: the "
+    "ground's force on its hoof (λ of eq 10, `propelling_follower_force`) is 5.0-6.2 N "
+    "(diagonal) and 6.1-7.2 N (lateral), part of its own links' 14.7 N, of a chain weight of "
+    "107.9 N; the propelling leg carries the rest. Peak torques: propelling hoof 31.0 N m, "
+    "hip_y 24.5 N m, knee 17.3 N m (mostly holding the platform's weight), balancing 7.7 N m, "
+    "advance and preparing hip_y 1.23 N m.",
 )

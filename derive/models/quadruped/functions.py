@@ -54,7 +54,9 @@ from derive.models.quadruped.robot import (
 from derive.models.quadruped.sequences import (
     JD_GUARD,
     LEG_GRAVITY,
+    PROP_ACCS,
     PROP_Q,
+    PROP_QD,
     TH,
     THD,
     THDD,
@@ -72,6 +74,7 @@ from derive.models.quadruped.sequences import (
     balance,
     hoof,
     propelling,
+    propelling_follower_force,
 )
 
 HADAMARD_GUARD = 1e-9  # det(I) / prod(diag I) below this: the inertia matrix is singular
@@ -201,6 +204,17 @@ def propelling_functions() -> tuple[FunctionSpec, ...]:
         "theta", PROP_Q, "rad", "θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee)"
     )
     p = Input.vector("p", P_SYMBOLS, "SI", "parameter vector, order PARAM_NAMES")
+    theta_dot = Input.vector("theta_dot", PROP_QD[:3], "rad/s", "rates θ̇ᴵ")
+    theta_ddot = Input.vector("theta_ddot", PROP_ACCS, "rad/s^2", "accelerations θ̈ᴵ")
+    follower = FunctionSpec(
+        "propelling_follower_force",
+        "Ground force on the following (passive) leg's hoof, λ of eq 10 for the closure: "
+        "J_dᵀ λ = Q_dᵀ (M ṫ + R M t - Tᵍ) + f θ̇ᴰ; the follower carries -F_z (z down).",
+        f"{CITE}, eq 10, 12-19 (the multipliers the complement eliminates)",
+        (theta, theta_dot, theta_ddot, p),
+        (Output.of("F", propelling_follower_force(), "N", "(F_x, F_z) on hoof j, leg frame"),),
+        (guard,),
+    )
     closure = FunctionSpec(
         "propelling_closure",
         "Loop closure f(θ) of the propelling chain (zero on the mechanism).",
@@ -219,6 +233,7 @@ def propelling_functions() -> tuple[FunctionSpec, ...]:
             guards=(guard,),
         ),
         closure,
+        follower,
     )
 
 

@@ -83,12 +83,14 @@ PARAMS = (
     Param("a_s", 0.0, "m", "a of eq 34: y of G_s - O_{i+2} at θ = 0", _S_SOURCE, "a"),
     Param("b_s", -0.45, "m", "b of eq 34: z of G_s - O_{i+2} at θ = 0 (z down)", _S_SOURCE, "b"),
     Param(
-        "s_prop",
+        "s_hoof",
         0.5,
         "m",
-        "hoof-to-hoof distance of the two support legs in propelling (§4.4.4)",
-        "assumed: 2 a_hip, the legs vertical at θ = 0",
-        "s",
+        "x of the front minus the hind support hoof in propelling (§4.4.4); the hips are "
+        "2 a_hip apart",
+        "assumed: 2 a_hip, both support legs vertical at θ = 0 (a lateral pair mid-stroke); "
+        "a run-time input: the walk sets it per step from its hoof positions",
+        "s_{hoof}",
     ),
     Param(
         "f",

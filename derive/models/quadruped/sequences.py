@@ -175,24 +175,27 @@ JD_GUARD = 1e-6  # |det J_d| / (l_12 l_23) below this: the passive leg is stretc
 
 
 @cache
-def propelling() -> tuple[Mechanism, sp.Expr, sp.Matrix]:
-    """Propelling (§4.4.4) as a planar closed chain: two support legs pinned at their hoofs.
+def propelling_tree() -> tuple[Mechanism, sp.Matrix]:
+    """Propelling (§4.4.4) as a planar chain: two support legs, the hoof of leg j still free.
 
     Fig 5 is not available, so the mechanism is re-derived from the text (eq 35-36 as printed
-    are inconsistent, see the equations document):
-    in the sagittal x-z plane of the leg frame (z down), the propelling leg i stands on its
-    hoof at O: lower link (hoof joint θ_hoof_i about y), upper link (knee θ_knee_i), platform
-    (hip θ_hip_i); the passive leg j hangs from the platform's other hip at ``-s_prop e_x``:
-    upper link (θ_hip_j), lower link (θ_knee_j), its hoof pinned at ``(-s_prop, 0, 0)``. That
-    closure is ``f(θ) = 0`` (eq 12, two rows), θᴵ = leg i's three motorised joints and
-    θᴰ = (θ_hip_j, θ_knee_j). Hip pieces and the other two legs are left out (massless); at
-    θ = 0 every link is vertical and the platform level.
+    are inconsistent, see the equations document): in the sagittal x-z plane of the leg frame
+    (z down), the propelling leg i (the front support leg) stands on its hoof at O: lower link
+    (hoof joint θ_hoof_i about y), upper link (knee θ_knee_i), platform (hip θ_hip_i); the
+    following leg j (the hind support leg) hangs from the platform's hind hip at
+    ``-2 a_hip e_x``: upper link (θ_hip_j), lower link (θ_knee_j). Its hoof belongs on the
+    ground at ``(-s_hoof, 0, 0)``: the closure ``f(θ) = 0`` (eq 12, two rows). Two spacings, as
+    the robot has them: the hips are ``2 a_hip`` apart on the platform (any front-hind pair,
+    lateral or diagonal: the chain is sagittal, its lateral offsets do not enter), the hoofs
+    ``s_hoof`` apart on the ground (the pair's stroke positions; a diagonal pair's differ).
+    Hip pieces and the other two legs are left out (massless); with ``s_hoof = 2 a_hip`` the
+    closure holds at θ = 0, every link vertical and the platform level.
 
-    Returns the reduced mechanism, ``det J_d`` and f(θ).
+    Returns the open tree (every joint rate a generalised velocity) and f(θ).
     """
     a_h, h_k, k_h, p_ = PROP_Q[0], PROP_Q[1], PROP_Q[2], PROP_QD
     l12, l23, d2, d3 = P["l_12"], P["l_23"], P["d_2"], P["d_3"]
-    s = P["s_prop"]
+    hips = 2 * P["a_hip"]
     tree = Tree(PROP_QD)
     low_i = tree.add(
         "lower_i", None, "y", a_h, p_[0], (0, 0, 0), P["m_3"], inertia_of("3"), (0, 0, d3 - l23)
@@ -209,7 +212,15 @@ def propelling() -> tuple[Mechanism, sp.Expr, sp.Matrix]:
         (0, 0, d2 - l12),
     )
     platform = tree.add(
-        "platform", up_i, "y", k_h, p_[2], (0, 0, -l12), P["m_p"], inertia_of("p"), (-s / 2, 0, 0)
+        "platform",
+        up_i,
+        "y",
+        k_h,
+        p_[2],
+        (0, 0, -l12),
+        P["m_p"],
+        inertia_of("p"),
+        (-hips / 2, 0, 0),
     )
     up_j = tree.add(
         "upper_j",
@@ -217,7 +228,7 @@ def propelling() -> tuple[Mechanism, sp.Expr, sp.Matrix]:
         "y",
         PROP_Q[3],
         p_[3],
-        (-s, 0, 0),
+        (-hips, 0, 0),
         P["m_2"],
         inertia_of("2"),
         (0, 0, d2),
@@ -227,6 +238,54 @@ def propelling() -> tuple[Mechanism, sp.Expr, sp.Matrix]:
     )
     b = tree.bodies[low_j]
     hoof_j = b.origin + b.rotation * sp.Matrix([0, 0, l23])
-    f = sp.Matrix([hoof_j[0] + s, hoof_j[2]])
-    mech, det = close_chain(tree.mechanism(), f, PROP_Q[3:], PROP_QD[3:])
+    f = sp.Matrix([hoof_j[0] + P["s_hoof"], hoof_j[2]])
+    return tree.mechanism(), f
+
+
+@cache
+def propelling() -> tuple[Mechanism, sp.Expr, sp.Matrix]:
+    """The propelling chain closed by f(θ) = 0 (eq 12-17): θᴵ = leg i's three motorised
+    joints, θᴰ = (θ_hip_j, θ_knee_j), T = Q_i + Q_d H (:func:`propelling_tree`).
+
+    Returns the reduced mechanism, ``det J_d`` and f(θ).
+    """
+    tree, f = propelling_tree()
+    mech, det = close_chain(tree, f, PROP_Q[3:], PROP_QD[3:])
     return mech, det, f
+
+
+PROP_ACCS = sp.symbols("thdd_prop_0:3", **_R)
+
+
+@cache
+def propelling_follower_force() -> sp.Matrix:
+    """The ground's force on the following leg's hoof, ``λ`` of eq 10 for the closure.
+
+    The complement eliminates the constraint wrench ``Aᵀλ`` (eq 19); its two multipliers come
+    back from the rows of the open tree that belong to the passive joints θᴰ (no motor, viscous
+    friction ``-f θ̇``): ``Q_dᵀ (M ṫ + R M t - Tᵍ) + f θ̇ᴰ = J_dᵀ λ`` with ``ṫ = T θ̈ᴵ + Ṫ θ̇ᴵ``
+    of the closed chain, ``θ̇ᴰ = H θ̇ᴵ`` and ``J_d = ∂f/∂θᴰ``. λ = (F_x, F_z) in the leg frame
+    (z down): the follower carries ``-F_z``.
+    """
+    tree, f = propelling_tree()
+    mech, _, _ = propelling()
+    rates = mech.rates
+    T, Td = mech.T, twist_rate_matrix(mech)
+    t = T * sp.Matrix(rates)
+    a = T * sp.Matrix(PROP_ACCS) + Td * sp.Matrix(rates)
+    grav = sp.Matrix(LEG_GRAVITY)
+    W = sp.zeros(T.rows, 1)
+    for k, body in enumerate(mech.bodies):
+        Mk = body.mass_block()
+        rows = slice(6 * k, 6 * k + 6)
+        W[rows, 0] = (
+            Mk * a[rows, 0]
+            + body.angular_velocity_block() * (Mk * t[rows, 0])
+            - sp.Matrix.vstack(body.mass * grav, sp.zeros(3, 1))
+        )
+    dep = [tree.rates.index(r) for r in PROP_QD[3:]]
+    Q_d = tree.T.extract(list(range(tree.T.rows)), dep)
+    thd_dep = sp.Matrix(mech.coord_rates[3:])
+    rhs = Q_d.T * W + P["f"] * thd_dep
+    J_d = f.jacobian(sp.Matrix(PROP_Q[3:]))
+    return J_d.T.adjugate() * rhs / J_d.det(method="berkowitz")

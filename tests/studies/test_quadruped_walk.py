@@ -1,13 +1,15 @@
-"""The quadruped walking-gait study (studies/quadruped_walk.py): IK, continuity, eq 19, outputs.
+"""The quadruped walking-gait study (studies/quadruped_walk.py): IK, the roles of §4.2,
+continuity, eq 19 and eq 26, the follower's load, outputs.
 
 Tolerances are stated at each assertion. Angles in rad, lengths in m, torques in N m. The cycle
-is sampled with the default 201 samples a sequence unless a test says otherwise.
+is sampled with the default 201 samples a step unless a test says otherwise.
 """
 
 from __future__ import annotations
 
 import csv
 import itertools
+import json
 
 import numpy as np
 import pytest
@@ -29,7 +31,7 @@ def walk():
 
 @pytest.fixture(scope="module")
 def fine_walk():
-    """2001 samples a sequence (dt = 0.1-0.3 ms) for the difference checks."""
+    """2001 samples a step (dt = 0.6 ms) for the difference checks."""
     return qw.run(qw.Gait(samples=2001))
 
 
@@ -110,24 +112,52 @@ def test_jacobian_and_rates_against_differences():
 
 
 # --- the planned cycle ----------------------------------------------------------------------
+def test_roles_are_the_papers():
+    """§4.2: steps 1 and 3 stand on a diagonal pair, 2 and 4 on a lateral pair; in each step
+    one leg advances, the next one to advance prepares, the two others support (one front leg
+    propelling, one hind leg following); each leg advances once and prepares once a cycle."""
+    roles = qw.ROLES
+    assert [r.kind for r in roles] == ["diagonal", "lateral", "diagonal", "lateral"]
+    assert [r.advancing for r in roles] == ["fr", "hl", "fl", "hr"]
+    assert [set(r.support) for r in roles] == [
+        {"fl", "hr"},
+        {"fr", "hr"},
+        {"fr", "hl"},
+        {"fl", "hl"},
+    ]
+    for j, r in enumerate(roles):
+        assert r.preparing == roles[(j + 1) % 4].advancing
+        assert {r.advancing, r.preparing, *r.support} == set(qw.LEGS)
+        assert qw.FRONT[r.propelling] and not qw.FRONT[r.following]
+    assert sorted(r.advancing for r in roles) == sorted(qw.LEGS)
+    assert sorted(r.preparing for r in roles) == sorted(qw.LEGS)
+
+
 def test_cycle_structure(walk):
-    """16 sequences in the order of the module docstring; each step advances its leg by the
-    stride (1e-12 m); the pairs and the advancing legs follow ORDER / PAIRS."""
-    segs = walk.segments
+    """20 sequences, five a step in SEQUENCES order, all of a step over the same times (eq 26:
+    together); the advancing leg goes from mid-swing (lift above the ground, 1e-12 m) to its
+    placing at +stride/4, the preparing leg from its lift-off at -stride/4 to mid-swing; the
+    platform advances stride/4 a step and the stride in the cycle (1e-12 m)."""
+    segs, g = walk.segments, walk.gait
     assert [(s.step, s.sequence) for s in segs] == [
         (j, seq) for j in range(1, 5) for seq in qw.SEQUENCES
     ]
-    for j, leg in enumerate(qw.ORDER):
-        adv = segs[4 * j]
-        k = qw.LEGS.index(leg)
-        assert adv.legs == (leg,)
-        assert adv.rel[-1, k, 0] - adv.rel[0, k, 0] == pytest.approx(walk.gait.stride, abs=1e-12)
-        # the swing clears the ground (z < height) and reaches the lift at mid-swing (1e-12 m)
-        z = adv.rel[:, k, 2]
-        assert z.max() <= walk.gait.height + 1e-12
-        assert walk.gait.height - z.min() == pytest.approx(walk.gait.lift, abs=1e-12)
-        assert segs[4 * j + 3].legs == qw.PAIRS[j]
-    assert segs[-1].body_x[-1] == pytest.approx(walk.gait.stride, abs=1e-12)
+    for role in qw.ROLES:
+        step = walk.step(role.step)
+        for seg in step[1:]:
+            np.testing.assert_array_equal(seg.t, step[0].t)
+        ka, kp = qw.LEGS.index(role.advancing), qw.LEGS.index(role.preparing)
+        rel = step[0].rel
+        assert g.height - rel[0, ka, 2] == pytest.approx(g.lift, abs=1e-12)
+        assert rel[-1, ka] == pytest.approx([g.stride / 4, 0, g.height], abs=1e-12)
+        assert rel[0, kp] == pytest.approx([-g.stride / 4, 0, g.height], abs=1e-12)
+        assert g.height - rel[-1, kp, 2] == pytest.approx(g.lift, abs=1e-12)
+        assert rel[:, [ka, kp], 2].max() <= g.height + 1e-12  # the swings stay off the ground
+        body = step[0].body_x
+        assert body[-1] - body[0] == pytest.approx(g.stride / 4, abs=1e-12)
+        assert step[0].legs == (role.advancing,) and step[1].legs == (role.preparing,)
+        assert step[4].legs == role.support
+    assert segs[-1].body_x[-1] == pytest.approx(g.stride, abs=1e-12)
 
 
 def test_fk_of_the_joint_trajectories_is_the_hoof_path(walk):
@@ -138,28 +168,29 @@ def test_fk_of_the_joint_trajectories_is_the_hoof_path(walk):
 
 
 def test_joint_trajectories_continuous(walk):
-    """At every sequence boundary (and from the end of the cycle to its start) the angles of
-    all 16 leg joints and of the sway agree to 1e-12 rad, and rates and accelerations are 0
-    on both sides to 1e-12 (rest to rest, quintic scaling): the trajectories are C²."""
-    segs = walk.segments
-    for a, b in [*itertools.pairwise(segs), (segs[-1], segs[0])]:
+    """At every step boundary (and from the end of the cycle to its start) the angles of all 16
+    leg joints and of the sway agree to 1e-12 rad, and rates and accelerations are 0 on both
+    sides to 1e-12 (rest to rest, quintic scaling): the trajectories are C²."""
+    firsts = [walk.step(j)[0] for j in range(1, 5)]
+    for a, b in [*itertools.pairwise(firsts), (firsts[-1], firsts[0])]:
         np.testing.assert_allclose(a.q[-1], b.q[0], rtol=0, atol=1e-12)
         assert abs(a.sway[-1] - b.sway[0]) < 1e-12
         for arr in (a.qd[-1], a.qdd[-1], b.qd[0], b.qdd[0]):
             assert np.abs(arr).max() < 1e-12
         for arr in (a.sway_d[-1], a.sway_dd[-1], b.sway_d[0], b.sway_dd[0]):
             assert abs(arr) < 1e-12
-        assert a.t[-1] == pytest.approx(b.t[0] if b is not segs[0] else walk.period, abs=1e-12)
+        assert a.t[-1] == pytest.approx(b.t[0] if b is not firsts[0] else walk.period, abs=1e-12)
 
 
 def test_rates_are_the_derivatives_of_the_angles(fine_walk):
-    """Within every sequence (2001 samples): the trapezoid of θ̇ over each interval equals Δθ
-    to 1.5 dt³/12 max|θ'''| + 1e-15 rad (its error bound, θ''' from the differences of θ̈;
-    at most 1.3e-8 rad here), so no angle jumps; central differences of θ equal θ̇ to 1e-4
-    rad/s and second differences equal θ̈ to 2e-3 rad/s² (truncation dt²/6 |θ'''| ≤ 6e-5,
-    dt²/12 |θ''''| ≤ 1e-3). Same for the sway θ of S."""
+    """Within every step (2001 samples): the trapezoid of θ̇ over each interval equals Δθ to
+    1.5 dt³/12 max|θ'''| + 1e-15 rad (its error bound, θ''' from the differences of θ̈; at most
+    1.3e-8 rad here), so no angle jumps; central differences of θ equal θ̇ to 1e-4 rad/s and
+    second differences equal θ̈ to 2e-3 rad/s². Same for the sway θ of S, which moves in every
+    step (to and from the lateral supports)."""
     moved = 0
-    for seg in fine_walk.segments:
+    for j in range(1, 5):
+        seg = fine_walk.step(j)[0]
         dt = seg.t[1] - seg.t[0]
         for q, qd, qdd in ((seg.q, seg.qd, seg.qdd), (seg.sway, seg.sway_d, seg.sway_dd)):
             trap = (qd[1:] + qd[:-1]) * dt / 2
@@ -171,28 +202,29 @@ def test_rates_are_the_derivatives_of_the_angles(fine_walk):
             fd2 = (q[2:] - 2 * q[1:-1] + q[:-2]) / dt**2
             np.testing.assert_allclose(fd1, qd[1:-1], rtol=0, atol=1e-4)
             np.testing.assert_allclose(fd2, qdd[1:-1], rtol=0, atol=2e-3)
-            moved += np.abs(qd).max() > 0.1
-    assert moved >= 14  # every sequence moves something (the two sway holds move legs not)
+            moved += np.abs(qd).max() > 0.05
+    assert moved == 8
 
 
 def test_stance_hoofs_do_not_slip_and_stay_flat(walk):
-    """In propelling every hoof is on the ground: its world x (body + hip + relative x) is
-    constant to 1e-12 m and the hoof parallel to the ground, θ₃ + θ₄ + θ_hoof = 0 (1e-12)."""
-    for seg in walk.segments:
-        if seg.sequence != "propelling":
-            continue
-        for k, leg in enumerate(qw.LEGS):
+    """The two support legs of each step stand still on the ground: world x (body + hip +
+    relative x) constant to 1e-12 m, the hoof parallel to the ground (θ₃ + θ₄ + θ_hoof = 0,
+    1e-12) and hip_x at rest (the chain is sagittal)."""
+    for role in qw.ROLES:
+        seg = walk.step(role.step)[0]
+        for leg in role.support:
+            k = qw.LEGS.index(leg)
             hip = par("a_hip") * (1 if qw.FRONT[leg] else -1)
             world = seg.body_x + hip + seg.rel[:, k, 0]
             assert np.ptp(world) < 1e-12
             assert np.abs(seg.q[:, k, 1] + seg.q[:, k, 2] + seg.q[:, k, 3]).max() < 1e-12
-            assert np.abs(seg.q[:, k, 0]).max() < 1e-12  # hip_x at rest, the chain is sagittal
+            assert np.abs(seg.q[:, k, 0]).max() < 1e-12
 
 
 def test_hoof_orientation_makes_the_hoof_parallel(walk):
-    """Hoof orientation starts with the hoof tilted by the lower link's swing (> 0.2 rad) and
-    ends parallel to the ground (absolute angle θ₃ + θ₄ + θ_hoof = 0, 1e-12 rad); the
-    generated hoof functions are called with that absolute angle."""
+    """Hoof orientation starts with the hoof tilted by the leg's swing (0.41 rad, > 0.2) and
+    ends parallel to the ground (absolute angle θ₃ + θ₄ + θ_hoof = 0, 1e-12 rad); the generated
+    hoof functions are called with that absolute angle (1e-15) and the hoof's own rates."""
     for seg in walk.segments:
         if seg.sequence != "hoof":
             continue
@@ -201,6 +233,7 @@ def test_hoof_orientation_makes_the_hoof_parallel(walk):
         assert abs(absolute[0]) > 0.2
         assert abs(absolute[-1]) < 1e-12
         np.testing.assert_allclose(seg.theta[:, 0], absolute, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(seg.theta_dot[:, 0], seg.qd[:, k, 3])
 
 
 # --- dynamics -------------------------------------------------------------------------------
@@ -210,21 +243,40 @@ def test_torques_are_eq19(walk):
     1e-10 N m; and the reported torques have the power of the mechanism's own: Σ τ θ̇ over the
     reported joints (paper convention) = Σ τ_native θ̇_native to 1e-12 W."""
     for seg in walk.segments:
-        m = seg.mechanism
+        m, p = seg.mechanism, seg.p
         th, thd, thdd = seg.theta, seg.theta_dot, seg.theta_ddot
-        inertia = getattr(qn, f"{m}_mass_matrix")(th, P)
-        C = getattr(qn, f"{m}_coriolis")(th, thd, P)
+        inertia = getattr(qn, f"{m}_mass_matrix")(th, p)
+        C = getattr(qn, f"{m}_coriolis")(th, thd, p)
         tau = (
             np.einsum("nij,nj->ni", inertia, thdd)
             + np.einsum("nij,nj->ni", C, thd)
-            - getattr(qn, f"{m}_friction")(th, thd, P)
-            - getattr(qn, f"{m}_gravity")(th, P)
+            - getattr(qn, f"{m}_friction")(th, thd, p)
+            - getattr(qn, f"{m}_gravity")(th, p)
         )
         np.testing.assert_allclose(seg.tau_native, tau, rtol=0, atol=1e-10)
         rates = np.column_stack([seg.angle(leg, j)[1] for leg, j in seg.joints])
         power = (seg.tau * rates).sum(axis=1)
         native = (seg.tau_native * thd).sum(axis=1)
         np.testing.assert_allclose(power, native, rtol=0, atol=1e-12)
+
+
+def test_eq26_stacks_the_blocks(walk):
+    """Eq 26 per step: τʲ = hʲ θ̈ʲ + Hʲ with hʲ = blkdiag of the five sequences' mass matrices
+    (3 + 3 + 1 + 1 + 3 = 11, symmetric, positive definite) equals the stacked per-sequence
+    torques to 1e-12 N m; hʲ has no entry outside its blocks."""
+    for j in range(1, 5):
+        h, _, _, tau = qw.stack_step(walk, j)
+        assert h.shape[1:] == (11, 11)
+        stacked = np.concatenate([seg.tau_native for seg in walk.step(j)], axis=1)
+        np.testing.assert_allclose(tau, stacked, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(h, np.swapaxes(h, 1, 2), rtol=0, atol=1e-15)
+        assert np.linalg.eigvalsh(h).min() > 0
+        mask = np.ones((11, 11), bool)
+        at = 0
+        for size in (3, 3, 1, 1, 3):
+            mask[at : at + size, at : at + size] = False
+            at += size
+        assert np.abs(h[:, mask]).max() == 0
 
 
 def _weight_moments(th: np.ndarray) -> np.ndarray:
@@ -268,29 +320,69 @@ def test_static_torques_are_gravity(walk):
         np.testing.assert_allclose(tau, _weight_moments(th), rtol=0, atol=1e-12)
 
 
-def test_propelling_chain_stays_closed(walk):
-    """Along every propelling sequence the closure f(θ) of the generated chain (eq 12) stays
-    below 1e-12 m, the platform stays level (θ_hoof_i + θ_knee_i + θ_hip_i = 0, 1e-12 rad) and
-    the passive leg j's angles are its own IK (the pair moves as a parallelogram)."""
-    n = 0
-    for seg in walk.segments:
-        if seg.sequence != "propelling":
-            continue
-        n += len(seg.t)
-        assert np.abs(qn.propelling_closure(seg.theta, P)).max() < 1e-12
+def test_propelling_chain_stays_closed_on_both_pairs(walk):
+    """Along every propelling sequence the closure f(θ) of the generated chain (eq 12), with
+    the step's s_hoof, stays below 1e-12 m and the platform stays level (θ_hoof_i + θ_knee_i +
+    θ_hip_i = 0, 1e-12 rad); s_hoof is 2 a_hip - stride/4 on the diagonal pairs and
+    2 a_hip + stride/4 on the lateral ones (1e-12 m): the hips and the hoofs have their own
+    spacings. With s_hoof = 2 a_hip (one length for both) no step's chain closes
+    (|f| > 0.01 m)."""
+    for role in qw.ROLES:
+        seg = walk.step(role.step)[qw.SEQUENCES.index("propelling")]
+        s_hoof = seg.p[qn.PARAM_NAMES.index("s_hoof")]
+        sign = -1 if role.kind == "diagonal" else 1
+        assert s_hoof == pytest.approx(2 * par("a_hip") + sign * walk.gait.stride / 4, abs=1e-12)
+        assert np.abs(qn.propelling_closure(seg.theta, seg.p)).max() < 1e-12
         assert np.abs(seg.theta[:, :3].sum(axis=1)).max() < 1e-12
-        kj = qw.LEGS.index(seg.legs[1])
-        np.testing.assert_allclose(seg.theta[:, 3:], seg.q[:, kj, 1:3], rtol=0, atol=0)
-        assert np.ptp(seg.theta[:, 3]) > 0.05  # leg j really moves with the body
-    assert n == 4 * walk.gait.samples
+        assert np.ptp(seg.theta[:, 3]) > 0.05  # the follower really moves with the body
+        one_length = qn.params(s_hoof=2 * par("a_hip"))
+        assert np.abs(qn.propelling_closure(seg.theta, one_length)).max() > 0.01
 
 
-def test_propelling_needs_s_prop_equal_to_hip_distance():
-    """The study refuses parameters whose propelling chain would not match the hips."""
-    with pytest.raises(ValueError, match="s_prop"):
-        qw.run(qw.Gait(samples=5), qn.params(s_prop=0.6))
+def test_follower_carries_only_part_of_its_own_links(walk):
+    """The follower is passive (no motor at its hip and knee): a bent, unactuated two-link leg
+    pinned at both ends takes no load from the platform, so the ground's force on its hoof
+    (propelling_follower_force, λ of eq 10) is upward and below its links' weight (m_2 + m_3) g
+    = 14.7 N in every step (measured 5.0-7.2 N, of a chain weight 107.9 N)."""
+    own = (par("m_2") + par("m_3")) * par("g")
+    for j in range(1, 5):
+        load = qw.follower_load(walk, j)
+        assert 0 < load["load_min_N"] <= load["load_max_N"] < own
+        assert load["chain_weight_N"] == pytest.approx(107.91, abs=1e-9)
 
 
+def test_whole_robot_mapping_and_neglected_coupling(walk):
+    """The whole robot's joints map to the paper's as hip_x = θ₂, hip_y = -θ₃, knee = -θ₄: with
+    the hoof massless its static joint torques equal advance's (1e-12 N m) at random poses.
+    The coupling that eq 26's blocks neglect for the swinging legs (platform accelerating as
+    in propelling) is below 10 % of their peak advance torques (measured 0.067 N m at hip_y,
+    5 % of 1.23 N m) and zero at hip_x (the platform moves along x: 1e-12 N m)."""
+    p = qn.params(m_4=0.0)
+    rng = np.random.default_rng(5)
+    for th in rng.uniform(-0.8, 0.8, (5, 4)):
+        q = np.zeros(22)
+        for leg in qw.LEGS:
+            c = qn.Q_NAMES.index(f"{leg}_hip_x")
+            q[c : c + 4] = th * qw.URDF_SIGN
+        tau = qn.inverse_dynamics(q, np.zeros(22), np.zeros(22), p)
+        want = qn.advance_inverse_dynamics(th[:3], np.zeros(3), np.zeros(3), p)
+        for leg in qw.LEGS:
+            c = qn.Q_NAMES.index(f"{leg}_hip_x")
+            np.testing.assert_allclose(tau[c : c + 3] * qw.URDF_SIGN[:3], want, atol=1e-12)
+    coupling = qw.base_coupling(walk)
+    pk = qw.peaks(walk)
+    assert coupling["hip_x"] < 1e-12
+    for joint in ("hip_y", "knee"):
+        assert 0 < coupling[joint] < 0.1 * pk[("advance", joint)][0]
+
+
+def test_run_rejects_a_bad_parameter_vector():
+    """p of the wrong length is refused with its name and the expected shape."""
+    with pytest.raises(ValueError, match=r"p: expected shape \(35,\)"):
+        qw.run(qw.Gait(samples=5), np.ones(3))
+
+
+@pytest.mark.slow
 def test_backends_agree():
     """The C backend gives the numpy torques along the cycle to 1e-12 relative, 1e-12 N m."""
     a, b = qw.run(qw.Gait(samples=21)), qw.run(qw.Gait(samples=21), backend="c")
@@ -301,17 +393,19 @@ def test_backends_agree():
 
 # --- outputs --------------------------------------------------------------------------------
 def test_outputs_written(tmp_path, capsys):
-    """main() writes the CSV (header COLUMNS, 32 joint-series x 21 samples, finite numbers)
-    and a PNG, and prints the peak table; the CSV's peaks equal peaks() to 1e-6 N m
-    (the CSV has 9 significant digits)."""
+    """main() writes the CSV (header COLUMNS, 44 joint-series x 21 samples, finite numbers),
+    a PNG and quadruped_walk.json, and prints the steps and the peak table; the CSV's peaks
+    equal peaks() to 1e-6 N m (the CSV has 9 significant digits). The JSON names the roles as
+    the model names the legs, with diagonal support in steps 1 and 3 and lateral in 2 and 4,
+    and the peak torque per joint (1e-6 N m)."""
     assert qw.main(["--out", str(tmp_path), "--samples", "21"]) == 0
     out = capsys.readouterr().out
-    assert "peak |torque|" in out and "propelling" in out
+    assert "peak |torque|" in out and "propelling" in out and "diagonal" in out
     with (tmp_path / "quadruped_walk_torques.csv").open() as fh:
         rows = list(csv.reader(fh))
     assert tuple(rows[0]) == qw.COLUMNS
     body = rows[1:]
-    assert len(body) == 32 * 21
+    assert len(body) == 44 * 21
     values = np.array([[float(v) for v in r[5:]] for r in body])
     assert np.isfinite(values).all()
     assert {(int(r[1]), r[2]) for r in body} == {(j, s) for j in range(1, 5) for s in qw.SEQUENCES}
@@ -321,3 +415,16 @@ def test_outputs_written(tmp_path, capsys):
         assert max(col) == pytest.approx(peak, abs=1e-6)
     png = (tmp_path / "quadruped_walk_torques.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    data = json.loads((tmp_path / "quadruped_walk.json").read_text())
+    steps = data["steps"]
+    assert [s["step"] for s in steps] == [1, 2, 3, 4]
+    assert steps[0]["advancing"] == "fr"
+    for s in steps:
+        legs = {s["advancing"], s["preparing"], s["propelling"], s["following"]}
+        assert legs == set(qw.LEGS) and set(s["support"]) == {s["propelling"], s["following"]}
+        sides = {qw.SIDE[leg] for leg in s["support"]}
+        assert (len(sides) == 2) == (s["step"] in (1, 3))  # diagonal in steps 1 and 3
+    assert sorted(data["peak_torque_Nm"]) == sorted(qw.OUTPUT_JOINTS)
+    for joint, entry in data["peak_torque_Nm"].items():
+        best = max(v for (_, jn), (v, _, _) in qw.peaks(walk).items() if jn == joint)
+        assert entry["torque_Nm"] == pytest.approx(best, abs=1e-6)

@@ -48,8 +48,9 @@ reading; every number is assumed (the paper gives none; :class:`Gait`).
    G_s 0.45 m above the pivot at θ = 0, the defaults) about the x axis through the propelling
    leg's hoof: to θ = +``sway`` when the lateral support is on the right and -``sway`` on the
    left (steps 2 and 4), back to 0 on the diagonal supports (steps 1 and 3), whose support line
-   passes under the platform centre (its offset is reported). θ is not fed back into the leg
-   kinematics (eq 26's decoupling).
+   passes within 0.014 m of the platform centre with the defaults (``support_line_offset_m``
+   in the JSON; 0.15 m = b_hip for the lateral ones, which the roll of S is meant to make up).
+   θ is not fed back into the leg kinematics (eq 26's decoupling).
 5. **Hoof.** Flat on the ground in stance (θ_hoof = -(θ₃ + θ₄)); carried at its lift-off angle
    (relative to the lower link) while the leg prepares and advances (the advance chain of eq 28
    has no hoof body, so the hoof's weight and motor are not in the advance torques); turned

@@ -813,8 +813,8 @@ def plot(walk: Walk, path: Path) -> None:
         axes[0].text(
             (j + 0.5) * step_t,
             1.02,
-            f"step {role.step}: {role.advancing} advances, {role.preparing} prepares; "
-            f"{role.propelling} propels, {role.following} follows ({role.kind})",
+            f"step {role.step}: {role.kind} support\n{role.advancing} advances, "
+            f"{role.preparing} prepares\n{role.propelling} propels, {role.following} follows",
             transform=axes[0].get_xaxis_transform(),
             ha="center",
             fontsize=7,
@@ -837,7 +837,7 @@ def plot(walk: Walk, path: Path) -> None:
     fig.suptitle(
         "Quadruped walking gait (Bennani & Giri 1996, §4.2-4.4): motor torques, eq 26 per step"
     )
-    fig.tight_layout(rect=(0, 0, 1, 0.98))
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

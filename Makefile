@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup derive build test bench accuracy lint format check-generated contract studies demo clean
+.PHONY: setup derive build test bench accuracy lint format check-generated contract studies demo mutate clean
 
 setup: $(STAMP)
 
@@ -40,6 +40,9 @@ format: setup
 
 check-generated: setup   ## fail if generated/ differs from a fresh derivation
 	$(PY) -m derive --check --no-cache
+
+mutate: setup            ## plant tests/mutation's physics edits, re-derive, report which test catches each (slow; before a release)
+	$(PY) -m tests.mutation.run
 
 contract: setup          ## the public-API contract of DESIGN.md
 	$(PY) ../shared/tools/check_contract.py

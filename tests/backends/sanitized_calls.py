@@ -3,7 +3,9 @@
 Used by tests/backends/test_sanitizers.py (``LEGDYN_CFLAGS=-fsanitize=address,undefined``
 and the ASan runtime preloaded) and, once, by hand under valgrind memcheck
 (docs/reliability.md).
-Exits non-zero if any C result differs from NumPy's (rel 1e-12).
+Every function is called single, through the AoS batch (``_batch``, via the module) and
+through the SoA batch (``_batch_soa``, straight from the cffi library). Exits non-zero if any
+C result differs from NumPy's (rel 1e-12).
 """
 
 from __future__ import annotations
@@ -25,6 +27,27 @@ def inputs(ref, fn, rng, batch):
         else:
             out.append(rng.uniform(-0.5, 0.5, (*batch, *shape)))
     return out
+
+
+def soa(c, model: str, fn: str, args: list[np.ndarray]) -> list[np.ndarray] | None:
+    """``<model>_<fn>_batch_soa`` on a batch of states (inputs transposed, leading dimension
+    n; the parameters shared, ld = 0); outputs as (n, *shape), or None if it refused."""
+    info = c.FUNCTIONS[fn]
+    n = args[0].shape[0]
+    ffi, lib = c._ffi, c._lib
+    keep, cargs = [], []
+    for (name, _), a in zip(info["inputs"], args, strict=True):
+        flat = np.ascontiguousarray(a.reshape(n, -1))
+        t = np.ascontiguousarray(flat[0] if name == "p" else flat.T)
+        keep.append(t)
+        cargs += [ffi.from_buffer("double[]", t), 0 if name == "p" else n]
+    res = [np.full((int(np.prod(shape)), n), np.nan) for _, shape in info["outputs"]]
+    st = getattr(lib, f"{model}_{fn}_batch_soa")(
+        n, *cargs, *[ffi.from_buffer("double[]", r) for r in res]
+    )
+    if st != 0:
+        return None
+    return [r.T.reshape(n, *shape) for r, (_, shape) in zip(res, info["outputs"], strict=True)]
 
 
 def main() -> int:
@@ -60,6 +83,24 @@ def main() -> int:
                         if not np.allclose(g, w, rtol=1e-12, atol=1e-12):
                             print(f"{model}.{fn} {batch}: C differs from NumPy")
                             return 1
+            # the SoA entry point over 257 states, parameters shared
+            args = inputs(ref, fn, rng, (257,))
+            try:
+                want = getattr(ref, fn)(*args)
+                want = list(want) if isinstance(want, tuple) else [want]
+            except ValueError:
+                want = None
+            got = soa(c, model, fn, args)
+            calls += 1
+            if (want is None) != (got is None):
+                print(f"{model}.{fn} soa: numpy and C disagree on refusing")
+                return 1
+            if want is not None and not all(
+                np.allclose(g, np.reshape(w, g.shape), rtol=1e-12, atol=1e-12)
+                for g, w in zip(got, want, strict=True)
+            ):
+                print(f"{model}.{fn} soa: C differs from NumPy")
+                return 1
             bad = inputs(ref, fn, rng, (4,))
             bad[0][2].flat[0] = np.nan
             try:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import re
 
 import numpy as np
 import pytest
@@ -108,10 +109,36 @@ def _outputs(out):
     return list(out) if isinstance(out, tuple | list) else [out]
 
 
+# Guard messages of the models that name no argument (a defect of the model texts, each an
+# xfail(strict=True) case of tests/backends/test_guards.py, so that fixing one fails that test
+# until it is removed here too).
+UNNAMED_GUARDS = (
+    "masses, link lengths, g, T and h_0 must be positive",
+    "cpg must be 0",
+    "foot target unreachable",
+    "the stride period T must be positive",
+    "ss_eps must be positive",
+    "ss_vs must be positive",
+    "propelling: J_d is singular",
+    "advance: the generalised inertia",
+    "hoof: the generalised inertia",
+    "balance: the generalised inertia",
+    "propelling: the generalised inertia",
+)
+
+
 def _arg_named(message: str, names: list[str]) -> bool:
+    """The message starts with ``name:`` or ``name[k]:``, or names an element ``(name[k])``
+    (the runtime's and the guards' forms); or it is the batch-broadcast error."""
     return (
-        any(message.startswith(f"{n}:") or f"({n}[" in message or f" {n}" in message for n in names)
-        or "batch shapes" in message
+        any(
+            message.startswith(f"{n}:")
+            or re.match(rf"{re.escape(n)}\[\d+\]:", message)
+            or re.search(rf"\({re.escape(n)}\[\d+\]\)", message)
+            for n in names
+        )
+        or message.startswith("batch shapes do not broadcast")
+        or message.startswith(UNNAMED_GUARDS)
     )
 
 

@@ -23,15 +23,21 @@ def _libasan() -> str | None:
     return path if os.path.isabs(path) and os.path.exists(path) else None
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(_libasan() is None, reason="gcc's libasan is not installed")
-def test_c_backend_clean_under_asan_and_ubsan(tmp_path):
-    """Every C function of every model, single, batched (0, 1, 257, 3×5 states) and with NaN,
-    built with -fsanitize=address,undefined (any report aborts the run) agrees with NumPy."""
+@pytest.mark.parametrize("flavour", ["portable", "optimized"])
+def test_c_backend_clean_under_asan_and_ubsan(tmp_path, flavour):
+    """Every C function of every model, single, batched (0, 1, 257, 3×5 states), through the
+    SoA entry points and with NaN, built with -fsanitize=address,undefined (any report aborts
+    the run), in the portable and the optimised (-DLEGDYN_OPTIMIZED) flavour, agrees with
+    NumPy; and every library the run loaded was really instrumented (it references the ASan
+    and UBSan runtimes)."""
+    extra = " -DLEGDYN_OPTIMIZED" if flavour == "optimized" else ""
     env = {
         **os.environ,
         "LEGDYN_CACHE": str(tmp_path / "cache"),
         "LEGDYN_CFLAGS": "-fsanitize=address,undefined -fno-sanitize-recover=undefined "
-        "-fno-omit-frame-pointer",
+        "-fno-omit-frame-pointer" + extra,
         "LD_PRELOAD": _libasan(),
         "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1",
     }
@@ -46,3 +52,11 @@ def test_c_backend_clean_under_asan_and_ubsan(tmp_path):
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-4000:]
     assert "all agree with NumPy" in res.stdout
     assert "runtime error" not in res.stderr and "AddressSanitizer" not in res.stderr
+    built = sorted((tmp_path / "cache").rglob("_legdyn_*.so"))
+    models = {p.name.split("_")[2] for p in built}
+    assert {"hexapod", "quadruped", "tripod"} <= models, [p.name for p in built]
+    for lib in built:
+        data = lib.read_bytes()
+        assert b"__asan_report_" in data and b"__ubsan_handle_" in data, (
+            f"{lib.name}: not instrumented"
+        )

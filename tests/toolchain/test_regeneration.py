@@ -1,5 +1,6 @@
-"""Regeneration is deterministic: two derivations with different PYTHONHASHSEED give the same
-bytes, and both equal the committed generated/ (what `make check-generated` enforces)."""
+"""Regeneration is deterministic: two derivations of every model with different PYTHONHASHSEED
+give the same bytes, and both equal the committed generated/ (what `make check-generated`
+enforces)."""
 
 from __future__ import annotations
 
@@ -9,13 +10,17 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+from derive.models import MODELS
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _derive(out: Path, seed: str) -> None:
     env = {**os.environ, "PYTHONHASHSEED": seed}
     subprocess.run(
-        [sys.executable, "-m", "derive", "hexapod", "--no-cache", "--out", str(out)],
+        [sys.executable, "-m", "derive", *MODELS, "--no-cache", "--out", str(out)],
         cwd=ROOT,
         env=env,
         check=True,
@@ -29,17 +34,20 @@ def _files(d: Path) -> list[str]:
     )
 
 
+@pytest.mark.slow
 def test_two_hash_seeds_same_bytes_as_committed(tmp_path):
+    """Every model (and the package files), derived under hash seeds 1 and 12345: the same
+    file list, the same bytes, and the bytes of the committed generated/."""
     a, b = tmp_path / "a", tmp_path / "b"
     _derive(a, "1")
     _derive(b, "12345")
     files = _files(a)
     assert files == _files(b)
-    assert "c/hexapod.c" in files and "equations/hexapod.md" in files
+    for model in MODELS:
+        assert f"c/{model}.c" in files and f"numpy/{model}.py" in files, model
     for rel in files:
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
-    model_files = [f for f in files if "hexapod" in f]
-    _, mismatch, errors = filecmp.cmpfiles(a, ROOT / "generated", model_files, shallow=False)
+    _, mismatch, errors = filecmp.cmpfiles(a, ROOT / "generated", files, shallow=False)
     assert not mismatch and not errors, f"committed generated/ is stale: {mismatch or errors}"
 
 

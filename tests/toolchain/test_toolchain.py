@@ -147,3 +147,99 @@ def test_unchanged_model_comes_from_the_cache(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(pipeline, "cache_key", lambda name: "changed")
     assert derive_main.main(["hexapod", "--out", str(b)]) == 0
     assert "hexapod: cached" not in capsys.readouterr().out
+
+
+def _fake_derive(version: str):
+    """A stand-in for :func:`pipeline.derive_model` that writes three small files a model
+    (valid Python and C, so the real format step runs on them), tagged with ``version``."""
+
+    def derive_model(name: str, out: Path) -> list[Path]:
+        files = {
+            out / "numpy" / f"{name}.py": f"VERSION = {version!r}\n",
+            out / "c" / f"{name}.c": f"/* {version} */\nint {name}_version(void) {{ return 1; }}\n",
+            out / "c" / f"{name}.h": f"/* {version} */\nint {name}_version(void);\n",
+        }
+        for path, text in files.items():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        return list(files)
+
+    return derive_model
+
+
+TWO_MODELS = ["hexapod", "tripod_contact"]
+
+
+@pytest.fixture()
+def committed(tmp_path, monkeypatch):
+    """An output tree written by a successful run of two models (version "old")."""
+    monkeypatch.setenv("LEGDYN_JOBS", "1")  # in-process, so the patches below apply
+    monkeypatch.setattr(pipeline, "derive_model", _fake_derive("old"))
+    out = tmp_path / "generated"
+    pipeline.generate(TWO_MODELS, out, use_cache=False)
+    assert 'VERSION = "old"' in (out / "numpy" / "tripod_contact.py").read_text()
+    monkeypatch.setattr(pipeline, "derive_model", _fake_derive("new"))
+    return out
+
+
+def test_two_models_replace_the_tree(committed):
+    """The control: without a failure the new files replace the old ones."""
+    pipeline.generate(TWO_MODELS, committed, use_cache=False)
+    for name in TWO_MODELS:
+        assert 'VERSION = "new"' in (committed / "numpy" / f"{name}.py").read_text()
+
+
+def test_failure_in_the_format_step_leaves_the_tree(committed, monkeypatch):
+    before = _snapshot(committed)
+
+    def broken(_files):
+        raise RuntimeError("injected format failure")
+
+    monkeypatch.setattr(pipeline, "format_python", broken)
+    with pytest.raises(pipeline.StepError, match="format failed"):
+        pipeline.generate(TWO_MODELS, committed, use_cache=False)
+    assert _snapshot(committed) == before
+    assert not any(p.name.startswith(".derive-") for p in committed.parent.iterdir())
+
+
+@pytest.mark.parametrize(
+    "when",
+    [
+        "first",
+        pytest.param(
+            "middle",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="pipeline.generate moves the files one by one with os.replace: a "
+                "failure after the first move leaves a mixed tree (a pipeline bug, reported)",
+            ),
+        ),
+    ],
+)
+def test_failure_while_moving_files_leaves_the_tree(committed, monkeypatch, when):
+    """os.replace fails on the first or on a middle file of the move into the output: the
+    tree must stay as it was (old files, none new), and no temporary folder is left."""
+    before = _snapshot(committed)
+    real_replace, real_derive_all = os.replace, pipeline.derive_all
+    state = {"armed": False, "calls": 0, "fail_at": 1 if when == "first" else len(before) // 2}
+
+    def derive_all(*args, **kwargs):
+        files = real_derive_all(*args, **kwargs)
+        state["armed"] = True  # only the moves into the output count
+        return files
+
+    def replace(src, dst):
+        if state["armed"]:
+            state["calls"] += 1
+            if state["calls"] == state["fail_at"]:
+                raise OSError(28, "injected: no space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(pipeline, "derive_all", derive_all)
+    monkeypatch.setattr(pipeline.os, "replace", replace)
+    with pytest.raises(OSError, match="injected"):
+        pipeline.generate(TWO_MODELS, committed, use_cache=False)
+    monkeypatch.setattr(pipeline.os, "replace", real_replace)
+    assert state["calls"] == state["fail_at"] and state["fail_at"] >= 1
+    assert not any(p.name.startswith(".derive-") for p in committed.parent.iterdir())
+    assert _snapshot(committed) == before

@@ -29,12 +29,20 @@ def test_compiles_warning_free(source, tmp_path):
 
 
 def test_c_program_without_python(tmp_path):
-    """tests/backends/c/test_hexapod.c links the generated C alone and checks known values."""
+    """tests/backends/c/test_hexapod.c links the generated C alone and checks known values at
+    the model's real default parameters (written for it into hexapod_defaults.h)."""
+    from generated.numpy import hexapod
+
+    values = ", ".join(repr(float(v)) for v in hexapod.default_params())
+    (tmp_path / "hexapod_defaults.h").write_text(
+        f"static const double HEXAPOD_DEFAULTS[] = {{{values}}};\n"
+    )
     exe = tmp_path / "test_hexapod"
     res = subprocess.run(
         [
             CC,
             *STRICT,
+            f"-I{tmp_path}",
             f"-I{GEN}",
             str(ROOT / "tests/backends/c/test_hexapod.c"),
             str(GEN / "hexapod.c"),

@@ -238,9 +238,6 @@ UNNAMED = {c.id for c in CASES if c.model == "tripod_contact"} | {
     "qp-propelling-stretched",
     "qp-advance-massless",
 }
-# CasADi evaluates the single-leg mechanisms' forward dynamics without its guard (see
-# test_quadruped.test_forward_dynamics_guard): NaN out instead of an error.
-CASADI_SILENT = {"qp-advance-massless"}
 
 
 def _call(backend: str, case: Case):
@@ -261,8 +258,6 @@ def _named(message: str, arg: str) -> bool:
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_guard_raises_its_message(case, backend):
-    if backend == "casadi" and case.id in CASADI_SILENT:
-        pytest.skip("CasADi graph evaluates without this guard (reported)")
     with pytest.raises(ValueError, match=case.message):
         _call(backend, case)
 

@@ -1,11 +1,16 @@
 /* A C program, no Python: calls the generated hexapod C functions and checks known values.
- * Built and run by tests/backends/test_c_sources.py; by hand:
- *   gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -Igenerated/c \
+ * Built and run by tests/backends/test_c_sources.py, which writes hexapod_defaults.h (the
+ * model's default parameter vector, HEXAPOD_DEFAULTS, from default_params()); by hand:
+ *   python -c "from generated.numpy import hexapod as h; print('static const double \
+ *     HEXAPOD_DEFAULTS[] = {' + ', '.join(map(repr, h.default_params())) + '};')" \
+ *     > hexapod_defaults.h
+ *   gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I. -Igenerated/c \
  *       tests/backends/c/test_hexapod.c generated/c/hexapod.c -lm && ./a.out            */
 #include <math.h>
 #include <stdio.h>
 
 #include "hexapod.h"
+#include "hexapod_defaults.h"
 
 static int failures = 0;
 
@@ -17,17 +22,14 @@ static void expect_near(const char *what, double got, double want, double tol) {
 }
 
 int main(void) {
-  /* Default parameters, in the header's order: m, I_x, I_y, I_z, g, k_1..6, l0_1..6,
-   * d_alpha, d_beta, d_gamma, c_leg. */
-  double p[HEXAPOD_N_PARAMS] = {7.0, 0.03, 0.17, 0.19, 9.81};
-  for (int i = 0; i < 6; ++i) {
-    p[5 + i] = 2000.0;
-    p[11 + i] = 0.16;
-  }
-  p[17] = 0.22;
-  p[18] = 0.125;
-  p[19] = 0.125;
-  p[20] = 20.0;
+  /* The model's default parameters, in the header's order: m, I_x, I_y, I_z, g, k_1..6,
+   * l0_1..6, d_alpha, d_beta, d_gamma, c_leg. */
+  expect_near("parameter count", (double)(sizeof HEXAPOD_DEFAULTS / sizeof HEXAPOD_DEFAULTS[0]),
+              HEXAPOD_N_PARAMS, 0);
+  double p[HEXAPOD_N_PARAMS];
+  for (int i = 0; i < HEXAPOD_N_PARAMS; ++i) p[i] = HEXAPOD_DEFAULTS[i];
+  const double g = p[4];
+  expect_near("default g", g, 9.81, 0);
 
   /* A level body at rest with no actuation falls with g along +z (NED). */
   const double eta[6] = {0, 0, -0.5, 0, 0, 0.3};
@@ -36,7 +38,7 @@ int main(void) {
   double nu_dot[6];
   int status = hexapod_body_dynamics(eta, nu, tau_A, p, nu_dot);
   expect_near("status", status, 0, 0);
-  expect_near("w_dot = g", nu_dot[2], 9.81, 1e-15);
+  expect_near("w_dot = g", nu_dot[2], g, 1e-15);
   for (int i = 0; i < 6; ++i) {
     if (i != 2) expect_near("nu_dot = 0", nu_dot[i], 0.0, 1e-15);
   }
@@ -66,7 +68,7 @@ int main(void) {
   double out[18];
   status = hexapod_body_dynamics_batch(3, etas, 6, nus, 6, taus, 6, p, 0, out);
   expect_near("batch status", status, 0, 0);
-  expect_near("batch w_dot", out[2 * 6 + 2], 9.81, 1e-15);
+  expect_near("batch w_dot", out[2 * 6 + 2], g, 1e-15);
 
   if (failures == 0) printf("test_hexapod.c: all checks passed\n");
   return failures == 0 ? 0 : 1;

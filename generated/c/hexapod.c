@@ -32,8 +32,8 @@ static int all_finite(const double* x, size_t n) {
  *   whose products with k are exact for |k| < 2^20, and pio2_3t) and exact two-sums, so
  *   r = x - k pi/2 is carried as a double-double; then fdlibm's minimax kernels (k_sin.c,
  *   k_cos.c: |error| < 1 ulp on [-pi/4, pi/4]) and the quadrant's swap and signs. Within
- *   2 ulp of libm for |x| <= LEGDYN_SINCOS_RANGE (tests/test_c_optimized.py); a vector with
- *   any angle beyond it goes to libm lane by lane.
+ *   2 ulp of libm for |x| <= LEGDYN_SINCOS_RANGE (tests/backends/test_c_optimized.py); a vector
+ * with any angle beyond it goes to libm lane by lane.
  * - <function>_lanes: a function's straight-line program on LEGDYN_LANES states at once, the
  *   same code as the one-state function with vectors for doubles; the _batch and _batch_soa
  *   entry points gather states into lanes and scatter the results.

@@ -8,7 +8,7 @@ inside the temporary folder, so every C and CasADi library is rebuilt from the m
 sources) and print one row: edit | model | caught? | by which test. The toolchain tests
 (regeneration against the committed tree) are left out: they would flag every edit.
 
-    python -m tests.mutation.run [--only NAME ...] [--model MODEL] [--keep]
+    python -m tests.mutation.run [--only NAME ...] [--model MODEL] [--exclude FILE ...] [--keep]
 
 Exit status 1 if any edit is uncaught. Costly: a hexapod or tripod edit takes ~1 min, a
 quadruped edit a few minutes (mostly its derivation).
@@ -140,7 +140,9 @@ def _first_failure(output: str) -> str:
     return "pytest failed (see output)"
 
 
-def run_one(m: Mutation, keep: bool = False, verbose: bool = False) -> Outcome:
+def run_one(
+    m: Mutation, keep: bool = False, verbose: bool = False, exclude: tuple[str, ...] = ()
+) -> Outcome:
     """Copy, plant, derive, test: the :class:`Outcome` of one edit."""
     start = time.perf_counter()
     tmp = Path(tempfile.mkdtemp(prefix=f"legdyn-mutant-{m.name}-"))
@@ -169,7 +171,7 @@ def run_one(m: Mutation, keep: bool = False, verbose: bool = False) -> Outcome:
         if _snapshot(repo / "generated") == before:
             seconds = time.perf_counter() - start
             return Outcome(m, False, "equivalent: generated/ unchanged", seconds)
-        tests = [t for t in TESTS[m.model] if (repo / t).exists()]
+        tests = [t for t in TESTS[m.model] if (repo / t).exists() and t not in exclude]
         cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
         result = subprocess.run(cmd, cwd=repo, env=env, capture_output=True, text=True)
         if verbose:
@@ -193,6 +195,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", default=(), help="run only these edits (names)")
     parser.add_argument("--model", help="run only the edits of this model")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies")
+    parser.add_argument(
+        "--exclude",
+        nargs="+",
+        default=(),
+        help="leave these test files out (e.g. to see what the rest of the suite catches)",
+    )
     parser.add_argument("--verbose", action="store_true", help="print pytest's output")
     parser.add_argument("--list", action="store_true", help="list the edits and exit")
     args = parser.parse_args(argv)
@@ -215,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
     print("| edit | model | caught? | by which test | s |", flush=True)
     print("|---|---|---|---|---|", flush=True)
     for m in todo:
-        o = run_one(m, keep=args.keep, verbose=args.verbose)
+        o = run_one(m, keep=args.keep, verbose=args.verbose, exclude=tuple(args.exclude))
         rows.append(o)
         mark = "yes" if o.caught else "**no**"
         print(f"| {m.name} | {m.model} | {mark} | {o.by} | {o.seconds:.0f} |", flush=True)

@@ -32,7 +32,9 @@ def test_compiles_warning_free(source, tmp_path):
 
 
 def test_c_program_without_python(tmp_path):
-    """tests/backends/c/test_hexapod.c links the generated C alone and checks known values."""
+    """tests/backends/c/test_hexapod.c links the generated C alone and checks known values at
+    the model's real default parameters (HEXAPOD_DEFAULT_PARAMS of the header, whose values
+    test_header_params_are_the_numpy_defaults checks bit for bit)."""
     exe = tmp_path / "test_hexapod"
     res = subprocess.run(
         [

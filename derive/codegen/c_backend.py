@@ -14,8 +14,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from derive.codegen.c_lanes import CLanes, COutput, CSplit, CTrig, body, lanes_spec, split_spec
-from derive.codegen.c_wrapper import CWrapper, wrapper_spec
-from derive.codegen.common import STAMP, ParamRow, docstring, functions_literal, param_rows
+from derive.codegen.c_wrapper import CWrapper, grain, wrapper_spec
+from derive.codegen.common import (
+    STAMP,
+    ParamRow,
+    docstring,
+    functions_literal,
+    out_doc,
+    param_rows,
+    threads_doc,
+)
 from derive.codegen.cse import Lowered
 from derive.codegen.printers import CPrinter
 from derive.codegen.spec import ModelSpec
@@ -162,7 +170,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         soa_call=", ".join([*(f"{a.name}_s" for a in inputs), *(f"{o.name}_s" for o in outputs)]),
         summary=fn.summary,
         equations=fn.equations,
-        doc=docstring(fn),
+        doc=docstring(fn, (out_doc(fn), threads_doc(grain(fn)))),
         op_count=fn.op_count,
         op_kinds=", ".join(f"{n} {kind}" for kind, n in fn.op_kinds),
         inputs=inputs,

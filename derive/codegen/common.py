@@ -44,8 +44,46 @@ def flat_indices(shape: tuple[int, ...]) -> list[tuple[int, ...]]:
     return list(itertools.product(*(range(n) for n in shape)))
 
 
-def docstring(fn: Lowered) -> str:
-    """numpydoc text of a generated function (shared by the Python backends)."""
+def tuple_expr(names: list[str]) -> str:
+    """A tuple of names as Python prints it without a magic trailing comma: ``(a,)``,
+    ``(a, b)`` (so that ruff keeps it on one line)."""
+    return f"({names[0]},)" if len(names) == 1 else f"({', '.join(names)})"
+
+
+def out_doc(fn: Lowered) -> list[str]:
+    """The numpydoc entry of ``out=`` (NumPy and C backends): one array, or a tuple of them."""
+    if len(fn.outputs) == 1:
+        o = fn.outputs[0]
+        return [
+            f"out : array, shape (..., {', '.join(map(str, o.shape))}), optional",
+            f"    Where to write {o.name}: a writeable, C-contiguous float64 array of the batch's",
+            "    shape, sharing no memory with an input. It is written and returned; no output",
+            "    is allocated. Else ValueError naming it. Default: a new array.",
+        ]
+    names = ", ".join(o.name for o in fn.outputs)
+    return [
+        f"out : tuple of {len(fn.outputs)} arrays ({names}), optional",
+        "    Where to write the outputs, in this order: writeable, C-contiguous float64 arrays",
+        "    of the batch's shapes (see Returns), sharing no memory with an input or with each",
+        "    other. They are written and returned; no output is allocated. Else ValueError",
+        "    naming the one at fault. Default: new arrays.",
+    ]
+
+
+def threads_doc(grain: int) -> list[str]:
+    """The numpydoc entry of the C backend's ``threads=`` (``grain`` states a thread at least)."""
+    return [
+        "threads : int, optional",
+        "    Threads a batch is split over, in contiguous runs of states (the GIL is released;",
+        "    the results are bit-identical to one thread's). Default: one thread for each",
+        f"    {grain} states (about 2e5 operations, far more than starting a thread's share",
+        "    costs), at least 1 and at most the CPUs this process may use.",
+    ]
+
+
+def docstring(fn: Lowered, keywords: tuple[list[str], ...] = ()) -> str:
+    """numpydoc text of a generated function (shared by the Python backends); ``keywords`` are
+    the entries of its keyword-only arguments (``out_doc``, ``threads_doc``)."""
     lines = [f"{fn.summary}", "", f"Equations: {fn.equations}. Operations: {fn.op_count}."]
     if fn.notes:
         lines += ["", fn.notes]
@@ -55,6 +93,8 @@ def docstring(fn: Lowered) -> str:
             f"{a.name} : array, shape (..., {', '.join(map(str, a.shape))})",
             f"    {a.doc} [{a.unit}]",
         ]
+    for entry in keywords:
+        lines += entry
     lines += ["", "Returns", "-------"]
     for o in fn.outputs:
         lines += [

@@ -12,7 +12,9 @@ from derive.codegen.common import (
     docstring,
     flat_indices,
     functions_literal,
+    out_doc,
     param_rows,
+    tuple_expr,
 )
 from derive.codegen.cse import Lowered
 from derive.codegen.printers import NumpyPrinter
@@ -56,6 +58,9 @@ class PyFunction:
     kernel_signature: str
     chunk: int
     returns: str
+    out_names: str
+    input_tuple: str
+    unpack: str
     quiet_fp: bool
     doc: str
     op_count: int
@@ -106,6 +111,11 @@ def chunk_states(fn: Lowered) -> int:
     return max(256, min(65536, 1 << (states.bit_length() - 1)))
 
 
+def out_names(fn: Lowered) -> str:
+    """The literal ``((name, shape), ...)`` of the outputs, as ``_runtime.outputs`` takes it."""
+    return repr(tuple((o.name, o.shape) for o in fn.outputs))
+
+
 def function_spec(fn: Lowered) -> PyFunction:
     pr = NumpyPrinter()
     inputs = tuple(
@@ -127,12 +137,15 @@ def function_spec(fn: Lowered) -> PyFunction:
     )
     return PyFunction(
         name=fn.name,
-        signature=", ".join(a.name for a in fn.inputs),
+        signature=", ".join(a.name for a in fn.inputs) + ", *, out=None",
         kernel_signature=", ".join([a.name for a in fn.inputs] + [o.name for o in fn.outputs]),
         chunk=chunk_states(fn),
         returns=", ".join(o.name for o in fn.outputs),
+        out_names=out_names(fn),
+        input_tuple=tuple_expr([a.name for a in fn.inputs]),
+        unpack=tuple_expr([o.name for o in fn.outputs]),
         quiet_fp=has_piecewise(fn),
-        doc=docstring(fn),
+        doc=docstring(fn, (out_doc(fn),)),
         op_count=fn.op_count,
         inputs=inputs,
         guard_temps=tuple((str(s), pr.doprint(e)) for s, e in fn.guard_temps),

@@ -199,7 +199,7 @@ def params(**overrides: float) -> np.ndarray:
 _STATUS_rotation_matrix = {1: "eta: contains NaN or inf"}
 
 
-def rotation_matrix(eta):
+def rotation_matrix(eta, *, out=None, threads=None):
     """Body-to-world rotation R_B^G(Θ), ZYX.
 
     Equations: RespondBot hexapod report, eq 4. Operations: 23.
@@ -208,13 +208,23 @@ def rotation_matrix(eta):
     ----------
     eta : array, shape (..., 6)
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
+    out : array, shape (..., 3, 3), optional
+        Where to write R: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        8696 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     R : array, shape (..., 3, 3)
         R, x_G = R x_B [1]
     """
-    if _one(eta, (6,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)):
         R = np.empty((3, 3))
         status = _lib.hexapod_rotation_matrix(_buf(eta), _buf(R))
         if status:
@@ -222,14 +232,18 @@ def rotation_matrix(eta):
         return R
     eta = _rt.as_input(eta, "eta", (6,))
     batch = _rt.batch_shape((("eta", eta, 1),))
-    R = np.empty(batch + (3, 3))
+    (R,) = _rt.outputs(out, (("R", (3, 3)),), batch, (eta,))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         status = _lib.hexapod_rotation_matrix(_buf(eta), _buf(R))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        status = _lib.hexapod_rotation_matrix_batch(
-            _build.count(batch), _buf(eta), eta_stride, _buf(R)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_rotation_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 8696),
+            (_build.batched(eta, batch, (6,)),),
+            ((R, 9),),
         )
     _build.check(status, _STATUS_rotation_matrix)
     return R
@@ -241,7 +255,7 @@ _STATUS_euler_rate_matrix = {
 }
 
 
-def euler_rate_matrix(eta):
+def euler_rate_matrix(eta, *, out=None, threads=None):
     """Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].
 
     Equations: RespondBot hexapod report, eq 4. Operations: 10.
@@ -250,6 +264,15 @@ def euler_rate_matrix(eta):
     ----------
     eta : array, shape (..., 6)
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
+    out : array, shape (..., 3, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        20000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -261,7 +284,8 @@ def euler_rate_matrix(eta):
     ValueError
         pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
     """
-    if _one(eta, (6,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)):
         T = np.empty((3, 3))
         status = _lib.hexapod_euler_rate_matrix(_buf(eta), _buf(T))
         if status:
@@ -269,14 +293,18 @@ def euler_rate_matrix(eta):
         return T
     eta = _rt.as_input(eta, "eta", (6,))
     batch = _rt.batch_shape((("eta", eta, 1),))
-    T = np.empty(batch + (3, 3))
+    (T,) = _rt.outputs(out, (("T", (3, 3)),), batch, (eta,))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         status = _lib.hexapod_euler_rate_matrix(_buf(eta), _buf(T))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        status = _lib.hexapod_euler_rate_matrix_batch(
-            _build.count(batch), _buf(eta), eta_stride, _buf(T)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_euler_rate_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 20000),
+            (_build.batched(eta, batch, (6,)),),
+            ((T, 9),),
         )
     _build.check(status, _STATUS_euler_rate_matrix)
     return T
@@ -289,7 +317,7 @@ _STATUS_kinematics = {
 }
 
 
-def kinematics(eta, nu):
+def kinematics(eta, nu, *, out=None, threads=None):
     """Pose rate η̇ = J(Θ) ν.
 
     Equations: RespondBot hexapod report, eq 3-4. Operations: 50.
@@ -300,6 +328,15 @@ def kinematics(eta, nu):
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
     nu : array, shape (..., 6)
         body twist ν = [u, v, w, p, q, r] in B (FRD) [m/s, rad/s]
+    out : array, shape (..., 6), optional
+        Where to write eta_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        4000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -311,7 +348,8 @@ def kinematics(eta, nu):
     ValueError
         pitch (eta[4]) is at +-90 deg: T(Theta) of eq 4 is singular (gimbal lock)
     """
-    if _one(eta, (6,)) and _one(nu, (6,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)) and _one(nu, (6,)):
         eta_dot = np.empty((6,))
         status = _lib.hexapod_kinematics(_buf(eta), _buf(nu), _buf(eta_dot))
         if status:
@@ -325,16 +363,22 @@ def kinematics(eta, nu):
             ("nu", nu, 1),
         )
     )
-    eta_dot = np.empty(batch + (6,))
+    (eta_dot,) = _rt.outputs(out, (("eta_dot", (6,)),), batch, (eta, nu))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         nu = np.ascontiguousarray(nu)
         status = _lib.hexapod_kinematics(_buf(eta), _buf(nu), _buf(eta_dot))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        nu, nu_stride = _build.batched(nu, batch, (6,))
-        status = _lib.hexapod_kinematics_batch(
-            _build.count(batch), _buf(eta), eta_stride, _buf(nu), nu_stride, _buf(eta_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_kinematics_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 4000),
+            (
+                _build.batched(eta, batch, (6,)),
+                _build.batched(nu, batch, (6,)),
+            ),
+            ((eta_dot, 6),),
         )
     _build.check(status, _STATUS_kinematics)
     return eta_dot
@@ -354,7 +398,7 @@ _STATUS_leg_forces = {
 }
 
 
-def leg_forces(phi, l, tau_phi, p):
+def leg_forces(phi, l, tau_phi, p, *, out=None, threads=None):
     """Force of each leg on the body in B (rows: legs 1-6).
 
     Equations: RespondBot hexapod report, eq 5. Operations: 66.
@@ -369,6 +413,15 @@ def leg_forces(phi, l, tau_phi, p):
         hip motor torques τ_φi about +y_B [N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 3), optional
+        Where to write F: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        3032 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -385,9 +438,8 @@ def leg_forces(phi, l, tau_phi, p):
         l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
         l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
     """
-    if (
-        _one(phi, (6,)) and _one(l, (6,)) and _one(tau_phi, (6,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(phi, (6,)) and _one(l, (6,)) and _one(tau_phi, (6,)) and _one(p, (21,)):
         F = np.empty((6, 3))
         status = _lib.hexapod_leg_forces(_buf(phi), _buf(l), _buf(tau_phi), _buf(p), _buf(F))
         if status:
@@ -405,7 +457,7 @@ def leg_forces(phi, l, tau_phi, p):
             ("p", p, 1),
         )
     )
-    F = np.empty(batch + (6, 3))
+    (F,) = _rt.outputs(out, (("F", (6, 3)),), batch, (phi, l, tau_phi, p))
     if batch == ():
         phi = np.ascontiguousarray(phi)
         l = np.ascontiguousarray(l)
@@ -413,21 +465,18 @@ def leg_forces(phi, l, tau_phi, p):
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_leg_forces(_buf(phi), _buf(l), _buf(tau_phi), _buf(p), _buf(F))
     else:
-        phi, phi_stride = _build.batched(phi, batch, (6,))
-        l, l_stride = _build.batched(l, batch, (6,))
-        tau_phi, tau_phi_stride = _build.batched(tau_phi, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_leg_forces_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_leg_forces_batch,
             _build.count(batch),
-            _buf(phi),
-            phi_stride,
-            _buf(l),
-            l_stride,
-            _buf(tau_phi),
-            tau_phi_stride,
-            _buf(p),
-            p_stride,
-            _buf(F),
+            _build.threads_for(threads, _build.count(batch), 3032),
+            (
+                _build.batched(phi, batch, (6,)),
+                _build.batched(l, batch, (6,)),
+                _build.batched(tau_phi, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((F, 18),),
         )
     _build.check(status, _STATUS_leg_forces)
     return F
@@ -448,7 +497,7 @@ _STATUS_leg_wrench = {
 }
 
 
-def leg_wrench(phi, l, tau_phi, stance, p):
+def leg_wrench(phi, l, tau_phi, stance, p, *, out=None, threads=None):
     """Actuation wrench of the legs in stance, about the CG.
 
     Equations: RespondBot hexapod report, eq 5-9 (eq 7 with the hip-motor reaction). Operations: 156.
@@ -465,6 +514,15 @@ def leg_wrench(phi, l, tau_phi, stance, p):
         stance flags leg_i (eq 8): 1 stance, 0 flight [1]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write tau_A: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        1288 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -481,13 +539,15 @@ def leg_wrench(phi, l, tau_phi, stance, p):
         l[4]: leg 5 has zero length, F_G = tau_phi/l (eq 5) is undefined
         l[5]: leg 6 has zero length, F_G = tau_phi/l (eq 5) is undefined
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(phi, (6,))
+        out is None
+        and _one(phi, (6,))
         and _one(l, (6,))
         and _one(tau_phi, (6,))
         and _one(stance, (6,))
         and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    ):
         tau_A = np.empty((6,))
         status = _lib.hexapod_leg_wrench(
             _buf(phi), _buf(l), _buf(tau_phi), _buf(stance), _buf(p), _buf(tau_A)
@@ -509,7 +569,7 @@ def leg_wrench(phi, l, tau_phi, stance, p):
             ("p", p, 1),
         )
     )
-    tau_A = np.empty(batch + (6,))
+    (tau_A,) = _rt.outputs(out, (("tau_A", (6,)),), batch, (phi, l, tau_phi, stance, p))
     if batch == ():
         phi = np.ascontiguousarray(phi)
         l = np.ascontiguousarray(l)
@@ -520,24 +580,19 @@ def leg_wrench(phi, l, tau_phi, stance, p):
             _buf(phi), _buf(l), _buf(tau_phi), _buf(stance), _buf(p), _buf(tau_A)
         )
     else:
-        phi, phi_stride = _build.batched(phi, batch, (6,))
-        l, l_stride = _build.batched(l, batch, (6,))
-        tau_phi, tau_phi_stride = _build.batched(tau_phi, batch, (6,))
-        stance, stance_stride = _build.batched(stance, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_leg_wrench_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_leg_wrench_batch,
             _build.count(batch),
-            _buf(phi),
-            phi_stride,
-            _buf(l),
-            l_stride,
-            _buf(tau_phi),
-            tau_phi_stride,
-            _buf(stance),
-            stance_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau_A),
+            _build.threads_for(threads, _build.count(batch), 1288),
+            (
+                _build.batched(phi, batch, (6,)),
+                _build.batched(l, batch, (6,)),
+                _build.batched(tau_phi, batch, (6,)),
+                _build.batched(stance, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((tau_A, 6),),
         )
     _build.check(status, _STATUS_leg_wrench)
     return tau_A
@@ -546,7 +601,7 @@ def leg_wrench(phi, l, tau_phi, stance, p):
 _STATUS_tripod_stance = {1: "phase: contains NaN or inf"}
 
 
-def tripod_stance(phase):
+def tripod_stance(phase, *, out=None, threads=None):
     """Stance mask of the alternating tripod at a gait phase.
 
     Equations: RespondBot hexapod report, eq 9. Operations: 5.
@@ -555,13 +610,23 @@ def tripod_stance(phase):
     ----------
     phase : array, shape (..., 1)
         gait phase; period 1 [cycles]
+    out : array, shape (..., 6), optional
+        Where to write stance: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        40000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     stance : array, shape (..., 6)
         1 for legs in stance: {1,4,5} on [0,1/2), {2,3,6} on [1/2,1) [1]
     """
-    if _one(phase, (1,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(phase, (1,)):
         stance = np.empty((6,))
         status = _lib.hexapod_tripod_stance(_buf(phase), _buf(stance))
         if status:
@@ -569,14 +634,18 @@ def tripod_stance(phase):
         return stance
     phase = _rt.as_input(phase, "phase", (1,))
     batch = _rt.batch_shape((("phase", phase, 1),))
-    stance = np.empty(batch + (6,))
+    (stance,) = _rt.outputs(out, (("stance", (6,)),), batch, (phase,))
     if batch == ():
         phase = np.ascontiguousarray(phase)
         status = _lib.hexapod_tripod_stance(_buf(phase), _buf(stance))
     else:
-        phase, phase_stride = _build.batched(phase, batch, (1,))
-        status = _lib.hexapod_tripod_stance_batch(
-            _build.count(batch), _buf(phase), phase_stride, _buf(stance)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_tripod_stance_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 40000),
+            (_build.batched(phase, batch, (1,)),),
+            ((stance, 6),),
         )
     _build.check(status, _STATUS_tripod_stance)
     return stance
@@ -585,7 +654,7 @@ def tripod_stance(phase):
 _STATUS_mass_matrix = {1: "p: contains NaN or inf"}
 
 
-def mass_matrix(p):
+def mass_matrix(p, *, out=None, threads=None):
     """Rigid-body inertia matrix M_RB.
 
     Equations: RespondBot hexapod report, eq 11. Operations: 0.
@@ -594,13 +663,23 @@ def mass_matrix(p):
     ----------
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 6), optional
+        Where to write M: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        200000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     M : array, shape (..., 6, 6)
         M_RB [kg, kg m^2]
     """
-    if _one(p, (21,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(p, (21,)):
         M = np.empty((6, 6))
         status = _lib.hexapod_mass_matrix(_buf(p), _buf(M))
         if status:
@@ -608,13 +687,19 @@ def mass_matrix(p):
         return M
     p = _rt.as_input(p, "p", (21,))
     batch = _rt.batch_shape((("p", p, 1),))
-    M = np.empty(batch + (6, 6))
+    (M,) = _rt.outputs(out, (("M", (6, 6)),), batch, (p,))
     if batch == ():
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_mass_matrix(_buf(p), _buf(M))
     else:
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_mass_matrix_batch(_build.count(batch), _buf(p), p_stride, _buf(M))
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 200000),
+            (_build.batched(p, batch, (21,)),),
+            ((M, 36),),
+        )
     _build.check(status, _STATUS_mass_matrix)
     return M
 
@@ -622,7 +707,7 @@ def mass_matrix(p):
 _STATUS_coriolis_matrix = {1: "nu: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def coriolis_matrix(nu, p):
+def coriolis_matrix(nu, p, *, out=None, threads=None):
     """Coriolis-centripetal matrix C_RB(ν).
 
     Equations: RespondBot hexapod report, eq 12. Operations: 12.
@@ -633,13 +718,23 @@ def coriolis_matrix(nu, p):
         body twist ν = [u, v, w, p, q, r] in B (FRD) [m/s, rad/s]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 6), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        16672 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     C : array, shape (..., 6, 6)
         C_RB(ν) [kg/s, kg m^2/s]
     """
-    if _one(nu, (6,)) and _one(p, (21,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(nu, (6,)) and _one(p, (21,)):
         C = np.empty((6, 6))
         status = _lib.hexapod_coriolis_matrix(_buf(nu), _buf(p), _buf(C))
         if status:
@@ -653,16 +748,22 @@ def coriolis_matrix(nu, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (6, 6))
+    (C,) = _rt.outputs(out, (("C", (6, 6)),), batch, (nu, p))
     if batch == ():
         nu = np.ascontiguousarray(nu)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_coriolis_matrix(_buf(nu), _buf(p), _buf(C))
     else:
-        nu, nu_stride = _build.batched(nu, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_coriolis_matrix_batch(
-            _build.count(batch), _buf(nu), nu_stride, _buf(p), p_stride, _buf(C)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_coriolis_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 16672),
+            (
+                _build.batched(nu, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((C, 36),),
         )
     _build.check(status, _STATUS_coriolis_matrix)
     return C
@@ -671,7 +772,7 @@ def coriolis_matrix(nu, p):
 _STATUS_gravity_wrench = {1: "eta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def gravity_wrench(eta, p):
+def gravity_wrench(eta, p, *, out=None, threads=None):
     """Gravity wrench on the body in B (= -g(η) of eq 13).
 
     Equations: RespondBot hexapod report, eq 13. Operations: 10.
@@ -682,13 +783,23 @@ def gravity_wrench(eta, p):
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write w_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        20000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     w_g : array, shape (..., 6)
         gravity wrench [N, N m]
     """
-    if _one(eta, (6,)) and _one(p, (21,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)) and _one(p, (21,)):
         w_g = np.empty((6,))
         status = _lib.hexapod_gravity_wrench(_buf(eta), _buf(p), _buf(w_g))
         if status:
@@ -702,16 +813,22 @@ def gravity_wrench(eta, p):
             ("p", p, 1),
         )
     )
-    w_g = np.empty(batch + (6,))
+    (w_g,) = _rt.outputs(out, (("w_g", (6,)),), batch, (eta, p))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_gravity_wrench(_buf(eta), _buf(p), _buf(w_g))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_gravity_wrench_batch(
-            _build.count(batch), _buf(eta), eta_stride, _buf(p), p_stride, _buf(w_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_gravity_wrench_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 20000),
+            (
+                _build.batched(eta, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((w_g, 6),),
         )
     _build.check(status, _STATUS_gravity_wrench)
     return w_g
@@ -729,7 +846,7 @@ _STATUS_body_dynamics = {
 }
 
 
-def body_dynamics(eta, nu, tau_A, p):
+def body_dynamics(eta, nu, tau_A, p, *, out=None, threads=None):
     """Body acceleration ν̇ from the actuation wrench.
 
     Equations: RespondBot hexapod report, eq 10-14 (14d with I_z). Operations: 45.
@@ -744,6 +861,15 @@ def body_dynamics(eta, nu, tau_A, p):
         actuation wrench τ_A = [F; τ] in B about the CG [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write nu_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        4448 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -758,9 +884,8 @@ def body_dynamics(eta, nu, tau_A, p):
         p: I_y must be positive (M_RB of eq 11 is inverted)
         p: I_z must be positive (M_RB of eq 11 is inverted)
     """
-    if (
-        _one(eta, (6,)) and _one(nu, (6,)) and _one(tau_A, (6,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)) and _one(nu, (6,)) and _one(tau_A, (6,)) and _one(p, (21,)):
         nu_dot = np.empty((6,))
         status = _lib.hexapod_body_dynamics(_buf(eta), _buf(nu), _buf(tau_A), _buf(p), _buf(nu_dot))
         if status:
@@ -778,7 +903,7 @@ def body_dynamics(eta, nu, tau_A, p):
             ("p", p, 1),
         )
     )
-    nu_dot = np.empty(batch + (6,))
+    (nu_dot,) = _rt.outputs(out, (("nu_dot", (6,)),), batch, (eta, nu, tau_A, p))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         nu = np.ascontiguousarray(nu)
@@ -786,21 +911,18 @@ def body_dynamics(eta, nu, tau_A, p):
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_body_dynamics(_buf(eta), _buf(nu), _buf(tau_A), _buf(p), _buf(nu_dot))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        nu, nu_stride = _build.batched(nu, batch, (6,))
-        tau_A, tau_A_stride = _build.batched(tau_A, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_body_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_body_dynamics_batch,
             _build.count(batch),
-            _buf(eta),
-            eta_stride,
-            _buf(nu),
-            nu_stride,
-            _buf(tau_A),
-            tau_A_stride,
-            _buf(p),
-            p_stride,
-            _buf(nu_dot),
+            _build.threads_for(threads, _build.count(batch), 4448),
+            (
+                _build.batched(eta, batch, (6,)),
+                _build.batched(nu, batch, (6,)),
+                _build.batched(tau_A, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((nu_dot, 6),),
         )
     _build.check(status, _STATUS_body_dynamics)
     return nu_dot
@@ -820,7 +942,7 @@ _STATUS_leg_lengths = {
 }
 
 
-def leg_lengths(eta, phi, p):
+def leg_lengths(eta, phi, p, *, out=None, threads=None):
     """Length of each leg whose foot is on the ground z_G = 0.
 
     Equations: RespondBot hexapod report, geometry for eq 5 (the ground is not in the paper). Operations: 55.
@@ -835,6 +957,15 @@ def leg_lengths(eta, phi, p):
         leg angles φ_i about +y_B, 0 = straight down [rad]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write l: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        3640 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -852,9 +983,8 @@ def leg_lengths(eta, phi, p):
         phi[4]: leg 5 is parallel to the ground, (R e_l)_z = 0: no contact length
         phi[5]: leg 6 is parallel to the ground, (R e_l)_z = 0: no contact length
     """
-    if (
-        _one(eta, (6,)) and _one(phi, (6,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(eta, (6,)) and _one(phi, (6,)) and _one(p, (21,)):
         l = np.empty((6,))
         status = _lib.hexapod_leg_lengths(_buf(eta), _buf(phi), _buf(p), _buf(l))
         if status:
@@ -870,25 +1000,24 @@ def leg_lengths(eta, phi, p):
             ("p", p, 1),
         )
     )
-    l = np.empty(batch + (6,))
+    (l,) = _rt.outputs(out, (("l", (6,)),), batch, (eta, phi, p))
     if batch == ():
         eta = np.ascontiguousarray(eta)
         phi = np.ascontiguousarray(phi)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_leg_lengths(_buf(eta), _buf(phi), _buf(p), _buf(l))
     else:
-        eta, eta_stride = _build.batched(eta, batch, (6,))
-        phi, phi_stride = _build.batched(phi, batch, (6,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_leg_lengths_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_leg_lengths_batch,
             _build.count(batch),
-            _buf(eta),
-            eta_stride,
-            _buf(phi),
-            phi_stride,
-            _buf(p),
-            p_stride,
-            _buf(l),
+            _build.threads_for(threads, _build.count(batch), 3640),
+            (
+                _build.batched(eta, batch, (6,)),
+                _build.batched(phi, batch, (6,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((l, 6),),
         )
     _build.check(status, _STATUS_leg_lengths)
     return l
@@ -906,7 +1035,7 @@ _STATUS_rhs = {
 }
 
 
-def rhs(x, u, p):
+def rhs(x, u, p, *, out=None, threads=None):
     """12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.
 
     Equations: RespondBot hexapod report, eq 3-14 + unilateral spring-damper contact. Operations: 567.
@@ -921,6 +1050,15 @@ def rhs(x, u, p):
         inputs [φ; φ̇; τ_φ; leg] [SI]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 12), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        360 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -936,9 +1074,8 @@ def rhs(x, u, p):
         p: I_y must be positive (M_RB of eq 11 is inverted)
         p: I_z must be positive (M_RB of eq 11 is inverted)
     """
-    if (
-        _one(x, (12,)) and _one(u, (24,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (12,)) and _one(u, (24,)) and _one(p, (21,)):
         x_dot = np.empty((12,))
         status = _lib.hexapod_rhs(_buf(x), _buf(u), _buf(p), _buf(x_dot))
         if status:
@@ -954,25 +1091,24 @@ def rhs(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (12,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (12,)),), batch, (x, u, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         u = np.ascontiguousarray(u)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_rhs(_buf(x), _buf(u), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (12,))
-        u, u_stride = _build.batched(u, batch, (24,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_rhs_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_rhs_batch,
             _build.count(batch),
-            _buf(x),
-            x_stride,
-            _buf(u),
-            u_stride,
-            _buf(p),
-            p_stride,
-            _buf(x_dot),
+            _build.threads_for(threads, _build.count(batch), 360),
+            (
+                _build.batched(x, batch, (12,)),
+                _build.batched(u, batch, (24,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((x_dot, 12),),
         )
     _build.check(status, _STATUS_rhs)
     return x_dot
@@ -989,7 +1125,7 @@ _STATUS_planar_dynamics = {
 }
 
 
-def planar_dynamics(x, u, p):
+def planar_dynamics(x, u, p, *, out=None, threads=None):
     """3-DOF planar model, x = [x, y, ψ, u, v, r].
 
     Equations: RespondBot hexapod report, eq 15-16. Operations: 15.
@@ -1002,6 +1138,15 @@ def planar_dynamics(x, u, p):
         inputs [F_x, τ_z] in B [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        13336 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -1016,9 +1161,8 @@ def planar_dynamics(x, u, p):
         p: I_y must be positive (M_RB of eq 11 is inverted)
         p: I_z must be positive (M_RB of eq 11 is inverted)
     """
-    if (
-        _one(x, (6,)) and _one(u, (2,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (6,)) and _one(u, (2,)) and _one(p, (21,)):
         x_dot = np.empty((6,))
         status = _lib.hexapod_planar_dynamics(_buf(x), _buf(u), _buf(p), _buf(x_dot))
         if status:
@@ -1034,25 +1178,24 @@ def planar_dynamics(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (6,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (6,)),), batch, (x, u, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         u = np.ascontiguousarray(u)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_planar_dynamics(_buf(x), _buf(u), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (6,))
-        u, u_stride = _build.batched(u, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_planar_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_planar_dynamics_batch,
             _build.count(batch),
-            _buf(x),
-            x_stride,
-            _buf(u),
-            u_stride,
-            _buf(p),
-            p_stride,
-            _buf(x_dot),
+            _build.threads_for(threads, _build.count(batch), 13336),
+            (
+                _build.batched(x, batch, (6,)),
+                _build.batched(u, batch, (2,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            ((x_dot, 6),),
         )
     _build.check(status, _STATUS_planar_dynamics)
     return x_dot
@@ -1069,7 +1212,7 @@ _STATUS_unicycle = {
 }
 
 
-def unicycle(x, u, p):
+def unicycle(x, u, p, *, out=None, threads=None):
     """Unicycle with dynamic extension, x = [x, y, ψ, u, r].
 
     Equations: RespondBot hexapod report, eq 17. Operations: 8.
@@ -1082,6 +1225,16 @@ def unicycle(x, u, p):
         inputs [F_x, τ_z] in B [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (x_dot, F_y), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        25000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -1098,9 +1251,8 @@ def unicycle(x, u, p):
         p: I_y must be positive (M_RB of eq 11 is inverted)
         p: I_z must be positive (M_RB of eq 11 is inverted)
     """
-    if (
-        _one(x, (5,)) and _one(u, (2,)) and _one(p, (21,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (5,)) and _one(u, (2,)) and _one(p, (21,)):
         x_dot = np.empty((5,))
         F_y = np.empty((1,))
         status = _lib.hexapod_unicycle(_buf(x), _buf(u), _buf(p), _buf(x_dot), _buf(F_y))
@@ -1117,27 +1269,27 @@ def unicycle(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (5,))
-    F_y = np.empty(batch + (1,))
+    (x_dot, F_y) = _rt.outputs(out, (("x_dot", (5,)), ("F_y", (1,))), batch, (x, u, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         u = np.ascontiguousarray(u)
         p = np.ascontiguousarray(p)
         status = _lib.hexapod_unicycle(_buf(x), _buf(u), _buf(p), _buf(x_dot), _buf(F_y))
     else:
-        x, x_stride = _build.batched(x, batch, (5,))
-        u, u_stride = _build.batched(u, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (21,))
-        status = _lib.hexapod_unicycle_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.hexapod_unicycle_batch,
             _build.count(batch),
-            _buf(x),
-            x_stride,
-            _buf(u),
-            u_stride,
-            _buf(p),
-            p_stride,
-            _buf(x_dot),
-            _buf(F_y),
+            _build.threads_for(threads, _build.count(batch), 25000),
+            (
+                _build.batched(x, batch, (5,)),
+                _build.batched(u, batch, (2,)),
+                _build.batched(p, batch, (21,)),
+            ),
+            (
+                (x_dot, 5),
+                (F_y, 1),
+            ),
         )
     _build.check(status, _STATUS_unicycle)
     return x_dot, F_y

@@ -518,7 +518,7 @@ def params(**overrides: float) -> np.ndarray:
 _STATUS_mass_matrix = {1: "q: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def mass_matrix(q, p):
+def mass_matrix(q, p, *, out=None, threads=None):
     """Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion (equal to eq 20's Tᵀ M T).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 918.
@@ -529,13 +529,23 @@ def mass_matrix(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write M: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        224 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     M : array, shape (..., 22, 22)
         M(q), symmetric [kg, kg m, kg m^2]
     """
-    if _one(q, (22,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(p, (35,)):
         M = np.empty((22, 22))
         status = _lib.quadruped_mass_matrix(_buf(q), _buf(p), _buf(M))
         if status:
@@ -549,16 +559,22 @@ def mass_matrix(q, p):
             ("p", p, 1),
         )
     )
-    M = np.empty(batch + (22, 22))
+    (M,) = _rt.outputs(out, (("M", (22, 22)),), batch, (q, p))
     if batch == ():
         q = np.ascontiguousarray(q)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_mass_matrix(_buf(q), _buf(p), _buf(M))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_mass_matrix_batch(
-            _build.count(batch), _buf(q), q_stride, _buf(p), p_stride, _buf(M)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 224),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((M, 484),),
         )
     _build.check(status, _STATUS_mass_matrix)
     return M
@@ -571,7 +587,7 @@ _STATUS_coriolis = {
 }
 
 
-def coriolis(q, v, p):
+def coriolis(q, v, p, *, out=None, threads=None):
     """Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 7637.
@@ -584,15 +600,23 @@ def coriolis(q, v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        32 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     C : array, shape (..., 22, 22)
         C(q, v) [SI]
     """
-    if (
-        _one(q, (22,)) and _one(v, (22,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(v, (22,)) and _one(p, (35,)):
         C = np.empty((22, 22))
         status = _lib.quadruped_coriolis(_buf(q), _buf(v), _buf(p), _buf(C))
         if status:
@@ -608,18 +632,24 @@ def coriolis(q, v, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (22, 22))
+    (C,) = _rt.outputs(out, (("C", (22, 22)),), batch, (q, v, p))
     if batch == ():
         q = np.ascontiguousarray(q)
         v = np.ascontiguousarray(v)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_coriolis(_buf(q), _buf(v), _buf(p), _buf(C))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        v, v_stride = _build.batched(v, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_coriolis_batch(
-            _build.count(batch), _buf(q), q_stride, _buf(v), v_stride, _buf(p), p_stride, _buf(C)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_coriolis_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 32),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(v, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((C, 484),),
         )
     _build.check(status, _STATUS_coriolis)
     return C
@@ -628,7 +658,7 @@ def coriolis(q, v, p):
 _STATUS_gravity = {1: "q: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def gravity(q, p):
+def gravity(q, p, *, out=None, threads=None):
     """Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
 
     Equations: Bennani & Giri 1996, eq 24. Operations: 904.
@@ -639,13 +669,23 @@ def gravity(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        224 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_g : array, shape (..., 22)
         τᵍ [N, N m]
     """
-    if _one(q, (22,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(p, (35,)):
         tau_g = np.empty((22,))
         status = _lib.quadruped_gravity(_buf(q), _buf(p), _buf(tau_g))
         if status:
@@ -659,16 +699,22 @@ def gravity(q, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (22,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (22,)),), batch, (q, p))
     if batch == ():
         q = np.ascontiguousarray(q)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_gravity(_buf(q), _buf(p), _buf(tau_g))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_gravity_batch(
-            _build.count(batch), _buf(q), q_stride, _buf(p), p_stride, _buf(tau_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_gravity_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 224),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_g, 22),),
         )
     _build.check(status, _STATUS_gravity)
     return tau_g
@@ -677,7 +723,7 @@ def gravity(q, p):
 _STATUS_friction = {1: "v: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def friction(v, p):
+def friction(v, p, *, out=None, threads=None):
     """Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 32.
@@ -688,13 +734,23 @@ def friction(v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        6256 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_f : array, shape (..., 22)
         τᶠ [N m]
     """
-    if _one(v, (22,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(v, (22,)) and _one(p, (35,)):
         tau_f = np.empty((22,))
         status = _lib.quadruped_friction(_buf(v), _buf(p), _buf(tau_f))
         if status:
@@ -708,16 +764,22 @@ def friction(v, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (22,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (22,)),), batch, (v, p))
     if batch == ():
         v = np.ascontiguousarray(v)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_friction(_buf(v), _buf(p), _buf(tau_f))
     else:
-        v, v_stride = _build.batched(v, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_friction_batch(
-            _build.count(batch), _buf(v), v_stride, _buf(p), p_stride, _buf(tau_f)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_friction_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 6256),
+            (
+                _build.batched(v, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_f, 22),),
         )
     _build.check(status, _STATUS_friction)
     return tau_f
@@ -731,7 +793,7 @@ _STATUS_inverse_dynamics = {
 }
 
 
-def inverse_dynamics(q, v, vdot, p):
+def inverse_dynamics(q, v, vdot, p, *, out=None, threads=None):
     """Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler algorithm (equal to eq 19-24's body-by-body form).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 2147.
@@ -746,15 +808,23 @@ def inverse_dynamics(q, v, vdot, p):
         v̇ [m/s^2, rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        96 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau : array, shape (..., 22)
         τ [N, N m]
     """
-    if (
-        _one(q, (22,)) and _one(v, (22,)) and _one(vdot, (22,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(v, (22,)) and _one(vdot, (22,)) and _one(p, (35,)):
         tau = np.empty((22,))
         status = _lib.quadruped_inverse_dynamics(_buf(q), _buf(v), _buf(vdot), _buf(p), _buf(tau))
         if status:
@@ -772,7 +842,7 @@ def inverse_dynamics(q, v, vdot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (22,))
+    (tau,) = _rt.outputs(out, (("tau", (22,)),), batch, (q, v, vdot, p))
     if batch == ():
         q = np.ascontiguousarray(q)
         v = np.ascontiguousarray(v)
@@ -780,21 +850,18 @@ def inverse_dynamics(q, v, vdot, p):
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_inverse_dynamics(_buf(q), _buf(v), _buf(vdot), _buf(p), _buf(tau))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        v, v_stride = _build.batched(v, batch, (22,))
-        vdot, vdot_stride = _build.batched(vdot, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_inverse_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_inverse_dynamics_batch,
             _build.count(batch),
-            _buf(q),
-            q_stride,
-            _buf(v),
-            v_stride,
-            _buf(vdot),
-            vdot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau),
+            _build.threads_for(threads, _build.count(batch), 96),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(v, batch, (22,)),
+                _build.batched(vdot, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau, 22),),
         )
     _build.check(status, _STATUS_inverse_dynamics)
     return tau
@@ -828,7 +895,7 @@ _STATUS_forward_dynamics = {
 }
 
 
-def forward_dynamics(q, v, tau, p):
+def forward_dynamics(q, v, tau, p, *, out=None, threads=None):
     """Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by RNEA at v̇ = 0, an LDLᵀ solve leaf to root.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 4682.
@@ -843,6 +910,15 @@ def forward_dynamics(q, v, tau, p):
         generalised force: base wrench, joint torques [N, N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write vdot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        48 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -873,9 +949,8 @@ def forward_dynamics(q, v, tau, p):
         I_py (p[24]) must be > 0 (M(q) is then SPD)
         I_pz (p[25]) must be > 0 (M(q) is then SPD)
     """
-    if (
-        _one(q, (22,)) and _one(v, (22,)) and _one(tau, (22,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(v, (22,)) and _one(tau, (22,)) and _one(p, (35,)):
         vdot = np.empty((22,))
         status = _lib.quadruped_forward_dynamics(_buf(q), _buf(v), _buf(tau), _buf(p), _buf(vdot))
         if status:
@@ -893,7 +968,7 @@ def forward_dynamics(q, v, tau, p):
             ("p", p, 1),
         )
     )
-    vdot = np.empty(batch + (22,))
+    (vdot,) = _rt.outputs(out, (("vdot", (22,)),), batch, (q, v, tau, p))
     if batch == ():
         q = np.ascontiguousarray(q)
         v = np.ascontiguousarray(v)
@@ -901,21 +976,18 @@ def forward_dynamics(q, v, tau, p):
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_forward_dynamics(_buf(q), _buf(v), _buf(tau), _buf(p), _buf(vdot))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        v, v_stride = _build.batched(v, batch, (22,))
-        tau, tau_stride = _build.batched(tau, batch, (22,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_forward_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_forward_dynamics_batch,
             _build.count(batch),
-            _buf(q),
-            q_stride,
-            _buf(v),
-            v_stride,
-            _buf(tau),
-            tau_stride,
-            _buf(p),
-            p_stride,
-            _buf(vdot),
+            _build.threads_for(threads, _build.count(batch), 48),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(v, batch, (22,)),
+                _build.batched(tau, batch, (22,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((vdot, 22),),
         )
     _build.check(status, _STATUS_forward_dynamics)
     return vdot
@@ -928,7 +1000,7 @@ _STATUS_kinematics = {
 }
 
 
-def kinematics(q, v):
+def kinematics(q, v, *, out=None, threads=None):
     """Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
 
     Equations: RespondBot hexapod report, eq 3-4. Operations: 50.
@@ -939,6 +1011,15 @@ def kinematics(q, v):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     v : array, shape (..., 22)
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
+    out : array, shape (..., 22), optional
+        Where to write q_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        4000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -950,7 +1031,8 @@ def kinematics(q, v):
     ValueError
         pitch (q[4]) is at +-90 deg: the Euler-rate matrix T(Theta) is singular
     """
-    if _one(q, (22,)) and _one(v, (22,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(q, (22,)) and _one(v, (22,)):
         q_dot = np.empty((22,))
         status = _lib.quadruped_kinematics(_buf(q), _buf(v), _buf(q_dot))
         if status:
@@ -964,16 +1046,22 @@ def kinematics(q, v):
             ("v", v, 1),
         )
     )
-    q_dot = np.empty(batch + (22,))
+    (q_dot,) = _rt.outputs(out, (("q_dot", (22,)),), batch, (q, v))
     if batch == ():
         q = np.ascontiguousarray(q)
         v = np.ascontiguousarray(v)
         status = _lib.quadruped_kinematics(_buf(q), _buf(v), _buf(q_dot))
     else:
-        q, q_stride = _build.batched(q, batch, (22,))
-        v, v_stride = _build.batched(v, batch, (22,))
-        status = _lib.quadruped_kinematics_batch(
-            _build.count(batch), _buf(q), q_stride, _buf(v), v_stride, _buf(q_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_kinematics_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 4000),
+            (
+                _build.batched(q, batch, (22,)),
+                _build.batched(v, batch, (22,)),
+            ),
+            ((q_dot, 22),),
         )
     _build.check(status, _STATUS_kinematics)
     return q_dot
@@ -982,7 +1070,7 @@ def kinematics(q, v):
 _STATUS_advance_T = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def advance_T(theta, p):
+def advance_T(theta, p, *, out=None, threads=None):
     """Complement T of the advance sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 28-31 (corrected). Operations: 56.
@@ -993,13 +1081,23 @@ def advance_T(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        3576 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     T : array, shape (..., 18, 3)
         T (18×3), rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg frame [m, 1]
     """
-    if _one(theta, (3,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(p, (35,)):
         T = np.empty((18, 3))
         status = _lib.quadruped_advance_T(_buf(theta), _buf(p), _buf(T))
         if status:
@@ -1013,16 +1111,22 @@ def advance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (18, 3))
+    (T,) = _rt.outputs(out, (("T", (18, 3)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_T(_buf(theta), _buf(p), _buf(T))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_T_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(T)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_T_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 3576),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((T, 54),),
         )
     _build.check(status, _STATUS_advance_T)
     return T
@@ -1035,7 +1139,7 @@ _STATUS_advance_T_dot = {
 }
 
 
-def advance_T_dot(theta, theta_dot, p):
+def advance_T_dot(theta, theta_dot, p, *, out=None, threads=None):
     """Ṫ θ̇ of the advance sequence (velocity-product twist rates).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 153.
@@ -1048,15 +1152,23 @@ def advance_T_dot(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        1312 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     Tdot_qd : array, shape (..., 18)
         rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg frame [m/s^2, rad/s^2]
     """
-    if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         Tdot_qd = np.empty((18,))
         status = _lib.quadruped_advance_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
         if status:
@@ -1072,25 +1184,24 @@ def advance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (18,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (18,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_T_dot_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_T_dot_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(Tdot_qd),
+            _build.threads_for(threads, _build.count(batch), 1312),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((Tdot_qd, 18),),
         )
     _build.check(status, _STATUS_advance_T_dot)
     return Tdot_qd
@@ -1103,7 +1214,7 @@ _STATUS_advance_twists = {
 }
 
 
-def advance_twists(theta, theta_dot, p):
+def advance_twists(theta, theta_dot, p, *, out=None, threads=None):
     """Twists t = T θ̇ of the three bodies.
 
     Equations: Bennani & Giri 1996, eq 11, 28. Operations: 77.
@@ -1116,15 +1227,23 @@ def advance_twists(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write t: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        2600 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     t : array, shape (..., 18)
         rows [V_G1; Ω_1; V_G2; Ω_2; V_G3; Ω_3] in the leg frame [m/s, rad/s]
     """
-    if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         t = np.empty((18,))
         status = _lib.quadruped_advance_twists(_buf(theta), _buf(theta_dot), _buf(p), _buf(t))
         if status:
@@ -1140,25 +1259,24 @@ def advance_twists(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    t = np.empty(batch + (18,))
+    (t,) = _rt.outputs(out, (("t", (18,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_twists(_buf(theta), _buf(theta_dot), _buf(p), _buf(t))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_twists_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_twists_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(t),
+            _build.threads_for(threads, _build.count(batch), 2600),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((t, 18),),
         )
     _build.check(status, _STATUS_advance_twists)
     return t
@@ -1167,7 +1285,7 @@ def advance_twists(theta, theta_dot, p):
 _STATUS_advance_centres = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def advance_centres(theta, p):
+def advance_centres(theta, p, *, out=None, threads=None):
     """Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
 
     Equations: Bennani & Giri 1996, eq 29. Operations: 32.
@@ -1178,13 +1296,23 @@ def advance_centres(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write G: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        6256 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     G : array, shape (..., 3, 3)
         G_i, one row a body [m]
     """
-    if _one(theta, (3,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(p, (35,)):
         G = np.empty((3, 3))
         status = _lib.quadruped_advance_centres(_buf(theta), _buf(p), _buf(G))
         if status:
@@ -1198,16 +1326,22 @@ def advance_centres(theta, p):
             ("p", p, 1),
         )
     )
-    G = np.empty(batch + (3, 3))
+    (G,) = _rt.outputs(out, (("G", (3, 3)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_centres(_buf(theta), _buf(p), _buf(G))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_centres_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(G)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_centres_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 6256),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((G, 9),),
         )
     _build.check(status, _STATUS_advance_centres)
     return G
@@ -1216,7 +1350,7 @@ def advance_centres(theta, p):
 _STATUS_advance_rotations = {1: "theta: contains NaN or inf"}
 
 
-def advance_rotations(theta):
+def advance_rotations(theta, *, out=None, threads=None):
     """Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
 
     Equations: Bennani & Giri 1996, eq 3 (R_i of M_i), 29. Operations: 32.
@@ -1225,13 +1359,23 @@ def advance_rotations(theta):
     ----------
     theta : array, shape (..., 3)
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
+    out : array, shape (..., 3, 9), optional
+        Where to write R: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        6256 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     R : array, shape (..., 3, 9)
         R_i row-major, one row a body [1]
     """
-    if _one(theta, (3,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)):
         R = np.empty((3, 9))
         status = _lib.quadruped_advance_rotations(_buf(theta), _buf(R))
         if status:
@@ -1239,14 +1383,18 @@ def advance_rotations(theta):
         return R
     theta = _rt.as_input(theta, "theta", (3,))
     batch = _rt.batch_shape((("theta", theta, 1),))
-    R = np.empty(batch + (3, 9))
+    (R,) = _rt.outputs(out, (("R", (3, 9)),), batch, (theta,))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         status = _lib.quadruped_advance_rotations(_buf(theta), _buf(R))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        status = _lib.quadruped_advance_rotations_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(R)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_rotations_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 6256),
+            (_build.batched(theta, batch, (3,)),),
+            ((R, 27),),
         )
     _build.check(status, _STATUS_advance_rotations)
     return R
@@ -1255,7 +1403,7 @@ def advance_rotations(theta):
 _STATUS_advance_mass_matrix = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def advance_mass_matrix(theta, p):
+def advance_mass_matrix(theta, p, *, out=None, threads=None):
     """Generalised inertia I = Tᵀ M T of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 208.
@@ -1266,13 +1414,23 @@ def advance_mass_matrix(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        968 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     inertia : array, shape (..., 3, 3)
         I(θ), symmetric [kg m^2]
     """
-    if _one(theta, (3,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(p, (35,)):
         inertia = np.empty((3, 3))
         status = _lib.quadruped_advance_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
         if status:
@@ -1286,16 +1444,22 @@ def advance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_mass_matrix_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(inertia)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 968),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((inertia, 9),),
         )
     _build.check(status, _STATUS_advance_mass_matrix)
     return inertia
@@ -1308,7 +1472,7 @@ _STATUS_advance_coriolis = {
 }
 
 
-def advance_coriolis(theta, theta_dot, p):
+def advance_coriolis(theta, theta_dot, p, *, out=None, threads=None):
     """Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21 (R_i of eq 3 corrected). Operations: 375.
@@ -1321,15 +1485,23 @@ def advance_coriolis(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        536 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     C : array, shape (..., 3, 3)
         C(θ, θ̇) [kg m^2/s]
     """
-    if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         C = np.empty((3, 3))
         status = _lib.quadruped_advance_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
         if status:
@@ -1345,25 +1517,24 @@ def advance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_coriolis_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_coriolis_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(C),
+            _build.threads_for(threads, _build.count(batch), 536),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((C, 9),),
         )
     _build.check(status, _STATUS_advance_coriolis)
     return C
@@ -1372,7 +1543,7 @@ def advance_coriolis(theta, theta_dot, p):
 _STATUS_advance_gravity = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def advance_gravity(theta, p):
+def advance_gravity(theta, p, *, out=None, threads=None):
     """Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 34.
@@ -1383,13 +1554,23 @@ def advance_gravity(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        5888 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_g : array, shape (..., 3)
         τᵍ [N m]
     """
-    if _one(theta, (3,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(p, (35,)):
         tau_g = np.empty((3,))
         status = _lib.quadruped_advance_gravity(_buf(theta), _buf(p), _buf(tau_g))
         if status:
@@ -1403,16 +1584,22 @@ def advance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_gravity(_buf(theta), _buf(p), _buf(tau_g))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_gravity_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(tau_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_gravity_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 5888),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_g, 3),),
         )
     _build.check(status, _STATUS_advance_gravity)
     return tau_g
@@ -1425,7 +1612,7 @@ _STATUS_advance_friction = {
 }
 
 
-def advance_friction(theta, theta_dot, p):
+def advance_friction(theta, theta_dot, p, *, out=None, threads=None):
     """Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
 
     Equations: Bennani & Giri 1996, eq 23, 37 (with reactions). Operations: 12.
@@ -1438,15 +1625,23 @@ def advance_friction(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        16672 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_f : array, shape (..., 3)
         τᶠ [N m]
     """
-    if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         tau_f = np.empty((3,))
         status = _lib.quadruped_advance_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
         if status:
@@ -1462,25 +1657,24 @@ def advance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_advance_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_friction_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_friction_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau_f),
+            _build.threads_for(threads, _build.count(batch), 16672),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_f, 3),),
         )
     _build.check(status, _STATUS_advance_friction)
     return tau_f
@@ -1494,7 +1688,7 @@ _STATUS_advance_inverse_dynamics = {
 }
 
 
-def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None, threads=None):
     """Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 499.
@@ -1509,15 +1703,29 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         joint accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        408 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau : array, shape (..., 3)
         [C_2, C_3, C_4] [N m]
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(theta_ddot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (3,))
+        and _one(theta_dot, (3,))
+        and _one(theta_ddot, (3,))
+        and _one(p, (35,))
+    ):
         tau = np.empty((3,))
         status = _lib.quadruped_advance_inverse_dynamics(
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
@@ -1537,7 +1745,7 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -1547,21 +1755,18 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        theta_ddot, theta_ddot_stride = _build.batched(theta_ddot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_inverse_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_inverse_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(theta_ddot),
-            theta_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau),
+            _build.threads_for(threads, _build.count(batch), 408),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(theta_ddot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau, 3),),
         )
     _build.check(status, _STATUS_advance_inverse_dynamics)
     return tau
@@ -1576,7 +1781,7 @@ _STATUS_advance_forward_dynamics = {
 }
 
 
-def advance_forward_dynamics(theta, theta_dot, tau, p):
+def advance_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None):
     """Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 517.
@@ -1593,6 +1798,15 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
         motor torques [C_2, C_3, C_4] (eq 37), with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        392 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -1604,9 +1818,14 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
     ValueError
         advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(tau, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (3,))
+        and _one(theta_dot, (3,))
+        and _one(tau, (3,))
+        and _one(p, (35,))
+    ):
         theta_ddot = np.empty((3,))
         status = _lib.quadruped_advance_forward_dynamics(
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
@@ -1626,7 +1845,7 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -1636,21 +1855,18 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        tau, tau_stride = _build.batched(tau, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_forward_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_forward_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(tau),
-            tau_stride,
-            _buf(p),
-            p_stride,
-            _buf(theta_ddot),
+            _build.threads_for(threads, _build.count(batch), 392),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(tau, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((theta_ddot, 3),),
         )
     _build.check(status, _STATUS_advance_forward_dynamics)
     return theta_ddot
@@ -1663,7 +1879,7 @@ _STATUS_advance_kinetic_energy = {
 }
 
 
-def advance_kinetic_energy(theta, theta_dot, p):
+def advance_kinetic_energy(theta, theta_dot, p, *, out=None, threads=None):
     """Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
 
     Equations: Bennani & Giri 1996, nomenclature, eq 20. Operations: 207.
@@ -1676,15 +1892,23 @@ def advance_kinetic_energy(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write E_k: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        968 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     E_k : array, shape (..., 1)
         kinetic energy [J]
     """
-    if (
-        _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (3,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         E_k = np.empty((1,))
         status = _lib.quadruped_advance_kinetic_energy(
             _buf(theta), _buf(theta_dot), _buf(p), _buf(E_k)
@@ -1702,7 +1926,7 @@ def advance_kinetic_energy(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    E_k = np.empty(batch + (1,))
+    (E_k,) = _rt.outputs(out, (("E_k", (1,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -1711,18 +1935,17 @@ def advance_kinetic_energy(theta, theta_dot, p):
             _buf(theta), _buf(theta_dot), _buf(p), _buf(E_k)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (3,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_advance_kinetic_energy_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_advance_kinetic_energy_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(E_k),
+            _build.threads_for(threads, _build.count(batch), 968),
+            (
+                _build.batched(theta, batch, (3,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((E_k, 1),),
         )
     _build.check(status, _STATUS_advance_kinetic_energy)
     return E_k
@@ -1731,7 +1954,7 @@ def advance_kinetic_energy(theta, theta_dot, p):
 _STATUS_hoof_T = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def hoof_T(theta, p):
+def hoof_T(theta, p, *, out=None, threads=None):
     """Complement T of the hoof orientation sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 32. Operations: 9.
@@ -1742,13 +1965,23 @@ def hoof_T(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        22224 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     T : array, shape (..., 6, 1)
         T, 6 rows [V_G; Ω] a body, leg frame [m, 1]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         T = np.empty((6, 1))
         status = _lib.quadruped_hoof_T(_buf(theta), _buf(p), _buf(T))
         if status:
@@ -1762,16 +1995,22 @@ def hoof_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_T(_buf(theta), _buf(p), _buf(T))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_T_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(T)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_T_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 22224),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((T, 6),),
         )
     _build.check(status, _STATUS_hoof_T)
     return T
@@ -1784,7 +2023,7 @@ _STATUS_hoof_T_dot = {
 }
 
 
-def hoof_T_dot(theta, theta_dot, p):
+def hoof_T_dot(theta, theta_dot, p, *, out=None, threads=None):
     """Ṫ θ̇ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -1797,15 +2036,23 @@ def hoof_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        16672 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     Tdot_qd : array, shape (..., 6)
         6 rows [V_G; Ω] a body, leg frame [m/s^2, rad/s^2]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         Tdot_qd = np.empty((6,))
         status = _lib.quadruped_hoof_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
         if status:
@@ -1821,25 +2068,24 @@ def hoof_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_T_dot_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_T_dot_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(Tdot_qd),
+            _build.threads_for(threads, _build.count(batch), 16672),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((Tdot_qd, 6),),
         )
     _build.check(status, _STATUS_hoof_T_dot)
     return Tdot_qd
@@ -1848,7 +2094,7 @@ def hoof_T_dot(theta, theta_dot, p):
 _STATUS_hoof_mass_matrix = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def hoof_mass_matrix(theta, p):
+def hoof_mass_matrix(theta, p, *, out=None, threads=None):
     """Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -1859,13 +2105,23 @@ def hoof_mass_matrix(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        13336 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     inertia : array, shape (..., 1, 1)
         I(θ) [kg m^2]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         inertia = np.empty((1, 1))
         status = _lib.quadruped_hoof_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
         if status:
@@ -1879,16 +2135,22 @@ def hoof_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_mass_matrix_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(inertia)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 13336),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((inertia, 1),),
         )
     _build.check(status, _STATUS_hoof_mass_matrix)
     return inertia
@@ -1901,7 +2163,7 @@ _STATUS_hoof_coriolis = {
 }
 
 
-def hoof_coriolis(theta, theta_dot, p):
+def hoof_coriolis(theta, theta_dot, p, *, out=None, threads=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -1914,15 +2176,23 @@ def hoof_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        200000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     C : array, shape (..., 1, 1)
         C(θ, θ̇) [kg m^2/s]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         C = np.empty((1, 1))
         status = _lib.quadruped_hoof_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
         if status:
@@ -1938,25 +2208,24 @@ def hoof_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_coriolis_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_coriolis_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(C),
+            _build.threads_for(threads, _build.count(batch), 200000),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((C, 1),),
         )
     _build.check(status, _STATUS_hoof_coriolis)
     return C
@@ -1965,7 +2234,7 @@ def hoof_coriolis(theta, theta_dot, p):
 _STATUS_hoof_gravity = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def hoof_gravity(theta, p):
+def hoof_gravity(theta, p, *, out=None, threads=None):
     """τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 8.
@@ -1976,13 +2245,23 @@ def hoof_gravity(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        25000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_g : array, shape (..., 1)
         τᵍ [N m]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         tau_g = np.empty((1,))
         status = _lib.quadruped_hoof_gravity(_buf(theta), _buf(p), _buf(tau_g))
         if status:
@@ -1996,16 +2275,22 @@ def hoof_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_gravity(_buf(theta), _buf(p), _buf(tau_g))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_gravity_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(tau_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_gravity_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 25000),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_g, 1),),
         )
     _build.check(status, _STATUS_hoof_gravity)
     return tau_g
@@ -2018,7 +2303,7 @@ _STATUS_hoof_friction = {
 }
 
 
-def hoof_friction(theta, theta_dot, p):
+def hoof_friction(theta, theta_dot, p, *, out=None, threads=None):
     """τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -2031,15 +2316,23 @@ def hoof_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        100000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_f : array, shape (..., 1)
         τᶠ [N m]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         tau_f = np.empty((1,))
         status = _lib.quadruped_hoof_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
         if status:
@@ -2055,25 +2348,24 @@ def hoof_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_hoof_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_friction_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_friction_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau_f),
+            _build.threads_for(threads, _build.count(batch), 100000),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_f, 1),),
         )
     _build.check(status, _STATUS_hoof_friction)
     return tau_f
@@ -2087,7 +2379,7 @@ _STATUS_hoof_inverse_dynamics = {
 }
 
 
-def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None, threads=None):
     """Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -2102,15 +2394,29 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        7144 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau : array, shape (..., 1)
         τ [N m]
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(theta_ddot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (1,))
+        and _one(theta_dot, (1,))
+        and _one(theta_ddot, (1,))
+        and _one(p, (35,))
+    ):
         tau = np.empty((1,))
         status = _lib.quadruped_hoof_inverse_dynamics(
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
@@ -2130,7 +2436,7 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -2140,21 +2446,18 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        theta_ddot, theta_ddot_stride = _build.batched(theta_ddot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_inverse_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_inverse_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(theta_ddot),
-            theta_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau),
+            _build.threads_for(threads, _build.count(batch), 7144),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(theta_ddot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau, 1),),
         )
     _build.check(status, _STATUS_hoof_inverse_dynamics)
     return tau
@@ -2169,7 +2472,7 @@ _STATUS_hoof_forward_dynamics = {
 }
 
 
-def hoof_forward_dynamics(theta, theta_dot, tau, p):
+def hoof_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -2184,6 +2487,15 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        7144 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2195,9 +2507,14 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
     ValueError
         hoof: the generalised inertia I is singular at this theta (or these p)
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(tau, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (1,))
+        and _one(theta_dot, (1,))
+        and _one(tau, (1,))
+        and _one(p, (35,))
+    ):
         theta_ddot = np.empty((1,))
         status = _lib.quadruped_hoof_forward_dynamics(
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
@@ -2217,7 +2534,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -2227,21 +2544,18 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        tau, tau_stride = _build.batched(tau, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_hoof_forward_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_hoof_forward_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(tau),
-            tau_stride,
-            _buf(p),
-            p_stride,
-            _buf(theta_ddot),
+            _build.threads_for(threads, _build.count(batch), 7144),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(tau, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((theta_ddot, 1),),
         )
     _build.check(status, _STATUS_hoof_forward_dynamics)
     return theta_ddot
@@ -2250,7 +2564,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
 _STATUS_balance_T = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def balance_T(theta, p):
+def balance_T(theta, p, *, out=None, threads=None):
     """Complement T of the balancing sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 33-34. Operations: 9.
@@ -2261,13 +2575,23 @@ def balance_T(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        22224 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     T : array, shape (..., 6, 1)
         T, 6 rows [V_G; Ω] a body, leg frame [m, 1]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         T = np.empty((6, 1))
         status = _lib.quadruped_balance_T(_buf(theta), _buf(p), _buf(T))
         if status:
@@ -2281,16 +2605,22 @@ def balance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_T(_buf(theta), _buf(p), _buf(T))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_T_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(T)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_T_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 22224),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((T, 6),),
         )
     _build.check(status, _STATUS_balance_T)
     return T
@@ -2303,7 +2633,7 @@ _STATUS_balance_T_dot = {
 }
 
 
-def balance_T_dot(theta, theta_dot, p):
+def balance_T_dot(theta, theta_dot, p, *, out=None, threads=None):
     """Ṫ θ̇ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -2316,15 +2646,23 @@ def balance_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        16672 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     Tdot_qd : array, shape (..., 6)
         6 rows [V_G; Ω] a body, leg frame [m/s^2, rad/s^2]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         Tdot_qd = np.empty((6,))
         status = _lib.quadruped_balance_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
         if status:
@@ -2340,25 +2678,24 @@ def balance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_T_dot(_buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_T_dot_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_T_dot_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(Tdot_qd),
+            _build.threads_for(threads, _build.count(batch), 16672),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((Tdot_qd, 6),),
         )
     _build.check(status, _STATUS_balance_T_dot)
     return Tdot_qd
@@ -2367,7 +2704,7 @@ def balance_T_dot(theta, theta_dot, p):
 _STATUS_balance_mass_matrix = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def balance_mass_matrix(theta, p):
+def balance_mass_matrix(theta, p, *, out=None, threads=None):
     """Generalised inertia I = Tᵀ M T of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -2378,13 +2715,23 @@ def balance_mass_matrix(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        13336 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     inertia : array, shape (..., 1, 1)
         I(θ) [kg m^2]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         inertia = np.empty((1, 1))
         status = _lib.quadruped_balance_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
         if status:
@@ -2398,16 +2745,22 @@ def balance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_mass_matrix_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(inertia)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 13336),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((inertia, 1),),
         )
     _build.check(status, _STATUS_balance_mass_matrix)
     return inertia
@@ -2420,7 +2773,7 @@ _STATUS_balance_coriolis = {
 }
 
 
-def balance_coriolis(theta, theta_dot, p):
+def balance_coriolis(theta, theta_dot, p, *, out=None, threads=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -2433,15 +2786,23 @@ def balance_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        200000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     C : array, shape (..., 1, 1)
         C(θ, θ̇) [kg m^2/s]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         C = np.empty((1, 1))
         status = _lib.quadruped_balance_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
         if status:
@@ -2457,25 +2818,24 @@ def balance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_coriolis_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_coriolis_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(C),
+            _build.threads_for(threads, _build.count(batch), 200000),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((C, 1),),
         )
     _build.check(status, _STATUS_balance_coriolis)
     return C
@@ -2484,7 +2844,7 @@ def balance_coriolis(theta, theta_dot, p):
 _STATUS_balance_gravity = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def balance_gravity(theta, p):
+def balance_gravity(theta, p, *, out=None, threads=None):
     """τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 7.
@@ -2495,13 +2855,23 @@ def balance_gravity(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        28576 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_g : array, shape (..., 1)
         τᵍ [N m]
     """
-    if _one(theta, (1,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(p, (35,)):
         tau_g = np.empty((1,))
         status = _lib.quadruped_balance_gravity(_buf(theta), _buf(p), _buf(tau_g))
         if status:
@@ -2515,16 +2885,22 @@ def balance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_gravity(_buf(theta), _buf(p), _buf(tau_g))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_gravity_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(tau_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_gravity_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 28576),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_g, 1),),
         )
     _build.check(status, _STATUS_balance_gravity)
     return tau_g
@@ -2537,7 +2913,7 @@ _STATUS_balance_friction = {
 }
 
 
-def balance_friction(theta, theta_dot, p):
+def balance_friction(theta, theta_dot, p, *, out=None, threads=None):
     """τᶠ = Tᵀ Tᶠ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -2550,15 +2926,23 @@ def balance_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        100000 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau_f : array, shape (..., 1)
         τᶠ [N m]
     """
-    if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(p, (35,)):
         tau_f = np.empty((1,))
         status = _lib.quadruped_balance_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
         if status:
@@ -2574,25 +2958,24 @@ def balance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_balance_friction(_buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_friction_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_friction_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau_f),
+            _build.threads_for(threads, _build.count(batch), 100000),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_f, 1),),
         )
     _build.check(status, _STATUS_balance_friction)
     return tau_f
@@ -2606,7 +2989,7 @@ _STATUS_balance_inverse_dynamics = {
 }
 
 
-def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None, threads=None):
     """Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -2621,15 +3004,29 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        7144 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     tau : array, shape (..., 1)
         τ [N m]
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(theta_ddot, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (1,))
+        and _one(theta_dot, (1,))
+        and _one(theta_ddot, (1,))
+        and _one(p, (35,))
+    ):
         tau = np.empty((1,))
         status = _lib.quadruped_balance_inverse_dynamics(
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
@@ -2649,7 +3046,7 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -2659,21 +3056,18 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        theta_ddot, theta_ddot_stride = _build.batched(theta_ddot, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_inverse_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_inverse_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(theta_ddot),
-            theta_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau),
+            _build.threads_for(threads, _build.count(batch), 7144),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(theta_ddot, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau, 1),),
         )
     _build.check(status, _STATUS_balance_inverse_dynamics)
     return tau
@@ -2688,7 +3082,7 @@ _STATUS_balance_forward_dynamics = {
 }
 
 
-def balance_forward_dynamics(theta, theta_dot, tau, p):
+def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 21.
@@ -2703,6 +3097,15 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        9528 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2714,9 +3117,14 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
     ValueError
         balance: the generalised inertia I is singular at this theta (or these p)
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (1,)) and _one(theta_dot, (1,)) and _one(tau, (1,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (1,))
+        and _one(theta_dot, (1,))
+        and _one(tau, (1,))
+        and _one(p, (35,))
+    ):
         theta_ddot = np.empty((1,))
         status = _lib.quadruped_balance_forward_dynamics(
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
@@ -2736,7 +3144,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -2746,21 +3154,18 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (1,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (1,))
-        tau, tau_stride = _build.batched(tau, batch, (1,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_balance_forward_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_balance_forward_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(tau),
-            tau_stride,
-            _buf(p),
-            p_stride,
-            _buf(theta_ddot),
+            _build.threads_for(threads, _build.count(batch), 9528),
+            (
+                _build.batched(theta, batch, (1,)),
+                _build.batched(theta_dot, batch, (1,)),
+                _build.batched(tau, batch, (1,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((theta_ddot, 1),),
         )
     _build.check(status, _STATUS_balance_forward_dynamics)
     return theta_ddot
@@ -2773,7 +3178,7 @@ _STATUS_propelling_T = {
 }
 
 
-def propelling_T(theta, p):
+def propelling_T(theta, p, *, out=None, threads=None):
     """Complement T of the propelling sequence (closed chain): t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11-17, 35 (re-derived). Operations: 293.
@@ -2784,6 +3189,15 @@ def propelling_T(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        688 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2795,7 +3209,8 @@ def propelling_T(theta, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if _one(theta, (5,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(p, (35,)):
         T = np.empty((30, 3))
         status = _lib.quadruped_propelling_T(_buf(theta), _buf(p), _buf(T))
         if status:
@@ -2809,16 +3224,22 @@ def propelling_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (30, 3))
+    (T,) = _rt.outputs(out, (("T", (30, 3)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_propelling_T(_buf(theta), _buf(p), _buf(T))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_T_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(T)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_T_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 688),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((T, 90),),
         )
     _build.check(status, _STATUS_propelling_T)
     return T
@@ -2832,7 +3253,7 @@ _STATUS_propelling_T_dot = {
 }
 
 
-def propelling_T_dot(theta, theta_dot, p):
+def propelling_T_dot(theta, theta_dot, p, *, out=None, threads=None):
     """Ṫ θ̇ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 1208.
@@ -2845,6 +3266,15 @@ def propelling_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        168 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2856,9 +3286,8 @@ def propelling_T_dot(theta, theta_dot, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         Tdot_qd = np.empty((30,))
         status = _lib.quadruped_propelling_T_dot(
             _buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd)
@@ -2876,7 +3305,7 @@ def propelling_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (30,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (30,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -2885,18 +3314,17 @@ def propelling_T_dot(theta, theta_dot, p):
             _buf(theta), _buf(theta_dot), _buf(p), _buf(Tdot_qd)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_T_dot_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_T_dot_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(Tdot_qd),
+            _build.threads_for(threads, _build.count(batch), 168),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((Tdot_qd, 30),),
         )
     _build.check(status, _STATUS_propelling_T_dot)
     return Tdot_qd
@@ -2909,7 +3337,7 @@ _STATUS_propelling_mass_matrix = {
 }
 
 
-def propelling_mass_matrix(theta, p):
+def propelling_mass_matrix(theta, p, *, out=None, threads=None):
     """Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 452.
@@ -2920,6 +3348,15 @@ def propelling_mass_matrix(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        448 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2931,7 +3368,8 @@ def propelling_mass_matrix(theta, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if _one(theta, (5,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(p, (35,)):
         inertia = np.empty((3, 3))
         status = _lib.quadruped_propelling_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
         if status:
@@ -2945,16 +3383,22 @@ def propelling_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_propelling_mass_matrix(_buf(theta), _buf(p), _buf(inertia))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_mass_matrix_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(inertia)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_mass_matrix_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 448),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((inertia, 9),),
         )
     _build.check(status, _STATUS_propelling_mass_matrix)
     return inertia
@@ -2968,7 +3412,7 @@ _STATUS_propelling_coriolis = {
 }
 
 
-def propelling_coriolis(theta, theta_dot, p):
+def propelling_coriolis(theta, theta_dot, p, *, out=None, threads=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 1399.
@@ -2981,6 +3425,15 @@ def propelling_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        144 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -2992,9 +3445,8 @@ def propelling_coriolis(theta, theta_dot, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         C = np.empty((3, 3))
         status = _lib.quadruped_propelling_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
         if status:
@@ -3010,25 +3462,24 @@ def propelling_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_propelling_coriolis(_buf(theta), _buf(theta_dot), _buf(p), _buf(C))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_coriolis_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_coriolis_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(C),
+            _build.threads_for(threads, _build.count(batch), 144),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((C, 9),),
         )
     _build.check(status, _STATUS_propelling_coriolis)
     return C
@@ -3041,7 +3492,7 @@ _STATUS_propelling_gravity = {
 }
 
 
-def propelling_gravity(theta, p):
+def propelling_gravity(theta, p, *, out=None, threads=None):
     """τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 267.
@@ -3052,6 +3503,15 @@ def propelling_gravity(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        752 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -3063,7 +3523,8 @@ def propelling_gravity(theta, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if _one(theta, (5,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(p, (35,)):
         tau_g = np.empty((3,))
         status = _lib.quadruped_propelling_gravity(_buf(theta), _buf(p), _buf(tau_g))
         if status:
@@ -3077,16 +3538,22 @@ def propelling_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_propelling_gravity(_buf(theta), _buf(p), _buf(tau_g))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_gravity_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(tau_g)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_gravity_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 752),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_g, 3),),
         )
     _build.check(status, _STATUS_propelling_gravity)
     return tau_g
@@ -3100,7 +3567,7 @@ _STATUS_propelling_friction = {
 }
 
 
-def propelling_friction(theta, theta_dot, p):
+def propelling_friction(theta, theta_dot, p, *, out=None, threads=None):
     """τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 235.
@@ -3113,6 +3580,15 @@ def propelling_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        856 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -3124,9 +3600,8 @@ def propelling_friction(theta, theta_dot, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
-    if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
         tau_f = np.empty((3,))
         status = _lib.quadruped_propelling_friction(
             _buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f)
@@ -3144,7 +3619,7 @@ def propelling_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -3153,18 +3628,17 @@ def propelling_friction(theta, theta_dot, p):
             _buf(theta), _buf(theta_dot), _buf(p), _buf(tau_f)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_friction_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_friction_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau_f),
+            _build.threads_for(threads, _build.count(batch), 856),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau_f, 3),),
         )
     _build.check(status, _STATUS_propelling_friction)
     return tau_f
@@ -3179,7 +3653,7 @@ _STATUS_propelling_inverse_dynamics = {
 }
 
 
-def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None, threads=None):
     """Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1629.
@@ -3194,6 +3668,15 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        128 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -3205,9 +3688,14 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
     ValueError
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(theta_ddot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (5,))
+        and _one(theta_dot, (3,))
+        and _one(theta_ddot, (3,))
+        and _one(p, (35,))
+    ):
         tau = np.empty((3,))
         status = _lib.quadruped_propelling_inverse_dynamics(
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
@@ -3227,7 +3715,7 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -3237,21 +3725,18 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(tau)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        theta_ddot, theta_ddot_stride = _build.batched(theta_ddot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_inverse_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_inverse_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(theta_ddot),
-            theta_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(tau),
+            _build.threads_for(threads, _build.count(batch), 128),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(theta_ddot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((tau, 3),),
         )
     _build.check(status, _STATUS_propelling_inverse_dynamics)
     return tau
@@ -3267,7 +3752,7 @@ _STATUS_propelling_forward_dynamics = {
 }
 
 
-def propelling_forward_dynamics(theta, theta_dot, tau, p):
+def propelling_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1655.
@@ -3282,6 +3767,15 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        128 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -3294,9 +3788,14 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
         propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
         propelling: the generalised inertia I is singular at this theta (or these p)
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(tau, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (5,))
+        and _one(theta_dot, (3,))
+        and _one(tau, (3,))
+        and _one(p, (35,))
+    ):
         theta_ddot = np.empty((3,))
         status = _lib.quadruped_propelling_forward_dynamics(
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
@@ -3316,7 +3815,7 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -3326,21 +3825,18 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
             _buf(theta), _buf(theta_dot), _buf(tau), _buf(p), _buf(theta_ddot)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        tau, tau_stride = _build.batched(tau, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_forward_dynamics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_forward_dynamics_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(tau),
-            tau_stride,
-            _buf(p),
-            p_stride,
-            _buf(theta_ddot),
+            _build.threads_for(threads, _build.count(batch), 128),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(tau, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((theta_ddot, 3),),
         )
     _build.check(status, _STATUS_propelling_forward_dynamics)
     return theta_ddot
@@ -3349,7 +3845,7 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
 _STATUS_propelling_closure = {1: "theta: contains NaN or inf", 2: "p: contains NaN or inf"}
 
 
-def propelling_closure(theta, p):
+def propelling_closure(theta, p, *, out=None, threads=None):
     """Loop closure f(θ) of the propelling chain (zero on the mechanism).
 
     Equations: Bennani & Giri 1996, eq 12. Operations: 64.
@@ -3360,13 +3856,23 @@ def propelling_closure(theta, p):
         θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        3128 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
     f : array, shape (..., 2)
         hoof j minus its ground point, (x, z) [m]
     """
-    if _one(theta, (5,)) and _one(p, (35,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(theta, (5,)) and _one(p, (35,)):
         f = np.empty((2,))
         status = _lib.quadruped_propelling_closure(_buf(theta), _buf(p), _buf(f))
         if status:
@@ -3380,16 +3886,22 @@ def propelling_closure(theta, p):
             ("p", p, 1),
         )
     )
-    f = np.empty(batch + (2,))
+    (f,) = _rt.outputs(out, (("f", (2,)),), batch, (theta, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         p = np.ascontiguousarray(p)
         status = _lib.quadruped_propelling_closure(_buf(theta), _buf(p), _buf(f))
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_closure_batch(
-            _build.count(batch), _buf(theta), theta_stride, _buf(p), p_stride, _buf(f)
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_closure_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 3128),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((f, 2),),
         )
     _build.check(status, _STATUS_propelling_closure)
     return f

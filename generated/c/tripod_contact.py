@@ -201,7 +201,7 @@ _STATUS_cpg_hopf_rhs = {
 }
 
 
-def cpg_hopf_rhs(x, p):
+def cpg_hopf_rhs(x, p, *, out=None, threads=None):
     """Hopf CPG, α(1-r²)z + Jz, limit cycle r = 1. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 27.
@@ -212,6 +212,15 @@ def cpg_hopf_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        7408 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -223,7 +232,8 @@ def cpg_hopf_rhs(x, p):
     ValueError
         the stride period T must be positive
     """
-    if _one(x, (2,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (2,)) and _one(p, (44,)):
         x_dot = np.empty((2,))
         status = _lib.tripod_contact_cpg_hopf_rhs(_buf(x), _buf(p), _buf(x_dot))
         if status:
@@ -237,16 +247,22 @@ def cpg_hopf_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         p = np.ascontiguousarray(p)
         status = _lib.tripod_contact_cpg_hopf_rhs(_buf(x), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_cpg_hopf_rhs_batch(
-            _build.count(batch), _buf(x), x_stride, _buf(p), p_stride, _buf(x_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_cpg_hopf_rhs_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 7408),
+            (
+                _build.batched(x, batch, (2,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            ((x_dot, 2),),
         )
     _build.check(status, _STATUS_cpg_hopf_rhs)
     return x_dot
@@ -259,7 +275,7 @@ _STATUS_cpg_van_der_pol_rhs = {
 }
 
 
-def cpg_van_der_pol_rhs(x, p):
+def cpg_van_der_pol_rhs(x, p, *, out=None, threads=None):
     """Van der Pol CPG, q'' - ε(1-q²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 22.
@@ -270,6 +286,15 @@ def cpg_van_der_pol_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        9096 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -281,7 +306,8 @@ def cpg_van_der_pol_rhs(x, p):
     ValueError
         the stride period T must be positive
     """
-    if _one(x, (2,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (2,)) and _one(p, (44,)):
         x_dot = np.empty((2,))
         status = _lib.tripod_contact_cpg_van_der_pol_rhs(_buf(x), _buf(p), _buf(x_dot))
         if status:
@@ -295,16 +321,22 @@ def cpg_van_der_pol_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         p = np.ascontiguousarray(p)
         status = _lib.tripod_contact_cpg_van_der_pol_rhs(_buf(x), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_cpg_van_der_pol_rhs_batch(
-            _build.count(batch), _buf(x), x_stride, _buf(p), p_stride, _buf(x_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_cpg_van_der_pol_rhs_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 9096),
+            (
+                _build.batched(x, batch, (2,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            ((x_dot, 2),),
         )
     _build.check(status, _STATUS_cpg_van_der_pol_rhs)
     return x_dot
@@ -317,7 +349,7 @@ _STATUS_cpg_rayleigh_rhs = {
 }
 
 
-def cpg_rayleigh_rhs(x, p):
+def cpg_rayleigh_rhs(x, p, *, out=None, threads=None):
     """Rayleigh CPG, q'' - ε(1-q'²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 22.
@@ -328,6 +360,15 @@ def cpg_rayleigh_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        9096 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -339,7 +380,8 @@ def cpg_rayleigh_rhs(x, p):
     ValueError
         the stride period T must be positive
     """
-    if _one(x, (2,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (2,)) and _one(p, (44,)):
         x_dot = np.empty((2,))
         status = _lib.tripod_contact_cpg_rayleigh_rhs(_buf(x), _buf(p), _buf(x_dot))
         if status:
@@ -353,16 +395,22 @@ def cpg_rayleigh_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         p = np.ascontiguousarray(p)
         status = _lib.tripod_contact_cpg_rayleigh_rhs(_buf(x), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_cpg_rayleigh_rhs_batch(
-            _build.count(batch), _buf(x), x_stride, _buf(p), p_stride, _buf(x_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_cpg_rayleigh_rhs_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 9096),
+            (
+                _build.batched(x, batch, (2,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            ((x_dot, 2),),
         )
     _build.check(status, _STATUS_cpg_rayleigh_rhs)
     return x_dot
@@ -377,7 +425,7 @@ _STATUS_cpg_stick_slip_rhs = {
 }
 
 
-def cpg_stick_slip_rhs(x, p):
+def cpg_stick_slip_rhs(x, p, *, out=None, threads=None):
     """Stick-slip CPG (mass-spring on a belt, Stribeck friction, tanh-smoothed). Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 29.
@@ -390,6 +438,15 @@ def cpg_stick_slip_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        6904 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -403,7 +460,8 @@ def cpg_stick_slip_rhs(x, p):
         ss_eps must be positive (stick-slip friction law)
         ss_vs must be positive (stick-slip friction law)
     """
-    if _one(x, (2,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(x, (2,)) and _one(p, (44,)):
         x_dot = np.empty((2,))
         status = _lib.tripod_contact_cpg_stick_slip_rhs(_buf(x), _buf(p), _buf(x_dot))
         if status:
@@ -417,16 +475,22 @@ def cpg_stick_slip_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     if batch == ():
         x = np.ascontiguousarray(x)
         p = np.ascontiguousarray(p)
         status = _lib.tripod_contact_cpg_stick_slip_rhs(_buf(x), _buf(p), _buf(x_dot))
     else:
-        x, x_stride = _build.batched(x, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_cpg_stick_slip_rhs_batch(
-            _build.count(batch), _buf(x), x_stride, _buf(p), p_stride, _buf(x_dot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_cpg_stick_slip_rhs_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 6904),
+            (
+                _build.batched(x, batch, (2,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            ((x_dot, 2),),
         )
     _build.check(status, _STATUS_cpg_stick_slip_rhs)
     return x_dot
@@ -441,7 +505,7 @@ _STATUS_leg_angles = {
 }
 
 
-def leg_angles(z, p):
+def leg_angles(z, p, *, out=None, threads=None):
     """Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).
 
     Equations: Grzelczyk et al. c. 2016, eq 3-4 (angles); assumed mapping + closed-form IK. Operations: 69.
@@ -452,6 +516,16 @@ def leg_angles(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (phi, foot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        2904 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -467,7 +541,8 @@ def leg_angles(z, p):
         cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
         foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
-    if _one(z, (4,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(z, (4,)) and _one(p, (44,)):
         phi = np.empty((2, 3))
         foot = np.empty((2, 2))
         status = _lib.tripod_contact_leg_angles(_buf(z), _buf(p), _buf(phi), _buf(foot))
@@ -482,17 +557,25 @@ def leg_angles(z, p):
             ("p", p, 1),
         )
     )
-    phi = np.empty(batch + (2, 3))
-    foot = np.empty(batch + (2, 2))
+    (phi, foot) = _rt.outputs(out, (("phi", (2, 3)), ("foot", (2, 2))), batch, (z, p))
     if batch == ():
         z = np.ascontiguousarray(z)
         p = np.ascontiguousarray(p)
         status = _lib.tripod_contact_leg_angles(_buf(z), _buf(p), _buf(phi), _buf(foot))
     else:
-        z, z_stride = _build.batched(z, batch, (4,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_leg_angles_batch(
-            _build.count(batch), _buf(z), z_stride, _buf(p), p_stride, _buf(phi), _buf(foot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_leg_angles_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 2904),
+            (
+                _build.batched(z, batch, (4,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (phi, 6),
+                (foot, 4),
+            ),
         )
     _build.check(status, _STATUS_leg_angles)
     return phi, foot
@@ -507,7 +590,7 @@ _STATUS_support_heights = {
 }
 
 
-def support_heights(z, p):
+def support_heights(z, p, *, out=None, threads=None):
     """Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.
 
     Equations: Grzelczyk et al. c. 2016, eq 3-5. Operations: 15.
@@ -518,6 +601,16 @@ def support_heights(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (h, y_C, support_A), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        13336 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -535,7 +628,8 @@ def support_heights(z, p):
         cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
         foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
-    if _one(z, (4,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(z, (4,)) and _one(p, (44,)):
         h = np.empty((2,))
         y_C = np.empty((1,))
         support_A = np.empty((1,))
@@ -553,9 +647,9 @@ def support_heights(z, p):
             ("p", p, 1),
         )
     )
-    h = np.empty(batch + (2,))
-    y_C = np.empty(batch + (1,))
-    support_A = np.empty(batch + (1,))
+    (h, y_C, support_A) = _rt.outputs(
+        out, (("h", (2,)), ("y_C", (1,)), ("support_A", (1,))), batch, (z, p)
+    )
     if batch == ():
         z = np.ascontiguousarray(z)
         p = np.ascontiguousarray(p)
@@ -563,17 +657,20 @@ def support_heights(z, p):
             _buf(z), _buf(p), _buf(h), _buf(y_C), _buf(support_A)
         )
     else:
-        z, z_stride = _build.batched(z, batch, (4,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_support_heights_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_support_heights_batch,
             _build.count(batch),
-            _buf(z),
-            z_stride,
-            _buf(p),
-            p_stride,
-            _buf(h),
-            _buf(y_C),
-            _buf(support_A),
+            _build.threads_for(threads, _build.count(batch), 13336),
+            (
+                _build.batched(z, batch, (4,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (h, 2),
+                (y_C, 1),
+                (support_A, 1),
+            ),
         )
     _build.check(status, _STATUS_support_heights)
     return h, y_C, support_A
@@ -588,7 +685,7 @@ _STATUS_mass_centre_kinematics = {
 }
 
 
-def mass_centre_kinematics(z, p):
+def mass_centre_kinematics(z, p, *, out=None, threads=None):
     """Heights of body and link mass centres with exact rates and accelerations.
 
     Equations: Grzelczyk et al. c. 2016, eq 5-10, chain rule through the CPG ODE. Operations: 1110.
@@ -601,6 +698,16 @@ def mass_centre_kinematics(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (y, y_dot, y_ddot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        184 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -618,7 +725,8 @@ def mass_centre_kinematics(z, p):
         cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
         foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
-    if _one(z, (4,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(z, (4,)) and _one(p, (44,)):
         y = np.empty((7,))
         y_dot = np.empty((7,))
         y_ddot = np.empty((7,))
@@ -636,9 +744,9 @@ def mass_centre_kinematics(z, p):
             ("p", p, 1),
         )
     )
-    y = np.empty(batch + (7,))
-    y_dot = np.empty(batch + (7,))
-    y_ddot = np.empty(batch + (7,))
+    (y, y_dot, y_ddot) = _rt.outputs(
+        out, (("y", (7,)), ("y_dot", (7,)), ("y_ddot", (7,))), batch, (z, p)
+    )
     if batch == ():
         z = np.ascontiguousarray(z)
         p = np.ascontiguousarray(p)
@@ -646,17 +754,20 @@ def mass_centre_kinematics(z, p):
             _buf(z), _buf(p), _buf(y), _buf(y_dot), _buf(y_ddot)
         )
     else:
-        z, z_stride = _build.batched(z, batch, (4,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_mass_centre_kinematics_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_mass_centre_kinematics_batch,
             _build.count(batch),
-            _buf(z),
-            z_stride,
-            _buf(p),
-            p_stride,
-            _buf(y),
-            _buf(y_dot),
-            _buf(y_ddot),
+            _build.threads_for(threads, _build.count(batch), 184),
+            (
+                _build.batched(z, batch, (4,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (y, 7),
+                (y_dot, 7),
+                (y_ddot, 7),
+            ),
         )
     _build.check(status, _STATUS_mass_centre_kinematics)
     return y, y_dot, y_ddot
@@ -671,7 +782,7 @@ _STATUS_reaction_forces = {
 }
 
 
-def reaction_forces(z, p):
+def reaction_forces(z, p, *, out=None, threads=None):
     """Vertical ground reactions (regular part) and the support-transfer impulse.
 
     Equations: Grzelczyk et al. c. 2016, eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink. Operations: 1096.
@@ -684,6 +795,16 @@ def reaction_forces(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (R, R_total, J), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        184 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -701,7 +822,8 @@ def reaction_forces(z, p):
         cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
         foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
-    if _one(z, (4,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(z, (4,)) and _one(p, (44,)):
         R = np.empty((4,))
         R_total = np.empty((1,))
         J = np.empty((1,))
@@ -719,9 +841,7 @@ def reaction_forces(z, p):
             ("p", p, 1),
         )
     )
-    R = np.empty(batch + (4,))
-    R_total = np.empty(batch + (1,))
-    J = np.empty(batch + (1,))
+    (R, R_total, J) = _rt.outputs(out, (("R", (4,)), ("R_total", (1,)), ("J", (1,))), batch, (z, p))
     if batch == ():
         z = np.ascontiguousarray(z)
         p = np.ascontiguousarray(p)
@@ -729,17 +849,20 @@ def reaction_forces(z, p):
             _buf(z), _buf(p), _buf(R), _buf(R_total), _buf(J)
         )
     else:
-        z, z_stride = _build.batched(z, batch, (4,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_reaction_forces_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_reaction_forces_batch,
             _build.count(batch),
-            _buf(z),
-            z_stride,
-            _buf(p),
-            p_stride,
-            _buf(R),
-            _buf(R_total),
-            _buf(J),
+            _build.threads_for(threads, _build.count(batch), 184),
+            (
+                _build.batched(z, batch, (4,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (R, 4),
+                (R_total, 1),
+                (J, 1),
+            ),
         )
     _build.check(status, _STATUS_reaction_forces)
     return R, R_total, J

@@ -145,7 +145,7 @@ def params(**overrides: float) -> np.ndarray:
     return _rt.make_params(PARAM_NAMES, _DEFAULTS, overrides)
 
 
-def rotation_matrix(eta):
+def rotation_matrix(eta, *, out=None):
     """Body-to-world rotation R_B^G(Θ), ZYX.
 
     Equations: RespondBot hexapod report, eq 4. Operations: 23.
@@ -154,6 +154,10 @@ def rotation_matrix(eta):
     ----------
     eta : array, shape (..., 6)
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
+    out : array, shape (..., 3, 3), optional
+        Where to write R: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -162,7 +166,7 @@ def rotation_matrix(eta):
     """
     eta = _rt.as_input(eta, "eta", (6,))
     batch = _rt.batch_shape((("eta", eta, 1),))
-    R = np.empty(batch + (3, 3))
+    (R,) = _rt.outputs(out, (("R", (3, 3)),), batch, (eta,))
     for part in _rt.chunks(batch, 65536):
         _rotation_matrix(
             _rt.part(eta, 1, batch, part),
@@ -198,7 +202,7 @@ def _rotation_matrix(eta, R):
         R[..., 2, 2] = t0 * t3
 
 
-def euler_rate_matrix(eta):
+def euler_rate_matrix(eta, *, out=None):
     """Euler-rate matrix T(Θ): Θ̇ = T(Θ) [p, q, r].
 
     Equations: RespondBot hexapod report, eq 4. Operations: 10.
@@ -207,6 +211,10 @@ def euler_rate_matrix(eta):
     ----------
     eta : array, shape (..., 6)
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
+    out : array, shape (..., 3, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -220,7 +228,7 @@ def euler_rate_matrix(eta):
     """
     eta = _rt.as_input(eta, "eta", (6,))
     batch = _rt.batch_shape((("eta", eta, 1),))
-    T = np.empty(batch + (3, 3))
+    (T,) = _rt.outputs(out, (("T", (3, 3)),), batch, (eta,))
     for part in _rt.chunks(batch, 65536):
         _euler_rate_matrix(
             _rt.part(eta, 1, batch, part),
@@ -255,7 +263,7 @@ def _euler_rate_matrix(eta, T):
         T[..., 2, 2] = t2 * t3
 
 
-def kinematics(eta, nu):
+def kinematics(eta, nu, *, out=None):
     """Pose rate η̇ = J(Θ) ν.
 
     Equations: RespondBot hexapod report, eq 3-4. Operations: 50.
@@ -266,6 +274,10 @@ def kinematics(eta, nu):
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
     nu : array, shape (..., 6)
         body twist ν = [u, v, w, p, q, r] in B (FRD) [m/s, rad/s]
+    out : array, shape (..., 6), optional
+        Where to write eta_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -285,7 +297,7 @@ def kinematics(eta, nu):
             ("nu", nu, 1),
         )
     )
-    eta_dot = np.empty(batch + (6,))
+    (eta_dot,) = _rt.outputs(out, (("eta_dot", (6,)),), batch, (eta, nu))
     for part in _rt.chunks(batch, 65536):
         _kinematics(
             _rt.part(eta, 1, batch, part),
@@ -336,7 +348,7 @@ def _kinematics(eta, nu, eta_dot):
         eta_dot[..., 5] = t12 * t14 + t13 * t14
 
 
-def leg_forces(phi, l, tau_phi, p):
+def leg_forces(phi, l, tau_phi, p, *, out=None):
     """Force of each leg on the body in B (rows: legs 1-6).
 
     Equations: RespondBot hexapod report, eq 5. Operations: 66.
@@ -351,6 +363,10 @@ def leg_forces(phi, l, tau_phi, p):
         hip motor torques τ_φi about +y_B [N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 3), optional
+        Where to write F: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -379,7 +395,7 @@ def leg_forces(phi, l, tau_phi, p):
             ("p", p, 1),
         )
     )
-    F = np.empty(batch + (6, 3))
+    (F,) = _rt.outputs(out, (("F", (6, 3)),), batch, (phi, l, tau_phi, p))
     for part in _rt.chunks(batch, 65536):
         _leg_forces(
             _rt.part(phi, 1, batch, part),
@@ -487,7 +503,7 @@ def _leg_forces(phi, l, tau_phi, p, F):
         F[..., 5, 2] = t20 * t23 + t21 * t22
 
 
-def leg_wrench(phi, l, tau_phi, stance, p):
+def leg_wrench(phi, l, tau_phi, stance, p, *, out=None):
     """Actuation wrench of the legs in stance, about the CG.
 
     Equations: RespondBot hexapod report, eq 5-9 (eq 7 with the hip-motor reaction). Operations: 156.
@@ -504,6 +520,10 @@ def leg_wrench(phi, l, tau_phi, stance, p):
         stance flags leg_i (eq 8): 1 stance, 0 flight [1]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write tau_A: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -534,7 +554,7 @@ def leg_wrench(phi, l, tau_phi, stance, p):
             ("p", p, 1),
         )
     )
-    tau_A = np.empty(batch + (6,))
+    (tau_A,) = _rt.outputs(out, (("tau_A", (6,)),), batch, (phi, l, tau_phi, stance, p))
     for part in _rt.chunks(batch, 65536):
         _leg_wrench(
             _rt.part(phi, 1, batch, part),
@@ -681,7 +701,7 @@ def _leg_wrench(phi, l, tau_phi, stance, p, tau_A):
         )
 
 
-def tripod_stance(phase):
+def tripod_stance(phase, *, out=None):
     """Stance mask of the alternating tripod at a gait phase.
 
     Equations: RespondBot hexapod report, eq 9. Operations: 5.
@@ -690,6 +710,10 @@ def tripod_stance(phase):
     ----------
     phase : array, shape (..., 1)
         gait phase; period 1 [cycles]
+    out : array, shape (..., 6), optional
+        Where to write stance: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -698,7 +722,7 @@ def tripod_stance(phase):
     """
     phase = _rt.as_input(phase, "phase", (1,))
     batch = _rt.batch_shape((("phase", phase, 1),))
-    stance = np.empty(batch + (6,))
+    (stance,) = _rt.outputs(out, (("stance", (6,)),), batch, (phase,))
     for part in _rt.chunks(batch, 65536):
         _tripod_stance(
             _rt.part(phase, 1, batch, part),
@@ -721,7 +745,7 @@ def _tripod_stance(phase, stance):
         stance[..., 5] = t1
 
 
-def mass_matrix(p):
+def mass_matrix(p, *, out=None):
     """Rigid-body inertia matrix M_RB.
 
     Equations: RespondBot hexapod report, eq 11. Operations: 0.
@@ -730,6 +754,10 @@ def mass_matrix(p):
     ----------
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 6), optional
+        Where to write M: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -738,7 +766,7 @@ def mass_matrix(p):
     """
     p = _rt.as_input(p, "p", (21,))
     batch = _rt.batch_shape((("p", p, 1),))
-    M = np.empty(batch + (6, 6))
+    (M,) = _rt.outputs(out, (("M", (6, 6)),), batch, (p,))
     for part in _rt.chunks(batch, 65536):
         _mass_matrix(
             _rt.part(p, 1, batch, part),
@@ -792,7 +820,7 @@ def _mass_matrix(p, M):
         M[..., 5, 5] = I_z
 
 
-def coriolis_matrix(nu, p):
+def coriolis_matrix(nu, p, *, out=None):
     """Coriolis-centripetal matrix C_RB(ν).
 
     Equations: RespondBot hexapod report, eq 12. Operations: 12.
@@ -803,6 +831,10 @@ def coriolis_matrix(nu, p):
         body twist ν = [u, v, w, p, q, r] in B (FRD) [m/s, rad/s]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 6), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -817,7 +849,7 @@ def coriolis_matrix(nu, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (6, 6))
+    (C,) = _rt.outputs(out, (("C", (6, 6)),), batch, (nu, p))
     for part in _rt.chunks(batch, 65536):
         _coriolis_matrix(
             _rt.part(nu, 1, batch, part),
@@ -887,7 +919,7 @@ def _coriolis_matrix(nu, p, C):
         C[..., 5, 5] = 0
 
 
-def gravity_wrench(eta, p):
+def gravity_wrench(eta, p, *, out=None):
     """Gravity wrench on the body in B (= -g(η) of eq 13).
 
     Equations: RespondBot hexapod report, eq 13. Operations: 10.
@@ -898,6 +930,10 @@ def gravity_wrench(eta, p):
         pose η = [x, y, z, ρ, π, γ] in G (NED) [m, rad]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write w_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -912,7 +948,7 @@ def gravity_wrench(eta, p):
             ("p", p, 1),
         )
     )
-    w_g = np.empty(batch + (6,))
+    (w_g,) = _rt.outputs(out, (("w_g", (6,)),), batch, (eta, p))
     for part in _rt.chunks(batch, 65536):
         _gravity_wrench(
             _rt.part(eta, 1, batch, part),
@@ -939,7 +975,7 @@ def _gravity_wrench(eta, p, w_g):
         w_g[..., 5] = 0
 
 
-def body_dynamics(eta, nu, tau_A, p):
+def body_dynamics(eta, nu, tau_A, p, *, out=None):
     """Body acceleration ν̇ from the actuation wrench.
 
     Equations: RespondBot hexapod report, eq 10-14 (14d with I_z). Operations: 45.
@@ -954,6 +990,10 @@ def body_dynamics(eta, nu, tau_A, p):
         actuation wrench τ_A = [F; τ] in B about the CG [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write nu_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -980,7 +1020,7 @@ def body_dynamics(eta, nu, tau_A, p):
             ("p", p, 1),
         )
     )
-    nu_dot = np.empty(batch + (6,))
+    (nu_dot,) = _rt.outputs(out, (("nu_dot", (6,)),), batch, (eta, nu, tau_A, p))
     for part in _rt.chunks(batch, 65536):
         _body_dynamics(
             _rt.part(eta, 1, batch, part),
@@ -1032,7 +1072,7 @@ def _body_dynamics(eta, nu, tau_A, p, nu_dot):
         nu_dot[..., 5] = (tau_z + I_x * t4 - I_y * t4) / I_z
 
 
-def leg_lengths(eta, phi, p):
+def leg_lengths(eta, phi, p, *, out=None):
     """Length of each leg whose foot is on the ground z_G = 0.
 
     Equations: RespondBot hexapod report, geometry for eq 5 (the ground is not in the paper). Operations: 55.
@@ -1047,6 +1087,10 @@ def leg_lengths(eta, phi, p):
         leg angles φ_i about +y_B, 0 = straight down [rad]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write l: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -1074,7 +1118,7 @@ def leg_lengths(eta, phi, p):
             ("p", p, 1),
         )
     )
-    l = np.empty(batch + (6,))
+    (l,) = _rt.outputs(out, (("l", (6,)),), batch, (eta, phi, p))
     for part in _rt.chunks(batch, 65536):
         _leg_lengths(
             _rt.part(eta, 1, batch, part),
@@ -1158,7 +1202,7 @@ def _leg_lengths(eta, phi, p, l):
         l[..., 5] = (t10 + t8) / (t1 * np.cos(phi_6) - t2 * np.sin(phi_6))
 
 
-def rhs(x, u, p):
+def rhs(x, u, p, *, out=None):
     """12-state dynamics ẋ = f(x, u) of the hexapod on flat ground.
 
     Equations: RespondBot hexapod report, eq 3-14 + unilateral spring-damper contact. Operations: 567.
@@ -1173,6 +1217,10 @@ def rhs(x, u, p):
         inputs [φ; φ̇; τ_φ; leg] [SI]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 12), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -1198,7 +1246,7 @@ def rhs(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (12,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (12,)),), batch, (x, u, p))
     for part in _rt.chunks(batch, 16384):
         _rhs(
             _rt.part(x, 1, batch, part),
@@ -1563,7 +1611,7 @@ def _rhs(x, u, p, x_dot):
         ) / I_z
 
 
-def planar_dynamics(x, u, p):
+def planar_dynamics(x, u, p, *, out=None):
     """3-DOF planar model, x = [x, y, ψ, u, v, r].
 
     Equations: RespondBot hexapod report, eq 15-16. Operations: 15.
@@ -1576,6 +1624,10 @@ def planar_dynamics(x, u, p):
         inputs [F_x, τ_z] in B [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -1600,7 +1652,7 @@ def planar_dynamics(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (6,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (6,)),), batch, (x, u, p))
     for part in _rt.chunks(batch, 65536):
         _planar_dynamics(
             _rt.part(x, 1, batch, part),
@@ -1639,7 +1691,7 @@ def _planar_dynamics(x, u, p, x_dot):
         x_dot[..., 5] = tau_z / I_z
 
 
-def unicycle(x, u, p):
+def unicycle(x, u, p, *, out=None):
     """Unicycle with dynamic extension, x = [x, y, ψ, u, r].
 
     Equations: RespondBot hexapod report, eq 17. Operations: 8.
@@ -1652,6 +1704,11 @@ def unicycle(x, u, p):
         inputs [F_x, τ_z] in B [N, N m]
     p : array, shape (..., 21)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (x_dot, F_y), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -1678,8 +1735,7 @@ def unicycle(x, u, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (5,))
-    F_y = np.empty(batch + (1,))
+    (x_dot, F_y) = _rt.outputs(out, (("x_dot", (5,)), ("F_y", (1,))), batch, (x, u, p))
     for part in _rt.chunks(batch, 65536):
         _unicycle(
             _rt.part(x, 1, batch, part),

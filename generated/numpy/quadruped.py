@@ -374,7 +374,7 @@ def params(**overrides: float) -> np.ndarray:
     return _rt.make_params(PARAM_NAMES, _DEFAULTS, overrides)
 
 
-def mass_matrix(q, p):
+def mass_matrix(q, p, *, out=None):
     """Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion (equal to eq 20's Tᵀ M T).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 918.
@@ -385,6 +385,10 @@ def mass_matrix(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write M: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -399,7 +403,7 @@ def mass_matrix(q, p):
             ("p", p, 1),
         )
     )
-    M = np.empty(batch + (22, 22))
+    (M,) = _rt.outputs(out, (("M", (22, 22)),), batch, (q, p))
     for part in _rt.chunks(batch, 8192):
         _mass_matrix(
             _rt.part(q, 1, batch, part),
@@ -1518,7 +1522,7 @@ def _mass_matrix(q, p, M):
         M[..., 21, 21] = w_Ic_hr_hoof_I11
 
 
-def coriolis(q, v, p):
+def coriolis(q, v, p, *, out=None):
     """Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 7637.
@@ -1531,6 +1535,10 @@ def coriolis(q, v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -1547,7 +1555,7 @@ def coriolis(q, v, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (22, 22))
+    (C,) = _rt.outputs(out, (("C", (22, 22)),), batch, (q, v, p))
     for part in _rt.chunks(batch, 2048):
         _coriolis(
             _rt.part(q, 1, batch, part),
@@ -5743,7 +5751,7 @@ def _coriolis(q, v, p, C):
         C[..., 21, 21] = t1965 + t1108 * t787 + t1141 * t743 - t1341 * t748
 
 
-def gravity(q, p):
+def gravity(q, p, *, out=None):
     """Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
 
     Equations: Bennani & Giri 1996, eq 24. Operations: 904.
@@ -5754,6 +5762,10 @@ def gravity(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -5768,7 +5780,7 @@ def gravity(q, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (22,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (22,)),), batch, (q, p))
     for part in _rt.chunks(batch, 8192):
         _gravity(
             _rt.part(q, 1, batch, part),
@@ -6214,7 +6226,7 @@ def _gravity(q, p, tau_g):
         tau_g[..., 21] = t19 * t267 + t265 * t5 - t11 * t257
 
 
-def friction(v, p):
+def friction(v, p, *, out=None):
     """Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 32.
@@ -6225,6 +6237,10 @@ def friction(v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -6239,7 +6255,7 @@ def friction(v, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (22,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (22,)),), batch, (v, p))
     for part in _rt.chunks(batch, 65536):
         _friction(
             _rt.part(v, 1, batch, part),
@@ -6293,7 +6309,7 @@ def _friction(v, p, tau_f):
         tau_f[..., 21] = -f * hr_hoof_dot
 
 
-def inverse_dynamics(q, v, vdot, p):
+def inverse_dynamics(q, v, vdot, p, *, out=None):
     """Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler algorithm (equal to eq 19-24's body-by-body form).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 2147.
@@ -6308,6 +6324,10 @@ def inverse_dynamics(q, v, vdot, p):
         v̇ [m/s^2, rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -6326,7 +6346,7 @@ def inverse_dynamics(q, v, vdot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (22,))
+    (tau,) = _rt.outputs(out, (("tau", (22,)),), batch, (q, v, vdot, p))
     for part in _rt.chunks(batch, 4096):
         _inverse_dynamics(
             _rt.part(q, 1, batch, part),
@@ -7756,7 +7776,7 @@ def _inverse_dynamics(q, v, vdot, p, tau):
         tau[..., 21] = w_f_hr_hoof_4
 
 
-def forward_dynamics(q, v, tau, p):
+def forward_dynamics(q, v, tau, p, *, out=None):
     """Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by RNEA at v̇ = 0, an LDLᵀ solve leaf to root.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 4682.
@@ -7771,6 +7791,10 @@ def forward_dynamics(q, v, tau, p):
         generalised force: base wrench, joint torques [N, N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write vdot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -7813,7 +7837,7 @@ def forward_dynamics(q, v, tau, p):
             ("p", p, 1),
         )
     )
-    vdot = np.empty(batch + (22,))
+    (vdot,) = _rt.outputs(out, (("vdot", (22,)),), batch, (q, v, tau, p))
     for part in _rt.chunks(batch, 2048):
         _forward_dynamics(
             _rt.part(q, 1, batch, part),
@@ -10697,7 +10721,7 @@ def _forward_dynamics(q, v, tau, p, vdot):
         vdot[..., 21] = w_fd_x0
 
 
-def kinematics(q, v):
+def kinematics(q, v, *, out=None):
     """Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
 
     Equations: RespondBot hexapod report, eq 3-4. Operations: 50.
@@ -10708,6 +10732,10 @@ def kinematics(q, v):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     v : array, shape (..., 22)
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
+    out : array, shape (..., 22), optional
+        Where to write q_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10727,7 +10755,7 @@ def kinematics(q, v):
             ("v", v, 1),
         )
     )
-    q_dot = np.empty(batch + (22,))
+    (q_dot,) = _rt.outputs(out, (("q_dot", (22,)),), batch, (q, v))
     for part in _rt.chunks(batch, 65536):
         _kinematics(
             _rt.part(q, 1, batch, part),
@@ -10810,7 +10838,7 @@ def _kinematics(q, v, q_dot):
         q_dot[..., 21] = hr_hoof_dot
 
 
-def advance_T(theta, p):
+def advance_T(theta, p, *, out=None):
     """Complement T of the advance sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 28-31 (corrected). Operations: 56.
@@ -10821,6 +10849,10 @@ def advance_T(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10835,7 +10867,7 @@ def advance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (18, 3))
+    (T,) = _rt.outputs(out, (("T", (18, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_T(
             _rt.part(theta, 1, batch, part),
@@ -10930,7 +10962,7 @@ def _advance_T(theta, p, T):
         T[..., 17, 2] = t0
 
 
-def advance_T_dot(theta, theta_dot, p):
+def advance_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the advance sequence (velocity-product twist rates).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 153.
@@ -10943,6 +10975,10 @@ def advance_T_dot(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10959,7 +10995,7 @@ def advance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (18,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (18,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -11054,7 +11090,7 @@ def _advance_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 17] = t14 + t9 * thd_4
 
 
-def advance_twists(theta, theta_dot, p):
+def advance_twists(theta, theta_dot, p, *, out=None):
     """Twists t = T θ̇ of the three bodies.
 
     Equations: Bennani & Giri 1996, eq 11, 28. Operations: 77.
@@ -11067,6 +11103,10 @@ def advance_twists(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write t: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11083,7 +11123,7 @@ def advance_twists(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    t = np.empty(batch + (18,))
+    (t,) = _rt.outputs(out, (("t", (18,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_twists(
             _rt.part(theta, 1, batch, part),
@@ -11149,7 +11189,7 @@ def _advance_twists(theta, theta_dot, p, t):
         t[..., 17] = t19 + t7
 
 
-def advance_centres(theta, p):
+def advance_centres(theta, p, *, out=None):
     """Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
 
     Equations: Bennani & Giri 1996, eq 29. Operations: 32.
@@ -11160,6 +11200,10 @@ def advance_centres(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write G: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11174,7 +11218,7 @@ def advance_centres(theta, p):
             ("p", p, 1),
         )
     )
-    G = np.empty(batch + (3, 3))
+    (G,) = _rt.outputs(out, (("G", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_centres(
             _rt.part(theta, 1, batch, part),
@@ -11214,7 +11258,7 @@ def _advance_centres(theta, p, G):
         G[..., 2, 2] = d_3 * (t4 * t8 - t4 * t9) + t4 * t7
 
 
-def advance_rotations(theta):
+def advance_rotations(theta, *, out=None):
     """Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
 
     Equations: Bennani & Giri 1996, eq 3 (R_i of M_i), 29. Operations: 32.
@@ -11223,6 +11267,10 @@ def advance_rotations(theta):
     ----------
     theta : array, shape (..., 3)
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
+    out : array, shape (..., 3, 9), optional
+        Where to write R: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11231,7 +11279,7 @@ def advance_rotations(theta):
     """
     theta = _rt.as_input(theta, "theta", (3,))
     batch = _rt.batch_shape((("theta", theta, 1),))
-    R = np.empty(batch + (3, 9))
+    (R,) = _rt.outputs(out, (("R", (3, 9)),), batch, (theta,))
     for part in _rt.chunks(batch, 65536):
         _advance_rotations(
             _rt.part(theta, 1, batch, part),
@@ -11287,7 +11335,7 @@ def _advance_rotations(theta, R):
         R[..., 2, 8] = t0 * t9 - t5 * t6
 
 
-def advance_mass_matrix(theta, p):
+def advance_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 208.
@@ -11298,6 +11346,10 @@ def advance_mass_matrix(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11312,7 +11364,7 @@ def advance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -11435,7 +11487,7 @@ def _advance_mass_matrix(theta, p, inertia):
         inertia[..., 2, 2] = t53 + m_3 * (t49 * t49) + t1 * t55 + t55 * t7
 
 
-def advance_coriolis(theta, theta_dot, p):
+def advance_coriolis(theta, theta_dot, p, *, out=None):
     """Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21 (R_i of eq 3 corrected). Operations: 375.
@@ -11448,6 +11500,10 @@ def advance_coriolis(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11464,7 +11520,7 @@ def advance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 32768):
         _advance_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -11648,7 +11704,7 @@ def _advance_coriolis(theta, theta_dot, p, C):
         C[..., 2, 2] = t102 + t103 * t95 + t105 * t84 - t104 * t85
 
 
-def advance_gravity(theta, p):
+def advance_gravity(theta, p, *, out=None):
     """Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 34.
@@ -11659,6 +11715,10 @@ def advance_gravity(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11673,7 +11733,7 @@ def advance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_gravity(
             _rt.part(theta, 1, batch, part),
@@ -11711,7 +11771,7 @@ def _advance_gravity(theta, p, tau_g):
         tau_g[..., 2] = -t10 * t7
 
 
-def advance_friction(theta, theta_dot, p):
+def advance_friction(theta, theta_dot, p, *, out=None):
     """Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
 
     Equations: Bennani & Giri 1996, eq 23, 37 (with reactions). Operations: 12.
@@ -11724,6 +11784,10 @@ def advance_friction(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11740,7 +11804,7 @@ def advance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_friction(
             _rt.part(theta, 1, batch, part),
@@ -11765,7 +11829,7 @@ def _advance_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 2] = -t0 * thd_4
 
 
-def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 499.
@@ -11780,6 +11844,10 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         joint accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11798,7 +11866,7 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 16384):
         _advance_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -12059,7 +12127,7 @@ def _advance_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def advance_forward_dynamics(theta, theta_dot, tau, p):
+def advance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 517.
@@ -12076,6 +12144,10 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
         motor torques [C_2, C_3, C_4] (eq 37), with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12099,7 +12171,7 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 16384):
         _advance_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -12469,7 +12541,7 @@ def _advance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         theta_ddot[..., 2] = t135
 
 
-def advance_kinetic_energy(theta, theta_dot, p):
+def advance_kinetic_energy(theta, theta_dot, p, *, out=None):
     """Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
 
     Equations: Bennani & Giri 1996, nomenclature, eq 20. Operations: 207.
@@ -12482,6 +12554,10 @@ def advance_kinetic_energy(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write E_k: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12498,7 +12574,7 @@ def advance_kinetic_energy(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    E_k = np.empty(batch + (1,))
+    (E_k,) = _rt.outputs(out, (("E_k", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_kinetic_energy(
             _rt.part(theta, 1, batch, part),
@@ -12626,7 +12702,7 @@ def _advance_kinetic_energy(theta, theta_dot, p, E_k):
         )
 
 
-def hoof_T(theta, p):
+def hoof_T(theta, p, *, out=None):
     """Complement T of the hoof orientation sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 32. Operations: 9.
@@ -12637,6 +12713,10 @@ def hoof_T(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12651,7 +12731,7 @@ def hoof_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_T(
             _rt.part(theta, 1, batch, part),
@@ -12677,7 +12757,7 @@ def _hoof_T(theta, p, T):
         T[..., 5, 0] = 0
 
 
-def hoof_T_dot(theta, theta_dot, p):
+def hoof_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -12690,6 +12770,10 @@ def hoof_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12706,7 +12790,7 @@ def hoof_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -12735,7 +12819,7 @@ def _hoof_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 5] = 0
 
 
-def hoof_mass_matrix(theta, p):
+def hoof_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -12746,6 +12830,10 @@ def hoof_mass_matrix(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12760,7 +12848,7 @@ def hoof_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -12787,7 +12875,7 @@ def _hoof_mass_matrix(theta, p, inertia):
         )
 
 
-def hoof_coriolis(theta, theta_dot, p):
+def hoof_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -12800,6 +12888,10 @@ def hoof_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12816,7 +12908,7 @@ def hoof_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -12833,7 +12925,7 @@ def _hoof_coriolis(theta, theta_dot, p, C):
         C[..., 0, 0] = 0
 
 
-def hoof_gravity(theta, p):
+def hoof_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 8.
@@ -12844,6 +12936,10 @@ def hoof_gravity(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12858,7 +12954,7 @@ def hoof_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_gravity(
             _rt.part(theta, 1, batch, part),
@@ -12879,7 +12975,7 @@ def _hoof_gravity(theta, p, tau_g):
         tau_g[..., 0] = g * m_4 * (-d_4x * np.cos(th_hoof) - d_4z * np.sin(th_hoof))
 
 
-def hoof_friction(theta, theta_dot, p):
+def hoof_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -12892,6 +12988,10 @@ def hoof_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12908,7 +13008,7 @@ def hoof_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_friction(
             _rt.part(theta, 1, batch, part),
@@ -12927,7 +13027,7 @@ def _hoof_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 0] = -f * thd_hoof
 
 
-def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -12942,6 +13042,10 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12960,7 +13064,7 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -12999,7 +13103,7 @@ def _hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def hoof_forward_dynamics(theta, theta_dot, tau, p):
+def hoof_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -13014,6 +13118,10 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13037,7 +13145,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13084,7 +13192,7 @@ def _hoof_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         ) / (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5))
 
 
-def balance_T(theta, p):
+def balance_T(theta, p, *, out=None):
     """Complement T of the balancing sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 33-34. Operations: 9.
@@ -13095,6 +13203,10 @@ def balance_T(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13109,7 +13221,7 @@ def balance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_T(
             _rt.part(theta, 1, batch, part),
@@ -13135,7 +13247,7 @@ def _balance_T(theta, p, T):
         T[..., 5, 0] = 0
 
 
-def balance_T_dot(theta, theta_dot, p):
+def balance_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -13148,6 +13260,10 @@ def balance_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13164,7 +13280,7 @@ def balance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -13193,7 +13309,7 @@ def _balance_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 5] = 0
 
 
-def balance_mass_matrix(theta, p):
+def balance_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -13204,6 +13320,10 @@ def balance_mass_matrix(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13218,7 +13338,7 @@ def balance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -13245,7 +13365,7 @@ def _balance_mass_matrix(theta, p, inertia):
         )
 
 
-def balance_coriolis(theta, theta_dot, p):
+def balance_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -13258,6 +13378,10 @@ def balance_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13274,7 +13398,7 @@ def balance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -13291,7 +13415,7 @@ def _balance_coriolis(theta, theta_dot, p, C):
         C[..., 0, 0] = 0
 
 
-def balance_gravity(theta, p):
+def balance_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 7.
@@ -13302,6 +13426,10 @@ def balance_gravity(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13316,7 +13444,7 @@ def balance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_gravity(
             _rt.part(theta, 1, batch, part),
@@ -13337,7 +13465,7 @@ def _balance_gravity(theta, p, tau_g):
         tau_g[..., 0] = g * m_s * (a_s * np.cos(th_s) - b_s * np.sin(th_s))
 
 
-def balance_friction(theta, theta_dot, p):
+def balance_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -13350,6 +13478,10 @@ def balance_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13366,7 +13498,7 @@ def balance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_friction(
             _rt.part(theta, 1, batch, part),
@@ -13385,7 +13517,7 @@ def _balance_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 0] = -f * thd_s
 
 
-def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -13400,6 +13532,10 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13418,7 +13554,7 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13456,7 +13592,7 @@ def _balance_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def balance_forward_dynamics(theta, theta_dot, tau, p):
+def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 21.
@@ -13471,6 +13607,10 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13494,7 +13634,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 65536):
         _balance_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13537,7 +13677,7 @@ def _balance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         )
 
 
-def propelling_T(theta, p):
+def propelling_T(theta, p, *, out=None):
     """Complement T of the propelling sequence (closed chain): t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11-17, 35 (re-derived). Operations: 293.
@@ -13548,6 +13688,10 @@ def propelling_T(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13567,7 +13711,7 @@ def propelling_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (30, 3))
+    (T,) = _rt.outputs(out, (("T", (30, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 16384):
         _propelling_T(
             _rt.part(theta, 1, batch, part),
@@ -13871,7 +14015,7 @@ def _propelling_T(theta, p, T):
         T[..., 29, 2] = 0
 
 
-def propelling_T_dot(theta, theta_dot, p):
+def propelling_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 1208.
@@ -13884,6 +14028,10 @@ def propelling_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13905,7 +14053,7 @@ def propelling_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (30,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (30,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -14572,7 +14720,7 @@ def _propelling_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 29] = 0
 
 
-def propelling_mass_matrix(theta, p):
+def propelling_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 452.
@@ -14583,6 +14731,10 @@ def propelling_mass_matrix(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -14602,7 +14754,7 @@ def propelling_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 16384):
         _propelling_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -14930,7 +15082,7 @@ def _propelling_mass_matrix(theta, p, inertia):
         )
 
 
-def propelling_coriolis(theta, theta_dot, p):
+def propelling_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 1399.
@@ -14943,6 +15095,10 @@ def propelling_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -14964,7 +15120,7 @@ def propelling_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -15734,7 +15890,7 @@ def _propelling_coriolis(theta, theta_dot, p, C):
         )
 
 
-def propelling_gravity(theta, p):
+def propelling_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 267.
@@ -15745,6 +15901,10 @@ def propelling_gravity(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -15764,7 +15924,7 @@ def propelling_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 32768):
         _propelling_gravity(
             _rt.part(theta, 1, batch, part),
@@ -15978,7 +16138,7 @@ def _propelling_gravity(theta, p, tau_g):
         )
 
 
-def propelling_friction(theta, theta_dot, p):
+def propelling_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 235.
@@ -15991,6 +16151,10 @@ def propelling_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -16012,7 +16176,7 @@ def propelling_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 32768):
         _propelling_friction(
             _rt.part(theta, 1, batch, part),
@@ -16202,7 +16366,7 @@ def _propelling_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 2] = -f * thd_hip_i - t83 * t86 - t91 * t92
 
 
-def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1629.
@@ -16217,6 +16381,10 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -16240,7 +16408,7 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -17167,7 +17335,7 @@ def _propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def propelling_forward_dynamics(theta, theta_dot, tau, p):
+def propelling_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1655.
@@ -17182,6 +17350,10 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -17206,7 +17378,7 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 4096):
         _propelling_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -18409,7 +18581,7 @@ def _propelling_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         theta_ddot[..., 2] = t448
 
 
-def propelling_closure(theta, p):
+def propelling_closure(theta, p, *, out=None):
     """Loop closure f(θ) of the propelling chain (zero on the mechanism).
 
     Equations: Bennani & Giri 1996, eq 12. Operations: 64.
@@ -18420,6 +18592,10 @@ def propelling_closure(theta, p):
         θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -18434,7 +18610,7 @@ def propelling_closure(theta, p):
             ("p", p, 1),
         )
     )
-    f = np.empty(batch + (2,))
+    (f,) = _rt.outputs(out, (("f", (2,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _propelling_closure(
             _rt.part(theta, 1, batch, part),

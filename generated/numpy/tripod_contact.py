@@ -161,7 +161,7 @@ def params(**overrides: float) -> np.ndarray:
     return _rt.make_params(PARAM_NAMES, _DEFAULTS, overrides)
 
 
-def cpg_hopf_rhs(x, p):
+def cpg_hopf_rhs(x, p, *, out=None):
     """Hopf CPG, α(1-r²)z + Jz, limit cycle r = 1. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 27.
@@ -172,6 +172,10 @@ def cpg_hopf_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -191,7 +195,7 @@ def cpg_hopf_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     for part in _rt.chunks(batch, 65536):
         _cpg_hopf_rhs(
             _rt.part(x, 1, batch, part),
@@ -229,7 +233,7 @@ def _cpg_hopf_rhs(x, p, x_dot):
         x_dot[..., 1] = t9 * (-t3 + hopf_alpha * t7 * t8) / t6
 
 
-def cpg_van_der_pol_rhs(x, p):
+def cpg_van_der_pol_rhs(x, p, *, out=None):
     """Van der Pol CPG, q'' - ε(1-q²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 22.
@@ -240,6 +244,10 @@ def cpg_van_der_pol_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -259,7 +267,7 @@ def cpg_van_der_pol_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     for part in _rt.chunks(batch, 65536):
         _cpg_van_der_pol_rhs(
             _rt.part(x, 1, batch, part),
@@ -296,7 +304,7 @@ def _cpg_van_der_pol_rhs(x, p, x_dot):
         x_dot[..., 1] = t7 * (-t8 + t3 * vdp_eps * (1 - (t8 * t8))) / t2
 
 
-def cpg_rayleigh_rhs(x, p):
+def cpg_rayleigh_rhs(x, p, *, out=None):
     """Rayleigh CPG, q'' - ε(1-q'²)q' + q = 0. Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 22.
@@ -307,6 +315,10 @@ def cpg_rayleigh_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -326,7 +338,7 @@ def cpg_rayleigh_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     for part in _rt.chunks(batch, 65536):
         _cpg_rayleigh_rhs(
             _rt.part(x, 1, batch, part),
@@ -362,7 +374,7 @@ def _cpg_rayleigh_rhs(x, p, x_dot):
         x_dot[..., 1] = t7 * (-t4 - t5 - t6 * xa + ray_eps * t3 * (1 - (t3 * t3))) / t2
 
 
-def cpg_stick_slip_rhs(x, p):
+def cpg_stick_slip_rhs(x, p, *, out=None):
     """Stick-slip CPG (mass-spring on a belt, Stribeck friction, tanh-smoothed). Physical-time rhs dz/dt = (P_0/T) f(z).
 
     Equations: Grzelczyk et al. c. 2016, §3 (its CPGs, from its ref. [10]); standard form. Operations: 29.
@@ -375,6 +387,10 @@ def cpg_stick_slip_rhs(x, p):
         normalised CPG state (position, velocity); cycle spans [-1, 1]^2 [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write x_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -396,7 +412,7 @@ def cpg_stick_slip_rhs(x, p):
             ("p", p, 1),
         )
     )
-    x_dot = np.empty(batch + (2,))
+    (x_dot,) = _rt.outputs(out, (("x_dot", (2,)),), batch, (x, p))
     for part in _rt.chunks(batch, 65536):
         _cpg_stick_slip_rhs(
             _rt.part(x, 1, batch, part),
@@ -448,7 +464,7 @@ def _cpg_stick_slip_rhs(x, p, x_dot):
         )
 
 
-def leg_angles(z, p):
+def leg_angles(z, p, *, out=None):
     """Joint angles (φ1, φ2, φ3) of groups A and B from the CPG states (rows A, B).
 
     Equations: Grzelczyk et al. c. 2016, eq 3-4 (angles); assumed mapping + closed-form IK. Operations: 69.
@@ -459,6 +475,11 @@ def leg_angles(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (phi, foot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -482,8 +503,7 @@ def leg_angles(z, p):
             ("p", p, 1),
         )
     )
-    phi = np.empty(batch + (2, 3))
-    foot = np.empty(batch + (2, 2))
+    (phi, foot) = _rt.outputs(out, (("phi", (2, 3)), ("foot", (2, 2))), batch, (z, p))
     for part in _rt.chunks(batch, 65536):
         _leg_angles(
             _rt.part(z, 1, batch, part),
@@ -604,7 +624,7 @@ def _leg_angles(z, p, phi, foot):
         foot[..., 1, 1] = t20
 
 
-def support_heights(z, p):
+def support_heights(z, p, *, out=None):
     """Support heights h_A, h_B (leg forward kinematics at the IK knee), y_C and the rule.
 
     Equations: Grzelczyk et al. c. 2016, eq 3-5. Operations: 15.
@@ -615,6 +635,11 @@ def support_heights(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (h, y_C, support_A), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -640,9 +665,9 @@ def support_heights(z, p):
             ("p", p, 1),
         )
     )
-    h = np.empty(batch + (2,))
-    y_C = np.empty(batch + (1,))
-    support_A = np.empty(batch + (1,))
+    (h, y_C, support_A) = _rt.outputs(
+        out, (("h", (2,)), ("y_C", (1,)), ("support_A", (1,))), batch, (z, p)
+    )
     for part in _rt.chunks(batch, 65536):
         _support_heights(
             _rt.part(z, 1, batch, part),
@@ -742,7 +767,7 @@ def _support_heights(z, p, h, y_C, support_A):
         support_A[..., 0] = t6
 
 
-def mass_centre_kinematics(z, p):
+def mass_centre_kinematics(z, p, *, out=None):
     """Heights of body and link mass centres with exact rates and accelerations.
 
     Equations: Grzelczyk et al. c. 2016, eq 5-10, chain rule through the CPG ODE. Operations: 1110.
@@ -755,6 +780,11 @@ def mass_centre_kinematics(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (y, y_dot, y_ddot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -780,9 +810,9 @@ def mass_centre_kinematics(z, p):
             ("p", p, 1),
         )
     )
-    y = np.empty(batch + (7,))
-    y_dot = np.empty(batch + (7,))
-    y_ddot = np.empty(batch + (7,))
+    (y, y_dot, y_ddot) = _rt.outputs(
+        out, (("y", (7,)), ("y_dot", (7,)), ("y_ddot", (7,))), batch, (z, p)
+    )
     for part in _rt.chunks(batch, 8192):
         _mass_centre_kinematics(
             _rt.part(z, 1, batch, part),
@@ -1480,7 +1510,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
         )
 
 
-def reaction_forces(z, p):
+def reaction_forces(z, p, *, out=None):
     """Vertical ground reactions (regular part) and the support-transfer impulse.
 
     Equations: Grzelczyk et al. c. 2016, eq 1-2 with R_RA = 2 R_LA, R_LB = 2 R_RB; impulse from eq 5's kink. Operations: 1096.
@@ -1493,6 +1523,11 @@ def reaction_forces(z, p):
         CPG states [q_A, w_A, q_B, w_B] of groups A and B [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (R, R_total, J), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -1518,9 +1553,7 @@ def reaction_forces(z, p):
             ("p", p, 1),
         )
     )
-    R = np.empty(batch + (4,))
-    R_total = np.empty(batch + (1,))
-    J = np.empty(batch + (1,))
+    (R, R_total, J) = _rt.outputs(out, (("R", (4,)), ("R_total", (1,)), ("J", (1,))), batch, (z, p))
     for part in _rt.chunks(batch, 8192):
         _reaction_forces(
             _rt.part(z, 1, batch, part),

@@ -1,4 +1,4 @@
-"""Input checks shared by the generated NumPy and C modules; the cache folder of every backend."""
+"""Input and ``out=`` checks shared by the generated NumPy and C modules; the cache folder."""
 
 from __future__ import annotations
 
@@ -35,9 +35,74 @@ def as_input(value, name: str, shape: tuple[int, ...]) -> np.ndarray:
         raise ValueError(
             f"{name}: expected shape (..., {', '.join(map(str, shape))}), got {arr.shape}"
         )
-    if not np.isfinite(arr).all():
+    if not _all_finite(arr):
         raise ValueError(f"{name}: contains NaN or inf")
     return arr
+
+
+_SUM_CHECK = 4096  # entries from which the finiteness check sums instead of allocating a mask
+
+
+def _all_finite(arr: np.ndarray) -> bool:
+    """Whether every entry of a float64 array is finite, without a temporary for big arrays.
+
+    A NaN or an infinity makes the sum NaN or infinite, so a finite sum proves every entry
+    finite; only a sum that overflows (or a real NaN) takes the exact, allocating test.
+    """
+    if arr.size < _SUM_CHECK:
+        return bool(np.isfinite(arr).all())
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(arr, axis=None)
+    return bool(np.isfinite(total)) or bool(np.isfinite(arr).all())
+
+
+_F64 = np.dtype(np.float64)
+
+
+def outputs(
+    out, names: tuple[tuple[str, tuple[int, ...]], ...], batch: tuple[int, ...], inputs: tuple
+) -> tuple[np.ndarray, ...]:
+    """The output arrays of a call: new ones when ``out`` is None, else ``out`` checked.
+
+    ``names`` holds each output's ``(name, trailing shape)``; a function with one output takes
+    ``out`` as an array, one with several as a tuple (or list) of arrays in output order. Each
+    array must be a writeable, C-contiguous float64 ``numpy.ndarray`` of shape
+    ``batch + shape``, sharing no memory with an input or another output; else ``ValueError``
+    naming it (``out`` or ``out[k] (name)``). The arrays are returned as given: the call
+    writes them and returns them.
+    """
+    if out is None:
+        return tuple(np.empty(batch + shape) for _, shape in names)
+    if len(names) == 1:
+        arrays, labels = (out,), ("out",)
+    else:
+        if not isinstance(out, (tuple, list)) or len(out) != len(names):
+            expected = ", ".join(n for n, _ in names)
+            raise ValueError(f"out: expected a tuple of {len(names)} arrays ({expected})")
+        arrays = tuple(out)
+        labels = tuple(f"out[{k}] ({n})" for k, (n, _) in enumerate(names))
+    for k, (a, label, (_, shape)) in enumerate(zip(arrays, labels, names, strict=True)):
+        _check_out(a, label, batch + shape)
+        for x in inputs:
+            if np.may_share_memory(a, x):
+                raise ValueError(f"{label}: shares memory with an input; pass a separate array")
+        for b in arrays[:k]:
+            if np.may_share_memory(a, b):
+                raise ValueError(f"{label}: shares memory with another output")
+    return arrays
+
+
+def _check_out(a, label: str, shape: tuple[int, ...]) -> None:
+    if not isinstance(a, np.ndarray):
+        raise ValueError(f"{label}: expected a numpy.ndarray, got {type(a).__name__}")
+    if a.dtype != _F64:
+        raise ValueError(f"{label}: expected dtype float64, got {a.dtype}")
+    if a.shape != shape:
+        raise ValueError(f"{label}: expected shape {shape}, got {a.shape}")
+    if not a.flags.c_contiguous:
+        raise ValueError(f"{label}: expected a C-contiguous array (np.ascontiguousarray)")
+    if not a.flags.writeable:
+        raise ValueError(f"{label}: the array is read-only")
 
 
 def batch_shape(args: tuple[tuple[str, np.ndarray, int], ...]) -> tuple[int, ...]:

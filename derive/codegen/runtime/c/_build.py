@@ -10,6 +10,10 @@ all models, cached the same way) calls a generated C function on one state strai
 Python; everything else goes through cffi. If it cannot be built (no NumPy headers, no
 compiler) or ``LEGDYN_FASTCALL=0``, every call goes through cffi: ``fastcall_status()`` says
 which, and why.
+
+A batch call may be split over threads (``run_batch``, ``threads_for``): contiguous runs of
+states, each run a call of the same ``_batch`` C function from a pool thread (cffi releases
+the GIL around every C call in API mode), so each state's numbers are those of the serial call.
 """
 
 from __future__ import annotations
@@ -133,6 +137,77 @@ def batched(a: np.ndarray, batch: tuple[int, ...], shape: tuple[int, ...]):
 def count(batch: tuple[int, ...]) -> int:
     """Number of states of a batch shape."""
     return math.prod(batch)
+
+
+def threads_for(threads, n: int, grain: int) -> int:
+    """Threads for a batch of ``n`` states: ``threads`` when given (a positive int, at most one
+    a state), else one per ``grain`` states, at least 1 and at most the CPUs this process may
+    use (``os.sched_getaffinity`` where there is one, else ``os.cpu_count()``)."""
+    if threads is None:
+        return max(1, min(_cpus(), n // grain))
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads: expected a positive int or None, got {threads!r}")
+    return max(1, min(threads, n))
+
+
+def _cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - macOS, Windows
+        return os.cpu_count() or 1
+
+
+_LANE_ALIGN = 8  # a share starts at a multiple of the widest lane count (as the serial loop)
+_pool_lock = threading.Lock()
+_pool: dict[str, object] = {}
+
+
+def _executor(workers: int):
+    """The process's thread pool, with at least ``workers`` threads (a new one after a fork)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with _pool_lock:
+        pool = _pool.get("pool")
+        if pool is None or _pool["pid"] != os.getpid() or _pool["size"] < workers:
+            if pool is not None and _pool["pid"] == os.getpid():
+                pool.shutdown(wait=False)
+            size = max(workers, _cpus())
+            pool = ThreadPoolExecutor(max_workers=size, thread_name_prefix="legdyn-batch")
+            _pool.update(pool=pool, pid=os.getpid(), size=size)
+        return pool
+
+
+def run_batch(buf, fn, n: int, threads: int, inputs, outputs) -> int:
+    """Call a ``_batch`` C function on ``n`` states, over ``threads`` threads; its status.
+
+    ``buf`` is the model's ``buffer(ffi)``; ``inputs`` are ``(array, stride)`` pairs (see
+    ``batched``), ``outputs`` ``(array, size)`` pairs (``size`` doubles a state). With one
+    thread this is one call. Else the states are cut
+    into ``threads`` contiguous runs (each a multiple of 8 states but the last), the first run
+    computed by the calling thread and the others by pool threads, all at once: the status is
+    that of the first run that failed, which is the serial call's (the first failing state's).
+    """
+    ptrs = [buf(a) for a, _ in inputs]
+    outs = [buf(o) for o, _ in outputs]
+    strides = [s for _, s in inputs]
+    if threads <= 1:
+        args = [n]
+        for ptr, stride in zip(ptrs, strides, strict=True):
+            args += (ptr, stride)
+        return fn(*args, *outs)
+    step = _LANE_ALIGN * math.ceil(n / (threads * _LANE_ALIGN))
+    runs = [(start, min(n, start + step)) for start in range(0, n, step)]
+
+    def call(run: tuple[int, int]) -> int:
+        start, stop = run
+        args = [stop - start]
+        for ptr, stride in zip(ptrs, strides, strict=True):
+            args += (ptr + start * stride, stride)
+        return fn(*args, *(o + start * size for o, (_, size) in zip(outs, outputs, strict=True)))
+
+    futures = [_executor(len(runs) - 1).submit(call, run) for run in runs[1:]]
+    statuses = [call(runs[0])] + [f.result() for f in futures]
+    return next((s for s in statuses if s != 0), 0)
 
 
 def check(status: int, messages: dict[int, str]) -> None:

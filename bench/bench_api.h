@@ -19,7 +19,8 @@ extern "C" {
 
 /* bench_kernels.c */
 void legdyn_limit_sincos(const double* q, double* out); /* sin, cos of q[6..21] into out[32] */
-void legdyn_limit_store(double x, double* M);           /* 484 stores into M */
+void legdyn_limit_store(double x, double* M);           /* 484 computed stores into M */
+void legdyn_limit_memset(double* M);                    /* 484 doubles zeroed by memset */
 typedef int (*legdyn_mass_matrix_fn)(const double* q, const double* p, double* M);
 extern const legdyn_mass_matrix_fn legdyn_opt_mass_matrix; /* NULL when there is none */
 extern const char* const legdyn_opt_mass_matrix_name;

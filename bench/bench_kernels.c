@@ -2,7 +2,8 @@
  * generated C (C99, the same flags) and with its real header:
  *
  * - the "limit" of the floating-base mass matrix: what no generated M(q) can avoid, timed apart:
- *   the 16 sin/cos pairs of the joint angles, and storing the 484 outputs;
+ *   the 16 sin/cos pairs of the joint angles, and storing the 484 outputs (with memset, the
+ *   fastest store there is; the older kernel computing each stored value is kept beside it);
  * - compile-time checks that the restrict-free declarations in harness_main.cpp are the
  *   generated functions' real signatures;
  * - the optimised mass-matrix flavour, when bench/cbuild.py found one (LEGDYN_OPT_FN,
@@ -10,6 +11,7 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "bench_api.h"
 #include "quadruped.h"
@@ -66,3 +68,5 @@ void legdyn_limit_store(double x, double* restrict M) {
     M[k] = x * (double)(k + 1);
   }
 }
+
+void legdyn_limit_memset(double* restrict M) { memset(M, 0, 484 * sizeof(double)); }

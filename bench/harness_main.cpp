@@ -354,6 +354,17 @@ int main(int argc, char** argv) {
                      sink += s;
                      return t1 - t0;
                    }});
+  cases.push_back({"limit_memset484", 1.0, [&](size_t iters) {
+                     double s = 0.0;
+                     const double t0 = now_s();
+                     for (size_t i = 0; i < iters; ++i) {
+                       legdyn_limit_memset(out.data());
+                       s += out[i % NM];
+                     }
+                     const double t1 = now_s();
+                     sink += s;
+                     return t1 - t0;
+                   }});
 #ifndef LEGDYN_NO_PINOCCHIO
   if (pin) {
     for (int world = 0; world < 2; ++world) {

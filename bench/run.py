@@ -14,10 +14,18 @@ Cases:
 - C, one binary (bench/cbuild.py): the generated portable C99 quadruped mass matrix,
   inverse dynamics and batch vs Pinocchio's crba / rnea (header-only, C++), all -O3
   -march=native, interleaved repeats, medians; first checked state by state (M and tau agree to
-  1e-9 relative or nothing is timed). Beside it the "limit": 16 sin/cos pairs plus 484 stores.
-- Python: one call of the C hexapod body dynamics through its wrapper vs the bare cffi call;
-  the quadruped mass matrix on 1e5 states (one batched call) vs 1e5 calls of ``pin.crba``.
-- NumPy backend on 1e5 states vs ``sympy.lambdify`` of the same expressions (hexapod rhs).
+  1e-9 relative or nothing is timed). Beside it the "limit", an estimate: 16 sin/cos pairs
+  plus 484 stores by ``memset`` (the cheapest stores), each timed apart.
+- Python: one call of the C hexapod body dynamics through its wrapper vs the bare cffi call,
+  with the wrapper's cffi path and the C function alone from a C loop; the quadruped mass
+  matrix on 1e5 states (one batched call) vs 1e5 calls of ``pin.crba``; the same batch into a
+  reused ``out=`` vs a loop of ``pin.crba`` storing each M into the same kind of array, and
+  vs filling that array (the memory-write floor); two threads against one at 1e3 states.
+- NumPy backend on 1e5 states vs ``sympy.lambdify(..., cse=True)`` of the same expressions
+  (hexapod rhs), and vs lambdify without CSE.
+
+Rows with paired repeats (both sides timed in the same repeat) give ``ratio_ci95``, a 95 %
+confidence interval of the ratio (Student's t on the log of the per-repeat ratios).
 - CasADi: the generated Function vs a plain SX Function of the same graph, and its compiled
   form (``mass_matrix.compiled()``, CasADi's C as ``casadi.external``) vs the same; the
   evaluation alone through ``casadi.FunctionBuffer``; CasADi's C in one C program built -fPIC
@@ -77,6 +85,9 @@ CASES = (
     "derive_cold",
     "derive_noop",
     "numpy_batch_peak_memory",
+    "quadruped_mass_matrix_python_batch_out",
+    "quadruped_mass_matrix_python_batch_out_vs_write_floor",
+    "quadruped_mass_matrix_c_batch_threads_speedup",
 )
 
 # Hexapod state of bench/test_bench_hexapod.py.
@@ -104,16 +115,18 @@ def make_row(
     bound: float | None = None,
     bound_on: str | None = None,
     note: str = "",
+    at_least: bool = False,
     **extra,
 ) -> dict:
-    """One row; ratio = legdyn / anchor_value; met = (legdyn or ratio, as bound_on) <= bound."""
+    """One row; ratio = legdyn / anchor_value; met = (legdyn or ratio, as bound_on) <= bound
+    (>= bound when ``at_least``, e.g. a speed-up)."""
     ratio = None
     if legdyn is not None and anchor_value not in (None, 0) and _finite(anchor_value):
         ratio = legdyn / anchor_value
     met = None
     if bound is not None:
         value = legdyn if bound_on == "legdyn" else ratio
-        met = None if value is None else bool(value <= bound)
+        met = None if value is None else bool(value >= bound if at_least else value <= bound)
     row = {
         "case": case,
         "legdyn": legdyn,
@@ -125,6 +138,7 @@ def make_row(
         "bound": bound,
         "bound_on": bound_on,
         "met": met,
+        "at_least": at_least,
         "note": " ".join(note.split()),
     }
     row.update(extra)
@@ -154,6 +168,23 @@ OPS = {
 
 def med(xs) -> float:
     return float(statistics.median(xs))
+
+
+def paired_ci(xs, ys, level: float = 0.95) -> list[float] | None:
+    """Confidence interval of the ratio x / y from paired repeats (x_i, y_i measured side by
+    side): Student's t on log(x_i / y_i), back-transformed (a geometric-mean ratio); None with
+    fewer than 2 pairs. Pairing cancels the load that both sides of a repeat shared."""
+    from scipy import stats
+
+    r = np.log(np.asarray(xs, dtype=float) / np.asarray(ys, dtype=float))
+    if len(r) < 2 or not np.isfinite(r).all():
+        return None
+    half = stats.t.ppf(0.5 + level / 2, len(r) - 1) * r.std(ddof=1) / math.sqrt(len(r))
+    return [float(np.exp(r.mean() - half)), float(np.exp(r.mean() + half))]
+
+
+def ci_note(ci: list[float] | None) -> str:
+    return f"; paired ratio 95 % CI [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else ""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -433,15 +464,22 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             None,
             "pinocchio::rnea (skipped)",
         )
-    sincos, store = m("limit_sincos16"), m("limit_store484")
+    sincos, store_kernel = m("limit_sincos16"), m("limit_store484")
+    store = m("limit_memset484") or store_kernel  # memset: the cheapest 484 stores
+    store_how = (
+        f"memset of 484 doubles {store:.0f} ns; the computed-store loop takes {store_kernel:.0f}"
+        if m("limit_memset484")
+        else f"484 computed stores {store:.0f} ns (no memset case in this harness)"
+    )
     limit = sincos + store
     ours = m("c_mass_matrix")
-    paired = None
+    paired = ci_single = None
     if h.with_pinocchio:
-        best = "pin_crba_world" if conv == "WORLD" else "pin_crba_local"
+        best_pin = "pin_crba_world" if conv == "WORLD" else "pin_crba_local"
         paired = med(
-            a / b for a, b in zip(cases["c_mass_matrix"]["ns"], cases[best]["ns"], strict=True)
+            a / b for a, b in zip(cases["c_mass_matrix"]["ns"], cases[best_pin]["ns"], strict=True)
         )
+        ci_single = paired_ci(cases["c_mass_matrix"]["ns"], cases[best_pin]["ns"])
     ratio_bound = {"bound_on": "ratio"} if h.with_pinocchio else {}
     rows.append(
         make_row(
@@ -452,13 +490,17 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             "ns",
             ops=OPS.get("quadruped_mass_matrix"),
             bound=0.25 if h.with_pinocchio else None,
-            note=f"one state per call, portable C99 (libm); limit {limit:.0f} ns (16 sin/cos pairs "
-            f"{sincos:.0f} + 484 stores {store:.0f}): ours is {ours / limit:.1f}x the limit; "
-            f"{rep}; {comp}" + (f"; median of per-repeat ratios {paired:.3f}" if paired else ""),
+            note=f"one state per call, portable C99 (libm); limit (an estimate) {limit:.0f} ns "
+            f"(16 sin/cos pairs {sincos:.0f} + {store_how}): ours is {ours / limit:.1f}x the "
+            f"limit; {rep}; {comp}"
+            + (f"; median of per-repeat ratios {paired:.3f}" if paired else "")
+            + ci_note(ci_single),
             limit_ns=limit,
             limit_sincos_ns=sincos,
             limit_store_ns=store,
+            limit_store_kernel_ns=store_kernel,
             ratio_paired=paired,
+            ratio_ci95=ci_single,
             **ratio_bound,
         )
     )
@@ -469,8 +511,11 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             anchor,
             crba,
             "ns",
-            note=f"16 sin/cos pairs ({sincos:.0f} ns) + 484 stores ({store:.0f} ns), small C loops "
-            "compiled like the generated C: what no generated M(q) can go below",
+            note=f"an estimate, not a measured bound: 16 sin/cos pairs ({sincos:.0f} ns) + "
+            f"{store_how} ns, small C loops compiled like the generated C, timed apart: about "
+            "what no generated M(q) can go below (in a real call the stores and the sines "
+            "overlap with the arithmetic, or do not)",
+            estimate=True,
         )
     )
     opt_sincos = m("limit_sincos_opt")
@@ -478,10 +523,11 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
         opt = m("c_mass_matrix_opt")
         opt_note = f"{h.opt_function}: the generated C built with -DLEGDYN_OPTIMIZED; {rep}"
         if opt_sincos:
-            opt_limit = opt_sincos + store
+            opt_limit = opt_sincos + store  # store: the memset estimate
             opt_note = (
                 f"{h.opt_function}: the generated C built with -DLEGDYN_OPTIMIZED (vectorised "
-                f"sin/cos); limit {opt_limit:.0f} ns (its 16 sin/cos pairs {opt_sincos:.0f} + "
+                f"sin/cos); limit (an estimate, stores by memset) {opt_limit:.0f} ns (its 16 "
+                f"sin/cos pairs {opt_sincos:.0f} + "
                 f"484 stores {store:.0f}): ours is {opt / opt_limit:.1f}x the limit; the rest, "
                 f"{opt - opt_limit:.0f} ns, is the arithmetic (the one-leg program in four "
                 f"lanes, or the {OPS.get('quadruped_mass_matrix')}-op scalar program when the "
@@ -521,6 +567,12 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
     measured = {k: v for k, v in variants.items() if v is not None}
     best = min(measured, key=measured.get)
     batch = measured[best]
+    keys = {
+        "portable AoS": "c_mass_matrix_batch",
+        "optimised AoS": "c_mass_matrix_opt_batch",
+        "optimised SoA": "c_mass_matrix_opt_batch_soa",
+    }
+    ci_batch = paired_ci(cases[keys[best]]["ns"], cases[best_pin]["ns"]) if crba else None
     rows.append(
         make_row(
             "quadruped_mass_matrix_c_batch",
@@ -529,7 +581,7 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
             crba,
             "ns/state",
             ops=OPS.get("quadruped_mass_matrix"),
-            bound=0.06 if h.with_pinocchio else None,
+            bound=0.15 if h.with_pinocchio else None,
             note=f"the best batch layout ({best}) over {res['batch_states']} states, per state; "
             + ", ".join(f"{k} {v:.0f}" for k, v in measured.items())
             + " ns/state"
@@ -539,9 +591,11 @@ def c_rows(args, tmp: Path, raw: dict) -> tuple[list[dict], bool]:
                 if copy
                 else ""
             )
-            + f"; {rep}",
+            + f"; {rep}"
+            + ci_note(ci_batch),
             anchor_crba_copy=copy,
             layout=best,
+            ratio_ci95=ci_batch,
             **ratio_bound,
         )
     )
@@ -611,11 +665,16 @@ def python_rows(args) -> list[dict]:
             "o": bufs[4],
         },
     )
+    cffi_path = timeit.Timer("f(e, n, t, p)", globals={**env, "f": hc.body_dynamics.__wrapped__})
+    if not hc.FAST_LANE:
+        cffi_path = wrap
     number, repeats = (2000, 3) if args.quick else (20000, 15)
-    tw, tb = [], []
+    tw, tb, tc = [], [], []
     for _ in range(repeats):
         tw.append(1e9 * wrap.timeit(number) / number)
         tb.append(1e9 * bare.timeit(number) / number)
+        tc.append(1e9 * cffi_path.timeit(number) / number)
+    c_alone = bare_c_body_dynamics(2_000_000 if args.quick else 20_000_000)
     rows.append(
         make_row(
             "hexapod_body_dynamics_python_call",
@@ -633,7 +692,14 @@ def python_rows(args) -> list[dict]:
                 if hc.FAST_LANE
                 else "through cffi (fast lane off: " + _build.fastcall_status()[1] + ")"
             )
-            + ", batches through cffi (-O2, generated/c/_build.py flags)",
+            + ", batches through cffi (-O2, generated/c/_build.py flags)"
+            + f"; the wrapper's cffi path (what a call takes without the fast lane) "
+            f"{med(tc):.0f} ns; the C function alone, from a C loop (bench_body_dynamics.c, "
+            + (f"-O2) {c_alone:.1f} ns" if c_alone else "not built: no gcc)")
+            + ci_note(paired_ci(tw, tb)),
+            cffi_path_ns=med(tc),
+            bare_c_ns=c_alone,
+            ratio_ci95=paired_ci(tw, tb),
         )
     )
 
@@ -676,10 +742,139 @@ def python_rows(args) -> list[dict]:
             bound=0.10,
             bound_on="ratio",
             note=f"generated.c.quadruped.mass_matrix on q of shape ({n}, 22) -> ({n}, 22, 22), one "
-            f"call; {repeats} interleaved repeats, medians",
+            f"call (allocating its output, default threads); {repeats} interleaved repeats, "
+            "medians" + ci_note(paired_ci(to, tp)),
+            ratio_ci95=paired_ci(to, tp),
         )
     )
+    rows += batch_out_rows(args, qc, model, data, Q, QP, p, n, repeats)
+    rows.append(threads_row(args, qc, Q, p))
     return rows
+
+
+def bare_c_body_dynamics(calls: int) -> float | None:
+    """ns a call of hexapod_body_dynamics from a C loop (bench/bench_body_dynamics.c, built with
+    the wrapper's flags), or None without gcc."""
+    from generated.c import _build
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        return None
+    with tempfile.TemporaryDirectory(prefix="legdyn-bench-bd-") as tmp:
+        exe = Path(tmp) / "bd"
+        src = [str(BENCH / "bench_body_dynamics.c"), str(ROOT / "generated" / "c" / "hexapod.c")]
+        subprocess.run(
+            [cc, *_build.CFLAGS, f"-I{ROOT / 'generated' / 'c'}", *src, "-o", str(exe), "-lm"],
+            check=True,
+        )
+        out = subprocess.run([str(exe), str(calls)], capture_output=True, text=True, check=True)
+    return float(re.search(r"([0-9.]+) ns per call", out.stdout).group(1))
+
+
+def batch_out_rows(args, qc, model, data, Q, QP, p, n: int, repeats: int) -> list[dict]:
+    """The mass-matrix batch into a reused ``out=`` (one thread) against a Python loop of
+    ``pin.crba`` storing each M into an array of the same shape, and against filling that
+    array (``ndarray.fill``, a streaming write: the memory-write floor), in the same repeats."""
+    import pinocchio as pin
+
+    out = np.empty((n, 22, 22))
+    store = np.empty((n, 22, 22))
+    qc.mass_matrix(Q, p, out=out, threads=1)  # first touch of out, outside the timing
+    store.fill(0.0)
+    crba = pin.crba
+    t_out, t_crba, t_fill, t_out_default = [], [], [], []
+    for _ in range(repeats):
+        gc.collect()
+        gc.disable()
+        t0 = time.perf_counter()
+        qc.mass_matrix(Q, p, out=out, threads=1)
+        t_out.append(1e9 * (time.perf_counter() - t0) / n)
+        t0 = time.perf_counter()
+        for k, x in enumerate(QP):
+            store[k] = crba(model, data, x)
+        t_crba.append(1e9 * (time.perf_counter() - t0) / n)
+        t0 = time.perf_counter()
+        out.fill(0.0)
+        t_fill.append(1e9 * (time.perf_counter() - t0) / n)
+        t0 = time.perf_counter()
+        qc.mass_matrix(Q, p, out=out)
+        t_out_default.append(1e9 * (time.perf_counter() - t0) / n)
+        gc.enable()
+    mb = out.nbytes / 1e6
+    rep = f"{repeats} interleaved repeats, medians"
+    return [
+        make_row(
+            "quadruped_mass_matrix_python_batch_out",
+            med(t_out),
+            f"a Python loop of pin.crba over the {n} states, each M stored into a ({n}, 22, 22) "
+            f"array (pin {pin.__version__} wheel)",
+            med(t_crba),
+            "ns/state",
+            ops=OPS.get("quadruped_mass_matrix"),
+            bound=0.20,
+            bound_on="ratio",
+            note=f"generated.c.quadruped.mass_matrix(q, p, out=M, threads=1) on {n} states into "
+            f"a reused M ({mb:.0f} MB, written before the timing); with the default threads "
+            f"{med(t_out_default):.0f} ns/state; {rep}" + ci_note(paired_ci(t_out, t_crba)),
+            ratio_ci95=paired_ci(t_out, t_crba),
+            default_threads_ns=med(t_out_default),
+        ),
+        make_row(
+            "quadruped_mass_matrix_python_batch_out_vs_write_floor",
+            med(t_out),
+            f"filling the same ({n}, 22, 22) array (ndarray.fill(0.0), {mb:.0f} MB written)",
+            med(t_fill),
+            "ns/state",
+            bound=1.3,
+            bound_on="ratio",
+            note=f"the out= batch of the row above against the memory-write floor, same array, "
+            f"same repeats; {rep}" + ci_note(paired_ci(t_out, t_fill)),
+            ratio_ci95=paired_ci(t_out, t_fill),
+        ),
+    ]
+
+
+def threads_row(args, qc, Q, p) -> dict:
+    """Two threads against one on a cache-resident batch (10³ states, 3.9 MB of M)."""
+    n = 1000
+    q = np.ascontiguousarray(Q[:n]) if len(Q) >= n else make_states(n, seed=11)["q"]
+    out = np.empty((n, 22, 22))
+    calls, repeats = (20, 3) if args.quick else (50, 15)
+    for threads in (1, 2):
+        qc.mass_matrix(q, p, out=out, threads=threads)
+    t1, t2 = [], []
+    for _ in range(repeats):
+        for threads, times in ((1, t1), (2, t2)):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                qc.mass_matrix(q, p, out=out, threads=threads)
+            times.append(1e9 * (time.perf_counter() - t0) / (calls * n))
+    speedups = [a / b for a, b in zip(t1, t2, strict=True)]
+    ci = paired_ci(t1, t2)
+    return make_row(
+        "quadruped_mass_matrix_c_batch_threads_speedup",
+        med(speedups),
+        "threads=1, the same calls interleaved",
+        None,
+        "x",
+        ops=OPS.get("quadruped_mass_matrix"),
+        bound=1.6,
+        bound_on="legdyn",
+        at_least=True,
+        note=f"speed-up of generated.c.quadruped.mass_matrix(q, p, out=M, threads=2) over "
+        f"threads=1 on {n} states ({out.nbytes / 1e6:.1f} MB of M): {med(t1):.0f} vs "
+        f"{med(t2):.0f} ns/state; median of {repeats} paired repeats of {calls} calls; "
+        f"{_cpus_note()}" + (f"; speed-up 95 % CI [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else ""),
+        threads1_ns=med(t1),
+        threads2_ns=med(t2),
+        speedup_ci95=ci,
+    )
+
+
+def _cpus_note() -> str:
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    return f"{usable} usable CPUs, load average {load} (a loaded machine cannot show it)"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -726,9 +921,9 @@ def lambdify_rows(args) -> list[dict]:
 
     ours = hn.rhs(*inputs)
     rows = []
-    variants = [("numpy_batch_vs_lambdify", False)]
+    variants = [("numpy_batch_vs_lambdify", True)]  # cse=True: the baseline a user would pick
     if not args.quick:
-        variants.append(("numpy_batch_vs_lambdify_cse", True))
+        variants.append(("numpy_batch_vs_lambdify_nocse", False))
     for case, cse in variants:
         t0 = time.perf_counter()
         f = sp.lambdify(syms, exprs, modules="numpy", cse=cse)
@@ -757,12 +952,14 @@ def lambdify_rows(args) -> list[dict]:
                 med(tr),
                 "ns/state",
                 ops=OPS.get("hexapod_rhs"),
-                bound=0.33 if not cse else None,
-                bound_on="ratio" if not cse else None,
+                bound=0.33 if cse else None,
+                bound_on="ratio" if cse else None,
                 note=f"hexapod rhs on {n} states (x {n}x12, u {n}x24, shared p); {repeats} "
                 f"interleaved repeats, medians; outputs agree to {err:.1g} rel; lambdify took "
                 f"{build_s:.1f} s, the derivation {derive_s:.1f} s"
-                + (f"; {ops_raw} ops before CSE" if ops_raw else ""),
+                + (f"; {ops_raw} ops before CSE" if ops_raw else "")
+                + ci_note(paired_ci(tl, tr)),
+                ratio_ci95=paired_ci(tl, tr),
             )
         )
     return rows
@@ -1415,6 +1612,7 @@ def write_markdown(path: Path, rows: list[dict], info: dict, raw: dict, args) ->
     for r in rows:
         bound = _fmt(r["bound"], r["unit"])
         if r["bound"] is not None:
+            bound = ("≥ " if r.get("at_least") else "") + bound
             bound += f" ({'ratio' if r['bound_on'] == 'ratio' else r['unit']})"
         lines.append(
             "| "

@@ -165,14 +165,16 @@ _pool: dict[str, object] = {}
 
 
 def _executor(workers: int):
-    """The process's thread pool, with at least ``workers`` threads (a new one after a fork)."""
+    """The process's thread pool, with at least ``workers`` threads (a new one after a fork).
+
+    A pool too small for a request is replaced, not shut down: a call that holds it may still
+    submit to it (its idle threads end when it is garbage-collected).
+    """
     from concurrent.futures import ThreadPoolExecutor
 
     with _pool_lock:
         pool = _pool.get("pool")
         if pool is None or _pool["pid"] != os.getpid() or _pool["size"] < workers:
-            if pool is not None and _pool["pid"] == os.getpid():
-                pool.shutdown(wait=False)
             size = max(workers, _cpus())
             pool = ThreadPoolExecutor(max_workers=size, thread_name_prefix="legdyn-batch")
             _pool.update(pool=pool, pid=os.getpid(), size=size)
@@ -184,9 +186,9 @@ def run_batch(buf, fn, n: int, threads: int, inputs, outputs) -> int:
 
     ``buf`` is the model's ``buffer(ffi)``; ``inputs`` are ``(array, stride)`` pairs (see
     ``batched``), ``outputs`` ``(array, size)`` pairs (``size`` doubles a state). With one
-    thread this is one call. Else the states are cut
-    into ``threads`` contiguous runs (each a multiple of 8 states but the last), the first run
-    computed by the calling thread and the others by pool threads, all at once: the status is
+    thread this is one call. Else the states are cut into at most ``threads`` contiguous runs
+    (each a multiple of 8 states but the last), the first computed by the calling thread and
+    the others by pool threads at the same time; it returns when all are done. The status is
     that of the first run that failed, which is the serial call's (the first failing state's).
     """
     ptrs = [buf(a) for a, _ in inputs]
@@ -207,7 +209,8 @@ def run_batch(buf, fn, n: int, threads: int, inputs, outputs) -> int:
             args += (ptr + start * stride, stride)
         return fn(*args, *(o + start * size for o, (_, size) in zip(outs, outputs, strict=True)))
 
-    futures = [_executor(len(runs) - 1).submit(call, run) for run in runs[1:]]
+    pool = _executor(len(runs) - 1)
+    futures = [pool.submit(call, run) for run in runs[1:]]
     statuses = [call(runs[0])] + [f.result() for f in futures]
     return next((s for s in statuses if s != 0), 0)
 

@@ -119,6 +119,7 @@ class CModule:
     functions: tuple[CFunction, ...]
     uses_sincos: bool
     uses_simd: bool
+    uses_lanes: bool
     total_ops: int
     guard_base: int
     cdef: str
@@ -249,6 +250,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         uses_simd=any(
             f.trig is not None or f.lanes is not None or f.split is not None for f in fns
         ),
+        uses_lanes=any(f.lanes is not None for f in fns),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
         cdef="\n".join(f.wrapper.cdef for f in fns),

@@ -49,6 +49,44 @@ static int all_finite(const double* x, size_t n) {
 typedef double legdyn_vd __attribute__((vector_size(8 * LEGDYN_LANES)));
 typedef long long legdyn_vi __attribute__((vector_size(8 * LEGDYN_LANES)));
 #define LEGDYN_BROADCAST(c) ((legdyn_vd){0.0} + (c))
+#if LEGDYN_LANES == 4
+#ifdef __clang__
+#define LEGDYN_SHUFFLE4(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#else
+#define LEGDYN_SHUFFLE4(a, b, i, j, k, l) __builtin_shuffle(a, b, (legdyn_vi){i, j, k, l})
+#endif
+#endif
+
+/* The batch (AoS) store of a lane program's results: y[k] holds entry k of LEGDYN_LANES
+ * consecutive states (lane j: state j), written as out[j * size + k] = y[k][j]. With 4 lanes,
+ * 4 x 4 blocks are transposed in registers and stored as whole vectors: 4 stores of 4 doubles,
+ * not 16 of one; the rest (and other lane counts) entry by entry. */
+static inline void legdyn_store_lanes(const legdyn_vd* restrict y, size_t size,
+                                      double* restrict out) {
+  size_t done = 0;
+#if LEGDYN_LANES == 4
+  done = size - size % 4;
+  for (size_t k = 0; k < done; k += 4) {
+    const legdyn_vd t0 = LEGDYN_SHUFFLE4(y[k], y[k + 1], 0, 4, 1, 5);
+    const legdyn_vd t1 = LEGDYN_SHUFFLE4(y[k], y[k + 1], 2, 6, 3, 7);
+    const legdyn_vd t2 = LEGDYN_SHUFFLE4(y[k + 2], y[k + 3], 0, 4, 1, 5);
+    const legdyn_vd t3 = LEGDYN_SHUFFLE4(y[k + 2], y[k + 3], 2, 6, 3, 7);
+    const legdyn_vd r0 = LEGDYN_SHUFFLE4(t0, t2, 0, 1, 4, 5);
+    const legdyn_vd r1 = LEGDYN_SHUFFLE4(t0, t2, 2, 3, 6, 7);
+    const legdyn_vd r2 = LEGDYN_SHUFFLE4(t1, t3, 0, 1, 4, 5);
+    const legdyn_vd r3 = LEGDYN_SHUFFLE4(t1, t3, 2, 3, 6, 7);
+    memcpy(out + k, &r0, sizeof r0);
+    memcpy(out + size + k, &r1, sizeof r1);
+    memcpy(out + 2 * size + k, &r2, sizeof r2);
+    memcpy(out + 3 * size + k, &r3, sizeof r3);
+  }
+#endif
+  for (size_t r = 0; r < size - done; ++r) {
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      out[j * size + done + r] = y[done + r][j];
+    }
+  }
+}
 
 /* mask ? a : b, lane by lane */
 #define LEGDYN_SELECT(mask, a, b) \
@@ -250,11 +288,7 @@ int hexapod_rotation_matrix_batch(size_t n, const double* restrict eta, size_t e
       x[2][j] = eta_j[5];
     }
     hexapod_rotation_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 9; ++k) {
-        R[(s + j) * 9 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 9, R + s * 9);
   }
 #endif
   for (; s < n; ++s) {
@@ -1033,11 +1067,7 @@ int hexapod_mass_matrix_batch(size_t n, const double* restrict p, size_t p_strid
       x[3][j] = p_j[3];
     }
     hexapod_mass_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 36; ++k) {
-        M[(s + j) * 36 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 36, M + s * 36);
   }
 #endif
   for (; s < n; ++s) {
@@ -1259,11 +1289,7 @@ int hexapod_coriolis_matrix_batch(size_t n, const double* restrict nu, size_t nu
       x[9][j] = p_j[3];
     }
     hexapod_coriolis_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 36; ++k) {
-        C[(s + j) * 36 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 36, C + s * 36);
   }
 #endif
   for (; s < n; ++s) {
@@ -1439,11 +1465,7 @@ int hexapod_gravity_wrench_batch(size_t n, const double* restrict eta, size_t et
       x[3][j] = p_j[4];
     }
     hexapod_gravity_wrench_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 6; ++k) {
-        w_g[(s + j) * 6 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 6, w_g + s * 6);
   }
 #endif
   for (; s < n; ++s) {

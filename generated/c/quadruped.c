@@ -49,6 +49,44 @@ static int all_finite(const double* x, size_t n) {
 typedef double legdyn_vd __attribute__((vector_size(8 * LEGDYN_LANES)));
 typedef long long legdyn_vi __attribute__((vector_size(8 * LEGDYN_LANES)));
 #define LEGDYN_BROADCAST(c) ((legdyn_vd){0.0} + (c))
+#if LEGDYN_LANES == 4
+#ifdef __clang__
+#define LEGDYN_SHUFFLE4(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#else
+#define LEGDYN_SHUFFLE4(a, b, i, j, k, l) __builtin_shuffle(a, b, (legdyn_vi){i, j, k, l})
+#endif
+#endif
+
+/* The batch (AoS) store of a lane program's results: y[k] holds entry k of LEGDYN_LANES
+ * consecutive states (lane j: state j), written as out[j * size + k] = y[k][j]. With 4 lanes,
+ * 4 x 4 blocks are transposed in registers and stored as whole vectors: 4 stores of 4 doubles,
+ * not 16 of one; the rest (and other lane counts) entry by entry. */
+static inline void legdyn_store_lanes(const legdyn_vd* restrict y, size_t size,
+                                      double* restrict out) {
+  size_t done = 0;
+#if LEGDYN_LANES == 4
+  done = size - size % 4;
+  for (size_t k = 0; k < done; k += 4) {
+    const legdyn_vd t0 = LEGDYN_SHUFFLE4(y[k], y[k + 1], 0, 4, 1, 5);
+    const legdyn_vd t1 = LEGDYN_SHUFFLE4(y[k], y[k + 1], 2, 6, 3, 7);
+    const legdyn_vd t2 = LEGDYN_SHUFFLE4(y[k + 2], y[k + 3], 0, 4, 1, 5);
+    const legdyn_vd t3 = LEGDYN_SHUFFLE4(y[k + 2], y[k + 3], 2, 6, 3, 7);
+    const legdyn_vd r0 = LEGDYN_SHUFFLE4(t0, t2, 0, 1, 4, 5);
+    const legdyn_vd r1 = LEGDYN_SHUFFLE4(t0, t2, 2, 3, 6, 7);
+    const legdyn_vd r2 = LEGDYN_SHUFFLE4(t1, t3, 0, 1, 4, 5);
+    const legdyn_vd r3 = LEGDYN_SHUFFLE4(t1, t3, 2, 3, 6, 7);
+    memcpy(out + k, &r0, sizeof r0);
+    memcpy(out + size + k, &r1, sizeof r1);
+    memcpy(out + 2 * size + k, &r2, sizeof r2);
+    memcpy(out + 3 * size + k, &r3, sizeof r3);
+  }
+#endif
+  for (size_t r = 0; r < size - done; ++r) {
+    for (int j = 0; j < LEGDYN_LANES; ++j) {
+      out[j * size + done + r] = y[done + r][j];
+    }
+  }
+}
 
 /* mask ? a : b, lane by lane */
 #define LEGDYN_SELECT(mask, a, b) \
@@ -3015,11 +3053,7 @@ int quadruped_mass_matrix_batch(size_t n, const double* restrict q, size_t q_str
       x[43][j] = p_j[27];
     }
     quadruped_mass_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 484; ++k) {
-        M[(s + j) * 484 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 484, M + s * 484);
   }
 #endif
   for (; s < n; ++s) {
@@ -6937,11 +6971,7 @@ int quadruped_gravity_batch(size_t n, const double* restrict q, size_t q_stride,
       x[31][j] = p_j[34];
     }
     quadruped_gravity_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 22; ++k) {
-        tau_g[(s + j) * 22 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 22, tau_g + s * 22);
   }
 #endif
   for (; s < n; ++s) {
@@ -7231,11 +7261,7 @@ int quadruped_friction_batch(size_t n, const double* restrict v, size_t v_stride
       x[16][j] = p_j[33];
     }
     quadruped_friction_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 22; ++k) {
-        tau_f[(s + j) * 22 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 22, tau_f + s * 22);
   }
 #endif
   for (; s < n; ++s) {
@@ -9386,11 +9412,7 @@ int quadruped_inverse_dynamics_batch(size_t n, const double* restrict q, size_t 
       x[90][j] = p_j[34];
     }
     quadruped_inverse_dynamics_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 22; ++k) {
-        tau[(s + j) * 22 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 22, tau + s * 22);
   }
 #endif
   for (; s < n; ++s) {
@@ -12033,11 +12055,7 @@ int quadruped_advance_T_batch(size_t n, const double* restrict theta, size_t the
       x[5][j] = p_j[14];
     }
     quadruped_advance_T_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 54; ++k) {
-        T[(s + j) * 54 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 54, T + s * 54);
   }
 #endif
   for (; s < n; ++s) {
@@ -12339,11 +12357,7 @@ int quadruped_advance_T_dot_batch(size_t n, const double* restrict theta, size_t
       x[8][j] = p_j[14];
     }
     quadruped_advance_T_dot_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 18; ++k) {
-        Tdot_qd[(s + j) * 18 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 18, Tdot_qd + s * 18);
   }
 #endif
   for (; s < n; ++s) {
@@ -12619,11 +12633,7 @@ int quadruped_advance_twists_batch(size_t n, const double* restrict theta, size_
       x[8][j] = p_j[14];
     }
     quadruped_advance_twists_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 18; ++k) {
-        t[(s + j) * 18 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 18, t + s * 18);
   }
 #endif
   for (; s < n; ++s) {
@@ -12839,11 +12849,7 @@ int quadruped_advance_centres_batch(size_t n, const double* restrict theta, size
       x[5][j] = p_j[14];
     }
     quadruped_advance_centres_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 9; ++k) {
-        G[(s + j) * 9 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 9, G + s * 9);
   }
 #endif
   for (; s < n; ++s) {
@@ -13065,11 +13071,7 @@ int quadruped_advance_rotations_batch(size_t n, const double* restrict theta, si
       x[2][j] = theta_j[2];
     }
     quadruped_advance_rotations_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 27; ++k) {
-        R[(s + j) * 27 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 27, R + s * 27);
   }
 #endif
   for (; s < n; ++s) {
@@ -13381,11 +13383,7 @@ int quadruped_advance_mass_matrix_batch(size_t n, const double* restrict theta, 
       x[14][j] = p_j[14];
     }
     quadruped_advance_mass_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 9; ++k) {
-        inertia[(s + j) * 9 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 9, inertia + s * 9);
   }
 #endif
   for (; s < n; ++s) {
@@ -13852,11 +13850,7 @@ int quadruped_advance_coriolis_batch(size_t n, const double* restrict theta, siz
       x[16][j] = p_j[14];
     }
     quadruped_advance_coriolis_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 9; ++k) {
-        C[(s + j) * 9 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 9, C + s * 9);
   }
 #endif
   for (; s < n; ++s) {
@@ -14097,11 +14091,7 @@ int quadruped_advance_gravity_batch(size_t n, const double* restrict theta, size
       x[8][j] = p_j[34];
     }
     quadruped_advance_gravity_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 3; ++k) {
-        tau_g[(s + j) * 3 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 3, tau_g + s * 3);
   }
 #endif
   for (; s < n; ++s) {
@@ -14274,11 +14264,7 @@ int quadruped_advance_friction_batch(size_t n, const double* restrict theta, siz
       x[4][j] = p_j[33];
     }
     quadruped_advance_friction_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 3; ++k) {
-        tau_f[(s + j) * 3 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 3, tau_f + s * 3);
   }
 #endif
   for (; s < n; ++s) {
@@ -14821,11 +14807,7 @@ int quadruped_advance_inverse_dynamics_batch(size_t n, const double* restrict th
       x[22][j] = p_j[34];
     }
     quadruped_advance_inverse_dynamics_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 3; ++k) {
-        tau[(s + j) * 3 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 3, tau + s * 3);
   }
 #endif
   for (; s < n; ++s) {
@@ -15589,11 +15571,7 @@ int quadruped_advance_kinetic_energy_batch(size_t n, const double* restrict thet
       x[17][j] = p_j[14];
     }
     quadruped_advance_kinetic_energy_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        E_k[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, E_k + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -15797,11 +15775,7 @@ int quadruped_hoof_T_batch(size_t n, const double* restrict theta, size_t theta_
       x[2][j] = p_j[21];
     }
     quadruped_hoof_T_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 6; ++k) {
-        T[(s + j) * 6 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 6, T + s * 6);
   }
 #endif
   for (; s < n; ++s) {
@@ -15960,11 +15934,7 @@ int quadruped_hoof_T_dot_batch(size_t n, const double* restrict theta, size_t th
       x[3][j] = p_j[21];
     }
     quadruped_hoof_T_dot_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 6; ++k) {
-        Tdot_qd[(s + j) * 6 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 6, Tdot_qd + s * 6);
   }
 #endif
   for (; s < n; ++s) {
@@ -16127,11 +16097,7 @@ int quadruped_hoof_mass_matrix_batch(size_t n, const double* restrict theta, siz
       x[4][j] = p_j[21];
     }
     quadruped_hoof_mass_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        inertia[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, inertia + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -16340,11 +16306,7 @@ int quadruped_hoof_gravity_batch(size_t n, const double* restrict theta, size_t 
       x[4][j] = p_j[34];
     }
     quadruped_hoof_gravity_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau_g[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau_g + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -16474,11 +16436,7 @@ int quadruped_hoof_friction_batch(size_t n, const double* restrict theta, size_t
       x[1][j] = p_j[33];
     }
     quadruped_hoof_friction_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau_f[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau_f + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -16673,11 +16631,7 @@ int quadruped_hoof_inverse_dynamics_batch(size_t n, const double* restrict theta
       x[8][j] = p_j[34];
     }
     quadruped_hoof_inverse_dynamics_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -16974,11 +16928,7 @@ int quadruped_balance_T_batch(size_t n, const double* restrict theta, size_t the
       x[2][j] = p_j[31];
     }
     quadruped_balance_T_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 6; ++k) {
-        T[(s + j) * 6 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 6, T + s * 6);
   }
 #endif
   for (; s < n; ++s) {
@@ -17137,11 +17087,7 @@ int quadruped_balance_T_dot_batch(size_t n, const double* restrict theta, size_t
       x[3][j] = p_j[31];
     }
     quadruped_balance_T_dot_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 6; ++k) {
-        Tdot_qd[(s + j) * 6 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 6, Tdot_qd + s * 6);
   }
 #endif
   for (; s < n; ++s) {
@@ -17305,11 +17251,7 @@ int quadruped_balance_mass_matrix_batch(size_t n, const double* restrict theta, 
       x[4][j] = p_j[31];
     }
     quadruped_balance_mass_matrix_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        inertia[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, inertia + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -17520,11 +17462,7 @@ int quadruped_balance_gravity_batch(size_t n, const double* restrict theta, size
       x[4][j] = p_j[34];
     }
     quadruped_balance_gravity_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau_g[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau_g + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -17654,11 +17592,7 @@ int quadruped_balance_friction_batch(size_t n, const double* restrict theta, siz
       x[1][j] = p_j[33];
     }
     quadruped_balance_friction_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau_f[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau_f + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -17852,11 +17786,7 @@ int quadruped_balance_inverse_dynamics_batch(size_t n, const double* restrict th
       x[8][j] = p_j[34];
     }
     quadruped_balance_inverse_dynamics_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 1; ++k) {
-        tau[(s + j) * 1 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 1, tau + s * 1);
   }
 #endif
   for (; s < n; ++s) {
@@ -21919,11 +21849,7 @@ int quadruped_propelling_closure_batch(size_t n, const double* restrict theta, s
       x[7][j] = p_j[32];
     }
     quadruped_propelling_closure_lanes(x, y);
-    for (int j = 0; j < LEGDYN_LANES; ++j) {
-      for (size_t k = 0; k < 2; ++k) {
-        f[(s + j) * 2 + k] = y[0 + k][j];
-      }
-    }
+    legdyn_store_lanes(y + 0, 2, f + s * 2);
   }
 #endif
   for (; s < n; ++s) {

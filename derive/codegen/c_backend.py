@@ -14,8 +14,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from derive.codegen.c_lanes import CLanes, COutput, CSplit, CTrig, body, lanes_spec, split_spec
-from derive.codegen.c_wrapper import CWrapper, wrapper_spec
-from derive.codegen.common import STAMP, ParamRow, docstring, functions_literal, param_rows
+from derive.codegen.c_wrapper import CWrapper, grain, wrapper_spec
+from derive.codegen.common import (
+    STAMP,
+    ParamRow,
+    docstring,
+    functions_literal,
+    out_doc,
+    param_rows,
+    threads_doc,
+)
 from derive.codegen.cse import Lowered
 from derive.codegen.printers import CPrinter
 from derive.codegen.spec import ModelSpec
@@ -111,6 +119,7 @@ class CModule:
     functions: tuple[CFunction, ...]
     uses_sincos: bool
     uses_simd: bool
+    uses_lanes: bool
     total_ops: int
     guard_base: int
     cdef: str
@@ -162,7 +171,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         soa_call=", ".join([*(f"{a.name}_s" for a in inputs), *(f"{o.name}_s" for o in outputs)]),
         summary=fn.summary,
         equations=fn.equations,
-        doc=docstring(fn),
+        doc=docstring(fn, (out_doc(fn), threads_doc(grain(fn)))),
         op_count=fn.op_count,
         op_kinds=", ".join(f"{n} {kind}" for kind, n in fn.op_kinds),
         inputs=inputs,
@@ -241,6 +250,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         uses_simd=any(
             f.trig is not None or f.lanes is not None or f.split is not None for f in fns
         ),
+        uses_lanes=any(f.lanes is not None for f in fns),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
         cdef="\n".join(f.wrapper.cdef for f in fns),

@@ -379,7 +379,7 @@ def params(**overrides: float) -> np.ndarray:
     return _rt.make_params(PARAM_NAMES, _DEFAULTS, overrides)
 
 
-def mass_matrix(q, p):
+def mass_matrix(q, p, *, out=None):
     """Mass matrix M(q) of the floating-base robot w.r.t. v, by the composite-rigid-body recursion (equal to eq 20's Tᵀ M T).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 918.
@@ -390,6 +390,10 @@ def mass_matrix(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write M: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -404,7 +408,7 @@ def mass_matrix(q, p):
             ("p", p, 1),
         )
     )
-    M = np.empty(batch + (22, 22))
+    (M,) = _rt.outputs(out, (("M", (22, 22)),), batch, (q, p))
     for part in _rt.chunks(batch, 8192):
         _mass_matrix(
             _rt.part(q, 1, batch, part),
@@ -1523,7 +1527,7 @@ def _mass_matrix(q, p, M):
         M[..., 21, 21] = w_Ic_hr_hoof_I11
 
 
-def coriolis(q, v, p):
+def coriolis(q, v, p, *, out=None):
     """Coriolis and centrifugal matrix C(q, v) = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 7637.
@@ -1536,6 +1540,10 @@ def coriolis(q, v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22, 22), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -1552,7 +1560,7 @@ def coriolis(q, v, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (22, 22))
+    (C,) = _rt.outputs(out, (("C", (22, 22)),), batch, (q, v, p))
     for part in _rt.chunks(batch, 2048):
         _coriolis(
             _rt.part(q, 1, batch, part),
@@ -5748,7 +5756,7 @@ def _coriolis(q, v, p, C):
         C[..., 21, 21] = t1965 + t1108 * t787 + t1141 * t743 - t1341 * t748
 
 
-def gravity(q, p):
+def gravity(q, p, *, out=None):
     """Generalised gravity force τᵍ = Tᵀ Tᵍ (world z up): M v̇ + C v = τ + τᵍ.
 
     Equations: Bennani & Giri 1996, eq 24. Operations: 904.
@@ -5759,6 +5767,10 @@ def gravity(q, p):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -5773,7 +5785,7 @@ def gravity(q, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (22,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (22,)),), batch, (q, p))
     for part in _rt.chunks(batch, 8192):
         _gravity(
             _rt.part(q, 1, batch, part),
@@ -6219,7 +6231,7 @@ def _gravity(q, p, tau_g):
         tau_g[..., 21] = t19 * t267 + t265 * t5 - t11 * t257
 
 
-def friction(v, p):
+def friction(v, p, *, out=None):
     """Viscous joint friction τᶠ = -f θ̇ (zero on the platform rows).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 32.
@@ -6230,6 +6242,10 @@ def friction(v, p):
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -6244,7 +6260,7 @@ def friction(v, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (22,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (22,)),), batch, (v, p))
     for part in _rt.chunks(batch, 65536):
         _friction(
             _rt.part(v, 1, batch, part),
@@ -6298,7 +6314,7 @@ def _friction(v, p, tau_f):
         tau_f[..., 21] = -f * hr_hoof_dot
 
 
-def inverse_dynamics(q, v, vdot, p):
+def inverse_dynamics(q, v, vdot, p, *, out=None):
     """Generalised force τ = M v̇ + C v - τᵍ (friction not included), by the recursive Newton–Euler algorithm (equal to eq 19-24's body-by-body form).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 2147.
@@ -6313,6 +6329,10 @@ def inverse_dynamics(q, v, vdot, p):
         v̇ [m/s^2, rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -6331,7 +6351,7 @@ def inverse_dynamics(q, v, vdot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (22,))
+    (tau,) = _rt.outputs(out, (("tau", (22,)),), batch, (q, v, vdot, p))
     for part in _rt.chunks(batch, 4096):
         _inverse_dynamics(
             _rt.part(q, 1, batch, part),
@@ -7761,7 +7781,7 @@ def _inverse_dynamics(q, v, vdot, p, tau):
         tau[..., 21] = w_f_hr_hoof_4
 
 
-def forward_dynamics(q, v, tau, p):
+def forward_dynamics(q, v, tau, p, *, out=None):
     """Generalised acceleration v̇ = M⁻¹ (τ + τᵍ - C v) (friction not included): M by CRBA, C v - τᵍ by RNEA at v̇ = 0, an LDLᵀ solve leaf to root.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 4682.
@@ -7776,6 +7796,10 @@ def forward_dynamics(q, v, tau, p):
         generalised force: base wrench, joint torques [N, N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 22), optional
+        Where to write vdot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -7818,7 +7842,7 @@ def forward_dynamics(q, v, tau, p):
             ("p", p, 1),
         )
     )
-    vdot = np.empty(batch + (22,))
+    (vdot,) = _rt.outputs(out, (("vdot", (22,)),), batch, (q, v, tau, p))
     for part in _rt.chunks(batch, 2048):
         _forward_dynamics(
             _rt.part(q, 1, batch, part),
@@ -10702,7 +10726,7 @@ def _forward_dynamics(q, v, tau, p, vdot):
         vdot[..., 21] = w_fd_x0
 
 
-def kinematics(q, v):
+def kinematics(q, v, *, out=None):
     """Configuration rate q̇ = blkdiag(R(Θ), T(Θ), 1) v.
 
     Equations: RespondBot hexapod report, eq 3-4. Operations: 50.
@@ -10713,6 +10737,10 @@ def kinematics(q, v):
         q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES [m, rad]
     v : array, shape (..., 22)
         v = [u, v, w, p, q, r] in platform axes, joint rates [m/s, rad/s]
+    out : array, shape (..., 22), optional
+        Where to write q_dot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10732,7 +10760,7 @@ def kinematics(q, v):
             ("v", v, 1),
         )
     )
-    q_dot = np.empty(batch + (22,))
+    (q_dot,) = _rt.outputs(out, (("q_dot", (22,)),), batch, (q, v))
     for part in _rt.chunks(batch, 65536):
         _kinematics(
             _rt.part(q, 1, batch, part),
@@ -10815,7 +10843,7 @@ def _kinematics(q, v, q_dot):
         q_dot[..., 21] = hr_hoof_dot
 
 
-def advance_T(theta, p):
+def advance_T(theta, p, *, out=None):
     """Complement T of the advance sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 28-31 (corrected). Operations: 56.
@@ -10826,6 +10854,10 @@ def advance_T(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10840,7 +10872,7 @@ def advance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (18, 3))
+    (T,) = _rt.outputs(out, (("T", (18, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_T(
             _rt.part(theta, 1, batch, part),
@@ -10935,7 +10967,7 @@ def _advance_T(theta, p, T):
         T[..., 17, 2] = t0
 
 
-def advance_T_dot(theta, theta_dot, p):
+def advance_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the advance sequence (velocity-product twist rates).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 153.
@@ -10948,6 +10980,10 @@ def advance_T_dot(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -10964,7 +11000,7 @@ def advance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (18,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (18,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -11059,7 +11095,7 @@ def _advance_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 17] = t14 + t9 * thd_4
 
 
-def advance_twists(theta, theta_dot, p):
+def advance_twists(theta, theta_dot, p, *, out=None):
     """Twists t = T θ̇ of the three bodies.
 
     Equations: Bennani & Giri 1996, eq 11, 28. Operations: 77.
@@ -11072,6 +11108,10 @@ def advance_twists(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 18), optional
+        Where to write t: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11088,7 +11128,7 @@ def advance_twists(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    t = np.empty(batch + (18,))
+    (t,) = _rt.outputs(out, (("t", (18,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_twists(
             _rt.part(theta, 1, batch, part),
@@ -11154,7 +11194,7 @@ def _advance_twists(theta, theta_dot, p, t):
         t[..., 17] = t19 + t7
 
 
-def advance_centres(theta, p):
+def advance_centres(theta, p, *, out=None):
     """Mass centres G_1, G_2, G_3 in the leg frame (one row a body).
 
     Equations: Bennani & Giri 1996, eq 29. Operations: 32.
@@ -11165,6 +11205,10 @@ def advance_centres(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write G: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11179,7 +11223,7 @@ def advance_centres(theta, p):
             ("p", p, 1),
         )
     )
-    G = np.empty(batch + (3, 3))
+    (G,) = _rt.outputs(out, (("G", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_centres(
             _rt.part(theta, 1, batch, part),
@@ -11219,7 +11263,7 @@ def _advance_centres(theta, p, G):
         G[..., 2, 2] = d_3 * (t4 * t8 - t4 * t9) + t4 * t7
 
 
-def advance_rotations(theta):
+def advance_rotations(theta, *, out=None):
     """Body-to-leg-frame rotations R_1, R_2, R_3 (one row a body, row-major).
 
     Equations: Bennani & Giri 1996, eq 3 (R_i of M_i), 29. Operations: 32.
@@ -11228,6 +11272,10 @@ def advance_rotations(theta):
     ----------
     theta : array, shape (..., 3)
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
+    out : array, shape (..., 3, 9), optional
+        Where to write R: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11236,7 +11284,7 @@ def advance_rotations(theta):
     """
     theta = _rt.as_input(theta, "theta", (3,))
     batch = _rt.batch_shape((("theta", theta, 1),))
-    R = np.empty(batch + (3, 9))
+    (R,) = _rt.outputs(out, (("R", (3, 9)),), batch, (theta,))
     for part in _rt.chunks(batch, 65536):
         _advance_rotations(
             _rt.part(theta, 1, batch, part),
@@ -11292,7 +11340,7 @@ def _advance_rotations(theta, R):
         R[..., 2, 8] = t0 * t9 - t5 * t6
 
 
-def advance_mass_matrix(theta, p):
+def advance_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 208.
@@ -11303,6 +11351,10 @@ def advance_mass_matrix(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11317,7 +11369,7 @@ def advance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -11440,7 +11492,7 @@ def _advance_mass_matrix(theta, p, inertia):
         inertia[..., 2, 2] = t53 + m_3 * (t49 * t49) + t1 * t55 + t55 * t7
 
 
-def advance_coriolis(theta, theta_dot, p):
+def advance_coriolis(theta, theta_dot, p, *, out=None):
     """Centrifugal and Coriolis matrix C = Tᵀ M Ṫ + Tᵀ R M T (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21 (R_i of eq 3 corrected). Operations: 375.
@@ -11453,6 +11505,10 @@ def advance_coriolis(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11469,7 +11525,7 @@ def advance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 32768):
         _advance_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -11653,7 +11709,7 @@ def _advance_coriolis(theta, theta_dot, p, C):
         C[..., 2, 2] = t102 + t103 * t95 + t105 * t84 - t104 * t85
 
 
-def advance_gravity(theta, p):
+def advance_gravity(theta, p, *, out=None):
     """Generalised gravity action τᵍ = Tᵀ Tᵍ (gravity +g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 34.
@@ -11664,6 +11720,10 @@ def advance_gravity(theta, p):
         joint angles [θ₂, θ₃, θ₄] (hip x, hip y', knee y') [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11678,7 +11738,7 @@ def advance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _advance_gravity(
             _rt.part(theta, 1, batch, part),
@@ -11716,7 +11776,7 @@ def _advance_gravity(theta, p, tau_g):
         tau_g[..., 2] = -t10 * t7
 
 
-def advance_friction(theta, theta_dot, p):
+def advance_friction(theta, theta_dot, p, *, out=None):
     """Generalised viscous friction τᶠ = Tᵀ Tᶠ = -f θ̇.
 
     Equations: Bennani & Giri 1996, eq 23, 37 (with reactions). Operations: 12.
@@ -11729,6 +11789,10 @@ def advance_friction(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11745,7 +11809,7 @@ def advance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_friction(
             _rt.part(theta, 1, batch, part),
@@ -11770,7 +11834,7 @@ def _advance_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 2] = -t0 * thd_4
 
 
-def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Motor torques C^m = I θ̈ + C θ̇ - τᶠ - τᵍ of the advance sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 499.
@@ -11785,6 +11849,10 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         joint accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -11803,7 +11871,7 @@ def advance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 16384):
         _advance_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -12064,7 +12132,7 @@ def _advance_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def advance_forward_dynamics(theta, theta_dot, tau, p):
+def advance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """Joint accelerations θ̈ = I⁻¹ (C^m + τᶠ + τᵍ - C θ̇), explicit LDLᵀ.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 517.
@@ -12081,6 +12149,10 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
         motor torques [C_2, C_3, C_4] (eq 37), with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12104,7 +12176,7 @@ def advance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 16384):
         _advance_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -12474,7 +12546,7 @@ def _advance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         theta_ddot[..., 2] = t135
 
 
-def advance_kinetic_energy(theta, theta_dot, p):
+def advance_kinetic_energy(theta, theta_dot, p, *, out=None):
     """Kinetic energy Σ ½ (m V_G·V_G + Ω·I Ω), body by body.
 
     Equations: Bennani & Giri 1996, nomenclature, eq 20. Operations: 207.
@@ -12487,6 +12559,10 @@ def advance_kinetic_energy(theta, theta_dot, p):
         joint rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write E_k: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12503,7 +12579,7 @@ def advance_kinetic_energy(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    E_k = np.empty(batch + (1,))
+    (E_k,) = _rt.outputs(out, (("E_k", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _advance_kinetic_energy(
             _rt.part(theta, 1, batch, part),
@@ -12631,7 +12707,7 @@ def _advance_kinetic_energy(theta, theta_dot, p, E_k):
         )
 
 
-def hoof_T(theta, p):
+def hoof_T(theta, p, *, out=None):
     """Complement T of the hoof orientation sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 32. Operations: 9.
@@ -12642,6 +12718,10 @@ def hoof_T(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12656,7 +12736,7 @@ def hoof_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_T(
             _rt.part(theta, 1, batch, part),
@@ -12682,7 +12762,7 @@ def _hoof_T(theta, p, T):
         T[..., 5, 0] = 0
 
 
-def hoof_T_dot(theta, theta_dot, p):
+def hoof_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -12695,6 +12775,10 @@ def hoof_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12711,7 +12795,7 @@ def hoof_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -12740,7 +12824,7 @@ def _hoof_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 5] = 0
 
 
-def hoof_mass_matrix(theta, p):
+def hoof_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -12751,6 +12835,10 @@ def hoof_mass_matrix(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12765,7 +12853,7 @@ def hoof_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -12792,7 +12880,7 @@ def _hoof_mass_matrix(theta, p, inertia):
         )
 
 
-def hoof_coriolis(theta, theta_dot, p):
+def hoof_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the hoof orientation sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -12805,6 +12893,10 @@ def hoof_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12821,7 +12913,7 @@ def hoof_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -12838,7 +12930,7 @@ def _hoof_coriolis(theta, theta_dot, p, C):
         C[..., 0, 0] = 0
 
 
-def hoof_gravity(theta, p):
+def hoof_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the hoof orientation sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 8.
@@ -12849,6 +12941,10 @@ def hoof_gravity(theta, p):
         angles of the hoof orientation sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12863,7 +12959,7 @@ def hoof_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_gravity(
             _rt.part(theta, 1, batch, part),
@@ -12884,7 +12980,7 @@ def _hoof_gravity(theta, p, tau_g):
         tau_g[..., 0] = g * m_4 * (-d_4x * np.cos(th_hoof) - d_4z * np.sin(th_hoof))
 
 
-def hoof_friction(theta, theta_dot, p):
+def hoof_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -12897,6 +12993,10 @@ def hoof_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12913,7 +13013,7 @@ def hoof_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_friction(
             _rt.part(theta, 1, batch, part),
@@ -12932,7 +13032,7 @@ def _hoof_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 0] = -f * thd_hoof
 
 
-def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the hoof orientation sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -12947,6 +13047,10 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -12965,7 +13069,7 @@ def hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13004,7 +13108,7 @@ def _hoof_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def hoof_forward_dynamics(theta, theta_dot, tau, p):
+def hoof_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the hoof orientation sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -13019,6 +13123,10 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13042,7 +13150,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 65536):
         _hoof_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13089,7 +13197,7 @@ def _hoof_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         ) / (I_4y + m_4 * (t2 * t2) + m_4 * (t5 * t5))
 
 
-def balance_T(theta, p):
+def balance_T(theta, p, *, out=None):
     """Complement T of the balancing sequence: t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11, 33-34. Operations: 9.
@@ -13100,6 +13208,10 @@ def balance_T(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6, 1), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13114,7 +13226,7 @@ def balance_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (6, 1))
+    (T,) = _rt.outputs(out, (("T", (6, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_T(
             _rt.part(theta, 1, batch, part),
@@ -13140,7 +13252,7 @@ def _balance_T(theta, p, T):
         T[..., 5, 0] = 0
 
 
-def balance_T_dot(theta, theta_dot, p):
+def balance_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 12.
@@ -13153,6 +13265,10 @@ def balance_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 6), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13169,7 +13285,7 @@ def balance_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (6,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (6,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -13198,7 +13314,7 @@ def _balance_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 5] = 0
 
 
-def balance_mass_matrix(theta, p):
+def balance_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 15.
@@ -13209,6 +13325,10 @@ def balance_mass_matrix(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13223,7 +13343,7 @@ def balance_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (1, 1))
+    (inertia,) = _rt.outputs(out, (("inertia", (1, 1)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -13250,7 +13370,7 @@ def _balance_mass_matrix(theta, p, inertia):
         )
 
 
-def balance_coriolis(theta, theta_dot, p):
+def balance_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the balancing sequence (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 0.
@@ -13263,6 +13383,10 @@ def balance_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1, 1), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13279,7 +13403,7 @@ def balance_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (1, 1))
+    (C,) = _rt.outputs(out, (("C", (1, 1)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -13296,7 +13420,7 @@ def _balance_coriolis(theta, theta_dot, p, C):
         C[..., 0, 0] = 0
 
 
-def balance_gravity(theta, p):
+def balance_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the balancing sequence (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 7.
@@ -13307,6 +13431,10 @@ def balance_gravity(theta, p):
         angles of the balancing sequence (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13321,7 +13449,7 @@ def balance_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (1,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (1,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _balance_gravity(
             _rt.part(theta, 1, batch, part),
@@ -13342,7 +13470,7 @@ def _balance_gravity(theta, p, tau_g):
         tau_g[..., 0] = g * m_s * (a_s * np.cos(th_s) - b_s * np.sin(th_s))
 
 
-def balance_friction(theta, theta_dot, p):
+def balance_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 2.
@@ -13355,6 +13483,10 @@ def balance_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13371,7 +13503,7 @@ def balance_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (1,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (1,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_friction(
             _rt.part(theta, 1, batch, part),
@@ -13390,7 +13522,7 @@ def _balance_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 0] = -f * thd_s
 
 
-def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the balancing sequence: B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 28.
@@ -13405,6 +13537,10 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13423,7 +13559,7 @@ def balance_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (1,))
+    (tau,) = _rt.outputs(out, (("tau", (1,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 65536):
         _balance_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13461,7 +13597,7 @@ def _balance_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def balance_forward_dynamics(theta, theta_dot, tau, p):
+def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the balancing sequence.
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 21.
@@ -13476,6 +13612,10 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 1), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13499,7 +13639,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (1,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (1,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 65536):
         _balance_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -13542,7 +13682,7 @@ def _balance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         )
 
 
-def propelling_T(theta, p):
+def propelling_T(theta, p, *, out=None):
     """Complement T of the propelling sequence (closed chain): t = T θ̇.
 
     Equations: Bennani & Giri 1996, eq 11-17, 35 (re-derived). Operations: 293.
@@ -13553,6 +13693,10 @@ def propelling_T(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30, 3), optional
+        Where to write T: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13572,7 +13716,7 @@ def propelling_T(theta, p):
             ("p", p, 1),
         )
     )
-    T = np.empty(batch + (30, 3))
+    (T,) = _rt.outputs(out, (("T", (30, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 16384):
         _propelling_T(
             _rt.part(theta, 1, batch, part),
@@ -13874,7 +14018,7 @@ def _propelling_T(theta, p, T):
         T[..., 29, 2] = 0
 
 
-def propelling_T_dot(theta, theta_dot, p):
+def propelling_T_dot(theta, theta_dot, p, *, out=None):
     """Ṫ θ̇ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 18. Operations: 1213.
@@ -13887,6 +14031,10 @@ def propelling_T_dot(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 30), optional
+        Where to write Tdot_qd: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -13908,7 +14056,7 @@ def propelling_T_dot(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    Tdot_qd = np.empty(batch + (30,))
+    (Tdot_qd,) = _rt.outputs(out, (("Tdot_qd", (30,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_T_dot(
             _rt.part(theta, 1, batch, part),
@@ -14578,7 +14726,7 @@ def _propelling_T_dot(theta, theta_dot, p, Tdot_qd):
         Tdot_qd[..., 29] = 0
 
 
-def propelling_mass_matrix(theta, p):
+def propelling_mass_matrix(theta, p, *, out=None):
     """Generalised inertia I = Tᵀ M T of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 20. Operations: 454.
@@ -14589,6 +14737,10 @@ def propelling_mass_matrix(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write inertia: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -14608,7 +14760,7 @@ def propelling_mass_matrix(theta, p):
             ("p", p, 1),
         )
     )
-    inertia = np.empty(batch + (3, 3))
+    (inertia,) = _rt.outputs(out, (("inertia", (3, 3)),), batch, (theta, p))
     for part in _rt.chunks(batch, 16384):
         _propelling_mass_matrix(
             _rt.part(theta, 1, batch, part),
@@ -14936,7 +15088,7 @@ def _propelling_mass_matrix(theta, p, inertia):
         )
 
 
-def propelling_coriolis(theta, theta_dot, p):
+def propelling_coriolis(theta, theta_dot, p, *, out=None):
     """C = Tᵀ M Ṫ + Tᵀ R M T of the propelling sequence (closed chain) (corrected R_i).
 
     Equations: Bennani & Giri 1996, eq 21. Operations: 1405.
@@ -14949,6 +15101,10 @@ def propelling_coriolis(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3, 3), optional
+        Where to write C: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -14970,7 +15126,7 @@ def propelling_coriolis(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    C = np.empty(batch + (3, 3))
+    (C,) = _rt.outputs(out, (("C", (3, 3)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_coriolis(
             _rt.part(theta, 1, batch, part),
@@ -15730,7 +15886,7 @@ def _propelling_coriolis(theta, theta_dot, p, C):
         )
 
 
-def propelling_gravity(theta, p):
+def propelling_gravity(theta, p, *, out=None):
     """τᵍ = Tᵀ Tᵍ of the propelling sequence (closed chain) (+g e_z, z down).
 
     Equations: Bennani & Giri 1996, eq 24, 37 (gravity as a force). Operations: 268.
@@ -15741,6 +15897,10 @@ def propelling_gravity(theta, p):
         angles of the propelling sequence (closed chain) (θᴵ, then θᴰ if closed) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_g: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -15760,7 +15920,7 @@ def propelling_gravity(theta, p):
             ("p", p, 1),
         )
     )
-    tau_g = np.empty(batch + (3,))
+    (tau_g,) = _rt.outputs(out, (("tau_g", (3,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 32768):
         _propelling_gravity(
             _rt.part(theta, 1, batch, part),
@@ -15972,7 +16132,7 @@ def _propelling_gravity(theta, p, tau_g):
         )
 
 
-def propelling_friction(theta, theta_dot, p):
+def propelling_friction(theta, theta_dot, p, *, out=None):
     """τᶠ = Tᵀ Tᶠ of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 23, 37. Operations: 234.
@@ -15985,6 +16145,10 @@ def propelling_friction(theta, theta_dot, p):
         rates θ̇ᴵ [rad/s]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau_f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -16006,7 +16170,7 @@ def propelling_friction(theta, theta_dot, p):
             ("p", p, 1),
         )
     )
-    tau_f = np.empty(batch + (3,))
+    (tau_f,) = _rt.outputs(out, (("tau_f", (3,)),), batch, (theta, theta_dot, p))
     for part in _rt.chunks(batch, 32768):
         _propelling_friction(
             _rt.part(theta, 1, batch, part),
@@ -16192,7 +16356,7 @@ def _propelling_friction(theta, theta_dot, p, tau_f):
         tau_f[..., 2] = -f * thd_hip_i - t82 * t85 - t90 * t91
 
 
-def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     """Joint torques of the propelling sequence (closed chain): B τ = I θ̈ + C θ̇ - τᶠ - τᵍ (B = 1 here).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1629.
@@ -16207,6 +16371,10 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write tau: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -16230,7 +16398,7 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    tau = np.empty(batch + (3,))
+    (tau,) = _rt.outputs(out, (("tau", (3,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_inverse_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -17129,7 +17297,7 @@ def _propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
         )
 
 
-def propelling_forward_dynamics(theta, theta_dot, tau, p):
+def propelling_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     """θ̈ = I⁻¹ (B τ + τᶠ + τᵍ - C θ̇) of the propelling sequence (closed chain).
 
     Equations: Bennani & Giri 1996, eq 19-24. Operations: 1643.
@@ -17144,6 +17312,10 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
         joint torques, with reactions [N m]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 3), optional
+        Where to write theta_ddot: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -17168,7 +17340,7 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p):
             ("p", p, 1),
         )
     )
-    theta_ddot = np.empty(batch + (3,))
+    (theta_ddot,) = _rt.outputs(out, (("theta_ddot", (3,)),), batch, (theta, theta_dot, tau, p))
     for part in _rt.chunks(batch, 4096):
         _propelling_forward_dynamics(
             _rt.part(theta, 1, batch, part),
@@ -18373,7 +18545,7 @@ def _propelling_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
         theta_ddot[..., 2] = t446
 
 
-def propelling_closure(theta, p):
+def propelling_closure(theta, p, *, out=None):
     """Loop closure f(θ) of the propelling chain (zero on the mechanism).
 
     Equations: Bennani & Giri 1996, eq 12. Operations: 65.
@@ -18384,6 +18556,10 @@ def propelling_closure(theta, p):
         θᴵ (leg i: hoof, knee, hip) then θᴰ (leg j: hip, knee) [rad]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write f: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -18398,7 +18574,7 @@ def propelling_closure(theta, p):
             ("p", p, 1),
         )
     )
-    f = np.empty(batch + (2,))
+    (f,) = _rt.outputs(out, (("f", (2,)),), batch, (theta, p))
     for part in _rt.chunks(batch, 65536):
         _propelling_closure(
             _rt.part(theta, 1, batch, part),

@@ -1,0 +1,1 @@
+"""Robots from URDF files: the parser (``parse``), its data (``tree``), synthetic URDFs."""

@@ -4,8 +4,11 @@ Plain frozen dataclasses of Python floats, so that the symbolic engine
 (``derive.urdf.model``) never sees an XML element and the parser
 (``derive.urdf.parse``) never sees a sympy expression. The conventions are
 Pinocchio's (Carpentier et al., "The Pinocchio C++ library", 2019): bodies in
-depth-first order with children in URDF order, fixed joints merged into the
-parent body, and every link kept as a named frame.
+depth-first order, fixed joints merged into the parent body, and every link
+kept as a named frame. The children of a link come in the order of their
+joints' names, not in file order: Pinocchio reads URDFs through urdfdom, which
+keeps the joints in a sorted map (a1's legs: FL, FR, RL, RR, while the file
+lists FR, FL, RR, RL); ``pin.buildModelFromUrdf`` shows it.
 """
 
 from __future__ import annotations
@@ -81,7 +84,7 @@ class RobotTree:
 
     ``source`` is the URDF's file name (no directory) for messages and docs;
     ``base`` "floating" or "fixed"; ``bodies[0]`` is the root and the bodies
-    are in Pinocchio's joint order (depth first, children in URDF order);
+    are in Pinocchio's joint order (depth first, children by joint name);
     ``frames`` holds every link in URDF order; ``leaves`` the leaf links
     (feet, hands), the default frame names.
     """

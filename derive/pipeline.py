@@ -113,6 +113,30 @@ def derive_model(name: str, out: Path) -> list[Path]:
     return written
 
 
+def derive_spec(model, out: Path, package: bool = True) -> list[Path]:
+    """Lower and render a :class:`~derive.codegen.spec.ModelSpec` built by the caller (a URDF
+    robot, say) into ``out``, laid out like ``generated/``, formatted; with ``package``, the
+    package files too (so ``out`` is a complete generated-like folder). Returns the paths."""
+    name = model.name
+    with _Step(name, "cse") as step:
+        lowered = tuple(lower(fn) for fn in model.functions)
+    ops = ", ".join(f"{fn.name} {fn.op_count}" for fn in lowered)
+    step.done(f"{sum(f.op_count for f in lowered)} ops ({ops})")
+    with _Step(name, "render") as step:
+        written = render_model(name, model, lowered, Path(out))
+    step.done(f"{len(written)} files")
+    if package:
+        for backend in BACKENDS:
+            for template, rel in backend.PACKAGE_TEMPLATES:
+                _write(Path(out) / rel, render(template, PackageSpec()))
+                written.append(Path(out) / rel)
+    with _Step(name, "format") as step:
+        format_python([f for f in written if f.suffix == ".py"])
+        format_c([f for f in written if f.suffix in (".c", ".h")])
+    step.done(f"{len(written)} files")
+    return written
+
+
 def cache_key(name: str) -> str:
     """Hash of everything a model's files depend on: its module, the shared derivation and
     code-generation sources, the templates and the pinned tool configuration."""

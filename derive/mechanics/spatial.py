@@ -1,4 +1,4 @@
-"""Spatial-vector recursions on a floating-base tree: CRBA (mass matrix) and RNEA (dynamics).
+"""Spatial-vector recursions on a kinematic tree: CRBA (mass matrix), RNEA (dynamics), kinematics.
 
 The same mechanics as the natural orthogonal complement (``complement.py``, seed 002 eq
 11-24), organised as Featherstone's recursions over the tree: each link in its own frame,
@@ -11,8 +11,12 @@ symbolic work is milliseconds. The NOC form stays the reference: the tests prove
 Conventions (those of Pinocchio's LOCAL frame and of seed 000's ν): a twist is ``[v; ω]``,
 the velocity of the frame's origin and the angular velocity, both in the frame's axes; a
 wrench is ``[f; n]``, force and moment about the frame's origin. A link's frame is its parent's
-moved by ``offset`` (parent axes) and turned by ``angle`` about ``axis`` (URDF: origin, then
-the joint rotation). Inertias are carried as ``(m, h, I_O)``: mass, first moment ``h = m c``
+moved by ``offset`` (parent axes), turned by the fixed ``rotation`` of the joint's placement
+(identity when omitted), then moved by the joint itself: turned by ``angle`` about ``axis``
+(revolute) or slid by ``angle`` along it (prismatic), the axis in the joint's own axes (URDF:
+origin, then the joint's motion; Pinocchio's ``jointPlacement * jointMotion``). The root is a
+floating base (its twist an input) or fixed (a zero twist: the same recursions, the base rows
+dropped by the caller). Inertias are carried as ``(m, h, I_O)``: mass, first moment ``h = m c``
 and the rotational inertia about the frame's origin, so that adding two bodies is adding
 their ten numbers.
 """
@@ -28,20 +32,25 @@ from derive.mechanics.rotations import rotation_x, rotation_y, rotation_z, skew
 
 _ROT = {"x": rotation_x, "y": rotation_y, "z": rotation_z}
 _UNIT = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
+KINDS = ("revolute", "prismatic")
 
 
 @dataclass(frozen=True)
 class Link:
-    """One link on a revolute joint of the tree.
+    """One link of the tree on a one-degree-of-freedom joint.
 
     Attributes
     ----------
     name : link (and joint) name, used to name its intermediates.
-    parent : index of the parent link, ``None`` for the floating base.
-    axis : ``"x"``, ``"y"`` or ``"z"``: the joint axis in the link's (and parent's, at 0) axes.
-    angle, rate : θ and θ̇ of the joint.
+    parent : index of the parent link, ``None`` for the root (floating base or fixed).
+    axis : ``"x"``, ``"y"`` or ``"z"``, or a non-zero 3-vector of numbers (normalised here):
+        the joint axis in the link's (= the joint frame's) axes.
+    angle, rate : the joint coordinate (θ, or the slide for a prismatic joint) and its rate.
     offset : joint position in parent axes (m).
     mass, com, inertia : m, mass centre in link axes, inertia tensor about it in link axes.
+    kind : ``"revolute"`` or ``"prismatic"``.
+    rotation : the joint frame's axes in the parent's at q = 0 (3 × 3, row-major); ``None``
+        for the identity.
     """
 
     name: str
@@ -53,6 +62,19 @@ class Link:
     mass: sp.Expr
     com: tuple[sp.Expr, ...]
     inertia: sp.Matrix
+    kind: str = "revolute"
+    rotation: tuple | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"link {self.name}: kind must be one of {KINDS}, not {self.kind!r}")
+        if isinstance(self.axis, str):
+            if self.axis not in _UNIT:
+                raise ValueError(f"link {self.name}: axis must be 'x', 'y', 'z' or a 3-vector")
+        elif len(self.axis) != 3 or not any(float(a) != 0 for a in self.axis):
+            raise ValueError(f"link {self.name}: axis must be a non-zero 3-vector")
+        if self.rotation is not None and sp.Matrix(self.rotation).shape != (3, 3):
+            raise ValueError(f"link {self.name}: rotation must be 3 x 3")
 
 
 @dataclass(frozen=True)
@@ -127,9 +149,56 @@ class Locals:
         return BodyInertia(b.m, self.vector(b.h, f"{name}_h"), i_o)
 
 
+def unit_axis(axis) -> sp.Matrix:
+    """The joint axis as a unit column: ``"x"``/``"y"``/``"z"`` or a 3-vector, normalised."""
+    if isinstance(axis, str):
+        return sp.Matrix(_UNIT[axis])
+    a = sp.Matrix([sp.sympify(c) for c in axis])
+    norm = sp.sqrt(a.dot(a))
+    return a if norm == 1 else a / norm
+
+
+def axis_rotation(axis, angle: sp.Expr) -> sp.Matrix:
+    """The rotation by ``angle`` about ``axis``: elementary for ±x, ±y, ±z, else Rodrigues'
+    ``R = 1 + sin θ S(u) + (1 - cos θ) S(u)²`` (Murray, Li & Sastry 1994, eq 2.14)."""
+    if isinstance(axis, str):
+        return _ROT[axis](angle)
+    u = unit_axis(axis)
+    for name, e in _UNIT.items():
+        for sign in (1, -1):
+            if list(u) == [sign * c for c in e]:
+                return _ROT[name](sign * angle)
+    K = skew(u)
+    return sp.eye(3) + sp.sin(angle) * K + (1 - sp.cos(angle)) * K * K
+
+
+def motion_subspace(link: Link) -> sp.Matrix:
+    """``S``: the joint's unit twist ``[v; ω]`` in link axes, ``[0; u]`` or ``[u; 0]``."""
+    u = unit_axis(link.axis)
+    if link.kind == "prismatic":
+        return sp.Matrix.vstack(u, sp.zeros(3, 1))
+    return sp.Matrix.vstack(sp.zeros(3, 1), u)
+
+
+def joint_transform(link: Link) -> tuple[sp.Matrix, sp.Matrix]:
+    """``(R, r)``: the link's axes in its parent's and its origin in parent axes.
+
+    Revolute: ``R = R₀ R_u(θ)``, ``r = offset``; prismatic: ``R = R₀``,
+    ``r = offset + R₀ u θ`` (``R₀`` the placement's rotation).
+    """
+    R0 = None if link.rotation is None else sp.Matrix(link.rotation)
+    r = sp.Matrix(link.offset)
+    if link.kind == "prismatic":
+        R = sp.eye(3) if R0 is None else R0
+        return R, r + R * unit_axis(link.axis) * link.angle
+    Rj = axis_rotation(link.axis, link.angle)
+    return (Rj if R0 is None else R0 * Rj), r
+
+
 def _joint(link: Link) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
-    """R (link axes in parent axes), r (offset) and the unit axis of a link's joint."""
-    return _ROT[link.axis](link.angle), sp.Matrix(link.offset), sp.Matrix(_UNIT[link.axis])
+    """R (link axes in parent axes), r (origin in parent axes) and the motion subspace S."""
+    R, r = joint_transform(link)
+    return R, r, motion_subspace(link)
 
 
 def _force_to_parent(R: sp.Matrix, r: sp.Matrix, f: sp.Matrix) -> sp.Matrix:
@@ -186,9 +255,9 @@ def crba(base: BodyInertia, links: Sequence[Link], loc: Locals) -> sp.Matrix:
     M = sp.zeros(6 + n, 6 + n)
     M[:6, :6] = base_c.matrix()
     for i in range(n):
-        _, _, axis = _joint(links[i])
-        F = loc.vector(comp[i].times(sp.Matrix.vstack(sp.zeros(3, 1), axis)), f"F_{links[i].name}")
-        M[6 + i, 6 + i] = axis.dot(F[3:, :])
+        _, _, S = _joint(links[i])
+        F = loc.vector(comp[i].times(S), f"F_{links[i].name}")
+        M[6 + i, 6 + i] = S.dot(F)
         j = i
         while True:
             R, r, _ = _joint(links[j])
@@ -197,7 +266,7 @@ def crba(base: BodyInertia, links: Sequence[Link], loc: Locals) -> sp.Matrix:
             if j is None:
                 break
             F = loc.vector(F, f"F_{links[i].name}_at_{links[j].name}")
-            M[6 + j, 6 + i] = M[6 + i, 6 + j] = _joint(links[j])[2].dot(F[3:, :])
+            M[6 + j, 6 + i] = M[6 + i, 6 + j] = _joint(links[j])[2].dot(F)
         for a in range(6):
             M[a, 6 + i] = M[6 + i, a] = F[a]
     return M
@@ -238,32 +307,83 @@ def rnea(
     if accel.shape != (6 + n, 1):
         raise ValueError(f"rnea: accel must hold {6 + n} entries, not {accel.shape}")
     a0 = accel[:6, :] - sp.Matrix.vstack(g, sp.zeros(3, 1))
-    vel, acc, force = [None] * n, [None] * n, [None] * n
+    vel, acc, mom = forward_pass(links, v0, a0, accel[6:, :], loc)
+    force = [None] * n
     for i, lk in enumerate(links):
-        R, r, axis = _joint(lk)
-        vp, ap = (v0, a0) if lk.parent is None else (vel[lk.parent], acc[lk.parent])
-        S = sp.Matrix.vstack(sp.zeros(3, 1), axis)
-        v = loc.vector(_motion_to_child(R, r, vp) + S * lk.rate, f"v_{lk.name}")
-        a = _motion_to_child(R, r, ap) + S * accel[6 + i] + _cross_motion(v, S * lk.rate)
-        a = loc.vector(a, f"a_{lk.name}")
         inert = BodyInertia.of(lk.mass, lk.com, lk.inertia)
-        h = loc.vector(inert.times(v), f"p_{lk.name}")
-        vel[i], acc[i] = v, a
-        force[i] = inert.times(a) + _cross_force(v, h)
+        force[i] = inert.times(acc[i]) + _cross_force(vel[i], mom[i])
     h0 = base.times(v0)
     f0 = base.times(a0) + _cross_force(v0, h0)
     tau = [sp.S.Zero] * n
     for i in reversed(range(n)):
         lk = links[i]
-        R, r, axis = _joint(lk)
+        R, r, S = _joint(lk)
         fi = loc.vector(force[i], f"f_{lk.name}")
-        tau[i] = axis.dot(fi[3:, :])
+        tau[i] = S.dot(fi)
         moved = _force_to_parent(R, r, fi)
         if lk.parent is None:
             f0 = f0 + moved
         else:
             force[lk.parent] = force[lk.parent] + moved
     return sp.Matrix([*f0, *tau])
+
+
+def forward_pass(
+    links: Sequence[Link],
+    twist: Sequence[sp.Expr],
+    accel: Sequence[sp.Expr],
+    joint_accels: Sequence[sp.Expr],
+    loc: Locals,
+    momenta: bool = True,
+) -> tuple[list, list, list]:
+    """Twists, accelerations (and momenta) of every link, root to leaf, named in ``loc``.
+
+    ``v_i = X_i v_λ + S_i θ̇_i``, ``a_i = X_i a_λ + S_i θ̈_i + v_i ×ₘ S_i θ̇_i`` (Featherstone
+    2008, eq 5.7-5.8), in link axes at the link origin; ``h_i = I_i v_i`` when ``momenta``.
+
+    Parameters
+    ----------
+    links : the tree in topological order.
+    twist, accel : the root's twist and its (spatial) acceleration, in root axes.
+    joint_accels : θ̈ of each link's joint.
+    loc : collects the named intermediates.
+
+    Returns
+    -------
+    tuple
+        ``(twists, accelerations, momenta)``, one 6-vector a link (momenta ``None`` when not
+        asked for).
+    """
+    _check_tree(links)
+    n = len(links)
+    v0, a0 = sp.Matrix(twist), sp.Matrix(accel)
+    vel, acc, mom = [None] * n, [None] * n, [None] * n
+    for i, lk in enumerate(links):
+        R, r, S = _joint(lk)
+        vp, ap = (v0, a0) if lk.parent is None else (vel[lk.parent], acc[lk.parent])
+        v = loc.vector(_motion_to_child(R, r, vp) + S * lk.rate, f"v_{lk.name}")
+        a = _motion_to_child(R, r, ap) + S * joint_accels[i] + _cross_motion(v, S * lk.rate)
+        a = loc.vector(a, f"a_{lk.name}")
+        if momenta:
+            inert = BodyInertia.of(lk.mass, lk.com, lk.inertia)
+            mom[i] = loc.vector(inert.times(v), f"p_{lk.name}")
+        vel[i], acc[i] = v, a
+    return vel, acc, mom
+
+
+def world_poses(
+    links: Sequence[Link], R0: sp.Matrix, p0: sp.Matrix, loc: Locals
+) -> list[tuple[sp.Matrix, sp.Matrix]]:
+    """Each link's axes and origin in the world, ``R_i = R_λ R_{λi}``, ``p_i = p_λ + R_λ r_{λi}``,
+    from the root's ``(R0, p0)``; each entry named in ``loc`` (``R_<link>_k``, ``o_<link>_k``)."""
+    _check_tree(links)
+    poses: list[tuple[sp.Matrix, sp.Matrix]] = []
+    for lk in links:
+        R, r = joint_transform(lk)
+        Rp, pp = (R0, p0) if lk.parent is None else poses[lk.parent]
+        Rw = sp.Matrix(3, 3, list(loc.vector(Rp * R, f"R_{lk.name}")))
+        poses.append((Rw, loc.vector(pp + Rp * r, f"o_{lk.name}")))
+    return poses
 
 
 def _cross_motion(t: sp.Matrix, m: sp.Matrix) -> sp.Matrix:
@@ -320,4 +440,17 @@ def ldl_solve(
     return sp.Matrix(out)
 
 
-__all__ = ["BodyInertia", "Link", "Locals", "crba", "ldl_solve", "rnea"]
+__all__ = [
+    "BodyInertia",
+    "Link",
+    "Locals",
+    "axis_rotation",
+    "crba",
+    "forward_pass",
+    "joint_transform",
+    "ldl_solve",
+    "motion_subspace",
+    "rnea",
+    "unit_axis",
+    "world_poses",
+]

@@ -1,0 +1,744 @@
+"""A URDF robot's whole-body dynamics as a :class:`~derive.codegen.spec.ModelSpec`.
+
+:func:`build_model` turns the :class:`~derive.urdf.tree.RobotTree` the parser hands over into
+the functions every URDF model has, in Pinocchio's conventions (Carpentier et al., "The
+Pinocchio C++ library", 2019), so that a user can swap one for the other:
+
+- floating base: ``q = [x, y, z, qx, qy, qz, qw, joints]`` (the base position in the world,
+  the quaternion x y z w, normalised inside), ``v = [linear, angular velocity of the base in
+  base axes, joint rates]`` (``JointModelFreeFlyer``); fixed base: ``q = joints``;
+- joints in the tree's order (depth first, children in URDF order);
+- the world's z axis up, gravity ``-g e_z``;
+- frame Jacobians and drifts ``LOCAL_WORLD_ALIGNED``: ``[linear; angular]`` at the frame's
+  origin in world axes.
+
+The mechanics is :mod:`derive.mechanics.spatial`'s: CRBA for M, RNEA for the generalised
+forces, an LDLᵀ solve of M leaf to root for the accelerations, all as named intermediates
+body by body, so that each function's straight-line code has the size of its algorithm.
+Kinematic constants (joint placements and axes) are numbers folded into the code; every
+body's mass, mass centre and inertia and ``g`` are parameters, the URDF's values their
+defaults.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import sympy as sp
+
+from derive.codegen.spec import FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.mechanics.rotations import skew
+from derive.mechanics.spatial import (
+    BodyInertia,
+    Link,
+    Locals,
+    crba,
+    forward_pass,
+    joint_transform,
+    ldl_solve,
+    motion_subspace,
+    rnea,
+    world_poses,
+)
+from derive.urdf.tree import Body, RobotTree
+
+_R = {"real": True}
+G_DEFAULT = 9.81  # m/s^2, Pinocchio's default model.gravity
+QUAT_GUARD = 1e-12  # |quaternion|^2 must exceed this
+THETA2_TAYLOR = 1e-2  # |omega|^2 below which integrate uses Taylor series (exact to ~1e-15)
+_SNAP = 1e-14
+
+
+def _num(x: float) -> sp.Expr:
+    """A kinematic constant as a sympy number: exact 0, ±1 and integers snapped (round-off of
+    the URDF's rpy, below 1e-14, would otherwise leave dense rotation matrices)."""
+    x = float(x)
+    r = round(x)
+    if abs(x - r) < _SNAP:
+        return sp.Integer(r)
+    return sp.Float(x)
+
+
+def _ident(name: str) -> str:
+    """A link or joint name as an identifier fragment (non-word characters to ``_``)."""
+    return re.sub(r"\W", "_", name)
+
+
+def _is_identity(rotation) -> bool:
+    return all(_num(rotation[i][j]) == (1 if i == j else 0) for i in range(3) for j in range(3))
+
+
+@dataclasses.dataclass(frozen=True)
+class _Robot:
+    """The tree in symbols: links of the spatial recursions, the base, inputs, parameters."""
+
+    tree: RobotTree
+    floating: bool
+    links: tuple[Link, ...]
+    base: BodyInertia
+    q: tuple[sp.Symbol, ...]
+    v: tuple[sp.Symbol, ...]
+    a: tuple[sp.Symbol, ...]
+    tau: tuple[sp.Symbol, ...]
+    g: sp.Symbol
+    params: tuple[Param, ...]
+    masses: tuple[sp.Symbol, ...]  # of the bodies that move (the root's when floating)
+
+    @property
+    def nj(self) -> int:
+        return len(self.links)
+
+    @property
+    def nv(self) -> int:
+        return len(self.v)
+
+
+def _body_params(body: Body, tag: str, source: str) -> tuple[Param, ...]:
+    """The ten inertial parameters of one body: m, mass centre, inertia about it (6)."""
+    ine = body.inertial
+    out = [Param(f"m_{tag}", float(ine.mass), "kg", f"mass of body {body.name}", source)]
+    for k, axis in enumerate("xyz"):
+        out.append(
+            Param(
+                f"c{axis}_{tag}",
+                float(ine.com[k]),
+                "m",
+                f"{axis} of the mass centre of {body.name} in its axes",
+                source,
+            )
+        )
+    for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
+        ij = "xyz"[i] + "xyz"[j]
+        out.append(
+            Param(
+                f"I{ij}_{tag}",
+                float(ine.inertia[i][j]),
+                "kg m^2",
+                f"inertia I_{ij} of {body.name} about its mass centre, body axes",
+                source,
+            )
+        )
+    return tuple(out)
+
+
+def _inertia_symbols(tag: str) -> tuple[sp.Symbol, tuple[sp.Symbol, ...], sp.Matrix]:
+    m = sp.Symbol(f"m_{tag}", **_R)
+    c = tuple(sp.Symbol(f"c{a}_{tag}", **_R) for a in "xyz")
+    s = {ij: sp.Symbol(f"I{ij}_{tag}", **_R) for ij in ("xx", "xy", "xz", "yy", "yz", "zz")}
+    inertia = sp.Matrix(
+        [
+            [s["xx"], s["xy"], s["xz"]],
+            [s["xy"], s["yy"], s["yz"]],
+            [s["xz"], s["yz"], s["zz"]],
+        ]
+    )
+    return m, c, inertia
+
+
+def _symbols(tree: RobotTree) -> _Robot:
+    """Check the tree and give it symbols: the links, the base, the inputs, the parameters."""
+    if tree.base not in ("floating", "fixed"):
+        raise ValueError(f"{tree.source}: base must be 'floating' or 'fixed', not {tree.base!r}")
+    if not tree.bodies or tree.bodies[0].parent is not None:
+        raise ValueError(f"{tree.source}: bodies[0] must be the root")
+    floating = tree.base == "floating"
+    tags = [_ident(b.name) for b in tree.bodies]
+    if len(set(tags)) != len(tags):
+        raise ValueError(f"{tree.source}: body names {tags} clash once made identifiers")
+    joints = [_ident(b.joint) for b in tree.bodies[1:]]
+    if len(set(joints)) != len(joints):
+        raise ValueError(f"{tree.source}: joint names {joints} clash once made identifiers")
+    source = f"{tree.source} (URDF)"
+    params: list[Param] = []
+    masses: list[sp.Symbol] = []
+    if floating:
+        params += _body_params(tree.bodies[0], tags[0], source)
+        m0, c0, i0 = _inertia_symbols(tags[0])
+        base = BodyInertia.of(m0, c0, i0)
+        masses.append(m0)
+    else:
+        base = BodyInertia.of(sp.S.Zero, (0, 0, 0), sp.zeros(3, 3))
+    qj = tuple(sp.Symbol(f"q_{j}", **_R) for j in joints)
+    vj = tuple(sp.Symbol(f"v_{j}", **_R) for j in joints)
+    links = []
+    for k, body in enumerate(tree.bodies[1:], start=1):
+        if body.mimic is not None:
+            raise ValueError(
+                f"{tree.source}: joint {body.joint!r} is a <mimic> joint, which is not supported"
+            )
+        if body.kind not in ("revolute", "prismatic"):
+            raise ValueError(f"{tree.source}: joint {body.joint!r} has kind {body.kind!r}")
+        if body.parent is None or not 0 <= body.parent < k:
+            raise ValueError(f"{tree.source}: body {body.name!r}: parent must come before it")
+        params += _body_params(body, tags[k], source)
+        m, c, inertia = _inertia_symbols(tags[k])
+        masses.append(m)
+        rot = body.placement.rotation
+        links.append(
+            Link(
+                name=tags[k],
+                parent=None if body.parent == 0 else body.parent - 1,
+                axis=tuple(_num(a) for a in body.axis),
+                angle=qj[k - 1],
+                rate=vj[k - 1],
+                offset=tuple(_num(t) for t in body.placement.translation),
+                mass=m,
+                com=c,
+                inertia=inertia,
+                kind=body.kind,
+                rotation=None
+                if _is_identity(rot)
+                else tuple(tuple(_num(x) for x in row) for row in rot),
+            )
+        )
+    params.append(Param("g", G_DEFAULT, "m/s^2", "gravitational acceleration", "Pinocchio"))
+    if floating:
+        q = sp.symbols("base_x base_y base_z base_qx base_qy base_qz base_qw", **_R) + qj
+        v = sp.symbols("base_vx base_vy base_vz base_wx base_wy base_wz", **_R) + vj
+        a = sp.symbols("base_ax base_ay base_az base_alx base_aly base_alz", **_R)
+        tau = sp.symbols("base_fx base_fy base_fz base_nx base_ny base_nz", **_R)
+    else:
+        q, v, a, tau = qj, vj, (), ()
+    a = tuple(a) + tuple(sp.Symbol(f"a_{j}", **_R) for j in joints)
+    tau = tuple(tau) + tuple(sp.Symbol(f"tau_{j}", **_R) for j in joints)
+    return _Robot(
+        tree,
+        floating,
+        tuple(links),
+        base,
+        tuple(q),
+        tuple(v),
+        a,
+        tau,
+        sp.Symbol("g", **_R),
+        tuple(params),
+        tuple(masses),
+    )
+
+
+def quaternion_rotation(x, y, z, w) -> sp.Matrix:
+    """The rotation of the unit quaternion ``(x, y, z, w) / |·|`` (Hamilton, w the scalar):
+    ``R = 1 + s [w S(u) + S(u)²]``, ``u = (x, y, z)``, ``s = 2 / |q|²`` (exact for any
+    non-zero q: the rotation of the normalised quaternion)."""
+    u = sp.Matrix([x, y, z])
+    s = 2 / (x * x + y * y + z * z + w * w)
+    K = skew(u)
+    return sp.eye(3) + s * (w * K + K * K)
+
+
+def _base_pose(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix]:
+    """The base's rotation (normalised quaternion) and position in the world, named."""
+    if not rb.floating:
+        return sp.eye(3), sp.zeros(3, 1)
+    x, y, z, qx, qy, qz, qw = rb.q[:7]
+    R0 = sp.Matrix(3, 3, list(loc.vector(quaternion_rotation(qx, qy, qz, qw), "R_base")))
+    return R0, sp.Matrix([x, y, z])
+
+
+def _quaternion_guard(rb: _Robot) -> tuple[Guard, ...]:
+    if not rb.floating:
+        return ()
+    qx, qy, qz, qw = rb.q[3:7]
+    return (
+        Guard(
+            qx * qx + qy * qy + qz * qz + qw * qw,
+            QUAT_GUARD,
+            "q",
+            "the base quaternion q[3:7] = (qx, qy, qz, qw) is zero: it cannot be normalised",
+            True,
+        ),
+    )
+
+
+def _gravity_in_base(rb: _Robot, R0: sp.Matrix) -> sp.Matrix:
+    return R0.T * sp.Matrix([0, 0, -rb.g])
+
+
+def _base_twist(rb: _Robot, rates: bool = True) -> sp.Matrix:
+    return sp.Matrix(rb.v[:6]) if rb.floating and rates else sp.zeros(6, 1)
+
+
+def _general_forces(rb: _Robot, loc: Locals, rates: bool, accels: bool, gravity: bool):
+    """RNEA ``M a + C v - τᵍ`` with the velocities, accelerations and gravity switched on or
+    off (off: zero), in the model's v order."""
+    R0, _ = _base_pose(rb, loc) if gravity else (sp.eye(3), None)
+    links = rb.links if rates else tuple(dataclasses.replace(lk, rate=0) for lk in rb.links)
+    g = _gravity_in_base(rb, R0) if gravity else sp.zeros(3, 1)
+    if accels:
+        acc = list(rb.a) if rb.floating else [0] * 6 + list(rb.a)
+    else:
+        acc = [0] * (6 + rb.nj)
+    tau = rnea(rb.base, links, _base_twist(rb, rates), acc, g, loc)
+    return tau if rb.floating else tau[6:, :]
+
+
+def _mass_matrix(rb: _Robot, loc: Locals) -> sp.Matrix:
+    M = crba(rb.base, rb.links, loc)
+    return M if rb.floating else M[6:, 6:]
+
+
+def _elimination_order(rb: _Robot) -> list[int]:
+    """Leaves first: the joints in reverse depth-first order (every descendant before its
+    ancestor: no fill-in outside a branch), then the base."""
+    joints = [(6 if rb.floating else 0) + j for j in reversed(range(rb.nj))]
+    return joints + (list(range(6)) if rb.floating else [])
+
+
+def _forward_dynamics(rb: _Robot, loc: Locals) -> sp.Matrix:
+    bias = _general_forces(rb, loc, rates=True, accels=False, gravity=True)
+    M = _mass_matrix(rb, loc)
+    return ldl_solve(M, sp.Matrix(rb.tau) - bias, _elimination_order(rb), loc)
+
+
+def _first_moments(rb: _Robot, loc: Locals) -> tuple[sp.Expr, sp.Matrix]:
+    """Total mass and first moment ``Σ m_i c_i`` in root axes at the root's origin, leaf to
+    root: ``h_λ += m_i r_i + R_i h_i``."""
+    n = rb.nj
+    m = [lk.mass for lk in rb.links]
+    h = [lk.mass * sp.Matrix(lk.com) for lk in rb.links]
+    m0, h0 = rb.base.m, rb.base.h
+    for k in reversed(range(n)):
+        lk = rb.links[k]
+        R, r = joint_transform(lk)
+        hk = loc.vector(h[k], f"h_{lk.name}")
+        moved = m[k] * r + R * hk
+        if lk.parent is None:
+            m0, h0 = m0 + m[k], h0 + moved
+        else:
+            m[lk.parent] += m[k]
+            h[lk.parent] = h[lk.parent] + moved
+    return loc.bind(m0, "mass"), loc.vector(h0, "h_root")
+
+
+def _frame_poses(rb: _Robot, frames, loc: Locals):
+    """World ``(R, p)`` of each frame and of each body, named."""
+    R0, p0 = _base_pose(rb, loc)
+    poses = [(R0, p0), *world_poses(rb.links, R0, p0, loc)]
+    out = []
+    for fr in frames:
+        Rb, pb = poses[fr.body]
+        Rf = sp.Matrix([[_num(x) for x in row] for row in fr.placement.rotation])
+        pf = sp.Matrix([_num(x) for x in fr.placement.translation])
+        tag = _ident(fr.name)
+        p = loc.vector(pb + Rb * pf, f"pf_{tag}")
+        out.append((Rb * Rf, p, Rb, pb))
+    return out, poses
+
+
+def _ancestors(rb: _Robot, body: int) -> list[int]:
+    """Link indices (body - 1) from ``body`` to the root."""
+    chain = []
+    k = body - 1
+    while k is not None and k >= 0:
+        chain.append(k)
+        k = rb.links[k].parent
+    return chain
+
+
+def _frame_jacobians(rb: _Robot, frames, loc: Locals) -> sp.Matrix:
+    """``J`` of each frame, ``LOCAL_WORLD_ALIGNED`` ``[linear; angular]``, stacked 6 nf × nv.
+
+    Column of joint j (axis ``a_j = R_j u_j`` at ``o_j``): revolute ``[a_j × (p - o_j); a_j]``,
+    prismatic ``[a_j; 0]``; base (floating): linear ``R₀``, angular ``[R₀ e_k × (p - p₀); R₀ e_k]``.
+    """
+    fposes, poses = _frame_poses(rb, frames, loc)
+    off = 6 if rb.floating else 0
+    J = sp.zeros(6 * len(frames), rb.nv)
+    axes = {}
+    for f, fr in enumerate(frames):
+        _, p, _, _ = fposes[f]
+        rows = slice(6 * f, 6 * f + 6)
+        if rb.floating:
+            R0, p0 = poses[0]
+            d = p - p0
+            for k in range(3):
+                e = R0[:, k]
+                J[rows, k] = sp.Matrix.vstack(e, sp.zeros(3, 1))
+                J[rows, 3 + k] = sp.Matrix.vstack(e.cross(d), e)
+        for j in _ancestors(rb, fr.body):
+            lk = rb.links[j]
+            Rj, oj = poses[j + 1]
+            if j not in axes:
+                axes[j] = loc.vector(
+                    Rj * motion_subspace(lk)[:3, :]
+                    if lk.kind == "prismatic"
+                    else Rj * motion_subspace(lk)[3:, :],
+                    f"ax_{lk.name}",
+                )
+            a = axes[j]
+            if lk.kind == "prismatic":
+                J[rows, off + j] = sp.Matrix.vstack(a, sp.zeros(3, 1))
+            else:
+                J[rows, off + j] = sp.Matrix.vstack(a.cross(p - oj), a)
+    return J
+
+
+def _frame_drifts(rb: _Robot, frames, loc: Locals) -> sp.Matrix:
+    """The classical acceleration of each frame's origin at a = 0, ``[linear; angular]`` in
+    world axes: with body twist ``[v; ω]``, acceleration ``[a; α]`` and the frame at ``r``,
+    ``R_b (a + α × r + ω × (v + ω × r))`` and ``R_b α`` (Featherstone 2008, eq 2.37)."""
+    R0, p0 = _base_pose(rb, loc)
+    poses = [(R0, p0), *world_poses(rb.links, R0, p0, loc)]
+    v0 = _base_twist(rb)
+    vel, acc, _ = forward_pass(rb.links, v0, sp.zeros(6, 1), [0] * rb.nj, loc, momenta=False)
+    vel, acc = [v0, *vel], [sp.zeros(6, 1), *acc]
+    out = []
+    for fr in frames:
+        Rb = poses[fr.body][0]
+        r = sp.Matrix([_num(x) for x in fr.placement.translation])
+        v, w = vel[fr.body][:3, :], vel[fr.body][3:, :]
+        a, al = acc[fr.body][:3, :], acc[fr.body][3:, :]
+        lin = a + al.cross(r) + w.cross(v + w.cross(r))
+        out += [*(Rb * lin), *(Rb * al)]
+    return sp.Matrix(out)
+
+
+def _centroidal(rb: _Robot, loc: Locals) -> sp.Matrix:
+    """Pinocchio's ``Ag`` (6 × nv): ``h_G = Ag v``, linear and angular momentum about the mass
+    centre in world axes. The CRBA's base rows are the momentum ``[l; k]`` in base axes at the
+    base origin (Orin, Goswami & Lee 2013, eq 20); moved to G: ``[R₀ l; R₀ (k - c × l)]``,
+    ``c = h / m`` the mass centre in base axes."""
+    M = crba(rb.base, rb.links, loc)
+    R0, _ = _base_pose(rb, loc)
+    m, h = M[0, 0], sp.Matrix([M[5, 1], M[3, 2], M[4, 0]])
+    c = loc.vector(h / m, "c_root")
+    cols = range(0 if rb.floating else 6, 6 + rb.nj)
+    Ag = sp.zeros(6, len(cols))
+    for n, col in enumerate(cols):
+        lin, ang = M[:3, col], M[3:6, col]
+        Ag[:3, n] = R0 * lin
+        Ag[3:, n] = R0 * (ang - c.cross(lin))
+    return Ag
+
+
+def _kinetic_energy(rb: _Robot, loc: Locals) -> sp.Expr:
+    """``½ Σ v_iᵀ I_i v_i`` over the bodies (equal to ½ vᵀ M v)."""
+    v0 = _base_twist(rb)
+    vel, _, mom = forward_pass(rb.links, v0, sp.zeros(6, 1), [0] * rb.nj, loc)
+    total = v0.dot(rb.base.times(v0)) + sum(
+        (v.dot(h) for v, h in zip(vel, mom, strict=True)), sp.S.Zero
+    )
+    return total / 2
+
+
+def _integrate(rb: _Robot) -> sp.Matrix:
+    """Pinocchio's ``integrate(q, v)``: joints ``q + v``; the free flyer ``M₀ exp6(v)``.
+
+    ``exp6``: ``R = exp(S(ω))``, ``p = V(ω) v``, ``V = 1 + (1 - cos θ)/θ² S(ω) + (θ - sin θ)/θ³
+    S(ω)²`` (Murray, Li & Sastry 1994, eq 2.36), θ = |ω|; the quaternion ``q̂ ⊗ (sin(θ/2) ω/θ,
+    cos(θ/2))`` with q̂ = q / |q|, sign-flipped as Pinocchio does so that it stays in q's
+    hemisphere. Below θ² = 10⁻² the ratios are their Taylor series to θ⁶.
+    """
+    off = 7 if rb.floating else 0
+    joints = [rb.q[off + j] + rb.v[(6 if rb.floating else 0) + j] for j in range(rb.nj)]
+    if not rb.floating:
+        return sp.Matrix(joints)
+    x, y, z, qx, qy, qz, qw = rb.q[:7]
+    vl, w = sp.Matrix(rb.v[:3]), sp.Matrix(rb.v[3:6])
+    t2 = w.dot(w)
+    t2s = sp.Max(t2, THETA2_TAYLOR)  # the exact branch's θ², safe where the Taylor one is used
+    th = sp.sqrt(t2s)
+    small = t2 < THETA2_TAYLOR
+
+    def series(exact, coeffs):
+        taylor = sum((c * t2**k for k, c in enumerate(coeffs)), sp.S.Zero)
+        return sp.Piecewise((taylor, small), (exact, True))
+
+    # (1 - cos θ)/θ² = 2 sin²(θ/2)/θ² (no cancellation), (θ - sin θ)/θ³, sin(θ/2)/θ
+    a = series(
+        2 * sp.sin(th / 2) ** 2 / t2s,
+        [sp.Rational(1, 2), -sp.Rational(1, 24), sp.Rational(1, 720), -sp.Rational(1, 40320)],
+    )
+    b = series(
+        (th - sp.sin(th)) / (t2s * th),
+        [sp.Rational(1, 6), -sp.Rational(1, 120), sp.Rational(1, 5040), -sp.Rational(1, 362880)],
+    )
+    s = series(
+        sp.sin(th / 2) / th,
+        [sp.Rational(1, 2), -sp.Rational(1, 48), sp.Rational(1, 3840), -sp.Rational(1, 645120)],
+    )
+    c = sp.cos(sp.sqrt(t2) / 2)
+    K = skew(w)
+    V = sp.eye(3) + a * K + b * K * K
+    R0 = quaternion_rotation(qx, qy, qz, qw)
+    p = sp.Matrix([x, y, z]) + R0 * (V * vl)
+    n = sp.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    sign = sp.Piecewise((-1, c < 0), (1, True))
+    u1, w1 = sp.Matrix([qx, qy, qz]) / n, qw / n
+    u2, w2 = s * w * sign, c * sign
+    u = w1 * u2 + w2 * u1 + u1.cross(u2)  # Hamilton product q̂ ⊗ dq
+    return sp.Matrix([*p, *u, w1 * w2 - u1.dot(u2), *joints])
+
+
+def _m_sparsity(M: sp.Matrix, names: tuple[str, ...]) -> str:
+    """M's structural zeros as a text grid (``x`` non-zero, ``.`` zero)."""
+    rows = [
+        "".join("x" if M[i, j] != 0 else "." for j in range(M.shape[1])) for i in range(M.shape[0])
+    ]
+    nz = sum(r.count("x") for r in rows)
+    grid = "\n".join(f"    {r}  {names[i]}" for i, r in enumerate(rows))
+    return (
+        f"Sparsity of M ({nz} of {M.shape[0] * M.shape[1]} entries structurally non-zero; rows "
+        f"and columns in V_NAMES order):\n\n{grid}"
+    )
+
+
+def _tree_text(rb: _Robot) -> str:
+    """The tree after merging fixed joints, as a Markdown table."""
+    t = rb.tree
+    lines = [
+        f"Robot `{t.name}` from `{t.source}`, {t.base} base, {len(t.bodies)} bodies after "
+        "merging fixed joints (their links stay named frames). Conventions are Pinocchio's: "
+        "floating base q = [x, y, z, qx, qy, qz, qw, joints], v = [linear, angular velocity of "
+        "the base in base axes, joint rates]; world z up, gravity -g e_z; frame Jacobians "
+        "LOCAL_WORLD_ALIGNED [linear; angular].",
+        "",
+        "| body | parent | joint | kind | axis | placement xyz |",
+        "|---|---|---|---|---|---|",
+    ]
+    for b in t.bodies:
+        parent = "world" if b.parent is None else t.bodies[b.parent].name
+        joint = b.joint or ("free flyer" if rb.floating else "fixed")
+        axis = " ".join(f"{a:g}" for a in b.axis) if b.kind != "root" else ""
+        xyz = " ".join(f"{c:g}" for c in b.placement.translation)
+        lines.append(f"| {b.name} | {parent} | {joint} | {b.kind} | {axis} | {xyz} |")
+    return "\n".join(lines)
+
+
+def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
+    """The generated functions of a URDF robot (module docstring: conventions).
+
+    Parameters
+    ----------
+    tree : the parsed robot.
+    frames : extra frame (link) names beyond the leaf links.
+
+    Returns
+    -------
+    ModelSpec
+        ``mass_matrix``, ``nonlinear_effects``, ``generalized_gravity``, ``inverse_dynamics``,
+        ``forward_dynamics``, ``frame_positions``, ``frame_rotations``, ``frame_jacobians``,
+        ``frame_drifts``, ``center_of_mass``, ``centroidal_momentum_matrix``,
+        ``kinetic_energy``, ``potential_energy``, ``integrate``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown frame, a mimic joint or a tree that is not one.
+    """
+    rb = _symbols(tree)
+    by_name = {f.name: f for f in tree.frames}
+    names = list(tree.leaves)
+    for fr in frames:
+        if fr not in by_name:
+            raise ValueError(
+                f"{tree.source}: frames: unknown link {fr!r}; links: {sorted(by_name)}"
+            )
+        if fr not in names:
+            names.append(fr)
+    fsel = tuple(by_name[n] for n in names)
+    nf, nv, nq = len(fsel), rb.nv, len(rb.q)
+    joint_names = tuple(b.joint for b in tree.bodies[1:])
+    if rb.floating:
+        q_names = ("x", "y", "z", "qx", "qy", "qz", "qw", *joint_names)
+        v_names = ("vx", "vy", "vz", "wx", "wy", "wz", *joint_names)
+        qdoc = "q = [x, y, z, qx, qy, qz, qw, joint positions], order Q_NAMES"
+        vdoc = "v = [base linear, angular velocity in base axes, joint rates], order V_NAMES"
+    else:
+        q_names = v_names = joint_names
+        qdoc, vdoc = "joint positions, order Q_NAMES", "joint rates, order V_NAMES"
+    q = Input.vector("q", rb.q, "m, rad", qdoc)
+    v = Input.vector("v", rb.v, "m/s, rad/s", vdoc)
+    a = Input.vector("a", rb.a, "m/s^2, rad/s^2", "generalised acceleration (v order)")
+    tau = Input.vector("tau", rb.tau, "N, N m", "generalised force (v order)")
+    p = Input.vector("p", tuple(prm.symbol for prm in rb.params), "SI", "parameters, PARAM_NAMES")
+    guard = _quaternion_guard(rb)
+    mass = Guard(
+        sum(rb.masses, sp.S.Zero), 0.0, "p", "the total mass (sum of m_* in p) must be > 0", True
+    )
+    src = "Featherstone 2008"
+
+    def fn(name, summary, eqs, ins, outs_of, guards=()):
+        loc = Locals("w_")
+        outs = outs_of(loc)
+        return FunctionSpec(name, summary, eqs, ins, outs, tuple(guards), locals=tuple(loc.items))
+
+    fs = [
+        fn(
+            "mass_matrix",
+            "Joint-space inertia M(q) (nv × nv, full), by the composite-rigid-body algorithm.",
+            f"{src} §6.2 (CRBA)",
+            (q, p),
+            lambda loc: (Output.of("M", _mass_matrix(rb, loc), "SI", "M(q)", (nv, nv)),),
+        ),
+        fn(
+            "nonlinear_effects",
+            "Bias forces C(q, v) v + g(q) (Pinocchio's nle), by RNEA at a = 0.",
+            f"{src} §5.3 (RNEA)",
+            (q, v, p),
+            lambda loc: (
+                Output.of("nle", _general_forces(rb, loc, True, False, True), "N, N m", "C v + g"),
+            ),
+            guard,
+        ),
+        fn(
+            "generalized_gravity",
+            "Generalised gravity g(q) (the force that holds the robot still), by RNEA.",
+            f"{src} §5.3 (RNEA)",
+            (q, p),
+            lambda loc: (
+                Output.of("g_q", _general_forces(rb, loc, False, False, True), "N, N m", "g(q)"),
+            ),
+            guard,
+        ),
+        fn(
+            "inverse_dynamics",
+            "Inverse dynamics τ = M(q) a + C(q, v) v + g(q), by RNEA.",
+            f"{src} §5.3 (RNEA)",
+            (q, v, a, p),
+            lambda loc: (
+                Output.of("tau", _general_forces(rb, loc, True, True, True), "N, N m", "τ"),
+            ),
+            guard,
+        ),
+        fn(
+            "forward_dynamics",
+            "Forward dynamics a = M⁻¹ (τ - C v - g): M by CRBA, the bias by RNEA, an LDLᵀ "
+            "solve leaf to root (branch-induced sparsity, no dense inverse).",
+            f"{src} §6.3, §6.5",
+            (q, v, tau, p),
+            lambda loc: (Output.of("a", _forward_dynamics(rb, loc), "m/s^2, rad/s^2", "a"),),
+            guard,
+        ),
+        fn(
+            "frame_positions",
+            "World positions of the frames FRAME_NAMES (nf × 3).",
+            "forward kinematics",
+            (q,),
+            lambda loc: (
+                Output.of(
+                    "pos",
+                    [x for f in _frame_poses(rb, fsel, loc)[0] for x in f[1]],
+                    "m",
+                    "frame origins",
+                    (nf, 3),
+                ),
+            ),
+            guard,
+        ),
+        fn(
+            "frame_rotations",
+            "World rotations of the frames FRAME_NAMES, stacked (3 nf × 3; reshape to "
+            "(nf, 3, 3)): frame axes in world axes.",
+            "forward kinematics",
+            (q,),
+            lambda loc: (
+                Output.of(
+                    "rot",
+                    sp.Matrix.vstack(*[f[0] for f in _frame_poses(rb, fsel, loc)[0]]),
+                    "1",
+                    "frame rotations",
+                    (3 * nf, 3),
+                ),
+            ),
+            guard,
+        ),
+        fn(
+            "frame_jacobians",
+            "Frame Jacobians LOCAL_WORLD_ALIGNED [linear; angular] of FRAME_NAMES, stacked "
+            "(6 nf × nv; reshape to (nf, 6, nv)): the contact Jacobians.",
+            "forward kinematics",
+            (q,),
+            lambda loc: (
+                Output.of("J", _frame_jacobians(rb, fsel, loc), "1, m", "J", (6 * nf, nv)),
+            ),
+            guard,
+        ),
+        fn(
+            "frame_drifts",
+            "Frame drifts J̇ v: the classical acceleration of each frame at a = 0, "
+            "LOCAL_WORLD_ALIGNED [linear; angular] (nf × 6).",
+            f"{src} eq 2.37",
+            (q, v),
+            lambda loc: (
+                Output.of("drift", _frame_drifts(rb, fsel, loc), "m/s^2, rad/s^2", "J̇ v", (nf, 6)),
+            ),
+            guard,
+        ),
+        fn(
+            "center_of_mass",
+            "The whole robot's mass centre in the world.",
+            "Σ m_i c_i / Σ m_i",
+            (q, p),
+            lambda loc: (Output.of("com", _com(rb, loc), "m", "mass centre"),),
+            (*guard, mass),
+        ),
+        fn(
+            "centroidal_momentum_matrix",
+            "Centroidal momentum matrix Ag (6 × nv, Pinocchio's): h_G = Ag v, linear and "
+            "angular momentum about the mass centre in world axes.",
+            "Orin, Goswami & Lee 2013",
+            (q, p),
+            lambda loc: (Output.of("Ag", _centroidal(rb, loc), "SI", "Ag", (6, nv)),),
+            (*guard, mass),
+        ),
+        fn(
+            "kinetic_energy",
+            "Kinetic energy ½ vᵀ M v, body by body.",
+            f"{src} eq 2.73",
+            (q, v, p),
+            lambda loc: (Output.of("T", [_kinetic_energy(rb, loc)], "J", "kinetic energy"),),
+        ),
+        fn(
+            "potential_energy",
+            "Gravitational potential energy g Σ m_i z_i (zero at z = 0), Pinocchio's.",
+            "-Σ m_i gᵀ c_i",
+            (q, p),
+            lambda loc: (Output.of("V", [_potential(rb, loc)], "J", "potential energy"),),
+            guard,
+        ),
+        fn(
+            "integrate",
+            "q ⊕ v on the configuration manifold (Pinocchio's integrate): the configuration "
+            "reached from q after moving with the constant velocity v for unit time.",
+            "Murray, Li & Sastry 1994 eq 2.36",
+            (q, v),
+            lambda loc: (Output.of("q_next", _integrate(rb), "m, rad", "q ⊕ v", (nq,)),),
+            guard,
+        ),
+    ]
+    M_struct = _mass_matrix(rb, Locals("s_"))
+    notes = (
+        "FRAME_NAMES (rows of the frame functions): " + ", ".join(names) + ".",
+        _m_sparsity(M_struct, v_names),
+        "Parameters: every body's mass m_<body>, mass centre c<x|y|z>_<body> (body axes) and "
+        "inertia I<ij>_<body> about the mass centre (body axes; merged fixed links included "
+        "exactly), and g; defaults from the URDF. Joint placements and axes are numbers in "
+        "the code: change the URDF and derive again to change them.",
+    )
+    return ModelSpec(
+        name=_ident(tree.name),
+        title=f"{tree.name} (URDF): whole-body dynamics in Pinocchio's conventions",
+        source=tree.source,
+        frames=_tree_text(rb),
+        params=rb.params,
+        functions=tuple(fs),
+        notes=notes,
+        q_names=q_names,
+        v_names=v_names,
+    )
+
+
+def _com(rb: _Robot, loc: Locals) -> sp.Matrix:
+    """``p₀ + R₀ h / m`` (fixed base: ``h / m``)."""
+    m, h = _first_moments(rb, loc)
+    R0, p0 = _base_pose(rb, loc)
+    return p0 + R0 * h / m
+
+
+def _potential(rb: _Robot, loc: Locals) -> sp.Expr:
+    """``-Σ m_i gᵀ c_i = g (m z₀ + (R₀ h)_z)``."""
+    m, h = _first_moments(rb, loc)
+    R0, p0 = _base_pose(rb, loc)
+    return rb.g * (m * p0[2] + (R0 * h)[2])

@@ -1,0 +1,79 @@
+"""Derive a URDF robot into a temporary generated-like folder and import its three backends.
+
+The generated modules import their package as ``generated`` (``from generated import
+_runtime``, ``from generated.c import _build``, which finds the C source beside itself), so a
+second generated-like folder cannot sit beside the repository's under another name. The
+modules of the temporary folder are imported with ``sys.modules``' ``generated*`` entries set
+aside and the folder first on ``sys.path``; afterwards the repository's entries are put back.
+The imported modules keep references to their own ``_runtime`` and ``_build``, so they keep
+working, side by side with ``generated.*`` of the repository.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+
+from derive.pipeline import derive_spec
+from derive.urdf.model import build_model
+from derive.urdf.parse import load
+
+BACKENDS = ("numpy", "casadi", "c")
+
+
+def example_robot(rel: str) -> Path:
+    """A URDF of the installed example-robot-data (``rel`` below its ``robots`` folder)."""
+    import example_robot_data  # noqa: F401  (only to fail clearly when it is not installed)
+
+    roots = [Path(p) for p in sys.path if p] + [Path(sys.prefix)]
+    for root in roots:
+        path = root / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / rel
+        if path.is_file():
+            return path
+    raise FileNotFoundError(f"example-robot-data has no {rel} (is the package installed?)")
+
+
+@dataclass(frozen=True)
+class DerivedRobot:
+    """A derived URDF robot: its model spec, the folder and the imported backend modules."""
+
+    name: str
+    path: Path
+    spec: object
+    folder: Path
+    modules: dict[str, ModuleType]
+    seconds: float
+    cpu_seconds: float
+
+
+def _import_isolated(folder: Path, name: str) -> dict[str, ModuleType]:
+    """Import ``generated.<backend>.<name>`` from ``folder`` without disturbing ``generated``."""
+    saved = {k: v for k, v in sys.modules.items() if k == "generated" or k.startswith("generated.")}
+    for k in saved:
+        del sys.modules[k]
+    sys.path.insert(0, str(folder))
+    try:
+        return {b: importlib.import_module(f"generated.{b}.{name}") for b in BACKENDS}
+    finally:
+        sys.path.remove(str(folder))
+        for k in [k for k in sys.modules if k == "generated" or k.startswith("generated.")]:
+            del sys.modules[k]
+        sys.modules.update(saved)
+
+
+def derive_robot(path: Path, name: str, out: Path, frames: tuple[str, ...] = ()) -> DerivedRobot:
+    """Parse ``path``, build its model as ``name``, derive it into ``out/generated`` and import
+    its NumPy, CasADi and C modules (the C one compiles on import, cached under
+    ``$LEGDYN_CACHE``)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    tree = dataclasses.replace(load(path), name=name)
+    spec = build_model(tree, frames)
+    derive_spec(spec, out / "generated")
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
+    modules = _import_isolated(out, name)
+    return DerivedRobot(name, Path(path), spec, out / "generated", modules, seconds, cpu)

@@ -288,6 +288,15 @@ def _check_joint(context: _Context, joint: yourdfpy.Joint, links: dict, joints: 
             raise context.error("joint", joint.name, f"{role} link '{link}' is not a link")
     if joint.parent == joint.child:
         raise context.error("joint", joint.name, "parent and child are the same link (a cycle)")
+    if joint.type in ("revolute", "prismatic"):
+        limit = joint.limit
+        if limit is None or limit.effort is None or limit.velocity is None:
+            raise context.error(
+                "joint",
+                joint.name,
+                f"a {joint.type} joint needs <limit effort='...' velocity='...'/> "
+                "(the URDF standard; lower and upper optional)",
+            )
     if joint.type in MOVING and not np.linalg.norm(joint.axis) > 0.0:
         raise context.error("joint", joint.name, "axis must be non-zero")
     if joint.mimic is not None and joint.type in MOVING:

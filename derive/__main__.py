@@ -8,6 +8,11 @@ Verbs (each has its own ``--help``):
   writes nothing and fails (exit 1) with a unified diff if ``--out`` differs.
 - ``python -m derive diff [REV]``: which derived equations changed since a revision.
 - ``python -m derive urdf MODEL [--param NAME=VALUE ...]``: a model's URDF on stdout.
+- ``python -m derive add-urdf PATH --name NAME [--base floating|fixed] [--frames LINK,...]``:
+  register a URDF robot as a model (``derive/models/NAME.py`` and ``NAME.urdf``) and derive
+  it; bad input exits 2 and writes nothing (:mod:`derive.urdf.register`).
+- ``python -m derive package NAME --out DIR``: a standalone package ``DIR/NAME/`` of a derived
+  model (numpy, cffi and casadi at run time; no sympy, no legdyn).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ from derive import diff, pipeline
 from derive.codegen.render import ROOT
 from derive.models import MODELS
 
-VERBS = ("derive", "diff", "urdf")
+VERBS = ("derive", "diff", "urdf", "add-urdf", "package")
 
 
 def _add_derive(sub) -> None:
@@ -98,6 +103,92 @@ def _run_urdf(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     return 0
 
 
+def _add_add_urdf(sub) -> None:
+    p = sub.add_parser(
+        "add-urdf",
+        help="register a URDF robot as a model and derive it",
+        description=(
+            "Register the robot of a URDF file as the model NAME (derive/models/NAME.py naming "
+            "the URDF, copied beside it as NAME.urdf; meshes are neither needed nor copied) "
+            "and derive it into generated/. Bad input (URDF, name, frames) exits with code 2 "
+            "and writes nothing."
+        ),
+    )
+    p.add_argument("path", type=Path, help="the URDF file")
+    p.add_argument("--name", required=True, help="the model's name (a new Python identifier)")
+    p.add_argument(
+        "--base",
+        choices=("floating", "fixed"),
+        default="floating",
+        help="floating base (Pinocchio's free-flyer, the default) or fixed to the world",
+    )
+    p.add_argument(
+        "--frames",
+        default="",
+        metavar="LINK,...",
+        help="links to add to the frame functions, beyond the leaf links (comma-separated)",
+    )
+    # where the model and the generated files go: tests point these at a temporary folder
+    p.add_argument("--models-dir", type=Path, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--generated", type=Path, default=None, help=argparse.SUPPRESS)
+    p.set_defaults(run=_run_add_urdf, verb_parser=p)
+
+
+def _run_add_urdf(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from derive.urdf import register  # the URDF path loads yourdfpy: only when asked
+
+    frames = tuple(f.strip() for f in args.frames.split(",") if f.strip())
+    dirs = {
+        "models_dir": args.models_dir or register.MODELS_DIR,
+        "generated_dir": args.generated or register.GENERATED_DIR,
+    }
+    try:
+        done = register.add_urdf(args.path, args.name, args.base, frames, **dirs)
+    except ValueError as e:  # UrdfError, RegisterError: bad input, nothing written
+        print(f"add-urdf: {e}", file=sys.stderr)
+        return 2
+    except pipeline.StepError as e:
+        cause = e.__cause__
+        print(f"add-urdf: {e}; nothing written", file=sys.stderr)
+        return 2 if isinstance(cause, ValueError) else 1
+    print(
+        f"add-urdf: model {args.name!r}: wrote {done.model.name}, {done.urdf.name} and "
+        f"{len(done.generated)} generated files in {done.seconds:.1f} s"
+    )
+    return 0
+
+
+def _add_package(sub) -> None:
+    p = sub.add_parser(
+        "package",
+        help="write a derived model as a standalone Python package",
+        description=(
+            "Write DIR/NAME/, a standalone package of the derived model NAME: its NumPy, "
+            "CasADi and C backends (the two C files, the runtime they import), needing only "
+            "numpy, cffi and casadi at run time. Import it with DIR on sys.path: "
+            "from NAME.c import NAME."
+        ),
+    )
+    p.add_argument("name", metavar="NAME", help="a derived model")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the folder to write")
+    p.add_argument("--generated", type=Path, default=None, help=argparse.SUPPRESS)
+    p.set_defaults(run=_run_package, verb_parser=p)
+
+
+def _run_package(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from derive.urdf import register
+
+    try:
+        target = register.package(
+            args.name, args.out, generated_dir=args.generated or register.GENERATED_DIR
+        )
+    except ValueError as e:
+        print(f"package: {e}", file=sys.stderr)
+        return 2
+    print(f"package: wrote {target}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser with every verb."""
     top = argparse.ArgumentParser(
@@ -115,6 +206,8 @@ def parser() -> argparse.ArgumentParser:
     diff.add_arguments(d)
     d.set_defaults(run=lambda args, _p: diff.run(args), verb_parser=d)
     _add_urdf(sub)
+    _add_add_urdf(sub)
+    _add_package(sub)
     return top
 
 

@@ -48,10 +48,11 @@ def everything(folder: Path) -> list[Path]:
     return sorted(p for p in folder.rglob("*")) if folder.exists() else []
 
 
-def run_package(pkg_dir: Path, code: str, python: str = sys.executable) -> dict:
-    """Run ``code`` in a fresh interpreter that sees only ``pkg_dir`` (no repo, no derive)."""
+def run_package(pkg_dir: Path, code: str, cache: Path, python: str = sys.executable) -> dict:
+    """Run ``code`` in a fresh interpreter that sees only ``pkg_dir`` (no repo, no derive),
+    with its own C cache ``cache`` (so the C backend is compiled there)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env["LEGDYN_CACHE"] = str(pkg_dir.parent / "cache")
+    env["LEGDYN_CACHE"] = str(cache)
     prelude = f"import json, sys\nsys.path.insert(0, {str(pkg_dir)!r})\n"
     done = subprocess.run(
         [python, "-I", "-c", prelude + textwrap.dedent(code)],
@@ -134,7 +135,7 @@ def test_add_urdf_and_package_tiny(tmp_path, capsys):
     assert main(["package", "tiny_arm", "--out", str(out), "--generated", str(generated)]) == 0
     assert (out / "tiny_arm" / "c" / "tiny_arm.c").is_file()
     q = np.array([0.4, -1.1])
-    result = run_package(out, CALL.format(name="tiny_arm", q=q.tolist()))
+    result = run_package(out, CALL.format(name="tiny_arm", q=q.tolist()), tmp_path / "cache")
     assert result.pop("modules") == []  # neither derive, generated nor sympy imported
     expected = pinocchio_mass_matrix(urdf, q, fixed=True)
     for backend, mass in result.items():
@@ -235,7 +236,7 @@ def solo12_package(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_solo12_add_urdf_and_package(solo12_package):
+def test_solo12_add_urdf_and_package(solo12_package, tmp_path):
     out, seconds = solo12_package
     print(f"add-urdf solo12: {seconds:.1f} s")
     rng = np.random.default_rng(7)
@@ -243,7 +244,7 @@ def test_solo12_add_urdf_and_package(solo12_package):
     q = np.concatenate(
         [rng.normal(size=3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1, 1, 12)]
     )
-    result = run_package(out, CALL.format(name="solo12", q=q.tolist()))
+    result = run_package(out, CALL.format(name="solo12", q=q.tolist()), tmp_path / "cache")
     assert result.pop("modules") == []
     expected = pinocchio_mass_matrix(SOLO12, q, fixed=False)
     for backend, mass in result.items():
@@ -272,7 +273,9 @@ def test_package_runs_in_a_fresh_venv(solo12_package, tmp_path):
     installed = {p["name"].lower() for p in json.loads(listed.stdout)}
     assert not installed & {"sympy", "pin", "legdyn", "yourdfpy", "jinja2"}
     q = np.concatenate([[0.1, -0.2, 0.3], [0.0, 0.0, 0.0, 1.0], np.linspace(-1, 1, 12)])
-    result = run_package(out, CALL.format(name="solo12", q=q.tolist()), python=python)
+    cache = tmp_path / "cache"  # empty: the fresh venv compiles the C with its own cffi
+    result = run_package(out, CALL.format(name="solo12", q=q.tolist()), cache, python=python)
+    assert any(cache.rglob("*solo12*")), "the C backend was not compiled in the fresh venv"
     assert result.pop("modules") == []
     expected = pinocchio_mass_matrix(SOLO12, q, fixed=False)
     for backend, mass in result.items():

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import importlib.metadata
 import sys
 import time
 from dataclasses import dataclass
@@ -27,15 +28,17 @@ BACKENDS = ("numpy", "casadi", "c")
 
 
 def example_robot(rel: str) -> Path:
-    """A URDF of the installed example-robot-data (``rel`` below its ``robots`` folder)."""
-    import example_robot_data  # noqa: F401  (only to fail clearly when it is not installed)
-
-    roots = [Path(p) for p in sys.path if p] + [Path(sys.prefix)]
-    for root in roots:
-        path = root / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / rel
-        if path.is_file():
-            return path
-    raise FileNotFoundError(f"example-robot-data has no {rel} (is the package installed?)")
+    """A URDF of the installed example-robot-data (``rel`` below its ``robots`` folder),
+    found through the package's installed file list (it installs under ``cmeel.prefix``)."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as e:
+        raise FileNotFoundError("example-robot-data is not installed (dev extras)") from e
+    suffix = f"example-robot-data/robots/{rel}"
+    for f in dist.files or ():
+        if str(f).replace("\\", "/").endswith(suffix):
+            return Path(dist.locate_file(f))
+    raise FileNotFoundError(f"example-robot-data has no robots/{rel}")
 
 
 @dataclass(frozen=True)
@@ -66,12 +69,15 @@ def _import_isolated(folder: Path, name: str) -> dict[str, ModuleType]:
         sys.modules.update(saved)
 
 
-def derive_robot(path: Path, name: str, out: Path, frames: tuple[str, ...] = ()) -> DerivedRobot:
+def derive_robot(
+    path: Path, name: str, out: Path, frames: tuple[str, ...] = (), base: str = "floating"
+) -> DerivedRobot:
     """Parse ``path``, build its model as ``name``, derive it into ``out/generated`` and import
     its NumPy, CasADi and C modules (the C one compiles on import, cached under
-    ``$LEGDYN_CACHE``)."""
+    ``$LEGDYN_CACHE``). ``seconds`` and ``cpu_seconds`` time parse, build and derive (not the
+    C compile)."""
     t0, c0 = time.perf_counter(), time.process_time()
-    tree = dataclasses.replace(load(path), name=name)
+    tree = dataclasses.replace(load(path, base=base), name=name)
     spec = build_model(tree, frames)
     derive_spec(spec, out / "generated")
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0

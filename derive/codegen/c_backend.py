@@ -147,6 +147,7 @@ class CModule:
     stamp: str
     q_names: tuple[str, ...]
     v_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
     model: str
     guard: str
     title: str
@@ -412,6 +413,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
         stamp=STAMP,
         q_names=model.q_names,
         v_names=model.v_names,
+        frame_names=model.frame_names,
         model=model.name,
         guard=f"LEGDYN_{model.name.upper()}_H",
         title=model.title,

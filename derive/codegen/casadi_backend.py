@@ -56,6 +56,7 @@ class CaModule:
     stamp: str
     q_names: tuple[str, ...]
     v_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
     model: str
     title: str
     frames: str
@@ -110,6 +111,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CaModule:
         stamp=STAMP,
         q_names=model.q_names,
         v_names=model.v_names,
+        frame_names=model.frame_names,
         model=model.name,
         title=model.title,
         frames=model.frames,

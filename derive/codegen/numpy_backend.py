@@ -70,6 +70,7 @@ class PyModule:
     stamp: str
     q_names: tuple[str, ...]
     v_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
     model: str
     title: str
     frames: str
@@ -145,6 +146,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> PyModule:
         stamp=STAMP,
         q_names=model.q_names,
         v_names=model.v_names,
+        frame_names=model.frame_names,
         model=model.name,
         title=model.title,
         frames=model.frames,

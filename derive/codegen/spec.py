@@ -319,6 +319,7 @@ class ModelSpec:
     notes: tuple[str, ...] = ()
     q_names: tuple[str, ...] = field(default=())
     v_names: tuple[str, ...] = field(default=())
+    frame_names: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         check_name(self.name, "model")

@@ -46,7 +46,7 @@ from derive.urdf.tree import Body, RobotTree
 _R = {"real": True}
 G_DEFAULT = 9.81  # m/s^2, Pinocchio's default model.gravity
 QUAT_GUARD = 1e-12  # |quaternion|^2 must exceed this
-THETA2_TAYLOR = 1e-2  # |omega|^2 below which integrate uses Taylor series (exact to ~1e-15)
+THETA2_FLOOR = 1e-200  # |omega|^2 floor in integrate: sqrt, its cube stay normal doubles
 _SNAP = 1e-14
 
 
@@ -428,7 +428,7 @@ def _integrate(rb: _Robot) -> sp.Matrix:
     ``exp6``: ``R = exp(S(ω))``, ``p = V(ω) v``, ``V = 1 + (1 - cos θ)/θ² S(ω) + (θ - sin θ)/θ³
     S(ω)²`` (Murray, Li & Sastry 1994, eq 2.36), θ = |ω|; the quaternion ``q̂ ⊗ (sin(θ/2) ω/θ,
     cos(θ/2))`` with q̂ = q / |q|, sign-flipped as Pinocchio does so that it stays in q's
-    hemisphere. Below θ² = 10⁻² the ratios are their Taylor series to θ⁶.
+    hemisphere. No branch: θ² is floored at 1e-200, where every term it scales vanishes.
     """
     off = 7 if rb.floating else 0
     joints = [rb.q[off + j] + rb.v[(6 if rb.floating else 0) + j] for j in range(rb.nj)]
@@ -437,28 +437,14 @@ def _integrate(rb: _Robot) -> sp.Matrix:
     x, y, z, qx, qy, qz, qw = rb.q[:7]
     vl, w = sp.Matrix(rb.v[:3]), sp.Matrix(rb.v[3:6])
     t2 = w.dot(w)
-    t2s = sp.Max(t2, THETA2_TAYLOR)  # the exact branch's θ², safe where the Taylor one is used
+    t2s = sp.Max(t2, THETA2_FLOOR)  # keeps θ, θ² and θ³ normal numbers at ω = 0
     th = sp.sqrt(t2s)
-    small = t2 < THETA2_TAYLOR
-
-    def series(exact, coeffs):
-        taylor = sum((c * t2**k for k, c in enumerate(coeffs)), sp.S.Zero)
-        return sp.Piecewise((taylor, small), (exact, True))
-
-    # (1 - cos θ)/θ² = 2 sin²(θ/2)/θ² (no cancellation), (θ - sin θ)/θ³, sin(θ/2)/θ
-    a = series(
-        2 * sp.sin(th / 2) ** 2 / t2s,
-        [sp.Rational(1, 2), -sp.Rational(1, 24), sp.Rational(1, 720), -sp.Rational(1, 40320)],
-    )
-    b = series(
-        (th - sp.sin(th)) / (t2s * th),
-        [sp.Rational(1, 6), -sp.Rational(1, 120), sp.Rational(1, 5040), -sp.Rational(1, 362880)],
-    )
-    s = series(
-        sp.sin(th / 2) / th,
-        [sp.Rational(1, 2), -sp.Rational(1, 48), sp.Rational(1, 3840), -sp.Rational(1, 645120)],
-    )
-    c = sp.cos(sp.sqrt(t2) / 2)
+    # (1 - cos θ)/θ² = 2 sin²(θ/2)/θ² and sin(θ/2)/θ carry no cancellation; the error of
+    # (θ - sin θ)/θ³ at small θ (~ε/θ²) is multiplied by S(ω)² (~θ²): ~ε |v| in p.
+    a = 2 * sp.sin(th / 2) ** 2 / t2s
+    b = (th - sp.sin(th)) / (t2s * th)
+    s = sp.sin(th / 2) / th
+    c = sp.cos(th / 2)
     K = skew(w)
     V = sp.eye(3) + a * K + b * K * K
     R0 = quaternion_rotation(qx, qy, qz, qw)
@@ -727,6 +713,7 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
         notes=notes,
         q_names=q_names,
         v_names=v_names,
+        frame_names=tuple(names),
     )
 
 

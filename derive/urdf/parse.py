@@ -44,6 +44,11 @@ KNOWN = {*MOVING, "fixed", "floating", "planar"}
 """Every joint type of the URDF standard."""
 
 INERTIA_ATTRIBUTES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+LIMIT_ATTRIBUTES = {
+    "limit": ("effort", "velocity", "lower", "upper"),
+    "mimic": ("multiplier", "offset"),
+}
+"""Numeric attributes of a joint's elements, checked where present."""
 EPS = float(np.finfo(float).eps)
 IDENTITY = np.eye(4)
 
@@ -159,6 +164,11 @@ def _check_elements(context: _Context, root: etree._Element) -> None:
             for child in element.iter(tag):
                 for attribute in ("xyz", "rpy"):
                     _numbers(context, kind, name, child, attribute)
+        for tag, attributes in LIMIT_ATTRIBUTES.items():
+            for child in element.iterchildren(tag) if kind == "joint" else ():
+                for attribute in attributes:
+                    if child.get(attribute) is not None:
+                        _number(context, kind, name, child, attribute)
         inertial = element.find("inertial") if kind == "link" else None
         if inertial is not None:
             mass = inertial.find("mass")
@@ -199,7 +209,7 @@ def _number(
     text = element.get(attribute)
     try:
         value = float(text)
-    except ValueError:
+    except (TypeError, ValueError):
         value = math.nan
     if not math.isfinite(value):
         raise context.error(

@@ -399,6 +399,10 @@ BAD = {
         bad(('<limit effort="1" velocity="2"/>', "")),
         r"joint 'hip': a revolute joint needs <limit effort='\.\.\.' velocity='\.\.\.'/>",
     ),
+    "bad limit": (
+        bad(('effort="1"', 'effort="strong"')),
+        r"joint 'hip': <limit effort='strong'> must be a finite number",
+    ),
     "no joint type": (bad((' type="revolute"', "")), r"joint 'hip': has no 'type' attribute"),
     "no child": (bad(('<child link="leg"/>', "")), r"joint 'hip': needs <child link="),
     "no robot name": (bad(('<robot name="r">', "<robot>")), r"bad.urdf: <robot> has no 'name'"),

@@ -25,6 +25,7 @@ import derive.models
 from derive.__main__ import main
 from derive.codegen.render import ROOT
 from derive.urdf import register
+from derive.urdf.parse import load
 from derive.urdf.synthetic import Features, synthetic_urdf
 
 ROBOTS = Path(
@@ -213,15 +214,14 @@ def test_rewrite_imports():
     )
 
 
-@pytest.fixture(scope="module")
-def solo12_package(tmp_path_factory):
-    """solo12 registered through the command (a subprocess, as a user runs it) and packaged."""
-    root = tmp_path_factory.mktemp("solo12")
+def register_and_package(root: Path, urdf: Path, name: str, *extra: str) -> tuple[Path, float]:
+    """``add-urdf`` in a subprocess (as a user runs it), then ``package``; the package folder
+    and the add-urdf wall time."""
     _, generated, hidden = dirs(root)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     start = time.perf_counter()
     done = subprocess.run(
-        [sys.executable, "-m", "derive", "add-urdf", str(SOLO12), "--name", "solo12", *hidden],
+        [sys.executable, "-m", "derive", "add-urdf", str(urdf), "--name", name, *extra, *hidden],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -231,8 +231,13 @@ def solo12_package(tmp_path_factory):
     seconds = time.perf_counter() - start
     assert done.returncode == 0, done.stderr[-3000:]
     out = root / "pkg"
-    assert register.package("solo12", out, generated_dir=generated) == out / "solo12"
+    assert register.package(name, out, generated_dir=generated) == out / name
     return out, seconds
+
+
+@pytest.fixture(scope="module")
+def solo12_package(tmp_path_factory):
+    return register_and_package(tmp_path_factory.mktemp("solo12"), SOLO12, "solo12")
 
 
 @pytest.mark.slow
@@ -280,3 +285,41 @@ def test_package_runs_in_a_fresh_venv(solo12_package, tmp_path):
     expected = pinocchio_mass_matrix(SOLO12, q, fixed=False)
     for backend, mass in result.items():
         np.testing.assert_allclose(mass, expected, rtol=1e-10, atol=1e-12, err_msg=backend)
+
+
+@pytest.mark.slow
+def test_a1_add_urdf_with_frames(tmp_path):
+    """a1 (rotated and omitted origins, many fixed joints) with --frames: M and the frame
+    positions of the leaves and the extra frames equal Pinocchio's (rtol 1e-10)."""
+    pin = pytest.importorskip("pinocchio")
+    a1 = ROBOTS / "a1_description/urdf/a1.urdf"
+    out, seconds = register_and_package(tmp_path, a1, "a1", "--frames", "trunk,FR_thigh")
+    print(f"add-urdf a1: {seconds:.1f} s")
+    rng = np.random.default_rng(11)
+    quaternion = rng.normal(size=4)
+    q = np.concatenate(
+        [rng.normal(size=3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1, 1, 12)]
+    )
+    code = CALL.format(name="a1", q=q.tolist()).replace(
+        "print(json.dumps(out))",
+        'out["frames"] = list(a.FRAME_NAMES)\n'
+        "import inspect\n"
+        "n = len(inspect.signature(b.frame_positions).parameters)\n"  # (q) or (q, p)
+        'out["positions"] = np.asarray(b.frame_positions(*(q, p)[:n])).tolist()\n'
+        "print(json.dumps(out))",
+    )
+    result = run_package(out, code, tmp_path / "cache")
+    assert result.pop("modules") == []
+    frames, positions = result.pop("frames"), np.array(result.pop("positions"))
+    leaves = list(load(a1).leaves)  # every leaf link, in file order: feet, imu, shoulders
+    assert {"FR_foot", "FL_foot", "RR_foot", "RL_foot"} <= set(leaves)
+    assert frames == [*leaves, "trunk", "FR_thigh"]
+    expected = pinocchio_mass_matrix(a1, q, fixed=False)
+    for backend, mass in result.items():
+        np.testing.assert_allclose(mass, expected, rtol=1e-10, atol=1e-12, err_msg=backend)
+    model = pin.buildModelFromUrdf(str(a1), pin.JointModelFreeFlyer())
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    for name, position in zip(frames, positions, strict=True):
+        frame = model.getFrameId(name, pin.FrameType.BODY)
+        np.testing.assert_allclose(position, data.oMf[frame].translation, rtol=0, atol=1e-12)

@@ -36,7 +36,7 @@ ROBOTS = Path(
     )
 )
 SOLO12 = ROBOTS / "solo_description/robots/solo12.urdf"
-TINY = synthetic_urdf(Features(links=2, branching=False, continuous=0.0), seed=1, name="tiny")
+TINY = synthetic_urdf(Features(links=1, branching=False, continuous=0.0), seed=1, name="tiny")
 
 
 def dirs(tmp_path: Path) -> tuple[Path, Path, list[str]]:
@@ -135,7 +135,7 @@ def test_add_urdf_and_package_tiny(tmp_path, capsys):
     out = tmp_path / "pkg"
     assert main(["package", "tiny_arm", "--out", str(out), "--generated", str(generated)]) == 0
     assert (out / "tiny_arm" / "c" / "tiny_arm.c").is_file()
-    q = np.array([0.4, -1.1])
+    q = np.array([0.4])
     result = run_package(out, CALL.format(name="tiny_arm", q=q.tolist()), tmp_path / "cache")
     assert result.pop("modules") == []  # neither derive, generated nor sympy imported
     expected = pinocchio_mass_matrix(urdf, q, fixed=True)

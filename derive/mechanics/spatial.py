@@ -1,11 +1,11 @@
-"""Spatial-vector recursions on a kinematic tree: CRBA (mass matrix), RNEA (dynamics), kinematics.
+"""Spatial-vector recursions on a kinematic tree: CRBA (M), RNEA (τ), ABA (q̈), kinematics.
 
 The same mechanics as the natural orthogonal complement (``complement.py``, seed 002 eq
 11-24), organised as Featherstone's recursions over the tree: each link in its own frame,
 composite inertias accumulated leaf to root, forces carried back joint by joint. The results
 are named intermediates (``FunctionSpec.locals``), so the straight-line code has the size of
-the algorithm (linear in the links for RNEA, the tree's depth times its size for CRBA) and the
-symbolic work is milliseconds. The NOC form stays the reference: the tests prove
+the algorithm (linear in the links for RNEA and ABA, the tree's depth times its size for CRBA)
+and the symbolic work is seconds. The NOC form stays the reference: the tests prove
 ``crba(...) == Tᵀ M T`` and ``rnea(...) == M v̇ + C v - τᵍ``.
 
 Conventions (those of Pinocchio's LOCAL frame and of seed 000's ν): a twist is ``[v; ω]``,
@@ -23,9 +23,11 @@ their ten numbers.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
 from derive.mechanics.rotations import rotation_x, rotation_y, rotation_z, skew
@@ -184,15 +186,49 @@ def joint_transform(link: Link) -> tuple[sp.Matrix, sp.Matrix]:
     """``(R, r)``: the link's axes in its parent's and its origin in parent axes.
 
     Revolute: ``R = R₀ R_u(θ)``, ``r = offset``; prismatic: ``R = R₀``,
-    ``r = offset + R₀ u θ`` (``R₀`` the placement's rotation).
+    ``r = offset + R₀ u θ`` (``R₀`` the placement's rotation). Cached per joint.
     """
-    R0 = None if link.rotation is None else sp.Matrix(link.rotation)
-    r = sp.Matrix(link.offset)
-    if link.kind == "prismatic":
+    axis = link.axis if isinstance(link.axis, str) else tuple(sp.sympify(a) for a in link.axis)
+    rot = None if link.rotation is None else tuple(tuple(row) for row in link.rotation)
+    R, r = _joint_transform(axis, rot, link.kind, link.angle, tuple(link.offset))
+    return R.copy(), r.copy()
+
+
+def _number(x: float) -> sp.Expr:
+    r = round(x)
+    return sp.Integer(r) if abs(x - r) < 1e-15 else sp.Float(x)
+
+
+@functools.cache
+def _joint_transform(axis, rotation, kind: str, angle, offset) -> tuple[sp.Matrix, sp.Matrix]:
+    R0 = None if rotation is None else sp.Matrix(rotation)
+    r = sp.Matrix(offset)
+    numeric = not isinstance(axis, str) and all(
+        e.is_Number for e in (*axis, *(R0 if R0 is not None else ()))
+    )
+    if kind == "prismatic":
         R = sp.eye(3) if R0 is None else R0
-        return R, r + R * unit_axis(link.axis) * link.angle
-    Rj = axis_rotation(link.axis, link.angle)
-    return (Rj if R0 is None else R0 * Rj), r
+        return R, r + R * unit_axis(axis) * angle
+    if not numeric:
+        Rj = axis_rotation(axis, angle)
+        return (Rj if R0 is None else R0 * Rj), r
+    # numbers: R = R₀ (1 + K²) + sin θ R₀ K - cos θ R₀ K² (Rodrigues), three entries a term
+    u = np.array([float(a) for a in axis])
+    u /= np.linalg.norm(u)
+    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    base = np.eye(3) if R0 is None else np.array(R0.tolist(), dtype=float)
+    A0, A1, A2 = base @ (np.eye(3) + K @ K), base @ K, -base @ K @ K
+    c, s = sp.cos(angle), sp.sin(angle)
+    R = sp.Matrix(
+        3,
+        3,
+        [
+            _number(A0[i, j]) + _number(A1[i, j]) * s + _number(A2[i, j]) * c
+            for i in range(3)
+            for j in range(3)
+        ],
+    )
+    return R, r
 
 
 def _joint(link: Link) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
@@ -386,6 +422,125 @@ def world_poses(
     return poses
 
 
+def inertia_to_parent(R: sp.Matrix, r: sp.Matrix, inertia: sp.Matrix) -> sp.Matrix:
+    """``Xᵀ I X``: a 6 × 6 spatial inertia (articulated or rigid) in child axes at the child's
+    origin, seen in the parent's (``X`` the parent-to-child motion transform).
+
+    With ``I = [[A, B], [Bᵀ, C]]`` turned first (``A' = R A Rᵀ`` and so on) and then moved by
+    ``S = S(r)``: ``[[A', B' - A' S], [·ᵀ, C' + S B' - B'ᵀ S - S A' S]]`` (Featherstone 2008,
+    eq 2.66, the blocks written out so that structural zeros stay zeros).
+    """
+    A, B, C = inertia[:3, :3], inertia[:3, 3:], inertia[3:, 3:]
+    A1, B1, C1 = R * A * R.T, R * B * R.T, R * C * R.T
+    S = skew(r)
+    top = B1 - A1 * S
+    bottom = C1 + S * B1 - B1.T * S - S * A1 * S
+    return sp.Matrix.vstack(sp.Matrix.hstack(A1, top), sp.Matrix.hstack(top.T, bottom))
+
+
+def _bind_symmetric(M: sp.Matrix, name: str, loc: Locals) -> sp.Matrix:
+    """A symmetric matrix with its upper triangle named in ``loc`` (``<name>_<i><j>``)."""
+    n = M.shape[0]
+    out = sp.zeros(n, n)
+    for i in range(n):
+        for j in range(i, n):
+            out[i, j] = out[j, i] = loc.bind(M[i, j], f"{name}_{i}{j}")
+    return out
+
+
+def aba(
+    base: BodyInertia,
+    links: Sequence[Link],
+    twist: Sequence[sp.Expr],
+    tau: Sequence[sp.Expr],
+    gravity: Sequence[sp.Expr],
+    loc: Locals,
+    floating: bool = True,
+) -> sp.Matrix:
+    """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1 and
+    §9.3 for the floating base), its intermediates named body by body in ``loc``.
+
+    Accelerations are carried relative to free fall (``ā = a - a_g``, gravity ``a_g =
+    [g; 0]`` in base axes), so gravity enters once, at the root. Pass 1 (root to leaf):
+    ``v_i``, ``c_i = v_i ×ₘ S_i q̇_i``, ``p_i = v_i ×* I_i v_i``. Pass 2 (leaf to root):
+    ``U = I^A S``, ``D = Sᵀ U``, ``u = τ - Sᵀ p^A``, ``I^a = I^A - U Uᵀ / D``,
+    ``p^a = p^A + I^a c + U u / D``, added to the parent through ``Xᵀ · X``. Root: floating,
+    ``I^A_0 ā_0 = τ_0 - p^A_0`` (an LDLᵀ of the 6 × 6); fixed, ``ā_0 = -a_g``. Pass 3:
+    ``ā_i' = X_i ā_λ + c_i``, ``q̈_i = (u_i - Uᵀ ā_i') / D_i``, ``ā_i = ā_i' + S_i q̈_i``.
+
+    Parameters
+    ----------
+    base, links, loc : as for :func:`crba`.
+    twist : the base twist ``[v; ω]`` in base axes (zeros for a fixed base).
+    tau : the generalised forces: the base wrench (floating only), then the joint forces.
+    gravity : the gravitational acceleration in base axes.
+    floating : whether the root is a free-flying base.
+
+    Returns
+    -------
+    sympy.Matrix
+        The accelerations: the base twist's rate (floating only), then the joints' q̈.
+    """
+    _check_tree(links)
+    n = len(links)
+    off = 6 if floating else 0
+    tau = sp.Matrix(tau)
+    if tau.shape != (off + n, 1):
+        raise ValueError(f"aba: tau must hold {off + n} entries, not {tau.shape}")
+    v0 = sp.Matrix(twist)
+    a_g = sp.Matrix.vstack(sp.Matrix(gravity), sp.zeros(3, 1))
+    vel, _, _ = forward_pass(links, v0, sp.zeros(6, 1), [0] * n, loc, momenta=False)
+    joints = [_joint(lk) for lk in links]
+    bias, IA, pA = [None] * n, [None] * n, [None] * n
+    for i, lk in enumerate(links):
+        S = joints[i][2]
+        rigid = BodyInertia.of(lk.mass, lk.com, lk.inertia)
+        bias[i] = loc.vector(_cross_motion(vel[i], S * lk.rate), f"c_{lk.name}")
+        h = loc.vector(rigid.times(vel[i]), f"p_{lk.name}")
+        IA[i] = rigid.matrix()
+        pA[i] = _cross_force(vel[i], h)
+    IA0 = base.matrix()
+    pA0 = _cross_force(v0, base.times(v0))
+    U, Dinv, u = [None] * n, [None] * n, [None] * n
+    for i in reversed(range(n)):
+        lk = links[i]
+        R, r, S = joints[i]
+        Ii = _bind_symmetric(IA[i], f"IA_{lk.name}", loc)
+        pi = loc.vector(pA[i], f"pA_{lk.name}")
+        U[i] = loc.vector(Ii * S, f"U_{lk.name}")
+        D = S.dot(U[i])
+        Dinv[i] = loc.bind(1 / D, f"Dinv_{lk.name}")
+        u[i] = loc.bind(tau[off + i] - S.dot(pi), f"u_{lk.name}")
+        # U Uᵀ / D with D itself (not its named inverse): for an axis along a coordinate axis
+        # the joint's row and column of I^a cancel to structural zeros (I^a S = 0).
+        Ia = _bind_symmetric(Ii - U[i] * U[i].T / D, f"Ia_{lk.name}", loc)
+        pa = pi + Ia * bias[i] + U[i] * (u[i] * Dinv[i])
+        I_up = inertia_to_parent(R, r, Ia)
+        p_up = _force_to_parent(R, r, loc.vector(pa, f"pa_{lk.name}"))
+        if lk.parent is None:
+            IA0, pA0 = IA0 + I_up, pA0 + p_up
+        else:
+            IA[lk.parent] = IA[lk.parent] + I_up
+            pA[lk.parent] = pA[lk.parent] + p_up
+    if floating:
+        I0 = _bind_symmetric(IA0, "IA_base", loc)
+        rhs = loc.vector(tau[:6, :] - pA0, "pA_base")
+        a0 = ldl_solve(I0, rhs, range(6), loc, "aba_base")
+        a0 = sp.Matrix([loc.bind(e, f"abar_base_{k}") for k, e in enumerate(a0)])
+    else:
+        a0 = -a_g
+    acc: list[sp.Matrix] = [None] * n
+    qdd = [sp.S.Zero] * n
+    for i, lk in enumerate(links):
+        R, r, S = joints[i]
+        ap = a0 if lk.parent is None else acc[lk.parent]
+        a1 = loc.vector(_motion_to_child(R, r, ap) + bias[i], f"abar1_{lk.name}")
+        qdd[i] = loc.bind((u[i] - U[i].dot(a1)) * Dinv[i], f"qdd_{lk.name}")
+        acc[i] = a1 + S * qdd[i]
+    base_acc = list(a0 + a_g) if floating else []
+    return sp.Matrix([*base_acc, *qdd])
+
+
 def _cross_motion(t: sp.Matrix, m: sp.Matrix) -> sp.Matrix:
     """``t ×ₘ m`` for twists ``[v; ω]``: ``[ω × v₂ + v × ω₂; ω × ω₂]``."""
     v, w, v2, w2 = t[:3, :], t[3:, :], m[:3, :], m[3:, :]
@@ -444,9 +599,11 @@ __all__ = [
     "BodyInertia",
     "Link",
     "Locals",
+    "aba",
     "axis_rotation",
     "crba",
     "forward_pass",
+    "inertia_to_parent",
     "joint_transform",
     "ldl_solve",
     "motion_subspace",

@@ -13,7 +13,7 @@ Pinocchio C++ library", 2019), so that a user can swap one for the other:
   origin in world axes.
 
 The mechanics is :mod:`derive.mechanics.spatial`'s: CRBA for M, RNEA for the generalised
-forces, an LDLᵀ solve of M leaf to root for the accelerations, all as named intermediates
+forces, the articulated-body algorithm for the accelerations, all as named intermediates
 body by body, so that each function's straight-line code has the size of its algorithm.
 Kinematic constants (joint placements and axes) are numbers folded into the code; every
 body's mass, mass centre and inertia and ``g`` are parameters, the URDF's values their
@@ -33,10 +33,10 @@ from derive.mechanics.spatial import (
     BodyInertia,
     Link,
     Locals,
+    aba,
     crba,
     forward_pass,
     joint_transform,
-    ldl_solve,
     motion_subspace,
     rnea,
     world_poses,
@@ -278,17 +278,12 @@ def _mass_matrix(rb: _Robot, loc: Locals) -> sp.Matrix:
     return M if rb.floating else M[6:, 6:]
 
 
-def _elimination_order(rb: _Robot) -> list[int]:
-    """Leaves first: the joints in reverse depth-first order (every descendant before its
-    ancestor: no fill-in outside a branch), then the base."""
-    joints = [(6 if rb.floating else 0) + j for j in reversed(range(rb.nj))]
-    return joints + (list(range(6)) if rb.floating else [])
-
-
 def _forward_dynamics(rb: _Robot, loc: Locals) -> sp.Matrix:
-    bias = _general_forces(rb, loc, rates=True, accels=False, gravity=True)
-    M = _mass_matrix(rb, loc)
-    return ldl_solve(M, sp.Matrix(rb.tau) - bias, _elimination_order(rb), loc)
+    """The articulated-body algorithm (:func:`derive.mechanics.spatial.aba`)."""
+    R0, _ = _base_pose(rb, loc)
+    return aba(
+        rb.base, rb.links, _base_twist(rb), rb.tau, _gravity_in_base(rb, R0), loc, rb.floating
+    )
 
 
 def _first_moments(rb: _Robot, loc: Locals) -> tuple[sp.Expr, sp.Matrix]:
@@ -590,9 +585,9 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
         ),
         fn(
             "forward_dynamics",
-            "Forward dynamics a = M⁻¹ (τ - C v - g): M by CRBA, the bias by RNEA, an LDLᵀ "
-            "solve leaf to root (branch-induced sparsity, no dense inverse).",
-            f"{src} §6.3, §6.5",
+            "Forward dynamics a = M⁻¹ (τ - C v - g) by the articulated-body algorithm (no "
+            "mass matrix, no inverse).",
+            f"{src} §7.3, §9.3 (ABA)",
             (q, v, tau, p),
             lambda loc: (Output.of("a", _forward_dynamics(rb, loc), "m/s^2, rad/s^2", "a"),),
             guard,

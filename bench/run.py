@@ -26,11 +26,19 @@ Cases:
 - ``python -m derive`` cold (``--no-cache``) and no-op (cached), into a temporary folder.
 - Peak memory of a 1e6-state mass-matrix batch (NumPy and C), in a capped subprocess.
 - Operation counts, from the generated headers.
+- URDF robots (bench/urdf.py): solo12 and a1 of example-robot-data, derived at bench time into
+  the cache, their generated C (portable, -DLEGDYN_OPTIMIZED, -O2) against Pinocchio's rnea,
+  crba, aba and frame Jacobians in one binary (bench/urdf_harness.cpp), checked to 1e-10 at
+  the timed state first; their cold derive and C compile times and operation counts.
 
 ``--quick`` (the smoke test): tiny repeat counts and sizes, no cold derive, no memory rows, and
 the Pinocchio side of the C harness only if its object is already cached (it takes about 90 s
 to compile, over the 60 s a quick run may spend; a full run caches it): then M is checked
-against ``pin.crba`` from Python instead.
+against ``pin.crba`` from Python instead. The URDF rows in ``--quick``: solo12 only, its
+derivation reused from the cache when there is one (else derived, about a minute), the
+Pinocchio side only if cached (the outputs are checked against Pinocchio from Python in any
+case). ``--reuse-derived`` reuses cached derivations in a full run too (their cold times are
+then those measured when they were made, and the row says so).
 """
 
 from __future__ import annotations
@@ -60,6 +68,7 @@ for _p in (str(BENCH), str(ROOT), str(ROOT / "tests")):
 
 import cbuild  # noqa: E402
 import numpy as np  # noqa: E402
+import urdf as urdf_bench  # noqa: E402
 
 PY = sys.executable
 TOLERANCE = 1e-9
@@ -1450,8 +1459,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--only",
         nargs="*",
-        choices=["c", "python", "lambdify", "casadi", "derive", "memory", "ops"],
+        choices=["c", "python", "lambdify", "casadi", "derive", "memory", "ops", "urdf"],
         help="run only these sections (rows of the others are written as not measured)",
+    )
+    parser.add_argument(
+        "--reuse-derived",
+        action="store_true",
+        help="URDF robots: reuse a cached derivation (its cold time is the one measured then)",
     )
     args = parser.parse_args(argv)
     if not args.quick and args.repeats < 15:
@@ -1470,6 +1484,7 @@ def main(argv: list[str] | None = None) -> int:
         ("derive", lambda: derive_rows(args, tmp)),
         ("memory", lambda: memory_rows(args) if not args.quick else []),
         ("ops", ops_rows),
+        ("urdf", lambda: urdf_bench.urdf_rows(args, tmp, raw, make_row, missing_row)),
     ]
     t_start = time.perf_counter()
     try:

@@ -1,0 +1,91 @@
+"""Smoke test of the URDF rows of ``make bench``: ``bench/run.py --quick --only urdf``.
+
+solo12 only, tiny repeat counts; the robot is derived into the benchmark cache if it is not
+there yet (about a minute), its generated C compiled three ways (or taken from the cache), and
+the harness's outputs checked against Pinocchio from Python at the timed state (and in the
+harness too when its Pinocchio object is cached).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+RUN = ROOT / "bench" / "run.py"
+ALGORITHMS = ("rnea", "crba", "aba", "frame_jacobians")
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    for tool in ("gcc", "g++"):
+        if shutil.which(tool) is None:
+            pytest.skip(f"no {tool}")
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("example_robot_data")
+    out = tmp_path_factory.mktemp("bench")
+    proc = subprocess.run(
+        [sys.executable, str(RUN), "--quick", "--only", "urdf", "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
+    assert proc.returncode == 0, proc.stderr[-6000:]
+    rows = json.loads((out / "bench.json").read_text())
+    raw = json.loads((out / "bench_raw.json").read_text())
+    return out, {r["case"]: r for r in rows}, raw
+
+
+def test_outputs_agree_with_pinocchio_at_the_timed_state(quick):
+    _, by_case, raw = quick
+    check = by_case["solo12_check"]
+    assert check["met"] is True and 0 <= check["legdyn"] <= 1e-10, check
+    solo = raw["urdf"]["solo12"]
+    assert set(solo["python_check"]) == {"M", "tau", "ddq", "nle", "J"}
+    assert all(0 <= v <= 1e-10 for v in solo["python_check"].values()), solo["python_check"]
+    assert solo["harness"]["check_failed"] is False
+    # the portable outputs really are solo12's: M is 18 x 18 and symmetric, J is 4 x 6 x 18
+    M = solo["harness"]["outputs"]["M"]
+    assert len(M) == 18 * 18 and len(solo["harness"]["outputs"]["J"]) == 4 * 6 * 18
+    assert all(math.isclose(M[18 * i + j], M[18 * j + i]) for i in range(18) for j in range(18))
+
+
+def test_every_algorithm_is_timed_with_its_floor(quick):
+    _, by_case, raw = quick
+    with_pin = raw["urdf"]["solo12"]["build"]["with_pinocchio"]
+    for alg in ALGORITHMS:
+        for flavour in ("c", "c_optimized"):
+            r = by_case[f"solo12_{alg}_{flavour}"]
+            assert isinstance(r["legdyn"], float) and math.isfinite(r["legdyn"]), r
+            assert r["legdyn"] > 0 and r["ops"] > 0, r
+            # the floor (sines and cosines + stores) is a part of the work, not more than it
+            assert 0 < r["floor_ns"] and r["floor_sincos_ns"] > 0 and r["floor_store_ns"] > 0, r
+            if with_pin:
+                assert r["anchor_value"] > 0 and math.isclose(
+                    r["ratio"], r["legdyn"] / r["anchor_value"]
+                ), r
+                lo, hi = r["ratio_ci95"]
+                assert lo <= r["ratio_paired"] <= hi or math.isnan(lo), r
+        assert by_case[f"solo12_{alg}_c"]["bound"] in (None, 0.15, 0.25, 0.18)
+    assert by_case["solo12_crba_c_o2"]["o2_over_native"] > 0
+
+
+def test_ops_and_times_rows(quick):
+    out, by_case, _ = quick
+    ops = by_case["solo12_ops"]
+    assert ops["legdyn"] == sum(ops["per_function"].values()) > 0
+    assert ops["per_function"]["mass_matrix"] == by_case["solo12_crba_c"]["ops"]
+    cold = by_case["solo12_derive_cold"]
+    assert cold["legdyn"] > 0 and cold["cpu_s"] > 0, cold
+    text = (out / "bench.md").read_text()
+    for case in ("solo12_rnea_c", "solo12_crba_c_optimized", "solo12_check", "solo12_ops"):
+        assert f"`{case}`" in text

@@ -255,6 +255,27 @@ def _check_tree(links: Sequence[Link]) -> None:
             raise ValueError(f"link {link.name}: parent must be an earlier link (topological)")
 
 
+def composite_inertias(
+    base: BodyInertia, links: Sequence[Link], loc: Locals
+) -> tuple[BodyInertia, list[BodyInertia]]:
+    """The composite inertia of the root and of every link's subtree, each in its own frame,
+    accumulated leaf to root (Featherstone 2008, eq 6.17), named ``Ic_<link>``, ``Ic_base``."""
+    _check_tree(links)
+    n = len(links)
+    comp = [BodyInertia.of(lk.mass, lk.com, lk.inertia) for lk in links]
+    base_c = base
+    for k in reversed(range(n)):
+        comp[k] = loc.inertia(comp[k], f"Ic_{links[k].name}")
+        R, r, _ = _joint(links[k])
+        moved = comp[k].to_parent(R, r)
+        parent = links[k].parent
+        if parent is None:
+            base_c = base_c + moved
+        else:
+            comp[parent] = comp[parent] + moved
+    return loc.inertia(base_c, "Ic_base"), comp
+
+
 def crba(base: BodyInertia, links: Sequence[Link], loc: Locals) -> sp.Matrix:
     """The floating-base mass matrix M(q) w.r.t. v = [base twist; joint rates] (CRBA).
 
@@ -274,20 +295,8 @@ def crba(base: BodyInertia, links: Sequence[Link], loc: Locals) -> sp.Matrix:
     sympy.Matrix
         ``(6 + n) × (6 + n)``, symmetric, in terms of ``loc``'s names.
     """
-    _check_tree(links)
     n = len(links)
-    comp = [BodyInertia.of(lk.mass, lk.com, lk.inertia) for lk in links]
-    base_c = base
-    for k in reversed(range(n)):
-        comp[k] = loc.inertia(comp[k], f"Ic_{links[k].name}")
-        R, r, _ = _joint(links[k])
-        moved = comp[k].to_parent(R, r)
-        parent = links[k].parent
-        if parent is None:
-            base_c = base_c + moved
-        else:
-            comp[parent] = comp[parent] + moved
-    base_c = loc.inertia(base_c, "Ic_base")
+    base_c, comp = composite_inertias(base, links, loc)
     M = sp.zeros(6 + n, 6 + n)
     M[:6, :6] = base_c.matrix()
     for i in range(n):
@@ -601,6 +610,7 @@ __all__ = [
     "Locals",
     "aba",
     "axis_rotation",
+    "composite_inertias",
     "crba",
     "forward_pass",
     "inertia_to_parent",

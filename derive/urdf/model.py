@@ -34,6 +34,7 @@ from derive.mechanics.spatial import (
     Link,
     Locals,
     aba,
+    composite_inertias,
     crba,
     forward_pass,
     joint_transform,
@@ -391,20 +392,45 @@ def _frame_drifts(rb: _Robot, frames, loc: Locals) -> sp.Matrix:
 
 def _centroidal(rb: _Robot, loc: Locals) -> sp.Matrix:
     """Pinocchio's ``Ag`` (6 × nv): ``h_G = Ag v``, linear and angular momentum about the mass
-    centre in world axes. The CRBA's base rows are the momentum ``[l; k]`` in base axes at the
-    base origin (Orin, Goswami & Lee 2013, eq 20); moved to G: ``[R₀ l; R₀ (k - c × l)]``,
-    ``c = h / m`` the mass centre in base axes."""
-    M = crba(rb.base, rb.links, loc)
-    R0, _ = _base_pose(rb, loc)
-    m, h = M[0, 0], sp.Matrix([M[5, 1], M[3, 2], M[4, 0]])
-    c = loc.vector(h / m, "c_root")
-    cols = range(0 if rb.floating else 6, 6 + rb.nj)
-    Ag = sp.zeros(6, len(cols))
-    for n, col in enumerate(cols):
-        lin, ang = M[:3, col], M[3:6, col]
-        Ag[:3, n] = R0 * lin
-        Ag[3:, n] = R0 * (ang - c.cross(lin))
-    return Ag
+    centre in world axes (Orin, Goswami & Lee 2013, eq 20).
+
+    Column of joint j: the momentum ``F_j = I^c_j S_j`` of its subtree's composite inertia
+    moving with the joint. On a shallow tree (mean depth ≤ 2, the quadrupeds) the CRBA's base
+    rows carry every ``F_j`` to the base, ``[l; k]`` in base axes at its origin, and then
+    ``Ag = [R₀ l; R₀ (k - c × l)]`` (``c`` the mass centre in base axes). On a deeper tree
+    each ``F_j`` goes to the world in one step, ``[R_j f; R_j n + (p_j - G) × R_j f]``,
+    instead of joint by joint (n transforms, not Σ depth).
+    """
+    depth = [len(_ancestors(rb, k + 1)) for k in range(rb.nj)]
+    if sum(depth) <= 2 * rb.nj:
+        M = crba(rb.base, rb.links, loc)
+        R0, _ = _base_pose(rb, loc)
+        m, h = M[0, 0], sp.Matrix([M[5, 1], M[3, 2], M[4, 0]])
+        c = loc.vector(h / m, "c_root")
+        cols = range(0 if rb.floating else 6, 6 + rb.nj)
+        Ag = sp.zeros(6, len(cols))
+        for n, col in enumerate(cols):
+            lin, ang = M[:3, col], M[3:6, col]
+            Ag[:3, n] = R0 * lin
+            Ag[3:, n] = R0 * (ang - c.cross(lin))
+        return Ag
+    base_c, comp = composite_inertias(rb.base, rb.links, loc)
+    R0, p0 = _base_pose(rb, loc)
+    poses = world_poses(rb.links, R0, p0, loc)
+    G = loc.vector(p0 + R0 * base_c.h / base_c.m, "com")
+    cols = []
+    if rb.floating:
+        d0 = p0 - G
+        for k in range(6):
+            f = base_c.times(sp.Matrix([1 if i == k else 0 for i in range(6)]))
+            fw = R0 * f[:3, :]
+            cols.append(sp.Matrix.vstack(fw, R0 * f[3:, :] + d0.cross(fw)))
+    for j, lk in enumerate(rb.links):
+        Rj, pj = poses[j]
+        F = loc.vector(comp[j].times(motion_subspace(lk)), f"F_{lk.name}")
+        fw = loc.vector(Rj * F[:3, :], f"Fw_{lk.name}")
+        cols.append(sp.Matrix.vstack(fw, Rj * F[3:, :] + (pj - G).cross(fw)))
+    return sp.Matrix.hstack(*cols)
 
 
 def _kinetic_energy(rb: _Robot, loc: Locals) -> sp.Expr:

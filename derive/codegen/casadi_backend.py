@@ -57,6 +57,7 @@ class CaModule:
     stamp: str
     q_names: tuple[str, ...]
     v_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
     model: str
     title: str
     reference: str
@@ -112,6 +113,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CaModule:
         stamp=STAMP,
         q_names=model.q_names,
         v_names=model.v_names,
+        frame_names=model.frame_names,
         model=model.name,
         title=model.title,
         reference=model.reference,

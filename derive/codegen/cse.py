@@ -311,7 +311,7 @@ def lower(fn: FunctionSpec) -> Lowered:
         pos += o.size
     index = {a.name: i for i, a in enumerate(fn.inputs)}
     guards = tuple(
-        LoweredGuard(greduced[j], g.threshold, g.arg, index[g.arg], g.message)
+        LoweredGuard(greduced[j], g.threshold, g.arg, index[g.arg], g.text)
         for j, g in enumerate(fn.guards)
     )
     kinds = count_ops_by_kind(temps, reduced)

@@ -76,6 +76,7 @@ class PyModule:
     stamp: str
     q_names: tuple[str, ...]
     v_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
     model: str
     title: str
     reference: str
@@ -160,6 +161,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> PyModule:
         stamp=STAMP,
         q_names=model.q_names,
         v_names=model.v_names,
+        frame_names=model.frame_names,
         model=model.name,
         title=model.title,
         reference=model.reference,

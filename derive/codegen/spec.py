@@ -166,6 +166,16 @@ class Guard:
         """The expression that must exceed ``threshold``."""
         return self.expr if self.positive else sp.Abs(self.expr)
 
+    @property
+    def text(self) -> str:
+        """The error message as every backend raises it: it starts with ``arg:`` (or names an
+        element ``(arg[k])``), so that a caller always learns which argument is at fault."""
+        named = (
+            self.message.startswith((f"{self.arg}:", f"{self.arg}["))
+            or f"({self.arg}[" in self.message
+        )
+        return self.message if named else f"{self.arg}: {self.message}"
+
 
 @dataclass(frozen=True)
 class LaneSplit:
@@ -354,6 +364,7 @@ class ModelSpec:
     findings: tuple[str, ...] = ()
     q_names: tuple[str, ...] = field(default=())
     v_names: tuple[str, ...] = field(default=())
+    frame_names: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         check_name(self.name, "model")

@@ -418,8 +418,8 @@ int quadruped_advance_inverse_dynamics_batch_soa(size_t n, const double* restric
  * @param[in] tau 3 doubles [N m]: motor torques [C_2, C_3, C_4] (eq 37), with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 3 doubles [rad/s^2]: θ̈ᴵ
- * @retval 100 advance: the generalised inertia I is singular at this theta (det I / prod diag I ~
- * 0)
+ * @retval 100 theta: advance: the generalised inertia I is singular at this theta (det I / prod
+ * diag I ~ 0)
  *
  * Operations by kind: 191 add, 287 mul, 3 div, 8 neg, 22 pow, 6 call, 0 branch.
  */
@@ -592,7 +592,7 @@ int quadruped_hoof_inverse_dynamics_batch_soa(size_t n, const double* restrict t
  * @param[in] tau 1 doubles [N m]: joint torques, with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
- * @retval 100 hoof: the generalised inertia I is singular at this theta (or these p)
+ * @retval 100 theta: hoof: the generalised inertia I is singular at this theta (or these p)
  *
  * Operations by kind: 9 add, 13 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
@@ -750,7 +750,7 @@ int quadruped_balance_inverse_dynamics_batch_soa(size_t n, const double* restric
  * @param[in] tau 1 doubles [N m]: joint torques, with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 1 doubles [rad/s^2]: θ̈ᴵ
- * @retval 100 balance: the generalised inertia I is singular at this theta (or these p)
+ * @retval 100 theta: balance: the generalised inertia I is singular at this theta (or these p)
  *
  * Operations by kind: 6 add, 9 mul, 1 div, 1 neg, 2 pow, 2 call, 0 branch.
  */
@@ -774,8 +774,8 @@ int quadruped_balance_forward_dynamics_batch_soa(size_t n, const double* restric
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] T 90 doubles [m, 1]: T, 30 rows [V_G; Ω] a body, leg frame
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 114 add, 146 mul, 1 div, 14 neg, 8 pow, 10 call, 0 branch.
  */
@@ -793,8 +793,8 @@ int quadruped_propelling_T_batch_soa(size_t n, const double* restrict theta, siz
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] Tdot_qd 30 doubles [m/s^2, rad/s^2]: 30 rows [V_G; Ω] a body, leg frame
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 512 add, 635 mul, 2 div, 41 neg, 13 pow, 10 call, 0 branch.
  */
@@ -815,8 +815,8 @@ int quadruped_propelling_T_dot_batch_soa(size_t n, const double* restrict theta,
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] inertia 9 doubles [kg m^2]: I(θ)
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 172 add, 221 mul, 1 div, 11 neg, 39 pow, 10 call, 0 branch.
  */
@@ -836,8 +836,8 @@ int quadruped_propelling_mass_matrix_batch_soa(size_t n, const double* restrict 
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] C 9 doubles [kg m^2/s]: C(θ, θ̇)
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 606 add, 734 mul, 2 div, 41 neg, 12 pow, 10 call, 0 branch.
  */
@@ -858,8 +858,8 @@ int quadruped_propelling_coriolis_batch_soa(size_t n, const double* restrict the
  * if closed)
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_g 3 doubles [N m]: τᵍ
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 98 add, 143 mul, 1 div, 8 neg, 8 pow, 10 call, 0 branch.
  */
@@ -879,8 +879,8 @@ int quadruped_propelling_gravity_batch_soa(size_t n, const double* restrict thet
  * @param[in] theta_dot 3 doubles [rad/s]: rates θ̇ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau_f 3 doubles [N m]: τᶠ
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 77 add, 128 mul, 1 div, 10 neg, 8 pow, 10 call, 0 branch.
  */
@@ -903,8 +903,8 @@ int quadruped_propelling_friction_batch_soa(size_t n, const double* restrict the
  * @param[in] theta_ddot 3 doubles [rad/s^2]: accelerations θ̈ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] tau 3 doubles [N m]: τ
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 701 add, 832 mul, 2 div, 41 neg, 43 pow, 10 call, 0 branch.
  */
@@ -929,9 +929,9 @@ int quadruped_propelling_inverse_dynamics_batch_soa(
  * @param[in] tau 3 doubles [N m]: joint torques, with reactions
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] theta_ddot 3 doubles [rad/s^2]: θ̈ᴵ
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
- * @retval 101 propelling: the generalised inertia I is singular at this theta (or these p)
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 101 theta: propelling: the generalised inertia I is singular at this theta (or these p)
  *
  * Operations by kind: 705 add, 836 mul, 5 div, 41 neg, 46 pow, 10 call, 0 branch.
  */
@@ -977,8 +977,8 @@ int quadruped_propelling_closure_batch_soa(size_t n, const double* restrict thet
  * @param[in] theta_ddot 3 doubles [rad/s^2]: accelerations θ̈ᴵ
  * @param[in] p 35 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] F 2 doubles [N]: (F_x, F_z) on hoof j, leg frame
- * @retval 100 propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or
- * pi): H = -J_d^-1 J_i of eq 15 is undefined
+ * @retval 100 theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at
+ * 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
  *
  * Operations by kind: 551 add, 663 mul, 2 div, 39 neg, 12 pow, 10 call, 0 branch.
  */

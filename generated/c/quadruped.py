@@ -1785,7 +1785,7 @@ _STATUS_advance_forward_dynamics = {
     2: "theta_dot: contains NaN or inf",
     3: "tau: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
+    100: "theta: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
 }
 
 
@@ -1824,7 +1824,7 @@ def advance_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None
     Raises
     ------
     ValueError
-        advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)
+        theta: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if (
@@ -2476,7 +2476,7 @@ _STATUS_hoof_forward_dynamics = {
     2: "theta_dot: contains NaN or inf",
     3: "tau: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "hoof: the generalised inertia I is singular at this theta (or these p)",
+    100: "theta: hoof: the generalised inertia I is singular at this theta (or these p)",
 }
 
 
@@ -2513,7 +2513,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        hoof: the generalised inertia I is singular at this theta (or these p)
+        theta: hoof: the generalised inertia I is singular at this theta (or these p)
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if (
@@ -3086,7 +3086,7 @@ _STATUS_balance_forward_dynamics = {
     2: "theta_dot: contains NaN or inf",
     3: "tau: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "balance: the generalised inertia I is singular at this theta (or these p)",
+    100: "theta: balance: the generalised inertia I is singular at this theta (or these p)",
 }
 
 
@@ -3123,7 +3123,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None
     Raises
     ------
     ValueError
-        balance: the generalised inertia I is singular at this theta (or these p)
+        theta: balance: the generalised inertia I is singular at this theta (or these p)
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if (
@@ -3182,7 +3182,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=None
 _STATUS_propelling_T = {
     1: "theta: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3215,7 +3215,7 @@ def propelling_T(theta, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(p, (35,)):
@@ -3257,7 +3257,7 @@ _STATUS_propelling_T_dot = {
     1: "theta: contains NaN or inf",
     2: "theta_dot: contains NaN or inf",
     3: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3292,7 +3292,7 @@ def propelling_T_dot(theta, theta_dot, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
@@ -3341,7 +3341,7 @@ def propelling_T_dot(theta, theta_dot, p, *, out=None, threads=None):
 _STATUS_propelling_mass_matrix = {
     1: "theta: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3374,7 +3374,7 @@ def propelling_mass_matrix(theta, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(p, (35,)):
@@ -3416,7 +3416,7 @@ _STATUS_propelling_coriolis = {
     1: "theta: contains NaN or inf",
     2: "theta_dot: contains NaN or inf",
     3: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3451,7 +3451,7 @@ def propelling_coriolis(theta, theta_dot, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
@@ -3496,7 +3496,7 @@ def propelling_coriolis(theta, theta_dot, p, *, out=None, threads=None):
 _STATUS_propelling_gravity = {
     1: "theta: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3529,7 +3529,7 @@ def propelling_gravity(theta, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(p, (35,)):
@@ -3571,7 +3571,7 @@ _STATUS_propelling_friction = {
     1: "theta: contains NaN or inf",
     2: "theta_dot: contains NaN or inf",
     3: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3606,7 +3606,7 @@ def propelling_friction(theta, theta_dot, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(p, (35,)):
@@ -3657,7 +3657,7 @@ _STATUS_propelling_inverse_dynamics = {
     2: "theta_dot: contains NaN or inf",
     3: "theta_ddot: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
@@ -3694,7 +3694,7 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None, th
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if (
@@ -3755,8 +3755,8 @@ _STATUS_propelling_forward_dynamics = {
     2: "theta_dot: contains NaN or inf",
     3: "tau: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
-    101: "propelling: the generalised inertia I is singular at this theta (or these p)",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    101: "theta: propelling: the generalised inertia I is singular at this theta (or these p)",
 }
 
 
@@ -3793,8 +3793,8 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p, *, out=None, threads=N
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
-        propelling: the generalised inertia I is singular at this theta (or these p)
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: the generalised inertia I is singular at this theta (or these p)
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if (
@@ -3871,7 +3871,7 @@ def propelling_closure(theta, p, *, out=None, threads=None):
     threads : int, optional
         Threads a batch is split over, in contiguous runs of states (the GIL is released;
         the results are bit-identical to one thread's). Default: one thread for each
-        3128 states (about 2e5 operations, far more than starting a thread's share
+        3080 states (about 2e5 operations, far more than starting a thread's share
         costs), at least 1 and at most the CPUs this process may use.
 
     Returns
@@ -3904,7 +3904,7 @@ def propelling_closure(theta, p, *, out=None, threads=None):
             _buf,
             _lib.quadruped_propelling_closure_batch,
             _build.count(batch),
-            _build.threads_for(threads, _build.count(batch), 3128),
+            _build.threads_for(threads, _build.count(batch), 3080),
             (
                 _build.batched(theta, batch, (5,)),
                 _build.batched(p, batch, (35,)),
@@ -3920,11 +3920,11 @@ _STATUS_propelling_follower_force = {
     2: "theta_dot: contains NaN or inf",
     3: "theta_ddot: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+    100: "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
 }
 
 
-def propelling_follower_force(theta, theta_dot, theta_ddot, p):
+def propelling_follower_force(theta, theta_dot, theta_ddot, p, *, out=None, threads=None):
     """Ground force on the following (passive) leg's hoof, λ of eq 10 for the closure: J_dᵀ λ = Q_dᵀ (M ṫ + R M t - Tᵍ) + f θ̇ᴰ; the follower carries -F_z (z down).
 
     Equations: Bennani & Giri 1996, eq 10, 12-19 (the multipliers the complement eliminates). Operations: 1277.
@@ -3939,6 +3939,15 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write F: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        160 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -3948,11 +3957,16 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(theta, (5,)) and _one(theta_dot, (3,)) and _one(theta_ddot, (3,)) and _one(p, (35,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(theta, (5,))
+        and _one(theta_dot, (3,))
+        and _one(theta_ddot, (3,))
+        and _one(p, (35,))
+    ):
         F = np.empty((2,))
         status = _lib.quadruped_propelling_follower_force(
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(F)
@@ -3972,7 +3986,7 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    F = np.empty(batch + (2,))
+    (F,) = _rt.outputs(out, (("F", (2,)),), batch, (theta, theta_dot, theta_ddot, p))
     if batch == ():
         theta = np.ascontiguousarray(theta)
         theta_dot = np.ascontiguousarray(theta_dot)
@@ -3982,21 +3996,18 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
             _buf(theta), _buf(theta_dot), _buf(theta_ddot), _buf(p), _buf(F)
         )
     else:
-        theta, theta_stride = _build.batched(theta, batch, (5,))
-        theta_dot, theta_dot_stride = _build.batched(theta_dot, batch, (3,))
-        theta_ddot, theta_ddot_stride = _build.batched(theta_ddot, batch, (3,))
-        p, p_stride = _build.batched(p, batch, (35,))
-        status = _lib.quadruped_propelling_follower_force_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.quadruped_propelling_follower_force_batch,
             _build.count(batch),
-            _buf(theta),
-            theta_stride,
-            _buf(theta_dot),
-            theta_dot_stride,
-            _buf(theta_ddot),
-            theta_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(F),
+            _build.threads_for(threads, _build.count(batch), 160),
+            (
+                _build.batched(theta, batch, (5,)),
+                _build.batched(theta_dot, batch, (3,)),
+                _build.batched(theta_ddot, batch, (3,)),
+                _build.batched(p, batch, (35,)),
+            ),
+            ((F, 2),),
         )
     _build.check(status, _STATUS_propelling_follower_force)
     return F

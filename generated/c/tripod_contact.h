@@ -96,7 +96,7 @@
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
- * @retval 100 the stride period T must be positive
+ * @retval 100 p: the stride period T must be positive
  *
  * Operations by kind: 10 add, 8 mul, 7 div, 0 neg, 2 pow, 0 call, 0 branch.
  */
@@ -115,7 +115,7 @@ int tripod_contact_cpg_hopf_rhs_batch_soa(size_t n, const double* restrict x, si
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
- * @retval 100 the stride period T must be positive
+ * @retval 100 p: the stride period T must be positive
  *
  * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  */
@@ -134,7 +134,7 @@ int tripod_contact_cpg_van_der_pol_rhs_batch_soa(size_t n, const double* restric
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
- * @retval 100 the stride period T must be positive
+ * @retval 100 p: the stride period T must be positive
  *
  * Operations by kind: 8 add, 6 mul, 7 div, 0 neg, 1 pow, 0 call, 0 branch.
  */
@@ -153,9 +153,9 @@ int tripod_contact_cpg_rayleigh_rhs_batch_soa(size_t n, const double* restrict x
  * @param[in] x 2 doubles [1]: normalised CPG state (position, velocity); cycle spans [-1, 1]^2
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] x_dot 2 doubles [1/s]: dz/dt
- * @retval 100 the stride period T must be positive
- * @retval 101 ss_eps must be positive (stick-slip friction law)
- * @retval 102 ss_vs must be positive (stick-slip friction law)
+ * @retval 100 p: the stride period T must be positive
+ * @retval 101 p: ss_eps must be positive (stick-slip friction law)
+ * @retval 102 p: ss_vs must be positive (stick-slip friction law)
  *
  * Operations by kind: 10 add, 5 mul, 10 div, 0 neg, 2 pow, 2 call, 0 branch.
  */
@@ -175,9 +175,9 @@ int tripod_contact_cpg_stick_slip_rhs_batch_soa(size_t n, const double* restrict
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] phi 6 doubles [rad]: [[φ1A, φ2A, φ3A], [φ1B, φ2B, φ3B]]
  * @param[out] foot 4 doubles [m]: foot targets [[X_A, h_A], [X_B, h_B]]
- * @retval 100 masses, link lengths, g, T and h_0 must be positive
- * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * @retval 100 p: masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  *
  * Operations by kind: 22 add, 11 mul, 11 div, 3 neg, 14 pow, 8 call, 0 branch.
  */
@@ -197,9 +197,9 @@ int tripod_contact_leg_angles_batch_soa(size_t n, const double* restrict z, size
  * @param[out] h 2 doubles [m]: [h_A, h_B]
  * @param[out] y_C 1 doubles [m]: body height y_C (eq 5)
  * @param[out] support_A 1 doubles [1]: 1 while group A supports (h_A >= h_B), else 0
- * @retval 100 masses, link lengths, g, T and h_0 must be positive
- * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * @retval 100 p: masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  *
  * Operations by kind: 6 add, 4 mul, 1 div, 3 neg, 0 pow, 0 call, 1 branch.
  */
@@ -222,9 +222,9 @@ int tripod_contact_support_heights_batch_soa(size_t n, const double* restrict z,
  * @param[out] y 7 doubles [m]: [y_C, y_1A, y_2A, y_3A, y_1B, y_2B, y_3B]
  * @param[out] y_dot 7 doubles [m/s]: their rates (regular part)
  * @param[out] y_ddot 7 doubles [m/s^2]: accelerations (regular part)
- * @retval 100 masses, link lengths, g, T and h_0 must be positive
- * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * @retval 100 p: masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  *
  * Operations by kind: 355 add, 580 mul, 84 div, 27 neg, 59 pow, 4 call, 1 branch.
  */
@@ -248,9 +248,9 @@ int tripod_contact_mass_centre_kinematics_batch_soa(size_t n, const double* rest
  * @param[out] R 4 doubles [N]: [R_RA, R_LA, R_LB, R_RB] (swing group: 0)
  * @param[out] R_total 1 doubles [N]: sum of the standing tripod's reactions
  * @param[out] J 1 doubles [N s]: impulse of a support transfer at this state
- * @retval 100 masses, link lengths, g, T and h_0 must be positive
- * @retval 101 cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
- * @retval 102 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * @retval 100 p: masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+ * @retval 102 z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  *
  * Operations by kind: 342 add, 572 mul, 91 div, 26 neg, 59 pow, 5 call, 1 branch.
  */
@@ -273,7 +273,7 @@ int tripod_contact_reaction_forces_batch_soa(size_t n, const double* restrict z,
  * @param[in] p 44 doubles [SI]: parameter vector, order PARAM_NAMES
  * @param[out] u_dot 2 doubles [1]: du/ds on the slip arc
  * @param[out] u_ddot 2 doubles [1]: d²u/ds² on the arc
- * @retval 100 ss_vs must be positive (stick-slip friction law)
+ * @retval 100 p: ss_vs must be positive (stick-slip friction law)
  *
  * Operations by kind: 6 add, 5 mul, 1 div, 2 neg, 2 pow, 1 call, 0 branch.
  */
@@ -298,8 +298,8 @@ int tripod_contact_cpg_stick_slip_exact_slip_batch_soa(size_t n, const double* r
  * @param[out] P_y 2 doubles [N s]: vertical momentum [A standing, B standing]
  * @param[out] R_total 2 doubles [N]: Σ R = M_tot g + dP_y/dt [A, B standing]
  * @param[out] R 8 doubles [N]: [R_RA, R_LA, R_LB, R_RB] with A standing (row 0), B standing (row 1)
- * @retval 100 masses, link lengths, g, T and h_0 must be positive
- * @retval 101 foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+ * @retval 100 p: masses, link lengths, g, T and h_0 must be positive
+ * @retval 101 z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
  *
  * Operations by kind: 223 add, 408 mul, 59 div, 12 neg, 37 pow, 0 call, 0 branch.
  */

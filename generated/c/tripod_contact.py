@@ -213,7 +213,7 @@ def params(**overrides: float) -> np.ndarray:
 _STATUS_cpg_hopf_rhs = {
     1: "x: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "the stride period T must be positive",
+    100: "p: the stride period T must be positive",
 }
 
 
@@ -246,7 +246,7 @@ def cpg_hopf_rhs(x, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(x, (2,)) and _one(p, (44,)):
@@ -287,7 +287,7 @@ def cpg_hopf_rhs(x, p, *, out=None, threads=None):
 _STATUS_cpg_van_der_pol_rhs = {
     1: "x: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "the stride period T must be positive",
+    100: "p: the stride period T must be positive",
 }
 
 
@@ -320,7 +320,7 @@ def cpg_van_der_pol_rhs(x, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(x, (2,)) and _one(p, (44,)):
@@ -361,7 +361,7 @@ def cpg_van_der_pol_rhs(x, p, *, out=None, threads=None):
 _STATUS_cpg_rayleigh_rhs = {
     1: "x: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "the stride period T must be positive",
+    100: "p: the stride period T must be positive",
 }
 
 
@@ -394,7 +394,7 @@ def cpg_rayleigh_rhs(x, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(x, (2,)) and _one(p, (44,)):
@@ -435,9 +435,9 @@ def cpg_rayleigh_rhs(x, p, *, out=None, threads=None):
 _STATUS_cpg_stick_slip_rhs = {
     1: "x: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "the stride period T must be positive",
-    101: "ss_eps must be positive (stick-slip friction law)",
-    102: "ss_vs must be positive (stick-slip friction law)",
+    100: "p: the stride period T must be positive",
+    101: "p: ss_eps must be positive (stick-slip friction law)",
+    102: "p: ss_vs must be positive (stick-slip friction law)",
 }
 
 
@@ -472,9 +472,9 @@ def cpg_stick_slip_rhs(x, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
-        ss_eps must be positive (stick-slip friction law)
-        ss_vs must be positive (stick-slip friction law)
+        p: the stride period T must be positive
+        p: ss_eps must be positive (stick-slip friction law)
+        p: ss_vs must be positive (stick-slip friction law)
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(x, (2,)) and _one(p, (44,)):
@@ -515,9 +515,9 @@ def cpg_stick_slip_rhs(x, p, *, out=None, threads=None):
 _STATUS_leg_angles = {
     1: "z: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "masses, link lengths, g, T and h_0 must be positive",
-    101: "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    102: "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+    100: "p: masses, link lengths, g, T and h_0 must be positive",
+    101: "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+    102: "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
 }
 
 
@@ -553,9 +553,9 @@ def leg_angles(z, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(z, (4,)) and _one(p, (44,)):
@@ -600,9 +600,9 @@ def leg_angles(z, p, *, out=None, threads=None):
 _STATUS_support_heights = {
     1: "z: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "masses, link lengths, g, T and h_0 must be positive",
-    101: "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    102: "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+    100: "p: masses, link lengths, g, T and h_0 must be positive",
+    101: "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+    102: "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
 }
 
 
@@ -640,9 +640,9 @@ def support_heights(z, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(z, (4,)) and _one(p, (44,)):
@@ -695,9 +695,9 @@ def support_heights(z, p, *, out=None, threads=None):
 _STATUS_mass_centre_kinematics = {
     1: "z: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "masses, link lengths, g, T and h_0 must be positive",
-    101: "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    102: "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+    100: "p: masses, link lengths, g, T and h_0 must be positive",
+    101: "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+    102: "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
 }
 
 
@@ -737,9 +737,9 @@ def mass_centre_kinematics(z, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(z, (4,)) and _one(p, (44,)):
@@ -792,9 +792,9 @@ def mass_centre_kinematics(z, p, *, out=None, threads=None):
 _STATUS_reaction_forces = {
     1: "z: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "masses, link lengths, g, T and h_0 must be positive",
-    101: "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
-    102: "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+    100: "p: masses, link lengths, g, T and h_0 must be positive",
+    101: "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+    102: "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
 }
 
 
@@ -834,9 +834,9 @@ def reaction_forces(z, p, *, out=None, threads=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     # one state, float64, C-contiguous, no out=: straight to C
     if out is None and _one(z, (4,)) and _one(p, (44,)):
@@ -887,11 +887,11 @@ def reaction_forces(z, p, *, out=None, threads=None):
 _STATUS_cpg_stick_slip_exact_slip = {
     1: "u: contains NaN or inf",
     2: "p: contains NaN or inf",
-    100: "ss_vs must be positive (stick-slip friction law)",
+    100: "p: ss_vs must be positive (stick-slip friction law)",
 }
 
 
-def cpg_stick_slip_exact_slip(u, p):
+def cpg_stick_slip_exact_slip(u, p, *, out=None, threads=None):
     """Exact stick-slip CPG, slip arc (v_r = 1 - v > 0): u' and u'' in dimensionless time.
 
     Equations: Grzelczyk et al. c. 2016, §3 (CPG): the limit ss_eps -> 0 of cpg_stick_slip_rhs; stick: u' = (1, 0). Operations: 17.
@@ -904,6 +904,16 @@ def cpg_stick_slip_exact_slip(u, p):
         raw dimensionless stick-slip state (q, v = dq/ds), unit belt speed [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (u_dot, u_ddot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        11768 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -915,9 +925,10 @@ def cpg_stick_slip_exact_slip(u, p):
     Raises
     ------
     ValueError
-        ss_vs must be positive (stick-slip friction law)
+        p: ss_vs must be positive (stick-slip friction law)
     """
-    if _one(u, (2,)) and _one(p, (44,)):  # one state, float64, C-contiguous: straight to C
+    # one state, float64, C-contiguous, no out=: straight to C
+    if out is None and _one(u, (2,)) and _one(p, (44,)):
         u_dot = np.empty((2,))
         u_ddot = np.empty((2,))
         status = _lib.tripod_contact_cpg_stick_slip_exact_slip(
@@ -934,8 +945,7 @@ def cpg_stick_slip_exact_slip(u, p):
             ("p", p, 1),
         )
     )
-    u_dot = np.empty(batch + (2,))
-    u_ddot = np.empty(batch + (2,))
+    (u_dot, u_ddot) = _rt.outputs(out, (("u_dot", (2,)), ("u_ddot", (2,))), batch, (u, p))
     if batch == ():
         u = np.ascontiguousarray(u)
         p = np.ascontiguousarray(p)
@@ -943,10 +953,19 @@ def cpg_stick_slip_exact_slip(u, p):
             _buf(u), _buf(p), _buf(u_dot), _buf(u_ddot)
         )
     else:
-        u, u_stride = _build.batched(u, batch, (2,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_cpg_stick_slip_exact_slip_batch(
-            _build.count(batch), _buf(u), u_stride, _buf(p), p_stride, _buf(u_dot), _buf(u_ddot)
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_cpg_stick_slip_exact_slip_batch,
+            _build.count(batch),
+            _build.threads_for(threads, _build.count(batch), 11768),
+            (
+                _build.batched(u, batch, (2,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (u_dot, 2),
+                (u_ddot, 2),
+            ),
         )
     _build.check(status, _STATUS_cpg_stick_slip_exact_slip)
     return u_dot, u_ddot
@@ -957,12 +976,12 @@ _STATUS_reaction_forces_given_rates = {
     2: "z_dot: contains NaN or inf",
     3: "z_ddot: contains NaN or inf",
     4: "p: contains NaN or inf",
-    100: "masses, link lengths, g, T and h_0 must be positive",
-    101: "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+    100: "p: masses, link lengths, g, T and h_0 must be positive",
+    101: "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
 }
 
 
-def reaction_forces_given_rates(z, z_dot, z_ddot, p):
+def reaction_forces_given_rates(z, z_dot, z_ddot, p, *, out=None, threads=None):
     """Vertical momentum and reactions (regular part) for given CPG rates, either group standing.
 
     Equations: Grzelczyk et al. c. 2016, eq 1-2, 5-10 with R_RA = 2 R_LA, R_LB = 2 R_RB; rates given. Operations: 739.
@@ -979,6 +998,16 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
         d²z/dt² of groups A and B [1/s^2]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (P_y, R_total, R), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
+    threads : int, optional
+        Threads a batch is split over, in contiguous runs of states (the GIL is released;
+        the results are bit-identical to one thread's). Default: one thread for each
+        272 states (about 2e5 operations, far more than starting a thread's share
+        costs), at least 1 and at most the CPUs this process may use.
 
     Returns
     -------
@@ -992,12 +1021,17 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
+    # one state, float64, C-contiguous, no out=: straight to C
     if (
-        _one(z, (4,)) and _one(z_dot, (4,)) and _one(z_ddot, (4,)) and _one(p, (44,))
-    ):  # one state, float64, C-contiguous: straight to C
+        out is None
+        and _one(z, (4,))
+        and _one(z_dot, (4,))
+        and _one(z_ddot, (4,))
+        and _one(p, (44,))
+    ):
         P_y = np.empty((2,))
         R_total = np.empty((2,))
         R = np.empty((2, 4))
@@ -1019,9 +1053,9 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
             ("p", p, 1),
         )
     )
-    P_y = np.empty(batch + (2,))
-    R_total = np.empty(batch + (2,))
-    R = np.empty(batch + (2, 4))
+    (P_y, R_total, R) = _rt.outputs(
+        out, (("P_y", (2,)), ("R_total", (2,)), ("R", (2, 4))), batch, (z, z_dot, z_ddot, p)
+    )
     if batch == ():
         z = np.ascontiguousarray(z)
         z_dot = np.ascontiguousarray(z_dot)
@@ -1031,23 +1065,22 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
             _buf(z), _buf(z_dot), _buf(z_ddot), _buf(p), _buf(P_y), _buf(R_total), _buf(R)
         )
     else:
-        z, z_stride = _build.batched(z, batch, (4,))
-        z_dot, z_dot_stride = _build.batched(z_dot, batch, (4,))
-        z_ddot, z_ddot_stride = _build.batched(z_ddot, batch, (4,))
-        p, p_stride = _build.batched(p, batch, (44,))
-        status = _lib.tripod_contact_reaction_forces_given_rates_batch(
+        status = _build.run_batch(
+            _buf,
+            _lib.tripod_contact_reaction_forces_given_rates_batch,
             _build.count(batch),
-            _buf(z),
-            z_stride,
-            _buf(z_dot),
-            z_dot_stride,
-            _buf(z_ddot),
-            z_ddot_stride,
-            _buf(p),
-            p_stride,
-            _buf(P_y),
-            _buf(R_total),
-            _buf(R),
+            _build.threads_for(threads, _build.count(batch), 272),
+            (
+                _build.batched(z, batch, (4,)),
+                _build.batched(z_dot, batch, (4,)),
+                _build.batched(z_ddot, batch, (4,)),
+                _build.batched(p, batch, (44,)),
+            ),
+            (
+                (P_y, 2),
+                (R_total, 2),
+                (R, 8),
+            ),
         )
     _build.check(status, _STATUS_reaction_forces_given_rates)
     return P_y, R_total, R

@@ -11691,7 +11691,7 @@ def _build_advance_forward_dynamics() -> Function:
             )
             / (g27 * g56),
             1e-09,
-            "advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
+            "theta: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
         ),
     )
     return Function(
@@ -12058,7 +12058,7 @@ def _build_hoof_forward_dynamics() -> Function:
             + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0))
             + m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)),
             1e-09,
-            "hoof: the generalised inertia I is singular at this theta (or these p)",
+            "theta: hoof: the generalised inertia I is singular at this theta (or these p)",
         ),
     )
     return Function(
@@ -12298,7 +12298,7 @@ def _build_balance_forward_dynamics() -> Function:
             + m_s * ((a_s * g0 - b_s * g1) * (a_s * g0 - b_s * g1))
             + m_s * ((-a_s * g1 - b_s * g0) * (-a_s * g1 - b_s * g0)),
             1e-09,
-            "balance: the generalised inertia I is singular at this theta (or these p)",
+            "theta: balance: the generalised inertia I is singular at this theta (or these p)",
         ),
     )
     return Function(
@@ -12549,7 +12549,7 @@ def _build_propelling_T() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -13202,7 +13202,7 @@ def _build_propelling_T_dot() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -13531,7 +13531,7 @@ def _build_propelling_mass_matrix() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -14258,7 +14258,7 @@ def _build_propelling_coriolis() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -14465,7 +14465,7 @@ def _build_propelling_gravity() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -14652,7 +14652,7 @@ def _build_propelling_friction() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -15524,7 +15524,7 @@ def _build_propelling_inverse_dynamics() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(
@@ -16644,7 +16644,7 @@ def _build_propelling_forward_dynamics() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
         (
             g173
@@ -16681,7 +16681,7 @@ def _build_propelling_forward_dynamics() -> Function:
             )
             / (g116 * g143),
             1e-09,
-            "propelling: the generalised inertia I is singular at this theta (or these p)",
+            "theta: propelling: the generalised inertia I is singular at this theta (or these p)",
         ),
     )
     return Function(
@@ -17438,7 +17438,7 @@ def _build_propelling_follower_force() -> Function:
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         ),
     )
     return Function(

@@ -227,7 +227,7 @@ def _build_cpg_hopf_rhs() -> Function:
         t9 * (t7 + hopf_alpha * t3 * t8) / t2,
         t9 * (-t3 + hopf_alpha * t7 * t8) / t6,
     )
-    guards = ((T, 0.0, "the stride period T must be positive"),)
+    guards = ((T, 0.0, "p: the stride period T must be positive"),)
     return Function(
         "cpg_hopf_rhs",
         [x, p],
@@ -265,7 +265,7 @@ def _build_cpg_van_der_pol_rhs() -> Function:
         t3 * t7 / t6,
         t7 * (-t8 + t3 * vdp_eps * (1 - (t8 * t8))) / t2,
     )
-    guards = ((T, 0.0, "the stride period T must be positive"),)
+    guards = ((T, 0.0, "p: the stride period T must be positive"),)
     return Function(
         "cpg_van_der_pol_rhs",
         [x, p],
@@ -302,7 +302,7 @@ def _build_cpg_rayleigh_rhs() -> Function:
         t3 * t7 / t6,
         t7 * (-t4 - t5 - t6 * xa + ray_eps * t3 * (1 - (t3 * t3))) / t2,
     )
-    guards = ((T, 0.0, "the stride period T must be positive"),)
+    guards = ((T, 0.0, "p: the stride period T must be positive"),)
     return Function(
         "cpg_rayleigh_rhs",
         [x, p],
@@ -352,9 +352,9 @@ def _build_cpg_stick_slip_rhs() -> Function:
         / t5,
     )
     guards = (
-        (T, 0.0, "the stride period T must be positive"),
-        (ss_eps, 0.0, "ss_eps must be positive (stick-slip friction law)"),
-        (ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)"),
+        (T, 0.0, "p: the stride period T must be positive"),
+        (ss_eps, 0.0, "p: ss_eps must be positive (stick-slip friction law)"),
+        (ss_vs, 0.0, "p: ss_vs must be positive (stick-slip friction law)"),
     )
     return Function(
         "cpg_stick_slip_rhs",
@@ -456,7 +456,7 @@ def _build_leg_angles() -> Function:
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         ),
         (
             1
@@ -466,7 +466,7 @@ def _build_leg_angles() -> Function:
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         ),
         (
             ca.fmin(
@@ -476,7 +476,7 @@ def _build_leg_angles() -> Function:
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         ),
     )
     return Function(
@@ -557,7 +557,7 @@ def _build_support_heights() -> Function:
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         ),
         (
             1
@@ -567,7 +567,7 @@ def _build_support_heights() -> Function:
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         ),
         (
             ca.fmin(
@@ -577,7 +577,7 @@ def _build_support_heights() -> Function:
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         ),
     )
     return Function(
@@ -1246,7 +1246,7 @@ def _build_mass_centre_kinematics() -> Function:
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         ),
         (
             1
@@ -1256,7 +1256,7 @@ def _build_mass_centre_kinematics() -> Function:
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         ),
         (
             ca.fmin(
@@ -1266,7 +1266,7 @@ def _build_mass_centre_kinematics() -> Function:
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         ),
     )
     return Function(
@@ -1921,7 +1921,7 @@ def _build_reaction_forces() -> Function:
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         ),
         (
             1
@@ -1931,7 +1931,7 @@ def _build_reaction_forces() -> Function:
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         ),
         (
             ca.fmin(
@@ -1941,7 +1941,7 @@ def _build_reaction_forces() -> Function:
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         ),
     )
     return Function(
@@ -1975,7 +1975,7 @@ def _build_cpg_stick_slip_exact_slip() -> Function:
         t2,
         -va - t0 * t1 * t2 * (-2 + 2 * va),
     )
-    guards = ((ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)"),)
+    guards = ((ss_vs, 0.0, "p: ss_vs must be positive (stick-slip friction law)"),)
     return Function(
         "cpg_stick_slip_exact_slip",
         [u, p],
@@ -2418,7 +2418,7 @@ def _build_reaction_forces_given_rates() -> Function:
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         ),
         (
             ca.fmin(
@@ -2428,7 +2428,7 @@ def _build_reaction_forces_given_rates() -> Function:
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         ),
     )
     return Function(

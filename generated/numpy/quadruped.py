@@ -12162,7 +12162,7 @@ def advance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     Raises
     ------
     ValueError
-        advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)
+        theta: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)
     """
     theta = _rt.as_input(theta, "theta", (3,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -12314,7 +12314,7 @@ def _advance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
             )
             / (g27 * g56),
             1e-09,
-            "advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
+            "theta: advance: the generalised inertia I is singular at this theta (det I / prod diag I ~ 0)",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_3)
@@ -13136,7 +13136,7 @@ def hoof_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     Raises
     ------
     ValueError
-        hoof: the generalised inertia I is singular at this theta (or these p)
+        theta: hoof: the generalised inertia I is singular at this theta (or these p)
     """
     theta = _rt.as_input(theta, "theta", (1,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (1,))
@@ -13181,7 +13181,7 @@ def _hoof_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
             + m_4 * ((d_4z * g1 - d_4x * g0) * (d_4z * g1 - d_4x * g0))
             + m_4 * ((-d_4x * g1 - d_4z * g0) * (-d_4x * g1 - d_4z * g0)),
             1e-09,
-            "hoof: the generalised inertia I is singular at this theta (or these p)",
+            "theta: hoof: the generalised inertia I is singular at this theta (or these p)",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof)
@@ -13625,7 +13625,7 @@ def balance_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     Raises
     ------
     ValueError
-        balance: the generalised inertia I is singular at this theta (or these p)
+        theta: balance: the generalised inertia I is singular at this theta (or these p)
     """
     theta = _rt.as_input(theta, "theta", (1,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (1,))
@@ -13670,7 +13670,7 @@ def _balance_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
             + m_s * ((a_s * g0 - b_s * g1) * (a_s * g0 - b_s * g1))
             + m_s * ((-a_s * g1 - b_s * g0) * (-a_s * g1 - b_s * g0)),
             1e-09,
-            "balance: the generalised inertia I is singular at this theta (or these p)",
+            "theta: balance: the generalised inertia I is singular at this theta (or these p)",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_s)
@@ -13706,7 +13706,7 @@ def propelling_T(theta, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     p = _rt.as_input(p, "p", (35,))
@@ -13780,7 +13780,7 @@ def _propelling_T(theta, p, T):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = d_3 - l_23
@@ -14044,7 +14044,7 @@ def propelling_T_dot(theta, theta_dot, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -14124,7 +14124,7 @@ def _propelling_T_dot(theta, theta_dot, p, Tdot_qd):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
@@ -14750,7 +14750,7 @@ def propelling_mass_matrix(theta, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     p = _rt.as_input(p, "p", (35,))
@@ -14830,7 +14830,7 @@ def _propelling_mass_matrix(theta, p, inertia):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
@@ -15114,7 +15114,7 @@ def propelling_coriolis(theta, theta_dot, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -15199,7 +15199,7 @@ def _propelling_coriolis(theta, theta_dot, p, C):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_hoof_i)
@@ -15910,7 +15910,7 @@ def propelling_gravity(theta, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     p = _rt.as_input(p, "p", (35,))
@@ -15988,7 +15988,7 @@ def _propelling_gravity(theta, p, tau_g):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
@@ -16158,7 +16158,7 @@ def propelling_friction(theta, theta_dot, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -16237,7 +16237,7 @@ def _propelling_friction(theta, theta_dot, p, tau_f):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
@@ -16384,7 +16384,7 @@ def propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -16478,7 +16478,7 @@ def _propelling_inverse_dynamics(theta, theta_dot, theta_ddot, p, tau):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.cos(th_knee_i)
@@ -17325,8 +17325,8 @@ def propelling_forward_dynamics(theta, theta_dot, tau, p, *, out=None):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
-        propelling: the generalised inertia I is singular at this theta (or these p)
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: the generalised inertia I is singular at this theta (or these p)
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -17659,7 +17659,7 @@ def _propelling_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
         _rt.check_guard(
             g173
@@ -17696,7 +17696,7 @@ def _propelling_forward_dynamics(theta, theta_dot, tau, p, theta_ddot):
             )
             / (g116 * g143),
             1e-09,
-            "propelling: the generalised inertia I is singular at this theta (or these p)",
+            "theta: propelling: the generalised inertia I is singular at this theta (or these p)",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)
@@ -18635,7 +18635,7 @@ def _propelling_closure(theta, p, f):
         )
 
 
-def propelling_follower_force(theta, theta_dot, theta_ddot, p):
+def propelling_follower_force(theta, theta_dot, theta_ddot, p, *, out=None):
     """Ground force on the following (passive) leg's hoof, λ of eq 10 for the closure: J_dᵀ λ = Q_dᵀ (M ṫ + R M t - Tᵍ) + f θ̇ᴰ; the follower carries -F_z (z down).
 
     Equations: Bennani & Giri 1996, eq 10, 12-19 (the multipliers the complement eliminates). Operations: 1277.
@@ -18650,6 +18650,10 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
         accelerations θ̈ᴵ [rad/s^2]
     p : array, shape (..., 35)
         parameter vector, order PARAM_NAMES [SI]
+    out : array, shape (..., 2), optional
+        Where to write F: a writeable, C-contiguous float64 array of the batch's
+        shape, sharing no memory with an input. It is written and returned; no output
+        is allocated. Else ValueError naming it. Default: a new array.
 
     Returns
     -------
@@ -18659,7 +18663,7 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
     Raises
     ------
     ValueError
-        propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
+        theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined
     """
     theta = _rt.as_input(theta, "theta", (5,))
     theta_dot = _rt.as_input(theta_dot, "theta_dot", (3,))
@@ -18673,7 +18677,7 @@ def propelling_follower_force(theta, theta_dot, theta_ddot, p):
             ("p", p, 1),
         )
     )
-    F = np.empty(batch + (2,))
+    (F,) = _rt.outputs(out, (("F", (2,)),), batch, (theta, theta_dot, theta_ddot, p))
     for part in _rt.chunks(batch, 8192):
         _propelling_follower_force(
             _rt.part(theta, 1, batch, part),
@@ -18751,7 +18755,7 @@ def _propelling_follower_force(theta, theta_dot, theta_ddot, p, F):
                 / (l_12 * l_23)
             ),
             1e-06,
-            "propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
+            "theta: propelling: J_d is singular (passive leg j stretched, theta[4] = th_knee_j at 0 or pi): H = -J_d^-1 J_i of eq 15 is undefined",
         )
     with _rt.float_errors(quiet=False):
         t0 = np.sin(th_hoof_i)

@@ -195,7 +195,7 @@ def cpg_hopf_rhs(x, p, *, out=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     x = _rt.as_input(x, "x", (2,))
     p = _rt.as_input(p, "p", (44,))
@@ -227,7 +227,7 @@ def _cpg_hopf_rhs(x, p, x_dot):
     hopf_w_hi = p[..., 27]
     hopf_P0 = p[..., 28]
     with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
-        _rt.check_guard(T, 0.0, "the stride period T must be positive")
+        _rt.check_guard(T, 0.0, "p: the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * hopf_x_hi
         t1 = (1 / 2) * hopf_x_lo
@@ -267,7 +267,7 @@ def cpg_van_der_pol_rhs(x, p, *, out=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     x = _rt.as_input(x, "x", (2,))
     p = _rt.as_input(p, "p", (44,))
@@ -299,7 +299,7 @@ def _cpg_van_der_pol_rhs(x, p, x_dot):
     vdp_w_hi = p[..., 32]
     vdp_P0 = p[..., 33]
     with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
-        _rt.check_guard(T, 0.0, "the stride period T must be positive")
+        _rt.check_guard(T, 0.0, "p: the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * vdp_w_hi
         t1 = (1 / 2) * vdp_w_lo
@@ -338,7 +338,7 @@ def cpg_rayleigh_rhs(x, p, *, out=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
+        p: the stride period T must be positive
     """
     x = _rt.as_input(x, "x", (2,))
     p = _rt.as_input(p, "p", (44,))
@@ -370,7 +370,7 @@ def _cpg_rayleigh_rhs(x, p, x_dot):
     ray_w_hi = p[..., 37]
     ray_P0 = p[..., 38]
     with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
-        _rt.check_guard(T, 0.0, "the stride period T must be positive")
+        _rt.check_guard(T, 0.0, "p: the stride period T must be positive")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * ray_w_hi
         t1 = (1 / 2) * ray_w_lo
@@ -410,9 +410,9 @@ def cpg_stick_slip_rhs(x, p, *, out=None):
     Raises
     ------
     ValueError
-        the stride period T must be positive
-        ss_eps must be positive (stick-slip friction law)
-        ss_vs must be positive (stick-slip friction law)
+        p: the stride period T must be positive
+        p: ss_eps must be positive (stick-slip friction law)
+        p: ss_vs must be positive (stick-slip friction law)
     """
     x = _rt.as_input(x, "x", (2,))
     p = _rt.as_input(p, "p", (44,))
@@ -447,9 +447,9 @@ def _cpg_stick_slip_rhs(x, p, x_dot):
     ss_w_hi = p[..., 42]
     ss_P0 = p[..., 43]
     with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
-        _rt.check_guard(T, 0.0, "the stride period T must be positive")
-        _rt.check_guard(ss_eps, 0.0, "ss_eps must be positive (stick-slip friction law)")
-        _rt.check_guard(ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)")
+        _rt.check_guard(T, 0.0, "p: the stride period T must be positive")
+        _rt.check_guard(ss_eps, 0.0, "p: ss_eps must be positive (stick-slip friction law)")
+        _rt.check_guard(ss_vs, 0.0, "p: ss_vs must be positive (stick-slip friction law)")
     with _rt.float_errors(quiet=False):
         t0 = (1 / 2) * ss_x_hi
         t1 = (1 / 2) * ss_x_lo
@@ -501,9 +501,9 @@ def leg_angles(z, p, *, out=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     z = _rt.as_input(z, "z", (4,))
     p = _rt.as_input(p, "p", (44,))
@@ -575,7 +575,7 @@ def _leg_angles(z, p, phi, foot):
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         )
         _rt.check_guard(
             1
@@ -585,7 +585,7 @@ def _leg_angles(z, p, phi, foot):
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         )
         _rt.check_guard(
             np.minimum(
@@ -596,7 +596,7 @@ def _leg_angles(z, p, phi, foot):
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         )
     with _rt.float_errors(quiet=False):
         t0 = (1 / 4) * stride
@@ -663,9 +663,9 @@ def support_heights(z, p, *, out=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     z = _rt.as_input(z, "z", (4,))
     p = _rt.as_input(p, "p", (44,))
@@ -740,7 +740,7 @@ def _support_heights(z, p, h, y_C, support_A):
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         )
         _rt.check_guard(
             1
@@ -750,7 +750,7 @@ def _support_heights(z, p, h, y_C, support_A):
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         )
         _rt.check_guard(
             np.minimum(
@@ -761,7 +761,7 @@ def _support_heights(z, p, h, y_C, support_A):
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         )
     with _rt.float_errors(quiet=True):
         t0 = -h_0
@@ -808,9 +808,9 @@ def mass_centre_kinematics(z, p, *, out=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     z = _rt.as_input(z, "z", (4,))
     p = _rt.as_input(p, "p", (44,))
@@ -914,7 +914,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         )
         _rt.check_guard(
             1
@@ -924,7 +924,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         )
         _rt.check_guard(
             np.minimum(
@@ -935,7 +935,7 @@ def _mass_centre_kinematics(z, p, y, y_dot, y_ddot):
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         )
     with _rt.float_errors(quiet=True):
         t0 = (1 / 2) * H
@@ -1551,9 +1551,9 @@ def reaction_forces(z, p, *, out=None):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     z = _rt.as_input(z, "z", (4,))
     p = _rt.as_input(p, "p", (44,))
@@ -1655,7 +1655,7 @@ def _reaction_forces(z, p, R, R_total, J):
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         )
         _rt.check_guard(
             1
@@ -1665,7 +1665,7 @@ def _reaction_forces(z, p, R, R_total, J):
             * ((-3 + cpg) * (-3 + cpg))
             * ((-2 + cpg) * (-2 + cpg)),
             0.0,
-            "cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
+            "p: cpg must be 0 (Hopf), 1 (van der Pol), 2 (Rayleigh) or 3 (stick-slip)",
         )
         _rt.check_guard(
             np.minimum(
@@ -1676,7 +1676,7 @@ def _reaction_forces(z, p, R, R_total, J):
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         )
     with _rt.float_errors(quiet=True):
         t0 = xb * xb
@@ -2242,7 +2242,7 @@ def _reaction_forces(z, p, R, R_total, J):
         J[..., 0] = t397 * abs(t15 * t173 - t15 * t281)
 
 
-def cpg_stick_slip_exact_slip(u, p):
+def cpg_stick_slip_exact_slip(u, p, *, out=None):
     """Exact stick-slip CPG, slip arc (v_r = 1 - v > 0): u' and u'' in dimensionless time.
 
     Equations: Grzelczyk et al. c. 2016, §3 (CPG): the limit ss_eps -> 0 of cpg_stick_slip_rhs; stick: u' = (1, 0). Operations: 17.
@@ -2255,6 +2255,11 @@ def cpg_stick_slip_exact_slip(u, p):
         raw dimensionless stick-slip state (q, v = dq/ds), unit belt speed [1]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 2 arrays (u_dot, u_ddot), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -2266,7 +2271,7 @@ def cpg_stick_slip_exact_slip(u, p):
     Raises
     ------
     ValueError
-        ss_vs must be positive (stick-slip friction law)
+        p: ss_vs must be positive (stick-slip friction law)
     """
     u = _rt.as_input(u, "u", (2,))
     p = _rt.as_input(p, "p", (44,))
@@ -2276,8 +2281,7 @@ def cpg_stick_slip_exact_slip(u, p):
             ("p", p, 1),
         )
     )
-    u_dot = np.empty(batch + (2,))
-    u_ddot = np.empty(batch + (2,))
+    (u_dot, u_ddot) = _rt.outputs(out, (("u_dot", (2,)), ("u_ddot", (2,))), batch, (u, p))
     for part in _rt.chunks(batch, 65536):
         _cpg_stick_slip_exact_slip(
             _rt.part(u, 1, batch, part),
@@ -2296,7 +2300,7 @@ def _cpg_stick_slip_exact_slip(u, p, u_dot, u_ddot):
     ss_fk = p[..., 21]
     ss_vs = p[..., 22]
     with _rt.float_errors(quiet=True):  # a singular state may divide by 0: its guard refuses it
-        _rt.check_guard(ss_vs, 0.0, "ss_vs must be positive (stick-slip friction law)")
+        _rt.check_guard(ss_vs, 0.0, "p: ss_vs must be positive (stick-slip friction law)")
     with _rt.float_errors(quiet=False):
         t0 = 1.0 / (ss_vs * ss_vs)
         t1 = (ss_fs - ss_fk) * np.exp(-t0 * ((1 - va) * (1 - va)))
@@ -2307,7 +2311,7 @@ def _cpg_stick_slip_exact_slip(u, p, u_dot, u_ddot):
         u_ddot[..., 1] = -va - t0 * t1 * t2 * (-2 + 2 * va)
 
 
-def reaction_forces_given_rates(z, z_dot, z_ddot, p):
+def reaction_forces_given_rates(z, z_dot, z_ddot, p, *, out=None):
     """Vertical momentum and reactions (regular part) for given CPG rates, either group standing.
 
     Equations: Grzelczyk et al. c. 2016, eq 1-2, 5-10 with R_RA = 2 R_LA, R_LB = 2 R_RB; rates given. Operations: 739.
@@ -2324,6 +2328,11 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
         d²z/dt² of groups A and B [1/s^2]
     p : array, shape (..., 44)
         parameter vector, order PARAM_NAMES [SI]
+    out : tuple of 3 arrays (P_y, R_total, R), optional
+        Where to write the outputs, in this order: writeable, C-contiguous float64 arrays
+        of the batch's shapes (see Returns), sharing no memory with an input or with each
+        other. They are written and returned; no output is allocated. Else ValueError
+        naming the one at fault. Default: new arrays.
 
     Returns
     -------
@@ -2337,8 +2346,8 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
     Raises
     ------
     ValueError
-        masses, link lengths, g, T and h_0 must be positive
-        foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
+        p: masses, link lengths, g, T and h_0 must be positive
+        z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))
     """
     z = _rt.as_input(z, "z", (4,))
     z_dot = _rt.as_input(z_dot, "z_dot", (4,))
@@ -2352,9 +2361,9 @@ def reaction_forces_given_rates(z, z_dot, z_ddot, p):
             ("p", p, 1),
         )
     )
-    P_y = np.empty(batch + (2,))
-    R_total = np.empty(batch + (2,))
-    R = np.empty(batch + (2, 4))
+    (P_y, R_total, R) = _rt.outputs(
+        out, (("P_y", (2,)), ("R_total", (2,)), ("R", (2, 4))), batch, (z, z_dot, z_ddot, p)
+    )
     for part in _rt.chunks(batch, 8192):
         _reaction_forces_given_rates(
             _rt.part(z, 1, batch, part),
@@ -2428,7 +2437,7 @@ def _reaction_forces_given_rates(z, z_dot, z_ddot, p, P_y, R_total, R):
                 m_3,
             ),
             0.0,
-            "masses, link lengths, g, T and h_0 must be positive",
+            "p: masses, link lengths, g, T and h_0 must be positive",
         )
         _rt.check_guard(
             np.minimum(
@@ -2439,7 +2448,7 @@ def _reaction_forces_given_rates(z, z_dot, z_ddot, p, P_y, R_total, R):
                 g8 - g5 - g7,
             ),
             0.0,
-            "foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
+            "z: foot target unreachable for the leg lengths (d outside (l_3-l_2, l_2+l_3))",
         )
     with _rt.float_errors(quiet=False):
         t0 = M_B + 6 * m_1 + 6 * m_2 + 6 * m_3

@@ -231,14 +231,6 @@ CASES = [
 ]
 IDS = [c.id for c in CASES]
 
-# Messages that do not name their argument (a defect of the models' guard texts, reported):
-# the tripod's parameter and target guards, and the quadruped's leg-mechanism guards, which
-# start with the function's name instead of the argument's.
-UNNAMED = {c.id for c in CASES if c.model == "tripod_contact"} | {
-    "qp-propelling-stretched",
-    "qp-advance-massless",
-}
-
 
 def _call(backend: str, case: Case):
     mod = importlib.import_module(f"generated.{backend}.{case.model}")
@@ -262,21 +254,7 @@ def test_guard_raises_its_message(case, backend):
         _call(backend, case)
 
 
-@pytest.mark.parametrize(
-    "case",
-    [
-        pytest.param(
-            c,
-            marks=pytest.mark.xfail(
-                strict=True, reason="guard message does not name its argument (model text)"
-            ),
-        )
-        if c.id in UNNAMED
-        else c
-        for c in CASES
-    ],
-    ids=IDS,
-)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_guard_message_names_the_argument(case):
     with pytest.raises(ValueError) as err:
         _call("numpy", case)

@@ -296,13 +296,40 @@ def generate(
         if check:
             diff = tuple(unified_diff(tmp, out, rels))
             return Generated(rels, diff, time.perf_counter() - start)
-        for rel in rels:
-            target = out / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(tmp / rel, target)
+        _move_all(tmp, out, rels)
         return Generated(rels, (), time.perf_counter() - start)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _move_all(src: Path, out: Path, rels: Sequence[Path]) -> None:
+    """Move ``src/rel`` onto ``out/rel`` for every rel, all or nothing.
+
+    Each file it replaces is first moved aside into a folder beside ``out``; if any move
+    fails (a full disk, Ctrl-C), the new files are removed and the old ones put back, so
+    ``out`` is as it was, and the error is raised.
+    """
+    aside = Path(tempfile.mkdtemp(prefix=".derive-old-", dir=out.parent))
+    done: list[tuple[str, Path]] = []  # ("aside" | "placed", rel), in order
+    try:
+        for rel in rels:
+            target = out / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            if target.exists():
+                (aside / rel).parent.mkdir(parents=True, exist_ok=True)
+                os.replace(target, aside / rel)
+                done.append(("aside", rel))
+            os.replace(src / rel, target)
+            done.append(("placed", rel))
+    except BaseException:
+        for step, rel in reversed(done):
+            if step == "placed":
+                (out / rel).unlink(missing_ok=True)
+            else:
+                os.replace(aside / rel, out / rel)
+        raise
+    finally:
+        shutil.rmtree(aside, ignore_errors=True)
 
 
 def export_urdf(model: str, overrides: dict[str, float]) -> str:

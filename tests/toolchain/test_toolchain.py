@@ -206,14 +206,7 @@ def test_failure_in_the_format_step_leaves_the_tree(committed, monkeypatch):
     "when",
     [
         "first",
-        pytest.param(
-            "middle",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="pipeline.generate moves the files one by one with os.replace: a "
-                "failure after the first move leaves a mixed tree (a pipeline bug, reported)",
-            ),
-        ),
+        "middle",
     ],
 )
 def test_failure_while_moving_files_leaves_the_tree(committed, monkeypatch, when):
@@ -232,6 +225,7 @@ def test_failure_while_moving_files_leaves_the_tree(committed, monkeypatch, when
         if state["armed"]:
             state["calls"] += 1
             if state["calls"] == state["fail_at"]:
+                state["failed"] = True
                 raise OSError(28, "injected: no space left on device")
         return real_replace(src, dst)
 
@@ -240,6 +234,6 @@ def test_failure_while_moving_files_leaves_the_tree(committed, monkeypatch, when
     with pytest.raises(OSError, match="injected"):
         pipeline.generate(TWO_MODELS, committed, use_cache=False)
     monkeypatch.setattr(pipeline.os, "replace", real_replace)
-    assert state["calls"] == state["fail_at"] and state["fail_at"] >= 1
+    assert state.get("failed") and state["fail_at"] >= 1  # the rollback moves files back
     assert not any(p.name.startswith(".derive-") for p in committed.parent.iterdir())
     assert _snapshot(committed) == before

@@ -99,6 +99,20 @@ def render_model(name: str, model, lowered, out: Path) -> list[Path]:
     return written
 
 
+def write_package_files(out: Path) -> list[Path]:
+    """Write every backend's package-level files into ``out`` (rendered ``PACKAGE_TEMPLATES``
+    and stamped copies of the run-time sources, ``PACKAGE_FILES``); return their paths."""
+    written = []
+    for backend in BACKENDS:
+        for template, rel in backend.PACKAGE_TEMPLATES:
+            _write(out / rel, render(template, PackageSpec()))
+            written.append(out / rel)
+        for source, rel in backend.PACKAGE_FILES:
+            _write(out / rel, stamped(source, STAMP))
+            written.append(out / rel)
+    return written
+
+
 def derive_model(name: str, out: Path) -> list[Path]:
     """Derive one model and render every backend's files into ``out``; return the paths."""
     with _Step(name, "derive") as step:
@@ -127,10 +141,7 @@ def derive_spec(model, out: Path, package: bool = True) -> list[Path]:
         written = render_model(name, model, lowered, Path(out))
     step.done(f"{len(written)} files")
     if package:
-        for backend in BACKENDS:
-            for template, rel in backend.PACKAGE_TEMPLATES:
-                _write(Path(out) / rel, render(template, PackageSpec()))
-                written.append(Path(out) / rel)
+        written += write_package_files(Path(out))
     with _Step(name, "format") as step:
         format_python([f for f in written if f.suffix == ".py"])
         format_c([f for f in written if f.suffix in (".c", ".h")])
@@ -218,15 +229,8 @@ def derive_all(models: Sequence[str], out: Path, use_cache: bool = False) -> lis
         else:
             cached += hit
     fresh = _derive_models(todo, out)
-    package = PackageSpec()
     new = [f for written in fresh.values() for f in written]
-    for backend in BACKENDS:
-        for template, rel in backend.PACKAGE_TEMPLATES:
-            _write(out / rel, render(template, package))
-            new.append(out / rel)
-        for source, rel in backend.PACKAGE_FILES:
-            _write(out / rel, stamped(source, STAMP))
-            new.append(out / rel)
+    new += write_package_files(out)
     with _Step("all", "format") as step:
         format_python([f for f in new if f.suffix == ".py"])
         format_c([f for f in new if f.suffix in (".c", ".h")])

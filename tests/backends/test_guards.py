@@ -85,7 +85,10 @@ def _tc(fn: str, **bad: float) -> Callable[[object], tuple]:
         p = m.params(**bad)
         if fn.startswith("cpg_"):
             return (np.array([0.3, -0.2]), p)
-        return (np.array([0.2, 0.1, -0.2, -0.1]), p)
+        z = np.array([0.2, 0.1, -0.2, -0.1])
+        if fn == "reaction_forces_given_rates":
+            return (z, np.array([0.1, -0.3, 0.2, 0.4]), np.array([-1.0, 0.5, 0.3, -0.2]), p)
+        return (z, p)
 
     return args
 
@@ -173,6 +176,25 @@ CASES = [
     ),
     Case(
         "tc-reach", "tripod_contact", "leg_angles", _tc("leg_angles", D_0=0.3), "unreachable", "z"
+    ),
+    *(
+        Case(
+            f"tc-rates-{n}",
+            "tripod_contact",
+            "reaction_forces_given_rates",
+            _tc("reaction_forces_given_rates", **{n: 0.0}),
+            _TC_POSITIVE,
+            "p",
+        )
+        for n in ("M_B", "l_2")
+    ),
+    Case(
+        "tc-rates-reach",
+        "tripod_contact",
+        "reaction_forces_given_rates",
+        _tc("reaction_forces_given_rates", D_0=0.3),
+        "unreachable",
+        "z",
     ),
     Case(
         "tc-rhs-T",

@@ -1,7 +1,9 @@
 """Build and load the C sources of generated/c through cffi (API mode), cached by hash.
 
 The cache lives in ``$LEGDYN_CACHE`` or ``$XDG_CACHE_HOME/legdyn`` (default ``~/.cache/legdyn``),
-one extension module per source hash. A build happens in a private temporary folder and the
+one extension module per source hash. The code is built for the machine it runs on
+(``-O3 -march=native``, the cache keyed by the CPU too); ``LEGDYN_PORTABLE=1`` builds the
+portable ``-std=c99 -O2`` code instead. A build happens in a private temporary folder and the
 result is moved into place with an atomic rename, so concurrent first imports all succeed and
 a changed source (a new hash) is rebuilt.
 
@@ -34,18 +36,38 @@ import numpy as np
 from generated._runtime import cache_dir
 
 HERE = Path(__file__).resolve().parent
-CFLAGS = ("-std=c99", "-O2")
+PORTABLE = os.environ.get("LEGDYN_PORTABLE", "") not in ("", "0")
+# The machine's own instruction set by default (the cache is keyed by the CPU, see _cpu());
+# LEGDYN_PORTABLE=1 builds the portable -O2 code that any machine of the platform runs.
+CFLAGS = ("-std=c99", "-O2") if PORTABLE else ("-std=c99", "-O3", "-march=native")
 # Extra compile and link flags, e.g. "-fsanitize=address,undefined" (part of the cache key).
 EXTRA_FLAGS = tuple(os.environ.get("LEGDYN_CFLAGS", "").split())
 _EXT = importlib.machinery.EXTENSION_SUFFIXES[0]
 
 
+def _cpu() -> str:
+    """What ``-march=native`` depends on: the CPU's model and feature flags (Linux), else the
+    processor name; empty for a portable build, which any machine of the platform runs."""
+    if PORTABLE:
+        return ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            keep = [ln for ln in f if ln.startswith(("model name", "flags", "Features"))]
+        return "".join(dict.fromkeys(keep))  # the first CPU's lines, in order
+    except OSError:
+        import platform
+
+        return platform.processor() or platform.machine()
+
+
 def _hash(*parts: bytes) -> str:
-    """16 hex digits of ``parts`` with the build flags, the platform and the Python tag."""
+    """16 hex digits of ``parts`` with the build flags, the CPU (for a native build), the
+    platform and the Python tag."""
     h = hashlib.sha256()
     for part in (
         *parts,
         " ".join(CFLAGS + EXTRA_FLAGS).encode(),
+        _cpu().encode(),
         sysconfig.get_platform().encode(),
         sys.implementation.cache_tag.encode(),
     ):

@@ -249,10 +249,18 @@ def adam_sources(robot: str, names: Names, out: Path) -> tuple[dict | None, str]
         from adam.core.constants import Representations
     except ImportError as e:
         return None, f"adam-robotics not installed (the bench extra): {e}"
-    import casadi as cs
-
     g = names.defaults[names.params.index("g")]
     t0 = time.perf_counter()
+    try:
+        return _adam_sources(robot, names, out, g, t0, KinDynComputations, Representations)
+    except Exception as e:  # adam's own limits (a1: a joint without <origin>) are a row note
+        return None, f"adam-robotics failed on {robot_urdf(robot).name}: {type(e).__name__}: {e}"
+
+
+def _adam_sources(robot, names, out, g, t0, KinDynComputations, Representations):
+    """:func:`adam_sources` once adam is imported."""
+    import casadi as cs
+
     kd = KinDynComputations(
         str(robot_urdf(robot)),
         joints_name_list=list(names.v[6:]),
@@ -453,8 +461,11 @@ class Built:
     adam_note: str
 
 
-def build_harness(robot: str, gen: Path, names: Names, pinocchio: str) -> Built:
-    """The harness binary of ``robot`` (``pinocchio``: "always", "if-cached", "never")."""
+def build_harness(
+    robot: str, gen: Path, names: Names, pinocchio: str, with_o2: bool = True
+) -> Built:
+    """The harness binary of ``robot`` (``pinocchio``: "always", "if-cached", "never";
+    ``with_o2``: also the -O2 build, for the robots of O2_ROBOTS)."""
     cc_id, cxx_id = cbuild.compiler_version(cbuild.CC), cbuild.compiler_version(cbuild.CXX)
     api = (BENCH / "urdf_api.h").read_bytes()
     with tempfile.TemporaryDirectory(prefix=f"legdyn-urdf-{robot}-") as snap:
@@ -480,7 +491,7 @@ def build_harness(robot: str, gen: Path, names: Names, pinocchio: str) -> Built:
             flavours.append(
                 ("c_optimized", "optimized", " ".join((*cbuild.CFLAGS, "-DLEGDYN_OPTIMIZED")))
             )
-        if robot in O2_ROBOTS:
+        if with_o2 and robot in O2_ROBOTS:
             flavour_source(src, robot, "o2", (), trig)
             gen_obj("c_o2", snapdir / f"{robot}_o2.c", O2_FLAGS)
             flavours.append(("c_o2", "o2", " ".join(O2_FLAGS)))
@@ -723,7 +734,7 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     if os.environ.get("LEGDYN_BENCH_PINOCCHIO") in ("always", "never", "if-cached"):
         mode = os.environ["LEGDYN_BENCH_PINOCCHIO"]
     t0 = time.perf_counter()
-    b = build_harness(robot, gen, names, mode)
+    b = build_harness(robot, gen, names, mode, with_o2=not args.quick)
     rraw: dict = {
         "derive": dinfo,
         "build": {

@@ -30,7 +30,12 @@ def quick(tmp_path_factory):
         if shutil.which(tool) is None:
             pytest.skip(f"no {tool}")
     pytest.importorskip("pinocchio")
-    pytest.importorskip("example_robot_data")
+    from urdf_robots import example_robot
+
+    try:
+        example_robot("solo_description/robots/solo12.urdf")
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
     out = tmp_path_factory.mktemp("bench")
     proc = subprocess.run(
         [sys.executable, str(RUN), "--quick", "--only", "urdf", "--out", str(out)],
@@ -76,7 +81,6 @@ def test_every_algorithm_is_timed_with_its_floor(quick):
                 lo, hi = r["ratio_ci95"]
                 assert lo <= r["ratio_paired"] <= hi or math.isnan(lo), r
         assert by_case[f"solo12_{alg}_c"]["bound"] in (None, 0.15, 0.25, 0.18)
-    assert by_case["solo12_crba_c_o2"]["o2_over_native"] > 0
 
 
 def test_ops_and_times_rows(quick):
@@ -89,3 +93,21 @@ def test_ops_and_times_rows(quick):
     text = (out / "bench.md").read_text()
     for case in ("solo12_rnea_c", "solo12_crba_c_optimized", "solo12_check", "solo12_ops"):
         assert f"`{case}`" in text
+
+
+def test_adam_rows(quick):
+    _, by_case, raw = quick
+    for case in ("solo12_crba_c_vs_adam", "solo12_nle_c_vs_adam"):
+        r = by_case[case]
+        assert r["bound"] == 0.5, r
+        try:
+            import adam  # noqa: F401
+        except ImportError:
+            assert r["legdyn"] is None and "adam" in r["note"], r
+            continue
+        # adam's compiled CasADi functions give the same M and bias force (1e-10) as ours
+        chk = raw["urdf"]["solo12"]["harness"]["check"]["adam"]
+        assert chk["status"] == 0
+        assert chk["M_vs_portable"]["max_rel"] <= 1e-10
+        assert chk["h_vs_portable_nle"]["max_rel"] <= 1e-10
+        assert r["anchor_value"] > 0 and math.isclose(r["ratio"], r["legdyn"] / r["anchor_value"])

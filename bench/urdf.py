@@ -10,9 +10,12 @@ repository):
    template sources, so a later ``--quick`` run reuses it;
 2. one binary (bench/urdf_harness.cpp) links the generated ``<robot>.c`` built three ways (the
    portable source -O3 -march=native; the same with -DLEGDYN_OPTIMIZED; and -O2 without
-   -march, what a portable build gives), bench/urdf_kernels.c (the floor: the joint angles'
-   sines and cosines alone, the stores alone) and bench/urdf_pinocchio.cpp (Pinocchio 4.1,
-   header-only, the same flags); every object is cached by a hash of what it is built from;
+   -march, what a portable build gives; ``--quick``: not the -O2 one), adam's CasADi functions
+   generated to C when adam-robotics (the bench extra) is installed and reads the URDF,
+   bench/urdf_kernels.c (the floor: the joint angles' sines and cosines alone, and the stores
+   of the function's nonzero outputs alone: structural zeros can be stored wider) and
+   bench/urdf_pinocchio.cpp (Pinocchio 4.1, header-only, the same flags); every object is
+   cached by a hash of what it is built from;
 3. the harness checks, at the one timed state, that every flavour equals Pinocchio (M against
    crba symmetrised, LOCAL and WORLD; tau against rnea; ddq against aba, LOCAL and WORLD; nle
    against nonLinearEffects; the frame Jacobians against computeJointJacobians +
@@ -853,12 +856,19 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
             ours = m(case)
             sincos_case = "limit_sincos_c_optimized" if fl == "c_optimized" else "limit_sincos_c"
             sincos = m(sincos_case) or m("limit_sincos_c")
-            store = m(f"limit_store_{STORES[alg]}")
+            kind = STORES[alg]
+            full_store = m(f"limit_store_{kind}")
+            store = m(f"limit_store_{kind}_nonzero") or full_store
+            nstored = (
+                res.get("nonzeros", {}).get(kind, nstore[kind]) if kind != "v" else nstore[kind]
+            )
             floor = sincos + store
             extra: dict = {
                 "floor_ns": floor,
                 "floor_sincos_ns": sincos,
                 "floor_store_ns": store,
+                "floor_stores": nstored,
+                "all_stores_ns": full_store,
                 "repeats": nreps,
             }
             note = [f"{robot}_{FUNCTION[alg]} ({FLAVOUR_DOC[fl]})"]
@@ -886,8 +896,9 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
                         )
                 note.append(
                     f"floor {floor:.0f} ns = {b.ntrig} sin/cos pairs {sincos:.0f} + "
-                    f"{nstore[STORES[alg]]} stores {store:.0f} = {floor / anchor_ns:.3f} of "
-                    f"Pinocchio; ours is {ours / floor:.1f}x the floor"
+                    f"{nstored} stores of the nonzero outputs {store:.0f} = "
+                    f"{floor / anchor_ns:.3f} of Pinocchio (all {nstore[kind]} stores: "
+                    f"{full_store:.0f} ns); ours is {ours / floor:.1f}x the floor"
                 )
                 if alg == "crba" and m("pin_crba_local_symmetrised"):
                     sym = m("pin_crba_local_symmetrised")

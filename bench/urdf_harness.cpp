@@ -379,10 +379,21 @@ int main(int argc, char** argv) {
                        return t1 - t0;
                      }});
   }
+  // stores of every output, and of the nonzero ones only (M and J have structural zeros,
+  // which generated code may store wider than one a store)
+  auto nonzeros = [](const std::vector<double>& x) {
+    size_t n = 0;
+    for (double e : x) n += e != 0.0;
+    return std::max<size_t>(n, 1);
+  };
   const std::pair<const char*, size_t> stores[] = {
       {"limit_store_M", static_cast<size_t>(nv) * nv},
       {"limit_store_v", static_cast<size_t>(nv)},
-      {"limit_store_J", static_cast<size_t>(nf) * 6 * nv}};
+      {"limit_store_J", static_cast<size_t>(nf) * 6 * nv},
+      {"limit_store_M_nonzero", nonzeros(outs[0].M)},
+      {"limit_store_J_nonzero", nonzeros(outs[0].J)}};
+  std::printf(",\n  \"nonzeros\": {\"M\": %zu, \"J\": %zu}", nonzeros(outs[0].M),
+              nonzeros(outs[0].J));
   for (const auto& st : stores) {
     const size_t n = st.second;
     cases.push_back({st.first, [&, n](size_t iters) {

@@ -587,6 +587,24 @@ def sidecar(o: cbuild._Obj) -> Path:
     return o.path().with_suffix(".json")
 
 
+def compile_alone(src: Path, tmp: Path) -> dict[str, float]:
+    """Wall and CPU seconds of one compilation of ``src`` with the harness's flags (and -O2
+    without -march), nothing else compiled beside it."""
+    out = {}
+    for key, flags in (("", cbuild.CFLAGS), ("o2_", O2_FLAGS)):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run(
+            [cbuild.CC, *flags, "-c", str(src), "-o", str(tmp / f"{src.stem}-{key}alone.o")],
+            check=True,
+            capture_output=True,
+        )
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out[f"{key}wall_s"] = time.perf_counter() - t0
+        out[f"{key}cpu_s"] = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return out
+
+
 def compile_timed(objs: list[cbuild._Obj]) -> dict[str, float]:
     """Compile what is not cached (cbuild: two at a time); seconds per object, those of a
     cached object as measured when it was compiled (kept in a file beside it)."""
@@ -992,18 +1010,27 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     others = ", ".join(
         f"{k.removeprefix(f'urdf_{robot}_')} " + (f"{v:.1f} s" if v is not None else "unknown")
         for k, v in cs.items()
-        if k.startswith(f"urdf_{robot}_c_")
+        if k.startswith(f"urdf_{robot}_c")
     )
+    alone = None if args.quick else compile_alone(gen / "c" / f"{robot}.c", tmp)
+    rraw["compile_alone"] = alone
     rows.append(
         make_row(
             f"{robot}_c_compile",
-            cs.get(f"urdf_{robot}_c"),
+            alone["wall_s"] if alone else cs.get(f"urdf_{robot}_c"),
             "",
             None,
             "s",
-            note=f"gcc {' '.join(cbuild.CFLAGS)} -c {robot}.c ({size / 1e3:.0f} kB), wall, as "
-            f"measured when compiled (two compilations at a time, loaded machine); {others}",
+            note=f"gcc {' '.join(cbuild.CFLAGS)} -c {robot}.c ({size / 1e3:.0f} kB), wall, "
+            + (
+                f"compiled alone in this run (CPU {alone['cpu_s']:.1f} s; -O2 without -march: "
+                f"{alone['o2_wall_s']:.1f} s wall)"
+                if alone
+                else "as measured when the harness object was compiled"
+            )
+            + f"; the harness's cached builds (two compilations at a time): {others}",
             source_kb=size / 1e3,
+            cpu_s=alone["cpu_s"] if alone else None,
         )
     )
     total = sum(ops.get(f"{robot}_{f}", 0) for f in set(FUNCTION.values()))

@@ -10,9 +10,12 @@ repository):
    template sources, so a later ``--quick`` run reuses it;
 2. one binary (bench/urdf_harness.cpp) links the generated ``<robot>.c`` built three ways (the
    portable source -O3 -march=native; the same with -DLEGDYN_OPTIMIZED; and -O2 without
-   -march, what a portable build gives), bench/urdf_kernels.c (the floor: the joint angles'
-   sines and cosines alone, the stores alone) and bench/urdf_pinocchio.cpp (Pinocchio 4.1,
-   header-only, the same flags); every object is cached by a hash of what it is built from;
+   -march, what a portable build gives; ``--quick``: not the -O2 one), adam's CasADi functions
+   generated to C when adam-robotics (the bench extra) is installed and reads the URDF,
+   bench/urdf_kernels.c (the floor: the joint angles' sines and cosines alone, and the stores
+   of the function's nonzero outputs alone: structural zeros can be stored wider) and
+   bench/urdf_pinocchio.cpp (Pinocchio 4.1, header-only, the same flags); every object is
+   cached by a hash of what it is built from;
 3. the harness checks, at the one timed state, that every flavour equals Pinocchio (M against
    crba symmetrised, LOCAL and WORLD; tau against rnea; ddq against aba, LOCAL and WORLD; nle
    against nonLinearEffects; the frame Jacobians against computeJointJacobians +
@@ -249,10 +252,18 @@ def adam_sources(robot: str, names: Names, out: Path) -> tuple[dict | None, str]
         from adam.core.constants import Representations
     except ImportError as e:
         return None, f"adam-robotics not installed (the bench extra): {e}"
-    import casadi as cs
-
     g = names.defaults[names.params.index("g")]
     t0 = time.perf_counter()
+    try:
+        return _adam_sources(robot, names, out, g, t0, KinDynComputations, Representations)
+    except Exception as e:  # adam's own limits (a1: a joint without <origin>) are a row note
+        return None, f"adam-robotics failed on {robot_urdf(robot).name}: {type(e).__name__}: {e}"
+
+
+def _adam_sources(robot, names, out, g, t0, KinDynComputations, Representations):
+    """:func:`adam_sources` once adam is imported."""
+    import casadi as cs
+
     kd = KinDynComputations(
         str(robot_urdf(robot)),
         joints_name_list=list(names.v[6:]),
@@ -453,8 +464,11 @@ class Built:
     adam_note: str
 
 
-def build_harness(robot: str, gen: Path, names: Names, pinocchio: str) -> Built:
-    """The harness binary of ``robot`` (``pinocchio``: "always", "if-cached", "never")."""
+def build_harness(
+    robot: str, gen: Path, names: Names, pinocchio: str, with_o2: bool = True
+) -> Built:
+    """The harness binary of ``robot`` (``pinocchio``: "always", "if-cached", "never";
+    ``with_o2``: also the -O2 build, for the robots of O2_ROBOTS)."""
     cc_id, cxx_id = cbuild.compiler_version(cbuild.CC), cbuild.compiler_version(cbuild.CXX)
     api = (BENCH / "urdf_api.h").read_bytes()
     with tempfile.TemporaryDirectory(prefix=f"legdyn-urdf-{robot}-") as snap:
@@ -480,7 +494,7 @@ def build_harness(robot: str, gen: Path, names: Names, pinocchio: str) -> Built:
             flavours.append(
                 ("c_optimized", "optimized", " ".join((*cbuild.CFLAGS, "-DLEGDYN_OPTIMIZED")))
             )
-        if robot in O2_ROBOTS:
+        if with_o2 and robot in O2_ROBOTS:
             flavour_source(src, robot, "o2", (), trig)
             gen_obj("c_o2", snapdir / f"{robot}_o2.c", O2_FLAGS)
             flavours.append(("c_o2", "o2", " ".join(O2_FLAGS)))
@@ -571,6 +585,24 @@ def build_harness(robot: str, gen: Path, names: Names, pinocchio: str) -> Built:
 
 def sidecar(o: cbuild._Obj) -> Path:
     return o.path().with_suffix(".json")
+
+
+def compile_alone(src: Path, tmp: Path) -> dict[str, float]:
+    """Wall and CPU seconds of one compilation of ``src`` with the harness's flags (and -O2
+    without -march), nothing else compiled beside it."""
+    out = {}
+    for key, flags in (("", cbuild.CFLAGS), ("o2_", O2_FLAGS)):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run(
+            [cbuild.CC, *flags, "-c", str(src), "-o", str(tmp / f"{src.stem}-{key}alone.o")],
+            check=True,
+            capture_output=True,
+        )
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out[f"{key}wall_s"] = time.perf_counter() - t0
+        out[f"{key}cpu_s"] = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return out
 
 
 def compile_timed(objs: list[cbuild._Obj]) -> dict[str, float]:
@@ -723,7 +755,7 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     if os.environ.get("LEGDYN_BENCH_PINOCCHIO") in ("always", "never", "if-cached"):
         mode = os.environ["LEGDYN_BENCH_PINOCCHIO"]
     t0 = time.perf_counter()
-    b = build_harness(robot, gen, names, mode)
+    b = build_harness(robot, gen, names, mode, with_o2=not args.quick)
     rraw: dict = {
         "derive": dinfo,
         "build": {
@@ -842,12 +874,19 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
             ours = m(case)
             sincos_case = "limit_sincos_c_optimized" if fl == "c_optimized" else "limit_sincos_c"
             sincos = m(sincos_case) or m("limit_sincos_c")
-            store = m(f"limit_store_{STORES[alg]}")
+            kind = STORES[alg]
+            full_store = m(f"limit_store_{kind}")
+            store = m(f"limit_store_{kind}_nonzero") or full_store
+            nstored = (
+                res.get("nonzeros", {}).get(kind, nstore[kind]) if kind != "v" else nstore[kind]
+            )
             floor = sincos + store
             extra: dict = {
                 "floor_ns": floor,
                 "floor_sincos_ns": sincos,
                 "floor_store_ns": store,
+                "floor_stores": nstored,
+                "all_stores_ns": full_store,
                 "repeats": nreps,
             }
             note = [f"{robot}_{FUNCTION[alg]} ({FLAVOUR_DOC[fl]})"]
@@ -875,8 +914,9 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
                         )
                 note.append(
                     f"floor {floor:.0f} ns = {b.ntrig} sin/cos pairs {sincos:.0f} + "
-                    f"{nstore[STORES[alg]]} stores {store:.0f} = {floor / anchor_ns:.3f} of "
-                    f"Pinocchio; ours is {ours / floor:.1f}x the floor"
+                    f"{nstored} stores of the nonzero outputs {store:.0f} = "
+                    f"{floor / anchor_ns:.3f} of Pinocchio (all {nstore[kind]} stores: "
+                    f"{full_store:.0f} ns); ours is {ours / floor:.1f}x the floor"
                 )
                 if alg == "crba" and m("pin_crba_local_symmetrised"):
                     sym = m("pin_crba_local_symmetrised")
@@ -970,18 +1010,27 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     others = ", ".join(
         f"{k.removeprefix(f'urdf_{robot}_')} " + (f"{v:.1f} s" if v is not None else "unknown")
         for k, v in cs.items()
-        if k.startswith(f"urdf_{robot}_c_")
+        if k.startswith(f"urdf_{robot}_c")
     )
+    alone = None if args.quick else compile_alone(gen / "c" / f"{robot}.c", tmp)
+    rraw["compile_alone"] = alone
     rows.append(
         make_row(
             f"{robot}_c_compile",
-            cs.get(f"urdf_{robot}_c"),
+            alone["wall_s"] if alone else cs.get(f"urdf_{robot}_c"),
             "",
             None,
             "s",
-            note=f"gcc {' '.join(cbuild.CFLAGS)} -c {robot}.c ({size / 1e3:.0f} kB), wall, as "
-            f"measured when compiled (two compilations at a time, loaded machine); {others}",
+            note=f"gcc {' '.join(cbuild.CFLAGS)} -c {robot}.c ({size / 1e3:.0f} kB), wall, "
+            + (
+                f"compiled alone in this run (CPU {alone['cpu_s']:.1f} s; -O2 without -march: "
+                f"{alone['o2_wall_s']:.1f} s wall)"
+                if alone
+                else "as measured when the harness object was compiled"
+            )
+            + f"; the harness's cached builds (two compilations at a time): {others}",
             source_kb=size / 1e3,
+            cpu_s=alone["cpu_s"] if alone else None,
         )
     )
     total = sum(ops.get(f"{robot}_{f}", 0) for f in set(FUNCTION.values()))

@@ -21,7 +21,7 @@ build: setup             ## compile (or fetch from the cache) every C backend mo
 	$(PY) -m generated.c
 
 test: setup              ## every test (finite differences, backends, physics, C, regeneration)
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto --dist loadfile
 
 test-fast: setup         ## the inner loop (<= 60 s): every model and backend, no slow lane
 	$(PY) -m pytest -q -m "not slow"

@@ -33,7 +33,7 @@ SLOW_MODULES = {
 # Single tests: symbolic rebuilds and long integrations.
 SLOW_TESTS = {
     "tests/derivation/test_derivation.py::test_rotation_is_orthonormal": "symbolic simplify",
-    "tests/derivation/test_derivation.py::test_equations_document_names_each_slip_of_the_audit": (
+    "tests/derivation/test_derivation.py::test_equations_document_names_each_known_slip": (
         "symbolic rebuild of the hexapod"
     ),
     "tests/derivation/test_quadruped.py::test_closed_chain_four_bar": "symbolic rebuild",

@@ -8,7 +8,7 @@ the algorithm (linear in the links for RNEA and ABA, the tree's depth times its 
 and the symbolic work is seconds. The NOC form stays the reference: the tests prove
 ``crba(...) == Tᵀ M T`` and ``rnea(...) == M v̇ + C v - τᵍ``.
 
-Conventions (those of Pinocchio's LOCAL frame and of seed 000's ν): a twist is ``[v; ω]``,
+Conventions (those of Pinocchio's LOCAL frame and of the hexapod report's ν): a twist is ``[v; ω]``,
 the velocity of the frame's origin and the angular velocity, both in the frame's axes; a
 wrench is ``[f; n]``, force and moment about the frame's origin. A link's frame is its parent's
 moved by ``offset`` (parent axes), turned by the fixed ``rotation`` of the joint's placement

@@ -172,9 +172,10 @@ def add_urdf(
     except BaseException:
         for f in written:
             f.unlink(missing_ok=True)
-        derive.models.MODELS.pop(name, None)
-        sys.modules.pop(f"derive.models.{name}", None)
+        _unregister_module(name, models_dir)
         raise
+    if models_dir != MODELS_DIR:  # a folder outside the repository: leave this process as it was
+        _unregister_module(name, models_dir)
     files = tuple(generated_dir / rel for rel in result.files)
     return Registered(model_file, urdf_file, files, result.seconds)
 
@@ -192,6 +193,16 @@ def _write_atomic(target: Path, data: bytes, format_file=None) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _unregister_module(name: str, models_dir: Path) -> None:
+    """Undo :func:`_register_module` (the model, its module and a folder outside the repo)."""
+    derive.models.MODELS.pop(name, None)
+    sys.modules.pop(f"derive.models.{name}", None)
+    if models_dir != MODELS_DIR:
+        derive.models.__path__[:] = [
+            p for p in derive.models.__path__ if Path(p).resolve() != models_dir
+        ]
 
 
 def _register_module(name: str, models_dir: Path) -> None:

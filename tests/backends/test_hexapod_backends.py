@@ -1,4 +1,4 @@
-"""Backends agree, finite differences, bad input: the generated hexapod functions (seed 000)."""
+"""Backends agree, finite differences, bad input: the generated hexapod functions."""
 
 from __future__ import annotations
 

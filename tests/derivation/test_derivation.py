@@ -1,4 +1,4 @@
-"""The symbolic side: mechanics helpers and what the hexapod derivation finds in seed 000."""
+"""The symbolic side: mechanics helpers and what the derivation finds in the hexapod report."""
 
 from __future__ import annotations
 
@@ -52,8 +52,8 @@ def _entry(number):
     return next(e for e in hx.equations() if e.number == number)
 
 
-def test_equations_document_names_each_slip_of_the_audit():
-    """The computed differences reach AUDIT.md's verdicts on their own."""
+def test_equations_document_names_each_known_slip():
+    """The computed differences reach the known slips' verdicts on their own."""
     assert _entry("4 (R)").verdict == "agrees"
     assert _entry("4 (T)").verdict == "agrees"
     assert _entry("14").verdict == "typo" and "I_{I}" in _entry("14").difference

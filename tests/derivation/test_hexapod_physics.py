@@ -68,7 +68,7 @@ def test_free_fall(hx_c):
 )
 def test_standing_tripod_is_an_equilibrium(hx_np, hx_c, overrides, shares):
     """Tripod {1,4,5} stands level, legs vertical, no torque, when its springs carry the weight
-    in the static shares of AUDIT eq 9: middle leg mgβ/(β+γ), outer legs mgγ/(2(β+γ)) each.
+    in the static shares of eq 9: middle leg mgβ/(β+γ), outer legs mgγ/(2(β+γ)) each.
     With stiffnesses in proportion to the shares every leg compresses by the same δ and ẋ = 0
     at z = -(l₀ - δ) (atol 1e-12)."""
     p = hx_np.params(**overrides)
@@ -141,7 +141,7 @@ def test_planar_reduction_is_what_the_assumptions_give(hx_np, rng):
 
 def test_unicycle_is_planar_with_no_side_slip(hx_np, rng):
     """Eq 17 = eq 15-16 with v ≡ 0, except that keeping v ≡ 0 takes the lateral force
-    F_y = m u r that `unicycle` reports (AUDIT eq 17)."""
+    F_y = m u r that `unicycle` reports (eq 17)."""
     p = hx_np.default_params()
     m = p[_index(hx_np, "m")]
     for _ in range(5):
@@ -165,7 +165,7 @@ def test_tripod_stance_alternates(hx_np, hx_c):
 
 def test_hip_reaction_only_changes_pitch_moment(hx_np, rng):
     """legdyn's eq 7 keeps the hip-motor reaction: the moment differs from α_i × F_i by exactly
-    -Σ leg_i τ_φi about y_B (AUDIT eq 7)."""
+    -Σ leg_i τ_φi about y_B (eq 7)."""
     p = hx_np.default_params()
     a, b, c = (p[_index(hx_np, n)] for n in ("d_alpha", "d_beta", "d_gamma"))
     alphas = np.array([[a, b, 0], [a, -b, 0], [0, c, 0], [0, -c, 0], [-a, b, 0], [-a, -b, 0]])

@@ -1,4 +1,4 @@
-"""Quadruped (seed 002): the natural-orthogonal-complement engine and its generated functions.
+"""Quadruped (Bennani & Giri): the natural-orthogonal-complement engine and its generated functions.
 
 Finite differences use central differences with step ``H = 1e-6`` (errors O(H²) ≈ 1e-12 times
 the third derivative, plus round-off ≈ 1e-16 / H ≈ 1e-10), so they are compared at ``atol 1e-8``.
@@ -81,9 +81,9 @@ def _potential(theta, p=P0):
     return -p[PI["g"]] * sum(p[PI[f"m_{t}"]] * G[2] for t, G in zip("123", Gs, strict=True))
 
 
-# --- the engine against the paper's corrected T (AUDIT.md) -----------------------------------
+# --- the engine against the paper's T, corrected ---------------------------------------------
 def test_T_equals_corrected_eq30_31():
-    """T equals the corrected single-leg T of AUDIT.md (typed in here, inertial components)."""
+    """T equals the corrected single-leg T of the paper (typed in here, inertial components)."""
     for theta, _, _ in _states(3):
         t2, t3, t4 = theta
         d2, d3, l12 = P0[PI["d_2"]], P0[PI["d_3"]], P0[PI["l_12"]]

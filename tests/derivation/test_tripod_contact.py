@@ -1,4 +1,4 @@
-"""Tripod-contact model (seed 001): statics, exact accelerations, momentum balance, CPGs, backends.
+"""Tripod contact (Grzelczyk et al.): statics, exact accelerations, momenta, CPGs, backends.
 
 Tolerances are stated at each assertion. "At rest" means T = 1e12 s: every CPG rate scales as
 1/T, so joint velocities ~1e-12 and accelerations ~1e-24 of their T = 1 s values.
@@ -19,7 +19,7 @@ from generated.numpy import tripod_contact as tc
 
 OSC = ("hopf", "van_der_pol", "rayleigh", "stick_slip")
 W = 3.92 * 9.81  # M_tot g of Table 1: 38.4552 N
-R_CENTRAL, R_LATERAL = 19.2276, 9.6138  # AUDIT.md, Table 1
+R_CENTRAL, R_LATERAL = 19.2276, 9.6138  # Table 1
 
 
 def backend(name):
@@ -90,7 +90,7 @@ def test_heights_match_eq3_and_the_mapping():
     lift = d["H"] * (1 - z[:, [1, 3]]) / 2
     np.testing.assert_allclose(h, d["h_0"] - lift, rtol=0, atol=1e-14)
     np.testing.assert_allclose(y_C[:, 0], h.max(axis=1), rtol=0, atol=0)
-    # AUDIT.md's posture check: φ2 ∈ 17-44°, φ3 ∈ 103-124° for the nominal reach and height
+    # the posture check: φ2 ∈ 17-44°, φ3 ∈ 103-124° for the nominal reach and height
     assert 15 < np.degrees(phi[..., 1]).min() and np.degrees(phi[..., 1]).max() < 46
     assert 100 < np.degrees(phi[..., 2]).min() and np.degrees(phi[..., 2]).max() < 126
 

@@ -70,7 +70,7 @@ def test_every_algorithm_is_timed_with_its_floor(quick):
     for alg in ALGORITHMS:
         for flavour in ("c", "c_optimized"):
             r = by_case[f"solo12_{alg}_{flavour}"]
-            assert isinstance(r["legdyn"], float) and math.isfinite(r["legdyn"]), r
+            assert isinstance(r["legdyn"], int | float) and math.isfinite(r["legdyn"]), r
             assert r["legdyn"] > 0 and r["ops"] > 0, r
             # the floor (sines and cosines + stores) is a part of the work, not more than it
             assert 0 < r["floor_ns"] and r["floor_sincos_ns"] > 0 and r["floor_store_ns"] > 0, r

@@ -304,7 +304,7 @@ def test_a1_add_urdf_with_frames(tmp_path):
         "print(json.dumps(out))",
         'out["frames"] = list(a.FRAME_NAMES)\n'
         "import inspect\n"
-        "n = len(inspect.signature(b.frame_positions).parameters)\n"  # (q) or (q, p)
+        "n = len(b.FUNCTIONS['frame_positions']['inputs'])\n"  # (q): kinematics only
         'out["positions"] = np.asarray(b.frame_positions(*(q, p)[:n])).tolist()\n'
         "print(json.dumps(out))",
     )

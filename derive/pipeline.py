@@ -131,6 +131,9 @@ def derive_spec(model, out: Path, package: bool = True) -> list[Path]:
             for template, rel in backend.PACKAGE_TEMPLATES:
                 _write(Path(out) / rel, render(template, PackageSpec()))
                 written.append(Path(out) / rel)
+            for source, rel in backend.PACKAGE_FILES:
+                _write(Path(out) / rel, stamped(source, STAMP))
+                written.append(Path(out) / rel)
     with _Step(name, "format") as step:
         format_python([f for f in written if f.suffix == ".py"])
         format_c([f for f in written if f.suffix in (".c", ".h")])

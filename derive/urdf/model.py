@@ -42,6 +42,14 @@ from derive.mechanics.spatial import (
     rnea,
     world_poses,
 )
+from derive.urdf.derivatives import (
+    base_seeds,
+    forward_mode,
+    jacobians,
+    leaves_first,
+    rotation_tangents,
+    tree_ldl,
+)
 from derive.urdf.tree import Body, RobotTree
 
 _R = {"real": True}
@@ -285,6 +293,57 @@ def _forward_dynamics(rb: _Robot, loc: Locals) -> sp.Matrix:
     return aba(
         rb.base, rb.links, _base_twist(rb), rb.tau, _gravity_in_base(rb, R0), loc, rb.floating
     )
+
+
+def _named_base_rotation(rb: _Robot, loc: Locals) -> sp.Matrix:
+    """The base rotation as ``loc`` named it (``R_base_k``; the identity for a fixed base)."""
+    if not rb.floating:
+        return sp.eye(3)
+    named = {s.name: s for s, _ in loc.items}
+    return sp.Matrix(3, 3, [named[f"{loc.prefix}R_base_{k}"] for k in range(9)])
+
+
+def _rnea_derivatives(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """``τ = RNEA(q, v, a)`` and its forward-mode derivatives ``(∂τ/∂q, ∂τ/∂v)`` (tangent
+    space; :mod:`derive.urdf.derivatives`), every derivative a named intermediate of ``loc``."""
+    tau = _general_forces(rb, loc, True, True, True)
+    R0 = _named_base_rotation(rb, loc)
+    seeds = base_seeds(rb.q, rb.v, R0, rb.floating)
+    tangents = forward_mode(loc, seeds, rotation_tangents(R0), list(tau), rb.nv)
+    dq, dv = jacobians(tangents, rb.nv)
+    return tau, dq, dv
+
+
+def _inverse_dynamics_derivatives(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix]:
+    """``(∂τ/∂q, ∂τ/∂v)`` of the RNEA (Carpentier & Mansard 2018's quantities)."""
+    _, dq, dv = _rnea_derivatives(rb, loc)
+    return dq, dv
+
+
+def _forward_dynamics_derivatives(
+    rb: _Robot, loc: Locals
+) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """``(∂a/∂q, ∂a/∂v, M⁻¹)``: ``a`` by the ABA, ``∂τ/∂(q, v)`` of the RNEA at that ``a``
+    (held fixed), then ``∂a/∂x = -M⁻¹ ∂τ/∂x`` and ``M⁻¹`` by the sparse ``Lᵀ D L`` of the
+    CRBA's M, leaves first (Carpentier & Mansard 2018, §IV)."""
+    la, lm, lr = Locals(f"{loc.prefix}a_"), Locals(f"{loc.prefix}m_"), Locals(f"{loc.prefix}r_")
+    acc = la.vector(_forward_dynamics(rb, la), "acc")
+    _, dq, dv = _rnea_derivatives(rb, lr)
+    at = dict(zip(rb.a, acc, strict=True))
+    lr.items[:] = [(s, e.xreplace(at)) for s, e in lr.items]
+    dq, dv = dq.xreplace(at), dv.xreplace(at)
+    M = _mass_matrix(rb, lm)
+    solve = tree_ldl(M, leaves_first([lk.parent for lk in rb.links], rb.floating), lm, "ldl")
+    nv = rb.nv
+    Minv = sp.zeros(nv, nv)
+    for k in range(nv):
+        Minv[:, k] = sp.Matrix(solve([1 if i == k else 0 for i in range(nv)]))
+    dadq, dadv = sp.zeros(nv, nv), sp.zeros(nv, nv)
+    for k in range(nv):
+        dadq[:, k] = -sp.Matrix(solve(list(dq[:, k])))
+        dadv[:, k] = -sp.Matrix(solve(list(dv[:, k])))
+    loc.items.extend(la.items + lr.items + lm.items)
+    return dadq, dadv, Minv
 
 
 def _first_moments(rb: _Robot, loc: Locals) -> tuple[sp.Expr, sp.Matrix]:
@@ -616,6 +675,42 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
             f"{src} §7.3, §9.3 (ABA)",
             (q, v, tau, p),
             lambda loc: (Output.of("a", _forward_dynamics(rb, loc), "m/s^2, rad/s^2", "a"),),
+            guard,
+        ),
+        fn(
+            "inverse_dynamics_derivatives",
+            "Derivatives of the inverse dynamics (Pinocchio's computeRNEADerivatives): "
+            "∂τ/∂q (tangent space: along δ of τ(q ⊕ δ)) and ∂τ/∂v, each nv × nv, by forward "
+            "mode over the RNEA's named intermediates.",
+            f"Carpentier & Mansard 2018; {src} §5.3 (RNEA)",
+            (q, v, a, p),
+            lambda loc: tuple(
+                Output.of(n, d, "N, N m per unit", doc, (nv, nv))
+                for n, d, doc in zip(
+                    ("dtau_dq", "dtau_dv"),
+                    _inverse_dynamics_derivatives(rb, loc),
+                    ("∂τ/∂q (tangent space)", "∂τ/∂v"),
+                    strict=True,
+                )
+            ),
+            guard,
+        ),
+        fn(
+            "forward_dynamics_derivatives",
+            "Derivatives of the forward dynamics (Pinocchio's computeABADerivatives): ∂a/∂q "
+            "(tangent space), ∂a/∂v and ∂a/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at the "
+            "ABA's a, M⁻¹ applied by the sparse LᵀDL factor of the CRBA's M.",
+            f"Carpentier & Mansard 2018 §IV; {src} §6.5, §7.3",
+            (q, v, tau, p),
+            lambda loc: tuple(
+                Output.of(n, d, "SI", doc, (nv, nv))
+                for n, d, doc in zip(
+                    ("da_dq", "da_dv", "da_dtau"),
+                    _forward_dynamics_derivatives(rb, loc),
+                    ("∂a/∂q (tangent space)", "∂a/∂v", "∂a/∂τ = M⁻¹"),
+                    strict=True,
+                )
+            ),
             guard,
         ),
         fn(

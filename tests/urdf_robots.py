@@ -83,3 +83,19 @@ def derive_robot(
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     modules = _import_isolated(out, name)
     return DerivedRobot(name, Path(path), spec, out / "generated", modules, seconds, cpu)
+
+
+ROBOTS = {
+    "solo12": "solo_description/robots/solo12.urdf",
+    "a1": "a1_description/urdf/a1.urdf",
+}
+_DERIVED: dict[str, DerivedRobot] = {}
+
+
+def derived_robot(name: str, tmp_path_factory) -> DerivedRobot:
+    """``ROBOTS[name]`` derived once a session, shared by every test module that asks
+    (``tmp_path_factory``: pytest's session factory, for the folder)."""
+    if name not in _DERIVED:
+        out = tmp_path_factory.mktemp(f"urdf_{name}")
+        _DERIVED[name] = derive_robot(example_robot(ROBOTS[name]), name, out)
+    return _DERIVED[name]

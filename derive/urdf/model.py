@@ -28,6 +28,13 @@ import re
 import sympy as sp
 
 from derive.codegen.spec import FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.mechanics.derivatives import (
+    base_seeds,
+    forward_mode,
+    jacobians,
+    minv_products,
+    rotation_tangents,
+)
 from derive.mechanics.rotations import skew
 from derive.mechanics.spatial import (
     BodyInertia,
@@ -41,14 +48,6 @@ from derive.mechanics.spatial import (
     motion_subspace,
     rnea,
     world_poses,
-)
-from derive.urdf.derivatives import (
-    base_seeds,
-    forward_mode,
-    jacobians,
-    leaves_first,
-    rotation_tangents,
-    tree_ldl,
 )
 from derive.urdf.tree import Body, RobotTree
 
@@ -305,7 +304,7 @@ def _named_base_rotation(rb: _Robot, loc: Locals) -> sp.Matrix:
 
 def _rnea_derivatives(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     """``τ = RNEA(q, v, a)`` and its forward-mode derivatives ``(∂τ/∂q, ∂τ/∂v)`` (tangent
-    space; :mod:`derive.urdf.derivatives`), every derivative a named intermediate of ``loc``."""
+    space; :mod:`derive.mechanics.derivatives`), each derivative a named intermediate."""
     tau = _general_forces(rb, loc, True, True, True)
     R0 = _named_base_rotation(rb, loc)
     seeds = base_seeds(rb.q, rb.v, R0, rb.floating)
@@ -333,15 +332,8 @@ def _forward_dynamics_derivatives(
     lr.items[:] = [(s, e.xreplace(at)) for s, e in lr.items]
     dq, dv = dq.xreplace(at), dv.xreplace(at)
     M = _mass_matrix(rb, lm)
-    solve = tree_ldl(M, leaves_first([lk.parent for lk in rb.links], rb.floating), lm, "ldl")
-    nv = rb.nv
-    Minv = sp.zeros(nv, nv)
-    for k in range(nv):
-        Minv[:, k] = sp.Matrix(solve([1 if i == k else 0 for i in range(nv)]))
-    dadq, dadv = sp.zeros(nv, nv), sp.zeros(nv, nv)
-    for k in range(nv):
-        dadq[:, k] = -sp.Matrix(solve(list(dq[:, k])))
-        dadv[:, k] = -sp.Matrix(solve(list(dv[:, k])))
+    parents = [lk.parent for lk in rb.links]
+    (dadq, dadv), Minv = minv_products(M, parents, rb.floating, (dq, dv), lm)
     loc.items.extend(la.items + lr.items + lm.items)
     return dadq, dadv, Minv
 
@@ -584,8 +576,9 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
     -------
     ModelSpec
         ``mass_matrix``, ``nonlinear_effects``, ``generalized_gravity``, ``inverse_dynamics``,
-        ``forward_dynamics``, ``frame_positions``, ``frame_rotations``, ``frame_jacobians``,
-        ``frame_drifts``, ``center_of_mass``, ``centroidal_momentum_matrix``,
+        ``forward_dynamics``, ``inverse_dynamics_derivatives``,
+        ``forward_dynamics_derivatives``, ``frame_positions``, ``frame_rotations``,
+        ``frame_jacobians``, ``frame_drifts``, ``center_of_mass``, ``centroidal_momentum_matrix``,
         ``kinetic_energy``, ``potential_energy``, ``integrate``.
 
     Raises
@@ -814,6 +807,16 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
     notes = (
         "FRAME_NAMES (rows of the frame functions): " + ", ".join(names) + ".",
         _m_sparsity(M_struct, v_names),
+        "Derivatives: `inverse_dynamics_derivatives` and `forward_dynamics_derivatives` sit "
+        "in the table right after `inverse_dynamics` and `forward_dynamics`, whose op counts "
+        "they compare with. They are forward mode over the RNEA's named intermediates "
+        "(Carpentier & Mansard, Analytical Derivatives of Rigid Body Dynamics Algorithms, "
+        "2018, give the same quantities by analytical recursions): each body's quantities are "
+        "carried along every direction that moves them (the base's six velocities and three "
+        "rotations, its ancestors' angles and rates), so ∂τ/∂(q, v) costs several RNEAs; "
+        "`forward_dynamics_derivatives` holds an ABA for a, those RNEA derivatives at that a, "
+        "the CRBA's M and 3 nv sparse triangular solve pairs with its leaves-first LᵀDL "
+        "(∂a/∂x = -M⁻¹ ∂τ/∂x, ∂a/∂τ = M⁻¹; no inverse is formed).",
         "Parameters: every body's mass m_<body>, mass centre c<x|y|z>_<body> (body axes) and "
         "inertia I<ij>_<body> about the mass centre (body axes; merged fixed links included "
         "exactly), and g; defaults from the URDF. Joint placements and axes are numbers in "

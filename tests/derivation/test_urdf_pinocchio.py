@@ -16,12 +16,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import call
-from urdf_robots import BACKENDS, derive_robot, example_robot
+from urdf_robots import BACKENDS, ROBOTS, derive_robot, derived_robot
 
-ROBOTS = {
-    "solo12": "solo_description/robots/solo12.urdf",
-    "a1": "a1_description/urdf/a1.urdf",
-}
 STATES = 20
 RTOL = 1e-10
 FUNCTIONS = (
@@ -44,16 +40,9 @@ FUNCTIONS = (
 
 @pytest.fixture(scope="session")
 def derived(tmp_path_factory):
-    """Each robot derived once a session (``derived(name)``)."""
-    cache = {}
-
-    def get(name: str):
-        if name not in cache:
-            out = tmp_path_factory.mktemp(f"urdf_{name}")
-            cache[name] = derive_robot(example_robot(ROBOTS[name]), name, out)
-        return cache[name]
-
-    return get
+    """Each robot derived once a session (``derived(name)``; the cache is shared with the
+    other URDF test modules)."""
+    return lambda name: derived_robot(name, tmp_path_factory)
 
 
 def pin_model(robot) -> pin.Model:

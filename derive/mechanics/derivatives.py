@@ -1,13 +1,15 @@
-"""Derivatives of the inverse and forward dynamics of a URDF robot, for optimal control.
+"""Derivatives of the inverse and forward dynamics of a tree, for optimal control.
 
 ``inverse_dynamics_derivatives(q, v, a, p)`` gives ``(∂τ/∂q, ∂τ/∂v)`` and
 ``forward_dynamics_derivatives(q, v, tau, p)`` gives ``(∂a/∂q, ∂a/∂v, ∂a/∂τ = M⁻¹)``, each
 nv × nv, as Pinocchio's ``computeRNEADerivatives`` and ``computeABADerivatives``
 (Carpentier & Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", 2018).
-``∂/∂q`` is taken in the tangent space: the derivative along δ of ``f(q ⊕ δ)`` at δ = 0, for
-the free flyer δ = [linear, angular] in base axes (Pinocchio's ``integrate``), so that the
-base rotation moves as ``R(q ⊕ δ) = R (1 + S(δ_ang)) + O(δ²)`` and its position as
-``p + R δ_lin``.
+For a URDF robot (:mod:`derive.urdf.model`) ``∂/∂q`` is taken in the tangent space: the
+derivative along δ of ``f(q ⊕ δ)`` at δ = 0, for the free flyer δ = [linear, angular] in base
+axes (Pinocchio's ``integrate``), so that the base rotation moves as ``R(q ⊕ δ) = R (1 +
+S(δ_ang)) + O(δ²)`` and its position as ``p + R δ_lin`` (:func:`base_seeds`); for coordinates
+that are a vector space (the seed quadruped's Euler angles) it is the plain partial
+derivative (:func:`coordinate_seeds`).
 
 How: forward mode over the straight-line program of the RNEA (the named intermediates of
 :mod:`derive.mechanics.spatial`). For each binding ``t = f(x₁, …)`` in order, and each of the
@@ -68,6 +70,17 @@ def base_seeds(
         seeds.update(tan)
     for k in range(nv):
         seeds[v[k]] = {nv + k: sp.S.One}
+    return seeds
+
+
+def coordinate_seeds(q: Sequence[sp.Symbol], v: Sequence[sp.Symbol]) -> dict[sp.Symbol, Tangent]:
+    """Plain coordinates: ``dq_k/dδq_k = 1`` (directions ``0 … nq-1``, nq = nv), then
+    ``dv_k/dδv_k = 1`` (directions ``nv …``)."""
+    nv = len(v)
+    if len(q) != nv:
+        raise ValueError(f"coordinate_seeds: q has {len(q)} entries, v {nv}: expected equal")
+    seeds: dict[sp.Symbol, Tangent] = {s: {k: sp.S.One} for k, s in enumerate(q)}
+    seeds.update({s: {nv + k: sp.S.One} for k, s in enumerate(v)})
     return seeds
 
 
@@ -210,11 +223,37 @@ def leaves_first(parents: Sequence[int | None], floating: bool) -> list[int]:
     return [off + j for j in reversed(range(len(parents)))] + list(reversed(range(off)))
 
 
+def minv_products(
+    M: sp.Matrix,
+    parents: Sequence[int | None],
+    floating: bool,
+    columns: Sequence[sp.Matrix],
+    loc: Locals,
+) -> tuple[list[sp.Matrix], sp.Matrix]:
+    """``-M⁻¹ X`` for each matrix ``X`` of ``columns``, and ``M⁻¹`` itself, by the leaves-first
+    ``Lᵀ D L`` of M (:func:`tree_ldl`), column by column: ``∂a/∂x = -M⁻¹ ∂τ/∂x`` and
+    ``∂a/∂τ = M⁻¹`` (Carpentier & Mansard 2018, §IV)."""
+    nv = M.shape[0]
+    solve = tree_ldl(M, leaves_first(parents, floating), loc, "ldl")
+    Minv = sp.zeros(nv, nv)
+    for k in range(nv):
+        Minv[:, k] = sp.Matrix(solve([1 if i == k else 0 for i in range(nv)]))
+    out = []
+    for X in columns:
+        Y = sp.zeros(nv, X.shape[1])
+        for k in range(X.shape[1]):
+            Y[:, k] = -sp.Matrix(solve(list(X[:, k])))
+        out.append(Y)
+    return out, Minv
+
+
 __all__ = [
     "base_seeds",
+    "coordinate_seeds",
     "forward_mode",
     "jacobians",
     "leaves_first",
+    "minv_products",
     "rotation_tangents",
     "tree_ldl",
 ]

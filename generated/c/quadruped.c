@@ -11705,7 +11705,7 @@ int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, siz
 
 /* Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included,
  * are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates.
- * Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24; 23181 operations. */
+ * Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018; 23181 operations. */
 int quadruped_inverse_dynamics_derivatives(const double* restrict q, const double* restrict v,
                                            const double* restrict vdot, const double* restrict p,
                                            double* restrict dtau_dq, double* restrict dtau_dv) {
@@ -23364,7 +23364,7 @@ int quadruped_inverse_dynamics_derivatives_batch_soa(size_t n, const double* res
 
 /* Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v)
  * at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included).
- * Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24; 51206 operations. */
+ * Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV; 51206 operations. */
 int quadruped_forward_dynamics_derivatives(const double* restrict q, const double* restrict v,
                                            const double* restrict tau, const double* restrict p,
                                            double* restrict dvdot_dq, double* restrict dvdot_dv,

@@ -216,7 +216,7 @@ int quadruped_forward_dynamics_batch_soa(size_t n, const double* restrict q, siz
 
 /* Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included,
  * are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates.
- * Equations: Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24. Operations: 23181.
+ * Equations: Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018. Operations: 23181.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] vdot 22 doubles [m/s^2, rad/s^2]: v̇
@@ -244,7 +244,7 @@ int quadruped_inverse_dynamics_derivatives_batch_soa(size_t n, const double* res
 
 /* Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v)
  * at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included).
- * Equations: Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24. Operations: 51206.
+ * Equations: Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV. Operations: 51206.
  * @param[in] q 22 doubles [m, rad]: q = [x, y, z, roll, pitch, yaw, 16 joint angles], Q_NAMES
  * @param[in] v 22 doubles [m/s, rad/s]: v = [u, v, w, p, q, r] in platform axes, joint rates
  * @param[in] tau 22 doubles [N, N m]: generalised force: base wrench, joint torques

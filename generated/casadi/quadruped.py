@@ -196,12 +196,12 @@ FUNCTIONS = {
     "inverse_dynamics_derivatives": {
         "inputs": [("q", (22,)), ("v", (22,)), ("vdot", (22,)), ("p", (35,))],
         "outputs": [("dtau_dq", (22, 22)), ("dtau_dv", (22, 22))],
-        "doc": "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. (Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24)",
+        "doc": "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. (Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018)",
     },
     "forward_dynamics_derivatives": {
         "inputs": [("q", (22,)), ("v", (22,)), ("tau", (22,)), ("p", (35,))],
         "outputs": [("dvdot_dq", (22, 22)), ("dvdot_dv", (22, 22)), ("dvdot_dtau", (22, 22))],
-        "doc": "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). (Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24)",
+        "doc": "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). (Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV)",
     },
     "kinematics": {
         "inputs": [("q", (22,)), ("v", (22,))],
@@ -10313,7 +10313,7 @@ def _build_forward_dynamics() -> Function:
 
 
 def _build_inverse_dynamics_derivatives() -> Function:
-    """Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24; 23181 operations."""
+    """Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018; 23181 operations."""
     q = ca.SX.sym("q", 22)
     v = ca.SX.sym("v", 22)
     vdot = ca.SX.sym("vdot", 22)
@@ -28560,7 +28560,7 @@ def _build_inverse_dynamics_derivatives() -> Function:
 
 
 def _build_forward_dynamics_derivatives() -> Function:
-    """Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24; 51206 operations."""
+    """Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV; 51206 operations."""
     q = ca.SX.sym("q", 22)
     v = ca.SX.sym("v", 22)
     tau = ca.SX.sym("tau", 22)

@@ -174,12 +174,12 @@ FUNCTIONS = {
     "inverse_dynamics_derivatives": {
         "inputs": [("q", (22,)), ("v", (22,)), ("vdot", (22,)), ("p", (35,))],
         "outputs": [("dtau_dq", (22, 22)), ("dtau_dv", (22, 22))],
-        "doc": "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. (Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24)",
+        "doc": "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates. (Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018)",
     },
     "forward_dynamics_derivatives": {
         "inputs": [("q", (22,)), ("v", (22,)), ("tau", (22,)), ("p", (35,))],
         "outputs": [("dvdot_dq", (22, 22)), ("dvdot_dv", (22, 22)), ("dvdot_dtau", (22, 22))],
-        "doc": "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). (Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24)",
+        "doc": "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included). (Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV)",
     },
     "kinematics": {
         "inputs": [("q", (22,)), ("v", (22,))],
@@ -10739,7 +10739,7 @@ def _forward_dynamics(q, v, tau, p, vdot):
 def inverse_dynamics_derivatives(q, v, vdot, p, *, out=None):
     """Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates.
 
-    Equations: Carpentier & Mansard 2018; Bennani & Giri 1996, eq 19-24. Operations: 23181.
+    Equations: Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018. Operations: 23181.
 
     Parameters
     ----------
@@ -29326,7 +29326,7 @@ def _inverse_dynamics_derivatives(q, v, vdot, p, dtau_dq, dtau_dv):
 def forward_dynamics_derivatives(q, v, tau, p, *, out=None):
     """Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: -M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the CRBA's M (friction not included).
 
-    Equations: Carpentier & Mansard 2018 §IV; Bennani & Giri 1996, eq 19-24. Operations: 51206.
+    Equations: Bennani & Giri 1996, eq 19-24; Carpentier & Mansard 2018 §IV. Operations: 51206.
 
     Parameters
     ----------

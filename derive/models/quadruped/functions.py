@@ -434,7 +434,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX "
             "angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode "
             "over the RNEA's named intermediates.",
-            f"Carpentier & Mansard 2018; {CITE}, eq 19-24",
+            f"{CITE}, eq 19-24; Carpentier & Mansard 2018",
             (q, v, vdot, p),
             tuple(
                 Output.of(name, d, "SI", doc, (n, n))
@@ -449,7 +449,7 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: "
             "-M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the "
             "CRBA's M (friction not included).",
-            f"Carpentier & Mansard 2018 §IV; {CITE}, eq 19-24",
+            f"{CITE}, eq 19-24; Carpentier & Mansard 2018 §IV",
             (q, v, tau, p),
             tuple(
                 Output.of(name, d, "SI", doc, (n, n))

@@ -99,3 +99,20 @@ def derived_robot(name: str, tmp_path_factory) -> DerivedRobot:
         out = tmp_path_factory.mktemp(f"urdf_{name}")
         _DERIVED[name] = derive_robot(example_robot(ROBOTS[name]), name, out)
     return _DERIVED[name]
+
+
+SYNTHETIC = {"mixed": "floating", "fixed_base": "fixed"}  # preset -> base
+_SYNTHETIC: dict[str, DerivedRobot] = {}
+
+
+def derived_synthetic(name: str, tmp_path_factory) -> DerivedRobot:
+    """The synthetic preset ``name`` (:func:`derive.urdf.synthetic.preset`, seed 3) written to
+    a URDF and derived once a session as ``syn_<name>``, with the base of :data:`SYNTHETIC`."""
+    from derive.urdf.synthetic import preset
+
+    if name not in _SYNTHETIC:
+        folder = tmp_path_factory.mktemp(f"urdf_syn_{name}")
+        path = folder / f"{name}.urdf"
+        path.write_text(preset(name, seed=3), encoding="utf-8")
+        _SYNTHETIC[name] = derive_robot(path, f"syn_{name}", folder, base=SYNTHETIC[name])
+    return _SYNTHETIC[name]

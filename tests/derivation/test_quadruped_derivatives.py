@@ -5,7 +5,8 @@
 ``inverse_dynamics`` and ``forward_dynamics`` at random states, at the default parameters and
 at changed ones: error ≤ 1e-6 of the matrix's largest entry. The step is 1e-5, not 1e-6: the
 light hoof joints reach |v̇| ~ 4e4, so the round-off ε |v̇| / h of a 1e-6 step is ~1e-6 of
-∂v̇/∂v's largest entry; at 1e-5 the worst seen is ~1e-7 (truncation O(h²) below that). q's coordinates (ZYX angles) are a vector space: plain partials.
+∂v̇/∂v's largest entry; at 1e-5 the worst seen is ~1e-7 (truncation O(h²) below that).
+q's coordinates (ZYX angles) are a vector space: plain partials.
 Also ``∂v̇/∂τ · M = 1`` and the backends agree to 1e-12.
 """
 

@@ -17,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import call
-from test_urdf_pinocchio import heavier_base, pin_model, random_state
-from urdf_robots import BACKENDS, ROBOTS, derived_robot
+from test_urdf_pinocchio import heavier_base, pin_model, random_state, to_pin_q
+from urdf_robots import BACKENDS, ROBOTS, SYNTHETIC, derived_robot, derived_synthetic
 
 STATES = 20
 RTOL = 1e-9
@@ -31,6 +31,12 @@ FD_RTOL = 1e-6
 def derived(tmp_path_factory):
     """Each robot derived once a session (shared with test_urdf_pinocchio)."""
     return lambda name: derived_robot(name, tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def synthetic(tmp_path_factory):
+    """Each synthetic preset derived once a session (shared with test_urdf_pinocchio)."""
+    return lambda name: derived_synthetic(name, tmp_path_factory)
 
 
 def pinocchio_derivatives(model: pin.Model, q, v, a, tau) -> dict[str, np.ndarray]:
@@ -56,12 +62,14 @@ def ours(module, q, v, a, tau, p) -> dict[str, np.ndarray]:
     return {"dtau_dq": dq, "dtau_dv": dv, "da_dq": fq, "da_dv": fv, "da_dtau": fi}
 
 
-def worst_errors(module, model: pin.Model, p, rng) -> dict[str, float]:
-    """The worst relative error of each derivative over STATES random states."""
+def worst_errors(module, model: pin.Model, p, rng, states=None) -> dict[str, float]:
+    """The worst relative error of each derivative over STATES random states (``states``:
+    ours and Pinocchio's q of each, for robots whose q differ)."""
     worst: dict[str, float] = {}
-    for _ in range(STATES):
-        s = random_state(model, rng)
-        ref = pinocchio_derivatives(model, s["q"], s["v"], s["a"], s["tau"])
+    for k in range(STATES):
+        s = random_state(model, rng) if states is None else states[k]
+        qp = s.get("q_pin", s["q"])
+        ref = pinocchio_derivatives(model, qp, s["v"], s["a"], s["tau"])
         got = ours(module, s["q"], s["v"], s["a"], s["tau"], p)
         for k, r in ref.items():
             err = float(np.max(np.abs(got[k] - r)) / np.max(np.abs(r)))
@@ -100,6 +108,40 @@ def test_derivatives_with_heavier_base(derived, name, backend, rng):
     heavier = ours(module, s["q"], s["v"], s["a"], s["tau"], p)
     assert not np.allclose(light["dtau_dq"], heavier["dtau_dq"])
     assert not np.allclose(light["da_dtau"], heavier["da_dtau"])
+
+
+def synthetic_states(model: pin.Model, nq: int, floating: bool, rng) -> list[dict]:
+    """Random states of a synthetic robot: our q (one angle a joint) and Pinocchio's."""
+    out = []
+    for _ in range(STATES):
+        q = rng.uniform(-np.pi, np.pi, nq)
+        if floating:
+            q[:3] = rng.normal(size=3)
+            q[3:7] = rng.normal(size=4)
+            q[3:7] /= np.linalg.norm(q[3:7])
+        v, a, tau = (rng.normal(size=model.nv) for _ in range(3))
+        out.append({"q": q, "q_pin": to_pin_q(model, q, floating), "v": v, "a": a, "tau": tau})
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", list(SYNTHETIC))
+def test_synthetic_derivatives_match_pinocchio(synthetic, name, backend, rng):
+    """Prismatic joints, skew axes, inertial rpy, massless links, continuous joints, a fixed
+    base (no tangent-space base rows): every derivative at 20 states, relative error ≤ 1e-9."""
+    robot = synthetic(name)
+    floating = SYNTHETIC[name] == "floating"
+    model = (
+        pin.buildModelFromUrdf(str(robot.path), pin.JointModelFreeFlyer())
+        if floating
+        else pin.buildModelFromUrdf(str(robot.path))
+    )
+    module = robot.modules[backend]
+    states = synthetic_states(model, len(module.Q_NAMES), floating, rng)
+    worst = worst_errors(module, model, module.default_params(), rng, states)
+    bad = {k: e for k, e in worst.items() if not e <= RTOL}
+    assert not bad, f"{name}/{backend}: relative errors above {RTOL}: {bad}"
 
 
 def _columns(fn, moved, nv: int) -> np.ndarray:

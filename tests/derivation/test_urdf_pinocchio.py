@@ -16,7 +16,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import call
-from urdf_robots import BACKENDS, ROBOTS, derive_robot, derived_robot
+from urdf_robots import (
+    BACKENDS,
+    ROBOTS,
+    SYNTHETIC,
+    derive_robot,
+    derived_robot,
+    derived_synthetic,
+)
 
 STATES = 20
 RTOL = 1e-10
@@ -299,7 +306,6 @@ def test_quadruped_round_trip(quadruped_urdf, rng):
 
 
 # --- synthetic robots: prismatic joints, skew axes, inertial rpy, massless links, fixed base --
-SYNTHETIC = {"mixed": "floating", "fixed_base": "fixed"}
 
 
 def to_pin_q(model: pin.Model, q: np.ndarray, floating: bool) -> np.ndarray:
@@ -317,20 +323,9 @@ def to_pin_q(model: pin.Model, q: np.ndarray, floating: bool) -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def synthetic(tmp_path_factory):
-    """Each synthetic preset written to a URDF and derived once a session."""
-    from derive.urdf.synthetic import preset
-
-    cache = {}
-
-    def get(name: str):
-        if name not in cache:
-            folder = tmp_path_factory.mktemp(f"urdf_syn_{name}")
-            path = folder / f"{name}.urdf"
-            path.write_text(preset(name, seed=3), encoding="utf-8")
-            cache[name] = derive_robot(path, f"syn_{name}", folder, base=SYNTHETIC[name])
-        return cache[name]
-
-    return get
+    """Each synthetic preset written to a URDF and derived once a session (the cache is
+    shared with the other URDF test modules)."""
+    return lambda name: derived_synthetic(name, tmp_path_factory)
 
 
 @pytest.mark.slow

@@ -54,14 +54,16 @@ class DerivedRobot:
     cpu_seconds: float
 
 
-def _import_isolated(folder: Path, name: str) -> dict[str, ModuleType]:
+def _import_isolated(
+    folder: Path, name: str, backends: tuple[str, ...] = BACKENDS
+) -> dict[str, ModuleType]:
     """Import ``generated.<backend>.<name>`` from ``folder`` without disturbing ``generated``."""
     saved = {k: v for k, v in sys.modules.items() if k == "generated" or k.startswith("generated.")}
     for k in saved:
         del sys.modules[k]
     sys.path.insert(0, str(folder))
     try:
-        return {b: importlib.import_module(f"generated.{b}.{name}") for b in BACKENDS}
+        return {b: importlib.import_module(f"generated.{b}.{name}") for b in backends}
     finally:
         sys.path.remove(str(folder))
         for k in [k for k in sys.modules if k == "generated" or k.startswith("generated.")]:
@@ -70,7 +72,13 @@ def _import_isolated(folder: Path, name: str) -> dict[str, ModuleType]:
 
 
 def derive_robot(
-    path: Path, name: str, out: Path, frames: tuple[str, ...] = (), base: str = "floating"
+    path: Path,
+    name: str,
+    out: Path,
+    frames: tuple[str, ...] = (),
+    base: str = "floating",
+    derivatives: bool = False,
+    backends: tuple[str, ...] = BACKENDS,
 ) -> DerivedRobot:
     """Parse ``path``, build its model as ``name``, derive it into ``out/generated`` and import
     its NumPy, CasADi and C modules (the C one compiles on import, cached under
@@ -78,8 +86,64 @@ def derive_robot(
     C compile)."""
     t0, c0 = time.perf_counter(), time.process_time()
     tree = dataclasses.replace(load(path, base=base), name=name)
-    spec = build_model(tree, frames)
+    spec = build_model(tree, frames, derivatives=derivatives)
     derive_spec(spec, out / "generated")
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
-    modules = _import_isolated(out, name)
+    modules = _import_isolated(out, name, backends)
     return DerivedRobot(name, Path(path), spec, out / "generated", modules, seconds, cpu)
+
+
+ROBOTS = {
+    "solo12": "solo_description/robots/solo12.urdf",
+    "a1": "a1_description/urdf/a1.urdf",
+}
+_DERIVED: dict[str, DerivedRobot] = {}
+
+
+def derived_robot(name: str, tmp_path_factory) -> DerivedRobot:
+    """``ROBOTS[name]`` derived once a session, shared by every test module that asks
+    (``tmp_path_factory``: pytest's session factory, for the folder)."""
+    if name not in _DERIVED:
+        out = tmp_path_factory.mktemp(f"urdf_{name}")
+        _DERIVED[name] = derive_robot(example_robot(ROBOTS[name]), name, out)
+    return _DERIVED[name]
+
+
+SYNTHETIC = {"mixed": "floating", "fixed_base": "fixed"}  # preset -> base
+_SYNTHETIC: dict[str, DerivedRobot] = {}
+
+
+def derived_synthetic(name: str, tmp_path_factory) -> DerivedRobot:
+    """The synthetic preset ``name`` (:func:`derive.urdf.synthetic.preset`, seed 3) written to
+    a URDF and derived once a session as ``syn_<name>``, with the base of :data:`SYNTHETIC`."""
+    from derive.urdf.synthetic import preset
+
+    if name not in _SYNTHETIC:
+        folder = tmp_path_factory.mktemp(f"urdf_syn_{name}")
+        path = folder / f"{name}.urdf"
+        path.write_text(preset(name, seed=3), encoding="utf-8")
+        _SYNTHETIC[name] = derive_robot(path, f"syn_{name}", folder, base=SYNTHETIC[name])
+    return _SYNTHETIC[name]
+
+
+_WITH_DERIVATIVES: dict[str, DerivedRobot] = {}
+
+
+def derived_with_derivatives(name: str, tmp_path_factory) -> DerivedRobot:
+    """A robot with the two derivative functions, derived once a session: ``ROBOTS[name]`` in
+    NumPy and CasADi only (their C takes minutes to compile: solo12's 5 s become 71 s), and so
+    the synthetic "mixed"; the small fixed-base preset in all three backends (the C too)."""
+    from derive.urdf.synthetic import preset
+
+    if name not in _WITH_DERIVATIVES:
+        folder = tmp_path_factory.mktemp(f"urdf_d_{name}")
+        if name in ROBOTS:
+            path, base, backends = example_robot(ROBOTS[name]), "floating", ("numpy", "casadi")
+        else:
+            path, base = folder / f"{name}.urdf", SYNTHETIC[name]
+            backends = BACKENDS if name == "fixed_base" else ("numpy", "casadi")
+            path.write_text(preset(name, seed=3), encoding="utf-8")
+        _WITH_DERIVATIVES[name] = derive_robot(
+            path, f"d_{name}", folder, base=base, derivatives=True, backends=backends
+        )
+    return _WITH_DERIVATIVES[name]

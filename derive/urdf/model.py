@@ -28,6 +28,13 @@ import re
 import sympy as sp
 
 from derive.codegen.spec import FunctionSpec, Guard, Input, ModelSpec, Output, Param
+from derive.mechanics.derivatives import (
+    base_seeds,
+    forward_mode,
+    jacobians,
+    minv_products,
+    rotation_tangents,
+)
 from derive.mechanics.rotations import skew
 from derive.mechanics.spatial import (
     BodyInertia,
@@ -287,6 +294,50 @@ def _forward_dynamics(rb: _Robot, loc: Locals) -> sp.Matrix:
     )
 
 
+def _named_base_rotation(rb: _Robot, loc: Locals) -> sp.Matrix:
+    """The base rotation as ``loc`` named it (``R_base_k``; the identity for a fixed base)."""
+    if not rb.floating:
+        return sp.eye(3)
+    named = {s.name: s for s, _ in loc.items}
+    return sp.Matrix(3, 3, [named[f"{loc.prefix}R_base_{k}"] for k in range(9)])
+
+
+def _rnea_derivatives(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """``τ = RNEA(q, v, a)`` and its forward-mode derivatives ``(∂τ/∂q, ∂τ/∂v)`` (tangent
+    space; :mod:`derive.mechanics.derivatives`), each derivative a named intermediate."""
+    tau = _general_forces(rb, loc, True, True, True)
+    R0 = _named_base_rotation(rb, loc)
+    seeds = base_seeds(rb.q, rb.v, R0, rb.floating)
+    tangents = forward_mode(loc, seeds, rotation_tangents(R0), list(tau), rb.nv)
+    dq, dv = jacobians(tangents, rb.nv)
+    return tau, dq, dv
+
+
+def _inverse_dynamics_derivatives(rb: _Robot, loc: Locals) -> tuple[sp.Matrix, sp.Matrix]:
+    """``(∂τ/∂q, ∂τ/∂v)`` of the RNEA (Carpentier & Mansard 2018's quantities)."""
+    _, dq, dv = _rnea_derivatives(rb, loc)
+    return dq, dv
+
+
+def _forward_dynamics_derivatives(
+    rb: _Robot, loc: Locals
+) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """``(∂a/∂q, ∂a/∂v, M⁻¹)``: ``a`` by the ABA, ``∂τ/∂(q, v)`` of the RNEA at that ``a``
+    (held fixed), then ``∂a/∂x = -M⁻¹ ∂τ/∂x`` and ``M⁻¹`` by the sparse ``Lᵀ D L`` of the
+    CRBA's M, leaves first (Carpentier & Mansard 2018, §IV)."""
+    la, lm, lr = Locals(f"{loc.prefix}a_"), Locals(f"{loc.prefix}m_"), Locals(f"{loc.prefix}r_")
+    acc = la.vector(_forward_dynamics(rb, la), "acc")
+    _, dq, dv = _rnea_derivatives(rb, lr)
+    at = dict(zip(rb.a, acc, strict=True))
+    lr.items[:] = [(s, e.xreplace(at)) for s, e in lr.items]
+    dq, dv = dq.xreplace(at), dv.xreplace(at)
+    M = _mass_matrix(rb, lm)
+    parents = [lk.parent for lk in rb.links]
+    (dadq, dadv), Minv = minv_products(M, parents, rb.floating, (dq, dv), lm)
+    loc.items.extend(la.items + lr.items + lm.items)
+    return dadq, dadv, Minv
+
+
 def _first_moments(rb: _Robot, loc: Locals) -> tuple[sp.Expr, sp.Matrix]:
     """Total mass and first moment ``Σ m_i c_i`` in root axes at the root's origin, leaf to
     root: ``h_λ += m_i r_i + R_i h_i``."""
@@ -513,20 +564,39 @@ def _tree_text(rb: _Robot) -> str:
     return "\n".join(lines)
 
 
-def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
+_DERIVATIVES_NOTE = (
+    "Derivatives: `inverse_dynamics_derivatives` and `forward_dynamics_derivatives` sit in the "
+    "table right after `inverse_dynamics` and `forward_dynamics`, whose op counts they compare "
+    "with. They are forward mode over the RNEA's named intermediates (Carpentier & Mansard, "
+    "Analytical Derivatives of Rigid Body Dynamics Algorithms, 2018, give the same quantities "
+    "by analytical recursions): each body's quantities are carried along every direction that "
+    "moves them (the base's six velocities and three rotations, its ancestors' angles and "
+    "rates), so ∂τ/∂(q, v) costs several RNEAs; `forward_dynamics_derivatives` holds an ABA for"
+    " a, those RNEA derivatives at that a, the CRBA's M and 3 nv sparse triangular solve pairs "
+    "with its leaves-first LᵀDL (∂a/∂x = -M⁻¹ ∂τ/∂x, ∂a/∂τ = M⁻¹; no inverse is formed)."
+)
+"""The equations document's note on the two derivative functions."""
+
+
+def build_model(
+    tree: RobotTree, frames: tuple[str, ...] = (), derivatives: bool = False
+) -> ModelSpec:
     """The generated functions of a URDF robot (module docstring: conventions).
 
     Parameters
     ----------
     tree : the parsed robot.
     frames : extra frame (link) names beyond the leaf links.
+    derivatives : also ``inverse_dynamics_derivatives`` and ``forward_dynamics_derivatives``
+        (off by default: they multiply the C compile time by about 14 on solo12, 5 s to 71 s).
 
     Returns
     -------
     ModelSpec
         ``mass_matrix``, ``nonlinear_effects``, ``generalized_gravity``, ``inverse_dynamics``,
-        ``forward_dynamics``, ``frame_positions``, ``frame_rotations``, ``frame_jacobians``,
-        ``frame_drifts``, ``center_of_mass``, ``centroidal_momentum_matrix``,
+        ``forward_dynamics``, ``inverse_dynamics_derivatives``,
+        ``forward_dynamics_derivatives``, ``frame_positions``, ``frame_rotations``,
+        ``frame_jacobians``, ``frame_drifts``, ``center_of_mass``, ``centroidal_momentum_matrix``,
         ``kinetic_energy``, ``potential_energy``, ``integrate``.
 
     Raises
@@ -617,6 +687,49 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
             (q, v, tau, p),
             lambda loc: (Output.of("a", _forward_dynamics(rb, loc), "m/s^2, rad/s^2", "a"),),
             guard,
+        ),
+        *(
+            (
+                fn(
+                    "inverse_dynamics_derivatives",
+                    "Derivatives of the inverse dynamics (Pinocchio's "
+                    "computeRNEADerivatives): ∂τ/∂q (tangent space: along δ of τ(q ⊕ δ)) and "
+                    "∂τ/∂v, each nv × nv, by forward mode over the RNEA's named intermediates.",
+                    f"Carpentier & Mansard 2018; {src} §5.3 (RNEA)",
+                    (q, v, a, p),
+                    lambda loc: tuple(
+                        Output.of(n, d, "N, N m per unit", doc, (nv, nv))
+                        for n, d, doc in zip(
+                            ("dtau_dq", "dtau_dv"),
+                            _inverse_dynamics_derivatives(rb, loc),
+                            ("∂τ/∂q (tangent space)", "∂τ/∂v"),
+                            strict=True,
+                        )
+                    ),
+                    guard,
+                ),
+                fn(
+                    "forward_dynamics_derivatives",
+                    "Derivatives of the forward dynamics (Pinocchio's "
+                    "computeABADerivatives): ∂a/∂q (tangent space), ∂a/∂v and ∂a/∂τ = M⁻¹, "
+                    "each nv × nv: -M⁻¹ ∂τ/∂(q, v) at the ABA's a, M⁻¹ applied by the sparse "
+                    "LᵀDL factor of the CRBA's M.",
+                    f"Carpentier & Mansard 2018 §IV; {src} §6.5, §7.3",
+                    (q, v, tau, p),
+                    lambda loc: tuple(
+                        Output.of(n, d, "SI", doc, (nv, nv))
+                        for n, d, doc in zip(
+                            ("da_dq", "da_dv", "da_dtau"),
+                            _forward_dynamics_derivatives(rb, loc),
+                            ("∂a/∂q (tangent space)", "∂a/∂v", "∂a/∂τ = M⁻¹"),
+                            strict=True,
+                        )
+                    ),
+                    guard,
+                ),
+            )
+            if derivatives
+            else ()
         ),
         fn(
             "frame_positions",
@@ -719,6 +832,7 @@ def build_model(tree: RobotTree, frames: tuple[str, ...] = ()) -> ModelSpec:
     notes = (
         "FRAME_NAMES (rows of the frame functions): " + ", ".join(names) + ".",
         _m_sparsity(M_struct, v_names),
+        *((_DERIVATIVES_NOTE,) if derivatives else ()),
         "Parameters: every body's mass m_<body>, mass centre c<x|y|z>_<body> (body axes) and "
         "inertia I<ij>_<body> about the mass centre (body axes; merged fixed links included "
         "exactly), and g; defaults from the URDF. Joint placements and axes are numbers in "

@@ -64,12 +64,13 @@ NAME = "{name}"
 URDF = Path(__file__).with_name("{urdf}")
 BASE = "{base}"
 FRAMES: tuple[str, ...] = {frames}
+DERIVATIVES = False  # True: also inverse/forward_dynamics_derivatives (C compiles ~14x longer)
 
 
 def build() -> ModelSpec:
     """The model's functions, derived from the URDF (named NAME)."""
     tree = dataclasses.replace(load(URDF, BASE), name=NAME)
-    return build_model(tree, FRAMES)
+    return build_model(tree, FRAMES, derivatives=DERIVATIVES)
 '''
 """The model module ``add-urdf`` writes (then formatted with ruff)."""
 

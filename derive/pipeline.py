@@ -118,6 +118,11 @@ def derive_model(name: str, out: Path) -> list[Path]:
     with _Step(name, "derive") as step:
         model = load(name).build()
     step.done(f"{len(model.functions)} functions")
+    return lower_and_render(name, model, out)
+
+
+def lower_and_render(name: str, model, out: Path) -> list[Path]:
+    """The CSE and render steps of one model (timed, reported); the rendered paths."""
     with _Step(name, "cse") as step:
         lowered = tuple(lower(fn) for fn in model.functions)
     ops = ", ".join(f"{fn.name} {fn.op_count}" for fn in lowered)
@@ -133,13 +138,7 @@ def derive_spec(model, out: Path, package: bool = True) -> list[Path]:
     robot, say) into ``out``, laid out like ``generated/``, formatted; with ``package``, the
     package files too (so ``out`` is a complete generated-like folder). Returns the paths."""
     name = model.name
-    with _Step(name, "cse") as step:
-        lowered = tuple(lower(fn) for fn in model.functions)
-    ops = ", ".join(f"{fn.name} {fn.op_count}" for fn in lowered)
-    step.done(f"{sum(f.op_count for f in lowered)} ops ({ops})")
-    with _Step(name, "render") as step:
-        written = render_model(name, model, lowered, Path(out))
-    step.done(f"{len(written)} files")
+    written = lower_and_render(name, model, Path(out))
     if package:
         written += write_package_files(Path(out))
     with _Step(name, "format") as step:

@@ -303,7 +303,6 @@ def test_a1_add_urdf_with_frames(tmp_path):
     code = CALL.format(name="a1", q=q.tolist()).replace(
         "print(json.dumps(out))",
         'out["frames"] = list(a.FRAME_NAMES)\n'
-        "import inspect\n"
         "n = len(b.FUNCTIONS['frame_positions']['inputs'])\n"  # (q): kinematics only
         'out["positions"] = np.asarray(b.frame_positions(*(q, p)[:n])).tolist()\n'
         "print(json.dumps(out))",

@@ -951,7 +951,11 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     for alg, adam_case in (("crba", "adam_crba"), ("nle", "adam_nle")):
         row_name = f"{robot}_{alg}_c_vs_adam"
         if adam_case not in cases:
-            rows.append(missing_row(row_name, f"adam not timed: {b.adam_note}", "ns"))
+            rows.append(
+                missing_row(
+                    row_name, f"adam not timed: {b.adam_note}", "ns", bound=0.5, bound_on="ratio"
+                )
+            )
             continue
         ours, theirs = m(f"c_{alg}"), m(adam_case)
         rp, lo, hi = paired(ns(f"c_{alg}"), ns(adam_case))

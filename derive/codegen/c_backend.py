@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from derive.codegen.c_lanes import CLanes, COutput, CSplit, CTrig, body, lanes_spec, split_spec
+from derive.codegen.c_parts import CParts, parts_spec
 from derive.codegen.c_wrapper import CWrapper, grain, wrapper_spec
 from derive.codegen.common import (
     STAMP,
@@ -98,6 +99,7 @@ class CFunction:
     temps: tuple[tuple[str, str], ...]
     lanes: CLanes | None
     split: CSplit | None
+    parts: CParts | None
     wrapper: CWrapper
 
 
@@ -121,6 +123,7 @@ class CModule:
     uses_sincos: bool
     uses_simd: bool
     uses_lanes: bool
+    uses_parts: bool
     total_ops: int
     guard_base: int
     cdef: str
@@ -142,7 +145,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
     """The C of one lowered function: prototypes, checks, body, and its lane forms."""
     pr = CPrinter()
     symbol = f"{model}_{fn.name}"
-    trig, code, temps, outputs = body(fn, pr)
+    trig, code, temps, outputs, table = body(fn, pr)
     inputs = tuple(
         CInput(
             a.name,
@@ -184,6 +187,7 @@ def function_spec(model: str, fn: Lowered) -> CFunction:
         temps=temps,
         lanes=lanes_spec(fn, temps, outputs),
         split=split_spec(fn, pr),
+        parts=parts_spec(fn, symbol, trig, table, temps, outputs),
         wrapper=wrapper_spec(
             fn, tuple(prototype(symbol, fn, b, restrict=False) for b in batches), messages
         ),
@@ -253,6 +257,7 @@ def module_spec(model: ModelSpec, lowered: tuple[Lowered, ...]) -> CModule:
             f.trig is not None or f.lanes is not None or f.split is not None for f in fns
         ),
         uses_lanes=any(f.lanes is not None for f in fns),
+        uses_parts=any(f.parts is not None for f in fns),
         total_ops=sum(fn.op_count for fn in lowered),
         guard_base=GUARD_BASE,
         cdef="\n".join(f.wrapper.cdef for f in fns),

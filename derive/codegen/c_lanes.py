@@ -181,8 +181,9 @@ def trig_table(fn: Lowered) -> tuple[CTrig | None, dict[sp.Expr, sp.Symbol]]:
 
 
 def body(fn: Lowered, pr: CPrinter):
-    """``(trig, code, temps, outputs)`` of a lowered program: its trig table, the printer of
-    its expressions (reading the table's locals) and its temporaries and outputs as C."""
+    """``(trig, code, temps, outputs, table)`` of a lowered program: its trig table, the
+    printer of its expressions (reading the table's locals), its temporaries and outputs as C
+    and the replacement of ``sin``/``cos`` of input angles by the table's locals."""
     trig, table = trig_table(fn)
 
     def code(e) -> str:
@@ -193,7 +194,7 @@ def body(fn: Lowered, pr: CPrinter):
         COutput(o.name, o.shape, o.size, tuple((k, code(e)) for k, e in enumerate(o.exprs)))
         for o in fn.outputs
     )
-    return trig, code, temps, outputs
+    return trig, code, temps, outputs, table
 
 
 def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
@@ -201,7 +202,7 @@ def split_spec(fn: Lowered, pr: CPrinter) -> CSplit | None:
     if fn.split is None:
         return None
     sub = fn.split.program
-    trig, _, temps, outputs = body(sub, pr)
+    trig, _, temps, outputs, _ = body(sub, pr)
     kernel = lanes_spec(sub, temps, outputs, max_ops=None)
     if kernel is None:
         raise ValueError(f"{fn.name}: its lane split's program is not plain arithmetic")

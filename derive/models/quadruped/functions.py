@@ -45,11 +45,13 @@ from derive.models.quadruped.robot import (
     V_NAMES,
     robot_coriolis,
     robot_forward_dynamics,
+    robot_forward_dynamics_derivatives,
     robot_gravity,
     robot_kinematics,
     robot_mass_matrix_crba,
     robot_mass_matrix_split,
     robot_rnea,
+    robot_rnea_derivatives,
 )
 from derive.models.quadruped.sequences import (
     JD_GUARD,
@@ -367,6 +369,9 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
     M = robot_mass_matrix_crba(m_loc)
     tau_id = robot_rnea(NU_DOT + JOINT_ACCS, id_loc)
     vdot_fd = robot_forward_dynamics(fd_loc)
+    idd_loc, fdd_loc = Locals("w_"), Locals("w_")
+    dtau = robot_rnea_derivatives(idd_loc)
+    dvdot = robot_forward_dynamics_derivatives(fdd_loc)
     tau = Input.vector("tau", TAU_ALL, "N, N m", "generalised force: base wrench, joint torques")
     positive = tuple(
         Guard(prm.symbol, 0.0, "p", f"{prm.name} (p[{k}]) must be > 0 (M(q) is then SPD)", True)
@@ -423,6 +428,40 @@ def robot_functions() -> tuple[FunctionSpec, ...]:
             (Output.of("vdot", vdot_fd, "m/s^2, rad/s^2", "v̇"),),
             positive,
             locals=tuple(fd_loc.items),
+        ),
+        FunctionSpec(
+            "inverse_dynamics_derivatives",
+            "Derivatives of the inverse dynamics, ∂τ/∂q (plain partials: q's coordinates, ZYX "
+            "angles included, are a vector space) and ∂τ/∂v, each nv × nv, by forward mode "
+            "over the RNEA's named intermediates.",
+            f"{CITE}, eq 19-24; Carpentier & Mansard 2018",
+            (q, v, vdot, p),
+            tuple(
+                Output.of(name, d, "SI", doc, (n, n))
+                for name, d, doc in zip(
+                    ("dtau_dq", "dtau_dv"), dtau, ("∂τ/∂q", "∂τ/∂v"), strict=True
+                )
+            ),
+            locals=tuple(idd_loc.items),
+        ),
+        FunctionSpec(
+            "forward_dynamics_derivatives",
+            "Derivatives of the forward dynamics, ∂v̇/∂q, ∂v̇/∂v and ∂v̇/∂τ = M⁻¹, each nv × nv: "
+            "-M⁻¹ ∂τ/∂(q, v) at forward_dynamics' v̇, M⁻¹ applied by the sparse LᵀDL of the "
+            "CRBA's M (friction not included).",
+            f"{CITE}, eq 19-24; Carpentier & Mansard 2018 §IV",
+            (q, v, tau, p),
+            tuple(
+                Output.of(name, d, "SI", doc, (n, n))
+                for name, d, doc in zip(
+                    ("dvdot_dq", "dvdot_dv", "dvdot_dtau"),
+                    dvdot,
+                    ("∂v̇/∂q", "∂v̇/∂v", "∂v̇/∂τ = M⁻¹"),
+                    strict=True,
+                )
+            ),
+            positive,
+            locals=tuple(fdd_loc.items),
         ),
         FunctionSpec(
             "kinematics",

@@ -21,6 +21,7 @@ from derive.mechanics.complement import (
     gravity_force,
     twist_rate_matrix,
 )
+from derive.mechanics.derivatives import coordinate_seeds, forward_mode, jacobians, minv_products
 from derive.mechanics.spatial import BodyInertia, Link, Locals, crba, ldl_solve, rnea
 from derive.models.quadruped.parameters import CITE, P_SYMBOLS, P, inertia_of
 
@@ -260,6 +261,31 @@ def robot_forward_dynamics(loc: Locals) -> sp.Matrix:
     n = len(V_ALL)
     order = [6 + j for j in reversed(range(n - 6))] + list(range(6))
     return ldl_solve(M, sp.Matrix(TAU_ALL) - bias, order, loc)
+
+
+def robot_rnea_derivatives(loc: Locals) -> tuple[sp.Matrix, sp.Matrix]:
+    """``(∂τ/∂q, ∂τ/∂v)`` of :func:`robot_rnea` at ``v̇`` (the ``vdot`` symbols), by forward mode
+    over its named intermediates (:mod:`derive.mechanics.derivatives`); q's coordinates (ZYX
+    angles included) are a vector space, so ``∂/∂q`` is the plain partial derivative."""
+    tau = robot_rnea(NU_DOT + JOINT_ACCS, loc)
+    tangents = forward_mode(loc, coordinate_seeds(Q_ALL, V_ALL), {}, list(tau), len(V_ALL))
+    return jacobians(tangents, len(V_ALL))
+
+
+def robot_forward_dynamics_derivatives(loc: Locals) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """``(∂v̇/∂q, ∂v̇/∂v, ∂v̇/∂τ = M⁻¹)``: v̇ by :func:`robot_forward_dynamics`, the RNEA's
+    derivatives at that v̇ (held fixed), ``∂v̇/∂x = -M⁻¹ ∂τ/∂x`` with the CRBA's M factorised
+    leaves first (Carpentier & Mansard 2018, §IV; no inverse is formed)."""
+    lf, lr, lm = Locals(f"{loc.prefix}a_"), Locals(f"{loc.prefix}r_"), Locals(f"{loc.prefix}m_")
+    vdot = lf.vector(robot_forward_dynamics(lf), "vdot")
+    dq, dv = robot_rnea_derivatives(lr)
+    at = dict(zip(NU_DOT + JOINT_ACCS, vdot, strict=True))
+    lr.items[:] = [(s, e.xreplace(at)) for s, e in lr.items]
+    M = robot_mass_matrix_crba(lm)
+    parents = [lk.parent for lk in robot_links()]
+    (dadq, dadv), Minv = minv_products(M, parents, True, (dq.xreplace(at), dv.xreplace(at)), lm)
+    loc.items.extend(lf.items + lr.items + lm.items)
+    return dadq, dadv, Minv
 
 
 @cache

@@ -1,44 +1,24 @@
 """Derive a URDF robot into a temporary generated-like folder and import its three backends.
 
-The generated modules import their package as ``generated`` (``from generated import
-_runtime``, ``from generated.c import _build``, which finds the C source beside itself), so a
-second generated-like folder cannot sit beside the repository's under another name. The
-modules of the temporary folder are imported with ``sys.modules``' ``generated*`` entries set
-aside and the folder first on ``sys.path``; afterwards the repository's entries are put back.
-The imported modules keep references to their own ``_runtime`` and ``_build``, so they keep
-working, side by side with ``generated.*`` of the repository.
+The URDF lookup and the isolated import live in :mod:`derive.urdf.examples` (the studies use
+them too); this module keeps the session-wide derivations of the tests.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
-import importlib.metadata
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 
 from derive.pipeline import derive_spec
+from derive.urdf.examples import BACKENDS, example_robot
+from derive.urdf.examples import import_isolated as _import_isolated
 from derive.urdf.model import build_model
 from derive.urdf.parse import load
 
-BACKENDS = ("numpy", "casadi", "c")
-
-
-def example_robot(rel: str) -> Path:
-    """A URDF of the installed example-robot-data (``rel`` below its ``robots`` folder),
-    found through the package's installed file list (it installs under ``cmeel.prefix``)."""
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError as e:
-        raise FileNotFoundError("example-robot-data is not installed (dev extras)") from e
-    suffix = f"example-robot-data/robots/{rel}"
-    for f in dist.files or ():
-        if str(f).replace("\\", "/").endswith(suffix):
-            return Path(dist.locate_file(f))
-    raise FileNotFoundError(f"example-robot-data has no robots/{rel}")
+__all__ = ["BACKENDS", "_import_isolated", "example_robot"]
 
 
 @dataclass(frozen=True)
@@ -52,23 +32,6 @@ class DerivedRobot:
     modules: dict[str, ModuleType]
     seconds: float
     cpu_seconds: float
-
-
-def _import_isolated(
-    folder: Path, name: str, backends: tuple[str, ...] = BACKENDS
-) -> dict[str, ModuleType]:
-    """Import ``generated.<backend>.<name>`` from ``folder`` without disturbing ``generated``."""
-    saved = {k: v for k, v in sys.modules.items() if k == "generated" or k.startswith("generated.")}
-    for k in saved:
-        del sys.modules[k]
-    sys.path.insert(0, str(folder))
-    try:
-        return {b: importlib.import_module(f"generated.{b}.{name}") for b in backends}
-    finally:
-        sys.path.remove(str(folder))
-        for k in [k for k in sys.modules if k == "generated" or k.startswith("generated.")]:
-            del sys.modules[k]
-        sys.modules.update(saved)
 
 
 def derive_robot(

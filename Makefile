@@ -55,6 +55,7 @@ studies: build           ## run the studies; figures and tables under out/
 	$(PY) -m studies.unicycle_planning
 	$(PY) -m studies.tripod_contact
 	$(PY) -m studies.quadruped_walk
+	$(PY) -m studies.solo12_squat
 	$(PY) -m studies.monte_carlo --workers 2
 
 demo: derive studies     ## the main job: derive, build, run the studies

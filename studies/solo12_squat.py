@@ -24,7 +24,7 @@ decision variables are ``q_k`` (19: base position, unit quaternion xyzw, 12 join
    the forces ``f`` are). The alternative, ``contact="acceleration"`` (``--contact``), imposes
    ``J_i,lin(q_k) a_k + drift_i,lin(q_k, v_k) = 0`` with the generated ``frame_drifts``
    (``J̇ v``) and fixes the positions at the first knot only; under the Euler step of item 3
-   its feet drift by O(dt): 3.7 mm with N = 20 and 2.0 mm with N = 40, measured by the check
+   its feet drift by O(dt): 3.0 mm with N = 20 and 1.5 mm with N = 40, measured by the check
    below, over the 1 mm the study asks for, hence the position form by default.
 3. **Integration**, semi-implicit Euler on the configuration manifold with the generated
    ``integrate``: ``v_{k+1} = v_k + dt a_k``, ``q_{k+1} = integrate(q_k, dt v_{k+1})``.
@@ -60,14 +60,16 @@ The problem is solved twice: with the SX functions and with ``module.compiled(Tr
 same functions compiled by CasADi's C code generation); iterations and time per iteration of
 both are recorded. Then an infeasible request (torque limits scaled by ``--infeasible-scale``,
 by default 1e-4 of the URDF's 1000 N m, 0.1 N m, which cannot hold the body in the crouch: the
-knees need about 0.8 N m there) reports IPOPT's return status instead of raising.
+knees need about 0.8 N m there; solved with the compiled functions, the faster path) reports
+IPOPT's return status instead of raising.
 
 The independent check
 ---------------------
 Without any CasADi function: at every knot, the C backend's ``inverse_dynamics`` minus
 ``Σ J_iᵀ f_i`` with the C ``frame_jacobians`` must give the optimised torques on the joint
 rows and zero on the base rows (both to 1e-6 N m), and the C ``frame_positions`` of the feet
-must stay within 1 mm of their first-knot positions.
+must stay within 1 mm of their first-knot positions (``check_passed`` in the JSON; the command
+exits 1 if a solve or a check fails).
 """
 
 from __future__ import annotations
@@ -330,6 +332,11 @@ def summary(res: Result, chk: dict | None) -> dict:
     if chk is not None:
         out.update(chk)
         out["cost_N2m2s"] = res.cost
+        out["check_passed"] = bool(
+            chk["max_torque_residual_Nm"] <= TORQUE_TOL
+            and chk["max_base_residual"] <= TORQUE_TOL
+            and chk["max_foot_drift_m"] <= DRIFT_TOL
+        )
     return out
 
 
@@ -347,7 +354,7 @@ def plot(res: Result, sq: Squat, limits: np.ndarray, names: tuple[str, ...], pat
     ax.axhline(sq.crouch, color="0.6", lw=0.8, ls=":")
     ax.axhline(sq.stand, color="0.6", lw=0.8, ls=":")
     ax.set_ylabel("base height [m]")
-    ax.set_title(f"Solo12 squat: N = {sq.knots}, μ = {sq.mu}, IPOPT {res.status}")
+    ax.set_title(f"Solo12 squat: N = {sq.knots} intervals, μ = {sq.mu}, IPOPT {res.status}")
     ax = axes[1]
     for j, name in enumerate(names):
         ax.plot(t, res.tau[:, j], f"C{j % 10}", ls="-" if j < 10 else "--", label=name, lw=1)
@@ -397,7 +404,7 @@ def run(sq: Squat, out: Path, infeasible_scale: float, infeasible_only: bool = F
         "derivation_folder": str(robot.folder),
         "derivation_reused": robot.cached,
         "knots": sq.knots,
-        "intervals": sq.knots,
+        "knot_points": sq.knots + 1,
         "dt_s": sq.dt,
         "settings": asdict(sq),
         "integration": "semi-implicit Euler: v+ = v + dt a, q+ = integrate(q, dt v+)",
@@ -451,7 +458,7 @@ def run(sq: Squat, out: Path, infeasible_scale: float, infeasible_only: bool = F
                 f"(limit {sq.effort_scale * effort.min():g})"
             )
     bad = Squat(**{**asdict(sq), "effort_scale": infeasible_scale})
-    res_i = solve(cas, bad, feet, effort, guess)
+    res_i = solve(compiled_isolated(cas), bad, feet, effort, guess)  # the faster path
     print(
         f"infeasible request (limits x {infeasible_scale:g} = {infeasible_scale * effort.min():g} "
         f"N m): {res_i.status} after {res_i.iterations} iterations"
@@ -494,7 +501,10 @@ def main(argv: list[str] | None = None) -> int:
         contact=args.contact,
     )
     rep = run(sq, args.out, args.infeasible_scale, args.infeasible_only)
-    ok = args.infeasible_only or rep.get("solver_status") == "Solve_Succeeded"
+    ok = args.infeasible_only or all(
+        r.get("solver_status") == "Solve_Succeeded" and r.get("check_passed")
+        for r in (rep, rep["compiled"])
+    )
     return 0 if ok else 1
 
 

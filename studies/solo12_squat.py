@@ -25,7 +25,9 @@ decision variables are ``q_k`` (19: base position, unit quaternion xyzw, 12 join
    ``J_i,lin(q_k) a_k + drift_i,lin(q_k, v_k) = 0`` with the generated ``frame_drifts``
    (``J̇ v``) and fixes the positions at the first knot only; under the Euler step of item 3
    its feet drift by O(dt): 3.0 mm with N = 20 and 1.5 mm with N = 40, measured by the check
-   below, over the 1 mm the study asks for, hence the position form by default.
+   below, over the 1 mm the study asks for (and at N = 20 IPOPT took 214 iterations to reach
+   Solved_To_Acceptable_Level, against 17 to Solve_Succeeded), hence the position form by
+   default.
 3. **Integration**, semi-implicit Euler on the configuration manifold with the generated
    ``integrate``: ``v_{k+1} = v_k + dt a_k``, ``q_{k+1} = integrate(q_k, dt v_{k+1})``.
    **The base is held level**: its angular velocity is 0 at every knot (a constraint; the
@@ -60,7 +62,7 @@ The problem is solved twice: with the SX functions and with ``module.compiled(Tr
 same functions compiled by CasADi's C code generation); iterations and time per iteration of
 both are recorded. Then an infeasible request (torque limits scaled by ``--infeasible-scale``,
 by default 1e-4 of the URDF's 1000 N m, 0.1 N m, which cannot hold the body in the crouch: the
-knees need about 0.8 N m there; solved with the compiled functions, the faster path) reports
+knees need 0.78 N m to hold it still; solved with the compiled functions, the faster path) reports
 IPOPT's return status instead of raising.
 
 The independent check
@@ -186,16 +188,21 @@ def warm_start(mod, sq: Squat, feet: np.ndarray) -> dict[str, np.ndarray]:
     V[-1] = 0.0
     A = np.zeros((n + 1, 18))
     A[:-1] = np.diff(V, axis=0) / dt
-    p = mod.default_params()
     F = np.zeros((n + 1, 4, 3))
     T = np.zeros((n + 1, 12))
     for k in range(n + 1):
-        tau = np.asarray(mod.inverse_dynamics(Q[k], V[k], A[k], p))
-        Jl = np.asarray(mod.frame_jacobians(Q[k])).reshape(4, 6, 18)[:, :3, :]  # (4, 3, 18)
-        B = Jl.transpose(2, 0, 1).reshape(18, 12)  # Σ J_iᵀ f_i = B f
-        F[k] = np.linalg.lstsq(B[:6], tau[:6], rcond=None)[0].reshape(4, 3)
-        T[k] = (tau - B @ F[k].ravel())[6:]
+        F[k], T[k] = balance(mod, Q[k], V[k], A[k])
     return {"q": Q, "v": V, "a": A, "f": F, "tau": T, "t": t}
+
+
+def balance(mod, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+    """The least-norm foot forces (4, 3) that meet the base rows of ``inverse_dynamics(q, v,
+    a) = [0; τ] + Σ J_iᵀ f_i``, and the joint torques τ (12) they leave."""
+    tau = np.asarray(mod.inverse_dynamics(q, v, a, mod.default_params()))
+    Jl = np.asarray(mod.frame_jacobians(q)).reshape(4, 6, 18)[:, :3, :]  # (4, 3, 18)
+    B = Jl.transpose(2, 0, 1).reshape(18, 12)  # Σ J_iᵀ f_i = B f
+    f = np.linalg.lstsq(B[:6], tau[:6], rcond=None)[0]
+    return f.reshape(4, 3), (tau - B @ f)[6:]
 
 
 @dataclass
@@ -394,10 +401,11 @@ def run(sq: Squat, out: Path, infeasible_scale: float, infeasible_only: bool = F
     effort = joint_efforts(robot, joints)
     feet = foot_targets(np_mod)
     guess = warm_start(np_mod, sq, feet)
+    static_knee = np.abs(balance(np_mod, guess["q"][0], np.zeros(18), np.zeros(18))[1][2::3])
     print(
         f"solo12: {'reused' if robot.cached else 'derived'} {robot.folder} ({derive_s:.1f} s); "
         f"N = {sq.knots}, dt = {sq.dt:.4f} s; static knee torque at the crouch "
-        f"{np.abs(guess['tau'][0][2::3]).max():.3f} N m"
+        f"{static_knee.max():.3f} N m"
     )
     report: dict = {
         "robot": "Solo12 (Open Dynamic Robot Initiative), example-robot-data solo12.urdf",
@@ -413,6 +421,7 @@ def run(sq: Squat, out: Path, infeasible_scale: float, infeasible_only: bool = F
         "foot_targets_m": feet.tolist(),
         "joint_names": list(joints),
         "effort_limit_Nm": (sq.effort_scale * effort).tolist(),
+        "static_knee_torque_in_crouch_Nm": float(static_knee.max()),
     }
     if not infeasible_only:
         res = solve(cas, sq, feet, effort, guess)

@@ -66,8 +66,9 @@ def test_torques_within_the_urdf_limits_and_heights_reached(study):
     _, _, rep = study
     peak = np.array([rep["peak_torque_Nm"][j] for j in rep["joint_names"]])
     assert np.all(peak <= np.array(rep["effort_limit_Nm"]) * (1 + 1e-9))
-    # the knees carry the body: their static torque in the crouch is about 0.84 N m
+    # the knees carry the body: their static torque in the crouch is 0.78 N m
     assert 0.5 < max(peak) < 5.0
+    assert rep["static_knee_torque_in_crouch_Nm"] == pytest.approx(0.78, abs=0.01)
     h = rep["base_height_m"]
     assert h["start"] == pytest.approx(0.18, abs=1e-9)
     assert h["mid"] == pytest.approx(0.27, abs=1e-9)

@@ -31,6 +31,21 @@ repository):
 Rows per robot: ``<robot>_{rnea,crba,aba,frame_jacobians}_c`` and ``..._c_optimized`` (targets
 of issue 13 beside them), ``<robot>_nle_c``, ``solo12_*_c_o2`` (the -O2 build),
 ``<robot>_check``, ``<robot>_derive_cold``, ``<robot>_c_compile``, ``<robot>_ops``.
+
+The derivatives (issue 15; :func:`derivative_rows`): the robot derived a second time with
+``build_model(..., derivatives=True)`` (its own cache entry, ``d<robot>-<key>``; its C is 14x
+the plain one's and compiles in minutes, so the plain rows keep the plain build), its portable
+and optimised C in a second binary of the same harness with Pinocchio's
+``computeRNEADerivatives`` / ``computeABADerivatives`` (urdf_pinocchio_derivatives.cpp,
+-DURDF_PIN_DERIVATIVES), checked at the timed state to 1e-9 relative (each matrix; Pinocchio's
+Minv symmetrised) in the harness and from Python, a failed check an error row. Rows
+``<robot>_{rnea,aba}_derivatives_c`` (targets 0.30, 0.35) and ``..._c_optimized``,
+``<robot>_derivatives_check``, ``<robot>_derivatives_c_compile``,
+``<robot>_derivatives_derive_cold``; and CasADi: ``<robot>_aba_derivatives_casadi_explicit_vs_ad``
+(the generated ``forward_dynamics_derivatives`` against CasADi's AD of the generated
+``forward_dynamics`` through ``integrate``, SX) and ``..._casadi_compiled_explicit_vs_ad``.
+``--quick``: all of these only from the cache (the derivation, the compiled C), else rows that
+say they were skipped (CI's cold cache: deriving takes about a minute, the C minutes).
 """
 
 from __future__ import annotations
@@ -46,6 +61,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import timeit
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -125,9 +141,10 @@ def robots_dir() -> Path:
     return cbuild.cache_dir() / "urdfrobots"
 
 
-def derive_one(robot: str, out: Path) -> None:
+def derive_one(robot: str, out: Path, derivatives: bool = False) -> None:
     """Parse, build and derive ``robot`` into ``out/generated`` (run in a fresh interpreter by
-    :func:`derive_cold`); prints the seconds and the operation counts as JSON."""
+    :func:`derive_cold`; ``derivatives``: with ``inverse_dynamics_derivatives`` and
+    ``forward_dynamics_derivatives``); prints the seconds as JSON."""
     import dataclasses
 
     t0 = time.perf_counter()
@@ -137,7 +154,7 @@ def derive_one(robot: str, out: Path) -> None:
 
     t_import = time.perf_counter() - t0
     tree = dataclasses.replace(load(robot_urdf(robot), base="floating"), name=robot)
-    spec = build_model(tree, ())
+    spec = build_model(tree, (), derivatives=derivatives)
     t_build = time.perf_counter() - t0
     derive_spec(spec, out / "generated")
     print(
@@ -145,13 +162,15 @@ def derive_one(robot: str, out: Path) -> None:
     )
 
 
-def derive_cold(robot: str, reuse: bool) -> tuple[Path, dict]:
+def derive_cold(robot: str, reuse: bool, derivatives: bool = False) -> tuple[Path, dict]:
     """The generated folder of ``robot`` and how it was derived (``{"wall_s", "cpu_s", ...,
     "cached"}``). ``reuse``: take the cached derivation when there is one (its figures are
-    those measured when it was made); else derive afresh, cold, in a new interpreter."""
+    those measured when it was made); else derive afresh, cold, in a new interpreter.
+    ``derivatives``: the model with its two derivative functions (build_model's flag), its
+    own cache entry ``d<robot>-<key>`` (the key hashes the flag too)."""
     urdf = robot_urdf(robot)
-    key = derive_key(urdf)
-    final = robots_dir() / f"{robot}-{key}"
+    key = derive_key(urdf) if not derivatives else cbuild._digest(derive_key(urdf), "derivatives")
+    final = robots_dir() / f"{'d' if derivatives else ''}{robot}-{key}"
     info_path = final / "derive.json"
     if reuse and info_path.exists():
         info = json.loads(info_path.read_text())
@@ -163,7 +182,14 @@ def derive_cold(robot: str, reuse: bool) -> tuple[Path, dict]:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--derive-one", robot, str(work)],
+        [
+            sys.executable,
+            str(Path(__file__).resolve()),
+            "--derive-one",
+            robot,
+            str(work),
+            *(["--derivatives"] if derivatives else []),
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -183,6 +209,7 @@ def derive_cold(robot: str, reuse: bool) -> tuple[Path, dict]:
         "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "loadavg": os.getloadavg(),
         "urdf": urdf.name,
+        "derivatives": derivatives,
         "cached": False,
     }
     (work / "derive.json").write_text(json.dumps(info, indent=1) + "\n")
@@ -402,6 +429,8 @@ def adapter_source(
     ]
     if any(s == "optimized" for _, s, _ in flavours) and trig:
         lines.append(f"void {robot}_limit_sincos_optimized(const double* q, double* s, double* c);")
+    derivatives = dims.get("derivatives", False)
+    lines.insert(3, '#include "urdf_derivatives_api.h"')
     lines += ["", f"static const urdf_flavour flavours[{len(flavours)}] = {{"]
     for name, suffix, flags in flavours:
         sfx = f"_{suffix}" if suffix else ""
@@ -426,12 +455,26 @@ def adapter_source(
         f"{dims['np']}, {dims['nf']}, {n}, {len(flavours)}, flavours}};",
         "",
     ]
+    if derivatives:
+        lines.append(f"static const urdf_derivative_flavour derivatives[{len(flavours)}] = {{")
+        for _, suffix, _ in flavours:
+            sfx = f"_{suffix}" if suffix else ""
+            lines.append(
+                f"    {{{robot}_inverse_dynamics_derivatives{sfx}, "
+                f"{robot}_forward_dynamics_derivatives{sfx}}},"
+            )
+        lines += ["};", "const urdf_derivative_flavour* const urdf_the_derivatives = derivatives;"]
+    else:
+        lines.append("const urdf_derivative_flavour* const urdf_the_derivatives = NULL;")
+    lines.append("")
     return "\n".join(lines)
 
 
-def pinocchio_object(cxx_id: str) -> cbuild._Obj:
+def pinocchio_object(cxx_id: str, derivatives: bool = False) -> cbuild._Obj:
+    """urdf_pinocchio.cpp's object (``derivatives``: urdf_pinocchio_derivatives.cpp's, which
+    includes it and adds computeRNEADerivatives and computeABADerivatives)."""
     inc, eigen = cbuild.pinocchio_includes()
-    src = BENCH / "urdf_pinocchio.cpp"
+    src = BENCH / ("urdf_pinocchio_derivatives.cpp" if derivatives else "urdf_pinocchio.cpp")
     flags = [
         *cbuild.CXXFLAGS,
         *cbuild.PIN_DEFINES,
@@ -440,15 +483,22 @@ def pinocchio_object(cxx_id: str) -> cbuild._Obj:
         f"-I{inc}",
         f"-I{eigen}",
     ]
+    extra = (
+        [(BENCH / n).read_bytes() for n in ("urdf_pinocchio.cpp", "urdf_derivatives_api.h")]
+        if derivatives
+        else []
+    )
     key = cbuild._digest(
         src.read_bytes(),
+        *extra,
         (BENCH / "urdf_api.h").read_bytes(),
         " ".join(flags),
         cxx_id,
         (inc / "pinocchio" / "config.hpp").read_bytes(),
         (eigen / "Eigen" / "src" / "Core" / "util" / "Macros.h").read_bytes(),
     )
-    return cbuild._Obj("urdf_pinocchio", [cbuild.CXX, *flags, "-c", str(src)], key)
+    name = "urdf_pinocchio_derivatives" if derivatives else "urdf_pinocchio"
+    return cbuild._Obj(name, [cbuild.CXX, *flags, "-c", str(src)], key)
 
 
 @dataclass
@@ -464,13 +514,29 @@ class Built:
     adam_note: str
 
 
+class NotCached(RuntimeError):
+    """A build that ``generated_cached_only`` allows only from the cache is not there."""
+
+
 def build_harness(
-    robot: str, gen: Path, names: Names, pinocchio: str, with_o2: bool = True
+    robot: str,
+    gen: Path,
+    names: Names,
+    pinocchio: str,
+    with_o2: bool = True,
+    derivatives: bool = False,
+    generated_cached_only: bool = False,
 ) -> Built:
     """The harness binary of ``robot`` (``pinocchio``: "always", "if-cached", "never";
-    ``with_o2``: also the -O2 build, for the robots of O2_ROBOTS)."""
+    ``with_o2``: also the -O2 build, for the robots of O2_ROBOTS). ``derivatives``: ``gen``
+    holds the model built with derivatives; the binary of its portable and optimised flavours
+    (no -O2, no adam) checks and times them against Pinocchio's derivatives (objects named
+    ``urdf_d<robot>_*``). ``generated_cached_only``: raise :class:`NotCached` rather than
+    compile the generated C."""
     cc_id, cxx_id = cbuild.compiler_version(cbuild.CC), cbuild.compiler_version(cbuild.CXX)
+    tag = f"d{robot}" if derivatives else robot
     api = (BENCH / "urdf_api.h").read_bytes()
+    dapi = (BENCH / "urdf_derivatives_api.h").read_bytes()
     with tempfile.TemporaryDirectory(prefix=f"legdyn-urdf-{robot}-") as snap:
         snapdir = Path(snap)
         for ext in (".c", ".h"):
@@ -485,7 +551,7 @@ def build_harness(
         def gen_obj(name: str, path: Path, flags: tuple[str, ...]) -> None:
             key = cbuild._digest(path.read_bytes(), text, header, " ".join(flags), cc_id, str(trig))
             cmd = [cbuild.CC, *flags, f"-I{snapdir}", "-c", str(path)]
-            objs.append(cbuild._Obj(f"urdf_{robot}_{name}", cmd, key))
+            objs.append(cbuild._Obj(f"urdf_{tag}_{name}", cmd, key))
 
         gen_obj("c", src, cbuild.CFLAGS)
         if "LEGDYN_OPTIMIZED" in text:
@@ -494,13 +560,22 @@ def build_harness(
             flavours.append(
                 ("c_optimized", "optimized", " ".join((*cbuild.CFLAGS, "-DLEGDYN_OPTIMIZED")))
             )
-        if with_o2 and robot in O2_ROBOTS:
+        if with_o2 and robot in O2_ROBOTS and not derivatives:
             flavour_source(src, robot, "o2", (), trig)
             gen_obj("c_o2", snapdir / f"{robot}_o2.c", O2_FLAGS)
             flavours.append(("c_o2", "o2", " ".join(O2_FLAGS)))
         dims = {"nq": len(names.q), "nv": len(names.v), "np": len(names.params)}
         dims["nf"] = len(names.frames)
-        adam, adam_note = adam_sources(robot, names, snapdir)
+        dims["derivatives"] = derivatives
+        if generated_cached_only:
+            missing = [o.name for o in objs if not o.path().exists()]
+            if missing:
+                raise NotCached(f"not in the cache: {', '.join(missing)}")
+        adam, adam_note = (
+            adam_sources(robot, names, snapdir)
+            if not derivatives
+            else (None, "adam not built into the derivative harness")
+        )
         if adam:
             asrc = snapdir / f"adam_{robot}.c"
             objs.append(
@@ -512,11 +587,11 @@ def build_harness(
             )
         adapter = snapdir / f"{robot}_adapter.c"
         adapter.write_text(adapter_source(robot, flavours, dims, trig, adam), encoding="utf-8")
-        api_h = api + ((snapdir / f"adam_{robot}.h").read_bytes() if adam else b"")
+        api_h = api + dapi + ((snapdir / f"adam_{robot}.h").read_bytes() if adam else b"")
         aflags = (*cbuild.CFLAGS, "-Werror=incompatible-pointer-types")
         objs.append(
             cbuild._Obj(
-                f"urdf_{robot}_adapter",
+                f"urdf_{tag}_adapter",
                 [cbuild.CC, *aflags, f"-I{snapdir}", f"-I{BENCH}", "-c", str(adapter)],
                 cbuild._digest(adapter.read_bytes(), header, api_h, " ".join(aflags), cc_id),
             )
@@ -532,7 +607,7 @@ def build_harness(
         with_pin, note = pinocchio != "never", ""
         if with_pin:
             try:
-                pobj = pinocchio_object(cxx_id)
+                pobj = pinocchio_object(cxx_id, derivatives)
             except RuntimeError as e:
                 if pinocchio == "always":
                     raise
@@ -548,15 +623,16 @@ def build_harness(
                     objs.append(pobj)
         msrc = BENCH / "urdf_harness.cpp"
         mflags = [*cbuild.CXXFLAGS, f"-I{BENCH}"] + ([] if with_pin else ["-DLEGDYN_NO_PINOCCHIO"])
+        mflags += ["-DURDF_DERIVATIVES"] if derivatives else []
         objs.append(
             cbuild._Obj(
-                "urdf_harness",
+                "urdf_harness_derivatives" if derivatives else "urdf_harness",
                 [cbuild.CXX, *mflags, "-c", str(msrc)],
-                cbuild._digest(msrc.read_bytes(), api, " ".join(mflags), cxx_id),
+                cbuild._digest(msrc.read_bytes(), api, dapi, " ".join(mflags), cxx_id),
             )
         )
         times = compile_timed(objs)
-    exe = cbuild.cache_dir() / f"urdf_{robot}_harness-{cbuild._digest(*(o.key for o in objs))}"
+    exe = cbuild.cache_dir() / f"urdf_{tag}_harness-{cbuild._digest(*(o.key for o in objs))}"
     if not exe.exists():
         fd, tmp = tempfile.mkstemp(prefix=".urdf-harness-", dir=cbuild.cache_dir())
         os.close(fd)
@@ -1055,6 +1131,461 @@ def robot_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) ->
     return rows
 
 
+# ---------------------------------------------------------------------------------------------
+# the derivatives (issue 15): the model built with derivatives=True, its own harness binary
+
+DERIVATIVE_TARGETS = {"rnea_derivatives": 0.30, "aba_derivatives": 0.35}
+"""Issue 15's targets, legdyn / Pinocchio, portable C; the optimised flavour has none."""
+DERIVATIVE_FUNCTION = {
+    "rnea_derivatives": "inverse_dynamics_derivatives",
+    "aba_derivatives": "forward_dynamics_derivatives",
+}
+DERIVATIVE_ANCHOR = {
+    "rnea_derivatives": "pinocchio::computeRNEADerivatives(model, data, q, v, a)",
+    "aba_derivatives": "pinocchio::computeABADerivatives(model, data, q, v, tau) (its Minv "
+    "filled in the upper triangle only)",
+}
+DERIVATIVE_OUTPUTS = ("dtau_dq", "dtau_dv", "da_dq", "da_dv", "da_dtau")
+TOLERANCE_DERIVATIVES = 1e-9
+CASADI_CASES = (
+    "aba_derivatives_casadi_explicit_vs_ad",
+    "aba_derivatives_casadi_compiled_explicit_vs_ad",
+)
+
+
+def derived_cached(robot: str, derivatives: bool) -> bool:
+    """Whether :func:`derive_cold` would find ``robot`` in the cache."""
+    urdf = robot_urdf(robot)
+    key = derive_key(urdf) if not derivatives else cbuild._digest(derive_key(urdf), "derivatives")
+    return (robots_dir() / f"{'d' if derivatives else ''}{robot}-{key}" / "derive.json").exists()
+
+
+def derivative_c_missing(robot: str, why: str, missing_row) -> list[dict]:
+    """The four C rows of the derivatives, not measured (``why``), the portable ones with
+    their bound."""
+    rows = []
+    for alg, bound in DERIVATIVE_TARGETS.items():
+        rows.append(missing_row(f"{robot}_{alg}_c", why, "ns", bound=bound, bound_on="ratio"))
+        rows.append(missing_row(f"{robot}_{alg}_c_optimized", why, "ns"))
+    return rows
+
+
+def python_derivative_check(model, state, outputs) -> dict[str, float]:
+    """Max relative difference (max |diff| / max |value|, each matrix) of the harness's portable
+    derivatives against Pinocchio's computeRNEADerivatives and computeABADerivatives from
+    Python at the state (Minv symmetrised: Pinocchio fills its upper triangle)."""
+    import pinocchio as pin
+
+    q, v, a, tau = state["q"], state["v"], state["a"], state["tau"]
+    nv = model.nv
+    d = model.createData()
+    dq, dv, _ = (np.array(x, copy=True) for x in pin.computeRNEADerivatives(model, d, q, v, a))
+    d = model.createData()
+    pin.computeABADerivatives(model, d, q, v, tau)
+    Minv = np.triu(d.Minv) + np.triu(d.Minv, 1).T
+    ref = {"dtau_dq": dq, "dtau_dv": dv, "da_dq": np.array(d.ddq_dq), "da_dv": np.array(d.ddq_dv)}
+    ref["da_dtau"] = Minv
+    out = {}
+    for key, r in ref.items():
+        mine = np.asarray(outputs[key]).reshape(nv, nv)
+        out[key] = float(np.abs(mine - r).max() / max(np.abs(r).max(), 1e-300))
+    return out
+
+
+def derivative_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_row) -> list[dict]:
+    """The rows of ``robot``'s derivatives: the C against Pinocchio (``<robot>_{rnea,aba}_
+    derivatives_c[_optimized]``, ``<robot>_derivatives_check``, ``..._c_compile``,
+    ``..._derive_cold``) and CasADi's explicit functions against its AD (:func:`casadi_rows`).
+    ``--quick``: only from the cache (the derivation, the compiled C), else rows that say so."""
+    if args.quick and not derived_cached(robot, True):
+        why = (
+            "skipped in --quick: the model with derivatives is not in the bench cache (deriving "
+            "it takes about a minute, compiling its C about 71 s a flavour at -O3: more than a "
+            "quick run may spend); a full run derives, compiles and caches it"
+        )
+        return derivative_c_missing(robot, why, missing_row) + [
+            missing_row(f"{robot}_{c}", why, "ns") for c in CASADI_CASES
+        ]
+    reuse = args.quick or getattr(args, "reuse_derived", False)
+    gen, dinfo = derive_cold(robot, reuse=reuse, derivatives=True)
+    rraw = raw.setdefault("urdf_derivatives", {}).setdefault(robot, {"derive": dinfo})
+    names = read_names(gen, robot)
+    model = pin_model(robot, names)
+    state = make_state(model)
+    p = np.array(names.defaults)
+    rows = [
+        make_row(
+            f"{robot}_derivatives_derive_cold",
+            dinfo["wall_s"],
+            "",
+            None,
+            "s",
+            note=f"parse + build_model(derivatives=True) + derive of {dinfo.get('urdf')} in a "
+            f"new interpreter, wall; CPU {dinfo['cpu_s']:.1f} s; "
+            + (
+                f"derived {dinfo.get('date')} (cached, this run reused it)"
+                if dinfo.get("cached")
+                else "measured in this run"
+            )
+            + f"; load average then {', '.join(f'{x:.1f}' for x in dinfo.get('loadavg', ()))}",
+            cpu_s=dinfo["cpu_s"],
+            cached=bool(dinfo.get("cached")),
+        )
+    ]
+    try:
+        rows += derivative_c_rows(
+            robot, args, tmp, rraw, gen, names, model, state, p, make_row, missing_row
+        )
+    except NotCached as e:
+        why = (
+            f"skipped in --quick: the C of the model with derivatives is {e} (about 71 s a "
+            "flavour at -O3); a full run compiles and caches it"
+        )
+        rows += derivative_c_missing(robot, why, missing_row)
+    rows += casadi_rows(robot, args, rraw, gen, names, state, p, make_row, missing_row)
+    return rows
+
+
+def derivative_c_rows(
+    robot, args, tmp, rraw, gen, names, model, state, p, make_row, missing_row
+) -> list[dict]:
+    """The derivative harness of ``robot``: built, checked, timed; its rows."""
+    inp, mdl = tmp / f"d{robot}_input.txt", tmp / f"d{robot}_pinocchio.txt"
+    write_input(inp, state, p, len(names.frames))
+    write_pin_model(mdl, model, names.frames)
+    mode = "if-cached" if args.quick else "always"
+    if os.environ.get("LEGDYN_BENCH_PINOCCHIO") in ("always", "never", "if-cached"):
+        mode = os.environ["LEGDYN_BENCH_PINOCCHIO"]
+    t0 = time.perf_counter()
+    b = build_harness(
+        robot, gen, names, mode, with_o2=False, derivatives=True, generated_cached_only=args.quick
+    )
+    rraw["build"] = {
+        "exe": str(b.exe),
+        "with_pinocchio": b.with_pinocchio,
+        "compile_s": b.compile_s,
+        "wall_s": time.perf_counter() - t0,
+        "flags": b.flags,
+        "note": b.note,
+    }
+    repeats, target = (21, 0.1) if args.quick else (max(args.repeats, 15) * 16 + 1, 0.25)
+    cmd = [str(b.exe), str(inp), *([str(mdl)] if b.with_pinocchio else [])]
+    cmd += ["--repeats", str(repeats), "--target-ms", str(target), "--only", "derivatives"]
+    log("urdf: " + " ".join(cmd))
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    sys.stderr.write(proc.stderr)
+    if proc.returncode not in (0, 3):
+        raise RuntimeError(
+            f"{robot} derivative harness exited {proc.returncode}: {proc.stderr[-2000:]}"
+        )
+    res = json.loads(proc.stdout)
+    rraw["harness"] = res
+    pycheck = python_derivative_check(model, state, res["outputs"])
+    rraw["python_check"] = pycheck
+    worst_h = max(
+        (
+            d["max_rel"]
+            for fl in res["check"].values()
+            for key, d in fl.items()
+            if key != "status" and key.split("_vs_")[0] in DERIVATIVE_OUTPUTS
+        ),
+        default=float("nan"),
+    )
+    worst_py = max(pycheck.values())
+    failed = bool(res["check_failed"]) or not worst_py <= TOLERANCE_DERIVATIVES
+    against = "Pinocchio" if res.get("derivatives_vs_pinocchio") else "the portable flavour"
+    rows = [
+        make_row(
+            f"{robot}_derivatives_check",
+            max(worst_h, worst_py) if math.isfinite(worst_h) else worst_py,
+            "Pinocchio's derivatives at the timed state",
+            None,
+            "rel",
+            bound=TOLERANCE_DERIVATIVES,
+            bound_on="legdyn",
+            note="max |ours - Pinocchio| / max |Pinocchio|, each of dtau_dq, dtau_dv "
+            "(computeRNEADerivatives), da_dq, da_dv, da_dtau (computeABADerivatives, Minv "
+            f"symmetrised), flavours {', '.join(res['check'])}: in the harness against {against} "
+            f"{worst_h:.2g} (and the model's other functions to {TOLERANCE:g}, as "
+            f"{robot}_check); from Python (pin) "
+            + ", ".join(f"{k} {v:.2g}" for k, v in pycheck.items()),
+            error=failed,
+        )
+    ]
+    if failed:
+        why = (
+            f"not timed: {robot}'s derivatives disagree with Pinocchio beyond "
+            f"{TOLERANCE_DERIVATIVES} ({robot}_derivatives_check)"
+        )
+        return rows + derivative_c_missing(robot, why, missing_row)
+    cases, nreps = res["cases"], res["repeats"]
+    ops = b.ops
+    size = (gen / "c" / f"{robot}.c").stat().st_size
+    cs = {k.removeprefix(f"urdf_d{robot}_"): v for k, v in b.compile_s.items()}
+    compile_note = (
+        f"the C with derivatives ({size / 1e3:.0f} kB) compiled by the harness build (two "
+        "compilations at a time, wall): "
+        + ", ".join(
+            f"{k} " + (f"{v:.1f} s" if v is not None else "unknown")
+            for k, v in cs.items()
+            if k in ("c", "c_optimized")
+        )
+    )
+    rep = f"{nreps} interleaved repeats of ~{res['target_ms']:g} ms, medians; one state"
+    for alg, target in DERIVATIVE_TARGETS.items():
+        fn = DERIVATIVE_FUNCTION[alg]
+        anchor_case = f"pin_{alg}" if f"pin_{alg}" in cases else None
+        anchor_ns = cases[anchor_case]["median_ns"] if anchor_case else None
+        base_fn = "inverse_dynamics" if alg == "rnea_derivatives" else "forward_dynamics"
+        nops, base_ops = ops.get(f"{robot}_{fn}"), ops.get(f"{robot}_{base_fn}")
+        ops_note = f"{nops} operations (the header), {base_fn} {base_ops}" + (
+            f" ({nops / base_ops:.1f}x)" if nops and base_ops else ""
+        )
+        for fl, bound in (("c", target), ("c_optimized", None)):
+            case = f"{fl}_{alg}"
+            ours = cases[case]["median_ns"]
+            note = [f"{robot}_{fn} ({FLAVOUR_DOC[fl]})", ops_note]
+            extra: dict = {"repeats": nreps}
+            if anchor_ns:
+                rp, lo, hi = paired(cases[case]["ns"], cases[anchor_case]["ns"])
+                rmin = cases[case]["min_ns"] / cases[anchor_case]["min_ns"]
+                extra.update(ratio_paired=rp, ratio_ci95=[lo, hi], ratio_min=rmin)
+                note.append(
+                    f"median of paired ratios {rp:.3f} (95 % CI {lo:.3f}-{hi:.3f}); ratio of "
+                    f"the fastest repeats {rmin:.3f}"
+                )
+                ratio = ours / anchor_ns
+                if bound is not None:
+                    note.append(
+                        f"target {bound} met"
+                        if ratio <= bound
+                        else f"target {bound} MISSED by {ratio / bound:.2f}x "
+                        f"({ours - bound * anchor_ns:.0f} ns over)"
+                    )
+                else:
+                    note.append("no target: says what the optimised flavour reaches")
+            note += [compile_note, rep]
+            rows.append(
+                make_row(
+                    f"{robot}_{alg}_{fl}",
+                    ours,
+                    DERIVATIVE_ANCHOR[alg]
+                    if anchor_ns
+                    else DERIVATIVE_ANCHOR[alg] + " (skipped: " + b.note + ")",
+                    anchor_ns,
+                    "ns",
+                    ops=nops,
+                    bound=bound,
+                    bound_on="ratio" if bound is not None else None,
+                    note="; ".join(note),
+                    **extra,
+                )
+            )
+    rows.append(
+        make_row(
+            f"{robot}_derivatives_c_compile",
+            cs.get("c"),
+            "",
+            None,
+            "s",
+            note=f"gcc {' '.join(cbuild.CFLAGS)} -c of {robot}.c with derivatives: {compile_note}"
+            f"; the ops of the two derivative functions: inverse_dynamics_derivatives "
+            f"{ops.get(f'{robot}_inverse_dynamics_derivatives')}, forward_dynamics_derivatives "
+            f"{ops.get(f'{robot}_forward_dynamics_derivatives')}",
+            source_kb=size / 1e3,
+            optimized_s=cs.get("c_optimized"),
+        )
+    )
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# CasADi: the explicit derivative function against CasADi's AD of forward_dynamics
+
+
+def _buffer_all(fn, args, outs):
+    """A casadi.FunctionBuffer evaluation of ``fn``, every input and output bound to NumPy
+    arrays (the evaluation alone, as bench/run.py's ``_buffer_caller``, with every output)."""
+    buf, caller = fn.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    for i, o in enumerate(outs):
+        buf.set_res(i, memoryview(o))
+    return buf, caller
+
+
+def ad_forward_dynamics_derivatives(fd, integ, sym, nv: int):
+    """``(∂a/∂q, ∂a/∂v, ∂a/∂τ)`` by CasADi's AD of ``fd`` (forward_dynamics): the Jacobian of
+    ``fd(integ(q, δ), v, τ, p)`` w.r.t. ``(δ, v, τ)`` at ``δ = 0`` (∂/∂q in the tangent space,
+    as Pinocchio's), ``integ`` the generated integrate; ``sym`` ``casadi.SX`` or ``casadi.MX``
+    (MX for compiled functions, which take no SX). Returns the inputs and the three outputs."""
+    import casadi as ca
+
+    q, v, tau = sym.sym("q", fd.size1_in(0)), sym.sym("v", nv), sym.sym("tau", nv)
+    p, d = sym.sym("p", fd.size1_in(3)), sym.sym("d", nv)
+    a = fd(integ(q, d), v, tau, p)
+    J = ca.jacobian(a, ca.vertcat(d, v, tau))
+    J = ca.substitute(J, d, sym.zeros(nv))
+    return [q, v, tau, p], [J[:, :nv], J[:, nv : 2 * nv], J[:, 2 * nv :]]
+
+
+def explicit_compiled_alone(fdd, robot: str, quick: bool):
+    """``forward_dynamics_derivatives`` compiled alone (``casadi.external``), by the CasADi
+    backend's ``_build.build`` with its flags, or ``(None, why not)``; ``quick``: only from its
+    cache. Not ``.compiled()``: that also builds the function's forward, reverse and
+    forward-over-reverse derivatives (for solo12 1.9 MB of CasADi C become 18 MB, beyond what
+    a bench run can compile on two cores) which a solver of the explicit derivatives does not
+    call."""
+    import casadi as ca
+
+    _build = type(fdd).compiled.__globals__["_build"]
+    plain = fdd._checks.plain
+    what = (
+        f"generated.casadi.{robot}.forward_dynamics_derivatives compiled alone (_build.build, "
+        f"{' '.join(_build.CFLAGS)}; not .compiled(), which adds 16 MB of C of its derivatives)"
+    )
+    t0 = time.perf_counter()
+    try:
+        lib = _build.build(
+            f"{robot}_fdd_alone", [[plain]], _build.CFLAGS, compile_missing=not quick
+        )
+    except FileNotFoundError:
+        return None, f"{what}: not in the cache, not compiled in --quick (a full run does)"
+    except RuntimeError as e:
+        return None, f"{what} failed: {e}"
+    dt = time.perf_counter() - t0
+    return ca.external(plain.name(), _build.load(lib)), f"{what} ({dt:.1f} s, cache included)"
+
+
+def casadi_rows(robot, args, rraw, gen, names, state, p, make_row, missing_row) -> list[dict]:
+    """Which is faster for a solver: the generated ``forward_dynamics_derivatives`` (explicit)
+    or CasADi's AD of the generated ``forward_dynamics`` (:func:`ad_forward_dynamics_derivatives`),
+    as SX functions (one evaluation through casadi.FunctionBuffer) and compiled (``.compiled()``:
+    only from the cache in ``--quick``)."""
+    import casadi as ca
+    import run as bench_run
+    from urdf_robots import _import_isolated
+
+    cases = [f"{robot}_{c}" for c in CASADI_CASES]
+    t0 = time.perf_counter()
+    mod = _import_isolated(gen.parent, robot, ("casadi",))["casadi"]
+    t_import = time.perf_counter() - t0
+    fdd, fd, integ = mod.forward_dynamics_derivatives, mod.forward_dynamics, mod.integrate
+    nv = len(names.v)
+    x = [np.array(state[k], dtype=float) for k in ("q", "v", "tau")] + [np.array(p, dtype=float)]
+    t0 = time.perf_counter()
+    # dense outputs: a FunctionBuffer writes the nonzeros, and the two differ in structural zeros
+    explicit = ca.Function(
+        "fdd_explicit", fdd.sx_in(), [ca.densify(y) for y in fdd.call(fdd.sx_in())]
+    )
+    ins, outs = ad_forward_dynamics_derivatives(fd, integ, ca.SX, nv)
+    ad = ca.Function("fdd_ad", ins, [ca.densify(y) for y in outs])
+    t_build = time.perf_counter() - t0
+    flavours = {"explicit": explicit, "ad": ad}
+    info = {"import_s": t_import, "ad_build_s": t_build}
+    how: dict[str, str] = {}
+    compiled = {}
+    for key, f in (("fd", fd), ("integrate", integ)):
+        label = f"generated.casadi.{robot}.{f.name()}"
+        c, note = bench_run.find_casadi_compiled(f, quick=args.quick, label=label)
+        compiled[key], how[key] = c, note
+    compiled["explicit"], how["explicit"] = explicit_compiled_alone(fdd, robot, args.quick)
+    if compiled["explicit"] is not None:
+        ec = compiled["explicit"]
+        sym = [ca.MX.sym(ec.name_in(i), ec.sparsity_in(i)) for i in range(ec.n_in())]
+        flavours["explicit_compiled"] = ca.Function(
+            "fdd_explicit_compiled", sym, [ca.densify(y) for y in ec(*sym)]
+        )
+    if compiled["fd"] is not None and compiled["integrate"] is not None:
+        fdc, ic = ca.Function(compiled["fd"]), ca.Function(compiled["integrate"])
+        ins, outs = ad_forward_dynamics_derivatives(fdc, ic, ca.MX, nv)
+        flavours["ad_compiled"] = ca.Function("fdd_ad_compiled", ins, [ca.densify(y) for y in outs])
+    results, keep, calls = {}, [], {}
+    for key, f in flavours.items():
+        out = [np.zeros((nv, nv)) for _ in range(3)]  # column-major = the transposes
+        keep.append(_buffer_all(f, x, out))
+        calls[key], results[key] = keep[-1][1], out
+        calls[key]()
+    ref = results["explicit"]
+    agree = {}
+    for key, out in results.items():
+        agree[key] = max(
+            float(np.abs(o - r).max() / max(np.abs(r).max(), 1e-300))
+            for o, r in zip(out, ref, strict=True)
+        )
+    info["agree"] = agree
+    number, repeats = (20, 3) if args.quick else (200, 15)
+    timers = {k: timeit.Timer("call()", globals={"call": c}) for k, c in calls.items()}
+    times: dict[str, list[float]] = {k: [] for k in timers}
+    for _ in range(repeats):
+        for k, t in timers.items():
+            times[k].append(1e9 * t.timeit(number) / number)
+    ns = {k: float(np.median(v)) for k, v in times.items()}
+    info.update(ns=ns, times=times, how=how)
+    instr = {k: f.n_instructions() for k, f in flavours.items() if k in ("explicit", "ad")}
+    info["instructions"] = instr
+    rraw["casadi"] = info
+    bad = [k for k, e in agree.items() if not e <= TOLERANCE_DERIVATIVES]
+    common = (
+        f"one evaluation through casadi.FunctionBuffer (inputs and outputs bound to NumPy), "
+        f"timeit {number} x {repeats} interleaved, medians; one state; the explicit one is "
+        f"generated.casadi.{robot}.forward_dynamics_derivatives as a plain SX Function; AD: "
+        "casadi.jacobian of forward_dynamics(integrate(q, d), v, tau, p) w.r.t. (d, v, tau) at "
+        f"d = 0 (d/dq in the tangent space); SX instructions explicit {instr['explicit']}, AD "
+        f"{instr['ad']}"
+    )
+    rows = []
+    if bad:
+        why = f"explicit and AD differ beyond {TOLERANCE_DERIVATIVES}: " + ", ".join(
+            f"{k} {agree[k]:.2g}" for k in bad
+        )
+        return [missing_row(c, why, "ns", error=True) for c in cases]
+    rp, lo, hi = paired(times["explicit"], times["ad"])
+    rows.append(
+        make_row(
+            cases[0],
+            ns["explicit"],
+            "casadi.Function of CasADi's AD of the generated forward_dynamics (SX)",
+            ns["ad"],
+            "ns",
+            note=f"{common}; the same numbers ({agree['ad']:.2g} rel); median of paired ratios "
+            f"{rp:.3f} (95 % CI {lo:.3f}-{hi:.3f})",
+            explicit_instructions=instr["explicit"],
+            ad_instructions=instr["ad"],
+            agree_rel=agree["ad"],
+            ratio_paired=rp,
+            ratio_ci95=[lo, hi],
+        )
+    )
+    if "explicit_compiled" in ns and "ad_compiled" in ns:
+        rp, lo, hi = paired(times["explicit_compiled"], times["ad_compiled"])
+        rows.append(
+            make_row(
+                cases[1],
+                ns["explicit_compiled"],
+                "CasADi's AD (MX jacobian) of forward_dynamics.compiled() and integrate.compiled()",
+                ns["ad_compiled"],
+                "ns",
+                note=f"{how['explicit']}; {how['fd']}; {how['integrate']}; the same numbers "
+                f"({agree['explicit_compiled']:.2g}, {agree['ad_compiled']:.2g} rel of the SX "
+                f"explicit); median of paired ratios {rp:.3f} (95 % CI {lo:.3f}-{hi:.3f}); "
+                + common,
+                agree_rel=max(agree["explicit_compiled"], agree["ad_compiled"]),
+                ratio_paired=rp,
+                ratio_ci95=[lo, hi],
+            )
+        )
+    else:
+        rows.append(
+            missing_row(
+                cases[1],
+                "not timed: " + "; ".join(how[k] for k in ("explicit", "fd", "integrate")),
+                "ns",
+            )
+        )
+    return rows
+
+
 def urdf_rows(args, tmp: Path, raw: dict, make_row, missing_row) -> list[dict]:
     """The rows of every robot (``--quick``: solo12 only)."""
     robots = ("solo12",) if args.quick else tuple(ROBOTS)
@@ -1065,11 +1596,20 @@ def urdf_rows(args, tmp: Path, raw: dict, make_row, missing_row) -> list[dict]:
         except Exception as e:  # one robot's failure is its row, not the others'
             log(f"urdf: {robot}: {type(e).__name__}: {e}")
             rows.append(missing_row(f"{robot}_error", f"{type(e).__name__}: {e}", error=True))
+        try:
+            rows += derivative_rows(robot, args, tmp, raw, make_row, missing_row)
+        except Exception as e:
+            log(f"urdf: {robot} derivatives: {type(e).__name__}: {e}")
+            rows.append(
+                missing_row(f"{robot}_derivatives_error", f"{type(e).__name__}: {e}", error=True)
+            )
     return rows
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "--derive-one":
-        derive_one(sys.argv[2], Path(sys.argv[3]))
+    if len(sys.argv) in (4, 5) and sys.argv[1] == "--derive-one":
+        if len(sys.argv) == 5 and sys.argv[4] != "--derivatives":
+            sys.exit(f"--derive-one ROBOT OUT [--derivatives]: not {sys.argv[4]!r}")
+        derive_one(sys.argv[2], Path(sys.argv[3]), derivatives=len(sys.argv) == 5)
     else:
         sys.exit("usage: python bench/run.py --only urdf [--quick] (this module's rows)")

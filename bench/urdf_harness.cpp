@@ -3,7 +3,7 @@
 // against each other at the timed state, then timed interleaved (every repeat runs every case
 // once, in a rotated order), every repeat's figure reported.
 //
-//   urdf_harness INPUT [MODEL] [--repeats R] [--target-ms T]
+//   urdf_harness INPUT [MODEL] [--repeats R] [--target-ms T] [--only SUBSTRING]
 //
 // INPUT (written by bench/urdf.py): "urdf-bench-input 1 NQ NV NP NF", then the NP parameters
 // and one state: q (NQ, Pinocchio's convention, which is legdyn's), v (NV), a (NV), tau (NV).
@@ -11,6 +11,12 @@
 // LEGDYN_NO_PINOCCHIO, only the generated side is timed. One JSON object on stdout; when a
 // flavour disagrees with Pinocchio (or with the portable flavour) beyond 1e-10 relative, the
 // check is printed with "check_failed": true and the exit status is 3, nothing timed.
+//
+// A model built with derivatives (urdf_the_derivatives not NULL) has them checked too (1e-9
+// relative, each matrix) and timed; against computeRNEADerivatives and computeABADerivatives
+// when the harness is compiled with -DURDF_DERIVATIVES (and linked with
+// urdf_pinocchio_derivatives.cpp instead of urdf_pinocchio.cpp).
+// --only SUBSTRING: time only the cases whose name holds it (every check still runs).
 
 #include <algorithm>
 #include <chrono>
@@ -23,10 +29,12 @@
 #include <vector>
 
 #include "urdf_api.h"
+#include "urdf_derivatives_api.h"
 
 namespace {
 
 constexpr double TOLERANCE = 1e-10;  // relative: max |diff| / max |value|
+constexpr double TOLERANCE_DERIVATIVES = 1e-9;  // the same, each derivative matrix
 
 double now_s() {
   using clock = std::chrono::steady_clock;
@@ -92,13 +100,19 @@ void print_array(const char* name, const std::vector<double>& x, bool comma) {
   std::printf("]%s\n", comma ? "," : "");
 }
 
-// The five functions of one flavour at the state.
+// The five functions of one flavour at the state (and the derivatives, when it has them).
 struct Outputs {
   std::vector<double> M, tau, ddq, nle, J;
+  std::vector<double> dtau_dq, dtau_dv, da_dq, da_dv, da_dtau;
   int status = 0;
 };
 
-Outputs evaluate(const urdf_flavour& f, const Input& in) {
+// flavour k's derivatives, or NULL
+const urdf_derivative_flavour* derivatives_of(int k) {
+  return urdf_the_derivatives ? &urdf_the_derivatives[k] : nullptr;
+}
+
+Outputs evaluate(const urdf_flavour& f, const urdf_derivative_flavour* df, const Input& in) {
   Outputs o;
   o.M.assign(static_cast<size_t>(in.nv) * in.nv, 0.0);
   o.tau.assign(in.nv, 0.0);
@@ -111,6 +125,15 @@ Outputs evaluate(const urdf_flavour& f, const Input& in) {
   o.status |= f.forward_dynamics(in.q.data(), in.v.data(), in.tau.data(), p, o.ddq.data());
   o.status |= f.nonlinear_effects(in.q.data(), in.v.data(), p, o.nle.data());
   o.status |= f.frame_jacobians(in.q.data(), o.J.data());
+  if (df) {
+    const size_t n2 = static_cast<size_t>(in.nv) * in.nv;
+    for (auto* m : {&o.dtau_dq, &o.dtau_dv, &o.da_dq, &o.da_dv, &o.da_dtau}) m->assign(n2, 0.0);
+    o.status |= df->inverse_dynamics_derivatives(in.q.data(), in.v.data(), in.a.data(), p,
+                                                 o.dtau_dq.data(), o.dtau_dv.data());
+    o.status |= df->forward_dynamics_derivatives(
+        in.q.data(), in.v.data(), in.tau.data(), p, o.da_dq.data(), o.da_dv.data(),
+        o.da_dtau.data());
+  }
   return o;
 }
 
@@ -121,11 +144,14 @@ int main(int argc, char** argv) {
   const char* model_path = nullptr;
   int repeats = 101;
   double target_ms = 2.0;
+  const char* only = nullptr;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--target-ms") && i + 1 < argc) {
       target_ms = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
+      only = argv[++i];
     } else if (!input_path) {
       input_path = argv[i];
     } else {
@@ -164,7 +190,7 @@ int main(int argc, char** argv) {
 
   // ---- the checks, at the timed state ----
   std::vector<Outputs> outs;
-  for (int k = 0; k < R.nflavours; ++k) outs.push_back(evaluate(R.flavours[k], in));
+  for (int k = 0; k < R.nflavours; ++k) outs.push_back(evaluate(R.flavours[k], derivatives_of(k), in));
   Outputs ref;  // Pinocchio's
   std::vector<double> M_world(static_cast<size_t>(nv) * nv), ddq_world(nv);
 #ifndef LEGDYN_NO_PINOCCHIO
@@ -182,8 +208,18 @@ int main(int argc, char** argv) {
     upb_aba(pin, in.q.data(), in.v.data(), in.tau.data(), 1, ddq_world.data());
     upb_nle(pin, in.q.data(), in.v.data(), ref.nle.data());
     upb_frame_jacobians(pin, in.q.data(), ref.J.data());
+#ifdef URDF_DERIVATIVES
+    const size_t n2 = static_cast<size_t>(nv) * nv;
+    for (auto* m : {&ref.dtau_dq, &ref.dtau_dv, &ref.da_dq, &ref.da_dv, &ref.da_dtau})
+      m->assign(n2, 0.0);
+    upb_rnea_derivatives(pin, in.q.data(), in.v.data(), in.a.data(), ref.dtau_dq.data(),
+                         ref.dtau_dv.data());
+    upb_aba_derivatives(pin, in.q.data(), in.v.data(), in.tau.data(), ref.da_dq.data(),
+                        ref.da_dv.data(), ref.da_dtau.data());
+#endif
   }
 #endif
+  const bool derivatives = urdf_the_derivatives != nullptr;
   // adam's M and h at the state (H from q: the normalised quaternion and the position)
   const urdf_adam* adam = urdf_the_adam;
   std::vector<double> H(16, 0.0), M_adam(static_cast<size_t>(nv) * nv), h_adam(nv);
@@ -217,7 +253,11 @@ int main(int argc, char** argv) {
 #endif
               pin ? "\"" : "");
   std::printf("  \"compiler\": \"g++ %s\",\n", __VERSION__);
-  std::printf("  \"tolerance\": %g,\n  \"check\": {\n", TOLERANCE);
+  std::printf("  \"tolerance\": %g,\n  \"tolerance_derivatives\": %g,\n",
+              TOLERANCE, TOLERANCE_DERIVATIVES);
+  std::printf("  \"derivatives_vs_pinocchio\": %s,\n",
+              derivatives && pin && !ref.dtau_dq.empty() ? "true" : "false");
+  std::printf("  \"check\": {\n");
   for (int k = 0; k < R.nflavours; ++k) {
     const Outputs& o = outs[static_cast<size_t>(k)];
     failed |= o.status != 0;
@@ -241,6 +281,22 @@ int main(int argc, char** argv) {
             "\"max_rel\": %.6g}",
             algs[j], against ? "portable" : "pinocchio", d.abs, d.scale, d.rel());
       }
+      // the derivatives: every matrix against Pinocchio's (when linked) or the portable one's
+      if (!derivatives || (against == 0 && r.dtau_dq.empty())) continue;
+      const char* dnames[] = {"dtau_dq", "dtau_dv", "da_dq", "da_dv", "da_dtau"};
+      const std::vector<double>* dmine[] = {&o.dtau_dq, &o.dtau_dv, &o.da_dq, &o.da_dv,
+                                            &o.da_dtau};
+      const std::vector<double>* dtheirs[] = {&r.dtau_dq, &r.dtau_dv, &r.da_dq, &r.da_dv,
+                                              &r.da_dtau};
+      for (int j = 0; j < 5; ++j) {
+        MaxDiff d;
+        d.add(*dmine[j], *dtheirs[j]);
+        failed |= !(d.rel() <= TOLERANCE_DERIVATIVES);
+        std::printf(
+            ",\n      \"%s_vs_%s\": {\"max_abs\": %.6g, \"max_value\": %.6g, "
+            "\"max_rel\": %.6g}",
+            dnames[j], against ? "portable" : "pinocchio", d.abs, d.scale, d.rel());
+      }
     }
     std::printf("}%s\n", k + 1 < R.nflavours ? "," : "");
   }
@@ -260,7 +316,14 @@ int main(int argc, char** argv) {
   print_array("tau", outs[0].tau, true);
   print_array("ddq", outs[0].ddq, true);
   print_array("nle", outs[0].nle, true);
-  print_array("J", outs[0].J, false);
+  print_array("J", outs[0].J, derivatives);
+  if (derivatives) {
+    print_array("dtau_dq", outs[0].dtau_dq, true);
+    print_array("dtau_dv", outs[0].dtau_dv, true);
+    print_array("da_dq", outs[0].da_dq, true);
+    print_array("da_dv", outs[0].da_dv, true);
+    print_array("da_dtau", outs[0].da_dtau, false);
+  }
   std::printf("  },\n  \"check_failed\": %s", failed ? "true" : "false");
   if (failed) {
     std::printf("\n}\n");
@@ -273,7 +336,7 @@ int main(int argc, char** argv) {
   double sink = 0.0;
   const double *q = in.q.data(), *v = in.v.data(), *a = in.a.data(), *tau = in.tau.data(),
                *p = in.p.data();
-  std::vector<double> out(static_cast<size_t>(std::max(nv * nv, nf * 6 * nv)) + 1);
+  std::vector<double> out(static_cast<size_t>(std::max(3 * nv * nv, nf * 6 * nv)) + 1);
   std::vector<double> s_(static_cast<size_t>(R.ntrig) + 1), c_(static_cast<size_t>(R.ntrig) + 1);
   std::vector<Case> cases;
   // one generated function: `call` runs it once into out, `n` outputs
@@ -334,6 +397,25 @@ int main(int argc, char** argv) {
                        }});
 #endif
     gen_case(fl + "_nle", [=] { return f.nonlinear_effects(q, v, p, o); }, nv);
+    if (const urdf_derivative_flavour* df = derivatives_of(k)) {
+      const size_t n2 = static_cast<size_t>(nv) * nv;
+      double *o1 = o + n2, *o2 = o + 2 * n2;
+      gen_case(
+          fl + "_rnea_derivatives",
+          [=] { return df->inverse_dynamics_derivatives(q, v, a, p, o, o1); }, 2 * n2);
+      gen_case(
+          fl + "_aba_derivatives",
+          [=] { return df->forward_dynamics_derivatives(q, v, tau, p, o, o1, o2); }, 3 * n2);
+#if !defined(LEGDYN_NO_PINOCCHIO) && defined(URDF_DERIVATIVES)
+      if (pin && k == 0) {
+        for (int w : {0, 1})
+          cases.push_back({w == 0 ? "pin_rnea_derivatives" : "pin_aba_derivatives",
+                           [&, w](size_t it) {
+                             return upb_time_derivatives(pin, w, q, v, a, tau, it, &sink);
+                           }});
+      }
+#endif
+    }
 #ifndef LEGDYN_NO_PINOCCHIO
     if (pin && k == 0)
       cases.push_back(
@@ -409,6 +491,12 @@ int main(int argc, char** argv) {
                      }});
   }
 
+  if (only) {
+    std::vector<Case> kept;
+    for (auto& c : cases)
+      if (c.name.find(only) != std::string::npos) kept.push_back(c);
+    cases = kept;
+  }
   // Calibrate: calls for about target_ms a measurement (at least one).
   std::vector<size_t> iters(cases.size());
   for (size_t c = 0; c < cases.size(); ++c) {

@@ -111,3 +111,54 @@ def test_adam_rows(quick):
         assert chk["M_vs_portable"]["max_rel"] <= 1e-10
         assert chk["h_vs_portable_nle"]["max_rel"] <= 1e-10
         assert r["anchor_value"] > 0 and math.isclose(r["ratio"], r["legdyn"] / r["anchor_value"])
+
+
+DERIVATIVE_BOUNDS = {"rnea_derivatives": 0.30, "aba_derivatives": 0.35}
+
+
+def test_derivative_rows(quick):
+    """The C rows of the derivatives: measured and checked against Pinocchio (1e-9) when the
+    derivative build is in the bench cache, else (CI: a cold cache) rows that say --quick
+    skipped them, their bounds kept."""
+    _, by_case, raw = quick
+    d = raw.get("urdf_derivatives", {}).get("solo12", {})
+    for alg, bound in DERIVATIVE_BOUNDS.items():
+        r, ro = by_case[f"solo12_{alg}_c"], by_case[f"solo12_{alg}_c_optimized"]
+        assert r["bound"] == bound and r["bound_on"] == "ratio", r
+        assert ro["bound"] is None, ro
+        if "harness" not in d:
+            for row in (r, ro):
+                assert row["legdyn"] is None and "skipped in --quick" in row["note"], row
+            continue
+        check = by_case["solo12_derivatives_check"]
+        assert check["met"] is True and 0 <= check["legdyn"] <= 1e-9, check
+        assert d["harness"]["check_failed"] is False
+        assert all(0 <= v <= 1e-9 for v in d["python_check"].values()), d["python_check"]
+        # ∂a/∂τ = M⁻¹ is symmetric, 18 x 18
+        Minv = d["harness"]["outputs"]["da_dtau"]
+        assert len(Minv) == 18 * 18
+        assert all(
+            math.isclose(Minv[18 * i + j], Minv[18 * j + i], rel_tol=1e-9, abs_tol=1e-12)
+            for i in range(18)
+            for j in range(18)
+        )
+        for row in (r, ro):
+            assert row["legdyn"] > 0 and row["ops"] > 0, row
+            if d["build"]["with_pinocchio"]:
+                assert row["anchor_value"] > 0
+                assert math.isclose(row["ratio"], row["legdyn"] / row["anchor_value"]), row
+
+
+def test_casadi_explicit_vs_ad_rows(quick):
+    """CasADi's explicit forward_dynamics_derivatives against its AD of forward_dynamics: the
+    same numbers (1e-9) and both timed, when the derivative model is in the bench cache."""
+    _, by_case, raw = quick
+    r = by_case["solo12_aba_derivatives_casadi_explicit_vs_ad"]
+    info = raw.get("urdf_derivatives", {}).get("solo12", {}).get("casadi")
+    if info is None:
+        assert r["legdyn"] is None and "skipped in --quick" in r["note"], r
+        return
+    assert 0 <= r["agree_rel"] <= 1e-9, r
+    assert r["legdyn"] > 0 and r["anchor_value"] > 0, r
+    assert r["explicit_instructions"] > 0 and r["ad_instructions"] > 0, r
+    assert math.isclose(r["ratio"], r["legdyn"] / r["anchor_value"]), r

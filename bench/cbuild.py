@@ -122,7 +122,9 @@ class Harness:
 
 
 def parse_ops(text: str) -> dict[str, int]:
-    """``{function: operations}`` from a generated header ("... Operations: N. ... */ int f(")."""
+    """``{function: operations}`` from a generated header ("... Operations: N. ... */ int f(");
+    the count may sit on the comment's next line ("Operations:\\n * 22695.")."""
+    text = re.sub(r"\n\s*\* ", "\n ", text)  # comment continuations: " * " -> " "
     pat = re.compile(r"Operations:\s*(\d+)\.(?:(?!\*/).)*?\*/\s*int\s+(\w+)\s*\(", re.S)
     return {m.group(2): int(m.group(1)) for m in pat.finditer(text)}
 

@@ -663,11 +663,11 @@ def sidecar(o: cbuild._Obj) -> Path:
     return o.path().with_suffix(".json")
 
 
-def compile_alone(src: Path, tmp: Path) -> dict[str, float]:
-    """Wall and CPU seconds of one compilation of ``src`` with the harness's flags (and -O2
-    without -march), nothing else compiled beside it."""
+def compile_alone(src: Path, tmp: Path, o2: bool = True) -> dict[str, float]:
+    """Wall and CPU seconds of one compilation of ``src`` with the harness's flags (and, with
+    ``o2``, -O2 without -march), nothing else of this run compiled beside it."""
     out = {}
-    for key, flags in (("", cbuild.CFLAGS), ("o2_", O2_FLAGS)):
+    for key, flags in (("", cbuild.CFLAGS), ("o2_", O2_FLAGS))[: 2 if o2 else 1]:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(
@@ -1381,18 +1381,28 @@ def derivative_c_rows(
                     **extra,
                 )
             )
+    alone = None if args.quick else compile_alone(gen / "c" / f"{robot}.c", tmp, o2=False)
+    rraw["compile_alone"] = alone
+    alone_note = (
+        f"compiled alone in this run: {alone['wall_s']:.1f} s wall, {alone['cpu_s']:.1f} s CPU; "
+        if alone
+        else ""
+    )
     rows.append(
         make_row(
             f"{robot}_derivatives_c_compile",
-            cs.get("c"),
+            alone["wall_s"] if alone else cs.get("c"),
             "",
             None,
             "s",
-            note=f"gcc {' '.join(cbuild.CFLAGS)} -c of {robot}.c with derivatives: {compile_note}"
+            note=f"gcc {' '.join(cbuild.CFLAGS)} -c of {robot}.c with derivatives: {alone_note}"
+            f"{compile_note}"
             f"; the ops of the two derivative functions: inverse_dynamics_derivatives "
             f"{ops.get(f'{robot}_inverse_dynamics_derivatives')}, forward_dynamics_derivatives "
             f"{ops.get(f'{robot}_forward_dynamics_derivatives')}",
             source_kb=size / 1e3,
+            cpu_s=alone["cpu_s"] if alone else None,
+            harness_build_s=cs.get("c"),
             optimized_s=cs.get("c_optimized"),
         )
     )
@@ -1442,19 +1452,23 @@ def explicit_compiled_alone(fdd, robot: str, quick: bool):
     plain = fdd._checks.plain
     what = (
         f"generated.casadi.{robot}.forward_dynamics_derivatives compiled alone (_build.build, "
-        f"{' '.join(_build.CFLAGS)}; not .compiled(), which adds 16 MB of C of its derivatives)"
+        f"{' '.join(_build.CFLAGS)}; not .compiled(), which adds the C of its forward, reverse "
+        "and forward-over-reverse derivatives: 16 MB more for solo12)"
     )
-    t0 = time.perf_counter()
+    stem, units = f"{robot}_fdd_alone", [[plain]]
     try:
-        lib = _build.build(
-            f"{robot}_fdd_alone", [[plain]], _build.CFLAGS, compile_missing=not quick
-        )
+        lib = _build.build(stem, units, _build.CFLAGS, compile_missing=False)
+        how = f"{what} (from the cache)"
     except FileNotFoundError:
-        return None, f"{what}: not in the cache, not compiled in --quick (a full run does)"
-    except RuntimeError as e:
-        return None, f"{what} failed: {e}"
-    dt = time.perf_counter() - t0
-    return ca.external(plain.name(), _build.load(lib)), f"{what} ({dt:.1f} s, cache included)"
+        if quick:
+            return None, f"{what}: not in the cache, not compiled in --quick (a full run does)"
+        t0 = time.perf_counter()
+        try:
+            lib = _build.build(stem, units, _build.CFLAGS)
+        except RuntimeError as e:
+            return None, f"{what} failed: {e}"
+        how = f"{what} (compiled in {time.perf_counter() - t0:.1f} s)"
+    return ca.external(plain.name(), _build.load(lib)), how
 
 
 def casadi_rows(robot, args, rraw, gen, names, state, p, make_row, missing_row) -> list[dict]:

@@ -37,7 +37,11 @@ confidence interval of the ratio (Student's t on the log of the per-repeat ratio
 - URDF robots (bench/urdf.py): solo12 and a1 of example-robot-data, derived at bench time into
   the cache, their generated C (portable, -DLEGDYN_OPTIMIZED, -O2) against Pinocchio's rnea,
   crba, aba and frame Jacobians in one binary (bench/urdf_harness.cpp), checked to 1e-10 at
-  the timed state first; their cold derive and C compile times and operation counts.
+  the timed state first; their cold derive and C compile times and operation counts; and the
+  same robots derived with their derivatives: the C of inverse_dynamics_derivatives and
+  forward_dynamics_derivatives against computeRNEADerivatives / computeABADerivatives (checked
+  to 1e-9), and CasADi's explicit forward_dynamics_derivatives against its AD of
+  forward_dynamics (in ``--quick`` only from the cache).
 
 ``--quick`` (the smoke test): tiny repeat counts and sizes, no cold derive, no memory rows, and
 the Pinocchio side of the C harness only if its object is already cached (it takes about 90 s

@@ -1200,8 +1200,9 @@ def derivative_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_ro
     if args.quick and not derived_cached(robot, True):
         why = (
             "skipped in --quick: the model with derivatives is not in the bench cache (deriving "
-            "it takes about a minute, compiling its C about 71 s a flavour at -O3: more than a "
-            "quick run may spend); a full run derives, compiles and caches it"
+            "it takes about a minute of CPU, compiling its C two flavours of about 25 s CPU "
+            "each, Pinocchio's derivatives minutes: more than the minute a quick run may add); "
+            "a full run derives, compiles and caches it"
         )
         return derivative_c_missing(robot, why, missing_row) + [
             missing_row(f"{robot}_{c}", why, "ns") for c in CASADI_CASES
@@ -1238,8 +1239,8 @@ def derivative_rows(robot: str, args, tmp: Path, raw: dict, make_row, missing_ro
         )
     except NotCached as e:
         why = (
-            f"skipped in --quick: the C of the model with derivatives is {e} (about 71 s a "
-            "flavour at -O3); a full run compiles and caches it"
+            f"skipped in --quick: the C of the model with derivatives is {e} (about 25 s of "
+            "CPU a flavour at -O3); a full run compiles and caches it"
         )
         rows += derivative_c_missing(robot, why, missing_row)
     rows += casadi_rows(robot, args, rraw, gen, names, state, p, make_row, missing_row)

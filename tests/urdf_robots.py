@@ -93,20 +93,19 @@ _WITH_DERIVATIVES: dict[str, DerivedRobot] = {}
 
 
 def derived_with_derivatives(name: str, tmp_path_factory) -> DerivedRobot:
-    """A robot with the two derivative functions, derived once a session: ``ROBOTS[name]`` in
-    NumPy and CasADi only (their C takes minutes to compile: solo12's 5 s become 71 s), and so
-    the synthetic "mixed"; the small fixed-base preset in all three backends (the C too)."""
+    """A robot with the two derivative functions, derived once a session, in every backend:
+    ``ROBOTS[name]`` or a synthetic preset of :data:`SYNTHETIC` (seed 3). Their C runs as a
+    chain of parts (derive/codegen/c_parts.py): solo12's compiles in about 25 s of CPU."""
     from derive.urdf.synthetic import preset
 
     if name not in _WITH_DERIVATIVES:
         folder = tmp_path_factory.mktemp(f"urdf_d_{name}")
         if name in ROBOTS:
-            path, base, backends = example_robot(ROBOTS[name]), "floating", ("numpy", "casadi")
+            path, base = example_robot(ROBOTS[name]), "floating"
         else:
             path, base = folder / f"{name}.urdf", SYNTHETIC[name]
-            backends = BACKENDS if name == "fixed_base" else ("numpy", "casadi")
             path.write_text(preset(name, seed=3), encoding="utf-8")
         _WITH_DERIVATIVES[name] = derive_robot(
-            path, f"d_{name}", folder, base=base, derivatives=True, backends=backends
+            path, f"d_{name}", folder, base=base, derivatives=True, backends=BACKENDS
         )
     return _WITH_DERIVATIVES[name]

@@ -14,14 +14,15 @@ parts of 250), where unparted the derivatives took minutes.
 A function with more than :data:`PARTS_FROM` temporaries becomes, in the portable C:
 
 - the parent: input checks, the sine/cosine table, the guard temporaries and guards (as
-  before), then ``double w_[n]`` and one call per part;
+  before; the body never reads the guards' temporaries), then ``double w_[n]`` and one call
+  per part;
 - part ``k``: ``static LEGDYN_NOINLINE void <symbol>_part<k>(...)`` taking only the input
   arrays, trig tables and outputs it reads or writes, and ``w_``; it unpacks the input entries
   it uses, reads the values of earlier parts it uses from ``w_`` (``imports``), computes its
-  temporaries, writes those used later to ``w_`` (``exports``, right after each is computed)
-  and stores each output entry that is exactly one of its temporaries;
-- the parent's tail: the other output entries (numbers, or expressions of several parts'
-  values), reading ``w_``.
+  temporaries, writes those used later to ``w_`` (``exports``, right after each is computed),
+  stores each output entry that is exactly one of its temporaries, and at its end the output
+  entries whose last-computed operand is one of its temporaries;
+- the parent's tail: the output entries that read no temporary (numbers, inputs).
 
 A slot of ``w_`` is reused once its value's last reader has run (values are read at the top
 of a part, written after), so ``w_`` holds at most the values live between two parts. The
@@ -49,7 +50,8 @@ class CPart:
     """One part: its C parameters, what it reads, computes and writes.
 
     ``temps`` are ``(name, code, slot, stores)``: ``slot`` of ``w_`` the value is exported to
-    (``-1``: none), ``stores`` the ``(output, flat index)`` entries equal to it.
+    (``-1``: none), ``stores`` the ``(output, flat index)`` entries equal to it; ``late`` the
+    ``(output, flat index, code)`` entries written after the temporaries.
     """
 
     symbol: str
@@ -59,6 +61,7 @@ class CPart:
     reads: tuple[tuple[str, str, int], ...]
     imports: tuple[tuple[str, int], ...]
     temps: tuple[tuple[str, str, int, tuple[tuple[str, int], ...]], ...]
+    late: tuple[tuple[str, int, str], ...]
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,6 @@ class CParts:
     n_slots: int
     parent_unpack: tuple[tuple[str, str], ...]
     parent_reads: tuple[tuple[str, str, int], ...]
-    guard_exports: tuple[tuple[str, int], ...]
     parts: tuple[CPart, ...]
     tail_imports: tuple[tuple[str, int], ...]
     tail: tuple[tuple[str, int, str], ...]
@@ -99,14 +101,13 @@ def parts_spec(
         return None
     unpack = {n: (a.name, f"{a.name}[{i}]") for a in fn.inputs for n, i in a.unpack}
     reads = {local: (table_name, k) for local, table_name, k in (trig.reads if trig else ())}
-    guard_names = [str(s) for s, _ in fn.guard_temps]
     temp_names = [str(s) for s, _ in fn.temps]
     chunks = [range(k, min(k + PART_TEMPS, len(temps))) for k in range(0, len(temps), PART_TEMPS)]
     if len(chunks) > 1 and len(chunks[-1]) < PART_TEMPS // 2:  # no tiny last part
         last = chunks.pop()
         chunks[-1] = range(chunks[-1].start, last.stop)
     tail_part = len(chunks)
-    part_of = {n: -1 for n in guard_names}
+    part_of: dict[str, int] = {}  # the body never reads the guards' temporaries (cse.lower)
     for j, ch in enumerate(chunks):
         for i in ch:
             part_of[temp_names[i]] = j
@@ -119,15 +120,25 @@ def parts_spec(
             raise ValueError(f"{fn.name}: the C of its parts reads unknown names {sorted(unknown)}")
         return found
 
-    # output entries that are one temporary are stored where it is computed
+    # an output entry that is one temporary is stored where it is computed; one that reads
+    # temporaries, at the end of the last part it reads from; one that reads none (numbers,
+    # inputs, guard temporaries), by the parent
     inline: dict[str, list[tuple[str, int]]] = {}
+    late: dict[int, list[tuple[str, int, str]]] = {}
+    late_read: dict[int, set[str]] = {}
     tail_entries: list[tuple[str, int, str, set[str]]] = []
     for o, co in zip(fn.outputs, outputs, strict=True):
         for (k, code), e in zip(co.assigns, o.exprs, strict=True):
-            if isinstance(e, sp.Symbol) and part_of.get(e.name, -1) >= 0:
+            if isinstance(e, sp.Symbol) and e.name in part_of:
                 inline.setdefault(e.name, []).append((o.name, k))
+                continue
+            names = needs(e)
+            j = max((part_of[n] for n in names if n in part_of), default=-1)
+            if j < 0:
+                tail_entries.append((o.name, k, code, names))
             else:
-                tail_entries.append((o.name, k, code, needs(e)))
+                late.setdefault(j, []).append((o.name, k, code))
+                late_read.setdefault(j, set()).update(names)
     used = [needs(e) for _, e in fn.temps]
     last_use: dict[str, int] = {}
     for j, ch in enumerate(chunks):
@@ -135,6 +146,10 @@ def parts_spec(
             for n in used[i]:
                 if part_of.get(n, j) != j:
                     last_use[n] = max(last_use.get(n, -1), j)
+    for j, names in late_read.items():
+        for n in names:
+            if part_of.get(n, j) != j:
+                last_use[n] = max(last_use.get(n, -1), j)
     for *_, names in tail_entries:
         for n in names:
             if n in part_of:
@@ -145,7 +160,7 @@ def parts_spec(
     free: list[int] = []
     n_slots = 0
     releases: dict[int, list[str]] = {}
-    for n in guard_names + temp_names:
+    for n in temp_names:
         if n not in last_use:
             continue
         j = part_of[n]
@@ -162,14 +177,12 @@ def parts_spec(
     parts = []
     for j, ch in enumerate(chunks):
         mine = {temp_names[i] for i in ch}
-        read = set().union(*(used[i] for i in ch))
-        imports = tuple(
-            (n, slot[n]) for n in guard_names + temp_names if n in read and n not in mine
-        )
+        read = set().union(late_read.get(j, set()), *(used[i] for i in ch))
+        imports = tuple((n, slot[n]) for n in temp_names if n in read and n not in mine)
         p_unpack = tuple((n, unpack[n][1]) for n in unpack if n in read)
         p_reads = tuple((n, *reads[n]) for n in reads if n in read)
         stores = {n: tuple(inline.get(n, ())) for n in mine}
-        written = {o for n in mine for o, _ in stores[n]}
+        written = {o for n in mine for o, _ in stores[n]} | {o for o, _, _ in late.get(j, ())}
         arrays = [a.name for a in fn.inputs if any(unpack[n][0] == a.name for n, _ in p_unpack)]
         tables = [t for t in ("sn_", "cs_") if any(r[1] == t for r in p_reads)]
         exports = any(n in slot for n in mine)
@@ -193,6 +206,7 @@ def parts_spec(
                     (temp_names[i], temps[i][1], slot.get(temp_names[i], -1), stores[temp_names[i]])
                     for i in ch
                 ),
+                late=tuple(late.get(j, ())),
             )
         )
     tail_read = set().union(*(names for *_, names in tail_entries))
@@ -207,10 +221,7 @@ def parts_spec(
             if n in parent_read or (trig is not None and n in trig.angles)
         ),
         parent_reads=tuple((n, *reads[n]) for n in reads if n in parent_read),
-        guard_exports=tuple((n, slot[n]) for n in guard_names if n in slot),
         parts=tuple(parts),
-        tail_imports=tuple(
-            (n, slot[n]) for n in guard_names + temp_names if n in tail_read and part_of[n] >= 0
-        ),
+        tail_imports=tuple((n, slot[n]) for n in temp_names if n in tail_read and n in part_of),
         tail=tuple((o, k, code) for o, k, code, _ in tail_entries),
     )

@@ -131,15 +131,42 @@ def _cse(exprs: list[sp.Expr], prefix: str) -> tuple[list[tuple[sp.Symbol, sp.Ex
     if not exprs:
         return [], []
     exprs = [sp.sympify(e) for e in exprs]
-    best = _symengine_cse(exprs, prefix)
+    best = _inline_conditions(*_symengine_cse(exprs, prefix))
     if _tree_size(exprs) <= SYMPY_CSE_TREE_LIMIT:
         temps, reduced = sp.cse(
             exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical"
         )
-        mine = (_prune(list(temps), list(reduced)), list(reduced))
+        mine = _inline_conditions(_prune(list(temps), list(reduced)), list(reduced))
         if count_ops(*mine) <= count_ops(*best):
             best = mine
     return best
+
+
+def _inline_conditions(
+    temps: list[tuple[sp.Symbol, sp.Expr]], reduced: list
+) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list]:
+    """Read a condition the CSE bound as a temporary (``t = x < c``, shared by several
+    ``Piecewise``) as ``Piecewise((a, t), ...)``, the form sympy's ``cse`` gives and every
+    printer reads as a test of ``t``; SymEngine's ``cse`` writes ``Eq(t, True)``, which the C
+    printer would print as ``t == true`` (not C99)."""
+    conditions = {
+        sym
+        for sym, e in temps
+        if isinstance(e, sp.core.relational.Relational | sp.logic.boolalg.BooleanFunction)
+    }
+    if not conditions:
+        return temps, reduced
+
+    def plain(e):
+        e = sp.sympify(e)
+        if not any(c in e.free_symbols for c in conditions):
+            return e
+        return e.replace(
+            lambda n: isinstance(n, sp.Eq) and n.rhs == sp.true and n.lhs in conditions,
+            lambda n: n.lhs,
+        )
+
+    return [(sym, plain(e)) for sym, e in temps], [plain(e) for e in reduced]
 
 
 def _fold(exprs: list[sp.Expr], combine, opaque=lambda e: False) -> dict:

@@ -55,6 +55,7 @@ _R = {"real": True}
 G_DEFAULT = 9.81  # m/s^2, Pinocchio's default model.gravity
 QUAT_GUARD = 1e-12  # |quaternion|^2 must exceed this
 THETA2_FLOOR = 1e-200  # |omega|^2 floor in integrate: sqrt, its cube stay normal doubles
+SMALL_THETA2 = 1e-4  # below this |omega|^2, integrate uses the Taylor series of its functions
 _SNAP = 1e-14
 
 
@@ -500,7 +501,11 @@ def _integrate(rb: _Robot) -> sp.Matrix:
     ``exp6``: ``R = exp(S(ω))``, ``p = V(ω) v``, ``V = 1 + (1 - cos θ)/θ² S(ω) + (θ - sin θ)/θ³
     S(ω)²`` (Murray, Li & Sastry 1994, eq 2.36), θ = |ω|; the quaternion ``q̂ ⊗ (sin(θ/2) ω/θ,
     cos(θ/2))`` with q̂ = q / |q|, sign-flipped as Pinocchio does so that it stays in q's
-    hemisphere. No branch: θ² is floored at 1e-200, where every term it scales vanishes.
+    hemisphere. Below θ² = 1e-4 (:data:`SMALL_THETA2`) the four functions of θ are their Taylor
+    series in θ² to θ⁶ (truncation below 1e-18 relative there), so that the value and every
+    derivative stay finite at and near ω = 0, where a solver's q ⊕ v Δt sits (the closed forms'
+    derivatives divide by θ⁴ and overflow); above it the closed forms, θ² floored at 1e-200 so
+    that a backend evaluating both branches (NumPy) computes no 0/0.
     """
     off = 7 if rb.floating else 0
     joints = [rb.q[off + j] + rb.v[(6 if rb.floating else 0) + j] for j in range(rb.nj)]
@@ -513,16 +518,30 @@ def _integrate(rb: _Robot) -> sp.Matrix:
     th = sp.sqrt(t2s)
     # (1 - cos θ)/θ² = 2 sin²(θ/2)/θ² and sin(θ/2)/θ carry no cancellation; the error of
     # (θ - sin θ)/θ³ at small θ (~ε/θ²) is multiplied by S(ω)² (~θ²): ~ε |v| in p.
-    a = 2 * sp.sin(th / 2) ** 2 / t2s
-    b = (th - sp.sin(th)) / (t2s * th)
-    s = sp.sin(th / 2) / th
-    c = sp.cos(th / 2)
+    small = t2 < SMALL_THETA2
+    series = (  # (1 - cos θ)/θ², (θ - sin θ)/θ³, sin(θ/2)/θ, cos(θ/2) in t = θ²
+        (sp.Rational(1, 2), sp.Rational(-1, 24), sp.Rational(1, 720), sp.Rational(-1, 40320)),
+        (sp.Rational(1, 6), sp.Rational(-1, 120), sp.Rational(1, 5040), sp.Rational(-1, 362880)),
+        (sp.Rational(1, 2), sp.Rational(-1, 48), sp.Rational(1, 3840), sp.Rational(-1, 645120)),
+        (sp.S.One, sp.Rational(-1, 8), sp.Rational(1, 384), sp.Rational(-1, 46080)),
+    )
+    closed = (
+        2 * sp.sin(th / 2) ** 2 / t2s,
+        (th - sp.sin(th)) / (t2s * th),
+        sp.sin(th / 2) / th,
+        sp.cos(th / 2),
+    )
+    a, b, s, c = (
+        sp.Piecewise((k0 + t2 * (k1 + t2 * (k2 + t2 * k3)), small), (f, True))
+        for (k0, k1, k2, k3), f in zip(series, closed, strict=True)
+    )
     K = skew(w)
     V = sp.eye(3) + a * K + b * K * K
     R0 = quaternion_rotation(qx, qy, qz, qw)
     p = sp.Matrix([x, y, z]) + R0 * (V * vl)
     n = sp.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
-    sign = sp.Piecewise((-1, c < 0), (1, True))
+    # the hemisphere's sign from the closed form of cos(θ/2) (near 1 in the series' range)
+    sign = sp.Piecewise((-1, closed[3] < 0), (1, True))
     u1, w1 = sp.Matrix([qx, qy, qz]) / n, qw / n
     u2, w2 = s * w * sign, c * sign
     u = w1 * u2 + w2 * u1 + u1.cross(u2)  # Hamilton product q̂ ⊗ dq

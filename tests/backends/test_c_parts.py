@@ -3,9 +3,10 @@ function computes.
 
 The tripod model is rendered twice: as committed (its functions are below the parting size)
 and with every function of more than 30 temporaries cut into parts of 40, which exercises the
-trig table, guard temporaries read by the parts, outputs stored inside parts and in the
-parent's tail, and the reuse of ``w_`` slots. Both compile warning-free under the strict flags
-and, called through ctypes at random states, return the same status and the same bits.
+trig table, input entries and earlier parts' values read by a part, outputs stored where
+their temporary is computed, at a part's end and by the parent, and the reuse of ``w_``
+slots. Both compile warning-free under the strict flags and, called through ctypes at random
+states, return the same status and the same bits.
 """
 
 from __future__ import annotations

@@ -36,8 +36,11 @@ def test_c_backend_clean_under_asan_and_ubsan(tmp_path, flavour):
     env = {
         **os.environ,
         "LEGDYN_CACHE": str(tmp_path / "cache"),
+        # -g1 (line tables, no variable locations) after cffi's -g: with full debug information
+        # the assembler took 24 GB on the quadruped's derivative functions under the
+        # sanitizers (killed by the OOM killer); -g1 builds it in 446 MB, reports keep lines
         "LEGDYN_CFLAGS": "-fsanitize=address,undefined -fno-sanitize-recover=undefined "
-        "-fno-omit-frame-pointer" + extra,
+        "-fno-omit-frame-pointer -g1" + extra,
         "LD_PRELOAD": _libasan(),
         "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1",
     }

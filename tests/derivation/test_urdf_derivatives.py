@@ -27,11 +27,6 @@ FD_STEP = 1e-6
 FD_RTOL = 1e-6
 
 
-# The real robots in NumPy and CasADi (their C with the derivatives takes minutes to compile),
-# the synthetic ones in every backend.
-REAL_BACKENDS = ("numpy", "casadi")
-
-
 @pytest.fixture(scope="session")
 def derived(tmp_path_factory):
     """Each robot derived with its derivatives once a session."""
@@ -83,7 +78,7 @@ def worst_errors(module, model: pin.Model, p, rng, states=None) -> dict[str, flo
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("backend", REAL_BACKENDS)
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_derivatives_match_pinocchio(derived, name, backend, rng):
     """Every derivative, every backend, 20 random states: relative error ≤ 1e-9."""
@@ -96,7 +91,7 @@ def test_derivatives_match_pinocchio(derived, name, backend, rng):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("backend", ("numpy",))
+@pytest.mark.parametrize("backend", ("numpy", "c"))
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_derivatives_with_heavier_base(derived, name, backend, rng):
     """Changed parameters (base mass and inertia ×3, mass centre moved 2 cm) against
@@ -132,7 +127,7 @@ def synthetic_states(model: pin.Model, nq: int, floating: bool, rng) -> list[dic
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "backend"),
-    [(n, b) for n in SYNTHETIC for b in BACKENDS if b != "c" or n == "fixed_base"],
+    [(n, b) for n in SYNTHETIC for b in BACKENDS],
 )
 def test_synthetic_derivatives_match_pinocchio(synthetic, name, backend, rng):
     """Prismatic joints, skew axes, inertial rpy, massless links, continuous joints, a fixed

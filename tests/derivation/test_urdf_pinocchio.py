@@ -392,3 +392,42 @@ def test_unknown_frame_is_refused_by_name(tmp_path):
     path.write_text(preset("fixed_base"), encoding="utf-8")
     with pytest.raises(ValueError, match=r"arm\.urdf.*'no_such_link'"):
         build_model(load(path, base="fixed"), ("no_such_link",))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_integrate_at_small_rotations(derived, backend, rng):
+    """``integrate`` at base rotations |ω| = 0, 1e-9, 1e-5, 1e-3, 0.00999, 0.01001, 0.1 (the
+    series branch below |ω| = 0.01, the closed form above) equals Pinocchio's to 1e-14 (norm
+    of the difference over that of q); and its Jacobian in v, by CasADi's AD of the generated
+    function, is finite at ω = 0 and equals central differences of the NumPy backend (step
+    1e-6, error ≤ 1e-8): a solver's q ⊕ v Δt sits at ω = 0."""
+    import casadi as ca
+
+    robot = derived("solo12")
+    module = robot.modules[backend]
+    model = pin_model(robot)
+    for norm in (0.0, 1e-9, 1e-5, 1e-3, 0.00999, 0.01001, 0.1):
+        state = random_state(model, rng)
+        q, v = state["q"], state["v"]
+        w = rng.normal(size=3)
+        v[3:6] = norm * w / np.linalg.norm(w)
+        ref = pin.integrate(model, q, v)
+        got = generated(module, "integrate", {"q": q, "v": v})
+        assert np.linalg.norm(got - ref) <= 1e-14 * np.linalg.norm(ref), (norm, got - ref)
+    if backend != "casadi":
+        return
+    q = random_state(model, rng)["q"]
+    v = np.zeros(model.nv)
+    v[:3] = (0.1, -0.2, 0.05)
+    vs = ca.SX.sym("v", model.nv)
+    jac = ca.Function("J", [vs], [ca.jacobian(module.integrate(q, vs), vs)])
+    J = np.array(jac(v))
+    assert np.all(np.isfinite(J))
+    numpy = robot.modules["numpy"]
+    fd = np.empty_like(J)
+    for k in range(model.nv):
+        e = np.zeros(model.nv)
+        e[k] = 1e-6
+        fd[:, k] = (numpy.integrate(q, v + e) - numpy.integrate(q, v - e)) / 2e-6
+    assert np.max(np.abs(J - fd)) <= 1e-8, np.max(np.abs(J - fd))

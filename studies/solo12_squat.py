@@ -32,11 +32,12 @@ decision variables are ``q_k`` (19: base position, unit quaternion xyzw, 12 join
    ``integrate``: ``v_{k+1} = v_k + dt a_k``, ``q_{k+1} = integrate(q_k, dt v_{k+1})``.
    **The base is held level**: its angular velocity is 0 at every knot (a constraint; the
    base rows of the dynamics are still met by the contact forces alone), and the angular
-   part of the step is passed to ``integrate`` as a constant 0. The reason is numerical: the
-   generated ``integrate`` evaluates the SE(3) exponential with ``(θ - sin θ)/θ³`` and
-   ``sin(θ/2)/θ`` at ``θ = |ω|`` (guarded by ``max(θ², 1e-200)``), whose AD derivatives are
-   NaN at ω = 0 (IPOPT stops with Invalid_Number_Detected at the first Hessian) and lose
-   all precision by cancellation near it, which is where a symmetric squat lives.
+   part of the step is passed to ``integrate`` as a constant 0. A choice of the task, not a
+   numerical need (``integrate``'s derivatives are finite at ω = 0: its functions of θ are
+   Taylor series there): with the base free to rotate IPOPT converged too (N = 40, 113
+   iterations, cost 0.785 against 1.259 N² m² s level), to a rocking squat with one foot
+   nearly unloaded (least normal force 2e-6 N), where the smooth cone form admits
+   |f_xy| / f_z = 49 within IPOPT's tolerance; a user's squat keeps four loaded feet.
 4. **Friction cones** (μ = 0.8): ``f_z ≥ 0`` and ``f_x² + f_y² ≤ μ² f_z²``, the exact
    second-order cone written as a smooth quadratic inequality (no pyramid).
 5. **Torque limits** ``|τ_j| ≤ s · effort_j``, ``effort_j`` the ``<limit effort>`` of each

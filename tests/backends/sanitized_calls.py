@@ -5,7 +5,11 @@ and the ASan runtime preloaded) and, once, by hand under valgrind memcheck
 (docs/reliability.md).
 Every function is called single, through the AoS batch (``_batch``, via the module) and
 through the SoA batch (``_batch_soa``, straight from the cffi library). Exits non-zero if any
-C result differs from NumPy's (rel 1e-12).
+C result differs from NumPy's by more than :data:`RTOL` relative (and as much absolute). The
+optimised flavour's sines and cosines are within 1 ulp of libm's, and the quadruped's
+``propelling_forward_dynamics`` (a closed chain's solve) amplifies that to 1.1e-12 relative
+at one of the drawn states (an entry of 181 off by 2.1e-10, under the sanitizers): 1e-11
+bounds round-off of that kind; a wrong value or a read out of bounds is far larger.
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ import sys
 import numpy as np
 
 import generated.numpy
+
+RTOL = 1e-11
 
 
 def inputs(ref, fn, rng, batch):
@@ -80,7 +86,7 @@ def main() -> int:
                         np.atleast_1d(want) if not isinstance(want, tuple) else want,
                         strict=True,
                     ):
-                        if not np.allclose(g, w, rtol=1e-12, atol=1e-12):
+                        if not np.allclose(g, w, rtol=RTOL, atol=RTOL):
                             print(f"{model}.{fn} {batch}: C differs from NumPy")
                             return 1
             # the SoA entry point over 257 states, parameters shared
@@ -96,7 +102,7 @@ def main() -> int:
                 print(f"{model}.{fn} soa: numpy and C disagree on refusing")
                 return 1
             if want is not None and not all(
-                np.allclose(g, np.reshape(w, g.shape), rtol=1e-12, atol=1e-12)
+                np.allclose(g, np.reshape(w, g.shape), rtol=RTOL, atol=RTOL)
                 for g, w in zip(got, want, strict=True)
             ):
                 print(f"{model}.{fn} soa: C differs from NumPy")

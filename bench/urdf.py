@@ -121,19 +121,19 @@ def log(msg: str) -> None:
 
 
 def robot_urdf(robot: str) -> Path:
-    from urdf_robots import example_robot
+    from derive.urdf.examples import example_robot
 
     return example_robot(ROBOTS[robot])
 
 
-def derive_key(urdf: Path) -> str:
-    """Hash of the URDF and of every source a derivation depends on (derive/, templates/)."""
-    parts: list[bytes | str] = [urdf.read_bytes()]
-    for top in ("derive", "templates"):
-        for f in sorted((ROOT / top).rglob("*")):
-            if f.is_file() and "__pycache__" not in f.parts:
-                parts += [str(f.relative_to(ROOT)), f.read_bytes()]
-    return cbuild._digest(*parts)
+def derive_folder(robot: str, derivatives: bool) -> Path:
+    """The cache folder of ``robot``'s derivation, ``[d]<robot>-<key>``: the key hashes the
+    URDF, the flag and every source a derivation depends on (derive/, templates/), as the
+    studies' cache does (:func:`derive.urdf.examples.derive_key`)."""
+    from derive.urdf.examples import derive_key
+
+    key = derive_key(robot_urdf(robot), robot, (), "floating", derivatives)
+    return robots_dir() / f"{'d' if derivatives else ''}{robot}-{key}"
 
 
 def robots_dir() -> Path:
@@ -169,8 +169,7 @@ def derive_cold(robot: str, reuse: bool, derivatives: bool = False) -> tuple[Pat
     ``derivatives``: the model with its two derivative functions (build_model's flag), its
     own cache entry ``d<robot>-<key>`` (the key hashes the flag too)."""
     urdf = robot_urdf(robot)
-    key = derive_key(urdf) if not derivatives else cbuild._digest(derive_key(urdf), "derivatives")
-    final = robots_dir() / f"{'d' if derivatives else ''}{robot}-{key}"
+    final = derive_folder(robot, derivatives)
     info_path = final / "derive.json"
     if reuse and info_path.exists():
         info = json.loads(info_path.read_text())
@@ -1155,9 +1154,7 @@ CASADI_CASES = (
 
 def derived_cached(robot: str, derivatives: bool) -> bool:
     """Whether :func:`derive_cold` would find ``robot`` in the cache."""
-    urdf = robot_urdf(robot)
-    key = derive_key(urdf) if not derivatives else cbuild._digest(derive_key(urdf), "derivatives")
-    return (robots_dir() / f"{'d' if derivatives else ''}{robot}-{key}" / "derive.json").exists()
+    return (derive_folder(robot, derivatives) / "derive.json").exists()
 
 
 def derivative_c_missing(robot: str, why: str, missing_row) -> list[dict]:
@@ -1479,11 +1476,12 @@ def casadi_rows(robot, args, rraw, gen, names, state, p, make_row, missing_row) 
     only from the cache in ``--quick``)."""
     import casadi as ca
     import run as bench_run
-    from urdf_robots import _import_isolated
+
+    from derive.urdf.examples import import_isolated
 
     cases = [f"{robot}_{c}" for c in CASADI_CASES]
     t0 = time.perf_counter()
-    mod = _import_isolated(gen.parent, robot, ("casadi",))["casadi"]
+    mod = import_isolated(gen.parent, robot, ("casadi",))["casadi"]
     t_import = time.perf_counter() - t0
     fdd, fd, integ = mod.forward_dynamics_derivatives, mod.forward_dynamics, mod.integrate
     nv = len(names.v)

@@ -173,7 +173,6 @@ def parts_spec(
             slot[n], n_slots = n_slots, n_slots + 1
         releases.setdefault(last_use[n], []).append(n)
 
-    out_ptr = {o.name: o.name for o in fn.outputs}
     parts = []
     for j, ch in enumerate(chunks):
         mine = {temp_names[i] for i in ch}
@@ -192,7 +191,7 @@ def parts_spec(
             params.append("double* restrict w_" if exports else "const double* restrict w_")
             args.append("w_")
         outs = [o.name for o in fn.outputs if o.name in written]
-        params += [f"double* restrict {out_ptr[o]}" for o in outs]
+        params += [f"double* restrict {o}" for o in outs]
         args += outs
         parts.append(
             CPart(

@@ -97,13 +97,11 @@ def import_isolated(
 
 
 def cache_root() -> Path:
-    """``$LEGDYN_CACHE``, else ``$XDG_CACHE_HOME/legdyn``, else ``~/.cache/legdyn`` (as the
-    generated modules' ``_runtime.cache_dir``)."""
-    env = os.environ.get("LEGDYN_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "legdyn"
+    """The generated modules' cache folder (``_runtime.cache_dir``: ``$LEGDYN_CACHE``, else
+    ``$XDG_CACHE_HOME/legdyn``, else ``~/.cache/legdyn``)."""
+    from derive.codegen.runtime._runtime import cache_dir
+
+    return cache_dir()
 
 
 def derive_key(urdf: Path, name: str, frames: tuple[str, ...], base: str, derivatives: bool) -> str:
